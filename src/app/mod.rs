@@ -1,0 +1,1 @@
+//! The winit window and its event loop.

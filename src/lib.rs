@@ -1,0 +1,33 @@
+//! nhsim — an interactive simulator and teaching tool for the control of nonholonomic systems,
+//! after Yuan, *Control of Nonholonomic Systems* (2009).
+//!
+//! The layers (see `ARCHITECTURE.md`):
+//!
+//! ```text
+//!       app (winit window, egui panels)      record (headless frames -> PNG)
+//!                  \                              /
+//!                   render  (wgpu: one Renderer, draws into a Target it is handed)
+//!                                    |
+//!                  scene (TOML -> validated config -> a Scenario)
+//!                                    |
+//!    sim: scenarios, vehicles, controllers, world, integrators, math
+//! ```
+//!
+//! `sim` and `scene` never import wgpu, winit, egui or image; they build and test with
+//! `cargo test --lib --no-default-features`.
+#![warn(missing_docs)]
+
+pub mod scene;
+pub mod sim;
+
+#[cfg(feature = "render")]
+pub mod render;
+
+#[cfg(feature = "render")]
+pub mod record;
+
+#[cfg(feature = "app")]
+pub mod ui;
+
+#[cfg(feature = "app")]
+pub mod app;

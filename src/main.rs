@@ -1,0 +1,2 @@
+//! The `nhsim` command line.
+fn main() {}

@@ -1,0 +1,1 @@
+//! Headless recording of frames to PNG.

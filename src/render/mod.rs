@@ -1,0 +1,1 @@
+//! The wgpu renderer: one [`Renderer`] draws a [`crate::sim::draw::DrawList`] into a [`Target`].

@@ -1,0 +1,1 @@
+//! Scene files: TOML -> validated configuration -> a [`crate::sim::scenario::Scenario`].

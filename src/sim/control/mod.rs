@@ -1,0 +1,1 @@
+//! Controllers and open-loop steering (chapter 3 onward).

@@ -1,0 +1,3 @@
+//! Numerical building blocks: integrators, symbolic expressions, Lie brackets, linear algebra.
+
+pub mod ode;

@@ -1,0 +1,15 @@
+//! The simulation core: math, vehicle models, controllers and scenarios.
+//!
+//! Nothing here depends on the GPU, the window or the UI. What a scenario wants shown it says
+//! through [`draw::DrawList`].
+
+pub mod control;
+pub mod draw;
+pub mod error;
+pub mod math;
+pub mod model;
+pub mod params;
+pub mod run;
+pub mod scenario;
+
+pub use error::SimError;

@@ -1,0 +1,1 @@
+//! Vehicle models and canonical forms (chapter 1).

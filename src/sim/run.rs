@@ -1,0 +1,152 @@
+//! A recorder of named signals: the time series that every scenario fills.
+
+use serde::Serialize;
+
+/// One named time series, sampled at the run's common time vector.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Signal {
+    /// Name as it appears in CSV headers and plot legends (`x1`, `theta`, `u2`, ...).
+    pub name: String,
+    /// Group, used to arrange plots: `"state"`, `"input"` or a scenario-specific word.
+    pub group: String,
+    /// One sample per entry of [`Run::t`].
+    pub values: Vec<f64>,
+}
+
+/// A recorded run: a common time vector and any number of signals sampled on it.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct Run {
+    /// Sample times in seconds, increasing.
+    pub t: Vec<f64>,
+    /// The signals, in CSV column order.
+    pub signals: Vec<Signal>,
+}
+
+impl Run {
+    /// An empty run with the given signals, each tagged with its group.
+    pub fn with_signals<'a>(names: impl IntoIterator<Item = (&'a str, &'a str)>) -> Self {
+        Run {
+            t: Vec::new(),
+            signals: names
+                .into_iter()
+                .map(|(name, group)| Signal { name: name.to_string(), group: group.to_string(), values: Vec::new() })
+                .collect(),
+        }
+    }
+
+    /// Appends one sample: a time and one value per signal, in order.
+    ///
+    /// Non-finite values are stored as they are; [`Run::first_non_finite`] finds them.
+    pub fn push(&mut self, t: f64, values: &[f64]) {
+        debug_assert_eq!(values.len(), self.signals.len());
+        self.t.push(t);
+        for (s, v) in self.signals.iter_mut().zip(values) {
+            s.values.push(*v);
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when nothing has been recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The signal called `name`.
+    pub fn signal(&self, name: &str) -> Option<&Signal> {
+        self.signals.iter().find(|s| s.name == name)
+    }
+
+    /// Index of the last sample at or before `t` (clamped to the run).
+    pub fn index_at(&self, t: f64) -> usize {
+        if self.t.is_empty() {
+            return 0;
+        }
+        match self.t.binary_search_by(|s| s.partial_cmp(&t).unwrap_or(std::cmp::Ordering::Less)) {
+            Ok(i) => i,
+            Err(0) => 0,
+            Err(i) => (i - 1).min(self.t.len() - 1),
+        }
+    }
+
+    /// Value of signal `name` at time `t`, linearly interpolated between samples.
+    pub fn value_at(&self, name: &str, t: f64) -> Option<f64> {
+        let s = self.signal(name)?;
+        let i = self.index_at(t);
+        let j = (i + 1).min(self.t.len() - 1);
+        if i == j || self.t[j] <= self.t[i] {
+            return s.values.get(i).copied();
+        }
+        let w = ((t - self.t[i]) / (self.t[j] - self.t[i])).clamp(0.0, 1.0);
+        Some(s.values[i] * (1.0 - w) + s.values[j] * w)
+    }
+
+    /// Duration covered by the run.
+    pub fn duration(&self) -> f64 {
+        match (self.t.first(), self.t.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// The first signal and time that hold a non-finite value, if any.
+    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        for s in &self.signals {
+            if let Some(i) = s.values.iter().position(|v| !v.is_finite()) {
+                return Some((s.name.clone(), self.t[i]));
+            }
+        }
+        None
+    }
+
+    /// Writes the run as CSV: header `t,<signal names...>`, one row per sample.
+    ///
+    /// Numbers are written with Rust's shortest round-trip formatting, so two identical runs give
+    /// byte-identical files.
+    pub fn write_csv<W: std::io::Write>(&self, w: W) -> Result<(), csv::Error> {
+        let mut out = csv::Writer::from_writer(w);
+        let mut header = vec!["t".to_string()];
+        header.extend(self.signals.iter().map(|s| s.name.clone()));
+        out.write_record(&header)?;
+        let mut row: Vec<String> = Vec::with_capacity(header.len());
+        for i in 0..self.t.len() {
+            row.clear();
+            row.push(format!("{}", self.t[i]));
+            for s in &self.signals {
+                row.push(format!("{}", s.values[i]));
+            }
+            out.write_record(&row)?;
+        }
+        out.flush()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolates_and_writes_csv() {
+        let mut r = Run::with_signals([("x", "state"), ("u", "input")]);
+        r.push(0.0, &[0.0, 1.0]);
+        r.push(1.0, &[2.0, 3.0]);
+        assert_eq!(r.value_at("x", 0.5), Some(1.0));
+        assert_eq!(r.value_at("x", 5.0), Some(2.0));
+        assert_eq!(r.index_at(-1.0), 0);
+        let mut buf = Vec::new();
+        r.write_csv(&mut buf).unwrap();
+        assert_eq!(String::from_utf8(buf).unwrap(), "t,x,u\n0,0,1\n1,2,3\n");
+    }
+
+    #[test]
+    fn finds_non_finite() {
+        let mut r = Run::with_signals([("x", "state")]);
+        r.push(0.0, &[1.0]);
+        r.push(0.1, &[f64::NAN]);
+        assert_eq!(r.first_non_finite(), Some(("x".to_string(), 0.1)));
+    }
+}

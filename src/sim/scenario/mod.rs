@@ -1,0 +1,78 @@
+//! Scenarios: a configured system, simulated over its whole horizon, that can be drawn at any time.
+//!
+//! A scenario owns its parameters (plain `pub` structs, see [`crate::sim::params`]). The app edits
+//! them through [`Scenario::params`] and calls [`Scenario::simulate`] again: the whole horizon is
+//! re-simulated at once, so the timeline and the plots always show the full run.
+
+use crate::sim::draw::DrawList;
+use crate::sim::params::Tunable;
+use crate::sim::run::Run;
+use crate::sim::SimError;
+
+/// One plot of a scenario's signals.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotSpec {
+    /// Title shown above the plot.
+    pub title: String,
+    /// Label of the vertical axis (with unit).
+    pub y_label: String,
+    /// Signals drawn against time, by name.
+    pub signals: Vec<String>,
+    /// When set, an x–y plot: `(x signal, y signal)` pairs instead of time series.
+    pub xy: Vec<(String, String)>,
+}
+
+impl PlotSpec {
+    /// A time-series plot of `signals`.
+    pub fn time(title: &str, y_label: &str, signals: &[&str]) -> Self {
+        PlotSpec {
+            title: title.to_string(),
+            y_label: y_label.to_string(),
+            signals: signals.iter().map(|s| s.to_string()).collect(),
+            xy: Vec::new(),
+        }
+    }
+}
+
+/// A named quantity of the chapter shown in the app's quantities panel (constraint test, bracket
+/// rank, displacement against ε²[g1, g2], final error, ...).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quantity {
+    /// What it is.
+    pub name: String,
+    /// Its value, formatted for display.
+    pub value: String,
+}
+
+impl Quantity {
+    /// A quantity from a name and any displayable value.
+    pub fn new(name: impl Into<String>, value: impl std::fmt::Display) -> Self {
+        Quantity { name: name.into(), value: value.to_string() }
+    }
+}
+
+/// A simulated scenario.
+pub trait Scenario {
+    /// The scenario family as `run --json` reports it (e.g. `"lie_bracket"`).
+    fn kind(&self) -> &'static str;
+    /// A human title for the window and figures.
+    fn title(&self) -> String;
+    /// The parameters the panel may edit. After editing, call [`Scenario::simulate`].
+    fn params(&mut self) -> &mut dyn Tunable;
+    /// Simulates the whole horizon from the current parameters, replacing the previous run.
+    fn simulate(&mut self) -> Result<(), SimError>;
+    /// The recorded run (empty before the first successful [`Scenario::simulate`]).
+    fn run(&self) -> &Run;
+    /// The horizon in seconds.
+    fn duration(&self) -> f64;
+    /// Fills `out` with what the scene shows at time `t` (clamped to the run).
+    fn draw(&self, t: f64, out: &mut DrawList);
+    /// The plots the app shows and `figures` renders.
+    fn plots(&self) -> Vec<PlotSpec>;
+    /// The chapter's quantities, for the quantities panel.
+    fn quantities(&self) -> Vec<Quantity>;
+    /// The final state reported by `run --json`.
+    fn final_state(&self) -> Vec<f64>;
+    /// The scenario's own results for `run --json` (merged into the top-level object).
+    fn results(&self) -> serde_json::Map<String, serde_json::Value>;
+}

@@ -1,0 +1,1 @@
+//! egui panels over the scenario parameter structs.
