@@ -1,1 +1,3 @@
 //! Controllers and open-loop steering (chapter 3 onward).
+
+pub mod open_loop;
