@@ -4,6 +4,7 @@
 //! them through [`Scenario::params`] and calls [`Scenario::simulate`] again: the whole horizon is
 //! re-simulated at once, so the timeline and the plots always show the full run.
 
+
 use crate::sim::draw::DrawList;
 use crate::sim::params::Tunable;
 use crate::sim::run::Run;
@@ -75,4 +76,49 @@ pub trait Scenario {
     fn final_state(&self) -> Vec<f64>;
     /// The scenario's own results for `run --json` (merged into the top-level object).
     fn results(&self) -> serde_json::Map<String, serde_json::Value>;
+}
+
+/// The `[sim]` table every scene has: the fixed step and the horizon.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSettings {
+    /// Integration step (s). Smaller is more accurate and slower.
+    pub dt: f64,
+    /// Horizon (s): the whole run is simulated at once over `[0, duration]`.
+    pub duration: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings { dt: 1e-3, duration: 10.0 }
+    }
+}
+
+impl SimSettings {
+    /// Number of fixed steps covering the horizon (at least one).
+    pub fn steps(&self) -> usize {
+        ((self.duration / self.dt).round() as usize).max(1)
+    }
+}
+
+impl Tunable for SimSettings {
+    fn visit(&mut self, v: &mut dyn crate::sim::params::ParamVisitor) {
+        use crate::sim::params::ParamMeta;
+        v.begin_group("sim");
+        v.real(ParamMeta::positive("dt", "s", 0.0, 0.1, "integration step"), &mut self.dt);
+        v.real(ParamMeta::positive("duration", "s", 0.0, 3600.0, "horizon of the run"), &mut self.duration);
+        v.end_group();
+    }
+}
+
+/// Checks `[sim]` beyond the per-field ranges: the horizon must hold at least one step and at
+/// most ten million.
+pub fn check_sim(s: &SimSettings) -> Result<(), SimError> {
+    if s.duration < s.dt {
+        return Err(SimError::invalid("sim.duration", "at least one step (duration >= dt)", s.duration));
+    }
+    if s.duration / s.dt > 1e7 {
+        return Err(SimError::invalid("sim.dt", "at most 10^7 steps over the horizon (larger dt)", s.dt));
+    }
+    Ok(())
 }
