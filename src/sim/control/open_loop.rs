@@ -200,7 +200,7 @@ impl Tunable for OpenLoopParams {
         v.real(
             ParamMeta::positive(
                 "amplitude",
-                "1/s",
+                "m/s",
                 0.0,
                 100.0,
                 "sinusoid amplitude α of u1 = α sin ωt (x1 units per s)",
