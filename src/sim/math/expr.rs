@@ -1,11 +1,12 @@
 //! A small symbolic expression type for vector fields, with exact differentiation.
 //!
 //! Expressions are trees over the state variables `Var(i)` = q_i (zero-based) and `f64`
-//! constants. The constructors below ([`Expr::add`], [`Expr::mul`], the operator overloads, …)
-//! keep every tree in a light canonical form: constants are folded, `0`/`1` identities removed,
-//! sums and products flattened, products distributed over sums, like terms and like factors merged (`x·x = x²`,
-//! `2x − x = x`, `x·x⁻¹ = 1`) and their order sorted. That keeps nested Lie brackets
-//! ([`crate::sim::math::lie`]) small and lets structurally equal fields compare equal.
+//! constants. The constructors below ([`Expr::add`], [`Expr::mul`], the operator overloads,
+//! …) keep every tree in a light canonical form: constants are folded, `0`/`1` identities
+//! removed, sums and products flattened, products distributed over sums (powers of sums are
+//! kept), like terms and like factors merged (`x·x = x²`, `2x − x = x`, `x·x⁻¹ = 1`) and
+//! their order sorted. That keeps nested Lie brackets ([`crate::sim::math::lie`]) small and
+//! lets structurally equal fields compare equal.
 //!
 //! Division is `a · b⁻¹` ([`Expr::Pow`] with exponent −1); there is no separate variant.
 
