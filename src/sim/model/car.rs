@@ -49,7 +49,10 @@ pub struct Car {
 impl Default for Car {
     /// A rear-drive car with a 1 m wheelbase.
     fn default() -> Self {
-        Car { wheelbase: 1.0, drive: Drive::Rear }
+        Car {
+            wheelbase: 1.0,
+            drive: Drive::Rear,
+        }
     }
 }
 
@@ -58,7 +61,11 @@ fn check_wheelbase(l: f64) -> Result<(), SimError> {
     if l.is_finite() && l > 0.0 {
         Ok(())
     } else {
-        Err(SimError::invalid("wheelbase", "a finite wheelbase l > 0 (m)", l))
+        Err(SimError::invalid(
+            "wheelbase",
+            "a finite wheelbase l > 0 (m)",
+            l,
+        ))
     }
 }
 
@@ -74,7 +81,11 @@ impl Car {
 fn checked_cosines(q: &[f64; 4], l: f64) -> Result<(f64, f64), SimError> {
     check_wheelbase(l)?;
     if q.iter().any(|v| !v.is_finite()) {
-        return Err(SimError::invalid("q", "a finite car state (x, y, θ, φ)", format!("{q:?}")));
+        return Err(SimError::invalid(
+            "q",
+            "a finite car state (x, y, θ, φ)",
+            format!("{q:?}"),
+        ));
     }
     let (ct, cp) = (q[2].cos(), q[3].cos());
     if ct.abs() < SINGULAR_COS {
@@ -155,7 +166,10 @@ impl ControlAffine for Car {
                 Expr::zero(),
             ],
         };
-        vec![g1, vec![Expr::zero(), Expr::zero(), Expr::zero(), Expr::one()]]
+        vec![
+            g1,
+            vec![Expr::zero(), Expr::zero(), Expr::zero(), Expr::one()],
+        ]
     }
 
     /// Rows [sin θ, −cos θ, 0, 0] and [sin(θ+φ), −cos(θ+φ), −l cos φ, 0] (1.2.2), both drives.
@@ -164,7 +178,12 @@ impl ControlAffine for Car {
         let sum = th.clone() + ph.clone();
         vec![
             vec![th.clone().sin(), th.cos().neg(), Expr::zero(), Expr::zero()],
-            vec![sum.clone().sin(), sum.cos().neg(), (-self.wheelbase) * ph.cos(), Expr::zero()],
+            vec![
+                sum.clone().sin(),
+                sum.cos().neg(),
+                (-self.wheelbase) * ph.cos(),
+                Expr::zero(),
+            ],
         ]
     }
 
@@ -194,12 +213,17 @@ mod tests {
     use crate::sim::math::lie::{check_1_1_3, closure_rank, frobenius_nonholonomic};
     use crate::sim::math::ode::Rk4;
     use crate::sim::model::chained;
-    use crate::sim::model::test_util::{check_model_consistency, Rng};
+    use crate::sim::model::test_util::{assert_close, check_model_consistency, Rng};
 
     const L: f64 = 0.5;
 
     fn random_q(rng: &mut Rng) -> [f64; 4] {
-        [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.4, 1.4), rng.uniform(-1.4, 1.4)]
+        [
+            rng.uniform(-5.0, 5.0),
+            rng.uniform(-5.0, 5.0),
+            rng.uniform(-1.4, 1.4),
+            rng.uniform(-1.4, 1.4),
+        ]
     }
 
     #[test]
@@ -209,7 +233,11 @@ mod tests {
             let car = Car::new(L, drive).unwrap();
             for _ in 0..20 {
                 let q = random_q(&mut rng);
-                check_model_consistency(&car, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
+                check_model_consistency(
+                    &car,
+                    &q,
+                    &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+                );
             }
         }
     }
@@ -241,8 +269,14 @@ mod tests {
     #[test]
     fn bad_wheelbase_is_rejected() {
         for l in [0.0, -1.0, f64::NAN] {
-            assert!(matches!(Car::new(l, Drive::Rear), Err(SimError::InvalidParameter { .. })));
-            assert!(matches!(chained_from_car([0.0; 4], l), Err(SimError::InvalidParameter { .. })));
+            assert!(matches!(
+                Car::new(l, Drive::Rear),
+                Err(SimError::InvalidParameter { .. })
+            ));
+            assert!(matches!(
+                chained_from_car([0.0; 4], l),
+                Err(SimError::InvalidParameter { .. })
+            ));
         }
     }
 
@@ -252,22 +286,22 @@ mod tests {
         for _ in 0..100 {
             let q = random_q(&mut rng);
             let back = car_from_chained(chained_from_car(q, L).unwrap(), L);
-            for i in 0..4 {
-                assert!((back[i] - q[i]).abs() <= 1e-12, "{q:?} -> {back:?}");
-            }
-            let z = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)];
+            assert_close(&back, &q, 1e-12, 0.0, "car state round trip");
+            let z = [
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-5.0, 5.0),
+            ];
             let fwd = chained_from_car(car_from_chained(z, L), L).unwrap();
-            for i in 0..4 {
-                assert!((fwd[i] - z[i]).abs() <= 1e-12 * (1.0 + z[i].abs()), "{z:?} -> {fwd:?}");
-            }
+            assert_close(&fwd, &z, 1e-12, 1e-12, "chained state round trip");
             // Inputs: away from the singular sets (near them the map v ↦ u is ill-conditioned,
             // l cos³θ cos²φ → 0, and round trips lose digits to cancellation).
             let q = [q[0], q[1], rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
             let u = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
-            let uu = chained_inputs_from_car(q, car_inputs_from_chained(q, u, L).unwrap(), L).unwrap();
-            for i in 0..2 {
-                assert!((uu[i] - u[i]).abs() <= 1e-12 * (1.0 + u[i].abs()), "{u:?} -> {uu:?}");
-            }
+            let uu =
+                chained_inputs_from_car(q, car_inputs_from_chained(q, u, L).unwrap(), L).unwrap();
+            assert_close(&uu, &u, 1e-12, 1e-12, "input round trip");
         }
     }
 
@@ -282,11 +316,15 @@ mod tests {
             y,
         ];
         let v1 = u1.clone() / th.clone().cos();
-        let v2 = -(3.0 * th.clone().sin() / (L * th.clone().cos().powi(2))) * ph.clone().sin().powi(2) * u1.clone()
+        let v2 = -(3.0 * th.clone().sin() / (L * th.clone().cos().powi(2)))
+            * ph.clone().sin().powi(2)
+            * u1.clone()
             + L * th.clone().cos().powi(3) * ph.clone().cos().powi(2) * u2.clone();
         let car = Car::new(L, Drive::Rear).unwrap();
         let g = car.fields();
-        let qdot: Vec<Expr> = (0..4).map(|k| g[0][k].clone() * v1.clone() + g[1][k].clone() * v2.clone()).collect();
+        let qdot: Vec<Expr> = (0..4)
+            .map(|k| g[0][k].clone() * v1.clone() + g[1][k].clone() * v2.clone())
+            .collect();
         let zdot: Vec<Expr> = z
             .iter()
             .map(|zi| (0..4).fold(Expr::zero(), |acc, j| acc + zi.diff(j) * qdot[j].clone()))
@@ -294,13 +332,24 @@ mod tests {
         let mut rng = Rng(31);
         for _ in 0..50 {
             let q = random_q(&mut rng);
-            let p = [q[0], q[1], q[2], q[3], rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
+            let p = [
+                q[0],
+                q[1],
+                q[2],
+                q[3],
+                rng.uniform(-2.0, 2.0),
+                rng.uniform(-2.0, 2.0),
+            ];
             let zq: Vec<f64> = z.iter().map(|e| e.eval(&p)).collect();
             let expected = [p[4], p[5], zq[1] * p[4], zq[2] * p[4]];
-            for i in 0..4 {
-                let got = zdot[i].eval(&p);
-                assert!((got - expected[i]).abs() <= 1e-9 * (1.0 + expected[i].abs()), "ż{}: {got} vs {}", i + 1, expected[i]);
-            }
+            let got: Vec<f64> = zdot.iter().map(|e| e.eval(&p)).collect();
+            assert_close(
+                &got,
+                &expected,
+                1e-9,
+                1e-9,
+                "ż along the car with the printed v",
+            );
             // The numeric input map agrees with the symbolic one.
             let v = car_inputs_from_chained(q, [p[4], p[5]], L).unwrap();
             assert!((v[0] - v1.eval(&p)).abs() < 1e-12 * (1.0 + v[0].abs()));
@@ -313,18 +362,31 @@ mod tests {
         use std::f64::consts::FRAC_PI_2;
         for q in [[0.0, 0.0, FRAC_PI_2, 0.1], [0.0, 0.0, -FRAC_PI_2, 0.1]] {
             match chained_from_car(q, L) {
-                Err(SimError::Singular { what, .. }) => assert!(what.contains("θ = ±π/2"), "{what}"),
+                Err(SimError::Singular { what, .. }) => {
+                    assert!(what.contains("θ = ±π/2"), "{what}")
+                }
                 other => panic!("expected Singular, got {other:?}"),
             }
-            assert!(matches!(car_inputs_from_chained(q, [1.0, 1.0], L), Err(SimError::Singular { .. })));
-            assert!(matches!(chained_inputs_from_car(q, [1.0, 1.0], L), Err(SimError::Singular { .. })));
+            assert!(matches!(
+                car_inputs_from_chained(q, [1.0, 1.0], L),
+                Err(SimError::Singular { .. })
+            ));
+            assert!(matches!(
+                chained_inputs_from_car(q, [1.0, 1.0], L),
+                Err(SimError::Singular { .. })
+            ));
         }
         for q in [[0.0, 0.0, 0.2, FRAC_PI_2], [0.0, 0.0, 0.2, -FRAC_PI_2]] {
             match chained_from_car(q, L) {
-                Err(SimError::Singular { what, .. }) => assert!(what.contains("φ = ±π/2"), "{what}"),
+                Err(SimError::Singular { what, .. }) => {
+                    assert!(what.contains("φ = ±π/2"), "{what}")
+                }
                 other => panic!("expected Singular, got {other:?}"),
             }
-            assert!(matches!(chained_inputs_from_car(q, [1.0, 1.0], L), Err(SimError::Singular { .. })));
+            assert!(matches!(
+                chained_inputs_from_car(q, [1.0, 1.0], L),
+                Err(SimError::Singular { .. })
+            ));
         }
     }
 
@@ -353,9 +415,7 @@ mod tests {
             rk_z.step(&mut fz, t, &mut z, dt);
         }
         let mapped = chained_from_car([q[0], q[1], q[2], q[3]], L).unwrap();
-        for i in 0..4 {
-            assert!((mapped[i] - z[i]).abs() <= 1e-9, "z{}: {} vs {}", i + 1, mapped[i], z[i]);
-        }
+        assert_close(&mapped, &z, 1e-9, 0.0, "car vs chained after 3 s");
         assert!((z[1] - z0[1]).abs() > 0.01);
     }
 }

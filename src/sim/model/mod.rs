@@ -62,6 +62,17 @@ pub(crate) mod test_util {
         }
     }
 
+    /// Asserts |got_i − want_i| ≤ abs + rel·|want_i| componentwise.
+    pub fn assert_close(got: &[f64], want: &[f64], abs: f64, rel: f64, ctx: &str) {
+        assert_eq!(got.len(), want.len(), "{ctx}: lengths differ");
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!(
+                (g - w).abs() <= abs + rel * w.abs(),
+                "{ctx}: component {i}: {g} vs {w}\n got {got:?}\nwant {want:?}"
+            );
+        }
+    }
+
     /// Checks Aᵀ(q) G(q) = 0 and that `rhs` agrees with the symbolic fields at `q`.
     pub fn check_model_consistency(m: &dyn ControlAffine, q: &[f64], u: &[f64]) {
         let fields = m.fields();
@@ -72,14 +83,22 @@ pub(crate) mod test_util {
             for (j, g) in fields.iter().enumerate() {
                 let gv = eval_vec(g, q);
                 let dot: f64 = av.iter().zip(&gv).map(|(x, y)| x * y).sum();
-                assert!(dot.abs() < 1e-12, "{}: a_{i}·g_{j} = {dot} at {q:?}", m.name());
+                assert!(
+                    dot.abs() < 1e-12,
+                    "{}: a_{i}·g_{j} = {dot} at {q:?}",
+                    m.name()
+                );
             }
         }
         let mut dq = vec![0.0; m.state_dim()];
         m.rhs(q, u, &mut dq);
         for (k, d) in dq.iter().enumerate() {
             let sym: f64 = fields.iter().zip(u).map(|(g, uj)| g[k].eval(q) * uj).sum();
-            assert!((d - sym).abs() < 1e-12, "{}: rhs component {k}: {d} vs {sym}", m.name());
+            assert!(
+                (d - sym).abs() < 1e-12,
+                "{}: rhs component {k}: {d} vs {sym}",
+                m.name()
+            );
         }
     }
 }

@@ -18,7 +18,11 @@ pub struct Unicycle;
 /// cos θ, or `Singular` on θ = ±π/2 and `InvalidParameter` for a non-finite state.
 fn checked_cos(q: &[f64; 3]) -> Result<f64, SimError> {
     if q.iter().any(|v| !v.is_finite()) {
-        return Err(SimError::invalid("q", "a finite unicycle state (x, y, θ)", format!("{q:?}")));
+        return Err(SimError::invalid(
+            "q",
+            "a finite unicycle state (x, y, θ)",
+            format!("{q:?}"),
+        ));
     }
     let c = q[2].cos();
     if c.abs() < SINGULAR_COS {
@@ -98,14 +102,22 @@ mod tests {
     use crate::sim::math::lie::{check_1_1_3, closure_rank, frobenius_nonholonomic};
     use crate::sim::math::ode::Rk4;
     use crate::sim::model::chained;
-    use crate::sim::model::test_util::{check_model_consistency, Rng};
+    use crate::sim::model::test_util::{assert_close, check_model_consistency, Rng};
 
     #[test]
     fn model_is_consistent() {
         let mut rng = Rng(21);
         for _ in 0..20 {
-            let q = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-7.0, 7.0)];
-            check_model_consistency(&Unicycle, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
+            let q = [
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-7.0, 7.0),
+            ];
+            check_model_consistency(
+                &Unicycle,
+                &q,
+                &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+            );
         }
     }
 
@@ -122,36 +134,54 @@ mod tests {
     fn round_trips_are_identity() {
         let mut rng = Rng(1);
         for _ in 0..100 {
-            let q = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.5, 1.5)];
+            let q = [
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-1.5, 1.5),
+            ];
             let back = unicycle_from_chained(chained_from_unicycle(q).unwrap());
-            for i in 0..3 {
-                assert!((back[i] - q[i]).abs() <= 1e-12, "{q:?} -> {back:?}");
-            }
-            let z = [rng.uniform(-5.0, 5.0), rng.uniform(-20.0, 20.0), rng.uniform(-5.0, 5.0)];
+            assert_close(&back, &q, 1e-12, 0.0, "unicycle state round trip");
+            let z = [
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-20.0, 20.0),
+                rng.uniform(-5.0, 5.0),
+            ];
             let fwd = chained_from_unicycle(unicycle_from_chained(z)).unwrap();
-            for i in 0..3 {
-                assert!((fwd[i] - z[i]).abs() <= 1e-12 * (1.0 + z[i].abs()), "{z:?} -> {fwd:?}");
-            }
+            assert_close(&fwd, &z, 1e-12, 1e-12, "chained state round trip");
             let u = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
-            let uu = chained_inputs_from_unicycle(q, unicycle_inputs_from_chained(q, u).unwrap()).unwrap();
-            for i in 0..2 {
-                assert!((uu[i] - u[i]).abs() <= 1e-12 * (1.0 + u[i].abs()));
-            }
+            let uu = chained_inputs_from_unicycle(q, unicycle_inputs_from_chained(q, u).unwrap())
+                .unwrap();
+            assert_close(&uu, &u, 1e-12, 1e-12, "input round trip");
         }
     }
 
     #[test]
     fn singular_heading_is_an_error_not_nan() {
-        for th in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, 3.0 * std::f64::consts::FRAC_PI_2] {
+        for th in [
+            std::f64::consts::FRAC_PI_2,
+            -std::f64::consts::FRAC_PI_2,
+            3.0 * std::f64::consts::FRAC_PI_2,
+        ] {
             let q = [0.0, 0.0, th];
             match chained_from_unicycle(q) {
-                Err(SimError::Singular { what, .. }) => assert!(what.contains("θ = ±π/2"), "{what}"),
+                Err(SimError::Singular { what, .. }) => {
+                    assert!(what.contains("θ = ±π/2"), "{what}")
+                }
                 other => panic!("expected Singular, got {other:?}"),
             }
-            assert!(matches!(unicycle_inputs_from_chained(q, [1.0, 1.0]), Err(SimError::Singular { .. })));
-            assert!(matches!(chained_inputs_from_unicycle(q, [1.0, 1.0]), Err(SimError::Singular { .. })));
+            assert!(matches!(
+                unicycle_inputs_from_chained(q, [1.0, 1.0]),
+                Err(SimError::Singular { .. })
+            ));
+            assert!(matches!(
+                chained_inputs_from_unicycle(q, [1.0, 1.0]),
+                Err(SimError::Singular { .. })
+            ));
         }
-        assert!(matches!(chained_from_unicycle([f64::NAN, 0.0, 0.0]), Err(SimError::InvalidParameter { .. })));
+        assert!(matches!(
+            chained_from_unicycle([f64::NAN, 0.0, 0.0]),
+            Err(SimError::InvalidParameter { .. })
+        ));
         // Just outside the threshold still works and is finite.
         let z = chained_from_unicycle([0.0, 0.0, std::f64::consts::FRAC_PI_2 - 1e-6]).unwrap();
         assert!(z.iter().all(|v| v.is_finite()));
@@ -183,9 +213,7 @@ mod tests {
             rk_z.step(&mut fz, t, &mut z, dt);
         }
         let mapped = chained_from_unicycle([q[0], q[1], q[2]]).unwrap();
-        for i in 0..3 {
-            assert!((mapped[i] - z[i]).abs() <= 1e-9, "component {i}: {} vs {}", mapped[i], z[i]);
-        }
+        assert_close(&mapped, &z, 1e-9, 0.0, "unicycle vs chained after 3 s");
         // The run did move: not a trivially satisfied comparison.
         assert!((z[1] - z0[1]).abs() > 0.01 || (z[0] - z0[0]).abs() > 0.01);
     }
