@@ -1,0 +1,341 @@
+//! Renders hand-made draw lists headless and checks them against stored snapshots.
+//!
+//! Needs an adapter (Mesa's software Vulkan is enough); without one these tests fail and say
+//! which package to install. Accept a new reference with `UPDATE_SNAPSHOTS=1`.
+#![cfg(feature = "render")]
+
+use glam::{DQuat, DVec3};
+use nhsim::render::{snapshot, Camera, Gpu, RenderError, Renderer, Target, COLOR_FORMAT};
+use nhsim::sim::draw::{
+    palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface, WorldFrame,
+};
+
+/// The GPU, or a test failure naming the package to install.
+fn gpu() -> Gpu {
+    match Gpu::headless() {
+        Ok(g) => g,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// The scene of `render_glyphs`: ground, car with steered wheels, unicycle, hopper, a dashed
+/// plan, a trail and a label.
+pub fn scene() -> DrawList {
+    let mut list = DrawList {
+        frame: WorldFrame::ZUp,
+        ..DrawList::default()
+    };
+    list.surfaces.push(Surface::Ground {
+        center: [0.0, 0.0],
+        half_extent: 12.0,
+        spacing: 1.0,
+    });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Car {
+            wheelbase: 2.0,
+            steer: 0.45,
+        },
+        p_in_world: DVec3::new(-1.0, -1.5, 0.0),
+        world_from_body: yaw(0.3),
+        color: palette::BLUE,
+    });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Unicycle { radius: 0.4 },
+        p_in_world: DVec3::new(2.5, 1.5, 0.0),
+        world_from_body: yaw(1.2),
+        color: palette::ORANGE,
+    });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Hopper {
+            hip_angle: 0.3,
+            leg_angle: 1.2,
+            upper: 0.8,
+            lower: 0.6,
+        },
+        p_in_world: DVec3::new(-2.5, 2.5, 1.8),
+        world_from_body: yaw(-0.4),
+        color: palette::GREEN,
+    });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Marker { radius: 0.25 },
+        p_in_world: DVec3::new(4.0, -2.0, 0.25),
+        world_from_body: DQuat::IDENTITY,
+        color: palette::RED,
+    });
+    // Planned path (dashed) from the car towards the goal marker.
+    let plan: Vec<DVec3> = (0..=40)
+        .map(|i| {
+            let t = f64::from(i) / 40.0;
+            DVec3::new(
+                -1.0 + 5.0 * t,
+                -1.5 - 1.5 * (std::f64::consts::PI * t).sin() * 0.6 - 0.5 * t,
+                0.0,
+            )
+        })
+        .collect();
+    list.lines.push(Polyline {
+        points: plan,
+        color: palette::RED,
+        width: 2.0,
+        dashed: true,
+    });
+    // Trail behind the unicycle.
+    let trail: Vec<DVec3> = (0..=60)
+        .map(|i| {
+            let t = f64::from(i) / 60.0;
+            DVec3::new(
+                2.5 - 3.0 * (1.0 - t),
+                1.5 - 2.0 * (1.0 - t) * (1.0 - t),
+                0.0,
+            )
+        })
+        .collect();
+    list.lines.push(Polyline {
+        points: trail,
+        color: palette::ORANGE,
+        width: 3.0,
+        dashed: false,
+    });
+    list.labels.push(Label {
+        p_in_world: DVec3::new(-0.2, -1.2, 1.2),
+        text: "car phi=0.45".into(),
+        color: palette::BLACK,
+    });
+    list.focus = Some(DVec3::new(0.0, 0.0, 0.0));
+    list
+}
+
+/// A camera that frames the scene.
+pub fn camera() -> Camera {
+    Camera {
+        target: DVec3::new(0.5, 0.3, 0.4),
+        distance: 11.0,
+        yaw: -2.0,
+        pitch: 0.62,
+        fov_y: 0.8,
+    }
+}
+
+fn render(gpu: &Gpu, list: &DrawList, camera: &Camera, w: u32, h: u32) -> Vec<u8> {
+    let target = Target::new(&gpu.device, w, h);
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    renderer.render(&gpu.device, &gpu.queue, &target, list, camera);
+    match target.read_rgba(&gpu.device, &gpu.queue) {
+        Ok(px) => px,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn render_glyphs_matches_the_snapshot() {
+    let gpu = gpu();
+    let px = render(&gpu, &scene(), &camera(), 320, 240);
+    // The large check image, for a person to look at (not compared).
+    let big = render(&gpu, &scene(), &camera(), 640, 480);
+    let path = std::env::temp_dir().join("render_check.png");
+    image::save_buffer(&path, &big, 640, 480, image::ExtendedColorType::Rgba8).unwrap();
+    if let Err(e) = snapshot::check("render_glyphs", &px, 320, 240) {
+        panic!("{e} (adapter: {})", gpu.adapter_summary());
+    }
+}
+
+#[test]
+fn read_rgba_returns_tightly_packed_rows() {
+    let gpu = gpu();
+    // 100 px rows are 400 bytes, padded to 512 on the GPU.
+    let px = render(&gpu, &scene(), &camera(), 100, 30);
+    assert_eq!(px.len(), 100 * 30 * 4);
+    // Every pixel is opaque, and the frame is not blank.
+    assert!(px.chunks_exact(4).all(|p| p[3] == 255));
+    assert!(px.chunks_exact(4).any(|p| p[..3] != px[..3]));
+}
+
+#[test]
+fn non_finite_items_render_without_panic() {
+    let gpu = gpu();
+    let mut list = scene();
+    let nan = f64::NAN;
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Car {
+            wheelbase: 2.0,
+            steer: nan,
+        },
+        p_in_world: DVec3::new(nan, 0.0, 0.0),
+        world_from_body: DQuat::from_xyzw(nan, 0.0, 0.0, 1.0),
+        color: palette::BLUE,
+    });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Aircraft {
+            span: f64::INFINITY,
+        },
+        p_in_world: DVec3::ZERO,
+        world_from_body: DQuat::IDENTITY,
+        color: palette::PURPLE,
+    });
+    list.lines.push(Polyline {
+        points: vec![
+            DVec3::ZERO,
+            DVec3::new(nan, 1.0, 0.0),
+            DVec3::X,
+            DVec3::new(1.0, 1.0, f64::INFINITY),
+            DVec3::Y,
+        ],
+        color: palette::GREY,
+        width: f32::NAN,
+        dashed: true,
+    });
+    list.labels.push(Label {
+        p_in_world: DVec3::splat(nan),
+        text: "lost".into(),
+        color: palette::BLACK,
+    });
+    list.surfaces.push(Surface::HeightField {
+        origin: [0.0, 0.0],
+        step: [1.0, 1.0],
+        nx: 2,
+        ny: 2,
+        heights: vec![0.0, nan, 1.0, 0.5],
+        color: palette::GREY,
+    });
+    let px = render(&gpu, &list, &camera(), 64, 48);
+    assert_eq!(px.len(), 64 * 48 * 4);
+    // A broken camera draws the background only.
+    let bad = Camera {
+        distance: nan,
+        ..camera()
+    };
+    let px = render(&gpu, &list, &bad, 64, 48);
+    assert_eq!(px.len(), 64 * 48 * 4);
+}
+
+#[test]
+fn z_down_and_terrain_render() {
+    let gpu = gpu();
+    let (nx, ny) = (24, 24);
+    let heights: Vec<f64> = (0..nx * ny)
+        .map(|k| {
+            let (i, j) = ((k % nx) as f64, (k / nx) as f64);
+            8.0 - 1.5 * ((i * 0.4).sin() + (j * 0.3).cos())
+        })
+        .collect();
+    let list = DrawList {
+        frame: WorldFrame::ZDown,
+        surfaces: vec![Surface::HeightField {
+            origin: [-12.0, -12.0],
+            step: [1.0, 1.0],
+            nx,
+            ny,
+            heights,
+            color: [0.76, 0.7, 0.55, 1.0],
+        }],
+        glyphs: vec![Glyph {
+            kind: GlyphKind::Auv { length: 3.0 },
+            p_in_world: DVec3::new(0.0, 0.0, 4.0),
+            world_from_body: DQuat::IDENTITY,
+            color: palette::ORANGE,
+        }],
+        ..DrawList::default()
+    };
+    let cam = Camera {
+        target: DVec3::new(0.0, 0.0, -5.0),
+        distance: 25.0,
+        ..Camera::default()
+    };
+    let px = render(&gpu, &list, &cam, 64, 48);
+    // The centre is not the background: terrain or vehicle was drawn.
+    let c = ((24 * 64 + 32) * 4) as usize;
+    let top = 4 * 32;
+    assert_ne!(&px[c..c + 3], &px[top..top + 3]);
+}
+
+#[test]
+fn camera_projects_its_target_to_the_centre() {
+    let cam = camera();
+    let p = cam.project(cam.target, 320.0, 240.0).unwrap();
+    assert!(
+        (p[0] - 160.0).abs() < 1e-6 && (p[1] - 120.0).abs() < 1e-6,
+        "{p:?}"
+    );
+}
+
+#[test]
+fn no_adapter_error_names_the_package() {
+    let e = RenderError::NoAdapter {
+        detail: "no backends".into(),
+    };
+    assert!(e.to_string().contains("mesa-vulkan-drivers"), "{e}");
+}
+
+/// Speed check (not a test of correctness): `cargo test --release --no-default-features
+/// --features render --test render_snapshot -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn measure_frames_per_second() {
+    let gpu = gpu();
+    let (w, h) = (1280, 720);
+    let target = Target::new(&gpu.device, w, h);
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    let mut list = scene();
+    for k in 0..3 {
+        let points = (0..10_000)
+            .map(|i| {
+                let t = f64::from(i) * 0.002;
+                let r = 3.0 + f64::from(k);
+                DVec3::new(r * t.cos() + 0.1 * t, r * t.sin(), 0.0)
+            })
+            .collect();
+        list.lines.push(Polyline {
+            points,
+            color: palette::vehicle(k as usize),
+            width: 2.0,
+            dashed: k == 2,
+        });
+    }
+    let cam = camera();
+    let frames = 300;
+    let start = std::time::Instant::now();
+    let mut bytes = 0;
+    for i in 0..frames {
+        if let Some(GlyphKind::Car { steer, .. }) = list.glyphs.first_mut().map(|g| &mut g.kind) {
+            *steer = (f64::from(i) * 0.05).sin() * 0.5;
+        }
+        renderer.render(&gpu.device, &gpu.queue, &target, &list, &cam);
+        bytes += target.read_rgba(&gpu.device, &gpu.queue).unwrap().len();
+    }
+    let dt = start.elapsed().as_secs_f64();
+    println!(
+        "{frames} frames {w}x{h} (car + 3 trails of 10k points, render + read_rgba): {:.1} fps on {} ({bytes} bytes)",
+        f64::from(frames) / dt,
+        gpu.adapter_summary()
+    );
+
+    // Many aircraft (instancing).
+    let mut team = DrawList::default();
+    team.surfaces.push(Surface::Ground {
+        center: [0.0, 0.0],
+        half_extent: 60.0,
+        spacing: 5.0,
+    });
+    for i in 0..10_000 {
+        let (x, y) = (f64::from(i % 100) - 50.0, f64::from(i / 100) - 50.0);
+        team.glyphs.push(Glyph {
+            kind: GlyphKind::Aircraft { span: 0.8 },
+            p_in_world: DVec3::new(x, y, 3.0),
+            world_from_body: yaw(f64::from(i) * 0.1),
+            color: palette::vehicle(i as usize),
+        });
+    }
+    let cam = Camera {
+        distance: 120.0,
+        ..Camera::default()
+    };
+    let start = std::time::Instant::now();
+    for _ in 0..60 {
+        renderer.render(&gpu.device, &gpu.queue, &target, &team, &cam);
+        let _ = target.read_rgba(&gpu.device, &gpu.queue).unwrap();
+    }
+    println!(
+        "60 frames {w}x{h} of 10,000 aircraft, render + read_rgba: {:.1} fps",
+        60.0 / start.elapsed().as_secs_f64()
+    );
+}
