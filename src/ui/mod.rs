@@ -1,1 +1,19 @@
-//! egui panels over the scenario parameter structs.
+//! egui panels over the scenario parameter structs, and the whole app layout.
+//!
+//! Panels are plain functions over the same `pub` parameter structs that scene files fill in.
+//! [`app_ui`] lays out the full app; the window ([`crate::app`]) and `record --ui`
+//! ([`crate::record`]) both call it, so a recorded frame shows what the window shows.
+
+mod layout;
+mod params;
+mod picker;
+mod plots;
+mod quantities;
+mod transport;
+
+pub use layout::{app_ui, run_bounds, AppState, AppUiOutput, FIT_SAMPLES, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH};
+pub use params::{params_ui, slider_range};
+pub use picker::{scene_label, scene_picker_ui};
+pub use plots::{plots_ui, thinned};
+pub use quantities::quantities_ui;
+pub use transport::{transport_ui, Transport, STEP_S};

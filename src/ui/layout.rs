@@ -1,0 +1,308 @@
+//! The whole app layout, shared by the window and `record --ui` so both show the same thing.
+//!
+//! Left panel: scene picker, transport, view options, parameters, quantities. Right panel: plots.
+//! Central area: the 3D view, an image of the renderer's target texture, with mouse camera
+//! control (left-drag orbit, right/middle-drag pan, wheel zoom).
+
+use std::path::PathBuf;
+
+use glam::DVec3;
+
+use crate::render::Camera;
+use crate::sim::draw::DrawList;
+use crate::sim::scenario::Scenario;
+
+use super::{params_ui, plots_ui, quantities_ui, scene_picker_ui, transport_ui, Transport};
+
+/// Width of the left (controls) panel, in points.
+pub const LEFT_PANEL_WIDTH: f32 = 310.0;
+/// Width of the right (plots) panel, in points.
+pub const RIGHT_PANEL_WIDTH: f32 = 380.0;
+/// Background of the 3D view area while no image is available.
+const VIEW_BACKGROUND: egui::Color32 = egui::Color32::from_rgb(30, 32, 36);
+/// Number of times at which the run is drawn to find its bounds for "fit".
+pub const FIT_SAMPLES: usize = 24;
+
+/// Everything the app layout keeps between frames (the scenario itself is passed separately,
+/// because the recorder borrows it).
+pub struct AppState {
+    /// Scene files offered by the picker.
+    pub scenes: Vec<PathBuf>,
+    /// Index of the current scene in `scenes`.
+    pub scene_index: usize,
+    /// Timeline state.
+    pub transport: Transport,
+    /// The 3D camera.
+    pub camera: Camera,
+    /// Keep the camera centred on the draw list's focus point.
+    pub follow: bool,
+    /// The last error (simulation or scene loading), shown in red in the left panel.
+    pub error: Option<String>,
+    /// The egui texture showing the 3D view, once registered.
+    pub view_texture: Option<egui::TextureId>,
+    /// Handle keyboard shortcuts and advance the time while playing (off when recording).
+    pub interactive: bool,
+    /// The last good draw list, at [`Transport::t`].
+    pub draw: DrawList,
+    /// False after a failed simulation: the view keeps the last good draw list.
+    sim_ok: bool,
+}
+
+/// What one pass of [`app_ui`] asks of its caller.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AppUiOutput {
+    /// Size of the 3D view in physical pixels: the caller renders the scene at this size.
+    pub view_size_px: [u32; 2],
+    /// The scene the user picked, as an index into [`AppState::scenes`].
+    pub picked_scene: Option<usize>,
+    /// True when a parameter changed and the scenario was re-simulated during this pass.
+    pub resimulated: bool,
+}
+
+impl AppState {
+    /// State for `scenario`, with the camera fitted to its whole run.
+    pub fn new(scenes: Vec<PathBuf>, scene_index: usize, scenario: Option<&dyn Scenario>) -> Self {
+        let mut s = AppState {
+            scenes,
+            scene_index,
+            transport: Transport::default(),
+            camera: Camera::default(),
+            follow: false,
+            error: None,
+            view_texture: None,
+            interactive: true,
+            draw: DrawList::default(),
+            sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
+        };
+        if let Some(sc) = scenario {
+            s.fit(sc);
+            s.update_draw(sc);
+        }
+        s
+    }
+
+    /// Restarts the timeline and the camera for a newly loaded scenario.
+    pub fn reset_for(&mut self, scenario: &dyn Scenario) {
+        self.transport.t = 0.0;
+        self.transport.playing = false;
+        self.error = None;
+        self.sim_ok = !scenario.run().is_empty();
+        self.fit(scenario);
+        self.update_draw(scenario);
+    }
+
+    /// Fits the camera to the bounds of the whole run.
+    pub fn fit(&mut self, scenario: &dyn Scenario) {
+        if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
+            self.camera.fit(lo, hi);
+        }
+    }
+
+    /// Re-simulates after a parameter change; on failure keeps the last good draw list and
+    /// records the error for the panel. Never panics.
+    pub fn resimulate(&mut self, scenario: &mut dyn Scenario) {
+        match scenario.simulate() {
+            Ok(()) => {
+                self.error = None;
+                self.sim_ok = true;
+                self.transport.clamp(scenario.duration());
+            }
+            Err(e) => {
+                self.error = Some(format!("simulation failed: {e}"));
+                self.sim_ok = false;
+            }
+        }
+    }
+
+    /// Refreshes [`AppState::draw`] at the current time (unless the last simulation failed) and
+    /// moves the camera to the focus point when following.
+    pub fn update_draw(&mut self, scenario: &dyn Scenario) {
+        if self.sim_ok {
+            self.draw.clear();
+            scenario.draw(self.transport.t, &mut self.draw);
+            self.draw.retain_finite();
+        }
+        if self.follow {
+            if let Some(p) = self.draw.focus {
+                self.camera.follow(p);
+            }
+        }
+    }
+}
+
+/// The union of the draw-list bounds at `samples` times spread over the scenario's horizon.
+pub fn run_bounds(scenario: &dyn Scenario, samples: usize) -> Option<(DVec3, DVec3)> {
+    let d = scenario.duration();
+    let d = if d.is_finite() { d.max(0.0) } else { 0.0 };
+    let n = samples.max(2);
+    let mut list = DrawList::default();
+    let mut acc: Option<(DVec3, DVec3)> = None;
+    for i in 0..n {
+        list.clear();
+        scenario.draw(d * i as f64 / (n - 1) as f64, &mut list);
+        if let Some((lo, hi)) = list.bounds() {
+            acc = Some(match acc {
+                Some((a, b)) => (a.min(lo), b.max(hi)),
+                None => (lo, hi),
+            });
+        }
+    }
+    acc
+}
+
+/// Lays out the whole app for one egui pass (call it inside `Context::run_pass`): panels,
+/// parameter edits (re-simulating at once), keyboard shortcuts and camera control in the view.
+pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn Scenario>) -> AppUiOutput {
+    let mut out = AppUiOutput::default();
+    let mut scenario = scenario;
+    let duration = scenario.as_ref().map(|s| s.duration()).unwrap_or(0.0);
+
+    if app.interactive {
+        let keyboard_free = ctx.memory(|m| m.focused().is_none());
+        if keyboard_free {
+            ctx.input_mut(|i| {
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::Space) {
+                    app.transport.playing = !app.transport.playing;
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::ArrowRight) {
+                    app.transport.step(1, duration);
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::ArrowLeft) {
+                    app.transport.step(-1, duration);
+                }
+            });
+        }
+        let dt = ctx.input(|i| i.unstable_dt as f64).min(0.1);
+        app.transport.advance(dt, duration);
+        if app.transport.playing {
+            ctx.request_repaint();
+        }
+    }
+
+    ctx.root_ui(|root| {
+        egui::Panel::left("controls").resizable(true).default_size(LEFT_PANEL_WIDTH).show(root, |ui| {
+            egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
+                left_panel(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), duration, &mut out);
+            });
+        });
+        egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH).show(root, |ui| {
+            ui.heading("Plots");
+            egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match scenario.as_deref() {
+                Some(sc) => plots_ui(sc.run(), &sc.plots(), app.transport.t, ui),
+                None => {
+                    ui.weak("no scene");
+                }
+            });
+        });
+        egui::CentralPanel::no_frame().show(root, |ui| {
+            view_ui(ui, app, scenario.as_deref(), &mut out);
+        });
+    });
+    out
+}
+
+fn left_panel(
+    ui: &mut egui::Ui,
+    app: &mut AppState,
+    scenario: Option<&mut dyn Scenario>,
+    duration: f64,
+    out: &mut AppUiOutput,
+) {
+    ui.heading("nhsim");
+    let mut index = app.scene_index;
+    if scene_picker_ui(&app.scenes, &mut index, ui) {
+        out.picked_scene = Some(index);
+    }
+    if let Some(err) = &app.error {
+        ui.colored_label(ui.visuals().error_fg_color, err);
+    }
+    let Some(scenario) = scenario else {
+        ui.weak("no scene loaded");
+        return;
+    };
+    ui.label(egui::RichText::new(scenario.title()).strong());
+    ui.separator();
+
+    transport_ui(&mut app.transport, duration, ui);
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut app.follow, "follow").on_hover_text("keep the camera on the vehicle");
+        if ui.button("fit").on_hover_text("show the whole run").clicked() {
+            app.follow = false;
+            app.fit(scenario);
+        }
+    });
+    ui.separator();
+
+    egui::CollapsingHeader::new("Parameters").default_open(true).show(ui, |ui| {
+        if params_ui(scenario.params(), ui) {
+            app.resimulate(scenario);
+            out.resimulated = true;
+        }
+    });
+    egui::CollapsingHeader::new("Quantities").default_open(true).show(ui, |ui| {
+        quantities_ui(&scenario.quantities(), ui);
+    });
+}
+
+fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario>, out: &mut AppUiOutput) {
+    let rect = ui.max_rect();
+    let ppp = ui.ctx().pixels_per_point();
+    out.view_size_px = [
+        ((rect.width() * ppp).round() as u32).max(1),
+        ((rect.height() * ppp).round() as u32).max(1),
+    ];
+    let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    match app.view_texture {
+        Some(tex) => {
+            let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+            ui.painter().image(tex, rect, uv, egui::Color32::WHITE);
+        }
+        None => {
+            ui.painter().rect_filled(rect, 0.0, VIEW_BACKGROUND);
+        }
+    }
+
+    // Camera control.
+    let d = resp.drag_delta();
+    if d != egui::Vec2::ZERO {
+        if resp.dragged_by(egui::PointerButton::Primary) {
+            app.camera.orbit(d.x as f64, d.y as f64);
+        } else if resp.dragged_by(egui::PointerButton::Secondary) || resp.dragged_by(egui::PointerButton::Middle) {
+            app.follow = false;
+            app.camera.pan(d.x as f64, d.y as f64, rect.height() as f64);
+        }
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            app.camera.zoom(scroll as f64);
+        }
+    }
+
+    // Overlay: the time, and how to drive the camera.
+    let painter = ui.painter_at(rect);
+    if scenario.is_some() {
+        overlay_text(
+            &painter,
+            rect.left_top() + egui::vec2(10.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            &format!("t = {:.2} s", app.transport.t),
+            egui::FontId::monospace(15.0),
+        );
+    }
+    overlay_text(
+        &painter,
+        rect.left_bottom() + egui::vec2(10.0, -8.0),
+        egui::Align2::LEFT_BOTTOM,
+        "drag: orbit · right-drag: pan · wheel: zoom",
+        egui::FontId::proportional(12.0),
+    );
+}
+
+/// Light text on a translucent dark box, legible over sky and ground alike.
+fn overlay_text(painter: &egui::Painter, pos: egui::Pos2, align: egui::Align2, text: &str, font: egui::FontId) {
+    let galley = painter.layout_no_wrap(text.to_string(), font, egui::Color32::from_gray(235));
+    let rect = align.anchor_size(pos, galley.size());
+    painter.rect_filled(rect.expand(4.0), 4.0, egui::Color32::from_black_alpha(140));
+    painter.galley(rect.min, galley, egui::Color32::from_gray(235));
+}

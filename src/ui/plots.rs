@@ -1,0 +1,108 @@
+//! The plots panel: one egui_plot line plot per [`PlotSpec`], with the time cursor.
+
+use egui_plot::{Legend, Line, Plot, PlotPoints, Points, VLine};
+
+use crate::sim::run::Run;
+use crate::sim::scenario::PlotSpec;
+
+/// Most points drawn per line; longer signals are thinned evenly (the plot is a few hundred
+/// pixels wide, so nothing visible is lost).
+const MAX_POINTS: usize = 1500;
+
+/// Smallest and largest height of one plot, in points.
+const PLOT_HEIGHT: (f32, f32) = (120.0, 260.0);
+
+/// Draws every plot of `plots` from `run`, with a vertical line (time plots) or a marker (x–y
+/// plots) at `t_cursor`. Signals missing from the run are listed under the plot, not drawn.
+pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui) {
+    if plots.is_empty() {
+        ui.weak("no plots");
+        return;
+    }
+    if run.is_empty() {
+        ui.weak("no run yet");
+        return;
+    }
+    let n = plots.len() as f32;
+    let per_title = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y * 2.0;
+    let height = (ui.available_height() / n - per_title).clamp(PLOT_HEIGHT.0, PLOT_HEIGHT.1);
+    for (i, spec) in plots.iter().enumerate() {
+        ui.label(egui::RichText::new(&spec.title).strong());
+        let mut missing: Vec<&str> = Vec::new();
+        let plot = Plot::new(("plot", i, &spec.title))
+            .height(height)
+            .legend(Legend::default())
+            .y_axis_label(spec.y_label.clone())
+            .allow_scroll(false);
+        if spec.xy.is_empty() {
+            let t_end = run.t.last().copied().unwrap_or(0.0);
+            plot.x_axis_label("t [s]").include_x(0.0).include_x(t_end).show(ui, |pui| {
+                for name in &spec.signals {
+                    match run.signal(name) {
+                        Some(s) => pui.line(Line::new(name.clone(), thinned(&run.t, &s.values))),
+                        None => missing.push(name),
+                    }
+                }
+                pui.vline(VLine::new("", t_cursor).color(egui::Color32::from_gray(150)).width(1.0));
+            });
+        } else {
+            plot.data_aspect(1.0).show(ui, |pui| {
+                for (xn, yn) in &spec.xy {
+                    match (run.signal(xn), run.signal(yn)) {
+                        (Some(x), Some(y)) => {
+                            let name = format!("{yn}({xn})");
+                            pui.line(Line::new(name.clone(), thinned(&x.values, &y.values)));
+                            if let (Some(px), Some(py)) = (run.value_at(xn, t_cursor), run.value_at(yn, t_cursor)) {
+                                pui.points(Points::new(name, vec![[px, py]]).radius(4.0));
+                            }
+                        }
+                        (x, y) => {
+                            if x.is_none() {
+                                missing.push(xn);
+                            }
+                            if y.is_none() {
+                                missing.push(yn);
+                            }
+                        }
+                    }
+                }
+            });
+        }
+        if !missing.is_empty() {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("not in the run: {}", missing.join(", ")));
+        }
+    }
+}
+
+/// Pairs `xs[i], ys[i]`, keeping at most [`MAX_POINTS`] evenly spaced ones (always the last),
+/// and skipping non-finite values.
+pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
+    let n = xs.len().min(ys.len());
+    let stride = n.div_ceil(MAX_POINTS).max(1);
+    let mut pts: Vec<[f64; 2]> = (0..n)
+        .step_by(stride)
+        .map(|i| [xs[i], ys[i]])
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    if n > 0 && (n - 1) % stride != 0 && xs[n - 1].is_finite() && ys[n - 1].is_finite() {
+        pts.push([xs[n - 1], ys[n - 1]]);
+    }
+    PlotPoints::new(pts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_the_ends_and_drops_nan() {
+        let xs: Vec<f64> = (0..10_000).map(|i| i as f64).collect();
+        let mut ys = xs.clone();
+        ys[1] = f64::NAN;
+        let p = thinned(&xs, &ys);
+        let pts = p.points();
+        assert!(pts.len() <= MAX_POINTS + 1);
+        assert_eq!(pts.first().map(|p| p.x), Some(0.0));
+        assert_eq!(pts.last().map(|p| p.x), Some(9999.0));
+    }
+}
