@@ -288,6 +288,56 @@ fn app_ui_lays_out_and_keeps_the_last_good_draw_on_error() {
     assert!(app.error.is_none());
 }
 
+#[test]
+fn dragging_the_view_orbits_and_the_wheel_zooms() {
+    let ctx = egui::Context::default();
+    let mut sc = circle();
+    let mut app = AppState::new(vec![], 0, Some(&sc));
+    app.interactive = false;
+    let before = app.camera;
+    let c = egui::pos2(640.0, 360.0); // inside the central view
+    let press = |pressed: bool, pos: egui::Pos2| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    let steps = vec![
+        vec![],
+        vec![egui::Event::PointerMoved(c)],
+        vec![press(true, c)],
+        vec![egui::Event::PointerMoved(c + egui::vec2(40.0, 0.0))],
+        vec![egui::Event::PointerMoved(c + egui::vec2(80.0, 20.0))],
+        vec![press(false, c + egui::vec2(80.0, 20.0))],
+        vec![egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: egui::vec2(0.0, 100.0),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Wheel,
+            modifiers: egui::Modifiers::NONE,
+        }],
+        vec![],
+        vec![],
+        vec![],
+    ];
+    for (i, events) in steps.into_iter().enumerate() {
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 720.0))),
+            time: Some(i as f64 / 60.0),
+            events,
+            focused: true,
+            ..Default::default()
+        };
+        let mut full = ctx.run_pass(raw, |ctx| {
+            app_ui(ctx, &mut app, Some(&mut sc));
+        });
+        full.textures_delta.clear();
+    }
+    assert!((app.camera.yaw - before.yaw).abs() > 0.1, "drag did not orbit: {:?} -> {:?}", before, app.camera);
+    assert!(app.camera.pitch > before.pitch, "dragging down raises the eye");
+    assert!(app.camera.distance < before.distance, "wheel up did not zoom in");
+}
+
 // --- headless recording ----------------------------------------------------------------------
 
 fn temp_dir(name: &str) -> PathBuf {

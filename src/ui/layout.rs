@@ -20,6 +20,10 @@ pub const LEFT_PANEL_WIDTH: f32 = 310.0;
 pub const RIGHT_PANEL_WIDTH: f32 = 380.0;
 /// Background of the 3D view area while no image is available.
 const VIEW_BACKGROUND: egui::Color32 = egui::Color32::from_rgb(30, 32, 36);
+/// Camera rotation per point of mouse drag (rad).
+const ORBIT_RAD_PER_POINT: f64 = 0.008;
+/// Logarithmic zoom per point of scroll (one wheel notch is about 50 points: ×1.13).
+const ZOOM_PER_POINT: f64 = 0.0025;
 /// Number of times at which the run is drawn to find its bounds for "fit".
 pub const FIT_SAMPLES: usize = 24;
 
@@ -266,16 +270,16 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario
     let d = resp.drag_delta();
     if d != egui::Vec2::ZERO {
         if resp.dragged_by(egui::PointerButton::Primary) {
-            app.camera.orbit(d.x as f64, d.y as f64);
+            app.camera.orbit(-f64::from(d.x) * ORBIT_RAD_PER_POINT, f64::from(d.y) * ORBIT_RAD_PER_POINT);
         } else if resp.dragged_by(egui::PointerButton::Secondary) || resp.dragged_by(egui::PointerButton::Middle) {
             app.follow = false;
-            app.camera.pan(d.x as f64, d.y as f64, rect.height() as f64);
+            app.camera.pan(f64::from(d.x), f64::from(d.y), f64::from(rect.height()));
         }
     }
     if resp.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
         if scroll != 0.0 {
-            app.camera.zoom(scroll as f64);
+            app.camera.zoom((f64::from(scroll) * ZOOM_PER_POINT).exp());
         }
     }
 
