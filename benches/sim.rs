@@ -1,1 +1,89 @@
-fn main() {}
+//! Simulation speed: `nhsim run` of the parking scene (target ≤ 5 ms for 10 s at dt = 1 ms) and
+//! re-simulation after a parameter change for every scene (target ≤ 16 ms, one frame).
+//!
+//! Prints the medians the foundation issue names, then runs the criterion groups.
+
+use criterion::{criterion_group, Criterion};
+use nhsim::scene::{list_scenes, load_file};
+use nhsim::sim::params::{ParamMeta, ParamVisitor};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn scenes_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+/// Median wall time of `f` over `n` runs, in milliseconds.
+fn median_ms(n: usize, mut f: impl FnMut()) -> f64 {
+    let mut v: Vec<f64> = (0..n)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[n / 2]
+}
+
+/// Moves the first non-`sim` real parameter by 0.1 % of its value, as a dragged slider would.
+struct Nudge {
+    sign: f64,
+    done: bool,
+}
+
+impl ParamVisitor for Nudge {
+    fn real(&mut self, meta: ParamMeta<'_>, value: &mut f64) {
+        if !self.done && meta.name != "dt" && meta.name != "duration" {
+            let next = *value * (1.0 + self.sign * 1e-3);
+            if meta.accepts(next) {
+                *value = next;
+                self.done = true;
+            }
+        }
+    }
+    fn integer(&mut self, _: ParamMeta<'_>, _: &mut usize) {}
+    fn choice(&mut self, _: ParamMeta<'_>, _: &[&str], _: &mut String) {}
+    fn flag(&mut self, _: ParamMeta<'_>, _: &mut bool) {}
+}
+
+fn print_figures() {
+    let mut parking = load_file(&scenes_dir().join("ch3_parallel_parking.toml"), &[]).expect("parking scene loads");
+    let ms = median_ms(31, || parking.scenario.simulate().expect("simulates"));
+    println!("FIGURE parking run (10 s, dt = 1 ms): {ms:.3} ms median (target <= 5 ms)");
+    for path in list_scenes(&scenes_dir()) {
+        let mut s = load_file(&path, &[]).expect("scene loads");
+        // A parameter change as the panel makes it: nudge the first scenario parameter, re-simulate.
+        let mut k = 0u32;
+        let ms = median_ms(21, || {
+            k += 1;
+            s.scenario.params().visit(&mut Nudge { sign: if k % 2 == 0 { 1.0 } else { -1.0 }, done: false });
+            s.scenario.simulate().expect("simulates");
+        });
+        println!(
+            "FIGURE re-simulate {}: {ms:.3} ms median (target <= 16 ms)",
+            path.file_stem().unwrap_or_default().to_string_lossy()
+        );
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    for path in list_scenes(&scenes_dir()) {
+        let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let mut s = load_file(&path, &[]).expect("scene loads");
+        c.bench_function(&format!("simulate/{name}"), |b| b.iter(|| black_box(s.scenario.simulate())));
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20);
+    targets = bench
+}
+
+fn main() {
+    print_figures();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -1,2 +1,288 @@
-//! The `nhsim` command line.
-fn main() {}
+//! The `nhsim` command line: `view`, `record`, `run`, `list`.
+//!
+//! Exit codes: 0 ok, 2 bad input (scene, flag, value), 1 any other failure. Every error is one
+//! line on stderr.
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use nhsim::scene::{self, LoadedScene, SceneError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Interactive simulator and teaching tool for the control of nonholonomic systems.
+#[derive(Debug, Parser)]
+#[command(name = "nhsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Open the app on a scene.
+    View {
+        /// Scene file, or a scene name from scenes/ (e.g. ch2_lie_bracket).
+        scene: String,
+        /// Override a scene value: PATH=VALUE (TOML syntax), e.g. --set lie_bracket.epsilon=0.3.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Render a scene headless to PNG frames (DIR/frame_00000.png, ...).
+    Record {
+        /// Scene file or name.
+        scene: String,
+        /// Output directory (created when missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames per second of scene time.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Seconds of scene time to record (default: the scene's horizon).
+        #[arg(long, conflicts_with = "frames")]
+        duration: Option<f64>,
+        /// Number of frames to record.
+        #[arg(long)]
+        frames: Option<usize>,
+        /// Frame size WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Include the egui panels in the frames.
+        #[arg(long)]
+        ui: bool,
+        /// Override a scene value: PATH=VALUE.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Simulate a scene without rendering; print a summary, write CSV and JSON.
+    Run {
+        /// Scene file or name.
+        scene: String,
+        /// Horizon in seconds (same as --set sim.duration=S).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Write the time series as CSV ("-" for stdout).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write the results as JSON ("-" for stdout).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Override a scene value: PATH=VALUE.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// List the scenes shipped in scenes/.
+    List,
+}
+
+/// A failure with its exit code.
+enum Failure {
+    /// Bad input: exit 2.
+    Input(String),
+    /// Anything else: exit 1.
+    Other(String),
+}
+
+impl From<SceneError> for Failure {
+    fn from(e: SceneError) -> Self {
+        Failure::Input(e.to_string())
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(e: anyhow::Error) -> Self {
+        Failure::Other(format!("{e:#}"))
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WIDTHxHEIGHT, e.g. 1280x720, got `{s}`"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|n| (16..=8192).contains(n));
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!("expected WIDTHxHEIGHT with each side in 16..=8192, got `{s}`")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match dispatch(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(m)) => {
+            eprintln!("nhsim: {m}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Other(m)) => {
+            eprintln!("nhsim: {m}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn load(scene_arg: &str, set: &[String]) -> Result<LoadedScene, Failure> {
+    let path = scene::resolve_scene_arg(scene_arg);
+    Ok(scene::load_file(&path, set)?)
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, Failure> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Failure::Input(format!("--{name}: expected a positive number, got {v}")))
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        None => open_app(None, Vec::new()),
+        Some(Command::View { scene, set }) => {
+            let path = scene::resolve_scene_arg(&scene);
+            // Validate before opening a window, so that bad input is exit 2 with a message.
+            scene::load_file(&path, &set)?;
+            open_app(Some(path), set)
+        }
+        Some(Command::List) => {
+            for p in scene::list_scenes(&scene::default_scene_dir()) {
+                println!("{}", p.display());
+            }
+            Ok(())
+        }
+        Some(Command::Run { scene, duration, csv, json, mut set }) => {
+            if let Some(d) = duration {
+                set.push(format!("sim.duration={}", positive("duration", d)?));
+            }
+            let loaded = load(&scene, &set)?;
+            run_outputs(&loaded, csv.as_deref(), json.as_deref())
+        }
+        Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
+            positive("fps", fps)?;
+            if let Some(d) = duration {
+                positive("duration", d)?;
+            }
+            if frames == Some(0) {
+                return Err(Failure::Input("--frames: expected at least 1".into()));
+            }
+            let mut loaded = load(&scene, &set)?;
+            record(&mut loaded, out, fps, duration, frames, size, ui)
+        }
+    }
+}
+
+/// The `run --json` object: scenario, duration, steps, final_state, then the scenario's results.
+pub fn summary_json(loaded: &LoadedScene) -> serde_json::Value {
+    let sc = &loaded.scenario;
+    let mut m = serde_json::Map::new();
+    m.insert("scenario".into(), serde_json::json!(sc.kind()));
+    m.insert("scene".into(), serde_json::json!(loaded.name));
+    m.insert("duration".into(), serde_json::json!(sc.duration()));
+    m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
+    m.insert("final_state".into(), serde_json::json!(sc.final_state()));
+    for (k, v) in sc.results() {
+        m.insert(k, v);
+    }
+    serde_json::Value::Object(m)
+}
+
+fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) -> Result<(), Failure> {
+    let sc = &loaded.scenario;
+    if let Some(path) = csv {
+        let mut buf = Vec::new();
+        sc.run().write_csv(&mut buf).context("formatting CSV")?;
+        write_output(path, &buf)?;
+    }
+    let summary = summary_json(loaded);
+    if let Some(path) = json {
+        let mut text = serde_json::to_vec_pretty(&summary).context("formatting JSON")?;
+        text.push(b'\n');
+        write_output(path, &text)?;
+    }
+    if csv.is_none() && json.is_none() {
+        println!("{} — {}", loaded.name, sc.title());
+        println!("  steps {}  duration {} s", sc.run().len().saturating_sub(1), sc.duration());
+        for q in sc.quantities() {
+            println!("  {}: {}", q.name, q.value);
+        }
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` (or stdout for "-") through a temporary file and a rename, so that a
+/// failed write never leaves a half-written file.
+fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    if path == Path::new("-") {
+        std::io::stdout().write_all(bytes).context("writing to stdout")?;
+        return Ok(());
+    }
+    let file_name = path.file_name().ok_or_else(|| Failure::Input(format!("{}: not a file path", path.display())))?;
+    let tmp = path.with_file_name(format!(".{}.tmp", file_name.to_string_lossy()));
+    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Failure::Other(format!("{}: cannot write: {e}", path.display())));
+    }
+    Ok(())
+}
+
+#[cfg(feature = "app")]
+fn open_app(scene: Option<PathBuf>, set: Vec<String>) -> Result<(), Failure> {
+    if !nhsim::app::has_display() {
+        return Err(Failure::Other(
+            "no display found (DISPLAY and WAYLAND_DISPLAY are unset); record frames headless instead: \
+             nhsim record ch3_parallel_parking --out frames"
+                .into(),
+        ));
+    }
+    nhsim::app::run_app(scene, set)?;
+    Ok(())
+}
+
+#[cfg(not(feature = "app"))]
+fn open_app(_scene: Option<PathBuf>, _set: Vec<String>) -> Result<(), Failure> {
+    Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim run`".into()))
+}
+
+#[cfg(feature = "app")]
+fn record(
+    loaded: &mut LoadedScene,
+    out: PathBuf,
+    fps: f64,
+    duration: Option<f64>,
+    frames: Option<usize>,
+    size: (u32, u32),
+    ui: bool,
+) -> Result<(), Failure> {
+    use std::io::IsTerminal;
+    let opts = nhsim::record::RecordOptions {
+        out_dir: out,
+        fps,
+        duration,
+        frames,
+        width: size.0,
+        height: size.1,
+        ui,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let s = nhsim::record::record(loaded, &opts).map_err(|e| Failure::Other(e.to_string()))?;
+    eprintln!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
+    Ok(())
+}
+
+#[cfg(not(feature = "app"))]
+fn record(
+    _loaded: &mut LoadedScene,
+    _out: PathBuf,
+    _fps: f64,
+    _duration: Option<f64>,
+    _frames: Option<usize>,
+    _size: (u32, u32),
+    _ui: bool,
+) -> Result<(), Failure> {
+    Err(Failure::Other("this nhsim was built without the `app` feature; `record` needs it".into()))
+}

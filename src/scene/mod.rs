@@ -1,1 +1,225 @@
-//! Scene files: TOML -> validated configuration -> a [`crate::sim::scenario::Scenario`].
+//! Scene files: TOML -> validated configuration -> a simulated [`Scenario`].
+//!
+//! A scene is one TOML file in `scenes/`. Its top level names the scenario family and carries the
+//! `[sim]` table (`dt`, `duration`); the rest are the scenario's own tables, deserialised straight
+//! into the scenario's `pub` parameter structs. Unknown keys are rejected, every value is checked
+//! against the range its parameter declares ([`crate::sim::params::Tunable`]), and every error
+//! names the file, line and column, the field, and what was expected.
+//!
+//! `--set PATH=VALUE` overrides ([`apply_override`]) edit the parsed document before it is
+//! deserialised; an error in an overridden field names the `--set` argument instead of a line.
+
+mod overrides;
+mod registry;
+mod spans;
+
+pub use overrides::apply_override;
+pub use registry::{scenario_kinds, SceneConfig};
+
+use crate::sim::scenario::Scenario;
+use crate::sim::SimError;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Where an error points: a place in a file, or a `--set` argument.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    /// `file:line:col` (1-based).
+    File {
+        /// File name as given.
+        file: String,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        col: usize,
+    },
+    /// The file as a whole (no better location is known).
+    WholeFile(String),
+    /// A `--set` argument.
+    Override(String),
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Origin::File { file, line, col } => write!(f, "{file}:{line}:{col}"),
+            Origin::WholeFile(file) => write!(f, "{file}"),
+            Origin::Override(arg) => write!(f, "--set {arg}"),
+        }
+    }
+}
+
+/// Why a scene could not be loaded. The `Display` text is one line, fit for stderr.
+#[derive(Debug, Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scene file: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML.
+    #[error("{origin}: invalid TOML: {message}")]
+    Syntax {
+        /// Where.
+        origin: Origin,
+        /// The parser's message.
+        message: String,
+    },
+    /// A field is missing, unknown, of the wrong type or out of range.
+    #[error("{origin}: field `{field}`: {message}")]
+    Field {
+        /// Where.
+        origin: Origin,
+        /// Dotted path of the field (`lie_bracket.epsilon`, `obstacles.0.xp`).
+        field: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A `--set` argument is malformed or names a path that cannot be set.
+    #[error("--set {arg}: {message}")]
+    Override {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A loaded, validated and simulated scene.
+pub struct LoadedScene {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// The file stem (`ch2_lie_bracket`).
+    pub name: String,
+    /// The scenario, already simulated over its horizon.
+    pub scenario: Box<dyn Scenario>,
+    /// The resolved scene (the file with every `--set` applied) as TOML text: written beside
+    /// recordings so that they can be reproduced.
+    pub resolved: String,
+}
+
+impl std::fmt::Debug for LoadedScene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LoadedScene").field("path", &self.path).field("name", &self.name).finish_non_exhaustive()
+    }
+}
+
+/// Loads, validates and simulates the scene file at `path`, with `--set` overrides applied.
+pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
+    let mut scene = load_str(&text, &path.display().to_string(), overrides)?;
+    scene.path = path.to_path_buf();
+    scene.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Ok(scene)
+}
+
+/// Loads a scene from TOML text; `file` names it in error messages.
+pub fn load_str(text: &str, file: &str, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    let spans = spans::SpanIndex::parse(text, file)?;
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| SceneError::Syntax {
+        origin: spans.origin_of_range(e.span()),
+        message: e.message().trim().to_string(),
+    })?;
+    let mut overridden: Vec<(String, String)> = Vec::new();
+    for arg in overrides {
+        let path = apply_override(&mut doc, arg)?;
+        overridden.push((path, arg.clone()));
+    }
+    let locate = |field: &str| -> Origin {
+        // The most specific override that covers the field wins; otherwise the file position.
+        if let Some((_, arg)) = overridden
+            .iter()
+            .filter(|(p, _)| field == p || field.starts_with(&format!("{p}.")) || p.starts_with(&format!("{field}.")))
+            .last()
+        {
+            return Origin::Override(arg.clone());
+        }
+        spans.origin_of_field(field)
+    };
+    let kind = match doc.get("scenario") {
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(other) => {
+            return Err(SceneError::Field {
+                origin: locate("scenario"),
+                field: "scenario".into(),
+                message: format!(
+                    "expected a string, one of {}, got {}",
+                    registry::kinds_in_words(),
+                    other.type_str()
+                ),
+            })
+        }
+        None => {
+            return Err(SceneError::Field {
+                origin: Origin::WholeFile(file.to_string()),
+                field: "scenario".into(),
+                message: format!("missing; expected one of {}", registry::kinds_in_words()),
+            })
+        }
+    };
+    let scenario = registry::build(&kind, &doc, &locate)?;
+    let resolved = toml::to_string_pretty(&doc).unwrap_or_else(|_| text.to_string());
+    Ok(LoadedScene { path: PathBuf::from(file), name: file.to_string(), scenario, resolved })
+}
+
+/// Turns a core error raised while building or simulating into a scene error at its field.
+pub(crate) fn sim_error(e: SimError, locate: &dyn Fn(&str) -> Origin, default_field: &str) -> SceneError {
+    match e {
+        SimError::InvalidParameter { name, expected, got } => {
+            SceneError::Field { origin: locate(&name), field: name, message: format!("expected {expected}, got {got}") }
+        }
+        other => SceneError::Field {
+            origin: locate(default_field),
+            field: default_field.to_string(),
+            message: other.to_string(),
+        },
+    }
+}
+
+/// The scene files in `dir` (`*.toml`), sorted by name.
+pub fn list_scenes(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// `./scenes` when it exists, otherwise the `scenes/` folder of the source tree.
+pub fn default_scene_dir() -> PathBuf {
+    let local = PathBuf::from("scenes");
+    if local.is_dir() {
+        return local;
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+/// The scene the app opens when none is named.
+pub fn default_scene() -> PathBuf {
+    default_scene_dir().join("ch3_parallel_parking.toml")
+}
+
+/// Resolves a scene argument: a path as given, or a bare name looked up in [`default_scene_dir`]
+/// (with or without `.toml`).
+pub fn resolve_scene_arg(arg: &str) -> PathBuf {
+    let p = PathBuf::from(arg);
+    if p.exists() {
+        return p;
+    }
+    let dir = default_scene_dir();
+    let with_ext = if arg.ends_with(".toml") { arg.to_string() } else { format!("{arg}.toml") };
+    let candidate = dir.join(with_ext);
+    if candidate.exists() {
+        candidate
+    } else {
+        p
+    }
+}

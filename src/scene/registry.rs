@@ -1,0 +1,70 @@
+//! The scenario families a scene may name, and the generic load path they share.
+
+use super::{sim_error, Origin, SceneError};
+use crate::sim::params::check_ranges;
+use crate::sim::scenario::{lie_bracket, parking, Scenario};
+use crate::sim::SimError;
+use serde::de::DeserializeOwned;
+
+/// A scene file's whole content for one scenario family, deserialised from TOML.
+///
+/// Implementors are `#[serde(deny_unknown_fields)]` structs holding `scenario`, `title`, `[sim]`
+/// and the family's own parameter structs.
+pub trait SceneConfig: DeserializeOwned {
+    /// The value of the scene's top-level `scenario` key.
+    const KIND: &'static str;
+    /// Checks what the per-field ranges cannot (lengths, orderings) and builds the scenario
+    /// (not yet simulated). Errors name the dotted field.
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError>;
+}
+
+/// The scenario families, as scene files name them.
+pub fn scenario_kinds() -> &'static [&'static str] {
+    &[lie_bracket::LieBracketScene::KIND, parking::ParkingScene::KIND]
+}
+
+pub(super) fn kinds_in_words() -> String {
+    scenario_kinds().iter().map(|k| format!("\"{k}\"")).collect::<Vec<_>>().join(", ")
+}
+
+/// Builds and simulates the scenario of family `kind` from a parsed document.
+pub(super) fn build(
+    kind: &str,
+    doc: &toml::Table,
+    locate: &dyn Fn(&str) -> Origin,
+) -> Result<Box<dyn Scenario>, SceneError> {
+    match kind {
+        lie_bracket::LieBracketScene::KIND => build_as::<lie_bracket::LieBracketScene>(doc, locate),
+        parking::ParkingScene::KIND => build_as::<parking::ParkingScene>(doc, locate),
+        other => Err(SceneError::Field {
+            origin: locate("scenario"),
+            field: "scenario".into(),
+            message: format!("unknown scenario \"{other}\"; expected one of {}", kinds_in_words()),
+        }),
+    }
+}
+
+fn build_as<C: SceneConfig>(doc: &toml::Table, locate: &dyn Fn(&str) -> Origin) -> Result<Box<dyn Scenario>, SceneError> {
+    let value = toml::Value::Table(doc.clone());
+    let cfg: C = serde_path_to_error::deserialize(value).map_err(|e| {
+        let mut field = e.path().to_string();
+        let message = e.inner().to_string();
+        if field == "." {
+            field.clear();
+        }
+        // An unknown key: point at the key itself.
+        if let Some(name) = message.strip_prefix("unknown field `").and_then(|r| r.split('`').next()) {
+            if !field.ends_with(name) {
+                field = if field.is_empty() { name.to_string() } else { format!("{field}.{name}") };
+            }
+        }
+        let shown = if field.is_empty() { "(top level)".to_string() } else { field.clone() };
+        SceneError::Field { origin: locate(&field), field: shown, message }
+    })?;
+    let mut scenario = cfg.into_scenario().map_err(|e| sim_error(e, locate, "scenario"))?;
+    if let Some((field, expected, got)) = check_ranges(scenario.params()).into_iter().next() {
+        return Err(SceneError::Field { origin: locate(&field), field, message: format!("expected {expected}, got {got}") });
+    }
+    scenario.simulate().map_err(|e| sim_error(e, locate, "scenario"))?;
+    Ok(scenario)
+}

@@ -1,0 +1,430 @@
+//! The Lie-bracket motion of section 2.2 / Fig. 2.1, shown on the unicycle and the car.
+//!
+//! Each vehicle flows along g1, g2, −g1, −g2 for ε seconds each (one cycle); the net displacement
+//! after a cycle is ε²[g1, g2] + O(ε³) by (2.2.1). With `repeat`, cycles follow each other over the
+//! whole horizon so that the sideways creep (unicycle) and the rotation (car) accumulate visibly.
+
+use crate::scene::SceneConfig;
+use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
+use crate::sim::math::expr::{eval_vec, ExprVec};
+use crate::sim::math::lie::{bracket_motion, check_1_1_3, closure_rank, frobenius_nonholonomic};
+use crate::sim::model::car::{Car, Drive};
+use crate::sim::model::unicycle::Unicycle;
+use crate::sim::model::ControlAffine;
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::scenario::{check_sim, PlotSpec, Quantity, Scenario, SimSettings};
+use crate::sim::SimError;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the Lie-bracket scene (`[lie_bracket]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LieBracketParams {
+    /// Flow time ε of each of the four legs (s). The net displacement grows like ε².
+    pub epsilon: f64,
+    /// Wheelbase l of the car (m). The car's bracket [g1, g2] turns it by −ε²/(l cos²φ).
+    pub wheelbase: f64,
+    /// Unicycle start (x m, y m, θ rad).
+    pub unicycle_start: [f64; 3],
+    /// Car start (x m, y m, θ rad, φ rad).
+    pub car_start: [f64; 4],
+    /// Repeat the cycle over the whole horizon (true) or run one cycle and rest (false).
+    pub repeat: bool,
+}
+
+impl Default for LieBracketParams {
+    fn default() -> Self {
+        LieBracketParams {
+            epsilon: 0.5,
+            wheelbase: 1.0,
+            unicycle_start: [0.0, 0.0, 0.0],
+            car_start: [0.0, 3.0, 0.0, 0.0],
+            repeat: true,
+        }
+    }
+}
+
+/// The scene file of the Lie-bracket scenario.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LieBracketScene {
+    /// Always `"lie_bracket"`.
+    pub scenario: String,
+    /// Optional window title.
+    #[serde(default)]
+    pub title: Option<String>,
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// The scenario's parameters.
+    #[serde(default)]
+    pub lie_bracket: LieBracketParams,
+}
+
+impl SceneConfig for LieBracketScene {
+    const KIND: &'static str = "lie_bracket";
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
+        Ok(Box::new(LieBracket::new(self.sim, self.lie_bracket, self.title)))
+    }
+}
+
+/// What one vehicle did in the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleOutcome {
+    /// `"unicycle"` or `"car"`.
+    pub name: &'static str,
+    /// q(4ε) − q(0) over the first cycle.
+    pub net_displacement: Vec<f64>,
+    /// ε²[g1, g2](q(0)), the prediction of (2.2.1).
+    pub bracket_prediction: Vec<f64>,
+    /// Rank of the involutive closure at the start (Theorem 1).
+    pub closure_rank: usize,
+    /// Degree of nonholonomy at the start.
+    pub degree_of_nonholonomy: Option<usize>,
+    /// Whether the exactness test (1.1.3) holds at the start.
+    pub test_1_1_3_holds: bool,
+    /// Nonholonomic by Frobenius (closure rank larger than the number of fields).
+    pub nonholonomic: bool,
+}
+
+/// The Lie-bracket scenario: a unicycle and a car performing the four-flow cycle of Fig. 2.1.
+#[derive(Debug, Clone)]
+pub struct LieBracket {
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// Parameters.
+    pub params: LieBracketParams,
+    title: Option<String>,
+    run: Run,
+    outcomes: Vec<VehicleOutcome>,
+}
+
+/// Inputs (v1, v2) of leg `k` of the cycle: g1, g2, −g1, −g2.
+fn leg_inputs(k: usize) -> [f64; 2] {
+    match k % 4 {
+        0 => [1.0, 0.0],
+        1 => [0.0, 1.0],
+        2 => [-1.0, 0.0],
+        _ => [0.0, -1.0],
+    }
+}
+
+impl LieBracket {
+    /// A scenario from its settings (not yet simulated).
+    pub fn new(sim: SimSettings, params: LieBracketParams, title: Option<String>) -> Self {
+        LieBracket { sim, params, title, run: Run::default(), outcomes: Vec::new() }
+    }
+
+    /// What each vehicle did (after [`Scenario::simulate`]).
+    pub fn outcomes(&self) -> &[VehicleOutcome] {
+        &self.outcomes
+    }
+
+    fn car(&self) -> Car {
+        Car { wheelbase: self.params.wheelbase, drive: Drive::Rear }
+    }
+
+    /// Runs the cycles for one vehicle: times and states on the cycle's own grid, held to the end.
+    fn vehicle_path(
+        &self,
+        fields: &[ExprVec],
+        q0: &[f64],
+        cycles: usize,
+    ) -> Result<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>, Vec<f64>), SimError> {
+        let eps = self.params.epsilon;
+        let mut t_all: Vec<f64> = Vec::new();
+        let mut q_all: Vec<Vec<f64>> = Vec::new();
+        let mut q = q0.to_vec();
+        let mut first: Option<(Vec<f64>, Vec<f64>)> = None;
+        for c in 0..cycles {
+            let m = bracket_motion(&fields[0], &fields[1], &q, eps, self.sim.dt)?;
+            let t_off = c as f64 * 4.0 * eps;
+            let skip = usize::from(c > 0);
+            for (t, p) in m.t.iter().zip(&m.path).skip(skip) {
+                t_all.push(t_off + t);
+                q_all.push(p.clone());
+            }
+            if first.is_none() {
+                first = Some((m.net_displacement.clone(), m.prediction.clone()));
+            }
+            if let Some(last) = m.path.last() {
+                q = last.clone();
+            }
+        }
+        let (net, pred) = first.unwrap_or_default();
+        Ok((t_all, q_all, net, pred))
+    }
+
+    fn start_outcome(
+        name: &'static str,
+        sys: &dyn ControlAffine,
+        q0: &[f64],
+        net: Vec<f64>,
+        pred: Vec<f64>,
+    ) -> VehicleOutcome {
+        let fields = sys.fields();
+        let closure = closure_rank(&fields, q0, q0.len());
+        let integrable = check_1_1_3(&sys.constraints(), q0);
+        VehicleOutcome {
+            name,
+            net_displacement: net,
+            bracket_prediction: pred,
+            closure_rank: closure.rank,
+            degree_of_nonholonomy: closure.degree_of_nonholonomy,
+            test_1_1_3_holds: integrable.holds,
+            nonholonomic: frobenius_nonholonomic(&fields, q0),
+        }
+    }
+
+    fn state_at(&self, prefix: &str, names: &[&str], t: f64) -> Vec<f64> {
+        names.iter().map(|n| self.run.value_at(&format!("{prefix}.{n}"), t).unwrap_or(f64::NAN)).collect()
+    }
+
+    fn trail(&self, prefix: &str, t: f64) -> Vec<DVec3> {
+        let (Some(x), Some(y)) = (self.run.signal(&format!("{prefix}.x")), self.run.signal(&format!("{prefix}.y")))
+        else {
+            return Vec::new();
+        };
+        let end = self.run.index_at(t) + 1;
+        let stride = (end / 2000).max(1);
+        let mut pts: Vec<DVec3> =
+            (0..end).step_by(stride).map(|i| DVec3::new(x.values[i], y.values[i], 0.02)).collect();
+        if let (Some(&lx), Some(&ly)) = (x.values.get(end - 1), y.values.get(end - 1)) {
+            pts.push(DVec3::new(lx, ly, 0.02));
+        }
+        pts
+    }
+}
+
+const UNICYCLE_STATES: [&str; 3] = ["x", "y", "theta"];
+const CAR_STATES: [&str; 4] = ["x", "y", "theta", "phi"];
+
+impl Tunable for LieBracket {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        self.sim.visit(v);
+        let p = &mut self.params;
+        v.begin_group("lie_bracket");
+        v.real(ParamMeta::positive("epsilon", "s", 0.0, 1.5, "flow time of each leg g1, g2, -g1, -g2"), &mut p.epsilon);
+        v.real(ParamMeta::positive("wheelbase", "m", 0.0, 10.0, "car wheelbase l"), &mut p.wheelbase);
+        v.real(ParamMeta::new("unicycle_start.2", "rad", -1.5, 1.5, "unicycle start heading θ"), &mut p.unicycle_start[2]);
+        v.real(ParamMeta::new("car_start.2", "rad", -1.5, 1.5, "car start heading θ"), &mut p.car_start[2]);
+        v.real(ParamMeta::new("car_start.3", "rad", -1.2, 1.2, "car start steering angle φ"), &mut p.car_start[3]);
+        v.flag(ParamMeta::new("repeat", "", 0.0, 1.0, "repeat the cycle over the horizon"), &mut p.repeat);
+        v.end_group();
+    }
+}
+
+impl Scenario for LieBracket {
+    fn kind(&self) -> &'static str {
+        LieBracketScene::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "Lie-bracket motion (section 2.2, Fig. 2.1)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        check_sim(&self.sim)?;
+        let p = self.params.clone();
+        let all_finite = p.unicycle_start.iter().chain(&p.car_start).all(|v| v.is_finite());
+        if !all_finite {
+            return Err(SimError::invalid("lie_bracket.unicycle_start", "finite numbers", "a non-finite value"));
+        }
+        let cycle = 4.0 * p.epsilon;
+        if cycle > self.sim.duration + 1e-12 {
+            return Err(SimError::invalid(
+                "lie_bracket.epsilon",
+                &format!("at most sim.duration / 4 = {} s (one cycle must fit the horizon)", self.sim.duration / 4.0),
+                p.epsilon,
+            ));
+        }
+        let cycles = if p.repeat { ((self.sim.duration + 1e-9) / cycle).floor() as usize } else { 1 };
+        let uni = Unicycle;
+        let car = self.car();
+        let (t_u, q_u, net_u, pred_u) = self.vehicle_path(&uni.fields(), &p.unicycle_start, cycles)?;
+        let (_, q_c, net_c, pred_c) = self.vehicle_path(&car.fields(), &p.car_start, cycles)?;
+
+        let mut names: Vec<String> = Vec::new();
+        names.extend(UNICYCLE_STATES.iter().map(|n| format!("unicycle.{n}")));
+        names.extend(CAR_STATES.iter().map(|n| format!("car.{n}")));
+        let mut groups = vec!["state"; names.len()];
+        for n in ["unicycle.v1", "unicycle.v2", "car.v1", "car.v2"] {
+            names.push(n.to_string());
+            groups.push("input");
+        }
+        let mut run = Run::with_signals(names.iter().map(|s| s.as_str()).zip(groups));
+        let dt = self.sim.dt;
+        let mut row = Vec::with_capacity(names.len());
+        let n_moving = t_u.len();
+        for k in 0..n_moving {
+            let t = t_u[k];
+            row.clear();
+            row.extend_from_slice(&q_u[k]);
+            row.extend_from_slice(&q_c[k.min(q_c.len() - 1)]);
+            // Inputs of the leg the interval (t, t + dt] belongs to; zero at rest.
+            let leg = if k + 1 < n_moving { ((t + 0.5 * dt.min(p.epsilon)) / p.epsilon).floor() as usize } else { 4 * cycles };
+            let u = if leg < 4 * cycles { leg_inputs(leg) } else { [0.0, 0.0] };
+            row.extend_from_slice(&[u[0], u[1], u[0], u[1]]);
+            run.push(t, &row);
+        }
+        // Rest until the end of the horizon.
+        let (last_u, last_c) = (q_u[n_moving - 1].clone(), q_c[q_c.len() - 1].clone());
+        let mut t = t_u[n_moving - 1];
+        while t + dt <= self.sim.duration + 1e-9 {
+            t += dt;
+            row.clear();
+            row.extend_from_slice(&last_u);
+            row.extend_from_slice(&last_c);
+            row.extend_from_slice(&[0.0; 4]);
+            run.push(t, &row);
+        }
+        if let Some((what, t)) = run.first_non_finite() {
+            return Err(SimError::Diverged { t, what });
+        }
+        self.outcomes = vec![
+            Self::start_outcome("unicycle", &uni, &p.unicycle_start, net_u, pred_u),
+            Self::start_outcome("car", &car, &p.car_start, net_c, pred_c),
+        ];
+        self.run = run;
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.sim.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        out.clear();
+        let p = &self.params;
+        let (cu, cc) = ([p.unicycle_start[0], p.unicycle_start[1]], [p.car_start[0], p.car_start[1]]);
+        let center = [(cu[0] + cc[0]) / 2.0, (cu[1] + cc[1]) / 2.0];
+        out.surfaces.push(Surface::Ground { center, half_extent: 6.0, spacing: 0.5 });
+        if self.run.is_empty() {
+            return;
+        }
+        let qu = self.state_at("unicycle", &UNICYCLE_STATES, t);
+        let qc = self.state_at("car", &CAR_STATES, t);
+        out.lines.push(Polyline { points: self.trail("unicycle", t), color: palette::BLUE, width: 2.0, dashed: false });
+        out.lines.push(Polyline { points: self.trail("car", t), color: palette::ORANGE, width: 2.0, dashed: false });
+        out.glyphs.push(Glyph {
+            kind: GlyphKind::Unicycle { radius: 0.25 },
+            p_in_world: DVec3::new(qu[0], qu[1], 0.0),
+            world_from_body: yaw(qu[2]),
+            color: palette::BLUE,
+        });
+        out.glyphs.push(Glyph {
+            kind: GlyphKind::Car { wheelbase: p.wheelbase, steer: qc[3] },
+            p_in_world: DVec3::new(qc[0], qc[1], 0.0),
+            world_from_body: yaw(qc[2]),
+            color: palette::ORANGE,
+        });
+        // The bracket direction predicted by (2.2.1) at each start, drawn ×4 for visibility.
+        for o in &self.outcomes {
+            let start = if o.name == "unicycle" { cu } else { cc };
+            let (dx, dy) = (o.bracket_prediction.first().copied().unwrap_or(0.0), o.bracket_prediction.get(1).copied().unwrap_or(0.0));
+            if dx.hypot(dy) > 1e-9 {
+                let a = DVec3::new(start[0], start[1], 0.05);
+                out.lines.push(Polyline { points: vec![a, a + DVec3::new(4.0 * dx, 4.0 * dy, 0.0)], color: palette::RED, width: 3.0, dashed: true });
+            }
+            out.labels.push(Label {
+                p_in_world: DVec3::new(start[0], start[1] - 0.6, 0.0),
+                text: o.name.to_string(),
+                color: palette::BLACK,
+            });
+        }
+        out.focus = Some(DVec3::new(center[0], center[1], 0.0));
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        vec![
+            PlotSpec::time("Unicycle state", "x, y (m), θ (rad)", &["unicycle.x", "unicycle.y", "unicycle.theta"]),
+            PlotSpec::time("Car state", "x, y (m), θ, φ (rad)", &["car.x", "car.y", "car.theta", "car.phi"]),
+            PlotSpec::time("Inputs", "v1, v2", &["unicycle.v1", "unicycle.v2"]),
+            PlotSpec {
+                title: "Paths".into(),
+                y_label: "y (m)".into(),
+                signals: Vec::new(),
+                xy: vec![("unicycle.x".into(), "unicycle.y".into()), ("car.x".into(), "car.y".into())],
+            },
+        ]
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let eps = self.params.epsilon;
+        let mut q = vec![Quantity::new("ε", format!("{eps} s"))];
+        for o in &self.outcomes {
+            let err: f64 = o
+                .net_displacement
+                .iter()
+                .zip(&o.bracket_prediction)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            q.push(Quantity::new(format!("{}: (1.1.3) holds", o.name), o.test_1_1_3_holds));
+            q.push(Quantity::new(format!("{}: nonholonomic (Frobenius)", o.name), o.nonholonomic));
+            q.push(Quantity::new(
+                format!("{}: closure rank / dim", o.name),
+                format!("{} / {}", o.closure_rank, o.net_displacement.len()),
+            ));
+            if let Some(d) = o.degree_of_nonholonomy {
+                q.push(Quantity::new(format!("{}: degree of nonholonomy", o.name), d));
+            }
+            q.push(Quantity::new(format!("{}: net displacement", o.name), fmt_vec(&o.net_displacement)));
+            q.push(Quantity::new(format!("{}: ε²[g1,g2] (2.2.1)", o.name), fmt_vec(&o.bracket_prediction)));
+            q.push(Quantity::new(format!("{}: |net − ε²[g1,g2]| / ε³", o.name), format!("{:.4}", err / eps.powi(3))));
+        }
+        q
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        let t = self.sim.duration;
+        let mut v = self.state_at("unicycle", &UNICYCLE_STATES, t);
+        v.extend(self.state_at("car", &CAR_STATES, t));
+        v
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::{json, Map, Value};
+        let mut net = Map::new();
+        let mut pred = Map::new();
+        let mut info = Map::new();
+        for o in &self.outcomes {
+            net.insert(o.name.into(), json!(o.net_displacement));
+            pred.insert(o.name.into(), json!(o.bracket_prediction));
+            info.insert(
+                o.name.into(),
+                json!({
+                    "closure_rank": o.closure_rank,
+                    "degree_of_nonholonomy": o.degree_of_nonholonomy,
+                    "test_1_1_3_holds": o.test_1_1_3_holds,
+                    "nonholonomic": o.nonholonomic,
+                }),
+            );
+        }
+        let mut m = Map::new();
+        m.insert("epsilon".into(), json!(self.params.epsilon));
+        m.insert("net_displacement".into(), Value::Object(net));
+        m.insert("bracket_prediction".into(), Value::Object(pred));
+        m.insert("controllability".into(), Value::Object(info));
+        m
+    }
+}
+
+/// `[a, b, c]` with four significant decimals.
+pub(crate) fn fmt_vec(v: &[f64]) -> String {
+    format!("[{}]", v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "))
+}
+
+/// Evaluates a vehicle's vector fields at q (used by tests and the panel).
+pub fn fields_at(sys: &dyn ControlAffine, q: &[f64]) -> Vec<Vec<f64>> {
+    sys.fields().iter().map(|g| eval_vec(g, q)).collect()
+}

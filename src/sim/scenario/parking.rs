@@ -1,0 +1,350 @@
+//! Parallel parking with the open-loop methods of section 3.1, one car per method, side by side.
+//!
+//! Each car is steered in its chained form (1.3.1) of order 4 (z1 = x, z2 = tanφ/(l cos³θ),
+//! z3 = tanθ, z4 = y, section 1.3): the plan is made for the chained system and mapped back
+//! through the state and input transformations, so every car is a real car-like robot (1.2.2)
+//! moving with its own inputs (v1, v2). A car parked sideways has x_f = x_0, which the text's
+//! piecewise-constant and polynomial methods cannot do in one leg; `plan_auto` inserts a via
+//! point (see [`crate::sim::control::open_loop`]).
+
+use crate::scene::SceneConfig;
+use crate::sim::control::open_loop::{plan_auto, simulate_plan, Method, OpenLoopParams, OpenLoopPlan};
+use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
+use crate::sim::model::car::{car_from_chained, car_inputs_from_chained, chained_from_car};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::scenario::lie_bracket::fmt_vec;
+use crate::sim::scenario::{check_sim, PlotSpec, Quantity, Scenario, SimSettings};
+use crate::sim::SimError;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The car and its task (`[car]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CarTask {
+    /// Wheelbase l (m); also the "car length" the scene parks by.
+    pub wheelbase: f64,
+    /// Start (x m, y m, θ rad, φ rad), rear-axle midpoint.
+    pub start: [f64; 4],
+    /// Goal (x m, y m, θ rad, φ rad).
+    pub goal: [f64; 4],
+}
+
+impl Default for CarTask {
+    fn default() -> Self {
+        CarTask { wheelbase: 2.5, start: [0.0; 4], goal: [0.0, 2.5, 0.0, 0.0] }
+    }
+}
+
+/// The scene file of the parking scenario.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParkingScene {
+    /// Always `"parallel_parking"`.
+    pub scenario: String,
+    /// Optional window title.
+    #[serde(default)]
+    pub title: Option<String>,
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// The car and its task.
+    #[serde(default)]
+    pub car: CarTask,
+    /// Open-loop steering parameters shared by the methods.
+    #[serde(default)]
+    pub open_loop: OpenLoopParams,
+    /// Methods to compare, one car each: `"sinusoids"`, `"piecewise_constant"`, `"polynomial"`.
+    #[serde(default = "all_methods")]
+    pub methods: Vec<String>,
+}
+
+fn all_methods() -> Vec<String> {
+    ["sinusoids", "piecewise_constant", "polynomial"].iter().map(|s| s.to_string()).collect()
+}
+
+impl SceneConfig for ParkingScene {
+    const KIND: &'static str = "parallel_parking";
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
+        if self.methods.is_empty() {
+            return Err(SimError::invalid("methods", "at least one method", "an empty list"));
+        }
+        let mut methods = Vec::new();
+        for (i, m) in self.methods.iter().enumerate() {
+            let parsed = m.parse::<Method>().map_err(|_| {
+                SimError::invalid(
+                    &format!("methods.{i}"),
+                    "one of \"sinusoids\", \"piecewise_constant\", \"polynomial\"",
+                    format!("\"{m}\""),
+                )
+            })?;
+            methods.push(parsed);
+        }
+        Ok(Box::new(Parking::new(self.sim, self.car, self.open_loop, methods, self.title)))
+    }
+}
+
+/// One car's result.
+#[derive(Debug, Clone)]
+pub struct CarOutcome {
+    /// The method that steered it.
+    pub method: Method,
+    /// The plan in chained coordinates.
+    pub plan: OpenLoopPlan,
+    /// ‖q(T) − q_goal‖ at the end of the horizon (x, y in m; θ, φ in rad).
+    pub final_error: f64,
+    /// Largest |φ| along the way (rad).
+    pub max_steer: f64,
+}
+
+/// The parking scenario.
+#[derive(Debug, Clone)]
+pub struct Parking {
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// The car and its task.
+    pub car: CarTask,
+    /// Steering parameters.
+    pub open_loop: OpenLoopParams,
+    /// One car per method.
+    pub methods: Vec<Method>,
+    title: Option<String>,
+    run: Run,
+    outcomes: Vec<CarOutcome>,
+}
+
+const STATES: [&str; 4] = ["x", "y", "theta", "phi"];
+const INPUTS: [&str; 2] = ["v1", "v2"];
+
+impl Parking {
+    /// A scenario from its settings (not yet simulated).
+    pub fn new(
+        sim: SimSettings,
+        car: CarTask,
+        open_loop: OpenLoopParams,
+        methods: Vec<Method>,
+        title: Option<String>,
+    ) -> Self {
+        Parking { sim, car, open_loop, methods, title, run: Run::default(), outcomes: Vec::new() }
+    }
+
+    /// Each car's result (after [`Scenario::simulate`]).
+    pub fn outcomes(&self) -> &[CarOutcome] {
+        &self.outcomes
+    }
+
+    /// Lateral offset of car `i` in the view, so that the cars park side by side.
+    fn lane(&self, i: usize) -> f64 {
+        let span = (self.car.goal[1] - self.car.start[1]).abs();
+        -(i as f64) * (span + 2.5 * self.car.wheelbase + 2.0)
+    }
+
+    fn state_at(&self, method: Method, t: f64) -> [f64; 4] {
+        let mut q = [f64::NAN; 4];
+        for (k, n) in STATES.iter().enumerate() {
+            q[k] = self.run.value_at(&format!("{}.{n}", method.as_str()), t).unwrap_or(f64::NAN);
+        }
+        q
+    }
+}
+
+impl Tunable for Parking {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        self.sim.visit(v);
+        let c = &mut self.car;
+        v.begin_group("car");
+        v.real(ParamMeta::positive("wheelbase", "m", 0.0, 20.0, "wheelbase l (the car length parked by)"), &mut c.wheelbase);
+        v.real(ParamMeta::new("goal.0", "m", -50.0, 50.0, "goal x"), &mut c.goal[0]);
+        v.real(ParamMeta::new("goal.1", "m", -50.0, 50.0, "goal y (sideways)"), &mut c.goal[1]);
+        v.real(ParamMeta::new("goal.2", "rad", -1.4, 1.4, "goal heading θ"), &mut c.goal[2]);
+        v.end_group();
+        v.begin_group("open_loop");
+        self.open_loop.visit(v);
+        v.end_group();
+    }
+}
+
+impl Scenario for Parking {
+    fn kind(&self) -> &'static str {
+        ParkingScene::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "Parallel parking with open-loop steering (section 3.1)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        check_sim(&self.sim)?;
+        let l = self.car.wheelbase;
+        let field = |e: SimError, name: &str| match e {
+            SimError::Singular { what, at } => SimError::invalid(name, &format!("a configuration off the singular set ({what})"), at),
+            other => other,
+        };
+        let z0 = chained_from_car(self.car.start, l).map_err(|e| field(e, "car.start"))?;
+        let zf = chained_from_car(self.car.goal, l).map_err(|e| field(e, "car.goal"))?;
+        let steps = self.sim.steps();
+        let dt = self.sim.dt;
+
+        let mut names: Vec<String> = Vec::new();
+        let mut groups: Vec<&str> = Vec::new();
+        for m in &self.methods {
+            for s in STATES {
+                names.push(format!("{}.{s}", m.as_str()));
+                groups.push("state");
+            }
+        }
+        for m in &self.methods {
+            for s in INPUTS {
+                names.push(format!("{}.{s}", m.as_str()));
+                groups.push("input");
+            }
+        }
+        let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(steps + 1); names.len()];
+        let mut outcomes = Vec::new();
+        let n_m = self.methods.len();
+        for (i, &method) in self.methods.iter().enumerate() {
+            let plan = plan_auto(method, &z0, &zf, &self.open_loop)?;
+            let chained = simulate_plan(&plan, &z0, dt);
+            let mut max_steer: f64 = 0.0;
+            let mut q_end = self.car.start;
+            for k in 0..=steps {
+                let t = k as f64 * dt;
+                let z = chained.get(k).or(chained.last()).map(|z| [z[0], z[1], z[2], z[3]]).unwrap_or(z0);
+                let q = car_from_chained(z, l);
+                let u = if t < plan.duration() { plan.inputs(t) } else { [0.0, 0.0] };
+                let v = car_inputs_from_chained(q, u, l).map_err(|e| {
+                    SimError::NoSolution(format!("the {} plan passes the car's singular set at t = {t:.3} s: {e}", method.as_str()))
+                })?;
+                for s in 0..4 {
+                    columns[4 * i + s].push(q[s]);
+                }
+                columns[4 * n_m + 2 * i].push(v[0]);
+                columns[4 * n_m + 2 * i + 1].push(v[1]);
+                max_steer = max_steer.max(q[3].abs());
+                q_end = q;
+            }
+            let final_error = q_end.iter().zip(&self.car.goal).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+            outcomes.push(CarOutcome { method, plan, final_error, max_steer });
+        }
+        let mut run = Run::with_signals(names.iter().map(|s| s.as_str()).zip(groups));
+        let mut row = vec![0.0; names.len()];
+        for k in 0..=steps {
+            for (c, col) in columns.iter().enumerate() {
+                row[c] = col[k];
+            }
+            run.push(k as f64 * dt, &row);
+        }
+        if let Some((what, t)) = run.first_non_finite() {
+            return Err(SimError::Diverged { t, what });
+        }
+        self.run = run;
+        self.outcomes = outcomes;
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.sim.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        out.clear();
+        let l = self.car.wheelbase;
+        let n = self.methods.len().max(1);
+        let lo_y = self.lane(n - 1) - l;
+        let hi_y = self.car.goal[1].max(self.car.start[1]) + l;
+        let cx = (self.car.start[0] + self.car.goal[0]) / 2.0;
+        let half = ((hi_y - lo_y) / 2.0 + 2.0 * l).max(4.0 * l);
+        out.surfaces.push(Surface::Ground { center: [cx, (lo_y + hi_y) / 2.0], half_extent: half, spacing: 1.0 });
+        for (i, &m) in self.methods.iter().enumerate() {
+            let off = DVec3::new(0.0, self.lane(i), 0.0);
+            let color = palette::vehicle(i);
+            // Start ghost and goal ghost.
+            for (q, c) in [(self.car.start, palette::GREY), (self.car.goal, [0.35, 0.75, 0.40, 0.6])] {
+                out.glyphs.push(Glyph {
+                    kind: GlyphKind::Car { wheelbase: l, steer: q[3] },
+                    p_in_world: DVec3::new(q[0], q[1], -0.01) + off,
+                    world_from_body: yaw(q[2]),
+                    color: c,
+                });
+            }
+            if self.run.is_empty() {
+                continue;
+            }
+            let (Some(xs), Some(ys)) = (self.run.signal(&format!("{}.x", m.as_str())), self.run.signal(&format!("{}.y", m.as_str())))
+            else {
+                continue;
+            };
+            let end = self.run.index_at(t) + 1;
+            let stride = (xs.values.len() / 1500).max(1);
+            let trail: Vec<DVec3> = (0..end).step_by(stride).chain(std::iter::once(end - 1)).map(|k| DVec3::new(xs.values[k], ys.values[k], 0.02) + off).collect();
+            let plan: Vec<DVec3> = (0..xs.values.len()).step_by(stride).map(|k| DVec3::new(xs.values[k], ys.values[k], 0.01) + off).collect();
+            out.lines.push(Polyline { points: plan, color: [color[0], color[1], color[2], 0.45], width: 1.5, dashed: true });
+            out.lines.push(Polyline { points: trail, color, width: 2.5, dashed: false });
+            let q = self.state_at(m, t);
+            out.glyphs.push(Glyph {
+                kind: GlyphKind::Car { wheelbase: l, steer: q[3] },
+                p_in_world: DVec3::new(q[0], q[1], 0.0) + off,
+                world_from_body: yaw(q[2]),
+                color,
+            });
+            out.labels.push(Label {
+                p_in_world: DVec3::new(self.car.start[0] - 1.5 * l, self.car.start[1], 0.0) + off,
+                text: m.as_str().replace('_', " "),
+                color: palette::BLACK,
+            });
+        }
+        out.focus = Some(DVec3::new(cx, (lo_y + hi_y) / 2.0, 0.0));
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        let names = |s: &str| self.methods.iter().map(|m| format!("{}.{s}", m.as_str())).collect::<Vec<_>>();
+        let plot = |title: &str, y: &str, s: &str| PlotSpec { title: title.into(), y_label: y.into(), signals: names(s), xy: Vec::new() };
+        vec![
+            plot("y (sideways)", "y (m)", "y"),
+            plot("Heading θ", "θ (rad)", "theta"),
+            plot("Steering φ", "φ (rad)", "phi"),
+            plot("Speed v1", "v1 (m/s)", "v1"),
+            plot("Steering rate v2", "v2 (rad/s)", "v2"),
+        ]
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let mut q = vec![Quantity::new("goal", fmt_vec(&self.car.goal))];
+        for o in &self.outcomes {
+            q.push(Quantity::new(format!("{}: plan duration", o.method.as_str()), format!("{:.3} s", o.plan.duration())));
+            q.push(Quantity::new(format!("{}: final error", o.method.as_str()), format!("{:.2e}", o.final_error)));
+            q.push(Quantity::new(format!("{}: max |φ|", o.method.as_str()), format!("{:.3} rad", o.max_steer)));
+        }
+        q
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        self.methods.iter().flat_map(|&m| self.state_at(m, self.sim.duration)).collect()
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::{json, Map, Value};
+        let mut err = Map::new();
+        let mut states = Map::new();
+        let mut durations = Map::new();
+        for o in &self.outcomes {
+            err.insert(o.method.as_str().into(), json!(o.final_error));
+            states.insert(o.method.as_str().into(), json!(self.state_at(o.method, self.sim.duration)));
+            durations.insert(o.method.as_str().into(), json!(o.plan.duration()));
+        }
+        let mut m = Map::new();
+        m.insert("goal".into(), json!(self.car.goal));
+        m.insert("final_error".into(), Value::Object(err));
+        m.insert("final_states".into(), Value::Object(states));
+        m.insert("plan_duration".into(), Value::Object(durations));
+        m
+    }
+}
