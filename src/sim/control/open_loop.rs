@@ -147,7 +147,7 @@ impl FromStr for Method {
 
 /// Tuning of the open-loop planners.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct OpenLoopParams {
     /// Sinusoids: frequency ω in rad/s; every stage lasts one period `2π/ω` (larger ω: shorter,
     /// faster manoeuvre with larger `u2`).

@@ -8,7 +8,7 @@
 //! point (see [`crate::sim::control::open_loop`]).
 
 use crate::scene::SceneConfig;
-use crate::sim::control::open_loop::{plan_auto, simulate_plan, Method, OpenLoopParams, OpenLoopPlan};
+use crate::sim::control::open_loop::{plan_auto, simulate_plan_checked, Method, OpenLoopParams, OpenLoopPlan};
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
 use crate::sim::model::car::{car_from_chained, car_inputs_from_chained, chained_from_car};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -208,7 +208,7 @@ impl Scenario for Parking {
         let n_m = self.methods.len();
         for (i, &method) in self.methods.iter().enumerate() {
             let plan = plan_auto(method, &z0, &zf, &self.open_loop)?;
-            let chained = simulate_plan(&plan, &z0, dt);
+            let chained = simulate_plan_checked(&plan, &z0, dt)?;
             let mut max_steer: f64 = 0.0;
             let mut q_end = self.car.start;
             for k in 0..=steps {
