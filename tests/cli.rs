@@ -28,7 +28,14 @@ fn stderr(o: &Output) -> String {
 fn run_writes_csv_and_json() {
     let d = tmp("run");
     let (csv, json) = (d.join("out.csv"), d.join("out.json"));
-    let o = nhsim(&["run", "scenes/ch2_lie_bracket.toml", "--csv", csv.to_str().unwrap(), "--json", json.to_str().unwrap()]);
+    let o = nhsim(&[
+        "run",
+        "scenes/ch2_lie_bracket.toml",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&csv).unwrap();
     let header = text.lines().next().unwrap();
@@ -51,7 +58,16 @@ fn run_writes_csv_and_json() {
 
 #[test]
 fn run_by_scene_name_with_set_and_duration() {
-    let o = nhsim(&["run", "ch3_parallel_parking", "--duration", "10", "--json", "-", "--set", "car.goal=[0.0, 2.0, 0.0, 0.0]"]);
+    let o = nhsim(&[
+        "run",
+        "ch3_parallel_parking",
+        "--duration",
+        "10",
+        "--json",
+        "-",
+        "--set",
+        "car.goal=[0.0, 2.0, 0.0, 0.0]",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["scenario"], "parallel_parking");
@@ -65,7 +81,11 @@ fn run_by_scene_name_with_set_and_duration() {
 fn bad_input_exits_2_with_file_and_line() {
     let d = tmp("bad");
     let bad = d.join("typo.toml");
-    std::fs::write(&bad, "scenario = \"lie_bracket\"\n[sim]\ndt = 0.001\nduration = 2.0\n[lie_bracket]\nepslion = 0.3\n").unwrap();
+    std::fs::write(
+        &bad,
+        "scenario = \"lie_bracket\"\n[sim]\ndt = 0.001\nduration = 2.0\n[lie_bracket]\nepslion = 0.3\n",
+    )
+    .unwrap();
     let o = nhsim(&["run", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);

@@ -19,7 +19,13 @@ fn every_scene_loads_runs_and_is_finite() {
         assert!(sc.run().len() > 1, "{}: empty run", path.display());
         assert_eq!(sc.run().first_non_finite(), None, "{}", path.display());
         assert!(sc.final_state().iter().all(|v| v.is_finite()), "{}", path.display());
-        assert!((sc.run().duration() - sc.duration()).abs() < 1e-6, "{}: run covers {} of {}", path.display(), sc.run().duration(), sc.duration());
+        assert!(
+            (sc.run().duration() - sc.duration()).abs() < 1e-6,
+            "{}: run covers {} of {}",
+            path.display(),
+            sc.run().duration(),
+            sc.duration()
+        );
         let mut list = DrawList::default();
         for k in 0..=10 {
             sc.draw(sc.duration() * k as f64 / 10.0, &mut list);
@@ -28,7 +34,12 @@ fn every_scene_loads_runs_and_is_finite() {
         }
         for p in sc.plots() {
             for s in &p.signals {
-                assert!(sc.run().signal(s).is_some(), "{}: plot `{}` names missing signal `{s}`", path.display(), p.title);
+                assert!(
+                    sc.run().signal(s).is_some(),
+                    "{}: plot `{}` names missing signal `{s}`",
+                    path.display(),
+                    p.title
+                );
             }
         }
         assert!(!sc.quantities().is_empty());

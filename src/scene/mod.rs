@@ -109,8 +109,8 @@ impl std::fmt::Debug for LoadedScene {
 
 /// Loads, validates and simulates the scene file at `path`, with `--set` overrides applied.
 pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
     let mut scene = load_str(&text, &path.display().to_string(), overrides)?;
     scene.path = path.to_path_buf();
     scene.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -146,11 +146,7 @@ pub fn load_str(text: &str, file: &str, overrides: &[String]) -> Result<LoadedSc
             return Err(SceneError::Field {
                 origin: locate("scenario"),
                 field: "scenario".into(),
-                message: format!(
-                    "expected a string, one of {}, got {}",
-                    registry::kinds_in_words(),
-                    other.type_str()
-                ),
+                message: format!("expected a string, one of {}, got {}", registry::kinds_in_words(), other.type_str()),
             })
         }
         None => {
@@ -184,9 +180,7 @@ pub(crate) fn sim_error(e: SimError, locate: &dyn Fn(&str) -> Origin, default_fi
 pub fn list_scenes(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .map(|rd| {
-            rd.filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-                .collect()
+            rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect()
         })
         .unwrap_or_default();
     v.sort();

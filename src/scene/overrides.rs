@@ -12,9 +12,8 @@ use toml::{Table, Value};
 /// an array index past the end is an error.
 pub fn apply_override(doc: &mut Table, arg: &str) -> Result<String, SceneError> {
     let err = |message: String| SceneError::Override { arg: arg.to_string(), message };
-    let (path, raw) = arg
-        .split_once('=')
-        .ok_or_else(|| err("expected PATH=VALUE, e.g. lie_bracket.epsilon=0.3".into()))?;
+    let (path, raw) =
+        arg.split_once('=').ok_or_else(|| err("expected PATH=VALUE, e.g. lie_bracket.epsilon=0.3".into()))?;
     let path = path.trim();
     let segs: Vec<&str> = path.split('.').collect();
     if path.is_empty() || segs.iter().any(|s| s.trim().is_empty()) {

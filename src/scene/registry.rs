@@ -44,11 +44,14 @@ pub(super) fn build(
     }
 }
 
-fn build_as<C: SceneConfig>(doc: &toml::Table, locate: &dyn Fn(&str) -> Origin) -> Result<Box<dyn Scenario>, SceneError> {
+fn build_as<C: SceneConfig>(
+    doc: &toml::Table,
+    locate: &dyn Fn(&str) -> Origin,
+) -> Result<Box<dyn Scenario>, SceneError> {
     let value = toml::Value::Table(doc.clone());
     let cfg: C = serde_path_to_error::deserialize(value).map_err(|e| {
         let mut field = e.path().to_string();
-        let message = e.inner().to_string();
+        let message = one_line(e.inner().message());
         if field == "." {
             field.clear();
         }
@@ -63,8 +66,17 @@ fn build_as<C: SceneConfig>(doc: &toml::Table, locate: &dyn Fn(&str) -> Origin) 
     })?;
     let mut scenario = cfg.into_scenario().map_err(|e| sim_error(e, locate, "scenario"))?;
     if let Some((field, expected, got)) = check_ranges(scenario.params()).into_iter().next() {
-        return Err(SceneError::Field { origin: locate(&field), field, message: format!("expected {expected}, got {got}") });
+        return Err(SceneError::Field {
+            origin: locate(&field),
+            field,
+            message: format!("expected {expected}, got {got}"),
+        });
     }
     scenario.simulate().map_err(|e| sim_error(e, locate, "scenario"))?;
     Ok(scenario)
+}
+
+/// Collapses a multi-line message into one line.
+fn one_line(m: &str) -> String {
+    m.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ")
 }

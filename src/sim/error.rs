@@ -42,10 +42,6 @@ pub enum SimError {
 impl SimError {
     /// Shorthand for [`SimError::InvalidParameter`].
     pub fn invalid(name: &str, expected: &str, got: impl std::fmt::Display) -> Self {
-        SimError::InvalidParameter {
-            name: name.to_string(),
-            expected: expected.to_string(),
-            got: got.to_string(),
-        }
+        SimError::InvalidParameter { name: name.to_string(), expected: expected.to_string(), got: got.to_string() }
     }
 }

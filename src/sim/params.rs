@@ -147,7 +147,11 @@ mod tests {
             v.begin_group("chain");
             v.integer(ParamMeta::new("n", "", 3.0, 8.0, "order"), &mut self.n);
             v.end_group();
-            v.choice(ParamMeta::new("method", "", 0.0, 0.0, "steering"), &["sinusoids", "polynomial"], &mut self.method);
+            v.choice(
+                ParamMeta::new("method", "", 0.0, 0.0, "steering"),
+                &["sinusoids", "polynomial"],
+                &mut self.method,
+            );
         }
     }
 

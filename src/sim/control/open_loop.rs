@@ -105,11 +105,7 @@ pub enum Method {
 
 impl Method {
     /// All methods, in the order of the text.
-    pub const ALL: [Method; 3] = [
-        Method::Sinusoids,
-        Method::PiecewiseConstant,
-        Method::Polynomial,
-    ];
+    pub const ALL: [Method; 3] = [Method::Sinusoids, Method::PiecewiseConstant, Method::Polynomial];
 
     /// The name used in scene files and panels: `"sinusoids"`, `"piecewise_constant"`, `"polynomial"`.
     pub fn as_str(self) -> &'static str {
@@ -132,16 +128,13 @@ impl FromStr for Method {
 
     /// Parses the names of [`Method::as_str`].
     fn from_str(s: &str) -> Result<Self, SimError> {
-        Method::ALL
-            .into_iter()
-            .find(|m| m.as_str() == s)
-            .ok_or_else(|| {
-                SimError::invalid(
-                    "method",
-                    "one of \"sinusoids\", \"piecewise_constant\", \"polynomial\"",
-                    format!("\"{s}\""),
-                )
-            })
+        Method::ALL.into_iter().find(|m| m.as_str() == s).ok_or_else(|| {
+            SimError::invalid(
+                "method",
+                "one of \"sinusoids\", \"piecewise_constant\", \"polynomial\"",
+                format!("\"{s}\""),
+            )
+        })
     }
 }
 
@@ -165,12 +158,7 @@ pub struct OpenLoopParams {
 
 impl Default for OpenLoopParams {
     fn default() -> Self {
-        OpenLoopParams {
-            omega: 1.0,
-            amplitude: 1.0,
-            horizon: 5.0,
-            via_distance: 5.0,
-        }
+        OpenLoopParams { omega: 1.0, amplitude: 1.0, horizon: 5.0, via_distance: 5.0 }
     }
 }
 
@@ -188,13 +176,7 @@ impl OpenLoopParams {
 impl Tunable for OpenLoopParams {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
         v.real(
-            ParamMeta::positive(
-                "omega",
-                "rad/s",
-                0.0,
-                100.0,
-                "sinusoid frequency; each stage lasts 2π/ω",
-            ),
+            ParamMeta::positive("omega", "rad/s", 0.0, 100.0, "sinusoid frequency; each stage lasts 2π/ω"),
             &mut self.omega,
         );
         v.real(
@@ -218,13 +200,7 @@ impl Tunable for OpenLoopParams {
             &mut self.horizon,
         );
         v.real(
-            ParamMeta::positive(
-                "via_distance",
-                "m",
-                0.0,
-                1.0e4,
-                "how far along x1 the automatic via point lies",
-            ),
+            ParamMeta::positive("via_distance", "m", 0.0, 1.0e4, "how far along x1 the automatic via point lies"),
             &mut self.via_distance,
         );
     }
@@ -234,20 +210,10 @@ impl Tunable for OpenLoopParams {
 #[derive(Debug, Clone)]
 enum Law {
     /// Constant `u1`, polynomial `u2(τ)`; `states[i](τ)` are the exact state polynomials.
-    Poly {
-        u1: f64,
-        u2: Poly,
-        states: Vec<Poly>,
-    },
+    Poly { u1: f64, u2: Poly, states: Vec<Poly> },
     /// `u1 = α sin ωτ`, `u2 = β cos kωτ`; `series[r]` are the cosine coefficients of
     /// `cos(ks)(1 − cos s)^r`, `r = 0..n-2`.
-    Sine {
-        alpha: f64,
-        omega: f64,
-        beta: f64,
-        k: usize,
-        series: Vec<Vec<f64>>,
-    },
+    Sine { alpha: f64, omega: f64, beta: f64, k: usize, series: Vec<Vec<f64>> },
 }
 
 /// One time interval with one smooth input law.
@@ -269,21 +235,11 @@ impl Stage {
         states.push(Poly::linear(x_start[0], u1));
         states.push(u2.antiderivative().add_constant(x_start[1]));
         for &xi in &x_start[2..] {
-            let next = states[states.len() - 1]
-                .scale(u1)
-                .antiderivative()
-                .add_constant(xi);
+            let next = states[states.len() - 1].scale(u1).antiderivative().add_constant(xi);
             states.push(next);
         }
         let x_end = states.iter().map(|p| p.eval(duration)).collect();
-        Stage {
-            start: 0.0,
-            duration,
-            leg: 0,
-            x_start: x_start.to_vec(),
-            x_end,
-            law: Law::Poly { u1, u2, states },
-        }
+        Stage { start: 0.0, duration, leg: 0, x_start: x_start.to_vec(), x_end, law: Law::Poly { u1, u2, states } }
     }
 
     /// A sinusoidal stage of one period `2π/ω` from `x_start`; end state in closed form.
@@ -294,9 +250,7 @@ impl Stage {
         // xi(T) = xi(0) + (−1)^m/m! · β (α/ω)^m / ω · 2π c0,  m = i − 2 (0-based q = m + 1).
         for (q, x) in x_end.iter_mut().enumerate().skip(1) {
             let m = q - 1;
-            let j = beta * (alpha / omega).powi(m as i32) / omega
-                * std::f64::consts::TAU
-                * series[m][0];
+            let j = beta * (alpha / omega).powi(m as i32) / omega * std::f64::consts::TAU * series[m][0];
             *x += sign_pow(m) / factorial(m) * j;
         }
         Stage {
@@ -305,13 +259,7 @@ impl Stage {
             leg: 0,
             x_start: x_start.to_vec(),
             x_end,
-            law: Law::Sine {
-                alpha,
-                omega,
-                beta,
-                k,
-                series,
-            },
+            law: Law::Sine { alpha, omega, beta, k, series },
         }
     }
 
@@ -319,16 +267,9 @@ impl Stage {
     fn inputs(&self, tau: f64) -> [f64; 2] {
         match &self.law {
             Law::Poly { u1, u2, .. } => [*u1, u2.eval(tau)],
-            Law::Sine {
-                alpha,
-                omega,
-                beta,
-                k,
-                ..
-            } => [
-                alpha * (omega * tau).sin(),
-                beta * (*k as f64 * omega * tau).cos(),
-            ],
+            Law::Sine { alpha, omega, beta, k, .. } => {
+                [alpha * (omega * tau).sin(), beta * (*k as f64 * omega * tau).cos()]
+            }
         }
     }
 
@@ -342,13 +283,7 @@ impl Stage {
         }
         match &self.law {
             Law::Poly { states, .. } => states.iter().map(|p| p.eval(tau)).collect(),
-            Law::Sine {
-                alpha,
-                omega,
-                beta,
-                series,
-                ..
-            } => {
+            Law::Sine { alpha, omega, beta, series, .. } => {
                 let x0 = &self.x_start;
                 let n = x0.len();
                 let s = omega * tau;
@@ -357,21 +292,16 @@ impl Stage {
                 let jr: Vec<f64> = series
                     .iter()
                     .enumerate()
-                    .map(|(r, c)| {
-                        beta * (alpha / omega).powi(r as i32) / omega * cosine_series_integral(c, s)
-                    })
+                    .map(|(r, c)| beta * (alpha / omega).powi(r as i32) / omega * cosine_series_integral(c, s))
                     .collect();
                 let mut x = vec![0.0; n];
                 x[0] = x0[0] + y;
                 for (q, xq) in x.iter_mut().enumerate().skip(1) {
                     let p = q - 1;
-                    let free: f64 = (0..=p)
-                        .map(|j| x0[q - j] * y.powi(j as i32) / factorial(j))
-                        .sum();
-                    let forced: f64 = (0..=p)
-                        .map(|r| binomial(p, r) * y.powi((p - r) as i32) * sign_pow(r) * jr[r])
-                        .sum::<f64>()
-                        / factorial(p);
+                    let free: f64 = (0..=p).map(|j| x0[q - j] * y.powi(j as i32) / factorial(j)).sum();
+                    let forced: f64 =
+                        (0..=p).map(|r| binomial(p, r) * y.powi((p - r) as i32) * sign_pow(r) * jr[r]).sum::<f64>()
+                            / factorial(p);
                     *xq = free + forced;
                 }
                 x
@@ -438,9 +368,7 @@ impl OpenLoopPlan {
 
     /// The exact state at the end of the plan.
     pub fn final_state(&self) -> Vec<f64> {
-        self.stages
-            .last()
-            .map_or_else(|| self.x0.clone(), |s| s.x_end.clone())
+        self.stages.last().map_or_else(|| self.x0.clone(), |s| s.x_end.clone())
     }
 
     /// Times in `(0, duration)` where a new stage (possibly a jump in the inputs) begins.
@@ -466,9 +394,7 @@ impl OpenLoopPlan {
 
     /// Index of the stage containing `t ∈ [0, duration]` (the later one at a switch).
     fn stage_at(&self, t: f64) -> usize {
-        self.stages
-            .partition_point(|s| s.start <= t)
-            .saturating_sub(1)
+        self.stages.partition_point(|s| s.start <= t).saturating_sub(1)
     }
 
     /// Puts the legs' stages one after the other in time and measures the peaks.
@@ -494,15 +420,7 @@ impl OpenLoopPlan {
                 }
             }
         }
-        OpenLoopPlan {
-            method,
-            n,
-            x0: x0.to_vec(),
-            stages,
-            legs: leg_count,
-            duration: t,
-            max_abs,
-        }
+        OpenLoopPlan { method, n, x0: x0.to_vec(), stages, legs: leg_count, duration: t, max_abs }
     }
 }
 
@@ -511,12 +429,7 @@ impl OpenLoopPlan {
 /// Errors: [`SimError::InvalidParameter`] / [`SimError::Dimension`] for bad input, and
 /// [`SimError::Singular`] for the piecewise-constant and polynomial methods when `x1f = x10`
 /// (use [`plan_auto`] or [`plan_via`] for such goals, e.g. parallel parking).
-pub fn plan(
-    method: Method,
-    x0: &[f64],
-    xf: &[f64],
-    p: &OpenLoopParams,
-) -> Result<OpenLoopPlan, SimError> {
+pub fn plan(method: Method, x0: &[f64], xf: &[f64], p: &OpenLoopParams) -> Result<OpenLoopPlan, SimError> {
     p.validate()?;
     check_pair(x0, xf)?;
     let stages = leg_stages(method, x0, xf, p)?;
@@ -526,18 +439,10 @@ pub fn plan(
 /// Plans through `points[0] → points[1] → … → points[last]`, one literal leg per pair.
 ///
 /// Each leg starts from the exact end state of the previous one. Errors name the failing leg.
-pub fn plan_via(
-    method: Method,
-    points: &[Vec<f64>],
-    p: &OpenLoopParams,
-) -> Result<OpenLoopPlan, SimError> {
+pub fn plan_via(method: Method, points: &[Vec<f64>], p: &OpenLoopParams) -> Result<OpenLoopPlan, SimError> {
     p.validate()?;
     if points.len() < 2 {
-        return Err(SimError::invalid(
-            "points",
-            "at least two points (start and goal)",
-            points.len(),
-        ));
+        return Err(SimError::invalid("points", "at least two points (start and goal)", points.len()));
     }
     for w in points.windows(2) {
         check_pair(&w[0], &w[1])?;
@@ -559,12 +464,7 @@ pub fn plan_via(
 /// Sinusoids are never singular and use one leg. The other methods use one leg when
 /// `|x1f − x10| ≥ via_distance`; otherwise they plan `x0 → via → xf` and keep the direct leg only
 /// when it exists and its [`OpenLoopPlan::peak`] is not larger.
-pub fn plan_auto(
-    method: Method,
-    x0: &[f64],
-    xf: &[f64],
-    p: &OpenLoopParams,
-) -> Result<OpenLoopPlan, SimError> {
+pub fn plan_auto(method: Method, x0: &[f64], xf: &[f64], p: &OpenLoopParams) -> Result<OpenLoopPlan, SimError> {
     p.validate()?;
     check_pair(x0, xf)?;
     if method == Method::Sinusoids || (xf[0] - x0[0]).abs() >= p.via_distance {
@@ -588,13 +488,7 @@ pub fn via_point(x0: &[f64], xf: &[f64], via_distance: f64) -> Vec<f64> {
     x0.iter()
         .zip(xf)
         .enumerate()
-        .map(|(i, (a, b))| {
-            if i == 0 {
-                a + dir * via_distance
-            } else {
-                0.5 * (a + b)
-            }
-        })
+        .map(|(i, (a, b))| if i == 0 { a + dir * via_distance } else { 0.5 * (a + b) })
         .collect()
 }
 
@@ -610,11 +504,7 @@ pub fn simulate_plan(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Vec<Vec<f64>> 
 
 /// [`simulate_plan`] with errors: [`SimError::Dimension`], [`SimError::InvalidParameter`] or
 /// [`SimError::Diverged`].
-pub fn simulate_plan_checked(
-    plan: &OpenLoopPlan,
-    x0: &[f64],
-    dt: f64,
-) -> Result<Vec<Vec<f64>>, SimError> {
+pub fn simulate_plan_checked(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Result<Vec<Vec<f64>>, SimError> {
     if x0.len() != plan.n {
         return Err(SimError::Dimension(format!(
             "the start state has {} entries, the plan is for n = {}",
@@ -628,11 +518,7 @@ pub fn simulate_plan_checked(
     }
     let steps_f = (plan.duration / dt - 1e-9).ceil().max(0.0);
     if steps_f >= MAX_SIM_SAMPLES as f64 {
-        return Err(SimError::invalid(
-            "dt",
-            "a step giving at most 10^7 samples",
-            dt,
-        ));
+        return Err(SimError::invalid("dt", "a step giving at most 10^7 samples", dt));
     }
     let steps = steps_f as usize;
     let mut cuts: Vec<f64> = plan.stages.iter().map(|s| s.start).collect();
@@ -661,10 +547,7 @@ pub fn simulate_plan_checked(
             rk.step(&mut f, p, &mut x, q - p);
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(SimError::Diverged {
-                t: b,
-                what: format!("x{}", i + 1),
-            });
+            return Err(SimError::Diverged { t: b, what: format!("x{}", i + 1) });
         }
         out.push(x.clone());
     }
@@ -681,12 +564,7 @@ fn chained_rhs(x: &[f64], u1: f64, u2: f64, dx: &mut [f64]) {
 }
 
 /// The stages of one literal leg from `x0` to `xf` (times relative to the leg's start).
-fn leg_stages(
-    method: Method,
-    x0: &[f64],
-    xf: &[f64],
-    p: &OpenLoopParams,
-) -> Result<Vec<Stage>, SimError> {
+fn leg_stages(method: Method, x0: &[f64], xf: &[f64], p: &OpenLoopParams) -> Result<Vec<Stage>, SimError> {
     let n = x0.len();
     let dx1 = xf[0] - x0[0];
     let stages = match method {
@@ -694,12 +572,7 @@ fn leg_stages(
             let (alpha, omega) = (p.amplitude, p.omega);
             let period = std::f64::consts::TAU / omega;
             // Steps 1–2: constants.
-            let first = Stage::poly(
-                x0,
-                dx1 / period,
-                Poly::constant((xf[1] - x0[1]) / period),
-                period,
-            );
+            let first = Stage::poly(x0, dx1 / period, Poly::constant((xf[1] - x0[1]) / period), period);
             let mut cur = first.x_end.clone();
             let mut stages = vec![first];
             // Steps 3..n: Δxl = (2π/ω)(α/(2ω))^{l-2} β/(l-2)!.
@@ -734,8 +607,7 @@ fn leg_stages(
             });
             let rhs = DVector::from_fn(m, |row, _| {
                 let i = row + 2;
-                (xf[i - 1] - free_response(x0, i, dx1))
-                    / (a.powi(i as i32 - 2) * delta.powi(i as i32 - 1))
+                (xf[i - 1] - free_response(x0, i, dx1)) / (a.powi(i as i32 - 2) * delta.powi(i as i32 - 1))
             });
             let u2 = solve(mat, rhs, "piecewise-constant u2 values")?;
             let mut cur = x0.to_vec();
@@ -758,48 +630,35 @@ fn leg_stages(
             });
             let rhs = DVector::from_fn(m, |row, _| {
                 let i = row + 2;
-                (xf[i - 1] - free_response(x0, i, dx1))
-                    / (sign.powi(i as i32 - 2) * t.powi(i as i32 - 1))
+                (xf[i - 1] - free_response(x0, i, dx1)) / (sign.powi(i as i32 - 2) * t.powi(i as i32 - 1))
             });
             let d = solve(mat, rhs, "polynomial u2 coefficients")?;
-            let c: Vec<f64> = d
-                .iter()
-                .enumerate()
-                .map(|(j, dj)| dj / t.powi(j as i32))
-                .collect();
+            let c: Vec<f64> = d.iter().enumerate().map(|(j, dj)| dj / t.powi(j as i32)).collect();
             vec![Stage::poly(x0, sign, Poly::new(c), t)]
         }
     };
-    if let Some(bad) = stages
-        .iter()
-        .flat_map(|s| s.x_end.iter())
-        .find(|v| !v.is_finite())
-    {
-        return Err(SimError::NoSolution(format!(
-            "{method} plan is not finite ({bad})"
-        )));
+    if let Some(bad) = stages.iter().flat_map(|s| s.x_end.iter()).find(|v| !v.is_finite()) {
+        return Err(SimError::NoSolution(format!("{method} plan is not finite ({bad})")));
     }
     Ok(stages)
 }
 
 /// `mi = Σ_{j=0}^{i-2} x(i-j)(0) Δx1^j / j!`: state `i` (1-based) at the end under `u2 = 0`.
 fn free_response(x0: &[f64], i: usize, dx1: f64) -> f64 {
-    (0..=i - 2)
-        .map(|j| x0[i - 1 - j] * dx1.powi(j as i32) / factorial(j))
-        .sum()
+    (0..=i - 2).map(|j| x0[i - 1 - j] * dx1.powi(j as i32) / factorial(j)).sum()
 }
 
 /// [`SimError::Singular`] when the text's `u1` vanishes (`x1f = x10`).
 fn check_x1_moves(method: Method, x10: f64, x1f: f64) -> Result<(), SimError> {
     if (x1f - x10).abs() <= X1_SINGULAR_TOL * (1.0 + x10.abs() + x1f.abs()) {
         let what = match method {
-            Method::Polynomial => {
-                "polynomial inputs need T = |x1f − x10| > 0 (u1 = sign(x1f − x10))"
-            }
+            Method::Polynomial => "polynomial inputs need T = |x1f − x10| > 0 (u1 = sign(x1f − x10))",
             _ => "piecewise-constant inputs need u1 = (x1f − x10)/T ≠ 0",
         };
         return Err(SimError::Singular {
-            what: format!("{what}; x1f = x10 makes the system for u2 singular — use plan_auto or plan_via with a via point"),
+            what: format!(
+                "{what}; x1f = x10 makes the system for u2 singular — use plan_auto or plan_via with a via point"
+            ),
             at: format!("x10 = {x10}, x1f = {x1f}"),
         });
     }
@@ -808,9 +667,10 @@ fn check_x1_moves(method: Method, x10: f64, x1f: f64) -> Result<(), SimError> {
 
 /// Solves `a z = b` by LU; [`SimError::NoSolution`] when singular or not finite.
 fn solve(a: DMatrix<f64>, b: DVector<f64>, what: &str) -> Result<Vec<f64>, SimError> {
-    let z = a.lu().solve(&b).ok_or_else(|| {
-        SimError::NoSolution(format!("the linear system for the {what} is singular"))
-    })?;
+    let z = a
+        .lu()
+        .solve(&b)
+        .ok_or_else(|| SimError::NoSolution(format!("the linear system for the {what} is singular")))?;
     if z.iter().any(|v| !v.is_finite()) {
         return Err(SimError::NoSolution(format!("the {what} are not finite")));
     }
@@ -820,18 +680,10 @@ fn solve(a: DMatrix<f64>, b: DVector<f64>, what: &str) -> Result<Vec<f64>, SimEr
 /// Validates a start/goal pair: `n ≥ 3`, equal lengths, finite entries.
 fn check_pair(x0: &[f64], xf: &[f64]) -> Result<(), SimError> {
     if x0.len() < 3 {
-        return Err(SimError::invalid(
-            "x0",
-            "a chained state of dimension n >= 3",
-            format!("dimension {}", x0.len()),
-        ));
+        return Err(SimError::invalid("x0", "a chained state of dimension n >= 3", format!("dimension {}", x0.len())));
     }
     if xf.len() != x0.len() {
-        return Err(SimError::Dimension(format!(
-            "start has {} entries but goal has {}",
-            x0.len(),
-            xf.len()
-        )));
+        return Err(SimError::Dimension(format!("start has {} entries but goal has {}", x0.len(), xf.len())));
     }
     check_finite("x0", x0)?;
     check_finite("xf", xf)
@@ -840,11 +692,7 @@ fn check_pair(x0: &[f64], xf: &[f64]) -> Result<(), SimError> {
 /// [`SimError::InvalidParameter`] naming the first non-finite entry.
 fn check_finite(name: &str, x: &[f64]) -> Result<(), SimError> {
     match x.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(SimError::invalid(
-            &format!("{name}[{i}]"),
-            "a finite number",
-            x[i],
-        )),
+        Some(i) => Err(SimError::invalid(&format!("{name}[{i}]"), "a finite number", x[i])),
         None => Ok(()),
     }
 }
@@ -852,10 +700,7 @@ fn check_finite(name: &str, x: &[f64]) -> Result<(), SimError> {
 /// Prefixes an error with the leg it came from.
 fn on_leg(e: SimError, leg: usize) -> SimError {
     match e {
-        SimError::Singular { what, at } => SimError::Singular {
-            what: format!("leg {leg}: {what}"),
-            at,
-        },
+        SimError::Singular { what, at } => SimError::Singular { what: format!("leg {leg}: {what}"), at },
         SimError::NoSolution(s) => SimError::NoSolution(format!("leg {leg}: {s}")),
         other => other,
     }
@@ -866,9 +711,7 @@ fn sine_series(k: usize, r: usize) -> Vec<f64> {
     let mut a = vec![1.0];
     for _ in 0..r {
         let cos_a = times_cos(&a, 1);
-        a = (0..cos_a.len())
-            .map(|j| a.get(j).copied().unwrap_or(0.0) - cos_a[j])
-            .collect();
+        a = (0..cos_a.len()).map(|j| a.get(j).copied().unwrap_or(0.0) - cos_a[j]).collect();
     }
     times_cos(&a, k)
 }
@@ -889,16 +732,7 @@ fn times_cos(a: &[f64], k: usize) -> Vec<f64> {
 
 /// `∫_0^s Σ c[j] cos(jσ) dσ = c[0] s + Σ_{j≥1} c[j] sin(js)/j`.
 fn cosine_series_integral(c: &[f64], s: f64) -> f64 {
-    c.iter()
-        .enumerate()
-        .map(|(j, &cj)| {
-            if j == 0 {
-                cj * s
-            } else {
-                cj * (j as f64 * s).sin() / j as f64
-            }
-        })
-        .sum()
+    c.iter().enumerate().map(|(j, &cj)| if j == 0 { cj * s } else { cj * (j as f64 * s).sin() / j as f64 }).sum()
 }
 
 /// `k!` as a float.
@@ -928,19 +762,13 @@ mod tests {
     struct Lcg(u64);
     impl Lcg {
         fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
         }
     }
 
     fn err(a: &[f64], b: &[f64]) -> f64 {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max)
+        a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
     }
 
     /// Random start/goal with |x1f − x10| ≥ 0.5.
@@ -963,25 +791,13 @@ mod tests {
                     let pl = plan(method, &x0, &xf, &p).unwrap();
                     assert_eq!(pl.n(), n);
                     let e_exact = err(&pl.final_state(), &xf);
-                    assert!(
-                        e_exact <= 1e-8,
-                        "{method} n={n} trial {trial}: exact error {e_exact:e}"
-                    );
+                    assert!(e_exact <= 1e-8, "{method} n={n} trial {trial}: exact error {e_exact:e}");
                     let e_state = err(&pl.state(pl.duration()), &xf);
-                    assert!(
-                        e_state <= 1e-8,
-                        "{method} n={n}: state(T) error {e_state:e}"
-                    );
+                    assert!(e_state <= 1e-8, "{method} n={n}: state(T) error {e_state:e}");
                     let traj = simulate_plan(&pl, &x0, 1e-3);
                     let e_sim = err(traj.last().unwrap(), &xf);
-                    assert!(
-                        e_sim <= 1e-6,
-                        "{method} n={n} trial {trial}: RK4 error {e_sim:e}"
-                    );
-                    assert!(
-                        pl.peak().is_finite()
-                            && pl.peak() >= xf.iter().fold(0.0, |a, v| v.abs().max(a))
-                    );
+                    assert!(e_sim <= 1e-6, "{method} n={n} trial {trial}: RK4 error {e_sim:e}");
+                    assert!(pl.peak().is_finite() && pl.peak() >= xf.iter().fold(0.0, |a, v| v.abs().max(a)));
                 }
             }
         }
@@ -990,12 +806,7 @@ mod tests {
     #[test]
     fn exact_state_matches_rk4_inside_every_stage() {
         // The closed-form trajectory (not only its end point) agrees with the integration.
-        let p = OpenLoopParams {
-            omega: 1.3,
-            amplitude: 0.8,
-            horizon: 3.0,
-            via_distance: 4.0,
-        };
+        let p = OpenLoopParams { omega: 1.3, amplitude: 0.8, horizon: 3.0, via_distance: 4.0 };
         let mut rng = Lcg(7);
         let (x0, xf) = random_pair(&mut rng, 5);
         for method in Method::ALL {
@@ -1036,11 +847,7 @@ mod tests {
                 simulate_plan(&pl, &x0, period / 20000.0)
             };
             let end = traj.last().unwrap();
-            assert!(
-                err(end, &s.x_end) < 1e-9,
-                "k = {k}: closed form vs RK4 {:e}",
-                err(end, &s.x_end)
-            );
+            assert!(err(end, &s.x_end) < 1e-9, "k = {k}: closed form vs RK4 {:e}", err(end, &s.x_end));
             let l = k + 2; // 1-based state that the stage steers
             for (i, (a, b)) in end.iter().zip(&x0).take(l - 1).enumerate() {
                 assert!((a - b).abs() < 1e-9, "k = {k}: x{} moved", i + 1);
@@ -1067,10 +874,7 @@ mod tests {
             assert!(e_sim <= 1e-6, "{method}: RK4 error {e_sim:e}");
             // Moderate motion: the heading tangent z3 and the steering state z2 stay bounded.
             let m = pl.max_abs();
-            assert!(
-                m[3] <= length + 1e-9 || method == Method::Sinusoids,
-                "{method}: {m:?}"
-            );
+            assert!(m[3] <= length + 1e-9 || method == Method::Sinusoids, "{method}: {m:?}");
             assert!(m[1] < 2.0 && m[2] < 2.0, "{method}: max |x| {m:?}");
             let legs = if method == Method::Sinusoids { 1 } else { 2 };
             assert_eq!(pl.legs(), legs, "{method}");
@@ -1090,11 +894,7 @@ mod tests {
                 other => panic!("{method}: expected Singular, got {other:?}"),
             }
             // The same goal as the second leg of a via plan names the leg.
-            let pts = [
-                x0.clone(),
-                vec![1.0, 0.0, 0.0, 0.0],
-                vec![1.0, 0.0, 0.0, 2.5],
-            ];
+            let pts = [x0.clone(), vec![1.0, 0.0, 0.0, 0.0], vec![1.0, 0.0, 0.0, 2.5]];
             match plan_via(method, &pts, &p) {
                 Err(SimError::Singular { what, .. }) => {
                     assert!(what.starts_with("leg 1"), "{what}")
@@ -1130,29 +930,14 @@ mod tests {
         assert_eq!(pl.inputs(0.1)[0], 1.0);
         assert_eq!(pl.inputs(pl.duration() - 0.1)[0], -1.0);
         // A direct polynomial leg is one stage: no switch at all.
-        let one = plan(
-            Method::Polynomial,
-            &[0.0; 5],
-            &[1.0, 0.2, 0.1, -0.3, 0.4],
-            &p,
-        )
-        .unwrap();
+        let one = plan(Method::Polynomial, &[0.0; 5], &[1.0, 0.2, 0.1, -0.3, 0.4], &p).unwrap();
         assert!(one.switch_times().is_empty());
     }
 
     #[test]
     fn piecewise_plan_has_n_minus_one_equal_intervals_and_constant_u1() {
-        let p = OpenLoopParams {
-            horizon: 6.0,
-            ..OpenLoopParams::default()
-        };
-        let pl = plan(
-            Method::PiecewiseConstant,
-            &[0.0; 5],
-            &[2.0, 0.1, 0.2, 0.3, 0.4],
-            &p,
-        )
-        .unwrap();
+        let p = OpenLoopParams { horizon: 6.0, ..OpenLoopParams::default() };
+        let pl = plan(Method::PiecewiseConstant, &[0.0; 5], &[2.0, 0.1, 0.2, 0.3, 0.4], &p).unwrap();
         assert_eq!(pl.stage_count(), 4);
         assert!((pl.duration() - 6.0).abs() < 1e-12);
         for (k, s) in pl.switch_times().iter().enumerate() {
@@ -1178,14 +963,8 @@ mod tests {
 
     #[test]
     fn via_point_goes_out_in_the_direction_of_travel_with_half_the_change() {
-        assert_eq!(
-            via_point(&[1.0, 0.0, 0.0, 0.0], &[1.0, 0.0, 0.2, 2.0], 3.0),
-            vec![4.0, 0.0, 0.1, 1.0]
-        );
-        assert_eq!(
-            via_point(&[1.0, 0.0, 0.0], &[0.5, 1.0, 0.0], 3.0),
-            vec![-2.0, 0.5, 0.0]
-        );
+        assert_eq!(via_point(&[1.0, 0.0, 0.0, 0.0], &[1.0, 0.0, 0.2, 2.0], 3.0), vec![4.0, 0.0, 0.1, 1.0]);
+        assert_eq!(via_point(&[1.0, 0.0, 0.0], &[0.5, 1.0, 0.0], 3.0), vec![-2.0, 0.5, 0.0]);
     }
 
     #[test]
@@ -1208,10 +987,7 @@ mod tests {
             assert!(
                 matches!(bad(plan(method, &[0.0; 2], &[1.0; 2], &p)), SimError::InvalidParameter { name, .. } if name == "x0")
             );
-            assert!(matches!(
-                bad(plan(method, &[0.0; 3], &[1.0; 4], &p)),
-                SimError::Dimension(_)
-            ));
+            assert!(matches!(bad(plan(method, &[0.0; 3], &[1.0; 4], &p)), SimError::Dimension(_)));
             assert!(
                 matches!(bad(plan(method, &[0.0, f64::NAN, 0.0], &[1.0; 3], &p)), SimError::InvalidParameter { name, .. } if name == "x0[1]")
             );
@@ -1220,46 +996,22 @@ mod tests {
             );
             for (q, field) in [
                 (OpenLoopParams { omega: 0.0, ..p }, "omega"),
-                (
-                    OpenLoopParams {
-                        omega: f64::NAN,
-                        ..p
-                    },
-                    "omega",
-                ),
+                (OpenLoopParams { omega: f64::NAN, ..p }, "omega"),
                 (OpenLoopParams { horizon: -1.0, ..p }, "horizon"),
-                (
-                    OpenLoopParams {
-                        amplitude: 0.0,
-                        ..p
-                    },
-                    "amplitude",
-                ),
-                (
-                    OpenLoopParams {
-                        via_distance: 0.0,
-                        ..p
-                    },
-                    "via_distance",
-                ),
+                (OpenLoopParams { amplitude: 0.0, ..p }, "amplitude"),
+                (OpenLoopParams { via_distance: 0.0, ..p }, "via_distance"),
             ] {
                 match bad(plan_auto(method, &[0.0; 3], &[1.0; 3], &q)) {
                     SimError::InvalidParameter { name, .. } => assert_eq!(name, field),
                     other => panic!("{other:?}"),
                 }
             }
-            assert!(matches!(
-                bad(plan_via(method, &[vec![0.0; 3]], &p)),
-                SimError::InvalidParameter { .. }
-            ));
+            assert!(matches!(bad(plan_via(method, &[vec![0.0; 3]], &p)), SimError::InvalidParameter { .. }));
         }
         let pl = plan(Method::Polynomial, &[0.0; 3], &[1.0; 3], &p).unwrap();
         assert_eq!(simulate_plan(&pl, &[0.0; 3], 0.0), vec![vec![0.0; 3]]);
         assert_eq!(simulate_plan(&pl, &[0.0; 3], f64::NAN), vec![vec![0.0; 3]]);
-        assert!(matches!(
-            simulate_plan_checked(&pl, &[0.0; 4], 0.1),
-            Err(SimError::Dimension(_))
-        ));
+        assert!(matches!(simulate_plan_checked(&pl, &[0.0; 4], 0.1), Err(SimError::Dimension(_))));
         assert!(simulate_plan_checked(&pl, &[0.0; 3], 1e-12).is_err());
     }
 
@@ -1269,25 +1021,15 @@ mod tests {
             assert_eq!(m.as_str().parse::<Method>().unwrap(), m);
             assert_eq!(m.to_string(), m.as_str());
         }
-        assert!(matches!(
-            "spline".parse::<Method>(),
-            Err(SimError::InvalidParameter { .. })
-        ));
+        assert!(matches!("spline".parse::<Method>(), Err(SimError::InvalidParameter { .. })));
     }
 
     #[test]
     fn params_ranges_accept_defaults_and_reject_nonpositive_values() {
         let mut d = OpenLoopParams::default();
         assert!(check_ranges(&mut d).is_empty());
-        let mut bad = OpenLoopParams {
-            omega: -1.0,
-            horizon: 0.0,
-            ..d
-        };
+        let mut bad = OpenLoopParams { omega: -1.0, horizon: 0.0, ..d };
         let v = check_ranges(&mut bad);
-        assert_eq!(
-            v.iter().map(|x| x.0.as_str()).collect::<Vec<_>>(),
-            ["omega", "horizon"]
-        );
+        assert_eq!(v.iter().map(|x| x.0.as_str()).collect::<Vec<_>>(), ["omega", "horizon"]);
     }
 }

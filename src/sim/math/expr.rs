@@ -58,9 +58,7 @@ pub fn eval_vec(v: &[Expr], q: &[f64]) -> Vec<f64> {
 
 /// Exact Jacobian ∂v_i/∂q_j, i over the components of `v`, j in `0..n`.
 pub fn jacobian(v: &[Expr], n: usize) -> Vec<Vec<Expr>> {
-    v.iter()
-        .map(|e| (0..n).map(|j| e.diff(j)).collect())
-        .collect()
+    v.iter().map(|e| (0..n).map(|j| e.diff(j)).collect()).collect()
 }
 
 /// Ordering rank of each variant, for the canonical sort of terms and factors.
@@ -86,14 +84,10 @@ fn cmp_expr(a: &Expr, b: &Expr) -> Ordering {
         (Const(x), Const(y)) => x.total_cmp(y),
         (Var(i), Var(j)) => i.cmp(j),
         (Pow(x, i), Pow(y, j)) => cmp_expr(x, y).then(i.cmp(j)),
-        (Sin(x), Sin(y))
-        | (Cos(x), Cos(y))
-        | (Tan(x), Tan(y))
-        | (Atan(x), Atan(y))
-        | (Neg(x), Neg(y)) => cmp_expr(x, y),
-        (Mul(a1, a2), Mul(b1, b2)) | (Add(a1, a2), Add(b1, b2)) => {
-            cmp_expr(a1, b1).then_with(|| cmp_expr(a2, b2))
+        (Sin(x), Sin(y)) | (Cos(x), Cos(y)) | (Tan(x), Tan(y)) | (Atan(x), Atan(y)) | (Neg(x), Neg(y)) => {
+            cmp_expr(x, y)
         }
+        (Mul(a1, a2), Mul(b1, b2)) | (Add(a1, a2), Add(b1, b2)) => cmp_expr(a1, b1).then_with(|| cmp_expr(a2, b2)),
         _ => variant_rank(a).cmp(&variant_rank(b)),
     }
 }
@@ -184,21 +178,13 @@ impl Expr {
             Const(_) => Expr::zero(),
             Var(i) => Const(if *i == var { 1.0 } else { 0.0 }),
             Add(a, b) => a.diff(var).add(b.diff(var)),
-            Mul(a, b) => a
-                .diff(var)
-                .mul((**b).clone())
-                .add((**a).clone().mul(b.diff(var))),
+            Mul(a, b) => a.diff(var).mul((**b).clone()).add((**a).clone().mul(b.diff(var))),
             Neg(a) => a.diff(var).neg(),
             Sin(a) => (**a).clone().cos().mul(a.diff(var)),
             Cos(a) => (**a).clone().sin().mul(a.diff(var)).neg(),
             Tan(a) => (**a).clone().cos().powi(-2).mul(a.diff(var)),
-            Atan(a) => Expr::one()
-                .add((**a).clone().powi(2))
-                .powi(-1)
-                .mul(a.diff(var)),
-            Pow(a, k) => Const(*k as f64)
-                .mul((**a).clone().powi(k - 1))
-                .mul(a.diff(var)),
+            Atan(a) => Expr::one().add((**a).clone().powi(2)).powi(-1).mul(a.diff(var)),
+            Pow(a, k) => Const(*k as f64).mul((**a).clone().powi(k - 1)).mul(a.diff(var)),
         }
     }
 
@@ -466,10 +452,7 @@ impl Expr {
 
     /// Displays the expression with the given variable names (q_i shown as `names[i]`).
     pub fn display_with<'a>(&'a self, names: &'a [String]) -> impl fmt::Display + 'a {
-        Named {
-            e: self,
-            names: Some(names),
-        }
+        Named { e: self, names: Some(names) }
     }
 
     /// Binding strength for printing: sums 1, products and negations 2, powers 3, atoms 4.
@@ -492,10 +475,7 @@ struct Named<'a> {
 
 impl Named<'_> {
     fn child<'b>(&'b self, e: &'b Expr) -> Named<'b> {
-        Named {
-            e,
-            names: self.names,
-        }
+        Named { e, names: self.names }
     }
 
     fn paren(&self, f: &mut fmt::Formatter<'_>, e: &Expr, min: u8) -> fmt::Result {
@@ -563,14 +543,7 @@ impl fmt::Display for Named<'_> {
 
 impl fmt::Display for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}",
-            Named {
-                e: self,
-                names: None
-            }
-        )
+        write!(f, "{}", Named { e: self, names: None })
     }
 }
 
@@ -672,10 +645,7 @@ mod tests {
             for j in 0..3 {
                 let exact = e.diff(j).eval(&q);
                 let num = fd(&e, &q, j);
-                assert!(
-                    (exact - num).abs() < 1e-6 * (1.0 + num.abs()),
-                    "d/dq{j} of {e}: {exact} vs {num}"
-                );
+                assert!((exact - num).abs() < 1e-6 * (1.0 + num.abs()), "d/dq{j} of {e}: {exact} vs {num}");
             }
         }
     }
@@ -689,10 +659,7 @@ mod tests {
                 for k in 0..3 {
                     let exact = dj.diff(k).eval(&q);
                     let num = fd(&dj, &q, k);
-                    assert!(
-                        (exact - num).abs() < 1e-5 * (1.0 + num.abs()),
-                        "{e}: {exact} vs {num}"
-                    );
+                    assert!((exact - num).abs() < 1e-5 * (1.0 + num.abs()), "{e}: {exact} vs {num}");
                 }
             }
         }

@@ -97,39 +97,30 @@ fn same_up_to_sign(v: &[Expr], w: &[Expr]) -> bool {
 /// it is n − 1 (section 2.3).
 pub fn closure_rank(fields: &[ExprVec], q: &[f64], max_depth: usize) -> ClosureReport {
     let dim = q.len();
-    let mut report = ClosureReport {
-        rank: 0,
-        dim,
-        degree_of_nonholonomy: None,
-        fields: Vec::new(),
-    };
+    let mut report = ClosureReport { rank: 0, dim, degree_of_nonholonomy: None, fields: Vec::new() };
     let mut basis: Vec<Vec<f64>> = Vec::new();
     let mut seen: Vec<ExprVec> = Vec::new();
     let mut last_raise = 0;
 
-    let mut consider =
-        |label: String, field: &ExprVec, depth: usize, report: &mut ClosureReport| {
-            if report.rank >= dim {
-                return;
+    let mut consider = |label: String, field: &ExprVec, depth: usize, report: &mut ClosureReport| {
+        if report.rank >= dim {
+            return;
+        }
+        if let Some(vals) = values_at(field, q) {
+            basis.push(vals.clone());
+            let r = linalg::rank(&basis, RANK_TOL);
+            if r > report.rank {
+                report.rank = r;
+                report.fields.push((label, vals));
+                last_raise = depth;
+            } else {
+                basis.pop();
             }
-            if let Some(vals) = values_at(field, q) {
-                basis.push(vals.clone());
-                let r = linalg::rank(&basis, RANK_TOL);
-                if r > report.rank {
-                    report.rank = r;
-                    report.fields.push((label, vals));
-                    last_raise = depth;
-                } else {
-                    basis.pop();
-                }
-            }
-        };
+        }
+    };
 
-    let generators: Vec<(String, ExprVec)> = fields
-        .iter()
-        .enumerate()
-        .map(|(i, g)| (format!("g{}", i + 1), g.clone()))
-        .collect();
+    let generators: Vec<(String, ExprVec)> =
+        fields.iter().enumerate().map(|(i, g)| (format!("g{}", i + 1), g.clone())).collect();
     for (label, g) in &generators {
         consider(label.clone(), g, 1, &mut report);
         seen.push(g.clone());
@@ -186,9 +177,7 @@ fn chained_fields(n: usize) -> (ExprVec, ExprVec) {
             _ => Expr::Var(i - 1),
         })
         .collect();
-    let g2 = (0..n)
-        .map(|i| if i == 1 { Expr::one() } else { Expr::zero() })
-        .collect();
+    let g2 = (0..n).map(|i| if i == 1 { Expr::one() } else { Expr::zero() }).collect();
     (g1, g2)
 }
 
@@ -228,13 +217,7 @@ pub struct BracketMotion {
 /// Errors: [`SimError::InvalidParameter`] for ε or dt not finite and positive;
 /// [`SimError::Dimension`] when the fields and q0 disagree in length or use a variable beyond
 /// q0; [`SimError::Diverged`] when the state becomes non-finite.
-pub fn bracket_motion(
-    g1: &[Expr],
-    g2: &[Expr],
-    q0: &[f64],
-    eps: f64,
-    dt: f64,
-) -> Result<BracketMotion, SimError> {
+pub fn bracket_motion(g1: &[Expr], g2: &[Expr], q0: &[f64], eps: f64, dt: f64) -> Result<BracketMotion, SimError> {
     if !(eps.is_finite() && eps > 0.0) {
         return Err(SimError::invalid("eps", "a finite ε > 0", eps));
     }
@@ -249,27 +232,15 @@ pub fn bracket_motion(
             g2.len()
         )));
     }
-    if let Some(v) = g1
-        .iter()
-        .chain(g2)
-        .filter_map(Expr::max_var)
-        .max()
-        .filter(|&v| v >= n)
-    {
-        return Err(SimError::Dimension(format!(
-            "bracket_motion: a field uses q{v} but the state has {n} components"
-        )));
+    if let Some(v) = g1.iter().chain(g2).filter_map(Expr::max_var).max().filter(|&v| v >= n) {
+        return Err(SimError::Dimension(format!("bracket_motion: a field uses q{v} but the state has {n} components")));
     }
     if q0.iter().any(|v| !v.is_finite()) {
         return Err(SimError::invalid("q0", "a finite state", format!("{q0:?}")));
     }
     let steps_f = (eps / dt).ceil();
     if steps_f > 1e8 {
-        return Err(SimError::invalid(
-            "dt",
-            "at most 1e8 steps per leg (ε/dt)",
-            dt,
-        ));
+        return Err(SimError::invalid("dt", "at most 1e8 steps per leg (ε/dt)", dt));
     }
     let steps = (steps_f as usize).max(1);
     let h = eps / steps as f64;
@@ -289,26 +260,15 @@ pub fn bracket_motion(
             let t0 = leg as f64 * eps + k as f64 * h;
             rk.step(&mut f, t0, &mut q, h);
             if q.iter().any(|v| !v.is_finite()) {
-                return Err(SimError::Diverged {
-                    t: t0 + h,
-                    what: format!("bracket motion, leg {}", leg + 1),
-                });
+                return Err(SimError::Diverged { t: t0 + h, what: format!("bracket motion, leg {}", leg + 1) });
             }
             t.push(leg as f64 * eps + (k + 1) as f64 * h);
             path.push(q.clone());
         }
     }
     let net_displacement: Vec<f64> = q.iter().zip(q0).map(|(a, b)| a - b).collect();
-    let prediction: Vec<f64> = eval_vec(&bracket(g1, g2), q0)
-        .iter()
-        .map(|v| eps * eps * v)
-        .collect();
-    Ok(BracketMotion {
-        t,
-        path,
-        net_displacement,
-        prediction,
-    })
+    let prediction: Vec<f64> = eval_vec(&bracket(g1, g2), q0).iter().map(|v| eps * eps * v).collect();
+    Ok(BracketMotion { t, path, net_displacement, prediction })
 }
 
 /// Result of the exactness test (1.1.3) at a point.
@@ -353,11 +313,7 @@ pub fn check_1_1_3(a_t: &[Vec<Expr>], q: &[f64]) -> IntegrabilityReport {
             }
         }
     }
-    IntegrabilityReport {
-        holds: finite && max_asym <= 1e-9 * scale,
-        max_asymmetry: max_asym,
-        worst,
-    }
+    IntegrabilityReport { holds: finite && max_asym <= 1e-9 * scale, max_asymmetry: max_asym, worst }
 }
 
 #[cfg(test)]
@@ -367,10 +323,7 @@ mod tests {
 
     fn unicycle() -> (ExprVec, ExprVec) {
         let th = var(2);
-        (
-            vec![th.clone().cos(), th.sin(), Expr::zero()],
-            vec![Expr::zero(), Expr::zero(), Expr::one()],
-        )
+        (vec![th.clone().cos(), th.sin(), Expr::zero()], vec![Expr::zero(), Expr::zero(), Expr::one()])
     }
 
     /// Rear-drive car (1.2.2) with l = 0.8.
@@ -394,16 +347,10 @@ mod tests {
             let mut qm = q.to_vec();
             qp[j] += h;
             qm[j] -= h;
-            let dg: Vec<f64> = eval_vec(g, &qp)
-                .iter()
-                .zip(eval_vec(g, &qm))
-                .map(|(a, b)| (a - b) / (2.0 * h))
-                .collect();
-            let df: Vec<f64> = eval_vec(f, &qp)
-                .iter()
-                .zip(eval_vec(f, &qm))
-                .map(|(a, b)| (a - b) / (2.0 * h))
-                .collect();
+            let dg: Vec<f64> =
+                eval_vec(g, &qp).iter().zip(eval_vec(g, &qm)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let df: Vec<f64> =
+                eval_vec(f, &qp).iter().zip(eval_vec(f, &qm)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
             for ((o, a), b) in out.iter_mut().zip(&dg).zip(&df) {
                 *o += a * fq[j] - b * gq[j];
             }
@@ -418,11 +365,7 @@ mod tests {
         let q = [0.3, -1.0, 0.7];
         let v = eval_vec(&b, &q);
         // [g1, g2] = (sin θ, −cos θ, 0).
-        assert!(
-            (v[0] - 0.7f64.sin()).abs() < 1e-15
-                && (v[1] + 0.7f64.cos()).abs() < 1e-15
-                && v[2] == 0.0
-        );
+        assert!((v[0] - 0.7f64.sin()).abs() < 1e-15 && (v[1] + 0.7f64.cos()).abs() < 1e-15 && v[2] == 0.0);
     }
 
     #[test]
@@ -487,9 +430,7 @@ mod tests {
                     }
                 })
                 .collect();
-            let g2: ExprVec = (0..n)
-                .map(|i| if i == 1 { Expr::one() } else { Expr::zero() })
-                .collect();
+            let g2: ExprVec = (0..n).map(|i| if i == 1 { Expr::one() } else { Expr::zero() }).collect();
             let q: Vec<f64> = (0..n).map(|i| 0.1 * i as f64 - 0.2).collect();
             let r = closure_rank(&[g1.clone(), g2.clone()], &q, n + 2);
             assert_eq!(r.rank, n);
@@ -528,20 +469,14 @@ mod tests {
     }
 
     fn error_norm(m: &BracketMotion) -> f64 {
-        m.net_displacement
-            .iter()
-            .zip(&m.prediction)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt()
+        m.net_displacement.iter().zip(&m.prediction).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt()
     }
 
     #[test]
     fn bracket_motion_error_is_third_order() {
-        for (g1, g2, q0) in [
-            (unicycle().0, unicycle().1, vec![0.2, -0.1, 0.6]),
-            (car().0, car().1, vec![0.0, 0.3, 0.5, 0.25]),
-        ] {
+        for (g1, g2, q0) in
+            [(unicycle().0, unicycle().1, vec![0.2, -0.1, 0.6]), (car().0, car().1, vec![0.0, 0.3, 0.5, 0.25])]
+        {
             let eps = 0.04;
             let a = bracket_motion(&g1, &g2, &q0, eps, eps / 200.0).unwrap();
             let b = bracket_motion(&g1, &g2, &q0, eps / 2.0, eps / 400.0).unwrap();
@@ -561,19 +496,10 @@ mod tests {
         let (g1, g2) = unicycle();
         let q0 = [0.0, 0.0, 0.0];
         for eps in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-            assert!(matches!(
-                bracket_motion(&g1, &g2, &q0, eps, 0.01),
-                Err(SimError::InvalidParameter { .. })
-            ));
+            assert!(matches!(bracket_motion(&g1, &g2, &q0, eps, 0.01), Err(SimError::InvalidParameter { .. })));
         }
-        assert!(matches!(
-            bracket_motion(&g1, &g2, &q0, 0.1, 0.0),
-            Err(SimError::InvalidParameter { .. })
-        ));
-        assert!(matches!(
-            bracket_motion(&g1, &g2, &[0.0, 0.0], 0.1, 0.01),
-            Err(SimError::Dimension(_))
-        ));
+        assert!(matches!(bracket_motion(&g1, &g2, &q0, 0.1, 0.0), Err(SimError::InvalidParameter { .. })));
+        assert!(matches!(bracket_motion(&g1, &g2, &[0.0, 0.0], 0.1, 0.01), Err(SimError::Dimension(_))));
         // A step larger than ε still gives one step per leg.
         let m = bracket_motion(&g1, &g2, &q0, 0.1, 1.0).unwrap();
         assert_eq!(m.t.len(), 5);

@@ -10,9 +10,7 @@ pub const MIN_RCOND: f64 = 1e-12;
 /// Builds a matrix from rows; short rows are padded with zeros to the longest row.
 fn matrix_from_rows(rows: &[Vec<f64>]) -> DMatrix<f64> {
     let ncols = rows.iter().map(Vec::len).max().unwrap_or(0);
-    DMatrix::from_fn(rows.len(), ncols, |i, j| {
-        rows[i].get(j).copied().unwrap_or(0.0)
-    })
+    DMatrix::from_fn(rows.len(), ncols, |i, j| rows[i].get(j).copied().unwrap_or(0.0))
 }
 
 /// Numerical rank: the number of singular values above `tol · σ_max` (relative tolerance).
@@ -35,9 +33,7 @@ pub fn rank(rows: &[Vec<f64>], tol: f64) -> usize {
 
 /// Matrix 1-norm (largest absolute column sum).
 fn norm1(m: &DMatrix<f64>) -> f64 {
-    m.column_iter()
-        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+    m.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max)
 }
 
 /// Reciprocal condition number 1/(‖A‖₁‖A⁻¹‖₁) of a square matrix; 0 when singular or not square.
@@ -83,9 +79,7 @@ pub fn solve(a: &[Vec<f64>], b: &[f64]) -> Result<Vec<f64>, SimError> {
         return Ok(Vec::new());
     }
     if a.iter().flatten().chain(b).any(|v| !v.is_finite()) {
-        return Err(SimError::NoSolution(
-            "solve: the linear system has a non-finite entry".into(),
-        ));
+        return Err(SimError::NoSolution("solve: the linear system has a non-finite entry".into()));
     }
     let rc = rcond(a);
     if rc < MIN_RCOND {
@@ -97,9 +91,7 @@ pub fn solve(a: &[Vec<f64>], b: &[f64]) -> Result<Vec<f64>, SimError> {
     let rhs = nalgebra::DVector::from_column_slice(b);
     match m.lu().solve(&rhs) {
         Some(x) if x.iter().all(|v| v.is_finite()) => Ok(x.iter().copied().collect()),
-        _ => Err(SimError::NoSolution(format!(
-            "the {n}×{n} matrix is singular (LU failed)"
-        ))),
+        _ => Err(SimError::NoSolution(format!("the {n}×{n} matrix is singular (LU failed)"))),
     }
 }
 
@@ -122,16 +114,9 @@ mod tests {
 
     #[test]
     fn solve_recovers_known_solution() {
-        let a = vec![
-            vec![4.0, 1.0, 0.0],
-            vec![1.0, 3.0, 1.0],
-            vec![0.0, 1.0, 2.0],
-        ];
+        let a = vec![vec![4.0, 1.0, 0.0], vec![1.0, 3.0, 1.0], vec![0.0, 1.0, 2.0]];
         let x_true = [1.0, -2.0, 0.5];
-        let b: Vec<f64> = a
-            .iter()
-            .map(|r| r.iter().zip(&x_true).map(|(p, q)| p * q).sum())
-            .collect();
+        let b: Vec<f64> = a.iter().map(|r| r.iter().zip(&x_true).map(|(p, q)| p * q).sum()).collect();
         let x = solve(&a, &b).unwrap();
         for (u, v) in x.iter().zip(&x_true) {
             assert!((u - v).abs() < 1e-12);
@@ -141,23 +126,14 @@ mod tests {
     #[test]
     fn singular_and_ill_conditioned_systems_are_errors() {
         let sing = vec![vec![1.0, 2.0], vec![2.0, 4.0]];
-        assert!(matches!(
-            solve(&sing, &[1.0, 2.0]),
-            Err(SimError::NoSolution(_))
-        ));
+        assert!(matches!(solve(&sing, &[1.0, 2.0]), Err(SimError::NoSolution(_))));
         let ill = vec![vec![1.0, 1.0], vec![1.0, 1.0 + 1e-15]];
         match solve(&ill, &[1.0, 2.0]) {
             Err(SimError::NoSolution(msg)) => assert!(msg.contains("ill-conditioned"), "{msg}"),
             other => panic!("expected NoSolution, got {other:?}"),
         }
-        assert!(matches!(
-            solve(&[vec![1.0, 2.0]], &[1.0]),
-            Err(SimError::Dimension(_))
-        ));
-        assert!(matches!(
-            solve(&[vec![1.0]], &[1.0, 2.0]),
-            Err(SimError::Dimension(_))
-        ));
+        assert!(matches!(solve(&[vec![1.0, 2.0]], &[1.0]), Err(SimError::Dimension(_))));
+        assert!(matches!(solve(&[vec![1.0]], &[1.0, 2.0]), Err(SimError::Dimension(_))));
         assert!(rcond(&sing) == 0.0 || rcond(&sing) < 1e-15);
         assert!((rcond(&[vec![2.0, 0.0], vec![0.0, 2.0]]) - 1.0).abs() < 1e-12);
     }

@@ -15,13 +15,7 @@ pub struct Rk4 {
 impl Rk4 {
     /// Scratch space for states of dimension `n`.
     pub fn new(n: usize) -> Self {
-        Rk4 {
-            k1: vec![0.0; n],
-            k2: vec![0.0; n],
-            k3: vec![0.0; n],
-            k4: vec![0.0; n],
-            tmp: vec![0.0; n],
-        }
+        Rk4 { k1: vec![0.0; n], k2: vec![0.0; n], k3: vec![0.0; n], k4: vec![0.0; n], tmp: vec![0.0; n] }
     }
 
     /// One classical fourth-order Runge–Kutta step of `x' = f(t, x)` from `t` to `t + dt`, in place.

@@ -34,9 +34,7 @@ impl Poly {
 
     /// The affine polynomial `c0 + c1 t`.
     pub fn linear(c0: f64, c1: f64) -> Self {
-        Poly {
-            coeffs: vec![c0, c1],
-        }
+        Poly { coeffs: vec![c0, c1] }
     }
 
     /// The monomial `c t^k`.
@@ -63,27 +61,14 @@ impl Poly {
 
     /// The derivative `d/dt`.
     pub fn derivative(&self) -> Poly {
-        Poly {
-            coeffs: self
-                .coeffs
-                .iter()
-                .enumerate()
-                .skip(1)
-                .map(|(k, &c)| c * k as f64)
-                .collect(),
-        }
+        Poly { coeffs: self.coeffs.iter().enumerate().skip(1).map(|(k, &c)| c * k as f64).collect() }
     }
 
     /// The antiderivative that vanishes at `t = 0`: `∫_0^t p(τ) dτ`.
     pub fn antiderivative(&self) -> Poly {
         let mut coeffs = Vec::with_capacity(self.coeffs.len() + 1);
         coeffs.push(0.0);
-        coeffs.extend(
-            self.coeffs
-                .iter()
-                .enumerate()
-                .map(|(k, &c)| c / (k + 1) as f64),
-        );
+        coeffs.extend(self.coeffs.iter().enumerate().map(|(k, &c)| c / (k + 1) as f64));
         Poly { coeffs }
     }
 
@@ -95,9 +80,7 @@ impl Poly {
 
     /// The polynomial multiplied by the scalar `k`.
     pub fn scale(&self, k: f64) -> Poly {
-        Poly {
-            coeffs: self.coeffs.iter().map(|&c| c * k).collect(),
-        }
+        Poly { coeffs: self.coeffs.iter().map(|&c| c * k).collect() }
     }
 
     /// The polynomial plus the constant `c`.
@@ -114,10 +97,7 @@ impl Poly {
     /// The composition `p(a t + b)`, expanded by Horner's scheme.
     pub fn compose_affine(&self, a: f64, b: f64) -> Poly {
         let inner = Poly::linear(b, a);
-        self.coeffs
-            .iter()
-            .rev()
-            .fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
+        self.coeffs.iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
     }
 }
 
@@ -126,10 +106,7 @@ impl Add for &Poly {
     fn add(self, rhs: &Poly) -> Poly {
         let len = self.coeffs.len().max(rhs.coeffs.len());
         let coeffs = (0..len)
-            .map(|k| {
-                self.coeffs.get(k).copied().unwrap_or(0.0)
-                    + rhs.coeffs.get(k).copied().unwrap_or(0.0)
-            })
+            .map(|k| self.coeffs.get(k).copied().unwrap_or(0.0) + rhs.coeffs.get(k).copied().unwrap_or(0.0))
             .collect();
         Poly { coeffs }
     }

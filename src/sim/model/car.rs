@@ -49,10 +49,7 @@ pub struct Car {
 impl Default for Car {
     /// A rear-drive car with a 1 m wheelbase.
     fn default() -> Self {
-        Car {
-            wheelbase: 1.0,
-            drive: Drive::Rear,
-        }
+        Car { wheelbase: 1.0, drive: Drive::Rear }
     }
 }
 
@@ -61,11 +58,7 @@ fn check_wheelbase(l: f64) -> Result<(), SimError> {
     if l.is_finite() && l > 0.0 {
         Ok(())
     } else {
-        Err(SimError::invalid(
-            "wheelbase",
-            "a finite wheelbase l > 0 (m)",
-            l,
-        ))
+        Err(SimError::invalid("wheelbase", "a finite wheelbase l > 0 (m)", l))
     }
 }
 
@@ -81,11 +74,7 @@ impl Car {
 fn checked_cosines(q: &[f64; 4], l: f64) -> Result<(f64, f64), SimError> {
     check_wheelbase(l)?;
     if q.iter().any(|v| !v.is_finite()) {
-        return Err(SimError::invalid(
-            "q",
-            "a finite car state (x, y, θ, φ)",
-            format!("{q:?}"),
-        ));
+        return Err(SimError::invalid("q", "a finite car state (x, y, θ, φ)", format!("{q:?}")));
     }
     let (ct, cp) = (q[2].cos(), q[3].cos());
     if ct.abs() < SINGULAR_COS {
@@ -159,17 +148,11 @@ impl ControlAffine for Car {
         let l = Expr::Const(self.wheelbase);
         let g1 = match self.drive {
             Drive::Rear => vec![th.clone().cos(), th.sin(), ph.tan() / l, Expr::zero()],
-            Drive::Front => vec![
-                th.clone().cos() * ph.clone().cos(),
-                th.sin() * ph.clone().cos(),
-                ph.sin() / l,
-                Expr::zero(),
-            ],
+            Drive::Front => {
+                vec![th.clone().cos() * ph.clone().cos(), th.sin() * ph.clone().cos(), ph.sin() / l, Expr::zero()]
+            }
         };
-        vec![
-            g1,
-            vec![Expr::zero(), Expr::zero(), Expr::zero(), Expr::one()],
-        ]
+        vec![g1, vec![Expr::zero(), Expr::zero(), Expr::zero(), Expr::one()]]
     }
 
     /// Rows [sin θ, −cos θ, 0, 0] and [sin(θ+φ), −cos(θ+φ), −l cos φ, 0] (1.2.2), both drives.
@@ -178,12 +161,7 @@ impl ControlAffine for Car {
         let sum = th.clone() + ph.clone();
         vec![
             vec![th.clone().sin(), th.cos().neg(), Expr::zero(), Expr::zero()],
-            vec![
-                sum.clone().sin(),
-                sum.cos().neg(),
-                (-self.wheelbase) * ph.cos(),
-                Expr::zero(),
-            ],
+            vec![sum.clone().sin(), sum.cos().neg(), (-self.wheelbase) * ph.cos(), Expr::zero()],
         ]
     }
 
@@ -218,12 +196,7 @@ mod tests {
     const L: f64 = 0.5;
 
     fn random_q(rng: &mut Rng) -> [f64; 4] {
-        [
-            rng.uniform(-5.0, 5.0),
-            rng.uniform(-5.0, 5.0),
-            rng.uniform(-1.4, 1.4),
-            rng.uniform(-1.4, 1.4),
-        ]
+        [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.4, 1.4), rng.uniform(-1.4, 1.4)]
     }
 
     #[test]
@@ -233,11 +206,7 @@ mod tests {
             let car = Car::new(L, drive).unwrap();
             for _ in 0..20 {
                 let q = random_q(&mut rng);
-                check_model_consistency(
-                    &car,
-                    &q,
-                    &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
-                );
+                check_model_consistency(&car, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
             }
         }
     }
@@ -269,14 +238,8 @@ mod tests {
     #[test]
     fn bad_wheelbase_is_rejected() {
         for l in [0.0, -1.0, f64::NAN] {
-            assert!(matches!(
-                Car::new(l, Drive::Rear),
-                Err(SimError::InvalidParameter { .. })
-            ));
-            assert!(matches!(
-                chained_from_car([0.0; 4], l),
-                Err(SimError::InvalidParameter { .. })
-            ));
+            assert!(matches!(Car::new(l, Drive::Rear), Err(SimError::InvalidParameter { .. })));
+            assert!(matches!(chained_from_car([0.0; 4], l), Err(SimError::InvalidParameter { .. })));
         }
     }
 
@@ -287,20 +250,14 @@ mod tests {
             let q = random_q(&mut rng);
             let back = car_from_chained(chained_from_car(q, L).unwrap(), L);
             assert_close(&back, &q, 1e-12, 0.0, "car state round trip");
-            let z = [
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-5.0, 5.0),
-            ];
+            let z = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)];
             let fwd = chained_from_car(car_from_chained(z, L), L).unwrap();
             assert_close(&fwd, &z, 1e-12, 1e-12, "chained state round trip");
             // Inputs: away from the singular sets (near them the map v ↦ u is ill-conditioned,
             // l cos³θ cos²φ → 0, and round trips lose digits to cancellation).
             let q = [q[0], q[1], rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
             let u = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
-            let uu =
-                chained_inputs_from_car(q, car_inputs_from_chained(q, u, L).unwrap(), L).unwrap();
+            let uu = chained_inputs_from_car(q, car_inputs_from_chained(q, u, L).unwrap(), L).unwrap();
             assert_close(&uu, &u, 1e-12, 1e-12, "input round trip");
         }
     }
@@ -309,47 +266,23 @@ mod tests {
     fn printed_v2_makes_z_follow_the_chained_form() {
         // Symbolic: ż = (∂z/∂q) G(q) v(q, u) with the printed v, u1 = q4 and u2 = q5 as variables.
         let (x, y, th, ph, u1, u2) = (var(0), var(1), var(2), var(3), var(4), var(5));
-        let z = [
-            x,
-            ph.clone().tan() / (L * th.clone().cos().powi(3)),
-            th.clone().tan(),
-            y,
-        ];
+        let z = [x, ph.clone().tan() / (L * th.clone().cos().powi(3)), th.clone().tan(), y];
         let v1 = u1.clone() / th.clone().cos();
-        let v2 = -(3.0 * th.clone().sin() / (L * th.clone().cos().powi(2)))
-            * ph.clone().sin().powi(2)
-            * u1.clone()
+        let v2 = -(3.0 * th.clone().sin() / (L * th.clone().cos().powi(2))) * ph.clone().sin().powi(2) * u1.clone()
             + L * th.clone().cos().powi(3) * ph.clone().cos().powi(2) * u2.clone();
         let car = Car::new(L, Drive::Rear).unwrap();
         let g = car.fields();
-        let qdot: Vec<Expr> = (0..4)
-            .map(|k| g[0][k].clone() * v1.clone() + g[1][k].clone() * v2.clone())
-            .collect();
-        let zdot: Vec<Expr> = z
-            .iter()
-            .map(|zi| (0..4).fold(Expr::zero(), |acc, j| acc + zi.diff(j) * qdot[j].clone()))
-            .collect();
+        let qdot: Vec<Expr> = (0..4).map(|k| g[0][k].clone() * v1.clone() + g[1][k].clone() * v2.clone()).collect();
+        let zdot: Vec<Expr> =
+            z.iter().map(|zi| (0..4).fold(Expr::zero(), |acc, j| acc + zi.diff(j) * qdot[j].clone())).collect();
         let mut rng = Rng(31);
         for _ in 0..50 {
             let q = random_q(&mut rng);
-            let p = [
-                q[0],
-                q[1],
-                q[2],
-                q[3],
-                rng.uniform(-2.0, 2.0),
-                rng.uniform(-2.0, 2.0),
-            ];
+            let p = [q[0], q[1], q[2], q[3], rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
             let zq: Vec<f64> = z.iter().map(|e| e.eval(&p)).collect();
             let expected = [p[4], p[5], zq[1] * p[4], zq[2] * p[4]];
             let got: Vec<f64> = zdot.iter().map(|e| e.eval(&p)).collect();
-            assert_close(
-                &got,
-                &expected,
-                1e-9,
-                1e-9,
-                "ż along the car with the printed v",
-            );
+            assert_close(&got, &expected, 1e-9, 1e-9, "ż along the car with the printed v");
             // The numeric input map agrees with the symbolic one.
             let v = car_inputs_from_chained(q, [p[4], p[5]], L).unwrap();
             assert!((v[0] - v1.eval(&p)).abs() < 1e-12 * (1.0 + v[0].abs()));
@@ -367,14 +300,8 @@ mod tests {
                 }
                 other => panic!("expected Singular, got {other:?}"),
             }
-            assert!(matches!(
-                car_inputs_from_chained(q, [1.0, 1.0], L),
-                Err(SimError::Singular { .. })
-            ));
-            assert!(matches!(
-                chained_inputs_from_car(q, [1.0, 1.0], L),
-                Err(SimError::Singular { .. })
-            ));
+            assert!(matches!(car_inputs_from_chained(q, [1.0, 1.0], L), Err(SimError::Singular { .. })));
+            assert!(matches!(chained_inputs_from_car(q, [1.0, 1.0], L), Err(SimError::Singular { .. })));
         }
         for q in [[0.0, 0.0, 0.2, FRAC_PI_2], [0.0, 0.0, 0.2, -FRAC_PI_2]] {
             match chained_from_car(q, L) {
@@ -383,10 +310,7 @@ mod tests {
                 }
                 other => panic!("expected Singular, got {other:?}"),
             }
-            assert!(matches!(
-                chained_inputs_from_car(q, [1.0, 1.0], L),
-                Err(SimError::Singular { .. })
-            ));
+            assert!(matches!(chained_inputs_from_car(q, [1.0, 1.0], L), Err(SimError::Singular { .. })));
         }
     }
 

@@ -73,9 +73,7 @@ pub fn rhs_reordered(z: &[f64], u1: f64, u2: f64, dz: &mut [f64]) {
 /// Reordered state (4.1.1) from chained state (1.3.1): z₁ = x₁, zᵢ = x_{n+2−i} (see module doc).
 pub fn reordered_from_chained(x: &[f64]) -> Vec<f64> {
     let n = x.len();
-    (0..n)
-        .map(|i| if i == 0 { x[0] } else { x[n - i] })
-        .collect()
+    (0..n).map(|i| if i == 0 { x[0] } else { x[n - i] }).collect()
 }
 
 /// Chained state (1.3.1) from reordered state (4.1.1): the same involution as [`reordered_from_chained`].
@@ -106,9 +104,7 @@ impl ControlAffine for Chained {
                 _ => Expr::Var(i - 1),
             })
             .collect();
-        let g2 = (0..n)
-            .map(|i| if i == 1 { Expr::one() } else { Expr::zero() })
-            .collect();
+        let g2 = (0..n).map(|i| if i == 1 { Expr::one() } else { Expr::zero() }).collect();
         vec![g1, g2]
     }
 
@@ -148,10 +144,7 @@ mod tests {
 
     #[test]
     fn new_rejects_short_chains() {
-        assert!(matches!(
-            Chained::new(2),
-            Err(SimError::InvalidParameter { .. })
-        ));
+        assert!(matches!(Chained::new(2), Err(SimError::InvalidParameter { .. })));
         assert_eq!(Chained::new(5).unwrap().n, 5);
     }
 
@@ -164,10 +157,7 @@ mod tests {
             check_model_consistency(&c, &q, &[0.7, -1.3]);
             assert_eq!(c.constraints().len(), n - 2);
             assert!(frobenius_nonholonomic(&c.fields(), &q));
-            assert_eq!(
-                closure_rank(&c.fields(), &q, n).degree_of_nonholonomy,
-                Some(n - 1)
-            );
+            assert_eq!(closure_rank(&c.fields(), &q, n).degree_of_nonholonomy, Some(n - 1));
         }
     }
 
@@ -196,13 +186,7 @@ mod tests {
             // Integrated trajectories agree too.
             let u = |t: f64| (t.cos(), (2.0 * t).sin());
             let xt = integrate(|t, x, d| rhs(x, u(t).0, u(t).1, d), 0.0, &x, 1e-3, 2000);
-            let zt = integrate(
-                |t, z, d| rhs_reordered(z, u(t).0, u(t).1, d),
-                0.0,
-                &z,
-                1e-3,
-                2000,
-            );
+            let zt = integrate(|t, z, d| rhs_reordered(z, u(t).0, u(t).1, d), 0.0, &z, 1e-3, 2000);
             for (a, b) in reordered_from_chained(&xt).iter().zip(&zt) {
                 assert!((a - b).abs() < 1e-12);
             }

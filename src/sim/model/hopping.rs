@@ -22,11 +22,7 @@ pub struct Hopper {
 impl Default for Hopper {
     /// I = 1 kg·m², m = 1 kg, l_u = 0.5 m.
     fn default() -> Self {
-        Hopper {
-            inertia: 1.0,
-            mass: 1.0,
-            upper_leg: 0.5,
-        }
+        Hopper { inertia: 1.0, mass: 1.0, upper_leg: 0.5 }
     }
 }
 
@@ -34,31 +30,15 @@ impl Hopper {
     /// A hopper with validated parameters (I > 0, m ≥ 0, l_u ≥ 0, all finite).
     pub fn new(inertia: f64, mass: f64, upper_leg: f64) -> Result<Self, SimError> {
         if !(inertia.is_finite() && inertia > 0.0) {
-            return Err(SimError::invalid(
-                "inertia",
-                "a finite moment of inertia I > 0 (kg·m²)",
-                inertia,
-            ));
+            return Err(SimError::invalid("inertia", "a finite moment of inertia I > 0 (kg·m²)", inertia));
         }
         if !(mass.is_finite() && mass >= 0.0) {
-            return Err(SimError::invalid(
-                "mass",
-                "a finite leg mass m ≥ 0 (kg)",
-                mass,
-            ));
+            return Err(SimError::invalid("mass", "a finite leg mass m ≥ 0 (kg)", mass));
         }
         if !(upper_leg.is_finite() && upper_leg >= 0.0) {
-            return Err(SimError::invalid(
-                "upper_leg",
-                "a finite upper-leg length l_u ≥ 0 (m)",
-                upper_leg,
-            ));
+            return Err(SimError::invalid("upper_leg", "a finite upper-leg length l_u ≥ 0 (m)", upper_leg));
         }
-        Ok(Hopper {
-            inertia,
-            mass,
-            upper_leg,
-        })
+        Ok(Hopper { inertia, mass, upper_leg })
     }
 
     /// I + m(l_u + l_l)² as an expression in q₁ = l_l.
@@ -83,19 +63,12 @@ impl ControlAffine for Hopper {
     /// g₁ = (1, 0, I/(I + m(l_u + l_l)²)), g₂ = (0, 1, 0), (1.2.3).
     fn fields(&self) -> Vec<ExprVec> {
         let ratio = Expr::Const(self.inertia) / self.total_inertia_expr();
-        vec![
-            vec![Expr::one(), Expr::zero(), ratio],
-            vec![Expr::zero(), Expr::one(), Expr::zero()],
-        ]
+        vec![vec![Expr::one(), Expr::zero(), ratio], vec![Expr::zero(), Expr::one(), Expr::zero()]]
     }
 
     /// Aᵀ = [−I, 0, I + m(l_u + l_l)²] (angular momentum is conserved in flight), section 1.2.3.
     fn constraints(&self) -> Vec<ExprVec> {
-        vec![vec![
-            Expr::Const(-self.inertia),
-            Expr::zero(),
-            self.total_inertia_expr(),
-        ]]
+        vec![vec![Expr::Const(-self.inertia), Expr::zero(), self.total_inertia_expr()]]
     }
 
     fn rhs(&self, q: &[f64], u: &[f64], dq: &mut [f64]) {
@@ -122,11 +95,7 @@ mod tests {
         let h = Hopper::new(0.8, 1.5, 0.4).unwrap();
         let mut rng = Rng(41);
         for _ in 0..20 {
-            let q = [
-                rng.uniform(-3.0, 3.0),
-                rng.uniform(0.0, 1.0),
-                rng.uniform(-3.0, 3.0),
-            ];
+            let q = [rng.uniform(-3.0, 3.0), rng.uniform(0.0, 1.0), rng.uniform(-3.0, 3.0)];
             check_model_consistency(&h, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
         }
     }
@@ -147,10 +116,7 @@ mod tests {
         let g = h.fields();
         let b = eval_vec(&bracket(&g[0], &g[1]), &q);
         let expected = 2.0 * 1.0 * 0.8 / (1.0 + 0.64_f64).powi(2);
-        assert!(
-            b[0] == 0.0 && b[1] == 0.0 && (b[2] - expected).abs() < 1e-12,
-            "{b:?}"
-        );
+        assert!(b[0] == 0.0 && b[1] == 0.0 && (b[2] - expected).abs() < 1e-12, "{b:?}");
     }
 
     #[test]

@@ -83,22 +83,14 @@ pub(crate) mod test_util {
             for (j, g) in fields.iter().enumerate() {
                 let gv = eval_vec(g, q);
                 let dot: f64 = av.iter().zip(&gv).map(|(x, y)| x * y).sum();
-                assert!(
-                    dot.abs() < 1e-12,
-                    "{}: a_{i}·g_{j} = {dot} at {q:?}",
-                    m.name()
-                );
+                assert!(dot.abs() < 1e-12, "{}: a_{i}·g_{j} = {dot} at {q:?}", m.name());
             }
         }
         let mut dq = vec![0.0; m.state_dim()];
         m.rhs(q, u, &mut dq);
         for (k, d) in dq.iter().enumerate() {
             let sym: f64 = fields.iter().zip(u).map(|(g, uj)| g[k].eval(q) * uj).sum();
-            assert!(
-                (d - sym).abs() < 1e-12,
-                "{}: rhs component {k}: {d} vs {sym}",
-                m.name()
-            );
+            assert!((d - sym).abs() < 1e-12, "{}: rhs component {k}: {d} vs {sym}", m.name());
         }
     }
 }

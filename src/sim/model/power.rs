@@ -46,9 +46,7 @@ pub fn power_from_chained(x: &[f64]) -> Vec<f64> {
     // 1-based k = 2..n is zero-based kk = 1..n−1; 1-based i is zero-based ii = i − 1.
     for kk in 1..n {
         let k = kk + 1;
-        let s: f64 = (2..=k)
-            .map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1])
-            .sum();
+        let s: f64 = (2..=k).map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1]).sum();
         xi.push(s);
     }
     xi
@@ -67,9 +65,7 @@ pub fn chained_from_power(xi: &[f64]) -> Vec<f64> {
     x.push(x1);
     for kk in 1..n {
         let k = kk + 1;
-        let lower: f64 = (2..k)
-            .map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1])
-            .sum();
+        let lower: f64 = (2..k).map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1]).sum();
         x.push(sign(k) * (xi[kk] - lower));
     }
     x
@@ -131,18 +127,8 @@ impl ControlAffine for Power {
     /// g1 = e1, g2 = [0, 1, ξ₁, ξ₁²/2!, …, ξ₁^{n−2}/(n−2)!]ᵀ.
     fn fields(&self) -> Vec<ExprVec> {
         let n = self.n;
-        let g1 = (0..n)
-            .map(|i| if i == 0 { Expr::one() } else { Expr::zero() })
-            .collect();
-        let g2 = (0..n)
-            .map(|i| {
-                if i == 0 {
-                    Expr::zero()
-                } else {
-                    pow_over_factorial_expr(i - 1)
-                }
-            })
-            .collect();
+        let g1 = (0..n).map(|i| if i == 0 { Expr::one() } else { Expr::zero() }).collect();
+        let g2 = (0..n).map(|i| if i == 0 { Expr::zero() } else { pow_over_factorial_expr(i - 1) }).collect();
         vec![g1, g2]
     }
 
@@ -201,20 +187,8 @@ mod tests {
                 let back = chained_from_power(&power_from_chained(&x));
                 let xi: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
                 let fwd = power_from_chained(&chained_from_power(&xi));
-                assert_close(
-                    &back,
-                    &x,
-                    1e-12,
-                    1e-12,
-                    &format!("chained round trip, n = {n}"),
-                );
-                assert_close(
-                    &fwd,
-                    &xi,
-                    1e-12,
-                    1e-12,
-                    &format!("power round trip, n = {n}"),
-                );
+                assert_close(&back, &x, 1e-12, 1e-12, &format!("chained round trip, n = {n}"));
+                assert_close(&fwd, &xi, 1e-12, 1e-12, &format!("power round trip, n = {n}"));
             }
         }
     }
@@ -252,22 +226,10 @@ mod tests {
             let x0: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
             let xi0 = power_from_chained(&x0);
             let steps = 4000; // 4 s at dt = 1e-3
-            let x = integrate(
-                |t, x, d| chained::rhs(x, u(t).0, u(t).1, d),
-                0.0,
-                &x0,
-                1e-3,
-                steps,
-            );
+            let x = integrate(|t, x, d| chained::rhs(x, u(t).0, u(t).1, d), 0.0, &x0, 1e-3, steps);
             let xi = integrate(|t, x, d| rhs(x, u(t).0, u(t).1, d), 0.0, &xi0, 1e-3, steps);
             let mapped = power_from_chained(&x);
-            assert_close(
-                &mapped,
-                &xi,
-                1e-9,
-                0.0,
-                &format!("power vs chained after 4 s, n = {n}"),
-            );
+            assert_close(&mapped, &xi, 1e-9, 0.0, &format!("power vs chained after 4 s, n = {n}"));
         }
     }
 

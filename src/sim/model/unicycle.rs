@@ -18,11 +18,7 @@ pub struct Unicycle;
 /// cos θ, or `Singular` on θ = ±π/2 and `InvalidParameter` for a non-finite state.
 fn checked_cos(q: &[f64; 3]) -> Result<f64, SimError> {
     if q.iter().any(|v| !v.is_finite()) {
-        return Err(SimError::invalid(
-            "q",
-            "a finite unicycle state (x, y, θ)",
-            format!("{q:?}"),
-        ));
+        return Err(SimError::invalid("q", "a finite unicycle state (x, y, θ)", format!("{q:?}")));
     }
     let c = q[2].cos();
     if c.abs() < SINGULAR_COS {
@@ -73,10 +69,7 @@ impl ControlAffine for Unicycle {
     /// g₁ = (cos θ, sin θ, 0), g₂ = (0, 0, 1), (1.2.1).
     fn fields(&self) -> Vec<ExprVec> {
         let th = Expr::Var(2);
-        vec![
-            vec![th.clone().cos(), th.sin(), Expr::zero()],
-            vec![Expr::zero(), Expr::zero(), Expr::one()],
-        ]
+        vec![vec![th.clone().cos(), th.sin(), Expr::zero()], vec![Expr::zero(), Expr::zero(), Expr::one()]]
     }
 
     /// Aᵀ = [−sin θ, cos θ, 0] (no side slip), section 1.2.1.
@@ -108,16 +101,8 @@ mod tests {
     fn model_is_consistent() {
         let mut rng = Rng(21);
         for _ in 0..20 {
-            let q = [
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-7.0, 7.0),
-            ];
-            check_model_consistency(
-                &Unicycle,
-                &q,
-                &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
-            );
+            let q = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-7.0, 7.0)];
+            check_model_consistency(&Unicycle, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
         }
     }
 
@@ -134,34 +119,21 @@ mod tests {
     fn round_trips_are_identity() {
         let mut rng = Rng(1);
         for _ in 0..100 {
-            let q = [
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-1.5, 1.5),
-            ];
+            let q = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.5, 1.5)];
             let back = unicycle_from_chained(chained_from_unicycle(q).unwrap());
             assert_close(&back, &q, 1e-12, 0.0, "unicycle state round trip");
-            let z = [
-                rng.uniform(-5.0, 5.0),
-                rng.uniform(-20.0, 20.0),
-                rng.uniform(-5.0, 5.0),
-            ];
+            let z = [rng.uniform(-5.0, 5.0), rng.uniform(-20.0, 20.0), rng.uniform(-5.0, 5.0)];
             let fwd = chained_from_unicycle(unicycle_from_chained(z)).unwrap();
             assert_close(&fwd, &z, 1e-12, 1e-12, "chained state round trip");
             let u = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
-            let uu = chained_inputs_from_unicycle(q, unicycle_inputs_from_chained(q, u).unwrap())
-                .unwrap();
+            let uu = chained_inputs_from_unicycle(q, unicycle_inputs_from_chained(q, u).unwrap()).unwrap();
             assert_close(&uu, &u, 1e-12, 1e-12, "input round trip");
         }
     }
 
     #[test]
     fn singular_heading_is_an_error_not_nan() {
-        for th in [
-            std::f64::consts::FRAC_PI_2,
-            -std::f64::consts::FRAC_PI_2,
-            3.0 * std::f64::consts::FRAC_PI_2,
-        ] {
+        for th in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, 3.0 * std::f64::consts::FRAC_PI_2] {
             let q = [0.0, 0.0, th];
             match chained_from_unicycle(q) {
                 Err(SimError::Singular { what, .. }) => {
@@ -169,19 +141,10 @@ mod tests {
                 }
                 other => panic!("expected Singular, got {other:?}"),
             }
-            assert!(matches!(
-                unicycle_inputs_from_chained(q, [1.0, 1.0]),
-                Err(SimError::Singular { .. })
-            ));
-            assert!(matches!(
-                chained_inputs_from_unicycle(q, [1.0, 1.0]),
-                Err(SimError::Singular { .. })
-            ));
+            assert!(matches!(unicycle_inputs_from_chained(q, [1.0, 1.0]), Err(SimError::Singular { .. })));
+            assert!(matches!(chained_inputs_from_unicycle(q, [1.0, 1.0]), Err(SimError::Singular { .. })));
         }
-        assert!(matches!(
-            chained_from_unicycle([f64::NAN, 0.0, 0.0]),
-            Err(SimError::InvalidParameter { .. })
-        ));
+        assert!(matches!(chained_from_unicycle([f64::NAN, 0.0, 0.0]), Err(SimError::InvalidParameter { .. })));
         // Just outside the threshold still works and is finite.
         let z = chained_from_unicycle([0.0, 0.0, std::f64::consts::FRAC_PI_2 - 1e-6]).unwrap();
         assert!(z.iter().all(|v| v.is_finite()));

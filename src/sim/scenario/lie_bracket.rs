@@ -207,7 +207,10 @@ impl Tunable for LieBracket {
         v.begin_group("lie_bracket");
         v.real(ParamMeta::positive("epsilon", "s", 0.0, 1.5, "flow time of each leg g1, g2, -g1, -g2"), &mut p.epsilon);
         v.real(ParamMeta::positive("wheelbase", "m", 0.0, 10.0, "car wheelbase l"), &mut p.wheelbase);
-        v.real(ParamMeta::new("unicycle_start.2", "rad", -1.5, 1.5, "unicycle start heading θ"), &mut p.unicycle_start[2]);
+        v.real(
+            ParamMeta::new("unicycle_start.2", "rad", -1.5, 1.5, "unicycle start heading θ"),
+            &mut p.unicycle_start[2],
+        );
         v.real(ParamMeta::new("car_start.2", "rad", -1.5, 1.5, "car start heading θ"), &mut p.car_start[2]);
         v.real(ParamMeta::new("car_start.3", "rad", -1.2, 1.2, "car start steering angle φ"), &mut p.car_start[3]);
         v.flag(ParamMeta::new("repeat", "", 0.0, 1.0, "repeat the cycle over the horizon"), &mut p.repeat);
@@ -267,7 +270,11 @@ impl Scenario for LieBracket {
             row.extend_from_slice(&q_u[k]);
             row.extend_from_slice(&q_c[k.min(q_c.len() - 1)]);
             // Inputs of the leg the interval (t, t + dt] belongs to; zero at rest.
-            let leg = if k + 1 < n_moving { ((t + 0.5 * dt.min(p.epsilon)) / p.epsilon).floor() as usize } else { 4 * cycles };
+            let leg = if k + 1 < n_moving {
+                ((t + 0.5 * dt.min(p.epsilon)) / p.epsilon).floor() as usize
+            } else {
+                4 * cycles
+            };
             let u = if leg < 4 * cycles { leg_inputs(leg) } else { [0.0, 0.0] };
             row.extend_from_slice(&[u[0], u[1], u[0], u[1]]);
             run.push(t, &row);
@@ -330,10 +337,18 @@ impl Scenario for LieBracket {
         // The bracket direction predicted by (2.2.1) at each start, drawn ×4 for visibility.
         for o in &self.outcomes {
             let start = if o.name == "unicycle" { cu } else { cc };
-            let (dx, dy) = (o.bracket_prediction.first().copied().unwrap_or(0.0), o.bracket_prediction.get(1).copied().unwrap_or(0.0));
+            let (dx, dy) = (
+                o.bracket_prediction.first().copied().unwrap_or(0.0),
+                o.bracket_prediction.get(1).copied().unwrap_or(0.0),
+            );
             if dx.hypot(dy) > 1e-9 {
                 let a = DVec3::new(start[0], start[1], 0.05);
-                out.lines.push(Polyline { points: vec![a, a + DVec3::new(4.0 * dx, 4.0 * dy, 0.0)], color: palette::RED, width: 3.0, dashed: true });
+                out.lines.push(Polyline {
+                    points: vec![a, a + DVec3::new(4.0 * dx, 4.0 * dy, 0.0)],
+                    color: palette::RED,
+                    width: 3.0,
+                    dashed: true,
+                });
             }
             out.labels.push(Label {
                 p_in_world: DVec3::new(start[0], start[1] - 0.6, 0.0),

@@ -153,7 +153,10 @@ impl Tunable for Parking {
         self.sim.visit(v);
         let c = &mut self.car;
         v.begin_group("car");
-        v.real(ParamMeta::positive("wheelbase", "m", 0.0, 20.0, "wheelbase l (the car length parked by)"), &mut c.wheelbase);
+        v.real(
+            ParamMeta::positive("wheelbase", "m", 0.0, 20.0, "wheelbase l (the car length parked by)"),
+            &mut c.wheelbase,
+        );
         v.real(ParamMeta::new("goal.0", "m", -50.0, 50.0, "goal x"), &mut c.goal[0]);
         v.real(ParamMeta::new("goal.1", "m", -50.0, 50.0, "goal y (sideways)"), &mut c.goal[1]);
         v.real(ParamMeta::new("goal.2", "rad", -1.4, 1.4, "goal heading θ"), &mut c.goal[2]);
@@ -181,7 +184,9 @@ impl Scenario for Parking {
         check_sim(&self.sim)?;
         let l = self.car.wheelbase;
         let field = |e: SimError, name: &str| match e {
-            SimError::Singular { what, at } => SimError::invalid(name, &format!("a configuration off the singular set ({what})"), at),
+            SimError::Singular { what, at } => {
+                SimError::invalid(name, &format!("a configuration off the singular set ({what})"), at)
+            }
             other => other,
         };
         let z0 = chained_from_car(self.car.start, l).map_err(|e| field(e, "car.start"))?;
@@ -217,7 +222,10 @@ impl Scenario for Parking {
                 let q = car_from_chained(z, l);
                 let u = if t < plan.duration() { plan.inputs(t) } else { [0.0, 0.0] };
                 let v = car_inputs_from_chained(q, u, l).map_err(|e| {
-                    SimError::NoSolution(format!("the {} plan passes the car's singular set at t = {t:.3} s: {e}", method.as_str()))
+                    SimError::NoSolution(format!(
+                        "the {} plan passes the car's singular set at t = {t:.3} s: {e}",
+                        method.as_str()
+                    ))
                 })?;
                 for s in 0..4 {
                     columns[4 * i + s].push(q[s]);
@@ -278,15 +286,28 @@ impl Scenario for Parking {
             if self.run.is_empty() {
                 continue;
             }
-            let (Some(xs), Some(ys)) = (self.run.signal(&format!("{}.x", m.as_str())), self.run.signal(&format!("{}.y", m.as_str())))
+            let (Some(xs), Some(ys)) =
+                (self.run.signal(&format!("{}.x", m.as_str())), self.run.signal(&format!("{}.y", m.as_str())))
             else {
                 continue;
             };
             let end = self.run.index_at(t) + 1;
             let stride = (xs.values.len() / 1500).max(1);
-            let trail: Vec<DVec3> = (0..end).step_by(stride).chain(std::iter::once(end - 1)).map(|k| DVec3::new(xs.values[k], ys.values[k], 0.02) + off).collect();
-            let plan: Vec<DVec3> = (0..xs.values.len()).step_by(stride).map(|k| DVec3::new(xs.values[k], ys.values[k], 0.01) + off).collect();
-            out.lines.push(Polyline { points: plan, color: [color[0], color[1], color[2], 0.45], width: 1.5, dashed: true });
+            let trail: Vec<DVec3> = (0..end)
+                .step_by(stride)
+                .chain(std::iter::once(end - 1))
+                .map(|k| DVec3::new(xs.values[k], ys.values[k], 0.02) + off)
+                .collect();
+            let plan: Vec<DVec3> = (0..xs.values.len())
+                .step_by(stride)
+                .map(|k| DVec3::new(xs.values[k], ys.values[k], 0.01) + off)
+                .collect();
+            out.lines.push(Polyline {
+                points: plan,
+                color: [color[0], color[1], color[2], 0.45],
+                width: 1.5,
+                dashed: true,
+            });
             out.lines.push(Polyline { points: trail, color, width: 2.5, dashed: false });
             let q = self.state_at(m, t);
             out.glyphs.push(Glyph {
@@ -306,7 +327,12 @@ impl Scenario for Parking {
 
     fn plots(&self) -> Vec<PlotSpec> {
         let names = |s: &str| self.methods.iter().map(|m| format!("{}.{s}", m.as_str())).collect::<Vec<_>>();
-        let plot = |title: &str, y: &str, s: &str| PlotSpec { title: title.into(), y_label: y.into(), signals: names(s), xy: Vec::new() };
+        let plot = |title: &str, y: &str, s: &str| PlotSpec {
+            title: title.into(),
+            y_label: y.into(),
+            signals: names(s),
+            xy: Vec::new(),
+        };
         vec![
             plot("y (sideways)", "y (m)", "y"),
             plot("Heading θ", "θ (rad)", "theta"),
@@ -319,7 +345,10 @@ impl Scenario for Parking {
     fn quantities(&self) -> Vec<Quantity> {
         let mut q = vec![Quantity::new("goal", fmt_vec(&self.car.goal))];
         for o in &self.outcomes {
-            q.push(Quantity::new(format!("{}: plan duration", o.method.as_str()), format!("{:.3} s", o.plan.duration())));
+            q.push(Quantity::new(
+                format!("{}: plan duration", o.method.as_str()),
+                format!("{:.3} s", o.plan.duration()),
+            ));
             q.push(Quantity::new(format!("{}: final error", o.method.as_str()), format!("{:.2e}", o.final_error)));
             q.push(Quantity::new(format!("{}: max |φ|", o.method.as_str()), format!("{:.3} rad", o.max_steer)));
         }
