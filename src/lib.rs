@@ -23,7 +23,7 @@ pub mod sim;
 #[cfg(feature = "render")]
 pub mod render;
 
-#[cfg(feature = "render")]
+#[cfg(feature = "app")]
 pub mod record;
 
 #[cfg(feature = "app")]
