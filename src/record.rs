@@ -20,7 +20,6 @@ use std::time::Instant;
 use thiserror::Error;
 
 use crate::render::{Camera, Gpu, RenderError, Renderer, Target, COLOR_FORMAT};
-#[cfg(nhsim_scene_api)] // TEMPORARY: until crate::scene::LoadedScene lands.
 use crate::scene::LoadedScene;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
@@ -126,7 +125,6 @@ pub enum RecordError {
 }
 
 /// Records `scene` as PNG frames into `opts.out_dir` on a headless GPU.
-#[cfg(nhsim_scene_api)] // TEMPORARY: until crate::scene::LoadedScene lands.
 pub fn record(scene: &mut LoadedScene, opts: &RecordOptions) -> Result<RecordSummary, RecordError> {
     check_options(opts)?;
     prepare_out_dir(&opts.out_dir)?;

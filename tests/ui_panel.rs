@@ -4,11 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-#[cfg(nhsim_scene_api)]
-use nhsim::record::{record, RecordError};
-use nhsim::record::{record_scenario, RecordOptions};
+use nhsim::record::{record, record_scenario, RecordError, RecordOptions};
 use nhsim::render::Gpu;
-#[cfg(nhsim_scene_api)]
 use nhsim::scene::LoadedScene;
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
 use nhsim::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -368,7 +365,6 @@ fn check_frames(dir: &Path, n: usize, w: u32, h: u32) {
     assert!(tmp.is_empty(), "temporary files left: {tmp:?}");
 }
 
-#[cfg(nhsim_scene_api)] // TEMPORARY: until crate::scene::LoadedScene lands.
 #[test]
 fn record_writes_small_frames_and_the_scene() {
     let dir = temp_dir("record");
@@ -403,7 +399,6 @@ fn record_with_ui_writes_frames() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[cfg(nhsim_scene_api)] // TEMPORARY: until crate::scene::LoadedScene lands.
 #[test]
 fn record_into_an_unwritable_dir_is_an_error() {
     let base = temp_dir("unwritable");

@@ -7,17 +7,9 @@
 //!
 //! Set `NHSIM_TIMING=1` to print the time from start to the first presented frame on stderr.
 
-#[cfg(nhsim_scene_api)] // TEMPORARY: until crate::scene::{load_file, list_scenes, ...} land.
 mod window;
 
-#[cfg(nhsim_scene_api)]
 pub use window::run_app;
-
-/// Opens the window (not available until scene loading lands).
-#[cfg(not(nhsim_scene_api))]
-pub fn run_app(_scene: Option<std::path::PathBuf>, _overrides: Vec<String>) -> anyhow::Result<()> {
-    anyhow::bail!("the window needs crate::scene::load_file, which is not there yet")
-}
 
 /// True when a window can be opened: `DISPLAY` or `WAYLAND_DISPLAY` is set and not empty.
 pub fn has_display() -> bool {
