@@ -41,13 +41,13 @@ fn run_writes_csv_and_json() {
     let header = text.lines().next().unwrap();
     assert_eq!(
         header,
-        "t,unicycle.x,unicycle.y,unicycle.theta,car.x,car.y,car.theta,car.phi,unicycle.v1,unicycle.v2,car.v1,car.v2"
+        "t,unicycle.x,unicycle.y,unicycle.theta,car.x,car.y,car.theta,car.phi,hopper.theta,hopper.l_l,hopper.phi,unicycle.v1,unicycle.v2,car.v1,car.v2,hopper.v1,hopper.v2"
     );
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(j["scenario"], "lie_bracket");
     assert_eq!(j["duration"], 8.0);
     assert!(j["steps"].as_u64().unwrap() >= 8000);
-    assert_eq!(j["final_state"].as_array().unwrap().len(), 7);
+    assert_eq!(j["final_state"].as_array().unwrap().len(), 10);
     assert_eq!(j["epsilon"], 0.5);
     assert_eq!(j["net_displacement"]["unicycle"].as_array().unwrap().len(), 3);
     assert_eq!(j["bracket_prediction"]["car"].as_array().unwrap().len(), 4);

@@ -62,7 +62,12 @@ fn lie_bracket_net_displacement_matches_epsilon_squared_bracket() {
         // Car at φ = 0: [g1, g2] = (0, 0, −1/(l cos²φ), 0): a pure rotation by −ε²/l.
         let cpred = &r["bracket_prediction"]["car"];
         assert!((cpred[2].as_f64().unwrap() + eps * eps / 1.0).abs() < 1e-12, "{cpred}");
+        // Hopper (1.2.3) with I = m = 1, l_u = l_l = 0.5: [g1, g2] = −∂g1/∂l_l = (0, 0, 2mIs/(I + ms²)²)
+        // with s = l_u + l_l = 1, so the leg angle turns by ε²/2 per cycle.
+        let hpred = &r["bracket_prediction"]["hopper"];
+        assert!((hpred[2].as_f64().unwrap() - 0.5 * eps * eps).abs() < 1e-12, "{hpred}");
         let ctl = &r["controllability"];
+        assert_eq!(ctl["hopper"]["closure_rank"], 3);
         assert_eq!(ctl["unicycle"]["closure_rank"], 3);
         assert_eq!(ctl["car"]["closure_rank"], 4);
         assert_eq!(ctl["unicycle"]["test_1_1_3_holds"], false);

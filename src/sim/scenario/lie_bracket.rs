@@ -9,6 +9,7 @@ use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline
 use crate::sim::math::expr::{eval_vec, ExprVec};
 use crate::sim::math::lie::{bracket_motion, check_1_1_3, closure_rank, frobenius_nonholonomic};
 use crate::sim::model::car::{Car, Drive};
+use crate::sim::model::hopping::Hopper;
 use crate::sim::model::unicycle::Unicycle;
 use crate::sim::model::ControlAffine;
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -30,6 +31,10 @@ pub struct LieBracketParams {
     pub unicycle_start: [f64; 3],
     /// Car start (x m, y m, θ rad, φ rad).
     pub car_start: [f64; 4],
+    /// Hopping robot start in flight (1.2.3): hip angle θ rad, lower-leg length l_l m, leg angle φ rad.
+    pub hopper_start: [f64; 3],
+    /// Where the hopping robot is drawn (x m, y m, height m); it is in flight, its centre fixed.
+    pub hopper_position: [f64; 3],
     /// Repeat the cycle over the whole horizon (true) or run one cycle and rest (false).
     pub repeat: bool,
 }
@@ -41,6 +46,8 @@ impl Default for LieBracketParams {
             wheelbase: 1.0,
             unicycle_start: [0.0, 0.0, 0.0],
             car_start: [0.0, 3.0, 0.0, 0.0],
+            hopper_start: [0.0, 0.5, 1.2],
+            hopper_position: [3.5, 1.5, 1.2],
             repeat: true,
         }
     }
@@ -88,7 +95,8 @@ pub struct VehicleOutcome {
     pub nonholonomic: bool,
 }
 
-/// The Lie-bracket scenario: a unicycle and a car performing the four-flow cycle of Fig. 2.1.
+/// The Lie-bracket scenario: a unicycle, a car and a hopping robot performing the four-flow
+/// cycle of Fig. 2.1.
 #[derive(Debug, Clone)]
 pub struct LieBracket {
     /// Step and horizon.
@@ -199,6 +207,7 @@ impl LieBracket {
 
 const UNICYCLE_STATES: [&str; 3] = ["x", "y", "theta"];
 const CAR_STATES: [&str; 4] = ["x", "y", "theta", "phi"];
+const HOPPER_STATES: [&str; 3] = ["theta", "l_l", "phi"];
 
 impl Tunable for LieBracket {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
@@ -213,6 +222,7 @@ impl Tunable for LieBracket {
         );
         v.real(ParamMeta::new("car_start.2", "rad", -1.5, 1.5, "car start heading θ"), &mut p.car_start[2]);
         v.real(ParamMeta::new("car_start.3", "rad", -1.2, 1.2, "car start steering angle φ"), &mut p.car_start[3]);
+        v.real(ParamMeta::new("hopper_start.1", "m", 0.0, 2.0, "hopper lower-leg length l_l"), &mut p.hopper_start[1]);
         v.flag(ParamMeta::new("repeat", "", 0.0, 1.0, "repeat the cycle over the horizon"), &mut p.repeat);
         v.end_group();
     }
@@ -234,7 +244,7 @@ impl Scenario for LieBracket {
     fn simulate(&mut self) -> Result<(), SimError> {
         check_sim(&self.sim)?;
         let p = self.params.clone();
-        let all_finite = p.unicycle_start.iter().chain(&p.car_start).all(|v| v.is_finite());
+        let all_finite = p.unicycle_start.iter().chain(&p.car_start).chain(&p.hopper_start).all(|v| v.is_finite());
         if !all_finite {
             return Err(SimError::invalid("lie_bracket.unicycle_start", "finite numbers", "a non-finite value"));
         }
@@ -247,56 +257,65 @@ impl Scenario for LieBracket {
             ));
         }
         let cycles = if p.repeat { ((self.sim.duration + 1e-9) / cycle).floor() as usize } else { 1 };
-        let uni = Unicycle;
+        let hopper = Hopper::default();
         let car = self.car();
-        let (t_u, q_u, net_u, pred_u) = self.vehicle_path(&uni.fields(), &p.unicycle_start, cycles)?;
-        let (_, q_c, net_c, pred_c) = self.vehicle_path(&car.fields(), &p.car_start, cycles)?;
-
+        let vehicles: [(&'static str, &dyn ControlAffine, &[f64], &[&str]); 3] = [
+            ("unicycle", &Unicycle, &p.unicycle_start, &UNICYCLE_STATES),
+            ("car", &car, &p.car_start, &CAR_STATES),
+            ("hopper", &hopper, &p.hopper_start, &HOPPER_STATES),
+        ];
+        let mut paths = Vec::new();
+        let mut outcomes = Vec::new();
         let mut names: Vec<String> = Vec::new();
-        names.extend(UNICYCLE_STATES.iter().map(|n| format!("unicycle.{n}")));
-        names.extend(CAR_STATES.iter().map(|n| format!("car.{n}")));
-        let mut groups = vec!["state"; names.len()];
-        for n in ["unicycle.v1", "unicycle.v2", "car.v1", "car.v2"] {
-            names.push(n.to_string());
-            groups.push("input");
+        let mut groups: Vec<&str> = Vec::new();
+        for (name, sys, q0, states) in vehicles {
+            let (t, q, net, pred) = self.vehicle_path(&sys.fields(), q0, cycles)?;
+            outcomes.push(Self::start_outcome(name, sys, q0, net, pred));
+            paths.push((t, q));
+            names.extend(states.iter().map(|n| format!("{name}.{n}")));
+            groups.extend(std::iter::repeat_n("state", states.len()));
+        }
+        for (name, ..) in vehicles {
+            for u in ["v1", "v2"] {
+                names.push(format!("{name}.{u}"));
+                groups.push("input");
+            }
         }
         let mut run = Run::with_signals(names.iter().map(|s| s.as_str()).zip(groups));
         let dt = self.sim.dt;
         let mut row = Vec::with_capacity(names.len());
-        let n_moving = t_u.len();
-        for k in 0..n_moving {
-            let t = t_u[k];
+        // Every vehicle runs on the same grid (same ε and dt): the first one's times serve all.
+        let times = paths[0].0.clone();
+        let n_moving = times.len();
+        for (k, &t) in times.iter().enumerate() {
             row.clear();
-            row.extend_from_slice(&q_u[k]);
-            row.extend_from_slice(&q_c[k.min(q_c.len() - 1)]);
-            // Inputs of the leg the interval (t, t + dt] belongs to; zero at rest.
+            for (_, q) in &paths {
+                row.extend_from_slice(&q[k.min(q.len() - 1)]);
+            }
+            // Inputs of the leg the interval (t, t + h] belongs to (h ≥ dt/2); zero at rest.
             let leg = if k + 1 < n_moving {
                 ((t + 0.5 * dt.min(p.epsilon)) / p.epsilon).floor() as usize
             } else {
                 4 * cycles
             };
             let u = if leg < 4 * cycles { leg_inputs(leg) } else { [0.0, 0.0] };
-            row.extend_from_slice(&[u[0], u[1], u[0], u[1]]);
+            for _ in &paths {
+                row.extend_from_slice(&u);
+            }
             run.push(t, &row);
         }
         // Rest until the end of the horizon.
-        let (last_u, last_c) = (q_u[n_moving - 1].clone(), q_c[q_c.len() - 1].clone());
-        let mut t = t_u[n_moving - 1];
+        let mut rest: Vec<f64> = paths.iter().flat_map(|(_, q)| q[q.len() - 1].clone()).collect();
+        rest.extend(std::iter::repeat_n(0.0, 2 * paths.len()));
+        let mut t = times[n_moving - 1];
         while t + dt <= self.sim.duration + 1e-9 {
             t += dt;
-            row.clear();
-            row.extend_from_slice(&last_u);
-            row.extend_from_slice(&last_c);
-            row.extend_from_slice(&[0.0; 4]);
-            run.push(t, &row);
+            run.push(t, &rest);
         }
         if let Some((what, t)) = run.first_non_finite() {
             return Err(SimError::Diverged { t, what });
         }
-        self.outcomes = vec![
-            Self::start_outcome("unicycle", &uni, &p.unicycle_start, net_u, pred_u),
-            Self::start_outcome("car", &car, &p.car_start, net_c, pred_c),
-        ];
+        self.outcomes = outcomes;
         self.run = run;
         Ok(())
     }
@@ -314,7 +333,7 @@ impl Scenario for LieBracket {
         let p = &self.params;
         let (cu, cc) = ([p.unicycle_start[0], p.unicycle_start[1]], [p.car_start[0], p.car_start[1]]);
         let center = [(cu[0] + cc[0]) / 2.0, (cu[1] + cc[1]) / 2.0];
-        out.surfaces.push(Surface::Ground { center, half_extent: 6.0, spacing: 0.5 });
+        out.surfaces.push(Surface::Ground { center, half_extent: 7.0, spacing: 0.5 });
         if self.run.is_empty() {
             return;
         }
@@ -334,15 +353,28 @@ impl Scenario for LieBracket {
             world_from_body: yaw(qc[2]),
             color: palette::ORANGE,
         });
-        // The bracket direction predicted by (2.2.1) at each start, drawn ×4 for visibility.
+        let qh = self.state_at("hopper", &HOPPER_STATES, t);
+        let hp = DVec3::from_array(p.hopper_position);
+        let hopper = Hopper::default();
+        out.glyphs.push(Glyph {
+            kind: GlyphKind::Hopper { hip_angle: qh[0], leg_angle: qh[2], upper: hopper.upper_leg, lower: qh[1] },
+            p_in_world: hp,
+            world_from_body: glam::DQuat::IDENTITY,
+            color: palette::GREEN,
+        });
+        // The bracket direction predicted by (2.2.1) at each ground vehicle's start, drawn ×4.
         for o in &self.outcomes {
-            let start = if o.name == "unicycle" { cu } else { cc };
+            let anchor = match o.name {
+                "unicycle" => DVec3::new(cu[0], cu[1], 0.0),
+                "car" => DVec3::new(cc[0], cc[1], 0.0),
+                _ => hp - DVec3::new(0.0, 0.0, hp.z),
+            };
             let (dx, dy) = (
                 o.bracket_prediction.first().copied().unwrap_or(0.0),
                 o.bracket_prediction.get(1).copied().unwrap_or(0.0),
             );
-            if dx.hypot(dy) > 1e-9 {
-                let a = DVec3::new(start[0], start[1], 0.05);
+            if o.name != "hopper" && dx.hypot(dy) > 1e-9 {
+                let a = anchor + DVec3::new(0.0, 0.0, 0.05);
                 out.lines.push(Polyline {
                     points: vec![a, a + DVec3::new(4.0 * dx, 4.0 * dy, 0.0)],
                     color: palette::RED,
@@ -351,7 +383,7 @@ impl Scenario for LieBracket {
                 });
             }
             out.labels.push(Label {
-                p_in_world: DVec3::new(start[0], start[1] - 0.6, 0.0),
+                p_in_world: anchor - DVec3::new(0.0, 0.6, 0.0),
                 text: o.name.to_string(),
                 color: palette::BLACK,
             });
@@ -363,6 +395,7 @@ impl Scenario for LieBracket {
         vec![
             PlotSpec::time("Unicycle state", "x, y (m), θ (rad)", &["unicycle.x", "unicycle.y", "unicycle.theta"]),
             PlotSpec::time("Car state", "x, y (m), θ, φ (rad)", &["car.x", "car.y", "car.theta", "car.phi"]),
+            PlotSpec::time("Hopper state", "θ, φ (rad), l_l (m)", &["hopper.theta", "hopper.l_l", "hopper.phi"]),
             PlotSpec::time("Inputs", "v1, v2", &["unicycle.v1", "unicycle.v2"]),
             PlotSpec {
                 title: "Paths".into(),
@@ -404,6 +437,7 @@ impl Scenario for LieBracket {
         let t = self.sim.duration;
         let mut v = self.state_at("unicycle", &UNICYCLE_STATES, t);
         v.extend(self.state_at("car", &CAR_STATES, t));
+        v.extend(self.state_at("hopper", &HOPPER_STATES, t));
         v
     }
 
