@@ -274,14 +274,9 @@ impl Scenario for Parking {
         for (i, &m) in self.methods.iter().enumerate() {
             let off = DVec3::new(0.0, self.lane(i), 0.0);
             let color = palette::vehicle(i);
-            // Start ghost and goal ghost.
-            for (q, c) in [(self.car.start, palette::GREY), (self.car.goal, [0.35, 0.75, 0.40, 0.6])] {
-                out.glyphs.push(Glyph {
-                    kind: GlyphKind::Car { wheelbase: l, steer: q[3] },
-                    p_in_world: DVec3::new(q[0], q[1], -0.01) + off,
-                    world_from_body: yaw(q[2]),
-                    color: c,
-                });
+            // Start and goal as parking-bay outlines on the ground (the footprint of the car body).
+            for (q, c, w) in [(self.car.start, palette::GREY, 1.5), (self.car.goal, palette::RED, 2.5)] {
+                out.lines.push(Polyline { points: footprint(q, l, off), color: c, width: w, dashed: false });
             }
             if self.run.is_empty() {
                 continue;
@@ -376,4 +371,16 @@ impl Scenario for Parking {
         m.insert("plan_duration".into(), Value::Object(durations));
         m
     }
+}
+
+/// The closed outline of a car's footprint at pose `q` (a parking bay), shifted by `off`.
+fn footprint(q: [f64; 4], l: f64, off: DVec3) -> Vec<DVec3> {
+    let (c, s) = (q[2].cos(), q[2].sin());
+    [(-0.4, -0.36), (1.42, -0.36), (1.42, 0.36), (-0.4, 0.36), (-0.4, -0.36)]
+        .iter()
+        .map(|&(bx, by)| {
+            let (bx, by) = (bx * l, by * l);
+            DVec3::new(q[0] + c * bx - s * by, q[1] + s * bx + c * by, 0.015) + off
+        })
+        .collect()
 }
