@@ -32,10 +32,14 @@ pub fn slider_range(meta: &ParamMeta<'_>) -> Option<(f64, f64, bool)> {
     if !(meta.min.is_finite() && meta.max.is_finite()) || meta.max <= meta.min {
         return None;
     }
+    // (0, max] with a wide range: a log slider from max·1e-6, so small valid values stay reachable.
+    if meta.min_exclusive && meta.min == 0.0 && meta.max >= 10.0 {
+        return Some((meta.max * 1e-6, meta.max, true));
+    }
     let log = meta.min > 0.0 && meta.max / meta.min >= LOG_RATIO;
     let lo = if meta.min_exclusive && !log {
         // The minimum itself is not allowed: start the slider just above it.
-        meta.min + (meta.max - meta.min) * 1e-3
+        meta.min + (meta.max - meta.min) * 1e-6
     } else {
         meta.min
     };
@@ -111,7 +115,7 @@ impl ParamVisitor for PanelVisitor<'_> {
                     .logarithmic(log)
                     .suffix(suffix(meta.unit))
                     .max_decimals(6)
-                    .clamping(egui::SliderClamping::Always);
+                    .clamping(egui::SliderClamping::Edits);
                 self.ui.push_id(self.field_id(meta.name), |ui| ui.add(s)).inner
             }
             None => {
@@ -215,5 +219,19 @@ mod tests {
         assert_eq!(slider_range(&m), Some((0.01, 10.0, true)));
         let m = ParamMeta::new("x", "", 0.0, f64::INFINITY, "");
         assert_eq!(slider_range(&m), None);
+    }
+
+    #[test]
+    fn slider_range_never_excludes_a_valid_small_value() {
+        // Regression: (0, 1e4] once gave a linear slider from 10, which clamped horizon = 5 s to 10 s
+        // as soon as the panel was drawn, silently changing the scene.
+        let m = ParamMeta::positive("horizon", "s", 0.0, 1.0e4, "");
+        let (lo, hi, log) = slider_range(&m).unwrap();
+        assert!(log && lo <= 1e-2 && hi == 1.0e4, "{lo} {hi} {log}");
+        for (min, max) in [(0.0, 0.1), (0.0, 1.5), (0.0, 3600.0), (0.0, 100.0)] {
+            let m = ParamMeta::positive("v", "", min, max, "");
+            let (lo, _, _) = slider_range(&m).unwrap();
+            assert!(lo <= max * 1e-3, "({min}, {max}] starts at {lo}");
+        }
     }
 }

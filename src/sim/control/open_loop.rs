@@ -200,7 +200,7 @@ impl Tunable for OpenLoopParams {
             &mut self.horizon,
         );
         v.real(
-            ParamMeta::positive("via_distance", "m", 0.0, 1.0e4, "how far along x1 the automatic via point lies"),
+            ParamMeta::positive("via_distance", "m", 0.0, 100.0, "how far along x1 the automatic via point lies"),
             &mut self.via_distance,
         );
     }
