@@ -168,9 +168,8 @@ pub fn record_scenario(
             break;
         }
         let t = k as f64 / opts.fps;
-        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("nhsim record frame"),
-        });
+        let mut encoder =
+            gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nhsim record frame") });
         let extra = frame_source.encode_frame(gpu, &mut encoder, t);
         readback.copy(&mut encoder, frame_source.output(), k);
         let index = gpu.queue.submit(extra.into_iter().chain(Some(encoder.finish())));
@@ -214,11 +213,12 @@ pub fn frame_count(opts: &RecordOptions, horizon: f64) -> usize {
     (d * opts.fps + 1e-9).floor() as usize + 1
 }
 
-/// The camera a recording uses: fitted to the whole run, fixed over the recording.
-pub fn recording_camera(scenario: &dyn Scenario) -> Camera {
+/// The camera a recording uses: fitted to the whole run for a view of width / height `aspect`,
+/// fixed over the recording.
+pub fn recording_camera(scenario: &dyn Scenario, aspect: f64) -> Camera {
     let mut camera = Camera::default();
     if let Some((lo, hi)) = crate::ui::run_bounds(scenario, crate::ui::FIT_SAMPLES) {
-        camera.fit(lo, hi);
+        crate::ui::fit_camera(&mut camera, lo, hi, aspect);
     }
     camera
 }
@@ -313,7 +313,7 @@ impl<'s> SceneFrames<'s> {
             scenario,
             renderer: Renderer::new(&gpu.device, COLOR_FORMAT),
             target: Target::new(&gpu.device, opts.width, opts.height),
-            camera: recording_camera(scenario),
+            camera: recording_camera(scenario, f64::from(opts.width) / f64::from(opts.height)),
             list: DrawList::default(),
         }
     }
@@ -363,8 +363,8 @@ impl<'s> UiFrames<'s> {
     ) -> Result<Self, RecordError> {
         let scenes: Vec<PathBuf> = scene_path.into_iter().collect();
         let mut app = crate::ui::AppState::new(scenes, 0, Some(&*scenario));
+        // The layout fits the camera to the run once it knows the view's aspect (first pass).
         app.interactive = false;
-        app.camera = recording_camera(&*scenario);
         let ctx = egui::Context::default();
         let options = egui_wgpu::RendererOptions { dithering: false, ..Default::default() };
         let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, COLOR_FORMAT, options);
@@ -399,12 +399,9 @@ impl<'s> UiFrames<'s> {
         let (view, copy) = view_targets(&gpu.device, px[0], px[1]);
         let tv = copy.create_view(&wgpu::TextureViewDescriptor::default());
         match self.app.view_texture {
-            Some(id) => self.egui_renderer.update_egui_texture_from_wgpu_texture(
-                &gpu.device,
-                &tv,
-                wgpu::FilterMode::Linear,
-                id,
-            ),
+            Some(id) => {
+                self.egui_renderer.update_egui_texture_from_wgpu_texture(&gpu.device, &tv, wgpu::FilterMode::Linear, id)
+            }
             None => {
                 self.app.view_texture =
                     Some(self.egui_renderer.register_native_texture(&gpu.device, &tv, wgpu::FilterMode::Linear));
@@ -735,7 +732,8 @@ fn write_png(path: &Path, rgba: &[u8], rgb: &mut Vec<u8>, width: u32, height: u3
             image::ImageError::IoError(source) => RecordError::Write { path: path.to_path_buf(), source },
             other => RecordError::Encode { path: path.to_path_buf(), message: other.to_string() },
         })?;
-        let file = w.into_inner().map_err(|e| RecordError::Write { path: path.to_path_buf(), source: e.into_error() })?;
+        let file =
+            w.into_inner().map_err(|e| RecordError::Write { path: path.to_path_buf(), source: e.into_error() })?;
         file.sync_data().ok();
         drop(file);
         fs::rename(&tmp, path).map_err(|source| RecordError::Write { path: path.to_path_buf(), source })

@@ -48,6 +48,10 @@ pub struct AppState {
     pub interactive: bool,
     /// The last good draw list, at [`Transport::t`].
     pub draw: DrawList,
+    /// Width / height of the 3D view, from the last layout.
+    pub view_aspect: f64,
+    /// Fit the camera to the run at the next layout (once the view's aspect is known).
+    pub fit_pending: bool,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
 }
@@ -76,6 +80,8 @@ impl AppState {
             view_texture: None,
             interactive: true,
             draw: DrawList::default(),
+            view_aspect: 16.0 / 9.0,
+            fit_pending: true,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -92,13 +98,14 @@ impl AppState {
         self.error = None;
         self.sim_ok = !scenario.run().is_empty();
         self.fit(scenario);
+        self.fit_pending = true;
         self.update_draw(scenario);
     }
 
-    /// Fits the camera to the bounds of the whole run.
+    /// Fits the camera to the bounds of the whole run, for the view's current aspect.
     pub fn fit(&mut self, scenario: &dyn Scenario) {
         if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
-            self.camera.fit(lo, hi);
+            fit_camera(&mut self.camera, lo, hi, self.view_aspect);
         }
     }
 
@@ -154,6 +161,19 @@ pub fn run_bounds(scenario: &dyn Scenario, samples: usize) -> Option<(DVec3, DVe
     acc
 }
 
+/// Points `camera` at the box `lo`..`hi` from far enough that all of it shows in a view of
+/// width / height `aspect` (narrow views need more distance than [`Camera::fit`] gives).
+pub fn fit_camera(camera: &mut Camera, lo: DVec3, hi: DVec3, aspect: f64) {
+    camera.fit(lo, hi);
+    if aspect.is_finite() && aspect > 0.0 && aspect < 1.0 {
+        let half_y = (camera.fov_y * 0.5).clamp(0.05, 1.5);
+        let half_x = (aspect * half_y.tan()).atan();
+        if half_x > 1e-6 {
+            camera.distance *= half_y.sin() / half_x.sin();
+        }
+    }
+}
+
 /// Lays out the whole app for one egui pass (call it inside `Context::run_pass`): panels,
 /// parameter edits (re-simulating at once), keyboard shortcuts and camera control in the view.
 pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn Scenario>) -> AppUiOutput {
@@ -184,12 +204,14 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
     }
 
     ctx.root_ui(|root| {
-        egui::Panel::left("controls").resizable(true).default_size(LEFT_PANEL_WIDTH).show(root, |ui| {
+        let left = egui::Panel::left("controls").resizable(true).default_size(LEFT_PANEL_WIDTH);
+        left.size_range(240.0..=380.0).show(root, |ui| {
             egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
                 left_panel(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), duration, &mut out);
             });
         });
-        egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH).show(root, |ui| {
+        let right = egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH);
+        right.size_range(260.0..=640.0).show(root, |ui| {
             ui.heading("Plots");
             egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match scenario.as_deref() {
                 Some(sc) => plots_ui(sc.run(), &sc.plots(), app.transport.t, ui),
@@ -224,7 +246,7 @@ fn left_panel(
         ui.weak("no scene loaded");
         return;
     };
-    ui.label(egui::RichText::new(scenario.title()).strong());
+    ui.add(egui::Label::new(egui::RichText::new(scenario.title()).strong()).wrap());
     ui.separator();
 
     transport_ui(&mut app.transport, duration, ui);
@@ -251,11 +273,17 @@ fn left_panel(
 fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario>, out: &mut AppUiOutput) {
     let rect = ui.max_rect();
     let ppp = ui.ctx().pixels_per_point();
-    out.view_size_px = [
-        ((rect.width() * ppp).round() as u32).max(1),
-        ((rect.height() * ppp).round() as u32).max(1),
-    ];
+    out.view_size_px = [((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1)];
     let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    if rect.height() > 0.0 && rect.width() > 0.0 {
+        app.view_aspect = f64::from(rect.width() / rect.height());
+    }
+    if app.fit_pending {
+        if let Some(sc) = scenario {
+            app.fit(sc);
+        }
+        app.fit_pending = false;
+    }
     match app.view_texture {
         Some(tex) => {
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));

@@ -31,7 +31,9 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
         let mut missing: Vec<&str> = Vec::new();
         let plot = Plot::new(("plot", i, &spec.title))
             .height(height)
-            .legend(Legend::default())
+            .legend(
+                Legend::default().text_style(egui::TextStyle::Small).background_alpha(0.6).follow_insertion_order(true),
+            )
             .y_axis_label(spec.y_label.clone())
             .allow_scroll(false);
         if spec.xy.is_empty() {
@@ -79,11 +81,8 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
 pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
     let n = xs.len().min(ys.len());
     let stride = n.div_ceil(MAX_POINTS).max(1);
-    let mut pts: Vec<[f64; 2]> = (0..n)
-        .step_by(stride)
-        .map(|i| [xs[i], ys[i]])
-        .filter(|p| p[0].is_finite() && p[1].is_finite())
-        .collect();
+    let mut pts: Vec<[f64; 2]> =
+        (0..n).step_by(stride).map(|i| [xs[i], ys[i]]).filter(|p| p[0].is_finite() && p[1].is_finite()).collect();
     if n > 0 && (n - 1) % stride != 0 && xs[n - 1].is_finite() && ys[n - 1].is_finite() {
         pts.push([xs[n - 1], ys[n - 1]]);
     }

@@ -83,12 +83,7 @@ pub fn transport_ui(state: &mut Transport, duration: f64, ui: &mut egui::Ui) {
     });
     ui.horizontal(|ui| {
         ui.label("speed");
-        ui.add(
-            egui::Slider::new(&mut state.speed, 0.05..=20.0)
-                .logarithmic(true)
-                .suffix("×")
-                .max_decimals(2),
-        );
+        ui.add(egui::Slider::new(&mut state.speed, 0.05..=20.0).logarithmic(true).suffix("×").max_decimals(2));
     });
     ui.horizontal(|ui| {
         ui.spacing_mut().slider_width = (ui.available_width() - 70.0).max(60.0);
