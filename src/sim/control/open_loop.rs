@@ -194,7 +194,7 @@ impl Tunable for OpenLoopParams {
                 "horizon",
                 "s",
                 0.0,
-                1.0e4,
+                100.0,
                 "piecewise-constant manoeuvre time T (n − 1 equal intervals)",
             ),
             &mut self.horizon,
