@@ -125,7 +125,12 @@ impl Scenario for Circle {
     fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec::time("State", "m, rad", &["x", "y", "theta"]),
-            PlotSpec { title: "Path".into(), y_label: "y [m]".into(), signals: vec![], xy: vec![("x".into(), "y".into())] },
+            PlotSpec {
+                title: "Path".into(),
+                y_label: "y [m]".into(),
+                signals: vec![],
+                xy: vec![("x".into(), "y".into())],
+            },
         ]
     }
     fn quantities(&self) -> Vec<Quantity> {
@@ -161,7 +166,12 @@ fn input(time: f64, events: Vec<egui::Event>) -> egui::RawInput {
 }
 
 /// Runs `params_ui` on `p` in a central panel for one pass; (changed, output).
-fn params_pass(ctx: &egui::Context, p: &mut CircleParams, time: f64, events: Vec<egui::Event>) -> (bool, egui::FullOutput) {
+fn params_pass(
+    ctx: &egui::Context,
+    p: &mut CircleParams,
+    time: f64,
+    events: Vec<egui::Event>,
+) -> (bool, egui::FullOutput) {
     let mut changed = false;
     let mut out = ctx.run_ui(input(time, events), |ui| {
         egui::CentralPanel::default().show(ui, |ui| {
@@ -189,7 +199,8 @@ fn count(nodes: &[(egui::accesskit::Role, Option<egui::accesskit::Rect>)], role:
 fn params_ui_makes_one_widget_per_field() {
     let ctx = egui::Context::default();
     ctx.enable_accesskit();
-    let mut p = CircleParams::default();
+    // A value with more decimals than the slider shows must not be rounded by showing it.
+    let mut p = CircleParams { speed: std::f64::consts::FRAC_PI_2, ..CircleParams::default() };
     let mut last = None;
     for i in 0..3 {
         let (changed, out) = params_pass(&ctx, &mut p, i as f64 * 0.1, vec![]);
@@ -202,7 +213,7 @@ fn params_ui_makes_one_widget_per_field() {
     assert_eq!(count(&n, Role::CheckBox), 1, "trail");
     assert_eq!(count(&n, Role::ComboBox), 1, "direction");
     assert!(count(&n, Role::SpinButton) >= 1, "laps is a drag value");
-    assert_eq!(p, CircleParams::default());
+    assert_eq!(p, CircleParams { speed: std::f64::consts::FRAC_PI_2, ..CircleParams::default() });
 }
 
 #[test]
@@ -213,7 +224,8 @@ fn dragging_a_slider_changes_the_value_and_is_reported() {
     let (_, out) = params_pass(&ctx, &mut p, 0.0, vec![]);
     let n = nodes(&out);
     // The second slider is `speed` (linear, 0..5 m/s).
-    let mut sliders: Vec<_> = n.iter().filter_map(|(r, b)| (*r == egui::accesskit::Role::Slider).then_some(*b)).collect();
+    let mut sliders: Vec<_> =
+        n.iter().filter_map(|(r, b)| (*r == egui::accesskit::Role::Slider).then_some(*b)).collect();
     sliders.sort_by(|a, b| a.map(|r| r.y0).partial_cmp(&b.map(|r| r.y0)).unwrap());
     let b = sliders[1].expect("slider bounds");
     let y = ((b.y0 + b.y1) / 2.0) as f32;
@@ -335,6 +347,44 @@ fn dragging_the_view_orbits_and_the_wheel_zooms() {
     assert!(app.camera.distance < before.distance, "wheel up did not zoom in");
 }
 
+#[test]
+fn space_plays_and_arrows_step() {
+    let ctx = egui::Context::default();
+    let mut sc = circle();
+    let mut app = AppState::new(vec![], 0, Some(&sc));
+    let key = |key: egui::Key| egui::Event::Key {
+        key,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers: egui::Modifiers::NONE,
+    };
+    let mut pass = |i: usize, events: Vec<egui::Event>, app: &mut AppState| {
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 720.0))),
+            time: Some(i as f64 * 0.05),
+            events,
+            focused: true,
+            ..Default::default()
+        };
+        let mut full = ctx.run_pass(raw, |ctx| {
+            app_ui(ctx, app, Some(&mut sc));
+        });
+        full.textures_delta.clear();
+    };
+    pass(0, vec![], &mut app);
+    pass(1, vec![key(egui::Key::ArrowRight)], &mut app);
+    assert!((app.transport.t - nhsim::ui::STEP_S).abs() < 1e-12, "{}", app.transport.t);
+    pass(2, vec![key(egui::Key::Space)], &mut app);
+    assert!(app.transport.playing);
+    for i in 3..10 {
+        pass(i, vec![], &mut app);
+    }
+    assert!(app.transport.t > nhsim::ui::STEP_S + 0.1, "playing advances the time: {}", app.transport.t);
+    pass(10, vec![key(egui::Key::Space)], &mut app);
+    assert!(!app.transport.playing);
+}
+
 // --- headless recording ----------------------------------------------------------------------
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -374,7 +424,14 @@ fn record_writes_small_frames_and_the_scene() {
         scenario: Box::new(circle()),
         resolved: "[scene]\nname = \"circle\"\n".into(),
     };
-    let opts = RecordOptions { out_dir: dir.clone(), fps: 10.0, frames: Some(3), width: 160, height: 120, ..Default::default() };
+    let opts = RecordOptions {
+        out_dir: dir.clone(),
+        fps: 10.0,
+        frames: Some(3),
+        width: 160,
+        height: 120,
+        ..Default::default()
+    };
     let summary = record(&mut scene, &opts).unwrap();
     assert_eq!(summary.frames, 3);
     check_frames(&dir, 3, 160, 120);
@@ -391,8 +448,15 @@ fn record_with_ui_writes_frames() {
     let dir = temp_dir("record-ui");
     let gpu = gpu();
     let mut sc = circle();
-    let opts =
-        RecordOptions { out_dir: dir.clone(), fps: 10.0, frames: Some(3), width: 320, height: 240, ui: true, ..Default::default() };
+    let opts = RecordOptions {
+        out_dir: dir.clone(),
+        fps: 10.0,
+        frames: Some(3),
+        width: 320,
+        height: 240,
+        ui: true,
+        ..Default::default()
+    };
     let summary = record_scenario(&gpu, &mut sc, None, None, &opts).unwrap();
     assert_eq!(summary.frames, 3);
     check_frames(&dir, 3, 320, 240);
@@ -411,7 +475,8 @@ fn record_into_an_unwritable_dir_is_an_error() {
         scenario: Box::new(circle()),
         resolved: String::new(),
     };
-    let opts = RecordOptions { out_dir: file.join("frames"), frames: Some(3), width: 160, height: 120, ..Default::default() };
+    let opts =
+        RecordOptions { out_dir: file.join("frames"), frames: Some(3), width: 160, height: 120, ..Default::default() };
     let err = record(&mut scene, &opts).unwrap_err();
     assert!(matches!(err, RecordError::CreateDir { .. }), "{err:?}");
     assert!(err.to_string().contains("not_a_dir"), "{err}");

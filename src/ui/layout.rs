@@ -182,7 +182,9 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
     let duration = scenario.as_ref().map(|s| s.duration()).unwrap_or(0.0);
 
     if app.interactive {
-        let keyboard_free = ctx.memory(|m| m.focused().is_none());
+        // Shortcuts work unless a text field is being edited (a focused button or the view
+        // itself does not block them).
+        let keyboard_free = !ctx.egui_wants_keyboard_input();
         if keyboard_free {
             ctx.input_mut(|i| {
                 if i.consume_key(egui::Modifiers::NONE, egui::Key::Space) {
@@ -196,7 +198,7 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 }
             });
         }
-        let dt = ctx.input(|i| i.unstable_dt as f64).min(0.1);
+        let dt = f64::from(ctx.input(|i| i.unstable_dt)).min(0.25);
         app.transport.advance(dt, duration);
         if app.transport.playing {
             ctx.request_repaint();

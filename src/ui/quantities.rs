@@ -11,15 +11,12 @@ pub fn quantities_ui(q: &[Quantity], ui: &mut egui::Ui) {
     // Long names and values are truncated (the full text shows on hover), so the panel keeps its
     // width.
     let col = ((ui.available_width() - 12.0) / 2.0).max(60.0);
-    egui::Grid::new(ui.scope_id().with("quantities")).num_columns(2).striped(true).max_col_width(col).show(
-        ui,
-        |ui| {
-            for item in q {
-                ui.add(egui::Label::new(&item.name).truncate()).on_hover_text(&item.name);
-                ui.add(egui::Label::new(egui::RichText::new(&item.value).monospace()).truncate())
-                    .on_hover_text(&item.value);
-                ui.end_row();
-            }
-        },
-    );
+    egui::Grid::new(ui.scope_id().with("quantities")).num_columns(2).striped(true).max_col_width(col).show(ui, |ui| {
+        for item in q {
+            ui.add(egui::Label::new(&item.name).truncate()).on_hover_text(&item.name);
+            ui.add(egui::Label::new(egui::RichText::new(&item.value).monospace()).truncate())
+                .on_hover_text(&item.value);
+            ui.end_row();
+        }
+    });
 }

@@ -87,12 +87,16 @@ pub fn transport_ui(state: &mut Transport, duration: f64, ui: &mut egui::Ui) {
     });
     ui.horizontal(|ui| {
         ui.spacing_mut().slider_width = (ui.available_width() - 70.0).max(60.0);
-        ui.add(
-            egui::Slider::new(&mut state.t, 0.0..=duration.max(f64::MIN_POSITIVE))
+        // The slider edits a copy: showing the time must not round it to the displayed decimals.
+        let mut t = state.t;
+        let r = ui.add(
+            egui::Slider::new(&mut t, 0.0..=duration.max(f64::MIN_POSITIVE))
                 .suffix(" s")
-                .fixed_decimals(2)
-                .clamping(egui::SliderClamping::Always),
+                .custom_formatter(|v, _| format!("{v:.2}")),
         );
+        if r.changed() && (r.dragged() || r.has_focus() || r.clicked()) {
+            state.t = t;
+        }
     });
     state.clamp(duration);
 }
