@@ -11,7 +11,7 @@ struct Frame {
     fog: vec4<f32>,
     // Viewport width, height, 1/width, 1/height (pixels).
     viewport: vec4<f32>,
-    // x = dash period (world units), y = 1 to encode sRGB in the shader, z = line pull towards
+    // x = dash period (world units), y = horizon height (NDC), z = line pull towards
     // the eye (fraction of the distance), w = pixel scale.
     params: vec4<f32>,
     // Background gradient, linear rgb: top and bottom of the viewport.
@@ -30,8 +30,9 @@ fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
 }
 
 // Final colour for the target: the hardware encodes sRGB targets, otherwise we do.
+// ENCODE_SRGB is a constant that the renderer prepends, so the unused path compiles away.
 fn finish(c: vec3<f32>) -> vec3<f32> {
-    if (frame.params.y > 0.5) {
+    if (ENCODE_SRGB) {
         return linear_to_srgb(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)));
     }
     return c;

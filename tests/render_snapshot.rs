@@ -6,9 +6,7 @@
 
 use glam::{DQuat, DVec3};
 use nhsim::render::{snapshot, Camera, Gpu, RenderError, Renderer, Target, COLOR_FORMAT};
-use nhsim::sim::draw::{
-    palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface, WorldFrame,
-};
+use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface, WorldFrame};
 
 /// The GPU, or a test failure naming the package to install.
 fn gpu() -> Gpu {
@@ -21,20 +19,10 @@ fn gpu() -> Gpu {
 /// The scene of `render_glyphs`: ground, car with steered wheels, unicycle, hopper, a dashed
 /// plan, a trail and a label.
 pub fn scene() -> DrawList {
-    let mut list = DrawList {
-        frame: WorldFrame::ZUp,
-        ..DrawList::default()
-    };
-    list.surfaces.push(Surface::Ground {
-        center: [0.0, 0.0],
-        half_extent: 12.0,
-        spacing: 1.0,
-    });
+    let mut list = DrawList { frame: WorldFrame::ZUp, ..DrawList::default() };
+    list.surfaces.push(Surface::Ground { center: [0.0, 0.0], half_extent: 12.0, spacing: 1.0 });
     list.glyphs.push(Glyph {
-        kind: GlyphKind::Car {
-            wheelbase: 2.0,
-            steer: 0.45,
-        },
+        kind: GlyphKind::Car { wheelbase: 2.0, steer: 0.45 },
         p_in_world: DVec3::new(-1.0, -1.5, 0.0),
         world_from_body: yaw(0.3),
         color: palette::BLUE,
@@ -46,12 +34,7 @@ pub fn scene() -> DrawList {
         color: palette::ORANGE,
     });
     list.glyphs.push(Glyph {
-        kind: GlyphKind::Hopper {
-            hip_angle: 0.3,
-            leg_angle: 1.2,
-            upper: 0.8,
-            lower: 0.6,
-        },
+        kind: GlyphKind::Hopper { hip_angle: 0.3, leg_angle: 1.2, upper: 0.8, lower: 0.6 },
         p_in_world: DVec3::new(-2.5, 2.5, 1.8),
         world_from_body: yaw(-0.4),
         color: palette::GREEN,
@@ -66,36 +49,18 @@ pub fn scene() -> DrawList {
     let plan: Vec<DVec3> = (0..=40)
         .map(|i| {
             let t = f64::from(i) / 40.0;
-            DVec3::new(
-                -1.0 + 5.0 * t,
-                -1.5 - 1.5 * (std::f64::consts::PI * t).sin() * 0.6 - 0.5 * t,
-                0.0,
-            )
+            DVec3::new(-1.0 + 5.0 * t, -1.5 - 1.5 * (std::f64::consts::PI * t).sin() * 0.6 - 0.5 * t, 0.0)
         })
         .collect();
-    list.lines.push(Polyline {
-        points: plan,
-        color: palette::RED,
-        width: 2.0,
-        dashed: true,
-    });
+    list.lines.push(Polyline { points: plan, color: palette::RED, width: 2.0, dashed: true });
     // Trail behind the unicycle.
     let trail: Vec<DVec3> = (0..=60)
         .map(|i| {
             let t = f64::from(i) / 60.0;
-            DVec3::new(
-                2.5 - 3.0 * (1.0 - t),
-                1.5 - 2.0 * (1.0 - t) * (1.0 - t),
-                0.0,
-            )
+            DVec3::new(2.5 - 3.0 * (1.0 - t), 1.5 - 2.0 * (1.0 - t) * (1.0 - t), 0.0)
         })
         .collect();
-    list.lines.push(Polyline {
-        points: trail,
-        color: palette::ORANGE,
-        width: 3.0,
-        dashed: false,
-    });
+    list.lines.push(Polyline { points: trail, color: palette::ORANGE, width: 3.0, dashed: false });
     list.labels.push(Label {
         p_in_world: DVec3::new(-0.2, -1.2, 1.2),
         text: "car phi=0.45".into(),
@@ -107,13 +72,7 @@ pub fn scene() -> DrawList {
 
 /// A camera that frames the scene.
 pub fn camera() -> Camera {
-    Camera {
-        target: DVec3::new(0.5, 0.3, 0.4),
-        distance: 11.0,
-        yaw: -2.0,
-        pitch: 0.62,
-        fov_y: 0.8,
-    }
+    Camera { target: DVec3::new(0.5, 0.3, 0.4), distance: 11.0, yaw: -2.0, pitch: 0.62, fov_y: 0.8 }
 }
 
 fn render(gpu: &Gpu, list: &DrawList, camera: &Camera, w: u32, h: u32) -> Vec<u8> {
@@ -156,39 +115,24 @@ fn non_finite_items_render_without_panic() {
     let mut list = scene();
     let nan = f64::NAN;
     list.glyphs.push(Glyph {
-        kind: GlyphKind::Car {
-            wheelbase: 2.0,
-            steer: nan,
-        },
+        kind: GlyphKind::Car { wheelbase: 2.0, steer: nan },
         p_in_world: DVec3::new(nan, 0.0, 0.0),
         world_from_body: DQuat::from_xyzw(nan, 0.0, 0.0, 1.0),
         color: palette::BLUE,
     });
     list.glyphs.push(Glyph {
-        kind: GlyphKind::Aircraft {
-            span: f64::INFINITY,
-        },
+        kind: GlyphKind::Aircraft { span: f64::INFINITY },
         p_in_world: DVec3::ZERO,
         world_from_body: DQuat::IDENTITY,
         color: palette::PURPLE,
     });
     list.lines.push(Polyline {
-        points: vec![
-            DVec3::ZERO,
-            DVec3::new(nan, 1.0, 0.0),
-            DVec3::X,
-            DVec3::new(1.0, 1.0, f64::INFINITY),
-            DVec3::Y,
-        ],
+        points: vec![DVec3::ZERO, DVec3::new(nan, 1.0, 0.0), DVec3::X, DVec3::new(1.0, 1.0, f64::INFINITY), DVec3::Y],
         color: palette::GREY,
         width: f32::NAN,
         dashed: true,
     });
-    list.labels.push(Label {
-        p_in_world: DVec3::splat(nan),
-        text: "lost".into(),
-        color: palette::BLACK,
-    });
+    list.labels.push(Label { p_in_world: DVec3::splat(nan), text: "lost".into(), color: palette::BLACK });
     list.surfaces.push(Surface::HeightField {
         origin: [0.0, 0.0],
         step: [1.0, 1.0],
@@ -200,10 +144,7 @@ fn non_finite_items_render_without_panic() {
     let px = render(&gpu, &list, &camera(), 64, 48);
     assert_eq!(px.len(), 64 * 48 * 4);
     // A broken camera draws the background only.
-    let bad = Camera {
-        distance: nan,
-        ..camera()
-    };
+    let bad = Camera { distance: nan, ..camera() };
     let px = render(&gpu, &list, &bad, 64, 48);
     assert_eq!(px.len(), 64 * 48 * 4);
 }
@@ -236,11 +177,7 @@ fn z_down_and_terrain_render() {
         }],
         ..DrawList::default()
     };
-    let cam = Camera {
-        target: DVec3::new(0.0, 0.0, -5.0),
-        distance: 25.0,
-        ..Camera::default()
-    };
+    let cam = Camera { target: DVec3::new(0.0, 0.0, -5.0), distance: 25.0, ..Camera::default() };
     let px = render(&gpu, &list, &cam, 64, 48);
     // The centre is not the background: terrain or vehicle was drawn.
     let c = ((24 * 64 + 32) * 4) as usize;
@@ -252,17 +189,12 @@ fn z_down_and_terrain_render() {
 fn camera_projects_its_target_to_the_centre() {
     let cam = camera();
     let p = cam.project(cam.target, 320.0, 240.0).unwrap();
-    assert!(
-        (p[0] - 160.0).abs() < 1e-6 && (p[1] - 120.0).abs() < 1e-6,
-        "{p:?}"
-    );
+    assert!((p[0] - 160.0).abs() < 1e-6 && (p[1] - 120.0).abs() < 1e-6, "{p:?}");
 }
 
 #[test]
 fn no_adapter_error_names_the_package() {
-    let e = RenderError::NoAdapter {
-        detail: "no backends".into(),
-    };
+    let e = RenderError::NoAdapter { detail: "no backends".into() };
     assert!(e.to_string().contains("mesa-vulkan-drivers"), "{e}");
 }
 
@@ -284,12 +216,7 @@ fn measure_frames_per_second() {
                 DVec3::new(r * t.cos() + 0.1 * t, r * t.sin(), 0.0)
             })
             .collect();
-        list.lines.push(Polyline {
-            points,
-            color: palette::vehicle(k as usize),
-            width: 2.0,
-            dashed: k == 2,
-        });
+        list.lines.push(Polyline { points, color: palette::vehicle(k as usize), width: 2.0, dashed: k == 2 });
     }
     let cam = camera();
     let frames = 300;
@@ -311,11 +238,7 @@ fn measure_frames_per_second() {
 
     // Many aircraft (instancing).
     let mut team = DrawList::default();
-    team.surfaces.push(Surface::Ground {
-        center: [0.0, 0.0],
-        half_extent: 60.0,
-        spacing: 5.0,
-    });
+    team.surfaces.push(Surface::Ground { center: [0.0, 0.0], half_extent: 60.0, spacing: 5.0 });
     for i in 0..10_000 {
         let (x, y) = (f64::from(i % 100) - 50.0, f64::from(i / 100) - 50.0);
         team.glyphs.push(Glyph {
@@ -325,10 +248,7 @@ fn measure_frames_per_second() {
             color: palette::vehicle(i as usize),
         });
     }
-    let cam = Camera {
-        distance: 120.0,
-        ..Camera::default()
-    };
+    let cam = Camera { distance: 120.0, ..Camera::default() };
     let start = std::time::Instant::now();
     for _ in 0..60 {
         renderer.render(&gpu.device, &gpu.queue, &target, &team, &cam);

@@ -30,13 +30,7 @@ pub struct Camera {
 impl Default for Camera {
     /// A three-quarter view from behind and to the right of +x, 12 units away.
     fn default() -> Self {
-        Camera {
-            target: DVec3::ZERO,
-            distance: 12.0,
-            yaw: -2.2,
-            pitch: 0.6,
-            fov_y: std::f64::consts::FRAC_PI_4,
-        }
+        Camera { target: DVec3::ZERO, distance: 12.0, yaw: -2.2, pitch: 0.6, fov_y: std::f64::consts::FRAC_PI_4 }
     }
 }
 
@@ -139,11 +133,7 @@ impl Camera {
 
     /// Reversed-Z perspective with an infinite far plane: depth 1 at the near plane, 0 at infinity.
     fn projection(&self, aspect: f64) -> DMat4 {
-        let aspect = if aspect.is_finite() && aspect > 0.0 {
-            aspect
-        } else {
-            1.0
-        };
+        let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
         let f = 1.0 / (self.fov_y * 0.5).tan();
         let near = (self.distance * NEAR_FRACTION).max(1e-6);
         DMat4::from_cols(
@@ -186,15 +176,9 @@ mod tests {
 
     #[test]
     fn target_projects_to_the_centre() {
-        let c = Camera {
-            target: DVec3::new(3.0, -2.0, 1.0),
-            ..Camera::default()
-        };
+        let c = Camera { target: DVec3::new(3.0, -2.0, 1.0), ..Camera::default() };
         let p = c.project(c.target, 640.0, 480.0).unwrap();
-        assert!(
-            (p[0] - 320.0).abs() < 1e-9 && (p[1] - 240.0).abs() < 1e-9,
-            "{p:?}"
-        );
+        assert!((p[0] - 320.0).abs() < 1e-9 && (p[1] - 240.0).abs() < 1e-9, "{p:?}");
     }
 
     #[test]
@@ -202,9 +186,7 @@ mod tests {
         let c = Camera::default();
         let above = c.project(DVec3::new(0.0, 0.0, 1.0), 640.0, 480.0).unwrap();
         assert!(above[1] < 240.0);
-        assert!(c
-            .project(c.eye() + (c.eye() - c.target), 640.0, 480.0)
-            .is_none());
+        assert!(c.project(c.eye() + (c.eye() - c.target), 640.0, 480.0).is_none());
     }
 
     #[test]
@@ -224,10 +206,7 @@ mod tests {
         let before = c.project(p, 640.0, 480.0).unwrap();
         c.pan(10.0, 5.0, 480.0);
         let after = c.project(p, 640.0, 480.0).unwrap();
-        assert!(
-            after[0] > before[0] && after[1] > before[1],
-            "{before:?} {after:?}"
-        );
+        assert!(after[0] > before[0] && after[1] > before[1], "{before:?} {after:?}");
     }
 
     #[test]

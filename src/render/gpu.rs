@@ -21,25 +21,22 @@ impl Gpu {
         let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         let backends = desc.backends;
         let instance = wgpu::Instance::new(desc);
-        let adapter =
-            match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter: false,
-                compatible_surface: None,
-                apply_limit_buckets: false,
-            })) {
-                Ok(a) => a,
-                Err(first) => {
-                    // Fall back to whatever the instance enumerates (software adapters included).
-                    let mut all = pollster::block_on(instance.enumerate_adapters(backends));
-                    if all.is_empty() {
-                        return Err(RenderError::NoAdapter {
-                            detail: format!("backends {backends:?}: {first}"),
-                        });
-                    }
-                    all.remove(0)
+        let adapter = match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        })) {
+            Ok(a) => a,
+            Err(first) => {
+                // Fall back to whatever the instance enumerates (software adapters included).
+                let mut all = pollster::block_on(instance.enumerate_adapters(backends));
+                if all.is_empty() {
+                    return Err(RenderError::NoAdapter { detail: format!("backends {backends:?}: {first}") });
                 }
-            };
+                all.remove(0)
+            }
+        };
         let summary = summary_of(&adapter);
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -50,16 +47,8 @@ impl Gpu {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|e| RenderError::Device {
-            adapter: summary,
-            message: e.to_string(),
-        })?;
-        Ok(Gpu {
-            instance,
-            adapter,
-            device,
-            queue,
-        })
+        .map_err(|e| RenderError::Device { adapter: summary, message: e.to_string() })?;
+        Ok(Gpu { instance, adapter, device, queue })
     }
 
     /// Wraps handles the caller made itself (the app, for a window surface).
@@ -69,12 +58,7 @@ impl Gpu {
         device: wgpu::Device,
         queue: wgpu::Queue,
     ) -> Gpu {
-        Gpu {
-            instance,
-            adapter,
-            device,
-            queue,
-        }
+        Gpu { instance, adapter, device, queue }
     }
 
     /// One line naming the adapter, its type, backend and driver.
@@ -86,10 +70,7 @@ impl Gpu {
 /// One line naming an adapter, its type, backend and driver.
 fn summary_of(adapter: &wgpu::Adapter) -> String {
     let info = adapter.get_info();
-    format!(
-        "{} ({:?}, {:?}, driver {} {})",
-        info.name, info.device_type, info.backend, info.driver, info.driver_info
-    )
+    format!("{} ({:?}, {:?}, driver {} {})", info.name, info.device_type, info.backend, info.driver, info.driver_info)
 }
 
 #[cfg(test)]
@@ -98,9 +79,7 @@ mod tests {
 
     #[test]
     fn no_adapter_message_names_the_package() {
-        let e = RenderError::NoAdapter {
-            detail: "test".into(),
-        };
+        let e = RenderError::NoAdapter { detail: "test".into() };
         let s = e.to_string();
         assert!(s.contains("mesa-vulkan-drivers"), "{s}");
         assert!(s.contains("WGPU_BACKEND=gl"), "{s}");

@@ -73,10 +73,7 @@ impl MeshData {
     pub fn tri(&mut self, a: u32, b: u32, c: u32) {
         let p = |i: u32| {
             let v = self.vertices[i as usize];
-            (
-                DVec3::from(v.pos.map(f64::from)),
-                DVec3::from(v.normal.map(f64::from)),
-            )
+            (DVec3::from(v.pos.map(f64::from)), DVec3::from(v.normal.map(f64::from)))
         };
         let ((pa, na), (pb, nb), (pc, nc)) = (p(a), p(b), p(c));
         let face = (pb - pa).cross(pc - pa);
@@ -155,13 +152,7 @@ impl MeshData {
                     normal
                 };
                 let normal = if dx < 0.0 { -normal } else { normal };
-                self.vertex(
-                    DVec3::new(x, 0.0, 0.0) + radial * r,
-                    normal,
-                    DVec2::ZERO,
-                    tint,
-                    0.0,
-                );
+                self.vertex(DVec3::new(x, 0.0, 0.0) + radial * r, normal, DVec2::ZERO, tint, 0.0);
             }
             rows.push(start);
         }
@@ -181,11 +172,7 @@ impl MeshData {
         for (k, sign) in [(0usize, -1.0), (m - 1, 1.0)] {
             let (x, r) = profile[k];
             if caps && r > 0.0 {
-                let axis_dir = if profile[m - 1].0 >= profile[0].0 {
-                    sign
-                } else {
-                    -sign
-                };
+                let axis_dir = if profile[m - 1].0 >= profile[0].0 { sign } else { -sign };
                 let corners: Vec<DVec3> = (0..segments)
                     .map(|s| {
                         let phi = std::f64::consts::TAU * f64::from(s) / f64::from(segments);
@@ -231,11 +218,7 @@ pub fn primitive(p: Prim) -> MeshData {
             let rot = |v: [f32; 3]| [-v[1], v[0], v[2]];
             let base = m.vertices.len() as u32;
             for v in &side.vertices {
-                m.vertices.push(Vertex {
-                    pos: rot(v.pos),
-                    normal: rot(v.normal),
-                    ..*v
-                });
+                m.vertices.push(Vertex { pos: rot(v.pos), normal: rot(v.normal), ..*v });
             }
             m.indices.extend(side.indices.iter().map(|i| i + base));
             // Side walls: dark tyre ring, lighter hub.
@@ -275,34 +258,15 @@ pub fn primitive(p: Prim) -> MeshData {
             // Cruciform tail fins (darker).
             let (x0, x1) = (-0.47, -0.36);
             let (t, span) = (0.006, 0.11);
-            m.cuboid(
-                DVec3::new((x0 + x1) / 2.0, 0.0, 0.0),
-                DVec3::new((x1 - x0) / 2.0, t, span),
-                0.55,
-            );
-            m.cuboid(
-                DVec3::new((x0 + x1) / 2.0, 0.0, 0.0),
-                DVec3::new((x1 - x0) / 2.0, span, t),
-                0.55,
-            );
+            m.cuboid(DVec3::new((x0 + x1) / 2.0, 0.0, 0.0), DVec3::new((x1 - x0) / 2.0, t, span), 0.55);
+            m.cuboid(DVec3::new((x0 + x1) / 2.0, 0.0, 0.0), DVec3::new((x1 - x0) / 2.0, span, t), 0.55);
             // A small sail on top shows which way is up.
-            m.cuboid(
-                DVec3::new(0.12, 0.0, r + 0.015),
-                DVec3::new(0.05, 0.006, 0.02),
-                0.55,
-            );
+            m.cuboid(DVec3::new(0.12, 0.0, r + 0.015), DVec3::new(0.05, 0.006, 0.02), 0.55);
         }
         Prim::Aircraft => {
             // Fuselage along x.
             m.revolution(
-                &[
-                    (-0.42, 0.0),
-                    (-0.42, 0.015),
-                    (-0.2, 0.035),
-                    (0.15, 0.045),
-                    (0.27, 0.03),
-                    (0.33, 0.0),
-                ],
+                &[(-0.42, 0.0), (-0.42, 0.015), (-0.2, 0.035), (0.15, 0.045), (0.27, 0.03), (0.33, 0.0)],
                 8,
                 1.0,
                 true,
@@ -364,11 +328,7 @@ pub const GROUND_COLOR: [f32; 4] = [0.86, 0.87, 0.85, 1.0];
 /// Builds the mesh of a surface; `flip` turns z-down heights into display z.
 pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
     match s {
-        Surface::Ground {
-            center,
-            half_extent,
-            spacing,
-        } => {
+        Surface::Ground { center, half_extent, spacing } => {
             let (c, h, sp) = (DVec2::from(*center), *half_extent, *spacing);
             if !(c.is_finite() && h.is_finite() && h > 0.0 && sp.is_finite() && sp > 0.0) {
                 return None;
@@ -378,31 +338,30 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
             let period = 10.0 * sp;
             let grid_origin = (c / period).floor() * period;
             let anchor = DVec3::new(c.x, c.y, 0.0);
+            // A 4 x 4 grid of quads: few triangles (software rasterisers like large ones), enough
+            // for per-vertex fog to look right.
+            let n = 4usize;
             let mut m = MeshData::default();
-            let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
-            let first = m.vertices.len() as u32;
-            for (sx, sy) in corners {
-                let local = DVec3::new(sx * h, sy * h, 0.0);
-                let world = DVec2::new(c.x + sx * h, c.y + sy * h);
-                let uv = (world - grid_origin) / sp;
-                m.vertex(local, DVec3::Z, uv, 1.0, 1.0);
+            for j in 0..=n {
+                for i in 0..=n {
+                    let sx = -1.0 + 2.0 * i as f64 / n as f64;
+                    let sy = -1.0 + 2.0 * j as f64 / n as f64;
+                    let local = DVec3::new(sx * h, sy * h, 0.0);
+                    let world = DVec2::new(c.x + sx * h, c.y + sy * h);
+                    let uv = (world - grid_origin) / sp;
+                    m.vertex(local, DVec3::Z, uv, 1.0, 1.0);
+                }
             }
-            m.tri(first, first + 1, first + 2);
-            m.tri(first, first + 2, first + 3);
-            Some(SurfaceMesh {
-                mesh: m,
-                anchor,
-                color: GROUND_COLOR,
-            })
+            let idx = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+            for j in 0..n {
+                for i in 0..n {
+                    m.tri(idx(i, j), idx(i + 1, j), idx(i + 1, j + 1));
+                    m.tri(idx(i, j), idx(i + 1, j + 1), idx(i, j + 1));
+                }
+            }
+            Some(SurfaceMesh { mesh: m, anchor, color: GROUND_COLOR })
         }
-        Surface::HeightField {
-            origin,
-            step,
-            nx,
-            ny,
-            heights,
-            color,
-        } => {
+        Surface::HeightField { origin, step, nx, ny, heights, color } => {
             let (nx, ny) = (*nx, *ny);
             let (o, st) = (DVec2::from(*origin), DVec2::from(*step));
             if nx < 2
@@ -412,11 +371,7 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
             {
                 return None;
             }
-            let anchor = DVec3::new(
-                o.x + st.x * (nx - 1) as f64 * 0.5,
-                o.y + st.y * (ny - 1) as f64 * 0.5,
-                0.0,
-            );
+            let anchor = DVec3::new(o.x + st.x * (nx - 1) as f64 * 0.5, o.y + st.y * (ny - 1) as f64 * 0.5, 0.0);
             let h = |i: usize, j: usize| heights[j * nx + i];
             let z = |i: usize, j: usize| display_z(h(i, j), flip);
             let mut m = MeshData::default();
@@ -451,11 +406,7 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
                     }
                 }
             }
-            Some(SurfaceMesh {
-                mesh: m,
-                anchor,
-                color: *color,
-            })
+            Some(SurfaceMesh { mesh: m, anchor, color: *color })
         }
     }
 }
@@ -493,24 +444,10 @@ mod tests {
         assert!(surface(&bad, false).is_none());
         let mut heights = vec![0.0; 9];
         heights[4] = f64::NAN;
-        let s = Surface::HeightField {
-            origin: [0.0, 0.0],
-            step: [1.0, 1.0],
-            nx: 3,
-            ny: 3,
-            heights,
-            color: [1.0; 4],
-        };
+        let s = Surface::HeightField { origin: [0.0, 0.0], step: [1.0, 1.0], nx: 3, ny: 3, heights, color: [1.0; 4] };
         let m = surface(&s, true).unwrap();
-        assert!(m
-            .mesh
-            .vertices
-            .iter()
-            .all(|v| v.pos.iter().all(|x| x.is_finite())));
-        assert!(
-            !m.mesh.indices.contains(&4),
-            "no triangle may use the NaN sample"
-        );
+        assert!(m.mesh.vertices.iter().all(|v| v.pos.iter().all(|x| x.is_finite())));
+        assert!(!m.mesh.indices.contains(&4), "no triangle may use the NaN sample");
         assert!(!m.mesh.indices.is_empty() && m.mesh.indices.len() < 8 * 3);
     }
 }

@@ -115,20 +115,10 @@ struct GrowBuffer {
 impl GrowBuffer {
     fn new(device: &wgpu::Device, label: &'static str, usage: wgpu::BufferUsages) -> GrowBuffer {
         let capacity = 16 * 1024;
-        GrowBuffer {
-            buffer: Self::make(device, label, usage, capacity),
-            capacity,
-            usage,
-            label,
-        }
+        GrowBuffer { buffer: Self::make(device, label, usage, capacity), capacity, usage, label }
     }
 
-    fn make(
-        device: &wgpu::Device,
-        label: &str,
-        usage: wgpu::BufferUsages,
-        size: u64,
-    ) -> wgpu::Buffer {
+    fn make(device: &wgpu::Device, label: &str, usage: wgpu::BufferUsages, size: u64) -> wgpu::Buffer {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size,
@@ -191,13 +181,13 @@ struct CachedSurface {
 pub struct Renderer {
     /// The look (background, light, fog, grid); change it between frames.
     pub style: Style,
-    encode_srgb: bool,
     atlas: wgpu::Texture,
     atlas_uploaded: bool,
     bind_group: wgpu::BindGroup,
     uniform: wgpu::Buffer,
     sky: wgpu::RenderPipeline,
     mesh: wgpu::RenderPipeline,
+    mesh_blend: wgpu::RenderPipeline,
     surface: wgpu::RenderPipeline,
     line: wgpu::RenderPipeline,
     text: wgpu::RenderPipeline,
@@ -230,22 +220,12 @@ fn lin(c: Rgba) -> [f32; 4] {
             0.0
         }
     };
-    [
-        srgb_to_linear(f(c[0])),
-        srgb_to_linear(f(c[1])),
-        srgb_to_linear(f(c[2])),
-        f(c[3]),
-    ]
+    [srgb_to_linear(f(c[0])), srgb_to_linear(f(c[1])), srgb_to_linear(f(c[2])), f(c[3])]
 }
 
 /// Mixes two sRGB colours.
 fn mix(a: Rgba, b: Rgba, t: f32) -> Rgba {
-    [
-        a[0] + (b[0] - a[0]) * t,
-        a[1] + (b[1] - a[1]) * t,
-        a[2] + (b[2] - a[2]) * t,
-        a[3],
-    ]
+    [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t, a[3]]
 }
 
 /// A point with w for the GPU.
@@ -289,11 +269,14 @@ impl GlyphParts<'_> {
         if !(pos.is_finite() && q.is_finite() && scale.is_finite()) {
             return;
         }
-        self.out[prim as usize].push(MeshInstance {
+        let color = lin(color);
+        // Translucent instances go to the second half of the table (drawn blended, later).
+        let slot = prim as usize + if color[3] < 1.0 { PRIM_COUNT } else { 0 };
+        self.out[slot].push(MeshInstance {
             rot: [q.x as f32, q.y as f32, q.z as f32, q.w as f32],
             pos: v4(pos, 0.0),
             scale: v4(scale.max(DVec3::splat(1e-9)), 0.0),
-            color: lin(color),
+            color,
         });
     }
 
@@ -309,7 +292,7 @@ impl GlyphParts<'_> {
         if !(pos.is_finite() && heading.is_finite()) {
             return;
         }
-        self.out[Prim::Sphere as usize].push(MeshInstance {
+        self.out[Prim::Sphere as usize + PRIM_COUNT].push(MeshInstance {
             rot: [q.x as f32, q.y as f32, q.z as f32, q.w as f32],
             pos: v4(pos, 0.0),
             scale: [a as f32, b as f32, 1e-4, 0.0],
@@ -323,70 +306,109 @@ fn positive(x: f64) -> bool {
     x.is_finite() && x > 0.0
 }
 
-/// Appends the segments of one polyline (points in display coordinates), broken at non-finite
-/// points; arc lengths are kept modulo the dash period so dashes stay precise in f32.
-#[allow(clippy::too_many_arguments)]
-fn push_polyline(
-    out: &mut Vec<LineInstance>,
-    points: impl Iterator<Item = DVec3>,
+/// What polyline expansion needs from the frame.
+struct LineContext {
+    /// Render origin (world); instance coordinates are relative to it.
     origin: DVec3,
-    color: Rgba,
-    width: f32,
-    dashed: bool,
+    /// View-projection for coordinates relative to `origin`.
+    view_proj: glam::DMat4,
+    /// Half the viewport (pixels).
+    half_viewport: glam::DVec2,
+    /// Dash period (world units).
     period: f64,
-) {
-    let width = if width.is_finite() && width > 0.0 {
-        width.min(64.0)
-    } else {
-        1.0
-    };
-    let color = lin(color);
-    let mut prev: Option<DVec3> = None;
-    let mut phase = 0.0;
-    for p in points {
-        if !p.is_finite() {
-            prev = None;
-            continue;
+    /// Points closer than this to the last kept one (pixels on screen) are merged.
+    min_px: f64,
+}
+
+impl LineContext {
+    /// Screen position (pixels from the centre) of a display point, if in front of the eye.
+    fn screen(&self, p: DVec3) -> Option<glam::DVec2> {
+        let c = self.view_proj * (p - self.origin).extend(1.0);
+        (c.w > 1e-9).then(|| glam::DVec2::new(c.x, c.y) / c.w * self.half_viewport)
+    }
+
+    /// Appends the segments of one polyline (points in display coordinates), broken at
+    /// non-finite points. Runs of points that stay within `min_px` on screen are merged (long
+    /// trails cost what they cover, not what they hold); arc lengths follow the original points
+    /// and are kept modulo the dash period so that dashes stay precise in f32.
+    fn push(
+        &self,
+        out: &mut Vec<LineInstance>,
+        points: impl Iterator<Item = DVec3>,
+        color: Rgba,
+        width: f32,
+        dashed: bool,
+    ) {
+        let width = if width.is_finite() && width > 0.0 { width.min(64.0) } else { 1.0 };
+        let color = lin(color);
+        let params = [width, if dashed { 1.0 } else { 0.0 }, 0.0, 0.0];
+        let mut emit = |a: DVec3, b: DVec3, phase: f64, len: f64| {
+            out.push(LineInstance {
+                p0: v4(a - self.origin, phase),
+                p1: v4(b - self.origin, phase + len),
+                color,
+                params,
+            });
+        };
+        // The last kept point, its screen position, and the arc length since it.
+        let mut kept: Option<(DVec3, Option<glam::DVec2>)> = None;
+        let mut pending: Option<DVec3> = None;
+        let mut prev = DVec3::ZERO;
+        let mut run = 0.0;
+        let mut phase = 0.0;
+        for p in points {
+            if !p.is_finite() {
+                if let (Some((a, _)), Some(b)) = (kept, pending) {
+                    emit(a, b, phase, run);
+                }
+                kept = None;
+                pending = None;
+                continue;
+            }
+            let Some((a, sa)) = kept else {
+                kept = Some((p, self.screen(p)));
+                prev = p;
+                run = 0.0;
+                continue;
+            };
+            let step = (p - prev).length();
+            if !step.is_finite() {
+                continue;
+            }
+            run += step;
+            prev = p;
+            let sp = self.screen(p);
+            let near = match (sa, sp) {
+                (Some(sa), Some(sp)) => sa.distance(sp) < self.min_px,
+                _ => false,
+            };
+            if near {
+                pending = Some(p);
+                continue;
+            }
+            if run > 0.0 {
+                emit(a, p, phase, run);
+                phase = (phase + run) % self.period;
+            }
+            kept = Some((p, sp));
+            pending = None;
+            run = 0.0;
         }
-        if let Some(a) = prev {
-            let len = (p - a).length();
-            if len > 0.0 && len.is_finite() {
-                out.push(LineInstance {
-                    p0: v4(a - origin, phase),
-                    p1: v4(p - origin, phase + len),
-                    color,
-                    params: [width, if dashed { 1.0 } else { 0.0 }, 0.0, 0.0],
-                });
-                phase = (phase + len) % period;
+        if let (Some((a, _)), Some(b)) = (kept, pending) {
+            if run > 0.0 {
+                emit(a, b, phase, run);
             }
         }
-        prev = Some(p);
     }
 }
 
 /// A vertex buffer layout of instance records of four vec4s at `first` and up.
 const fn instance_attributes(first: u32) -> [wgpu::VertexAttribute; 4] {
     [
-        wgpu::VertexAttribute {
-            format: wgpu::VertexFormat::Float32x4,
-            offset: 0,
-            shader_location: first,
-        },
-        wgpu::VertexAttribute {
-            format: wgpu::VertexFormat::Float32x4,
-            offset: 16,
-            shader_location: first + 1,
-        },
-        wgpu::VertexAttribute {
-            format: wgpu::VertexFormat::Float32x4,
-            offset: 32,
-            shader_location: first + 2,
-        },
-        wgpu::VertexAttribute {
-            format: wgpu::VertexFormat::Float32x4,
-            offset: 48,
-            shader_location: first + 3,
-        },
+        wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: first },
+        wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: first + 1 },
+        wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 32, shader_location: first + 2 },
+        wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 48, shader_location: first + 3 },
     ]
 }
 
@@ -405,6 +427,7 @@ struct PipelineSpec<'a> {
     cull: Option<wgpu::Face>,
     depth_write: bool,
     depth_compare: wgpu::CompareFunction,
+    blend: bool,
 }
 
 fn pipeline(
@@ -445,7 +468,7 @@ fn pipeline(
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                blend: spec.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
@@ -455,9 +478,11 @@ fn pipeline(
 }
 
 impl Renderer {
-    /// Builds pipelines for colour targets of `format` (sRGB or not), meshes and the font atlas.
+    /// Builds pipelines for colour targets of `format` (use [`super::COLOR_FORMAT`] for a
+    /// [`Target`]; a non-sRGB format gets sRGB encoding in the shaders), meshes and the font atlas.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Renderer {
-        let common = include_str!("../../shaders/common.wgsl");
+        let encode_srgb = !format.is_srgb();
+        let common = format!("const ENCODE_SRGB: bool = {encode_srgb};\n{}", include_str!("../../shaders/common.wgsl"));
         let module = |label: &str, src: &str| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
@@ -502,11 +527,7 @@ impl Renderer {
         });
         let atlas = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("nhsim font atlas"),
-            size: wgpu::Extent3d {
-                width: font::ATLAS_W,
-                height: font::ATLAS_H,
-                depth_or_array_layers: 1,
-            },
+            size: wgpu::Extent3d { width: font::ATLAS_W, height: font::ATLAS_H, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -519,14 +540,8 @@ impl Renderer {
             label: Some("nhsim frame"),
             layout: &bgl,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&atlas_view),
-                },
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&atlas_view) },
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -553,102 +568,43 @@ impl Renderer {
             attributes: &PLAIN_INSTANCE_ATTRS,
         })];
         use wgpu::CompareFunction as C;
-        let sky = pipeline(
-            device,
-            &layout,
-            format,
-            PipelineSpec {
-                label: "nhsim sky",
-                module: &sky_m,
-                vs: "vs_sky",
-                fs: "fs_sky",
-                buffers: &[],
-                cull: None,
-                depth_write: false,
-                depth_compare: C::Always,
-            },
-        );
-        let mesh = pipeline(
-            device,
-            &layout,
-            format,
-            PipelineSpec {
-                label: "nhsim mesh",
-                module: &mesh_m,
-                vs: "vs_mesh",
-                fs: "fs_mesh",
-                buffers: &mesh_buffers,
-                cull: Some(wgpu::Face::Back),
-                depth_write: true,
-                depth_compare: C::Greater,
-            },
-        );
-        let surface = pipeline(
-            device,
-            &layout,
-            format,
-            PipelineSpec {
-                label: "nhsim surface",
-                module: &mesh_m,
-                vs: "vs_mesh",
-                fs: "fs_mesh",
-                buffers: &mesh_buffers,
-                cull: None,
-                depth_write: true,
-                depth_compare: C::Greater,
-            },
-        );
-        let line = pipeline(
-            device,
-            &layout,
-            format,
-            PipelineSpec {
-                label: "nhsim line",
-                module: &line_m,
-                vs: "vs_line",
-                fs: "fs_line",
-                buffers: &plain_buffers,
-                cull: None,
-                depth_write: false,
-                depth_compare: C::GreaterEqual,
-            },
-        );
-        let text = pipeline(
-            device,
-            &layout,
-            format,
-            PipelineSpec {
-                label: "nhsim text",
-                module: &text_m,
-                vs: "vs_text",
-                fs: "fs_text",
-                buffers: &plain_buffers,
-                cull: None,
-                depth_write: false,
-                depth_compare: C::Always,
-            },
-        );
-        let prims = [
-            Prim::Box,
-            Prim::Wheel,
-            Prim::Sphere,
-            Prim::Cone,
-            Prim::Torpedo,
-            Prim::Aircraft,
-        ]
-        .into_iter()
-        .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
-        .collect();
+        let spec = |label, module, vs, fs, buffers, cull, depth_write, depth_compare, blend| PipelineSpec {
+            label,
+            module,
+            vs,
+            fs,
+            buffers,
+            cull,
+            depth_write,
+            depth_compare,
+            blend,
+        };
+        let back = Some(wgpu::Face::Back);
+        let mb: &[Option<wgpu::VertexBufferLayout<'_>>] = &mesh_buffers;
+        let pb: &[Option<wgpu::VertexBufferLayout<'_>>] = &plain_buffers;
+        let mk = |s: PipelineSpec<'_>| pipeline(device, &layout, format, s);
+        // The background gradient is drawn first, without depth (cheapest on software rasterisers).
+        let sky = mk(spec("nhsim sky", &sky_m, "vs_sky", "fs_sky", &[], None, false, C::Always, false));
+        let mesh = mk(spec("nhsim mesh", &mesh_m, "vs_mesh", "fs_mesh", mb, back, true, C::Greater, false));
+        let mesh_blend =
+            mk(spec("nhsim translucent mesh", &mesh_m, "vs_mesh", "fs_mesh", mb, back, false, C::Greater, true));
+        let surface = mk(spec("nhsim surface", &mesh_m, "vs_mesh", "fs_mesh", mb, None, true, C::Greater, false));
+        let line = mk(spec("nhsim line", &line_m, "vs_line", "fs_line", pb, None, false, C::GreaterEqual, true));
+        let text = mk(spec("nhsim text", &text_m, "vs_text", "fs_text", pb, None, false, C::Always, true));
+        let prims = [Prim::Box, Prim::Wheel, Prim::Sphere, Prim::Cone, Prim::Torpedo, Prim::Aircraft]
+            .into_iter()
+            .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
+            .collect();
         let instance_usage = wgpu::BufferUsages::VERTEX;
         Renderer {
             style: Style::default(),
-            encode_srgb: !format.is_srgb(),
             atlas,
             atlas_uploaded: false,
             bind_group,
             uniform,
             sky,
             mesh,
+            mesh_blend,
             surface,
             line,
             text,
@@ -657,11 +613,16 @@ impl Renderer {
             line_instances: GrowBuffer::new(device, "nhsim line instances", instance_usage),
             text_instances: GrowBuffer::new(device, "nhsim text instances", instance_usage),
             surfaces: Vec::new(),
-            scratch_prims: (0..PRIM_COUNT).map(|_| Vec::new()).collect(),
+            scratch_prims: (0..2 * PRIM_COUNT).map(|_| Vec::new()).collect(),
             scratch_mesh: Vec::new(),
             scratch_lines: Vec::new(),
             scratch_text: Vec::new(),
         }
+    }
+
+    /// Number of polyline segments the last frame drew (after merging sub-pixel runs).
+    pub fn line_segments(&self) -> usize {
+        self.scratch_lines.len()
     }
 
     /// Clears `target`, draws `list` seen by `camera`, and submits.
@@ -673,9 +634,7 @@ impl Renderer {
         list: &DrawList,
         camera: &Camera,
     ) {
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("nhsim frame"),
-        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nhsim frame") });
         self.encode(device, queue, &mut encoder, target, list, camera);
         queue.submit(Some(encoder.finish()));
     }
@@ -707,11 +666,11 @@ impl Renderer {
         self.scratch_text.clear();
         if valid {
             self.expand_glyphs(list, origin, flip);
-            self.expand_lines(list, &camera, origin, flip, h);
+            self.expand_lines(list, &camera, origin, flip, w, h);
             self.expand_labels(list, origin, flip);
         }
         // Concatenate glyph instances by primitive, then one instance per surface.
-        let mut prim_ranges = [(0u32, 0u32); PRIM_COUNT];
+        let mut prim_ranges = [(0u32, 0u32); 2 * PRIM_COUNT];
         for (k, v) in self.scratch_prims.iter().enumerate() {
             let start = self.scratch_mesh.len() as u32;
             self.scratch_mesh.extend_from_slice(v);
@@ -738,49 +697,32 @@ impl Renderer {
         let eye = camera.eye() - origin;
         let period = (st.dash_px * camera.world_per_pixel(h) * st.pixel_scale).max(1e-12);
         let grid = lin(st.grid_color);
+        // Height of the horizon in NDC: the camera looks down by `pitch` and has no roll.
+        let horizon = (camera.pitch.tan() / (camera.fov_y * 0.5).tan()).clamp(-2.0, 2.0);
         let uniform = FrameUniform {
-            view_proj: camera
-                .view_proj_relative(w / h, origin)
-                .as_mat4()
-                .to_cols_array_2d(),
+            view_proj: camera.view_proj_relative(w / h, origin).as_mat4().to_cols_array_2d(),
             eye: v4(eye, 0.0),
             light: v4(light, st.ambient.clamp(0.0, 1.0)),
             fog: {
                 let c = lin(st.fog_color);
-                let d = if st.fog_density.is_finite() {
-                    st.fog_density.max(0.0)
-                } else {
-                    0.0
-                };
+                let d = if st.fog_density.is_finite() { st.fog_density.max(0.0) } else { 0.0 };
                 [c[0], c[1], c[2], d as f32]
             },
             viewport: [w as f32, h as f32, (1.0 / w) as f32, (1.0 / h) as f32],
             params: [
                 period as f32,
-                if self.encode_srgb { 1.0 } else { 0.0 },
+                horizon as f32,
                 0.002,
-                if positive(st.pixel_scale) {
-                    st.pixel_scale as f32
-                } else {
-                    1.0
-                },
+                if positive(st.pixel_scale) { st.pixel_scale as f32 } else { 1.0 },
             ],
             sky_top: lin(st.background_top),
             sky_bottom: lin(st.background_bottom),
-            grid: [
-                grid[0],
-                grid[1],
-                grid[2],
-                st.grid_strength.clamp(0.0, 1.0) as f32,
-            ],
+            grid: [grid[0], grid[1], grid[2], st.grid_strength.clamp(0.0, 1.0) as f32],
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
-        self.mesh_instances
-            .write(device, queue, bytemuck::cast_slice(&self.scratch_mesh));
-        self.line_instances
-            .write(device, queue, bytemuck::cast_slice(&self.scratch_lines));
-        self.text_instances
-            .write(device, queue, bytemuck::cast_slice(&self.scratch_text));
+        self.mesh_instances.write(device, queue, bytemuck::cast_slice(&self.scratch_mesh));
+        self.line_instances.write(device, queue, bytemuck::cast_slice(&self.scratch_lines));
+        self.text_instances.write(device, queue, bytemuck::cast_slice(&self.scratch_text));
 
         let bottom = lin(st.background_bottom);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -801,10 +743,7 @@ impl Renderer {
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &target.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(0.0),
-                    store: wgpu::StoreOp::Store,
-                }),
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
                 stencil_ops: None,
             }),
             timestamp_writes: None,
@@ -812,8 +751,11 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_pipeline(&self.sky);
-        pass.draw(0..3, 0..1);
+        // A flat background is the clear colour alone; a gradient costs one full-screen triangle.
+        if self.style.background_top != self.style.background_bottom && horizon < 1.0 {
+            pass.set_pipeline(&self.sky);
+            pass.draw(0..6, 0..1);
+        }
 
         let stride = std::mem::size_of::<MeshInstance>() as u64;
         let inst = &self.mesh_instances.buffer;
@@ -829,35 +771,33 @@ impl Renderer {
                 }
             }
         }
-        pass.set_pipeline(&self.mesh);
-        for (k, &(start, end)) in prim_ranges.iter().enumerate() {
-            if end == start {
-                continue;
-            }
-            if let Some(m) = &self.prims[k] {
-                let (a, b) = (u64::from(start) * stride, u64::from(end) * stride);
-                pass.set_vertex_buffer(0, m.vertices.slice(..));
-                pass.set_vertex_buffer(1, inst.slice(a..b));
-                pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..m.index_count, 0, 0..end - start);
+        // Opaque glyphs, then translucent ones (shadows, ghosts) without depth writes.
+        for (pipe, ranges) in [(&self.mesh, &prim_ranges[..PRIM_COUNT]), (&self.mesh_blend, &prim_ranges[PRIM_COUNT..])]
+        {
+            pass.set_pipeline(pipe);
+            for (k, &(start, end)) in ranges.iter().enumerate() {
+                if end == start {
+                    continue;
+                }
+                if let Some(m) = &self.prims[k] {
+                    let (a, b) = (u64::from(start) * stride, u64::from(end) * stride);
+                    pass.set_vertex_buffer(0, m.vertices.slice(..));
+                    pass.set_vertex_buffer(1, inst.slice(a..b));
+                    pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..m.index_count, 0, 0..end - start);
+                }
             }
         }
         let n_lines = self.scratch_lines.len() as u32;
         if n_lines > 0 {
             pass.set_pipeline(&self.line);
-            pass.set_vertex_buffer(
-                0,
-                self.line_instances.buffer.slice(..u64::from(n_lines) * 64),
-            );
+            pass.set_vertex_buffer(0, self.line_instances.buffer.slice(..u64::from(n_lines) * 64));
             pass.draw(0..6, 0..n_lines);
         }
         let n_text = self.scratch_text.len() as u32;
         if n_text > 0 {
             pass.set_pipeline(&self.text);
-            pass.set_vertex_buffer(
-                0,
-                self.text_instances.buffer.slice(..u64::from(n_text) * 64),
-            );
+            pass.set_vertex_buffer(0, self.text_instances.buffer.slice(..u64::from(n_text) * 64));
             pass.draw(0..6, 0..n_text);
         }
     }
@@ -873,14 +813,9 @@ impl Renderer {
             if fresh {
                 continue;
             }
-            let mesh = mesh::surface(s, flip).and_then(|sm| {
-                GpuMesh::new(device, "nhsim surface", &sm.mesh).map(|g| (g, sm.anchor, sm.color))
-            });
-            let cached = CachedSurface {
-                source: s.clone(),
-                flip,
-                mesh,
-            };
+            let mesh = mesh::surface(s, flip)
+                .and_then(|sm| GpuMesh::new(device, "nhsim surface", &sm.mesh).map(|g| (g, sm.anchor, sm.color)));
+            let cached = CachedSurface { source: s.clone(), flip, mesh };
             if i < self.surfaces.len() {
                 self.surfaces[i] = cached;
             } else {
@@ -893,10 +828,7 @@ impl Renderer {
     fn expand_glyphs(&mut self, list: &DrawList, origin: DVec3, flip: bool) {
         let wheel = self.style.wheel_color;
         // Shadows only over a ground plane seen in a z-up world.
-        let has_ground = list
-            .surfaces
-            .iter()
-            .any(|s| matches!(s, Surface::Ground { .. }));
+        let has_ground = list.surfaces.iter().any(|s| matches!(s, Surface::Ground { .. }));
         let ground_z = (!flip && has_ground).then_some(-origin.z);
         for g in &list.glyphs {
             if !(g.p_in_world.is_finite() && g.world_from_body.is_finite()) {
@@ -951,13 +883,7 @@ impl Renderer {
                         [0.97, 0.97, 0.97, 1.0],
                     );
                     for side in [-1.0, 1.0] {
-                        parts.part(
-                            Prim::Wheel,
-                            DVec3::new(0.0, side * track, r),
-                            id,
-                            tyre,
-                            wheel,
-                        );
+                        parts.part(Prim::Wheel, DVec3::new(0.0, side * track, r), id, tyre, wheel);
                         parts.part(
                             Prim::Wheel,
                             DVec3::new(l, side * track, r),
@@ -973,13 +899,7 @@ impl Renderer {
                     }
                     let r = radius;
                     parts.shadow(DVec3::ZERO, 0.7 * r, 0.35 * r);
-                    parts.part(
-                        Prim::Wheel,
-                        DVec3::new(0.0, 0.0, r),
-                        id,
-                        DVec3::new(r, 0.28 * r, r),
-                        wheel,
-                    );
+                    parts.part(Prim::Wheel, DVec3::new(0.0, 0.0, r), id, DVec3::new(r, 0.28 * r, r), wheel);
                     for side in [-1.0, 1.0] {
                         parts.part(
                             Prim::Box,
@@ -1019,43 +939,19 @@ impl Renderer {
                         c,
                     );
                 }
-                GlyphKind::Hopper {
-                    hip_angle,
-                    leg_angle,
-                    upper,
-                    lower,
-                } => {
+                GlyphKind::Hopper { hip_angle, leg_angle, upper, lower } => {
                     let s = upper + lower;
-                    if !(positive(s)
-                        && upper.is_finite()
-                        && lower.is_finite()
-                        && upper >= 0.0
-                        && lower >= 0.0)
-                    {
+                    if !(positive(s) && upper.is_finite() && lower.is_finite() && upper >= 0.0 && lower >= 0.0) {
                         continue;
                     }
-                    let phi = if leg_angle.is_finite() {
-                        leg_angle
-                    } else {
-                        std::f64::consts::FRAC_PI_2
-                    };
-                    let theta = if hip_angle.is_finite() {
-                        hip_angle
-                    } else {
-                        0.0
-                    };
+                    let phi = if leg_angle.is_finite() { leg_angle } else { std::f64::consts::FRAC_PI_2 };
+                    let theta = if hip_angle.is_finite() { hip_angle } else { 0.0 };
                     // The leg points down at φ from the horizontal, in the body x–z plane.
                     let q_leg = DQuat::from_rotation_y(phi);
                     parts.shadow(DVec3::ZERO, 0.4 * s, 0.25 * s);
                     let d = q_leg * DVec3::X;
                     if upper > 0.0 {
-                        parts.part(
-                            Prim::Box,
-                            d * (0.5 * upper),
-                            q_leg,
-                            DVec3::new(upper, 0.1 * s, 0.1 * s),
-                            c,
-                        );
+                        parts.part(Prim::Box, d * (0.5 * upper), q_leg, DVec3::new(upper, 0.1 * s, 0.1 * s), c);
                     }
                     if lower > 0.0 {
                         parts.part(
@@ -1069,13 +965,7 @@ impl Renderer {
                     parts.part(Prim::Sphere, d * s, id, DVec3::splat(0.05 * s), wheel);
                     // Body: perpendicular to the leg for θ = 0, turned by θ about the body y axis.
                     let q_body = DQuat::from_rotation_y(phi - std::f64::consts::FRAC_PI_2 + theta);
-                    parts.part(
-                        Prim::Box,
-                        DVec3::ZERO,
-                        q_body,
-                        DVec3::new(0.55 * s, 0.3 * s, 0.22 * s),
-                        light,
-                    );
+                    parts.part(Prim::Box, DVec3::ZERO, q_body, DVec3::new(0.55 * s, 0.3 * s, 0.22 * s), light);
                     parts.part(
                         Prim::Cone,
                         q_body * DVec3::new(0.27 * s, 0.0, 0.0),
@@ -1105,77 +995,41 @@ impl Renderer {
     }
 
     /// Expands polylines (and the ground axes) into segment instances.
-    fn expand_lines(
-        &mut self,
-        list: &DrawList,
-        camera: &Camera,
-        origin: DVec3,
-        flip: bool,
-        h: f64,
-    ) {
+    fn expand_lines(&mut self, list: &DrawList, camera: &Camera, origin: DVec3, flip: bool, w: f64, h: f64) {
         let st = &self.style;
-        let period = (st.dash_px * camera.world_per_pixel(h) * st.pixel_scale).max(1e-12);
+        let ctx = LineContext {
+            origin,
+            view_proj: camera.view_proj_relative(w / h, origin),
+            half_viewport: glam::DVec2::new(w, h) * 0.5,
+            period: (st.dash_px * camera.world_per_pixel(h) * st.pixel_scale).max(1e-12),
+            // Chords of 4 px keep curves smooth (sagitta 2/R px for a radius of R px) and halve the
+            // triangles of dense trails on software rasterisers.
+            min_px: 4.0,
+        };
+        let out = &mut self.scratch_lines;
         if st.show_axes {
-            if let Some(Surface::Ground {
-                center,
-                half_extent,
-                spacing,
-            }) = list
-                .surfaces
-                .iter()
-                .find(|s| matches!(s, Surface::Ground { .. }))
+            if let Some(Surface::Ground { center, half_extent, spacing }) =
+                list.surfaces.iter().find(|s| matches!(s, Surface::Ground { .. }))
             {
                 let (cx, cy, e) = (center[0], center[1], *half_extent);
                 if [cx, cy, e, *spacing].iter().all(|v| v.is_finite()) && e > 0.0 {
                     if cy.abs() <= e {
                         let a = [DVec3::new(cx - e, 0.0, 0.0), DVec3::new(cx + e, 0.0, 0.0)];
-                        push_polyline(
-                            &mut self.scratch_lines,
-                            a.into_iter(),
-                            origin,
-                            [0.8, 0.3, 0.3, 0.85],
-                            1.5,
-                            false,
-                            period,
-                        );
+                        ctx.push(out, a.into_iter(), [0.8, 0.3, 0.3, 0.85], 1.5, false);
                     }
                     if cx.abs() <= e {
                         let a = [DVec3::new(0.0, cy - e, 0.0), DVec3::new(0.0, cy + e, 0.0)];
-                        push_polyline(
-                            &mut self.scratch_lines,
-                            a.into_iter(),
-                            origin,
-                            [0.3, 0.62, 0.3, 0.85],
-                            1.5,
-                            false,
-                            period,
-                        );
+                        ctx.push(out, a.into_iter(), [0.3, 0.62, 0.3, 0.85], 1.5, false);
                     }
-                    if cx.abs() <= e && cy.abs() <= e && spacing.is_finite() && *spacing > 0.0 {
+                    if cx.abs() <= e && cy.abs() <= e && *spacing > 0.0 {
                         let a = [DVec3::ZERO, DVec3::new(0.0, 0.0, *spacing)];
-                        push_polyline(
-                            &mut self.scratch_lines,
-                            a.into_iter(),
-                            origin,
-                            [0.3, 0.4, 0.85, 0.85],
-                            2.0,
-                            false,
-                            period,
-                        );
+                        ctx.push(out, a.into_iter(), [0.3, 0.4, 0.85, 0.85], 2.0, false);
                     }
                 }
             }
         }
         for l in &list.lines {
-            push_polyline(
-                &mut self.scratch_lines,
-                l.points.iter().map(|&p| display(p, flip)),
-                origin,
-                l.color,
-                l.width,
-                l.dashed,
-                period,
-            );
+            ctx.push(out, l.points.iter().map(|&p| display(p, flip)), l.color, l.width, l.dashed);
         }
     }
 
@@ -1190,17 +1044,9 @@ impl Renderer {
             let anchor = v4(display(label.p_in_world, flip) - origin, 0.0);
             let color = lin(label.color);
             let luminance = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2];
-            let halo = if luminance > 0.35 {
-                [0.02, 0.02, 0.03, 0.85]
-            } else {
-                [1.0, 1.0, 1.0, 0.85]
-            };
+            let halo = if luminance > 0.35 { [0.02, 0.02, 0.03, 0.85] } else { [1.0, 1.0, 1.0, 0.85] };
             let lines: Vec<&str> = label.text.lines().take(16).collect();
-            let widest = lines
-                .iter()
-                .map(|s| s.chars().count().min(200))
-                .max()
-                .unwrap_or(0);
+            let widest = lines.iter().map(|s| s.chars().count().min(200)).max().unwrap_or(0);
             let x0 = -(widest as f32 * ADVANCE / 2.0).floor();
             let y0 = -8.0 - lines.len() as f32 * LINE;
             for (row, text) in lines.iter().enumerate() {
@@ -1245,11 +1091,7 @@ impl Renderer {
                 bytes_per_row: Some(font::ATLAS_W * 4),
                 rows_per_image: Some(font::ATLAS_H),
             },
-            wgpu::Extent3d {
-                width: font::ATLAS_W,
-                height: font::ATLAS_H,
-                depth_or_array_layers: 1,
-            },
+            wgpu::Extent3d { width: font::ATLAS_W, height: font::ATLAS_H, depth_or_array_layers: 1 },
         );
         self.atlas_uploaded = true;
     }
@@ -1261,11 +1103,7 @@ mod tests {
 
     #[test]
     fn shader_cell_matches_the_font() {
-        assert_eq!(
-            (font::CELL_W, font::CELL_H),
-            (9, 15),
-            "update CELL in shaders/text.wgsl"
-        );
+        assert_eq!((font::CELL_W, font::CELL_H), (9, 15), "update CELL in shaders/text.wgsl");
     }
 
     #[test]
@@ -1280,26 +1118,27 @@ mod tests {
 
     #[test]
     fn polylines_break_at_non_finite_points() {
+        let cam = Camera::default();
+        let ctx = LineContext {
+            origin: DVec3::ZERO,
+            view_proj: cam.view_proj_relative(1.0, DVec3::ZERO),
+            half_viewport: glam::DVec2::splat(200.0),
+            period: 0.3,
+            min_px: 4.0,
+        };
         let mut out = Vec::new();
-        let pts = [
-            DVec3::ZERO,
-            DVec3::X,
-            DVec3::new(f64::NAN, 0.0, 0.0),
-            DVec3::Y,
-            DVec3::new(1.0, 1.0, 0.0),
-        ];
-        push_polyline(
-            &mut out,
-            pts.into_iter(),
-            DVec3::ZERO,
-            [1.0; 4],
-            2.0,
-            true,
-            0.3,
-        );
+        let pts = [DVec3::ZERO, DVec3::X, DVec3::new(f64::NAN, 0.0, 0.0), DVec3::Y, DVec3::new(1.0, 1.0, 0.0)];
+        ctx.push(&mut out, pts.into_iter(), [1.0; 4], 2.0, true);
         assert_eq!(out.len(), 2);
-        assert!(out
-            .iter()
-            .all(|s| s.p0.iter().chain(&s.p1).all(|v| v.is_finite())));
+        assert!(out.iter().all(|s| s.p0.iter().chain(&s.p1).all(|v| v.is_finite())));
+        // A dense run of points on screen merges into few segments with the full arc length.
+        out.clear();
+        let dense = (0..=1000).map(|i| DVec3::new(f64::from(i) * 1e-3, 0.0, 0.0));
+        ctx.push(&mut out, dense, [1.0; 4], 2.0, false);
+        assert!(!out.is_empty() && out.len() < 100, "{}", out.len());
+        let total: f32 = out.iter().map(|s| s.p1[3] - s.p0[3]).sum();
+        assert!((total - 1.0).abs() < 1e-4, "{total}");
+        assert!((out[out.len() - 1].p1[0] - 1.0).abs() < 1e-6);
+        assert!(out.iter().all(|s| s.p0.iter().chain(&s.p1).all(|v| v.is_finite())));
     }
 }

@@ -16,9 +16,7 @@ pub const MAX_DIFF_FRACTION: f64 = 0.005;
 
 /// The folder of the stored references: `<crate>/tests/snapshots`.
 pub fn snapshot_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests")
-        .join("snapshots")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("snapshots")
 }
 
 /// True when `UPDATE_SNAPSHOTS` asks to accept new references.
@@ -38,12 +36,7 @@ pub fn count_differences(a: &[u8], b: &[u8]) -> (usize, u8) {
     let mut count = 0;
     let mut worst = 0u8;
     for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        let d = pa
-            .iter()
-            .zip(pb)
-            .map(|(x, y)| x.abs_diff(*y))
-            .max()
-            .unwrap_or(0);
+        let d = pa.iter().zip(pb).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0);
         worst = worst.max(d);
         if d > PIXEL_THRESHOLD {
             count += 1;
@@ -56,12 +49,7 @@ pub fn count_differences(a: &[u8], b: &[u8]) -> (usize, u8) {
 fn diff_image(reference: &[u8], actual: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(reference.len());
     for (pr, pa) in reference.chunks_exact(4).zip(actual.chunks_exact(4)) {
-        let d = pr
-            .iter()
-            .zip(pa)
-            .map(|(x, y)| x.abs_diff(*y))
-            .max()
-            .unwrap_or(0);
+        let d = pr.iter().zip(pa).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0);
         if d > PIXEL_THRESHOLD {
             out.extend_from_slice(&[255, 0, 0, 255]);
         } else {
@@ -78,17 +66,13 @@ fn diff_image(reference: &[u8], actual: &[u8]) -> Vec<u8> {
 pub fn check(name: &str, rgba: &[u8], width: u32, height: u32) -> Result<(), String> {
     let expected_len = width as usize * height as usize * 4;
     if rgba.len() != expected_len {
-        return Err(format!(
-            "snapshot {name}: got {} bytes, expected {width}x{height}x4 = {expected_len}",
-            rgba.len()
-        ));
+        return Err(format!("snapshot {name}: got {} bytes, expected {width}x{height}x4 = {expected_len}", rgba.len()));
     }
     let dir = snapshot_dir();
     let reference = dir.join(format!("{name}.png"));
     let new = dir.join(format!("{name}.new.png"));
     let diff = dir.join(format!("{name}.diff.png"));
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| format!("could not create {}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|e| format!("could not create {}: {e}", dir.display()))?;
     if updating() {
         save(&reference, rgba, width, height)?;
         let _ = std::fs::remove_file(&new);
@@ -104,9 +88,8 @@ pub fn check(name: &str, rgba: &[u8], width: u32, height: u32) -> Result<(), Str
             new.display()
         ));
     }
-    let stored = image::open(&reference)
-        .map_err(|e| format!("could not read {}: {e}", reference.display()))?
-        .to_rgba8();
+    let stored =
+        image::open(&reference).map_err(|e| format!("could not read {}: {e}", reference.display()))?.to_rgba8();
     if stored.dimensions() != (width, height) {
         save(&new, rgba, width, height)?;
         return Err(format!(

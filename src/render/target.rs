@@ -37,11 +37,7 @@ impl Target {
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Target {
         let width = width.max(1);
         let height = height.max(1);
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
+        let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         let color = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("nhsim target colour"),
             size,
@@ -66,15 +62,7 @@ impl Target {
         });
         let color_view = color.create_view(&wgpu::TextureViewDescriptor::default());
         let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
-        Target {
-            width,
-            height,
-            color,
-            color_view,
-            depth_view,
-            depth,
-            staging: Mutex::new(None),
-        }
+        Target { width, height, color, color_view, depth_view, depth, staging: Mutex::new(None) }
     }
 
     /// The depth texture.
@@ -89,18 +77,12 @@ impl Target {
 
     /// Copies the colour texture to the CPU and waits: tightly packed RGBA8 rows, top row first,
     /// sRGB-encoded, `width * height * 4` bytes.
-    pub fn read_rgba(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-    ) -> Result<Vec<u8>, RenderError> {
+    pub fn read_rgba(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, RenderError> {
         let unpadded = self.width * 4;
         let padded = unpadded.div_ceil(ROW_ALIGN) * ROW_ALIGN;
         let size = u64::from(padded) * u64::from(self.height);
-        let mut guard = self
-            .staging
-            .lock()
-            .map_err(|_| RenderError::Readback("staging buffer lock poisoned".into()))?;
+        let mut guard =
+            self.staging.lock().map_err(|_| RenderError::Readback("staging buffer lock poisoned".into()))?;
         let buffer = guard.get_or_insert_with(|| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("nhsim readback"),
@@ -109,9 +91,8 @@ impl Target {
                 mapped_at_creation: false,
             })
         });
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("nhsim readback"),
-        });
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nhsim readback") });
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.color,
@@ -127,28 +108,20 @@ impl Target {
                     rows_per_image: Some(self.height),
                 },
             },
-            wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
-                depth_or_array_layers: 1,
-            },
+            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
         );
         queue.submit(Some(encoder.finish()));
         let (tx, rx) = std::sync::mpsc::channel();
         buffer.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = tx.send(r);
         });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Readback(e.to_string()))?;
         rx.recv()
             .map_err(|e| RenderError::Readback(e.to_string()))?
             .map_err(|e| RenderError::Readback(e.to_string()))?;
         let mut out = Vec::with_capacity((unpadded * self.height) as usize);
         {
-            let view = buffer
-                .get_mapped_range(..)
-                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            let view = buffer.get_mapped_range(..).map_err(|e| RenderError::Readback(e.to_string()))?;
             for row in view.chunks_exact(padded as usize) {
                 out.extend_from_slice(&row[..unpadded as usize]);
             }
