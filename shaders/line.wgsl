@@ -1,5 +1,5 @@
 // Polylines as instanced segment quads with a width in pixels, round caps, anti-aliased edges
-// and optional dashes. One instance per segment; six vertices per quad, no vertex buffer.
+// and optional dashes. One instance per segment; four indexed vertices per quad.
 
 struct LineIn {
     // Endpoints (xyz) with the arc length at each end (w), world units.
@@ -30,12 +30,8 @@ fn pull(p: vec3<f32>) -> vec3<f32> {
 @vertex
 fn vs_line(@builtin(vertex_index) vi: u32, in: LineIn) -> LineOut {
     var out: LineOut;
-    // Corner of the quad: along in {0, 1}, side in {-1, 1}.
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(0.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0)
-    );
-    let corner = corners[vi % 6u];
+    // Corner of the quad (drawn indexed, vertices 0..4): along in {0, 1}, side in {-1, 1}.
+    let corner = vec2<f32>(f32(vi & 1u), f32(vi & 2u) - 1.0);
     let w0 = pull(in.p0.xyz);
     let w1 = pull(in.p1.xyz);
     var c0 = frame.view_proj * vec4<f32>(w0, 1.0);

@@ -9,11 +9,8 @@ struct SkyOut {
 
 @vertex
 fn vs_sky(@builtin(vertex_index) i: u32) -> SkyOut {
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(-1.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(-1.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0)
-    );
-    let c = corners[i % 6u];
+    // Corner of the quad (drawn indexed, vertices 0..4).
+    let c = vec2<f32>(f32(i & 1u) * 2.0 - 1.0, f32((i >> 1u) & 1u));
     let horizon = clamp(frame.params.y, -1.0, 1.0);
     let y = mix(horizon, 1.0, c.y);
     var out: SkyOut;

@@ -28,11 +28,8 @@ const CELL: vec2<f32> = vec2<f32>(9.0, 15.0);
 @vertex
 fn vs_text(@builtin(vertex_index) vi: u32, in: TextIn) -> TextOut {
     var out: TextOut;
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0)
-    );
-    let corner = corners[vi % 6u];
+    // Corner of the quad (drawn indexed, vertices 0..4), y down.
+    let corner = vec2<f32>(f32(vi & 1u), f32((vi >> 1u) & 1u));
     let clip = frame.view_proj * vec4<f32>(in.anchor.xyz, 1.0);
     if (clip.w <= 1e-6) {
         out.pos = vec4<f32>(0.0, 0.0, -2.0, 1.0);

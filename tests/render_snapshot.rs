@@ -62,7 +62,7 @@ pub fn scene() -> DrawList {
         .collect();
     list.lines.push(Polyline { points: trail, color: palette::ORANGE, width: 3.0, dashed: false });
     list.labels.push(Label {
-        p_in_world: DVec3::new(-0.2, -1.2, 1.2),
+        p_in_world: DVec3::new(-0.2, -1.2, 1.6),
         text: "car phi=0.45".into(),
         color: palette::BLACK,
     });

@@ -37,10 +37,12 @@ pub enum Prim {
     Torpedo = 4,
     /// Fixed-wing aircraft, span 1 along y, nose towards +x.
     Aircraft = 5,
+    /// Low-detail aircraft (about 20 triangles) for aircraft a few pixels wide; same size.
+    AircraftLow = 6,
 }
 
 /// Number of [`Prim`] meshes.
-pub const PRIM_COUNT: usize = 6;
+pub const PRIM_COUNT: usize = 7;
 
 /// Indexed triangles under construction.
 #[derive(Debug, Clone, Default)]
@@ -263,6 +265,43 @@ pub fn primitive(p: Prim) -> MeshData {
             // A small sail on top shows which way is up.
             m.cuboid(DVec3::new(0.12, 0.0, r + 0.015), DVec3::new(0.05, 0.006, 0.02), 0.55);
         }
+        Prim::AircraftLow => {
+            // Fuselage: a diamond cross-section from nose to tail (8 triangles).
+            let (nose, tail) = (DVec3::new(0.33, 0.0, 0.0), DVec3::new(-0.42, 0.0, 0.0));
+            let ring = [
+                DVec3::new(0.1, 0.0, 0.045),
+                DVec3::new(0.1, 0.045, 0.0),
+                DVec3::new(0.1, 0.0, -0.045),
+                DVec3::new(0.1, -0.045, 0.0),
+            ];
+            for k in 0..4 {
+                let (a, b) = (ring[k], ring[(k + 1) % 4]);
+                for end in [nose, tail] {
+                    let n = (a - end).cross(b - end);
+                    let out_dir = (a + b) * 0.5 - DVec3::new(0.1, 0.0, 0.0);
+                    let n = if n.dot(out_dir) < 0.0 { -n } else { n };
+                    m.flat_polygon(&[end, a, b], n, 1.0);
+                }
+            }
+            // Wing, tail plane and fin as two-faced plates.
+            let plate = |m: &mut MeshData, c: &[DVec3], n: DVec3, tint: f64| {
+                m.flat_polygon(c, n, tint);
+                m.flat_polygon(c, -n, tint);
+            };
+            let wing = [
+                DVec3::new(0.12, 0.0, 0.0),
+                DVec3::new(0.03, 0.5, 0.0),
+                DVec3::new(-0.05, 0.5, 0.0),
+                DVec3::new(-0.08, 0.0, 0.0),
+                DVec3::new(-0.05, -0.5, 0.0),
+                DVec3::new(0.03, -0.5, 0.0),
+            ];
+            plate(&mut m, &wing, DVec3::Z, 1.0);
+            let tail_plane = [DVec3::new(-0.3, 0.0, 0.0), DVec3::new(-0.42, 0.17, 0.0), DVec3::new(-0.42, -0.17, 0.0)];
+            plate(&mut m, &tail_plane, DVec3::Z, 0.8);
+            let fin = [DVec3::new(-0.3, 0.0, 0.02), DVec3::new(-0.42, 0.0, 0.02), DVec3::new(-0.43, 0.0, 0.14)];
+            plate(&mut m, &fin, DVec3::Y, 0.8);
+        }
         Prim::Aircraft => {
             // Fuselage along x.
             m.revolution(
@@ -429,6 +468,13 @@ mod tests {
                 assert!(n.dot(centre) >= -1e-9, "{p:?} triangle faces inwards");
             }
         }
+    }
+
+    #[test]
+    fn low_detail_aircraft_is_small() {
+        let hi = primitive(Prim::Aircraft).indices.len() / 3;
+        let lo = primitive(Prim::AircraftLow).indices.len() / 3;
+        assert!(lo <= 32 && lo * 3 < hi, "low {lo}, high {hi} triangles");
     }
 
     #[test]

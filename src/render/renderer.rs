@@ -192,6 +192,8 @@ pub struct Renderer {
     line: wgpu::RenderPipeline,
     text: wgpu::RenderPipeline,
     prims: Vec<Option<GpuMesh>>,
+    /// Indices of one quad of four vertices (sky, line segments, characters).
+    quad: wgpu::Buffer,
     mesh_instances: GrowBuffer,
     line_instances: GrowBuffer,
     text_instances: GrowBuffer,
@@ -591,11 +593,18 @@ impl Renderer {
         let surface = mk(spec("nhsim surface", &mesh_m, "vs_mesh", "fs_mesh", mb, None, true, C::Greater, false));
         let line = mk(spec("nhsim line", &line_m, "vs_line", "fs_line", pb, None, false, C::GreaterEqual, true));
         let text = mk(spec("nhsim text", &text_m, "vs_text", "fs_text", pb, None, false, C::Always, true));
-        let prims = [Prim::Box, Prim::Wheel, Prim::Sphere, Prim::Cone, Prim::Torpedo, Prim::Aircraft]
-            .into_iter()
-            .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
-            .collect();
+        let prims =
+            [Prim::Box, Prim::Wheel, Prim::Sphere, Prim::Cone, Prim::Torpedo, Prim::Aircraft, Prim::AircraftLow]
+                .into_iter()
+                .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
+                .collect();
         let instance_usage = wgpu::BufferUsages::VERTEX;
+        // Four vertices per quad, indexed, so that each corner is shaded once.
+        let quad = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("nhsim quad indices"),
+            contents: bytemuck::cast_slice(&[0u16, 1, 3, 0, 3, 2, 0, 0]),
+            usage: wgpu::BufferUsages::INDEX,
+        });
         Renderer {
             style: Style::default(),
             atlas,
@@ -609,6 +618,7 @@ impl Renderer {
             line,
             text,
             prims,
+            quad,
             mesh_instances: GrowBuffer::new(device, "nhsim mesh instances", instance_usage),
             line_instances: GrowBuffer::new(device, "nhsim line instances", instance_usage),
             text_instances: GrowBuffer::new(device, "nhsim text instances", instance_usage),
@@ -665,7 +675,7 @@ impl Renderer {
         self.scratch_lines.clear();
         self.scratch_text.clear();
         if valid {
-            self.expand_glyphs(list, origin, flip);
+            self.expand_glyphs(list, origin, flip, camera.eye() - origin, h / (2.0 * (camera.fov_y * 0.5).tan()));
             self.expand_lines(list, &camera, origin, flip, w, h);
             self.expand_labels(list, origin, flip);
         }
@@ -754,7 +764,8 @@ impl Renderer {
         // A flat background is the clear colour alone; a gradient costs one full-screen triangle.
         if self.style.background_top != self.style.background_bottom && horizon < 1.0 {
             pass.set_pipeline(&self.sky);
-            pass.draw(0..6, 0..1);
+            pass.set_index_buffer(self.quad.slice(..), wgpu::IndexFormat::Uint16);
+            pass.draw_indexed(0..6, 0, 0..1);
         }
 
         let stride = std::mem::size_of::<MeshInstance>() as u64;
@@ -792,13 +803,15 @@ impl Renderer {
         if n_lines > 0 {
             pass.set_pipeline(&self.line);
             pass.set_vertex_buffer(0, self.line_instances.buffer.slice(..u64::from(n_lines) * 64));
-            pass.draw(0..6, 0..n_lines);
+            pass.set_index_buffer(self.quad.slice(..), wgpu::IndexFormat::Uint16);
+            pass.draw_indexed(0..6, 0, 0..n_lines);
         }
         let n_text = self.scratch_text.len() as u32;
         if n_text > 0 {
             pass.set_pipeline(&self.text);
             pass.set_vertex_buffer(0, self.text_instances.buffer.slice(..u64::from(n_text) * 64));
-            pass.draw(0..6, 0..n_text);
+            pass.set_index_buffer(self.quad.slice(..), wgpu::IndexFormat::Uint16);
+            pass.draw_indexed(0..6, 0, 0..n_text);
         }
     }
 
@@ -825,7 +838,8 @@ impl Renderer {
     }
 
     /// Expands every finite glyph into primitive instances.
-    fn expand_glyphs(&mut self, list: &DrawList, origin: DVec3, flip: bool) {
+    /// `eye` is relative to `origin`; `px_per_unit` is pixels per world unit at distance 1.
+    fn expand_glyphs(&mut self, list: &DrawList, origin: DVec3, flip: bool, eye: DVec3, px_per_unit: f64) {
         let wheel = self.style.wheel_color;
         // Shadows only over a ground plane seen in a z-up world.
         let has_ground = list.surfaces.iter().any(|s| matches!(s, Surface::Ground { .. }));
@@ -982,7 +996,10 @@ impl Renderer {
                 }
                 GlyphKind::Aircraft { span } => {
                     if positive(span) {
-                        parts.part(Prim::Aircraft, DVec3::ZERO, id, DVec3::splat(span), c);
+                        // Level of detail: aircraft under 40 px wide use the low-detail mesh.
+                        let px = span * px_per_unit / (parts.p - eye).length().max(1e-9);
+                        let prim = if px < 40.0 { Prim::AircraftLow } else { Prim::Aircraft };
+                        parts.part(prim, DVec3::ZERO, id, DVec3::splat(span), c);
                     }
                 }
                 GlyphKind::Marker { radius } => {
