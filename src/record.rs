@@ -24,6 +24,7 @@ use crate::scene::LoadedScene;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;
+use glam::DVec3;
 
 /// Largest frame side accepted (pixels).
 pub const MAX_SIDE: u32 = 8192;
@@ -157,7 +158,7 @@ pub fn record_scenario(
     let writer = PngWriter::start(&opts.out_dir, opts.width, opts.height, worker_count());
     let mut readback = Readback::new(&gpu.device, opts.width, opts.height);
     let mut frame_source: Box<dyn FrameSource + '_> = if opts.ui {
-        Box::new(UiFrames::new(gpu, scenario, scene_path, opts)?)
+        ui_frame_source(gpu, scenario, scene_path, opts)?
     } else {
         Box::new(SceneFrames::new(gpu, scenario, opts))
     };
@@ -217,10 +218,46 @@ pub fn frame_count(opts: &RecordOptions, horizon: f64) -> usize {
 /// fixed over the recording.
 pub fn recording_camera(scenario: &dyn Scenario, aspect: f64) -> Camera {
     let mut camera = Camera::default();
-    if let Some((lo, hi)) = crate::ui::run_bounds(scenario, crate::ui::FIT_SAMPLES) {
-        crate::ui::fit_camera(&mut camera, lo, hi, aspect);
+    if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
+        fit_camera(&mut camera, lo, hi, aspect);
     }
     camera
+}
+
+/// Number of times at which the run is drawn to find its bounds (camera fit).
+pub const FIT_SAMPLES: usize = 24;
+
+/// The union of the draw-list bounds at `samples` times spread over the scenario's horizon.
+pub fn run_bounds(scenario: &dyn Scenario, samples: usize) -> Option<(DVec3, DVec3)> {
+    let d = scenario.duration();
+    let d = if d.is_finite() { d.max(0.0) } else { 0.0 };
+    let n = samples.max(2);
+    let mut list = DrawList::default();
+    let mut acc: Option<(DVec3, DVec3)> = None;
+    for i in 0..n {
+        list.clear();
+        scenario.draw(d * i as f64 / (n - 1) as f64, &mut list);
+        if let Some((lo, hi)) = list.bounds() {
+            acc = Some(match acc {
+                Some((a, b)) => (a.min(lo), b.max(hi)),
+                None => (lo, hi),
+            });
+        }
+    }
+    acc
+}
+
+/// Points `camera` at the box `lo`..`hi` from far enough that all of it shows in a view of
+/// width / height `aspect` (narrow views need more distance than [`Camera::fit`] gives).
+pub fn fit_camera(camera: &mut Camera, lo: DVec3, hi: DVec3, aspect: f64) {
+    camera.fit(lo, hi);
+    if aspect.is_finite() && aspect > 0.0 && aspect < 1.0 {
+        let half_y = (camera.fov_y * 0.5).clamp(0.05, 1.5);
+        let half_x = (aspect * half_y.tan()).atan();
+        if half_x > 1e-6 {
+            camera.distance *= half_y.sin() / half_x.sin();
+        }
+    }
 }
 
 fn check_options(opts: &RecordOptions) -> Result<(), RecordError> {
@@ -294,8 +331,28 @@ trait FrameSource {
     /// Records the commands that draw the frame at time `t` into `encoder`; returns command
     /// buffers that must be submitted before it.
     fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, t: f64) -> Vec<wgpu::CommandBuffer>;
-    /// The target holding the finished frame.
-    fn output(&self) -> &Target;
+    /// The texture holding the finished frame (sRGB-encoded RGBA8 bytes, the recording's size).
+    fn output(&self) -> &wgpu::Texture;
+}
+
+#[cfg(feature = "app")]
+fn ui_frame_source<'s>(
+    gpu: &Gpu,
+    scenario: &'s mut dyn Scenario,
+    scene_path: Option<PathBuf>,
+    opts: &RecordOptions,
+) -> Result<Box<dyn FrameSource + 's>, RecordError> {
+    Ok(Box::new(ui_frames::UiFrames::new(gpu, scenario, scene_path, opts)?))
+}
+
+#[cfg(not(feature = "app"))]
+fn ui_frame_source<'s>(
+    _gpu: &Gpu,
+    _scenario: &'s mut dyn Scenario,
+    _scene_path: Option<PathBuf>,
+    _opts: &RecordOptions,
+) -> Result<Box<dyn FrameSource + 's>, RecordError> {
+    Err(RecordError::InvalidOptions("--ui needs nhsim built with the `app` feature".into()))
 }
 
 /// The 3D view alone, at the full frame size.
@@ -327,194 +384,228 @@ impl FrameSource for SceneFrames<'_> {
         self.renderer.encode(&gpu.device, &gpu.queue, encoder, &self.target, &self.list, &self.camera);
         Vec::new()
     }
-    fn output(&self) -> &Target {
-        &self.target
+    fn output(&self) -> &wgpu::Texture {
+        &self.target.color
     }
 }
 
-/// Simulated egui time step between passes (s).
-const UI_DT: f64 = 1.0 / 60.0;
-/// egui passes run before the first frame so that windows and panels have faded in.
-const UI_WARMUP_PASSES: usize = 20;
+/// The `--ui` frames: the app layout painted offscreen around the 3D view (needs egui).
+#[cfg(feature = "app")]
+mod ui_frames {
+    use super::*;
 
-/// The full app layout around the 3D view, painted offscreen.
-struct UiFrames<'s> {
-    scenario: &'s mut dyn Scenario,
-    app: crate::ui::AppState,
-    ctx: egui::Context,
-    egui_renderer: egui_wgpu::Renderer,
-    renderer: Renderer,
-    /// The 3D view, at the central panel's size.
-    view: Target,
-    /// A non-sRGB copy of the view that egui samples (egui expects gamma-space textures).
-    view_copy: wgpu::Texture,
-    /// The whole frame.
-    out: Target,
-    size: [u32; 2],
-    time: f64,
-}
+    /// Simulated egui time step between passes (s).
+    const UI_DT: f64 = 1.0 / 60.0;
+    /// Format of the `--ui` frame: the same bytes as [`COLOR_FORMAT`] without sRGB conversion.
+    const UI_FRAME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+    /// egui passes run before the first frame so that windows and panels have faded in.
+    const UI_WARMUP_PASSES: usize = 20;
 
-impl<'s> UiFrames<'s> {
-    fn new(
-        gpu: &Gpu,
+    /// The full app layout around the 3D view, painted offscreen.
+    pub(super) struct UiFrames<'s> {
         scenario: &'s mut dyn Scenario,
-        scene_path: Option<PathBuf>,
-        opts: &RecordOptions,
-    ) -> Result<Self, RecordError> {
-        let scenes: Vec<PathBuf> = scene_path.into_iter().collect();
-        let mut app = crate::ui::AppState::new(scenes, 0, Some(&*scenario));
-        // The layout fits the camera to the run once it knows the view's aspect (first pass).
-        app.interactive = false;
-        let ctx = egui::Context::default();
-        let options = egui_wgpu::RendererOptions { dithering: false, ..Default::default() };
-        let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, COLOR_FORMAT, options);
-        let renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
-        let out = Target::new(&gpu.device, opts.width, opts.height);
-        let (view, view_copy) = view_targets(&gpu.device, 1, 1);
-        let mut s = UiFrames {
-            scenario,
-            app,
-            ctx,
-            egui_renderer,
-            renderer,
-            view,
-            view_copy,
-            out,
-            size: [opts.width, opts.height],
-            time: 0.0,
-        };
-        // Warm up: let panels fade in and learn the central view's size.
-        let mut view_px = [1, 1];
-        for _ in 0..UI_WARMUP_PASSES {
-            let (o, full) = s.pass();
-            s.apply_textures(gpu, full.textures_delta);
-            view_px = o.view_size_px;
-        }
-        s.resize_view(gpu, view_px);
-        Ok(s)
+        app: crate::ui::AppState,
+        ctx: egui::Context,
+        egui_renderer: egui_wgpu::Renderer,
+        renderer: Renderer,
+        /// The 3D view, at the central panel's size.
+        view: Target,
+        /// The whole frame: the panel background, the view copied in, egui on top.
+        out: wgpu::Texture,
+        out_view: wgpu::TextureView,
+        size: [u32; 2],
+        time: f64,
     }
 
-    /// Makes the view targets `px` in size and registers the copy with egui.
-    fn resize_view(&mut self, gpu: &Gpu, px: [u32; 2]) {
-        let (view, copy) = view_targets(&gpu.device, px[0], px[1]);
-        let tv = copy.create_view(&wgpu::TextureViewDescriptor::default());
-        match self.app.view_texture {
-            Some(id) => {
-                self.egui_renderer.update_egui_texture_from_wgpu_texture(&gpu.device, &tv, wgpu::FilterMode::Linear, id)
-            }
-            None => {
-                self.app.view_texture =
-                    Some(self.egui_renderer.register_native_texture(&gpu.device, &tv, wgpu::FilterMode::Linear));
-            }
-        }
-        self.view = view;
-        self.view_copy = copy;
-    }
-
-    /// One egui pass of the app layout.
-    fn pass(&mut self) -> (crate::ui::AppUiOutput, egui::FullOutput) {
-        self.time += UI_DT;
-        let input = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(self.size[0] as f32, self.size[1] as f32),
-            )),
-            time: Some(self.time),
-            predicted_dt: UI_DT as f32,
-            focused: true,
-            ..Default::default()
-        };
-        let mut out = crate::ui::AppUiOutput::default();
-        let app = &mut self.app;
-        let scenario = &mut *self.scenario;
-        let full = self.ctx.run_pass(input, |ctx| {
-            out = crate::ui::app_ui(ctx, app, Some(&mut *scenario));
-        });
-        (out, full)
-    }
-
-    fn apply_textures(&mut self, gpu: &Gpu, mut delta: egui::TexturesDelta) {
-        for (id, images) in delta.set.drain() {
-            for image in &images {
-                self.egui_renderer.update_texture(&gpu.device, &gpu.queue, id, image);
-            }
-        }
-        for id in delta.free.drain() {
-            self.egui_renderer.free_texture(&id);
-        }
-    }
-}
-
-/// The 3D view target and the non-sRGB texture egui samples, both `w` × `h`.
-fn view_targets(device: &wgpu::Device, w: u32, h: u32) -> (Target, wgpu::Texture) {
-    let view = Target::new(device, w, h);
-    let copy = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("nhsim view for egui"),
-        size: wgpu::Extent3d { width: view.width, height: view.height, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    (view, copy)
-}
-
-/// Copies the sRGB-encoded bytes of `from` into the same-sized non-sRGB `to`.
-pub(crate) fn copy_color(encoder: &mut wgpu::CommandEncoder, from: &Target, to: &wgpu::Texture) {
-    encoder.copy_texture_to_texture(
-        from.color.as_image_copy(),
-        to.as_image_copy(),
-        wgpu::Extent3d {
-            width: from.width.min(to.width()),
-            height: from.height.min(to.height()),
-            depth_or_array_layers: 1,
-        },
-    );
-}
-
-impl FrameSource for UiFrames<'_> {
-    fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, t: f64) -> Vec<wgpu::CommandBuffer> {
-        self.app.transport.t = t;
-        let (o, full) = self.pass();
-        self.apply_textures(gpu, full.textures_delta);
-        if o.view_size_px != [self.view.width, self.view.height] {
-            self.resize_view(gpu, o.view_size_px);
-        }
-        self.app.update_draw(&*self.scenario);
-        self.renderer.encode(&gpu.device, &gpu.queue, encoder, &self.view, &self.app.draw, &self.app.camera);
-        copy_color(encoder, &self.view, &self.view_copy);
-
-        let prims = self.ctx.tessellate(full.shapes, full.pixels_per_point);
-        let sd = egui_wgpu::ScreenDescriptor { size_in_pixels: self.size, pixels_per_point: full.pixels_per_point };
-        let extra = self.egui_renderer.update_buffers(&gpu.device, &gpu.queue, encoder, &prims, &sd);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("nhsim record egui"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.out.color_view,
-                    resolve_target: None,
-                    depth_slice: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.1, g: 0.1, b: 0.1, a: 1.0 }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
+    impl<'s> UiFrames<'s> {
+        pub(super) fn new(
+            gpu: &Gpu,
+            scenario: &'s mut dyn Scenario,
+            scene_path: Option<PathBuf>,
+            opts: &RecordOptions,
+        ) -> Result<Self, RecordError> {
+            let scenes: Vec<PathBuf> = scene_path.into_iter().collect();
+            let mut app = crate::ui::AppState::new(scenes, 0, Some(&*scenario));
+            // The layout fits the camera to the run once it knows the view's aspect (first pass).
+            app.interactive = false;
+            // Large egui fills are slow on software rasterisers: the frame is cleared to the panel
+            // colour and the view copied in, and egui paints only the widgets.
+            app.composite_view = true;
+            let ctx = egui::Context::default();
+            let options = egui_wgpu::RendererOptions { dithering: false, ..Default::default() };
+            // egui paints in gamma space into a non-sRGB frame, which holds sRGB-encoded bytes like
+            // the view it is copied from.
+            let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, UI_FRAME_FORMAT, options);
+            let renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+            let out = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("nhsim record ui frame"),
+                size: wgpu::Extent3d { width: opts.width, height: opts.height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: UI_FRAME_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_DST
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
             });
-            let mut pass = pass.forget_lifetime();
-            self.egui_renderer.render(&mut pass, &prims, &sd);
+            let out_view = out.create_view(&wgpu::TextureViewDescriptor::default());
+            let view = Target::new(&gpu.device, 1, 1);
+            let mut s = UiFrames {
+                scenario,
+                app,
+                ctx,
+                egui_renderer,
+                renderer,
+                view,
+                out,
+                out_view,
+                size: [opts.width, opts.height],
+                time: 0.0,
+            };
+            // Warm up: let panels fade in and learn the central view's size.
+            let mut view_px = [1, 1];
+            for _ in 0..UI_WARMUP_PASSES {
+                let (o, full) = s.pass();
+                s.apply_textures(gpu, full.textures_delta);
+                view_px = o.view_size_px;
+            }
+            s.resize_view(gpu, view_px);
+            Ok(s)
         }
-        extra
+
+        /// Makes the view target `px` in size.
+        fn resize_view(&mut self, gpu: &Gpu, px: [u32; 2]) {
+            self.view = Target::new(&gpu.device, px[0], px[1]);
+        }
+
+        /// One egui pass of the app layout.
+        fn pass(&mut self) -> (crate::ui::AppUiOutput, egui::FullOutput) {
+            self.time += UI_DT;
+            let input = egui::RawInput {
+                screen_rect: Some(egui::Rect::from_min_size(
+                    egui::Pos2::ZERO,
+                    egui::vec2(self.size[0] as f32, self.size[1] as f32),
+                )),
+                time: Some(self.time),
+                predicted_dt: UI_DT as f32,
+                focused: true,
+                ..Default::default()
+            };
+            let mut out = crate::ui::AppUiOutput::default();
+            let app = &mut self.app;
+            let scenario = &mut *self.scenario;
+            let full = self.ctx.run_pass(input, |ctx| {
+                out = crate::ui::app_ui(ctx, app, Some(&mut *scenario));
+            });
+            (out, full)
+        }
+
+        fn apply_textures(&mut self, gpu: &Gpu, mut delta: egui::TexturesDelta) {
+            for (id, images) in delta.set.drain() {
+                for image in &images {
+                    self.egui_renderer.update_texture(&gpu.device, &gpu.queue, id, image);
+                }
+            }
+            for id in delta.free.drain() {
+                self.egui_renderer.free_texture(&id);
+            }
+        }
     }
-    fn output(&self) -> &Target {
-        &self.out
+
+    /// Copies the sRGB-encoded bytes of `from` into the same-sized non-sRGB `to`.
+    pub(crate) fn copy_color(encoder: &mut wgpu::CommandEncoder, from: &Target, to: &wgpu::Texture) {
+        encoder.copy_texture_to_texture(
+            from.color.as_image_copy(),
+            to.as_image_copy(),
+            wgpu::Extent3d {
+                width: from.width.min(to.width()),
+                height: from.height.min(to.height()),
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+
+    impl FrameSource for UiFrames<'_> {
+        fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, t: f64) -> Vec<wgpu::CommandBuffer> {
+            self.app.transport.t = t;
+            let (o, full) = self.pass();
+            self.apply_textures(gpu, full.textures_delta);
+            if o.view_size_px != [self.view.width, self.view.height] {
+                self.resize_view(gpu, o.view_size_px);
+            }
+            self.app.update_draw(&*self.scenario);
+            self.renderer.encode(&gpu.device, &gpu.queue, encoder, &self.view, &self.app.draw, &self.app.camera);
+            let fill = self.ctx.global_style().visuals.panel_fill;
+            {
+                // Clear to the panel colour (gamma-space bytes: the frame is not sRGB).
+                let _clear = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("nhsim record ui background"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &self.out_view,
+                        resolve_target: None,
+                        depth_slice: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: f64::from(fill.r()) / 255.0,
+                                g: f64::from(fill.g()) / 255.0,
+                                b: f64::from(fill.b()) / 255.0,
+                                a: 1.0,
+                            }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+            }
+            let [x, y] = o.view_origin_px;
+            let w = self.view.width.min(self.size[0].saturating_sub(x));
+            let h = self.view.height.min(self.size[1].saturating_sub(y));
+            if w > 0 && h > 0 {
+                encoder.copy_texture_to_texture(
+                    self.view.color.as_image_copy(),
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &self.out,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d { x, y, z: 0 },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                );
+            }
+
+            let prims = self.ctx.tessellate(full.shapes, full.pixels_per_point);
+            let sd = egui_wgpu::ScreenDescriptor { size_in_pixels: self.size, pixels_per_point: full.pixels_per_point };
+            let extra = self.egui_renderer.update_buffers(&gpu.device, &gpu.queue, encoder, &prims, &sd);
+            {
+                let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("nhsim record egui"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &self.out_view,
+                        resolve_target: None,
+                        depth_slice: None,
+                        ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                let mut pass = pass.forget_lifetime();
+                self.egui_renderer.render(&mut pass, &prims, &sd);
+            }
+            extra
+        }
+        fn output(&self) -> &wgpu::Texture {
+            &self.out
+        }
     }
 }
+#[cfg(feature = "app")]
+pub(crate) use ui_frames::copy_color;
 
 // ---------------------------------------------------------------------------------------------
 // Readback: a ring of staging buffers so the GPU renders the next frame while one is mapped.
@@ -555,11 +646,11 @@ impl Readback {
         Readback { width, height, padded_row, buffers, pending: (0..RING).map(|_| None).collect() }
     }
 
-    /// Records the copy of `target`'s colour into the slot of frame `k`.
-    fn copy(&mut self, encoder: &mut wgpu::CommandEncoder, target: &Target, k: usize) {
+    /// Records the copy of `texture` into the slot of frame `k`.
+    fn copy(&mut self, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture, k: usize) {
         let slot = k % RING;
         encoder.copy_texture_to_buffer(
-            target.color.as_image_copy(),
+            texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
                 buffer: &self.buffers[slot],
                 layout: wgpu::TexelCopyBufferLayout {
@@ -569,8 +660,8 @@ impl Readback {
                 },
             },
             wgpu::Extent3d {
-                width: self.width.min(target.width),
-                height: self.height.min(target.height),
+                width: self.width.min(texture.width()),
+                height: self.height.min(texture.height()),
                 depth_or_array_layers: 1,
             },
         );

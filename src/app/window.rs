@@ -111,7 +111,8 @@ impl Gfx {
             .with_title(title)
             .with_inner_size(winit::dpi::LogicalSize::new(WINDOW_SIZE.0, WINDOW_SIZE.1));
         let window = Arc::new(event_loop.create_window(attrs).context("cannot create the window")?);
-        let desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(event_loop.owned_display_handle()));
+        let desc =
+            wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(event_loop.owned_display_handle()));
         let instance = wgpu::Instance::new(desc);
         let surface = instance.create_surface(Arc::clone(&window)).context("cannot create a wgpu surface")?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -288,10 +289,8 @@ impl App {
                 g.egui_renderer.update_texture(&g.gpu.device, &g.gpu.queue, *id, image);
             }
         }
-        let mut encoder = g
-            .gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nhsim window frame") });
+        let mut encoder =
+            g.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nhsim window frame") });
         if let Some(l) = &self.loaded {
             self.state.update_draw(l.scenario.as_ref());
             g.renderer.encode(&g.gpu.device, &g.gpu.queue, &mut encoder, &g.view, &self.state.draw, &self.state.camera);
@@ -344,11 +343,7 @@ impl App {
         }
 
         // Repaint when egui asks (animations, playing).
-        let delay = full
-            .viewport_output
-            .get(&egui::ViewportId::ROOT)
-            .map(|v| v.repaint_delay)
-            .unwrap_or(Duration::MAX);
+        let delay = full.viewport_output.get(&egui::ViewportId::ROOT).map(|v| v.repaint_delay).unwrap_or(Duration::MAX);
         if delay.is_zero() {
             g.window.request_redraw();
         } else if delay < Duration::from_secs(3600) {

@@ -6,11 +6,11 @@
 
 use std::path::PathBuf;
 
-use glam::DVec3;
-
 use crate::render::Camera;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
+
+use crate::record::{fit_camera, run_bounds, FIT_SAMPLES};
 
 use super::{params_ui, plots_ui, quantities_ui, scene_picker_ui, transport_ui, Transport};
 
@@ -24,8 +24,6 @@ const VIEW_BACKGROUND: egui::Color32 = egui::Color32::from_rgb(30, 32, 36);
 const ORBIT_RAD_PER_POINT: f64 = 0.008;
 /// Logarithmic zoom per point of scroll (one wheel notch is about 50 points: ×1.13).
 const ZOOM_PER_POINT: f64 = 0.0025;
-/// Number of times at which the run is drawn to find its bounds for "fit".
-pub const FIT_SAMPLES: usize = 24;
 
 /// Everything the app layout keeps between frames (the scenario itself is passed separately,
 /// because the recorder borrows it).
@@ -52,6 +50,11 @@ pub struct AppState {
     pub view_aspect: f64,
     /// Fit the camera to the run at the next layout (once the view's aspect is known).
     pub fit_pending: bool,
+    /// The caller composites the 3D view and the panel backgrounds itself (it clears the frame
+    /// to [`egui::Visuals::panel_fill`] and copies the view to [`AppUiOutput::view_origin_px`]);
+    /// the layout then paints neither. Large egui fills are slow on software GPUs, so the
+    /// recorder uses this; the result looks the same.
+    pub composite_view: bool,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
 }
@@ -61,6 +64,8 @@ pub struct AppState {
 pub struct AppUiOutput {
     /// Size of the 3D view in physical pixels: the caller renders the scene at this size.
     pub view_size_px: [u32; 2],
+    /// Top-left corner of the 3D view in physical pixels.
+    pub view_origin_px: [u32; 2],
     /// The scene the user picked, as an index into [`AppState::scenes`].
     pub picked_scene: Option<usize>,
     /// True when a parameter changed and the scenario was re-simulated during this pass.
@@ -82,6 +87,7 @@ impl AppState {
             draw: DrawList::default(),
             view_aspect: 16.0 / 9.0,
             fit_pending: true,
+            composite_view: false,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -141,39 +147,6 @@ impl AppState {
     }
 }
 
-/// The union of the draw-list bounds at `samples` times spread over the scenario's horizon.
-pub fn run_bounds(scenario: &dyn Scenario, samples: usize) -> Option<(DVec3, DVec3)> {
-    let d = scenario.duration();
-    let d = if d.is_finite() { d.max(0.0) } else { 0.0 };
-    let n = samples.max(2);
-    let mut list = DrawList::default();
-    let mut acc: Option<(DVec3, DVec3)> = None;
-    for i in 0..n {
-        list.clear();
-        scenario.draw(d * i as f64 / (n - 1) as f64, &mut list);
-        if let Some((lo, hi)) = list.bounds() {
-            acc = Some(match acc {
-                Some((a, b)) => (a.min(lo), b.max(hi)),
-                None => (lo, hi),
-            });
-        }
-    }
-    acc
-}
-
-/// Points `camera` at the box `lo`..`hi` from far enough that all of it shows in a view of
-/// width / height `aspect` (narrow views need more distance than [`Camera::fit`] gives).
-pub fn fit_camera(camera: &mut Camera, lo: DVec3, hi: DVec3, aspect: f64) {
-    camera.fit(lo, hi);
-    if aspect.is_finite() && aspect > 0.0 && aspect < 1.0 {
-        let half_y = (camera.fov_y * 0.5).clamp(0.05, 1.5);
-        let half_x = (aspect * half_y.tan()).atan();
-        if half_x > 1e-6 {
-            camera.distance *= half_y.sin() / half_x.sin();
-        }
-    }
-}
-
 /// Lays out the whole app for one egui pass (call it inside `Context::run_pass`): panels,
 /// parameter edits (re-simulating at once), keyboard shortcuts and camera control in the view.
 pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn Scenario>) -> AppUiOutput {
@@ -206,13 +179,15 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
     }
 
     ctx.root_ui(|root| {
-        let left = egui::Panel::left("controls").resizable(true).default_size(LEFT_PANEL_WIDTH);
+        let panel_frame = egui::Frame::side_top_panel(ctx.global_style().as_ref());
+        let panel_frame = if app.composite_view { panel_frame.fill(egui::Color32::TRANSPARENT) } else { panel_frame };
+        let left = egui::Panel::left("controls").resizable(true).default_size(LEFT_PANEL_WIDTH).frame(panel_frame);
         left.size_range(240.0..=380.0).show(root, |ui| {
             egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
                 left_panel(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), duration, &mut out);
             });
         });
-        let right = egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH);
+        let right = egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH).frame(panel_frame);
         right.size_range(260.0..=640.0).show(root, |ui| {
             ui.heading("Plots");
             egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match scenario.as_deref() {
@@ -286,7 +261,9 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario
         }
         app.fit_pending = false;
     }
+    out.view_origin_px = [(rect.min.x * ppp).round().max(0.0) as u32, (rect.min.y * ppp).round().max(0.0) as u32];
     match app.view_texture {
+        _ if app.composite_view => {}
         Some(tex) => {
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter().image(tex, rect, uv, egui::Color32::WHITE);

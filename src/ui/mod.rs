@@ -11,9 +11,9 @@ mod plots;
 mod quantities;
 mod transport;
 
-pub use layout::{
-    app_ui, fit_camera, run_bounds, AppState, AppUiOutput, FIT_SAMPLES, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
-};
+pub use crate::record::{fit_camera, run_bounds, FIT_SAMPLES};
+
+pub use layout::{app_ui, AppState, AppUiOutput, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH};
 pub use params::{params_ui, slider_range};
 pub use picker::{scene_label, scene_picker_ui};
 pub use plots::{plots_ui, thinned};
