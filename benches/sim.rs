@@ -5,6 +5,8 @@
 
 use criterion::{criterion_group, Criterion};
 use nhsim::scene::{list_scenes, load_file};
+use nhsim::sim::control::open_loop::{plan_auto, simulate_plan_flat, Method, OpenLoopParams};
+use nhsim::sim::model::car::car_and_inputs_from_chained;
 use nhsim::sim::params::{ParamMeta, ParamVisitor};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -52,6 +54,23 @@ fn print_figures() {
     let mut parking = load_file(&scenes_dir().join("ch3_parallel_parking.toml"), &[]).expect("parking scene loads");
     let ms = median_ms(31, || parking.scenario.simulate().expect("simulates"));
     println!("FIGURE parking run (10 s, dt = 1 ms): {ms:.3} ms median (target <= 5 ms)");
+    // Where the parking time goes: planning + chained RK4 per method, and the car transforms.
+    let p = OpenLoopParams { omega: 2.0943951023931953, amplitude: 2.0, horizon: 5.0, via_distance: 5.0 };
+    let (z0, zf) = ([0.0; 4], [0.0, 0.0, 0.0, 2.5]);
+    for m in Method::ALL {
+        let ms = median_ms(21, || {
+            let plan = plan_auto(m, &z0, &zf, &p).expect("plans");
+            black_box(simulate_plan_flat(&plan, &z0, 1e-3).expect("simulates"));
+        });
+        println!("  breakdown: plan + RK4 {}: {ms:.3} ms", m.as_str());
+    }
+    let ms = median_ms(21, || {
+        for k in 0..30_000 {
+            let z = [0.0, 0.1, 0.2 + 1e-6 * k as f64, 0.3];
+            black_box(car_and_inputs_from_chained(z, [0.5, 0.5], 2.5).expect("regular"));
+        }
+    });
+    println!("  breakdown: 30000 car transforms: {ms:.3} ms");
     for path in list_scenes(&scenes_dir()) {
         let mut s = load_file(&path, &[]).expect("scene loads");
         // A parameter change as the panel makes it: nudge the first scenario parameter, re-simulate.

@@ -505,6 +505,20 @@ pub fn simulate_plan(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Vec<Vec<f64>> 
 /// [`simulate_plan`] with errors: [`SimError::Dimension`], [`SimError::InvalidParameter`] or
 /// [`SimError::Diverged`].
 pub fn simulate_plan_checked(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Result<Vec<Vec<f64>>, SimError> {
+    let n = plan.n;
+    let flat = simulate_plan_flat(plan, x0, dt)?;
+    Ok(flat.chunks_exact(n.max(1)).map(<[f64]>::to_vec).collect())
+}
+
+/// [`simulate_plan_checked`] into one flat row-major buffer: sample `k` is
+/// `out[k * n .. (k + 1) * n]`. No allocation per step (the fast path for scenarios).
+pub fn simulate_plan_flat(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Result<Vec<f64>, SimError> {
+    simulate_plan_samples(plan, x0, dt).map(|(x, _)| x)
+}
+
+/// [`simulate_plan_flat`] plus the inputs `(u1, u2)` in force from each sample time on (zero after
+/// the end), flat: sample `k`'s inputs are `u[2k..2k + 2]`, as [`OpenLoopPlan::inputs`] gives them.
+pub fn simulate_plan_samples(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     if x0.len() != plan.n {
         return Err(SimError::Dimension(format!(
             "the start state has {} entries, the plan is for n = {}",
@@ -521,37 +535,65 @@ pub fn simulate_plan_checked(plan: &OpenLoopPlan, x0: &[f64], dt: f64) -> Result
         return Err(SimError::invalid("dt", "a step giving at most 10^7 samples", dt));
     }
     let steps = steps_f as usize;
-    let mut cuts: Vec<f64> = plan.stages.iter().map(|s| s.start).collect();
-    cuts.push(plan.duration);
-    let mut out = Vec::with_capacity(steps + 1);
+    let n = plan.n;
+    let mut out = Vec::with_capacity((steps + 1) * n);
+    let mut inputs = Vec::with_capacity(2 * (steps + 1));
     let mut x = x0.to_vec();
-    let mut rk = Rk4::new(plan.n);
-    out.push(x.clone());
+    let mut rk = Rk4::new(n);
+    out.extend_from_slice(&x);
+    // The stage in force: stages are consecutive in time, so a cursor replaces a search.
+    let mut si = 0usize;
+    let mut memo: (usize, f64, [f64; 2]) = (usize::MAX, f64::NAN, [0.0, 0.0]);
+    let eps = 1e-9 * dt;
     for k in 0..steps {
         let (a, b) = (k as f64 * dt, (k + 1) as f64 * dt);
-        let eps = 1e-9 * dt;
-        let mut pieces = vec![a];
-        pieces.extend(cuts.iter().copied().filter(|&c| c > a + eps && c < b - eps));
-        pieces.push(b);
-        for w in pieces.windows(2) {
-            let (p, q) = (w[0], w[1]);
-            let mid = 0.5 * (p + q);
-            if mid > plan.duration {
-                continue; // inputs are zero: the state stays.
+        // The inputs in force from `a` on: the first RK4 evaluation of this step, memoised.
+        let u_a = if a < plan.duration {
+            while si + 1 < plan.stages.len() && plan.stages[si + 1].start <= a + eps {
+                si += 1;
             }
-            let stage = &plan.stages[plan.stage_at(mid)];
+            let stage = &plan.stages[si];
+            let u = stage.inputs(a - stage.start);
+            memo = (si, a, u);
+            u
+        } else {
+            [0.0, 0.0]
+        };
+        inputs.extend_from_slice(&u_a);
+        // Split [a, b] at the stage boundaries inside it, so that no step straddles a jump.
+        let mut p = a;
+        while p < b - eps && p < plan.duration {
+            while si + 1 < plan.stages.len() && plan.stages[si + 1].start <= p + eps {
+                si += 1;
+            }
+            let stage = &plan.stages[si];
+            let stage_end = if si + 1 < plan.stages.len() { plan.stages[si + 1].start } else { plan.duration };
+            let q = if stage_end > p + eps && stage_end < b - eps { stage_end } else { b.min(plan.duration.max(p)) };
+            if q <= p {
+                break;
+            }
+            // RK4 asks for the inputs at t, t + h/2 (twice) and t + h, and the next step starts where
+            // this one ended: remember the last evaluation (same stage, same time).
             let mut f = |t: f64, x: &[f64], dx: &mut [f64]| {
-                let [u1, u2] = stage.inputs(t - stage.start);
-                chained_rhs(x, u1, u2, dx);
+                let u = if memo.0 == si && memo.1 == t {
+                    memo.2
+                } else {
+                    let u = stage.inputs(t - stage.start);
+                    memo = (si, t, u);
+                    u
+                };
+                chained_rhs(x, u[0], u[1], dx);
             };
             rk.step(&mut f, p, &mut x, q - p);
+            p = q;
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t: b, what: format!("x{}", i + 1) });
         }
-        out.push(x.clone());
+        out.extend_from_slice(&x);
     }
-    Ok(out)
+    inputs.extend_from_slice(&plan.inputs(steps as f64 * dt));
+    Ok((out, inputs))
 }
 
 /// The chained form (1.3.1): `ẋ1 = u1`, `ẋ2 = u2`, `ẋi = x(i-1) u1`.

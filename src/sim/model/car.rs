@@ -116,6 +116,32 @@ pub fn car_inputs_from_chained(q: [f64; 4], u: [f64; 2], l: f64) -> Result<[f64;
     Ok([v1, v2])
 }
 
+/// [`car_from_chained`] and [`car_inputs_from_chained`] in one pass, without sin/cos: on the chart
+/// θ ∈ (−π/2, π/2) the identities cos θ = 1/√(1 + z3²), sin θ = z3 cos θ, tan φ = l z2 cos³θ,
+/// cos²φ = 1/(1 + tan²φ) give the same numbers (to rounding) at a third of the cost. Used where a
+/// scenario maps every step of a chained trajectory to a car.
+pub fn car_and_inputs_from_chained(z: [f64; 4], u: [f64; 2], l: f64) -> Result<([f64; 4], [f64; 2]), SimError> {
+    check_wheelbase(l)?;
+    if z.iter().chain(&u).any(|v| !v.is_finite()) {
+        return Err(SimError::invalid("z", "a finite chained state and input", format!("{z:?}, {u:?}")));
+    }
+    let ct = 1.0 / (1.0 + z[2] * z[2]).sqrt();
+    let st = z[2] * ct;
+    let tan_phi = l * z[1] * ct * ct * ct;
+    let cp2 = 1.0 / (1.0 + tan_phi * tan_phi);
+    let sp2 = tan_phi * tan_phi * cp2;
+    if ct < SINGULAR_COS || cp2 < SINGULAR_COS * SINGULAR_COS {
+        return Err(SimError::Singular {
+            what: "car chained transform at θ = ±π/2 or φ = ±π/2".into(),
+            at: format!("z = {z:?}"),
+        });
+    }
+    let q = [z[0], z[3], z[2].atan(), tan_phi.atan()];
+    let v1 = u[0] / ct;
+    let v2 = -(3.0 * st / (l * ct * ct)) * sp2 * u[0] + l * ct * ct * ct * cp2 * u[1];
+    Ok((q, [v1, v2]))
+}
+
 /// Chained inputs from rear-drive car inputs, the inverse of [`car_inputs_from_chained`]:
 /// u₁ = v₁ cos θ, u₂ = (v₂ + 3 sin θ sin²φ u₁/(l cos²θ)) / (l cos³θ cos²φ).
 pub fn chained_inputs_from_car(q: [f64; 4], v: [f64; 2], l: f64) -> Result<[f64; 2], SimError> {
@@ -186,6 +212,27 @@ impl ControlAffine for Car {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn one_pass_transform_matches_the_separate_ones() {
+        let mut rng = crate::sim::model::test_util::Rng(7);
+        for _ in 0..500 {
+            let z = [rng.uniform(-3.0, 3.0), rng.uniform(-2.0, 2.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];
+            let u = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
+            let l = rng.uniform(0.5, 4.0);
+            let q = car_from_chained(z, l);
+            let v = car_inputs_from_chained(q, u, l).unwrap();
+            let (q2, v2) = car_and_inputs_from_chained(z, u, l).unwrap();
+            for k in 0..4 {
+                assert!((q[k] - q2[k]).abs() <= 1e-12 * (1.0 + q[k].abs()), "{q:?} {q2:?}");
+            }
+            for k in 0..2 {
+                assert!((v[k] - v2[k]).abs() <= 1e-10 * (1.0 + v[k].abs()), "{v:?} {v2:?}");
+            }
+        }
+        assert!(car_and_inputs_from_chained([0.0, 0.0, 1e12, 0.0], [1.0, 0.0], 1.0).is_err());
+        assert!(car_and_inputs_from_chained([0.0, f64::NAN, 0.0, 0.0], [1.0, 0.0], 1.0).is_err());
+    }
+
     use super::*;
     use crate::sim::math::expr::{eval_vec, var};
     use crate::sim::math::lie::{check_1_1_3, closure_rank, frobenius_nonholonomic};

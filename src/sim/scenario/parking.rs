@@ -8,9 +8,9 @@
 //! point (see [`crate::sim::control::open_loop`]).
 
 use crate::scene::SceneConfig;
-use crate::sim::control::open_loop::{plan_auto, simulate_plan_checked, Method, OpenLoopParams, OpenLoopPlan};
+use crate::sim::control::open_loop::{plan_auto, simulate_plan_samples, Method, OpenLoopParams, OpenLoopPlan};
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
-use crate::sim::model::car::{car_from_chained, car_inputs_from_chained, chained_from_car};
+use crate::sim::model::car::{car_and_inputs_from_chained, chained_from_car};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::scenario::lie_bracket::fmt_vec;
@@ -194,58 +194,60 @@ impl Scenario for Parking {
         let steps = self.sim.steps();
         let dt = self.sim.dt;
 
-        let mut names: Vec<String> = Vec::new();
-        let mut groups: Vec<&str> = Vec::new();
-        for m in &self.methods {
-            for s in STATES {
-                names.push(format!("{}.{s}", m.as_str()));
-                groups.push("state");
-            }
-        }
-        for m in &self.methods {
-            for s in INPUTS {
-                names.push(format!("{}.{s}", m.as_str()));
-                groups.push("input");
-            }
-        }
-        let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(steps + 1); names.len()];
-        let mut outcomes = Vec::new();
         let n_m = self.methods.len();
-        for (i, &method) in self.methods.iter().enumerate() {
+        let mut states: Vec<Vec<f64>> = Vec::with_capacity(4 * n_m);
+        let mut inputs: Vec<Vec<f64>> = Vec::with_capacity(2 * n_m);
+        let mut outcomes = Vec::new();
+        for &method in &self.methods {
             let plan = plan_auto(method, &z0, &zf, &self.open_loop)?;
-            let chained = simulate_plan_checked(&plan, &z0, dt)?;
+            let (chained, chained_inputs) = simulate_plan_samples(&plan, &z0, dt)?;
+            let samples = chained.len() / 4;
+            let mut cols: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(steps + 1));
             let mut max_steer: f64 = 0.0;
-            let mut q_end = self.car.start;
             for k in 0..=steps {
                 let t = k as f64 * dt;
-                let z = chained.get(k).or(chained.last()).map(|z| [z[0], z[1], z[2], z[3]]).unwrap_or(z0);
-                let q = car_from_chained(z, l);
-                let u = if t < plan.duration() { plan.inputs(t) } else { [0.0, 0.0] };
-                let v = car_inputs_from_chained(q, u, l).map_err(|e| {
+                // After the plan ends the car rests at its last state.
+                let j = k.min(samples - 1);
+                let z = [chained[4 * j], chained[4 * j + 1], chained[4 * j + 2], chained[4 * j + 3]];
+                let u = if j == k && t < plan.duration() {
+                    [chained_inputs[2 * j], chained_inputs[2 * j + 1]]
+                } else {
+                    [0.0, 0.0]
+                };
+                let (q, v) = car_and_inputs_from_chained(z, u, l).map_err(|e| {
                     SimError::NoSolution(format!(
                         "the {} plan passes the car's singular set at t = {t:.3} s: {e}",
                         method.as_str()
                     ))
                 })?;
-                for s in 0..4 {
-                    columns[4 * i + s].push(q[s]);
+                for (c, val) in cols.iter_mut().zip(q.iter().chain(&v)) {
+                    c.push(*val);
                 }
-                columns[4 * n_m + 2 * i].push(v[0]);
-                columns[4 * n_m + 2 * i + 1].push(v[1]);
                 max_steer = max_steer.max(q[3].abs());
-                q_end = q;
             }
+            let q_end: Vec<f64> = cols[..4].iter().map(|c| c[steps]).collect();
             let final_error = q_end.iter().zip(&self.car.goal).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
             outcomes.push(CarOutcome { method, plan, final_error, max_steer });
+            let [c0, c1, c2, c3, c4, c5] = cols;
+            states.extend([c0, c1, c2, c3]);
+            inputs.extend([c4, c5]);
         }
-        let mut run = Run::with_signals(names.iter().map(|s| s.as_str()).zip(groups));
-        let mut row = vec![0.0; names.len()];
-        for k in 0..=steps {
-            for (c, col) in columns.iter().enumerate() {
-                row[c] = col[k];
+        // Columns: every method's states, then every method's inputs (CSV order).
+        let mut columns = Vec::with_capacity(6 * n_m);
+        let mut states = states.into_iter();
+        let mut inputs = inputs.into_iter();
+        for m in &self.methods {
+            for s in STATES {
+                columns.push((format!("{}.{s}", m.as_str()), "state".to_string(), states.next().unwrap_or_default()));
             }
-            run.push(k as f64 * dt, &row);
         }
+        for m in &self.methods {
+            for s in INPUTS {
+                columns.push((format!("{}.{s}", m.as_str()), "input".to_string(), inputs.next().unwrap_or_default()));
+            }
+        }
+        let t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
+        let run = Run::from_columns(t, columns);
         if let Some((what, t)) = run.first_non_finite() {
             return Err(SimError::Diverged { t, what });
         }
