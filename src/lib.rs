@@ -16,6 +16,8 @@
 //! `sim` and `scene` never import wgpu, winit, egui or image; they build and test with
 //! `cargo test --lib --no-default-features`.
 #![warn(missing_docs)]
+// Index loops over state components read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
 
 pub mod scene;
 pub mod sim;

@@ -4,7 +4,7 @@
 use nhsim::scene::load_file;
 use nhsim::sim::draw::DrawList;
 use proptest::prelude::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn scene(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
@@ -26,7 +26,7 @@ fn wild() -> impl Strategy<Value = String> {
     ]
 }
 
-fn check(path: &PathBuf, set: Vec<String>) -> Result<(), TestCaseError> {
+fn check(path: &Path, set: Vec<String>) -> Result<(), TestCaseError> {
     match load_file(path, &set) {
         Ok(l) => {
             let sc = &l.scenario;

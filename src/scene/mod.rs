@@ -133,8 +133,8 @@ pub fn load_str(text: &str, file: &str, overrides: &[String]) -> Result<LoadedSc
         // The most specific override that covers the field wins; otherwise the file position.
         if let Some((_, arg)) = overridden
             .iter()
-            .filter(|(p, _)| field == p || field.starts_with(&format!("{p}.")) || p.starts_with(&format!("{field}.")))
-            .last()
+            .rev()
+            .find(|(p, _)| field == p || field.starts_with(&format!("{p}.")) || p.starts_with(&format!("{field}.")))
         {
             return Origin::Override(arg.clone());
         }

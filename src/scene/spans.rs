@@ -55,7 +55,7 @@ impl<'a> SpanIndex<'a> {
                 value = Some(v.get_ref());
             } else if let Some(DeValue::Array(a)) = value {
                 let Ok(i) = seg.parse::<usize>() else { break };
-                let Some(item) = a.iter().nth(i) else { break };
+                let Some(item) = a.get(i) else { break };
                 best = Some(item.span().start);
                 value = Some(item.get_ref());
             } else {

@@ -108,6 +108,23 @@ pub struct LieBracket {
     outcomes: Vec<VehicleOutcome>,
 }
 
+/// One vehicle's repeated cycles: sample times and states, and the first cycle's net displacement
+/// and bracket prediction.
+struct CyclePath {
+    t: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    net: Vec<f64>,
+    pred: Vec<f64>,
+}
+
+/// A vehicle of the scene: its name, model, start and state names.
+struct VehicleSpec<'a> {
+    name: &'static str,
+    sys: &'a dyn ControlAffine,
+    q0: &'a [f64],
+    states: &'a [&'a str],
+}
+
 /// Inputs (v1, v2) of leg `k` of the cycle: g1, g2, −g1, −g2.
 fn leg_inputs(k: usize) -> [f64; 2] {
     match k % 4 {
@@ -134,12 +151,7 @@ impl LieBracket {
     }
 
     /// Runs the cycles for one vehicle: times and states on the cycle's own grid, held to the end.
-    fn vehicle_path(
-        &self,
-        fields: &[ExprVec],
-        q0: &[f64],
-        cycles: usize,
-    ) -> Result<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>, Vec<f64>), SimError> {
+    fn vehicle_path(&self, fields: &[ExprVec], q0: &[f64], cycles: usize) -> Result<CyclePath, SimError> {
         let eps = self.params.epsilon;
         let mut t_all: Vec<f64> = Vec::new();
         let mut q_all: Vec<Vec<f64>> = Vec::new();
@@ -161,7 +173,7 @@ impl LieBracket {
             }
         }
         let (net, pred) = first.unwrap_or_default();
-        Ok((t_all, q_all, net, pred))
+        Ok(CyclePath { t: t_all, q: q_all, net, pred })
     }
 
     fn start_outcome(
@@ -259,25 +271,25 @@ impl Scenario for LieBracket {
         let cycles = if p.repeat { ((self.sim.duration + 1e-9) / cycle).floor() as usize } else { 1 };
         let hopper = Hopper::default();
         let car = self.car();
-        let vehicles: [(&'static str, &dyn ControlAffine, &[f64], &[&str]); 3] = [
-            ("unicycle", &Unicycle, &p.unicycle_start, &UNICYCLE_STATES),
-            ("car", &car, &p.car_start, &CAR_STATES),
-            ("hopper", &hopper, &p.hopper_start, &HOPPER_STATES),
+        let vehicles = [
+            VehicleSpec { name: "unicycle", sys: &Unicycle, q0: &p.unicycle_start, states: &UNICYCLE_STATES },
+            VehicleSpec { name: "car", sys: &car, q0: &p.car_start, states: &CAR_STATES },
+            VehicleSpec { name: "hopper", sys: &hopper, q0: &p.hopper_start, states: &HOPPER_STATES },
         ];
         let mut paths = Vec::new();
         let mut outcomes = Vec::new();
         let mut names: Vec<String> = Vec::new();
         let mut groups: Vec<&str> = Vec::new();
-        for (name, sys, q0, states) in vehicles {
-            let (t, q, net, pred) = self.vehicle_path(&sys.fields(), q0, cycles)?;
-            outcomes.push(Self::start_outcome(name, sys, q0, net, pred));
-            paths.push((t, q));
-            names.extend(states.iter().map(|n| format!("{name}.{n}")));
-            groups.extend(std::iter::repeat_n("state", states.len()));
+        for v in &vehicles {
+            let c = self.vehicle_path(&v.sys.fields(), v.q0, cycles)?;
+            outcomes.push(Self::start_outcome(v.name, v.sys, v.q0, c.net, c.pred));
+            paths.push((c.t, c.q));
+            names.extend(v.states.iter().map(|n| format!("{}.{n}", v.name)));
+            groups.extend(std::iter::repeat_n("state", v.states.len()));
         }
-        for (name, ..) in vehicles {
+        for v in &vehicles {
             for u in ["v1", "v2"] {
-                names.push(format!("{name}.{u}"));
+                names.push(format!("{}.{u}", v.name));
                 groups.push("input");
             }
         }
