@@ -8,13 +8,16 @@ use nhsim::sim::model::car::{car_inputs_from_chained, chained_from_car, Car, Dri
 use nhsim::sim::model::unicycle::{chained_from_unicycle, unicycle_inputs_from_chained, Unicycle};
 use nhsim::sim::model::ControlAffine;
 
+/// Vehicle inputs from the vehicle state and the chained inputs.
+type InputMap = dyn Fn(&[f64], [f64; 2]) -> [f64; 2];
+
 /// Integrates `sys` from `q0` under v = map(q, plan.inputs(t)), splitting at the plan's switches so
 /// that no RK4 step straddles a jump in the inputs.
 fn drive(
     sys: &dyn ControlAffine,
     plan: &OpenLoopPlan,
     q0: &[f64],
-    map: &dyn Fn(&[f64], [f64; 2]) -> [f64; 2],
+    map: &InputMap,
 ) -> Vec<f64> {
     let mut cuts = vec![0.0];
     cuts.extend(plan.switch_times());
