@@ -67,7 +67,7 @@ fn car_is_parked_through_its_chained_form_by_every_method() {
     let car = Car { wheelbase: l, drive: Drive::Rear };
     for m in Method::ALL {
         let plan = plan_auto(m, &z0, &zf, &p).unwrap();
-        let map = |q: &[f64], u: [f64; 2]| car_inputs_from_chained([q[0], q[1], q[2], q[3]], u, l).unwrap();
+        let map = move |q: &[f64], u: [f64; 2]| car_inputs_from_chained([q[0], q[1], q[2], q[3]], u, l).unwrap();
         let q = drive(&car, &plan, &q0, &map);
         assert!(dist(&q, &qf) < 1e-6, "{}: ended at {q:?}, goal {qf:?}", m.as_str());
     }
