@@ -13,12 +13,7 @@ type InputMap = dyn Fn(&[f64], [f64; 2]) -> [f64; 2];
 
 /// Integrates `sys` from `q0` under v = map(q, plan.inputs(t)), splitting at the plan's switches so
 /// that no RK4 step straddles a jump in the inputs.
-fn drive(
-    sys: &dyn ControlAffine,
-    plan: &OpenLoopPlan,
-    q0: &[f64],
-    map: &InputMap,
-) -> Vec<f64> {
+fn drive(sys: &dyn ControlAffine, plan: &OpenLoopPlan, q0: &[f64], map: &InputMap) -> Vec<f64> {
     let mut cuts = vec![0.0];
     cuts.extend(plan.switch_times());
     cuts.push(plan.duration());
