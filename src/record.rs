@@ -3,7 +3,8 @@
 //! [`record`] renders a loaded scene at `t = k / fps` for `k = 0, 1, ...` into one reused
 //! [`Target`] and writes `frame_00000.png`, `frame_00001.png`, ... plus `scene.toml` (the resolved
 //! scene) into the output directory. With `ui`, every frame shows the same layout as the window
-//! ([`crate::ui::app_ui`]), painted offscreen by `egui_wgpu`.
+//! ([`crate::ui::app_ui`]), painted offscreen by the lightweight gamma-space painter
+//! [`crate::ui::paint::Painter`] (the window keeps `egui_wgpu`).
 //!
 //! The pipeline keeps every core busy: the GPU renders frame `k + 1` while frame `k` is read back,
 //! and PNG encoding (fast compression) runs on worker threads fed through a bounded channel. Each
@@ -406,7 +407,8 @@ mod ui_frames {
         scenario: &'s mut dyn Scenario,
         app: crate::ui::AppState,
         ctx: egui::Context,
-        egui_renderer: egui_wgpu::Renderer,
+        /// Paints the tessellated egui output (cheap on software rasterisers).
+        painter: crate::ui::paint::Painter,
         renderer: Renderer,
         /// The 3D view, at the central panel's size.
         view: Target,
@@ -432,10 +434,9 @@ mod ui_frames {
             // colour and the view copied in, and egui paints only the widgets.
             app.composite_view = true;
             let ctx = egui::Context::default();
-            let options = egui_wgpu::RendererOptions { dithering: false, ..Default::default() };
             // egui paints in gamma space into a non-sRGB frame, which holds sRGB-encoded bytes like
             // the view it is copied from.
-            let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, UI_FRAME_FORMAT, options);
+            let painter = crate::ui::paint::Painter::new(&gpu.device, UI_FRAME_FORMAT);
             let renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
             let out = gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("nhsim record ui frame"),
@@ -455,7 +456,7 @@ mod ui_frames {
                 scenario,
                 app,
                 ctx,
-                egui_renderer,
+                painter,
                 renderer,
                 view,
                 out,
@@ -501,15 +502,12 @@ mod ui_frames {
             (out, full)
         }
 
+        /// Applies a whole texture delta (set, then free): for passes that are not painted.
         fn apply_textures(&mut self, gpu: &Gpu, mut delta: egui::TexturesDelta) {
-            for (id, images) in delta.set.drain() {
-                for image in &images {
-                    self.egui_renderer.update_texture(&gpu.device, &gpu.queue, id, image);
-                }
-            }
-            for id in delta.free.drain() {
-                self.egui_renderer.free_texture(&id);
-            }
+            self.painter.set_textures(&gpu.device, &gpu.queue, &delta);
+            self.painter.free_textures(&delta);
+            delta.set.clear();
+            delta.free.clear();
         }
     }
 
@@ -529,8 +527,8 @@ mod ui_frames {
     impl FrameSource for UiFrames<'_> {
         fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, t: f64) -> Vec<wgpu::CommandBuffer> {
             self.app.transport.t = t;
-            let (o, full) = self.pass();
-            self.apply_textures(gpu, full.textures_delta);
+            let (o, mut full) = self.pass();
+            self.painter.set_textures(&gpu.device, &gpu.queue, &full.textures_delta);
             if o.view_size_px != [self.view.width, self.view.height] {
                 self.resize_view(gpu, o.view_size_px);
             }
@@ -578,26 +576,19 @@ mod ui_frames {
             }
 
             let prims = self.ctx.tessellate(full.shapes, full.pixels_per_point);
-            let sd = egui_wgpu::ScreenDescriptor { size_in_pixels: self.size, pixels_per_point: full.pixels_per_point };
-            let extra = self.egui_renderer.update_buffers(&gpu.device, &gpu.queue, encoder, &prims, &sd);
-            {
-                let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("nhsim record egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &self.out_view,
-                        resolve_target: None,
-                        depth_slice: None,
-                        ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                let mut pass = pass.forget_lifetime();
-                self.egui_renderer.render(&mut pass, &prims, &sd);
-            }
-            extra
+            self.painter.paint(
+                &gpu.device,
+                &gpu.queue,
+                encoder,
+                &self.out_view,
+                crate::ui::paint::Screen { size_px: self.size, pixels_per_point: full.pixels_per_point },
+                &prims,
+            );
+            // Textures are freed after painting, as egui asks.
+            self.painter.free_textures(&full.textures_delta);
+            full.textures_delta.set.clear();
+            full.textures_delta.free.clear();
+            Vec::new()
         }
         fn output(&self) -> &wgpu::Texture {
             &self.out

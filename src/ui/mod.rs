@@ -5,6 +5,7 @@
 //! ([`crate::record`]) both call it, so a recorded frame shows what the window shows.
 
 mod layout;
+pub mod paint;
 mod params;
 mod picker;
 mod plots;
