@@ -1,6 +1,6 @@
 // Instanced lit meshes: glyph primitives and surfaces.
-// Lighting and fog are computed per vertex (software rasterisers pay per fragment); the
-// fragment shader only adds the ground grid.
+// Lighting and fog are computed per vertex (software rasterisers pay per fragment), so the
+// fragment shader of glyphs and terrain is a pass-through; only the ground adds its grid.
 
 struct MeshIn {
     @location(0) pos: vec3<f32>,
@@ -16,11 +16,8 @@ struct MeshIn {
 
 struct MeshOut {
     @builtin(position) pos: vec4<f32>,
-    // Lit colour (rgb) and alpha.
+    // Lit and fogged colour (rgb) and alpha: all shading is per vertex.
     @location(0) color: vec4<f32>,
-    @location(1) uv: vec2<f32>,
-    // x = grid strength, y = light factor (for the grid lines), z = fog amount.
-    @location(2) shade: vec3<f32>,
 };
 
 fn qrot(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
@@ -42,7 +39,8 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
     let sky = mix(0.7, 1.0, n.z * 0.5 + 0.5);
     let diffuse = max(dot(n, l), 0.0);
     let light = ambient * sky + (1.0 - ambient) * diffuse;
-    // Specular x^40 by squaring (pow is slow on software rasterisers); none on surfaces.
+    // Specular x^40 by squaring (pow is slow on software rasterisers); none on the ground
+    // (aux.y > 0).
     let h = normalize(l + normalize(to_eye));
     let x = max(dot(n, h), 0.0);
     let x2 = x * x;
@@ -54,33 +52,62 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
     if (frame.fog.a > 0.0) {
         fog = clamp(1.0 - exp(-frame.fog.a * length(to_eye)), 0.0, 1.0);
     }
+    let lit = in.i_color.rgb * in.aux.x * light + vec3<f32>(spec);
     var out: MeshOut;
     out.pos = frame.view_proj * vec4<f32>(world, 1.0);
-    out.color = vec4<f32>(in.i_color.rgb * in.aux.x * light + vec3<f32>(spec), in.i_color.a);
-    out.uv = in.uv;
-    out.shade = vec3<f32>(in.aux.y, light, fog);
+    out.color = vec4<f32>(mix(lit, frame.fog.rgb, fog), in.i_color.a);
     return out;
-}
-
-// Anti-aliased grid lines about one pixel wide: 1 on a line, 0 between; `w` = fwidth(g).
-fn grid_lines(g: vec2<f32>, w: vec2<f32>) -> f32 {
-    let d = abs(fract(g - 0.5) - 0.5) / w;
-    let line = 1.0 - min(min(d.x, d.y), 1.0);
-    // Fade lines out where cells shrink below a few pixels (no moire).
-    let fade = 1.0 - smoothstep(0.12, 0.4, max(w.x, w.y));
-    return line * fade;
 }
 
 @fragment
 fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
-    var c = in.color.rgb;
-    if (in.shade.x > 0.0) {
-        let w = max(fwidth(in.uv), vec2<f32>(1e-6));
-        let minor = grid_lines(in.uv, w);
-        let major = grid_lines(in.uv * 0.2, w * 0.2);
-        let k = clamp((0.45 * minor + 0.8 * major) * frame.grid.a * in.shade.x, 0.0, 1.0);
-        c = mix(c, frame.grid.rgb * in.shade.y, k);
+    return vec4<f32>(finish(in.color.rgb), in.color.a);
+}
+
+// The ground plane: flat lit colour with a procedural anti-aliased grid. The fragment stage
+// is the most-filled one (most of the screen), so what can be is done per vertex.
+struct GroundOut {
+    @builtin(position) pos: vec4<f32>,
+    // Lit colour (rgb) and the light factor (a) that the grid lines get too.
+    @location(0) color: vec4<f32>,
+    // Grid coordinates (xy, cells), fog amount (z) and the grid's strength after its fade (w).
+    @location(1) uv: vec4<f32>,
+};
+
+@vertex
+fn vs_ground(in: MeshIn) -> GroundOut {
+    let world = qrot(in.i_rot, in.pos * in.i_scale.xyz) + in.i_pos.xyz;
+    let to_eye = frame.eye.xyz - world;
+    let n = vec3<f32>(0.0, 0.0, select(-1.0, 1.0, to_eye.z >= 0.0));
+    let ambient = frame.light.w;
+    let light = ambient + (1.0 - ambient) * max(dot(n, normalize(frame.light.xyz)), 0.0);
+    var fog = 0.0;
+    if (frame.fog.a > 0.0) {
+        fog = clamp(1.0 - exp(-frame.fog.a * length(to_eye)), 0.0, 1.0);
     }
-    c = mix(c, frame.fog.rgb, in.shade.z);
-    return vec4<f32>(finish(c), in.color.a);
+    var out: GroundOut;
+    out.pos = frame.view_proj * vec4<f32>(world, 1.0);
+    out.color = vec4<f32>(in.i_color.rgb * in.aux.x * light, light);
+    out.uv = vec4<f32>(in.uv, fog, frame.grid.a * in.aux.y);
+    return out;
+}
+
+// Distance to the nearest grid line in pixels, per axis; `inv_w` = 1 / fwidth(g).
+fn line_px(g: vec2<f32>, inv_w: vec2<f32>) -> f32 {
+    let d = abs(fract(g - 0.5) - 0.5) * inv_w;
+    return min(d.x, d.y);
+}
+
+@fragment
+fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
+    // Lines about one pixel wide: 1 on a line, 0 a pixel away. Each set fades out where its
+    // cells shrink below a few pixels (no moire): fade = 1 - smoothstep(0.12, 0.4, cells/px).
+    let w = max(fwidth(in.uv.xy), vec2<f32>(1e-6));
+    let inv_w = 1.0 / w;
+    let m = max(w.x, w.y);
+    let minor = (1.0 - min(line_px(in.uv.xy, inv_w), 1.0)) * (1.0 - smoothstep(0.12, 0.4, m));
+    let major = (1.0 - min(line_px(in.uv.xy * 0.2, inv_w * 5.0), 1.0)) * (1.0 - smoothstep(0.6, 2.0, m));
+    let k = clamp((0.45 * minor + 0.8 * major) * in.uv.w, 0.0, 1.0);
+    let c = mix(in.color.rgb, frame.grid.rgb * in.color.a, k);
+    return vec4<f32>(finish(mix(c, frame.fog.rgb, in.uv.z)), 1.0);
 }

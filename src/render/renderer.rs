@@ -189,6 +189,10 @@ pub struct Renderer {
     mesh: wgpu::RenderPipeline,
     mesh_blend: wgpu::RenderPipeline,
     surface: wgpu::RenderPipeline,
+    /// The ground plane seen from above: drawn first, without depth test or write.
+    ground: wgpu::RenderPipeline,
+    /// The ground plane seen from below, with depth.
+    ground_depth: wgpu::RenderPipeline,
     line: wgpu::RenderPipeline,
     text: wgpu::RenderPipeline,
     prims: Vec<Option<GpuMesh>>,
@@ -591,6 +595,10 @@ impl Renderer {
         let mesh_blend =
             mk(spec("nhsim translucent mesh", &mesh_m, "vs_mesh", "fs_mesh", mb, back, false, C::Greater, true));
         let surface = mk(spec("nhsim surface", &mesh_m, "vs_mesh", "fs_mesh", mb, None, true, C::Greater, false));
+        // Everything else sits above the ground, so seen from above it needs no depth at all.
+        let ground = mk(spec("nhsim ground", &mesh_m, "vs_ground", "fs_ground", mb, None, false, C::Always, false));
+        let ground_depth =
+            mk(spec("nhsim ground (depth)", &mesh_m, "vs_ground", "fs_ground", mb, None, true, C::Greater, false));
         let line = mk(spec("nhsim line", &line_m, "vs_line", "fs_line", pb, None, false, C::GreaterEqual, true));
         let text = mk(spec("nhsim text", &text_m, "vs_text", "fs_text", pb, None, false, C::Always, true));
         let prims =
@@ -615,6 +623,8 @@ impl Renderer {
             mesh,
             mesh_blend,
             surface,
+            ground,
+            ground_depth,
             line,
             text,
             prims,
@@ -687,11 +697,15 @@ impl Renderer {
             prim_ranges[k] = (start, self.scratch_mesh.len() as u32);
         }
         let mut surface_draws = Vec::new();
+        // Seen from above, the ground is drawn first without depth; from below it needs depth.
+        let eye_above_ground = camera.eye().z > 0.0;
         if valid {
             for (i, s) in self.surfaces.iter().enumerate() {
                 if let Some((_, anchor, color)) = &s.mesh {
                     let rel = *anchor - origin;
-                    surface_draws.push((i, self.scratch_mesh.len() as u32));
+                    let ground = matches!(s.source, Surface::Ground { .. });
+                    let flat = eye_above_ground && ground;
+                    surface_draws.push((i, self.scratch_mesh.len() as u32, flat, ground));
                     self.scratch_mesh.push(MeshInstance {
                         rot: [0.0, 0.0, 0.0, 1.0],
                         pos: v4(rel, 0.0),
@@ -770,10 +784,18 @@ impl Renderer {
 
         let stride = std::mem::size_of::<MeshInstance>() as u64;
         let inst = &self.mesh_instances.buffer;
-        if !surface_draws.is_empty() {
-            pass.set_pipeline(&self.surface);
-            for &(i, at) in &surface_draws {
+        // Grounds seen from above first (no depth), then the other surfaces (with depth).
+        for flat_pass in [true, false] {
+            for &(i, at, flat, ground) in &surface_draws {
+                if flat != flat_pass {
+                    continue;
+                }
                 if let Some((m, _, _)) = &self.surfaces[i].mesh {
+                    pass.set_pipeline(match (flat, ground) {
+                        (true, _) => &self.ground,
+                        (false, true) => &self.ground_depth,
+                        (false, false) => &self.surface,
+                    });
                     let off = u64::from(at) * stride;
                     pass.set_vertex_buffer(0, m.vertices.slice(..));
                     pass.set_vertex_buffer(1, inst.slice(off..off + stride));

@@ -122,8 +122,13 @@ impl Target {
         let mut out = Vec::with_capacity((unpadded * self.height) as usize);
         {
             let view = buffer.get_mapped_range(..).map_err(|e| RenderError::Readback(e.to_string()))?;
-            for row in view.chunks_exact(padded as usize) {
-                out.extend_from_slice(&row[..unpadded as usize]);
+            if padded == unpadded {
+                // Rows need no unpadding (widths that are multiples of 64): one copy.
+                out.extend_from_slice(&view);
+            } else {
+                for row in view.chunks_exact(padded as usize) {
+                    out.extend_from_slice(&row[..unpadded as usize]);
+                }
             }
         }
         buffer.unmap();
