@@ -1,4 +1,4 @@
-//! Recording speed: 30 frames at 1280×720 written as real PNG files, without and with `--ui`.
+//! Recording speed: 120 frames at 1280×720 written as real PNG files, without and with `--ui`.
 //!
 //! Records `scenes/ch3_parallel_parking.toml` when it exists (otherwise a built-in unicycle
 //! circle) into a temporary directory and prints the median frames per second:
@@ -18,7 +18,9 @@ use nhsim::sim::run::Run;
 use nhsim::sim::scenario::{PlotSpec, Quantity, Scenario};
 use nhsim::sim::SimError;
 
-const FRAMES: usize = 30;
+/// Frames per timed recording: 4 s of the scene at 30 fps, so that the per-recording set-up
+/// (painter, warm-up passes, shader compilation) weighs as little as in a real recording.
+const FRAMES: usize = 120;
 const SCENE: &str = "scenes/ch3_parallel_parking.toml";
 
 /// Frames per second of every timed iteration, per configuration.
@@ -52,7 +54,7 @@ fn bench(c: &mut Criterion) {
         return;
     }
     let out = std::env::temp_dir().join(format!("nhsim-bench-record-{}", std::process::id()));
-    let mut group = c.benchmark_group("record_1280x720_30_frames");
+    let mut group = c.benchmark_group("record_1280x720_120_frames");
     group.sampling_mode(SamplingMode::Flat).sample_size(10).warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(10));
     for ui in [false, true] {
