@@ -68,10 +68,11 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
 // is the most-filled one (most of the screen), so what can be is done per vertex.
 struct GroundOut {
     @builtin(position) pos: vec4<f32>,
-    // Lit colour (rgb) and the light factor (a) that the grid lines get too.
-    @location(0) color: vec4<f32>,
-    // Grid coordinates (xy, cells), fog amount (z) and the grid's strength after its fade (w).
-    @location(1) uv: vec4<f32>,
+    // Lit colour (rgb) and the light factor (a) that the grid lines get too: the same at every
+    // vertex of the flat ground, so not interpolated.
+    @location(0) @interpolate(flat) color: vec4<f32>,
+    // Grid coordinates (xy, cells) and fog amount (z).
+    @location(1) uv: vec3<f32>,
 };
 
 @vertex
@@ -88,7 +89,7 @@ fn vs_ground(in: MeshIn) -> GroundOut {
     var out: GroundOut;
     out.pos = frame.view_proj * vec4<f32>(world, 1.0);
     out.color = vec4<f32>(in.i_color.rgb * in.aux.x * light, light);
-    out.uv = vec4<f32>(in.uv, fog, frame.grid.a * in.aux.y);
+    out.uv = vec3<f32>(in.uv, fog);
     return out;
 }
 
@@ -107,7 +108,7 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let m = max(w.x, w.y);
     let minor = (1.0 - min(line_px(in.uv.xy, inv_w), 1.0)) * (1.0 - smoothstep(0.12, 0.4, m));
     let major = (1.0 - min(line_px(in.uv.xy * 0.2, inv_w * 5.0), 1.0)) * (1.0 - smoothstep(0.6, 2.0, m));
-    let k = clamp((0.45 * minor + 0.8 * major) * in.uv.w, 0.0, 1.0);
+    let k = clamp((0.45 * minor + 0.8 * major) * frame.grid.a, 0.0, 1.0);
     let c = mix(in.color.rgb, frame.grid.rgb * in.color.a, k);
     return vec4<f32>(finish(mix(c, frame.fog.rgb, in.uv.z)), 1.0);
 }
