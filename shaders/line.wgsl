@@ -20,7 +20,8 @@ struct LineOut {
     @location(2) color: vec4<f32>,
     @location(3) arc: f32,
     @location(4) @interpolate(flat) dashed: f32,
-    @location(5) world: vec3<f32>,
+    // Fog amount (0 = none), per vertex.
+    @location(5) fog: f32,
 };
 
 fn pull(p: vec3<f32>) -> vec3<f32> {
@@ -75,7 +76,12 @@ fn vs_line(@builtin(vertex_index) vi: u32, in: LineIn) -> LineOut {
     out.color = in.color;
     out.arc = select(a0, a1, corner.x > 0.5);
     out.dashed = in.params.y;
-    out.world = select(w0, w1, corner.x > 0.5);
+    var fog = 0.0;
+    if (frame.fog.a > 0.0) {
+        let d = length(select(w0, w1, corner.x > 0.5) - frame.eye.xyz);
+        fog = clamp(1.0 - exp(-frame.fog.a * d), 0.0, 1.0);
+    }
+    out.fog = fog;
     return out;
 }
 
@@ -95,6 +101,6 @@ fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
     if (a < 0.004) {
         discard;
     }
-    let c = apply_fog(in.color.rgb, in.world);
+    let c = mix(in.color.rgb, frame.fog.rgb, in.fog);
     return vec4<f32>(finish(c), a);
 }
