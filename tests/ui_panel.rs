@@ -130,6 +130,7 @@ impl Scenario for Circle {
                 y_label: "y [m]".into(),
                 signals: vec![],
                 xy: vec![("x".into(), "y".into())],
+                colors: vec![],
             },
         ]
     }

@@ -39,9 +39,9 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
         if spec.xy.is_empty() {
             let t_end = run.t.last().copied().unwrap_or(0.0);
             plot.x_axis_label("t [s]").include_x(0.0).include_x(t_end).show(ui, |pui| {
-                for name in &spec.signals {
+                for (k, name) in spec.signals.iter().enumerate() {
                     match run.signal(name) {
-                        Some(s) => pui.line(Line::new(name.clone(), thinned(&run.t, &s.values))),
+                        Some(s) => pui.line(colored(Line::new(name.clone(), thinned(&run.t, &s.values)), spec, k)),
                         None => missing.push(name),
                     }
                 }
@@ -49,11 +49,11 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
             });
         } else {
             plot.data_aspect(1.0).show(ui, |pui| {
-                for (xn, yn) in &spec.xy {
+                for (k, (xn, yn)) in spec.xy.iter().enumerate() {
                     match (run.signal(xn), run.signal(yn)) {
                         (Some(x), Some(y)) => {
                             let name = format!("{yn}({xn})");
-                            pui.line(Line::new(name.clone(), thinned(&x.values, &y.values)));
+                            pui.line(colored(Line::new(name.clone(), thinned(&x.values, &y.values)), spec, k));
                             if let (Some(px), Some(py)) = (run.value_at(xn, t_cursor), run.value_at(yn, t_cursor)) {
                                 pui.points(Points::new(name, vec![[px, py]]).radius(4.0));
                             }
@@ -103,5 +103,18 @@ mod tests {
         assert!(pts.len() <= MAX_POINTS + 1);
         assert_eq!(pts.first().map(|p| p.x), Some(0.0));
         assert_eq!(pts.last().map(|p| p.x), Some(9999.0));
+    }
+}
+
+/// Gives line `k` of `spec` its scenario colour, when the scenario names one.
+fn colored<'a>(line: Line<'a>, spec: &PlotSpec, k: usize) -> Line<'a> {
+    match spec.colors.get(k) {
+        // Scene colours are sRGB components in [0, 1], as the renderer takes them.
+        Some(c) => line.color(egui::Color32::from_rgb(
+            (c[0].clamp(0.0, 1.0) * 255.0).round() as u8,
+            (c[1].clamp(0.0, 1.0) * 255.0).round() as u8,
+            (c[2].clamp(0.0, 1.0) * 255.0).round() as u8,
+        )),
+        None => line,
     }
 }

@@ -414,6 +414,7 @@ impl Scenario for LieBracket {
                 y_label: "y (m)".into(),
                 signals: Vec::new(),
                 xy: vec![("unicycle.x".into(), "unicycle.y".into()), ("car.x".into(), "car.y".into())],
+                colors: vec![palette::BLUE, palette::ORANGE],
             },
         ]
     }

@@ -23,6 +23,9 @@ pub struct PlotSpec {
     pub signals: Vec<String>,
     /// When set, an x–y plot: `(x signal, y signal)` pairs instead of time series.
     pub xy: Vec<(String, String)>,
+    /// Line colours, one per signal (or per x–y pair), matching the vehicles in the view; empty
+    /// for the plot's default palette.
+    pub colors: Vec<crate::sim::draw::Rgba>,
 }
 
 impl PlotSpec {
@@ -33,6 +36,7 @@ impl PlotSpec {
             y_label: y_label.to_string(),
             signals: signals.iter().map(|s| s.to_string()).collect(),
             xy: Vec::new(),
+            colors: Vec::new(),
         }
     }
 }

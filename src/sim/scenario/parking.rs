@@ -324,12 +324,15 @@ impl Scenario for Parking {
 
     fn plots(&self) -> Vec<PlotSpec> {
         let names = |s: &str| self.methods.iter().map(|m| format!("{}.{s}", m.as_str())).collect::<Vec<_>>();
+        let colors: Vec<_> = (0..self.methods.len()).map(palette::vehicle).collect();
         let plot = |title: &str, y: &str, s: &str| PlotSpec {
             title: title.into(),
             y_label: y.into(),
             signals: names(s),
             xy: Vec::new(),
+            colors: colors.clone(),
         };
+
         vec![
             plot("y (sideways)", "y (m)", "y"),
             plot("Heading θ", "θ (rad)", "theta"),
