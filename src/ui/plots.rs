@@ -89,6 +89,19 @@ pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
     PlotPoints::new(pts)
 }
 
+/// Gives line `k` of `spec` its scenario colour, when the scenario names one.
+fn colored<'a>(line: Line<'a>, spec: &PlotSpec, k: usize) -> Line<'a> {
+    match spec.colors.get(k) {
+        // Scene colours are sRGB components in [0, 1], as the renderer takes them.
+        Some(c) => line.color(egui::Color32::from_rgb(
+            (c[0].clamp(0.0, 1.0) * 255.0).round() as u8,
+            (c[1].clamp(0.0, 1.0) * 255.0).round() as u8,
+            (c[2].clamp(0.0, 1.0) * 255.0).round() as u8,
+        )),
+        None => line,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,18 +116,5 @@ mod tests {
         assert!(pts.len() <= MAX_POINTS + 1);
         assert_eq!(pts.first().map(|p| p.x), Some(0.0));
         assert_eq!(pts.last().map(|p| p.x), Some(9999.0));
-    }
-}
-
-/// Gives line `k` of `spec` its scenario colour, when the scenario names one.
-fn colored<'a>(line: Line<'a>, spec: &PlotSpec, k: usize) -> Line<'a> {
-    match spec.colors.get(k) {
-        // Scene colours are sRGB components in [0, 1], as the renderer takes them.
-        Some(c) => line.color(egui::Color32::from_rgb(
-            (c[0].clamp(0.0, 1.0) * 255.0).round() as u8,
-            (c[1].clamp(0.0, 1.0) * 255.0).round() as u8,
-            (c[2].clamp(0.0, 1.0) * 255.0).round() as u8,
-        )),
-        None => line,
     }
 }
