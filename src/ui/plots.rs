@@ -76,7 +76,7 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
     }
 }
 
-/// Pairs `xs[i], ys[i]`, keeping at most [`MAX_POINTS`] evenly spaced ones (always the last),
+/// Pairs `xs[i], ys[i]`, keeping at most `MAX_POINTS` evenly spaced ones (always the last),
 /// and skipping non-finite values.
 pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
     let n = xs.len().min(ys.len());

@@ -205,14 +205,14 @@ pub struct BracketMotion {
     pub path: Vec<Vec<f64>>,
     /// q(4ε) − q(0).
     pub net_displacement: Vec<f64>,
-    /// ε² [g1, g2](q0), the prediction of (2.2.1).
+    /// ε² \[g1, g2\](q0), the prediction of (2.2.1).
     pub prediction: Vec<f64>,
 }
 
 /// Flows g1, g2, −g1, −g2 for time ε each from q0 (section 2.2, Fig. 2.1), with fixed-step RK4.
 ///
 /// Each leg takes ⌈ε/dt⌉ equal steps (so steps are ≤ dt). The net displacement agrees with
-/// ε²[g1, g2](q0) up to O(ε³), (2.2.1).
+/// ε²\[g1, g2\](q0) up to O(ε³), (2.2.1).
 ///
 /// Errors: [`SimError::InvalidParameter`] for ε or dt not finite and positive;
 /// [`SimError::Dimension`] when the fields and q0 disagree in length or use a variable beyond

@@ -2,7 +2,7 @@
 //!
 //! Fixed steps keep runs bit-reproducible: the same scene gives the same output twice.
 
-/// Scratch buffers for [`rk4_step`], reused between steps so that stepping never allocates.
+/// Scratch buffers for [`Rk4::step`], reused between steps so that stepping never allocates.
 #[derive(Debug, Clone, Default)]
 pub struct Rk4 {
     k1: Vec<f64>,
