@@ -169,7 +169,7 @@ pub fn frobenius_nonholonomic(fields: &[ExprVec], q: &[f64]) -> bool {
 }
 
 /// The chained vector fields of (1.3.1) for order n: g1 = [1, 0, x2, …, x_{n−1}]ᵀ, g2 = e2.
-fn chained_fields(n: usize) -> (ExprVec, ExprVec) {
+pub(crate) fn chained_fields(n: usize) -> (ExprVec, ExprVec) {
     let g1 = (0..n)
         .map(|i| match i {
             0 => Expr::one(),

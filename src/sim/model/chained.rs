@@ -96,15 +96,7 @@ impl ControlAffine for Chained {
 
     /// g1 = [1, 0, x2, …, x_{n−1}]ᵀ, g2 = e2 (section 2.3).
     fn fields(&self) -> Vec<ExprVec> {
-        let n = self.n;
-        let g1 = (0..n)
-            .map(|i| match i {
-                0 => Expr::one(),
-                1 => Expr::zero(),
-                _ => Expr::Var(i - 1),
-            })
-            .collect();
-        let g2 = (0..n).map(|i| if i == 1 { Expr::one() } else { Expr::zero() }).collect();
+        let (g1, g2) = crate::sim::math::lie::chained_fields(self.n);
         vec![g1, g2]
     }
 
