@@ -20,17 +20,33 @@ pub struct ParamMeta<'a> {
     pub min_exclusive: bool,
     /// One line: what the parameter does.
     pub help: &'a str,
+    /// What the panel calls the field when its dotted `name` reads poorly (`unicycle_start.2`);
+    /// `None` shows the name.
+    pub label: Option<&'a str>,
 }
 
 impl<'a> ParamMeta<'a> {
     /// A parameter valid on `[min, max]`.
     pub const fn new(name: &'a str, unit: &'a str, min: f64, max: f64, help: &'a str) -> Self {
-        ParamMeta { name, unit, min, max, min_exclusive: false, help }
+        ParamMeta { name, unit, min, max, min_exclusive: false, help, label: None }
     }
 
     /// A parameter valid on `(min, max]`.
     pub const fn positive(name: &'a str, unit: &'a str, min: f64, max: f64, help: &'a str) -> Self {
-        ParamMeta { name, unit, min, max, min_exclusive: true, help }
+        ParamMeta { name, unit, min, max, min_exclusive: true, help, label: None }
+    }
+
+    /// The same parameter shown in panels as `label`.
+    pub const fn labelled(self, label: &'a str) -> Self {
+        ParamMeta { label: Some(label), ..self }
+    }
+
+    /// What a panel shows: the label, or the name.
+    pub fn display_name(&self) -> &'a str {
+        match self.label {
+            Some(l) => l,
+            None => self.name,
+        }
     }
 
     /// True when `v` lies in the valid range.

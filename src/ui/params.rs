@@ -70,7 +70,7 @@ impl PanelVisitor<'_> {
             .ui
             .horizontal(|ui| {
                 ui.add_space(indent);
-                ui.label(meta.name)
+                ui.label(meta.display_name())
             })
             .inner;
         if !meta.help.is_empty() {

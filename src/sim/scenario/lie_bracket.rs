@@ -229,12 +229,22 @@ impl Tunable for LieBracket {
         v.real(ParamMeta::positive("epsilon", "s", 0.0, 1.5, "flow time of each leg g1, g2, -g1, -g2"), &mut p.epsilon);
         v.real(ParamMeta::positive("wheelbase", "m", 0.0, 10.0, "car wheelbase l"), &mut p.wheelbase);
         v.real(
-            ParamMeta::new("unicycle_start.2", "rad", -1.5, 1.5, "unicycle start heading θ"),
+            ParamMeta::new("unicycle_start.2", "rad", -1.5, 1.5, "unicycle start heading θ")
+                .labelled("unicycle start θ"),
             &mut p.unicycle_start[2],
         );
-        v.real(ParamMeta::new("car_start.2", "rad", -1.5, 1.5, "car start heading θ"), &mut p.car_start[2]);
-        v.real(ParamMeta::new("car_start.3", "rad", -1.2, 1.2, "car start steering angle φ"), &mut p.car_start[3]);
-        v.real(ParamMeta::new("hopper_start.1", "m", 0.0, 2.0, "hopper lower-leg length l_l"), &mut p.hopper_start[1]);
+        v.real(
+            ParamMeta::new("car_start.2", "rad", -1.5, 1.5, "car start heading θ").labelled("car start θ"),
+            &mut p.car_start[2],
+        );
+        v.real(
+            ParamMeta::new("car_start.3", "rad", -1.2, 1.2, "car start steering angle φ").labelled("car start φ"),
+            &mut p.car_start[3],
+        );
+        v.real(
+            ParamMeta::new("hopper_start.1", "m", 0.0, 2.0, "hopper lower-leg length l_l").labelled("hopper start l_l"),
+            &mut p.hopper_start[1],
+        );
         v.flag(ParamMeta::new("repeat", "", 0.0, 1.0, "repeat the cycle over the horizon"), &mut p.repeat);
         v.end_group();
     }

@@ -157,9 +157,9 @@ impl Tunable for Parking {
             ParamMeta::positive("wheelbase", "m", 0.0, 20.0, "wheelbase l (the car length parked by)"),
             &mut c.wheelbase,
         );
-        v.real(ParamMeta::new("goal.0", "m", -50.0, 50.0, "goal x"), &mut c.goal[0]);
-        v.real(ParamMeta::new("goal.1", "m", -50.0, 50.0, "goal y (sideways)"), &mut c.goal[1]);
-        v.real(ParamMeta::new("goal.2", "rad", -1.4, 1.4, "goal heading θ"), &mut c.goal[2]);
+        v.real(ParamMeta::new("goal.0", "m", -50.0, 50.0, "goal x").labelled("goal x"), &mut c.goal[0]);
+        v.real(ParamMeta::new("goal.1", "m", -50.0, 50.0, "goal y (sideways)").labelled("goal y"), &mut c.goal[1]);
+        v.real(ParamMeta::new("goal.2", "rad", -1.4, 1.4, "goal heading θ").labelled("goal θ"), &mut c.goal[2]);
         v.end_group();
         v.begin_group("open_loop");
         self.open_loop.visit(v);
