@@ -6,7 +6,7 @@
 
 use crate::scene::SceneConfig;
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
-use crate::sim::math::expr::{eval_vec, ExprVec};
+use crate::sim::math::expr::ExprVec;
 use crate::sim::math::lie::{bracket_motion, check_1_1_3, closure_rank, frobenius_nonholonomic};
 use crate::sim::model::car::{Car, Drive};
 use crate::sim::model::hopping::Hopper;
@@ -14,7 +14,7 @@ use crate::sim::model::unicycle::Unicycle;
 use crate::sim::model::ControlAffine;
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
-use crate::sim::scenario::{check_sim, PlotSpec, Quantity, Scenario, SimSettings};
+use crate::sim::scenario::{check_sim, fmt_vec, xy_path, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -202,18 +202,8 @@ impl LieBracket {
     }
 
     fn trail(&self, prefix: &str, t: f64) -> Vec<DVec3> {
-        let (Some(x), Some(y)) = (self.run.signal(&format!("{prefix}.x")), self.run.signal(&format!("{prefix}.y")))
-        else {
-            return Vec::new();
-        };
         let end = self.run.index_at(t) + 1;
-        let stride = (end / 2000).max(1);
-        let mut pts: Vec<DVec3> =
-            (0..end).step_by(stride).map(|i| DVec3::new(x.values[i], y.values[i], 0.02)).collect();
-        if let (Some(&lx), Some(&ly)) = (x.values.get(end - 1), y.values.get(end - 1)) {
-            pts.push(DVec3::new(lx, ly, 0.02));
-        }
-        pts
+        xy_path(&self.run, &format!("{prefix}.x"), &format!("{prefix}.y"), end, 0.02, DVec3::ZERO)
     }
 }
 
@@ -489,14 +479,4 @@ impl Scenario for LieBracket {
         m.insert("controllability".into(), Value::Object(info));
         m
     }
-}
-
-/// `[a, b, c]` with four significant decimals.
-pub(crate) fn fmt_vec(v: &[f64]) -> String {
-    format!("[{}]", v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "))
-}
-
-/// Evaluates a vehicle's vector fields at q (used by tests and the panel).
-pub fn fields_at(sys: &dyn ControlAffine, q: &[f64]) -> Vec<Vec<f64>> {
-    sys.fields().iter().map(|g| eval_vec(g, q)).collect()
 }

@@ -128,3 +128,28 @@ pub fn check_sim(s: &SimSettings) -> Result<(), SimError> {
     }
     Ok(())
 }
+
+/// Most points of a drawn path; longer runs are thinned evenly (the view is a few hundred pixels).
+const PATH_POINTS: usize = 2000;
+
+/// The ground path of signals `x`, `y` over samples `0..end`, thinned evenly over the whole run
+/// (so a growing trail does not flicker) and always ending at sample `end − 1`, at height `z`,
+/// shifted by `off`. Empty when a signal is missing or `end` is 0.
+pub(crate) fn xy_path(run: &Run, x: &str, y: &str, end: usize, z: f64, off: glam::DVec3) -> Vec<glam::DVec3> {
+    let (Some(xs), Some(ys)) = (run.signal(x), run.signal(y)) else { return Vec::new() };
+    let end = end.min(xs.values.len()).min(ys.values.len());
+    if end == 0 {
+        return Vec::new();
+    }
+    let stride = (xs.values.len() / PATH_POINTS).max(1);
+    (0..end)
+        .step_by(stride)
+        .chain(((end - 1) % stride != 0).then_some(end - 1))
+        .map(|k| glam::DVec3::new(xs.values[k], ys.values[k], z) + off)
+        .collect()
+}
+
+/// `[a, b, c]` with four decimals, for the quantities panel.
+pub(crate) fn fmt_vec(v: &[f64]) -> String {
+    format!("[{}]", v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "))
+}

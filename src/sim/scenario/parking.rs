@@ -13,8 +13,7 @@ use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline
 use crate::sim::model::car::{car_and_inputs_from_chained, chained_from_car};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
-use crate::sim::scenario::lie_bracket::fmt_vec;
-use crate::sim::scenario::{check_sim, PlotSpec, Quantity, Scenario, SimSettings};
+use crate::sim::scenario::{check_sim, fmt_vec, xy_path, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -283,22 +282,10 @@ impl Scenario for Parking {
             if self.run.is_empty() {
                 continue;
             }
-            let (Some(xs), Some(ys)) =
-                (self.run.signal(&format!("{}.x", m.as_str())), self.run.signal(&format!("{}.y", m.as_str())))
-            else {
-                continue;
-            };
+            let (xn, yn) = (format!("{}.x", m.as_str()), format!("{}.y", m.as_str()));
             let end = self.run.index_at(t) + 1;
-            let stride = (xs.values.len() / 1500).max(1);
-            let trail: Vec<DVec3> = (0..end)
-                .step_by(stride)
-                .chain(std::iter::once(end - 1))
-                .map(|k| DVec3::new(xs.values[k], ys.values[k], 0.02) + off)
-                .collect();
-            let plan: Vec<DVec3> = (0..xs.values.len())
-                .step_by(stride)
-                .map(|k| DVec3::new(xs.values[k], ys.values[k], 0.01) + off)
-                .collect();
+            let trail = xy_path(&self.run, &xn, &yn, end, 0.02, off);
+            let plan = xy_path(&self.run, &xn, &yn, self.run.len(), 0.01, off);
             out.lines.push(Polyline {
                 points: plan,
                 color: [color[0], color[1], color[2], 0.45],
