@@ -58,6 +58,50 @@ impl Quantity {
     }
 }
 
+/// A table the app shows beside the plots and `run --json` mirrors (e.g. Table 4.1 measured).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Table {
+    /// Title above the table.
+    pub title: String,
+    /// Column headers.
+    pub columns: Vec<String>,
+    /// Rows of formatted cells, each as long as `columns`.
+    pub rows: Vec<Vec<String>>,
+    /// A line under the table (readings, units).
+    pub note: String,
+}
+
+/// One input's value against its bound at the displayed time, for the input bars panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputBar {
+    /// Input name (`u1`).
+    pub name: String,
+    /// Value at the displayed time.
+    pub value: f64,
+    /// The bound δ > 0: the bar spans [−limit, limit].
+    pub limit: f64,
+    /// True when |value| has reached the bound (within 1e-9 of it).
+    pub at_limit: bool,
+}
+
+impl InputBar {
+    /// A bar for `value` against `limit`, marked when the bound is hit.
+    pub fn new(name: &str, value: f64, limit: f64) -> Self {
+        InputBar { name: name.to_string(), value, limit, at_limit: value.abs() >= limit * (1.0 - 1e-9) }
+    }
+}
+
+/// A point of the scene the user may drag in the view (a vehicle's start, a hill, a waypoint).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Handle {
+    /// Identifier passed back to [`Scenario::drag_handle`].
+    pub id: usize,
+    /// What dragging it changes, for the tooltip.
+    pub label: String,
+    /// Where it is, in display coordinates; it is dragged in the horizontal plane through it.
+    pub position: glam::DVec3,
+}
+
 /// A simulated scenario.
 pub trait Scenario {
     /// The scenario family as `run --json` reports it (e.g. `"lie_bracket"`).
@@ -82,6 +126,23 @@ pub trait Scenario {
     fn final_state(&self) -> Vec<f64>;
     /// The scenario's own results for `run --json` (merged into the top-level object).
     fn results(&self) -> serde_json::Map<String, serde_json::Value>;
+    /// Tables for the app (e.g. the measured Table 4.1). None by default.
+    fn tables(&self) -> Vec<Table> {
+        Vec::new()
+    }
+    /// Inputs against their bounds at time `t`, for the input bars. None by default.
+    fn input_bars(&self, _t: f64) -> Vec<InputBar> {
+        Vec::new()
+    }
+    /// Draggable points. None by default.
+    fn handles(&self) -> Vec<Handle> {
+        Vec::new()
+    }
+    /// Moves handle `id` to `to` (display coordinates) by editing the parameters; returns true
+    /// when a parameter changed (the caller then calls [`Scenario::simulate`]).
+    fn drag_handle(&mut self, _id: usize, _to: glam::DVec3) -> bool {
+        false
+    }
 }
 
 /// The `[sim]` table every scene has: the fixed step and the horizon.

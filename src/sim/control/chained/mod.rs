@@ -1,0 +1,202 @@
+//! Feedback stabilisers of chained systems (chapters 3–5) and the driver that simulates them.
+//!
+//! Every law here is a [`ChainedLaw`]: it computes (u1, u2) from the time, the plant state in
+//! its *native* coordinates ([`Coords`]) and its own internal states (memory integrals, a
+//! dynamic u1, ...). [`simulate_law`] integrates the plant in those coordinates with fixed-step
+//! RK4, splitting steps at the law's breakpoints (switching instants), and records the state
+//! mapped to the ordering (4.1.1) of chapters 4–5, so that laws written for different orderings
+//! are compared on one physical system.
+//!
+//! The saturated controller of chapter 5 has its own driver ([`saturated`]) because its switching
+//! instants t1, t2 depend on the state and are located exactly.
+
+pub mod aperiodic;
+pub mod metrics;
+pub mod periodic;
+pub mod pomet;
+pub mod saturated;
+pub mod sigma;
+pub mod smooth;
+
+use crate::sim::math::ode::Rk4;
+use crate::sim::model::{chained, power};
+use crate::sim::SimError;
+
+/// The coordinates a law is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Coords {
+    /// The reordered chained form (4.1.1): x1' = u1, x_i' = x_{i+1} u1, x_n' = u2.
+    Reordered,
+    /// The chained form (1.3.1): x1' = u1, x2' = u2, x_i' = x_{i−1} u1.
+    Chained,
+    /// The power form (1.3.2).
+    Power,
+}
+
+impl Coords {
+    /// Native state from a state in the ordering (4.1.1).
+    pub fn from_reordered(self, x: &[f64]) -> Vec<f64> {
+        match self {
+            Coords::Reordered => x.to_vec(),
+            Coords::Chained => chained::chained_from_reordered(x),
+            Coords::Power => power::power_from_chained(&chained::chained_from_reordered(x)),
+        }
+    }
+
+    /// The state in the ordering (4.1.1) from a native state.
+    pub fn to_reordered(self, x: &[f64]) -> Vec<f64> {
+        match self {
+            Coords::Reordered => x.to_vec(),
+            Coords::Chained => chained::reordered_from_chained(x),
+            Coords::Power => chained::reordered_from_chained(&power::chained_from_power(x)),
+        }
+    }
+
+    /// The plant's right-hand side in these coordinates.
+    pub fn rhs(self, x: &[f64], u1: f64, u2: f64, dx: &mut [f64]) {
+        match self {
+            Coords::Reordered => chained::rhs_reordered(x, u1, u2, dx),
+            Coords::Chained => chained::rhs(x, u1, u2, dx),
+            Coords::Power => power::rhs(x, u1, u2, dx),
+        }
+    }
+}
+
+/// A feedback (or time-varying, or partly open-loop) law for a chained system of order n.
+pub trait ChainedLaw {
+    /// Short identifier used in scene files, JSON and signal names (`"smooth"`, `"pomet"`, ...).
+    fn id(&self) -> &'static str;
+    /// Human label for legends and tables, with its equation number.
+    fn label(&self) -> String;
+    /// The coordinates the law reads the state in.
+    fn coords(&self) -> Coords;
+    /// True when u depends only on the current state, time and the law's own memory of the
+    /// state's past — not on tuning tied to the initial condition or an a-priori switching time.
+    fn pure_feedback(&self) -> bool;
+    /// How many internal states the law integrates alongside the plant.
+    fn internal_states(&self) -> usize {
+        0
+    }
+    /// Names of the internal states (one per [`ChainedLaw::internal_states`]), for the run.
+    fn internal_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Prepares the law for a run from native initial state `x0` over `[0, horizon]` (tables,
+    /// gains) and writes the internal states' initial values into `internal0`.
+    fn start(&mut self, x0: &[f64], horizon: f64, internal0: &mut [f64]) -> Result<(), SimError>;
+    /// The inputs (u1, u2) at time `t`, and the internal states' derivatives into `dinternal`.
+    ///
+    /// `t_seg` is the start of the step segment being integrated (equal to `t` when a sample is
+    /// recorded). A law that switches at a breakpoint picks its branch from `t_seg`, so that
+    /// every RK4 stage of a segment uses one branch: the segment that ends at a breakpoint uses
+    /// the branch before it, the sample recorded at the breakpoint the branch after it.
+    fn control(&self, t: f64, t_seg: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2];
+    /// Called after every accepted step (for memories that are not integrals, e.g. running min).
+    fn after_step(&mut self, _t: f64, _x: &[f64], _internal: &[f64]) {}
+    /// Instants where the law switches discontinuously; the driver ends a step exactly there.
+    fn breakpoints(&self) -> Vec<f64> {
+        Vec::new()
+    }
+}
+
+/// A simulated law: samples on the common grid `t = k dt`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LawRun {
+    /// Sample times.
+    pub t: Vec<f64>,
+    /// State in the ordering (4.1.1), one `Vec` of length n per sample.
+    pub x: Vec<Vec<f64>>,
+    /// Inputs per sample.
+    pub u1: Vec<f64>,
+    /// Inputs per sample.
+    pub u2: Vec<f64>,
+    /// Internal states per sample (possibly empty vectors).
+    pub internal: Vec<Vec<f64>>,
+}
+
+impl LawRun {
+    /// ‖x(t_k)‖ per sample.
+    pub fn norms(&self) -> Vec<f64> {
+        self.x.iter().map(|x| x.iter().map(|v| v * v).sum::<f64>().sqrt()).collect()
+    }
+}
+
+/// Simulates `law` on the chained plant of order `x0_native.len()` from native initial state
+/// `x0_native` over `[0, duration]` with step `dt` (RK4), plant and internal states together.
+/// A step that contains one of the law's breakpoints is split there. The inputs recorded at
+/// sample k are those the law gives at t_k (after a breakpoint at t_k, the new branch).
+///
+/// Errors: a non-finite state or input ([`SimError::Diverged`]) at the first time it appears.
+pub fn simulate_law(law: &mut dyn ChainedLaw, x0_native: &[f64], dt: f64, duration: f64) -> Result<LawRun, SimError> {
+    let n = x0_native.len();
+    let m = law.internal_states();
+    let mut internal0 = vec![0.0; m];
+    law.start(x0_native, duration, &mut internal0)?;
+    let coords = law.coords();
+    let steps = ((duration / dt).round() as usize).max(1);
+    let mut breaks = law.breakpoints();
+    breaks.retain(|b| b.is_finite() && *b > 0.0 && *b < duration);
+    breaks.sort_by(f64::total_cmp);
+
+    let mut s = Vec::with_capacity(n + m);
+    s.extend_from_slice(x0_native);
+    s.extend_from_slice(&internal0);
+    let mut rk = Rk4::new(n + m);
+    let mut out = LawRun {
+        t: Vec::with_capacity(steps + 1),
+        x: Vec::with_capacity(steps + 1),
+        u1: Vec::with_capacity(steps + 1),
+        u2: Vec::with_capacity(steps + 1),
+        internal: Vec::with_capacity(steps + 1),
+    };
+    let mut scratch = vec![0.0; m];
+    let mut record = |law: &dyn ChainedLaw, t: f64, s: &[f64], out: &mut LawRun| -> Result<(), SimError> {
+        let u = law.control(t, t, &s[..n], &s[n..], &mut scratch);
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::Diverged { t, what: format!("{} state {}", law.id(), i + 1) });
+        }
+        if !u[0].is_finite() || !u[1].is_finite() {
+            return Err(SimError::Diverged { t, what: format!("{} input", law.id()) });
+        }
+        out.t.push(t);
+        out.x.push(coords.to_reordered(&s[..n]));
+        out.u1.push(u[0]);
+        out.u2.push(u[1]);
+        out.internal.push(s[n..].to_vec());
+        Ok(())
+    };
+    record(&*law, 0.0, &s, &mut out)?;
+    let mut next_break = 0;
+    for k in 0..steps {
+        let t0 = k as f64 * dt;
+        let t1 = (k + 1) as f64 * dt;
+        let mut t = t0;
+        while next_break < breaks.len() && breaks[next_break] <= t0 + 1e-12 * dt.max(1.0) {
+            next_break += 1;
+        }
+        while next_break < breaks.len() && breaks[next_break] < t1 - 1e-12 {
+            let b = breaks[next_break];
+            step(&mut rk, &*law, coords, n, t, &mut s, b - t);
+            t = b;
+            next_break += 1;
+        }
+        step(&mut rk, &*law, coords, n, t, &mut s, t1 - t);
+        law.after_step(t1, &s[..n], &s[n..]);
+        record(&*law, t1, &s, &mut out)?;
+    }
+    Ok(out)
+}
+
+fn step(rk: &mut Rk4, law: &dyn ChainedLaw, coords: Coords, n: usize, t: f64, s: &mut [f64], h: f64) {
+    if h <= 0.0 {
+        return;
+    }
+    let t_seg = t;
+    let mut f = |t: f64, s: &[f64], ds: &mut [f64]| {
+        let (x, q) = s.split_at(n);
+        let (dx, dq) = ds.split_at_mut(n);
+        let u = law.control(t, t_seg, x, q, dq);
+        coords.rhs(x, u[0], u[1], dx);
+    };
+    rk.step(&mut f, t, s, h);
+}
