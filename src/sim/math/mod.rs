@@ -5,3 +5,4 @@ pub mod lie;
 pub mod linalg;
 pub mod ode;
 pub mod poly;
+pub mod riccati;

@@ -1,0 +1,389 @@
+//! Riccati equations of chapter 4: the algebraic equation of the nominal pair {F0, B} and the
+//! differential equation (4.2.9) of the time-varying pair {F̂(t), B}.
+//!
+//! - **ARE** Fᵀ P + P F + Q − P G P = 0 with G = B R⁻¹ Bᵀ: the stabilising solution from the
+//!   matrix-sign function of the Hamiltonian [[F, −G], [−Q, −Fᵀ]] (Newton iteration with
+//!   determinant scaling), refined by Newton–Kleinman steps (each a Lyapunov equation solved by
+//!   its Kronecker form), and checked: the residual is returned and the closed loop F − G P must
+//!   be Hurwitz.
+//! - **DRE** Ṗ + P F(t) + F(t)ᵀ P + Q − P G P = 0 is unstable forward in time, so it is integrated
+//!   backward (RK4) from a far horizon where F(t) has reached F0 and P = the ARE solution, and
+//!   tabulated; [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
+//!   equation itself at the nodes. [`DreTable::residual`] checks the table against the equation
+//!   with an independent fourth-order finite difference of the tabulated P.
+//!
+//! Matrices are small (n − 1 ≤ 8 for the chained systems here); the ARE uses nalgebra, the DRE
+//! table flat row-major arrays so that the simulation's lookups never allocate.
+
+use crate::sim::SimError;
+use nalgebra::DMatrix;
+
+/// The stabilising solution of an algebraic Riccati equation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AreSolution {
+    /// P = Pᵀ > 0.
+    pub p: DMatrix<f64>,
+    /// ‖Fᵀ P + P F + Q − P G P‖_F.
+    pub residual: f64,
+    /// Largest real part of the closed-loop eigenvalues of F − G P (negative).
+    pub closed_loop_abscissa: f64,
+}
+
+/// Solves Fᵀ P + P F + Q − P G P = 0 for the stabilising P, with G = B R⁻¹ Bᵀ given.
+///
+/// Errors when the Hamiltonian has eigenvalues on the imaginary axis (no stabilising solution:
+/// {F, B} not stabilisable or {Q^½, F} not detectable) or when the refined residual exceeds
+/// 1e-9 relative to ‖Q‖.
+pub fn solve_are(f: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<AreSolution, SimError> {
+    let m = f.nrows();
+    if f.ncols() != m || g.shape() != (m, m) || q.shape() != (m, m) || m == 0 {
+        return Err(SimError::NoSolution("Riccati equation: matrix dimensions disagree".into()));
+    }
+    // Hamiltonian and its matrix sign.
+    let mut z = DMatrix::<f64>::zeros(2 * m, 2 * m);
+    z.view_mut((0, 0), (m, m)).copy_from(f);
+    z.view_mut((0, m), (m, m)).copy_from(&(-g));
+    z.view_mut((m, 0), (m, m)).copy_from(&(-q));
+    z.view_mut((m, m), (m, m)).copy_from(&(-f.transpose()));
+    let mut converged = false;
+    for _ in 0..100 {
+        let lu = z.clone().lu();
+        let det = lu.determinant();
+        let Some(inv) = lu.try_inverse() else {
+            return Err(SimError::NoSolution(
+                "Riccati equation: the Hamiltonian has eigenvalues on the imaginary axis (no stabilising solution)"
+                    .into(),
+            ));
+        };
+        let c = det.abs().powf(1.0 / (2 * m) as f64);
+        let c = if c.is_finite() && c > 0.0 { c } else { 1.0 };
+        let next = (&z / c + inv * c) * 0.5;
+        let change = (&next - &z).norm() / next.norm().max(1e-300);
+        z = next;
+        if change < 1e-13 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged || !z.iter().all(|v| v.is_finite()) {
+        return Err(SimError::NoSolution("Riccati equation: the matrix-sign iteration did not converge".into()));
+    }
+    // (W + I)[I; P] = 0  =>  [W12; W22 + I] P = −[W11 + I; W21].
+    let mut lhs = DMatrix::<f64>::zeros(2 * m, m);
+    let mut rhs = DMatrix::<f64>::zeros(2 * m, m);
+    lhs.view_mut((0, 0), (m, m)).copy_from(&z.view((0, m), (m, m)));
+    lhs.view_mut((m, 0), (m, m)).copy_from(&(z.view((m, m), (m, m)) + DMatrix::identity(m, m)));
+    rhs.view_mut((0, 0), (m, m)).copy_from(&(-(z.view((0, 0), (m, m)) + DMatrix::identity(m, m))));
+    rhs.view_mut((m, 0), (m, m)).copy_from(&(-z.view((m, 0), (m, m))));
+    let normal = lhs.transpose() * &lhs;
+    let Some(p0) = normal.lu().solve(&(lhs.transpose() * rhs)) else {
+        return Err(SimError::NoSolution("Riccati equation: the stable subspace is not a graph (no solution)".into()));
+    };
+    let mut p = (&p0 + p0.transpose()) * 0.5;
+    // Newton–Kleinman refinement.
+    for _ in 0..6 {
+        let ac = f - g * &p;
+        let r = -(q + &p * g * &p);
+        let Some(next) = solve_lyapunov(&ac, &r) else { break };
+        let next = (&next + next.transpose()) * 0.5;
+        let change = (&next - &p).norm();
+        p = next;
+        if change < 1e-15 * p.norm().max(1.0) {
+            break;
+        }
+    }
+    let residual = are_residual(f, g, q, &p);
+    let closed_loop_abscissa = (f - g * &p).complex_eigenvalues().iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
+    if !(residual <= 1e-9 * q.norm().max(1.0)) || !(closed_loop_abscissa < 0.0) {
+        return Err(SimError::NoSolution(format!(
+            "Riccati equation: no stabilising solution (residual {residual:.2e}, closed-loop abscissa {closed_loop_abscissa:.2e})"
+        )));
+    }
+    Ok(AreSolution { p, residual, closed_loop_abscissa })
+}
+
+/// ‖Fᵀ P + P F + Q − P G P‖_F.
+pub fn are_residual(f: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f64>) -> f64 {
+    (f.transpose() * p + p * f + q - p * g * p).norm()
+}
+
+/// Solves Aᵀ X + X A = C by the Kronecker form (small m only).
+fn solve_lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = a.nrows();
+    let mut k = DMatrix::<f64>::zeros(m * m, m * m);
+    // vec(Aᵀ X + X A) with column-major vec: (I ⊗ Aᵀ + Aᵀ ⊗ I) vec X.
+    for i in 0..m {
+        for j in 0..m {
+            let row = i + j * m; // entry (i, j)
+            for l in 0..m {
+                // (Aᵀ X)_{ij} = Σ_l A_{li} X_{lj}
+                k[(row, l + j * m)] += a[(l, i)];
+                // (X A)_{ij} = Σ_l X_{il} A_{lj}
+                k[(row, i + l * m)] += a[(l, j)];
+            }
+        }
+    }
+    let rhs = DMatrix::from_column_slice(m * m, 1, c.as_slice());
+    let x = k.lu().solve(&rhs)?;
+    Some(DMatrix::from_column_slice(m, m, x.as_slice()))
+}
+
+/// A tabulated solution of the differential Riccati equation
+/// Ṗ + P (F0 + φ(t) A) + (F0 + φ(t) A)ᵀ P + Q − P G P = 0 on `[0, horizon]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DreTable {
+    m: usize,
+    h: f64,
+    /// P at the nodes t_j = j h, row-major m×m each.
+    p: Vec<f64>,
+    /// Ṗ at the nodes, from the equation.
+    dp: Vec<f64>,
+    /// ARE residual of the terminal value.
+    pub terminal_residual: f64,
+    /// The horizon the table was integrated back from.
+    pub horizon: f64,
+}
+
+/// The data of a DRE whose system matrix is F0 + φ(t) A.
+pub struct DreProblem<'a> {
+    /// Nominal matrix F0.
+    pub f0: &'a DMatrix<f64>,
+    /// Direction of the time-varying part.
+    pub a: &'a DMatrix<f64>,
+    /// G = B R⁻¹ Bᵀ.
+    pub g: &'a DMatrix<f64>,
+    /// Q.
+    pub q: &'a DMatrix<f64>,
+    /// The scalar time function φ(t).
+    pub phi: &'a dyn Fn(f64) -> f64,
+}
+
+impl DreProblem<'_> {
+    /// Ṗ = −(P F + Fᵀ P + Q − P G P) at time t, row-major, into `out`.
+    fn rhs(&self, t: f64, p: &[f64], out: &mut [f64]) {
+        let m = self.f0.nrows();
+        let phi = (self.phi)(t);
+        // F = F0 + φ A (row-major access through nalgebra's (i, j)).
+        for i in 0..m {
+            for j in 0..m {
+                let mut pf = 0.0;
+                let mut fp = 0.0;
+                let mut pgp = 0.0;
+                for l in 0..m {
+                    let f_lj = self.f0[(l, j)] + phi * self.a[(l, j)];
+                    let f_li = self.f0[(l, i)] + phi * self.a[(l, i)];
+                    pf += p[i * m + l] * f_lj;
+                    fp += f_li * p[l * m + j];
+                    let mut gp = 0.0;
+                    for r in 0..m {
+                        gp += self.g[(l, r)] * p[r * m + j];
+                    }
+                    pgp += p[i * m + l] * gp;
+                }
+                out[i * m + j] = -(pf + fp + self.q[(i, j)] - pgp);
+            }
+        }
+    }
+}
+
+impl DreTable {
+    /// Integrates the DRE backward from `horizon` (where P = `terminal`) to 0 with RK4 steps
+    /// of about `h`, tabulating P and Ṗ at every node.
+    pub fn solve(problem: &DreProblem<'_>, terminal: &DMatrix<f64>, horizon: f64, h: f64) -> Result<Self, SimError> {
+        let m = problem.f0.nrows();
+        if !(horizon > 0.0) || !(h > 0.0) {
+            return Err(SimError::invalid("riccati horizon", "positive horizon and step", format!("{horizon}, {h}")));
+        }
+        let nodes = (horizon / h).ceil() as usize;
+        let h = horizon / nodes as f64;
+        let mm = m * m;
+        let mut p = vec![0.0; (nodes + 1) * mm];
+        let mut dp = vec![0.0; (nodes + 1) * mm];
+        let mut cur: Vec<f64> = (0..mm).map(|k| terminal[(k / m, k % m)]).collect();
+        let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+            (vec![0.0; mm], vec![0.0; mm], vec![0.0; mm], vec![0.0; mm], vec![0.0; mm]);
+        p[nodes * mm..].copy_from_slice(&cur);
+        for j in (0..nodes).rev() {
+            let t = (j + 1) as f64 * h;
+            // Backward step: dt = −h.
+            problem.rhs(t, &cur, &mut k1);
+            for k in 0..mm {
+                tmp[k] = cur[k] - 0.5 * h * k1[k];
+            }
+            problem.rhs(t - 0.5 * h, &tmp, &mut k2);
+            for k in 0..mm {
+                tmp[k] = cur[k] - 0.5 * h * k2[k];
+            }
+            problem.rhs(t - 0.5 * h, &tmp, &mut k3);
+            for k in 0..mm {
+                tmp[k] = cur[k] - h * k3[k];
+            }
+            problem.rhs(t - h, &tmp, &mut k4);
+            for k in 0..mm {
+                cur[k] -= h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+            }
+            // Keep P symmetric against rounding.
+            for i in 0..m {
+                for l in 0..i {
+                    let s = 0.5 * (cur[i * m + l] + cur[l * m + i]);
+                    cur[i * m + l] = s;
+                    cur[l * m + i] = s;
+                }
+            }
+            if !cur.iter().all(|v| v.is_finite()) {
+                return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
+            }
+            p[j * mm..(j + 1) * mm].copy_from_slice(&cur);
+        }
+        for j in 0..=nodes {
+            let (pj, dpj) = (&p[j * mm..(j + 1) * mm], &mut dp[j * mm..(j + 1) * mm]);
+            problem.rhs(j as f64 * h, pj, dpj);
+        }
+        let terminal_residual = are_residual(problem.f0, problem.g, problem.q, terminal);
+        Ok(DreTable { m, h, p, dp, terminal_residual, horizon })
+    }
+
+    /// Dimension m of P.
+    pub fn dim(&self) -> usize {
+        self.m
+    }
+
+    /// Node spacing.
+    pub fn step(&self) -> f64 {
+        self.h
+    }
+
+    /// Entry (i, j) of P(t), cubic Hermite interpolation (t clamped to the table).
+    pub fn entry_at(&self, t: f64, i: usize, j: usize) -> f64 {
+        let (k, s) = self.locate(t);
+        let mm = self.m * self.m;
+        let e = i * self.m + j;
+        hermite(self.p[k * mm + e], self.dp[k * mm + e], self.p[(k + 1) * mm + e], self.dp[(k + 1) * mm + e], s, self.h)
+    }
+
+    /// Row `i` of P(t) into `out` (length m).
+    pub fn row_at(&self, t: f64, i: usize, out: &mut [f64]) {
+        let (k, s) = self.locate(t);
+        let mm = self.m * self.m;
+        let (a, b) = (k * mm + i * self.m, (k + 1) * mm + i * self.m);
+        for (j, o) in out.iter_mut().enumerate().take(self.m) {
+            *o = hermite(self.p[a + j], self.dp[a + j], self.p[b + j], self.dp[b + j], s, self.h);
+        }
+    }
+
+    /// The whole P(t) as a matrix.
+    pub fn p_at(&self, t: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(self.m, self.m, |i, j| self.entry_at(t, i, j))
+    }
+
+    fn locate(&self, t: f64) -> (usize, f64) {
+        let nodes = self.p.len() / (self.m * self.m) - 1;
+        let u = (t / self.h).clamp(0.0, nodes as f64);
+        let k = (u.floor() as usize).min(nodes - 1);
+        (k, u - k as f64)
+    }
+
+    /// Largest |Ṗ_fd − Ṗ_equation| over the interior nodes, where Ṗ_fd is the fourth-order
+    /// central difference of the tabulated P: how well the table satisfies (4.2.9).
+    pub fn residual(&self) -> f64 {
+        let mm = self.m * self.m;
+        let nodes = self.p.len() / mm - 1;
+        let mut worst: f64 = 0.0;
+        for j in 2..nodes.saturating_sub(1) {
+            for e in 0..mm {
+                let at = |k: usize| self.p[k * mm + e];
+                let fd = (at(j - 2) - 8.0 * at(j - 1) + 8.0 * at(j + 1) - at(j + 2)) / (12.0 * self.h);
+                worst = worst.max((fd - self.dp[j * mm + e]).abs());
+            }
+        }
+        worst
+    }
+}
+
+/// Cubic Hermite interpolation on [0, 1] scaled by step h.
+#[inline]
+fn hermite(p0: f64, d0: f64, p1: f64, d1: f64, s: f64, h: f64) -> f64 {
+    let s2 = s * s;
+    let s3 = s2 * s;
+    (2.0 * s3 - 3.0 * s2 + 1.0) * p0 + (s3 - 2.0 * s2 + s) * h * d0 + (-2.0 * s3 + 3.0 * s2) * p1 + (s3 - s2) * h * d1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn double_integrator() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let f = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let g = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]);
+        let q = DMatrix::identity(2, 2);
+        (f, g, q)
+    }
+
+    #[test]
+    fn are_of_the_double_integrator_matches_the_closed_form() {
+        // P = [[√3, 1], [1, √3]] for F = [[0,1],[0,0]], B = e2, Q = I, R = 1.
+        let (f, g, q) = double_integrator();
+        let s = solve_are(&f, &g, &q).unwrap();
+        let r3 = 3f64.sqrt();
+        let want = DMatrix::from_row_slice(2, 2, &[r3, 1.0, 1.0, r3]);
+        assert!((&s.p - want).norm() < 1e-12, "{}", s.p);
+        assert!(s.residual < 1e-12 && s.closed_loop_abscissa < 0.0);
+    }
+
+    #[test]
+    fn are_of_an_unstable_chain_is_stabilising_with_tiny_residual() {
+        // F0 of chapter 4 for n = 4, β = 0.5, c = 1, α = 1: diag(1, 0.5, 0) − 1·A.
+        let m = 3;
+        let mut f = DMatrix::<f64>::zeros(m, m);
+        for i in 0..m {
+            f[(i, i)] = 0.5 * (m - 1 - i) as f64;
+            if i + 1 < m {
+                f[(i, i + 1)] = -1.0;
+            }
+        }
+        let mut g = DMatrix::zeros(m, m);
+        g[(m - 1, m - 1)] = 1.0;
+        let s = solve_are(&f, &g, &DMatrix::identity(m, m)).unwrap();
+        assert!(s.residual < 1e-10, "{}", s.residual);
+        assert!(s.closed_loop_abscissa < 0.0);
+        assert!(s.p.symmetric_eigenvalues().iter().all(|&e| e > 0.0));
+    }
+
+    #[test]
+    fn are_without_a_stabilising_solution_is_an_error() {
+        // F = 1 with no input: unstabilisable.
+        let f = DMatrix::from_element(1, 1, 1.0);
+        let g = DMatrix::zeros(1, 1);
+        assert!(solve_are(&f, &g, &DMatrix::identity(1, 1)).is_err());
+    }
+
+    #[test]
+    fn dre_with_constant_system_stays_at_the_are_solution() {
+        let (f, g, q) = double_integrator();
+        let are = solve_are(&f, &g, &q).unwrap();
+        let zero = |_t: f64| 0.0;
+        let prob = DreProblem { f0: &f, a: &f, g: &g, q: &q, phi: &zero };
+        let table = DreTable::solve(&prob, &are.p, 10.0, 0.01).unwrap();
+        assert!((table.p_at(3.3) - &are.p).norm() < 1e-12);
+        assert!(table.residual() < 1e-10);
+    }
+
+    #[test]
+    fn dre_table_satisfies_the_equation_and_interpolates_accurately() {
+        let (f, g, q) = double_integrator();
+        let are = solve_are(&f, &g, &q).unwrap();
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let phi = |t: f64| (1.0 + 2.0 * t) * (-0.5 * t).exp();
+        let prob = DreProblem { f0: &f, a: &a, g: &g, q: &q, phi: &phi };
+        let table = DreTable::solve(&prob, &are.p, 80.0, 0.005).unwrap();
+        assert!(table.residual() < 1e-9, "residual {}", table.residual());
+        // A finer table agrees at off-node times (interpolation + integration error).
+        let fine = DreTable::solve(&prob, &are.p, 80.0, 0.00125).unwrap();
+        for &t in &[0.0, 0.1234, 1.005, 4.56789, 20.0] {
+            let d = (table.p_at(t) - fine.p_at(t)).norm();
+            assert!(d < 1e-9, "t = {t}: {d}");
+        }
+        // Time-varying: P(0) differs from the ARE solution.
+        assert!((table.p_at(0.0) - &are.p).norm() > 1e-2);
+    }
+}
