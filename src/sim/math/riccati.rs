@@ -10,7 +10,7 @@
 //!   backward (RK4) from a far horizon where F(t) has reached F0 and P = the ARE solution, and
 //!   tabulated; [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
 //!   equation itself at the nodes. [`DreTable::residual`] checks the table against the equation
-//!   with an independent fourth-order finite difference of the tabulated P.
+//!   with an independent sixth-order finite difference of the tabulated P.
 //!
 //! Matrices are small (n − 1 ≤ 8 for the chained systems here); the ARE uses nalgebra, the DRE
 //! table flat row-major arrays so that the simulation's lookups never allocate.
@@ -93,7 +93,8 @@ pub fn solve_are(f: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>) -> Result
         }
     }
     let residual = are_residual(f, g, q, &p);
-    let closed_loop_abscissa = (f - g * &p).complex_eigenvalues().iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
+    let closed_loop_abscissa =
+        (f - g * &p).complex_eigenvalues().iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
     if !(residual <= 1e-9 * q.norm().max(1.0)) || !(closed_loop_abscissa < 0.0) {
         return Err(SimError::NoSolution(format!(
             "Riccati equation: no stabilising solution (residual {residual:.2e}, closed-loop abscissa {closed_loop_abscissa:.2e})"
@@ -283,16 +284,18 @@ impl DreTable {
         (k, u - k as f64)
     }
 
-    /// Largest |Ṗ_fd − Ṗ_equation| over the interior nodes, where Ṗ_fd is the fourth-order
+    /// Largest |Ṗ_fd − Ṗ_equation| over the interior nodes, where Ṗ_fd is the sixth-order
     /// central difference of the tabulated P: how well the table satisfies (4.2.9).
     pub fn residual(&self) -> f64 {
         let mm = self.m * self.m;
         let nodes = self.p.len() / mm - 1;
         let mut worst: f64 = 0.0;
-        for j in 2..nodes.saturating_sub(1) {
+        for j in 3..nodes.saturating_sub(2) {
             for e in 0..mm {
                 let at = |k: usize| self.p[k * mm + e];
-                let fd = (at(j - 2) - 8.0 * at(j - 1) + 8.0 * at(j + 1) - at(j + 2)) / (12.0 * self.h);
+                let fd = (-at(j - 3) + 9.0 * at(j - 2) - 45.0 * at(j - 1) + 45.0 * at(j + 1) - 9.0 * at(j + 2)
+                    + at(j + 3))
+                    / (60.0 * self.h);
                 worst = worst.max((fd - self.dp[j * mm + e]).abs());
             }
         }

@@ -1,1 +1,540 @@
-//! (being written)
+//! Chapter 4: the smooth, time-varying, aperiodic pure-feedback stabiliser of the chained
+//! system (4.1.1), any order n ≥ 3.
+//!
+//! - u1 = −α x1 + g(z, t) e^{−βt} (4.2.1), α > β > 0, with a memory function g of section 4.4:
+//!   `"integral"` is (4.4.1), g = t I / (1 + t I) with I = ∫₀ᵗ ‖z‖ dτ carried as a state of the
+//!   simulation; `"min"` and `"max"` use the running minimum / maximum of ‖z‖ (the text lists
+//!   min and max of l(‖z‖) as memory functions without giving one; see [`Memory`]).
+//! - The global state scaling (4.2.2) ξ_i = z_i e^{(n−1−i)βt}, with its ‖z(t0)‖ = 0 branch (ξ ≡ 0,
+//!   g ≡ 0, u2 ≡ 0, u1 = −α x1), and the transformed pair F(z, t) of (4.2.5).
+//! - u2 = −R2⁻¹ Bᵀ P ξ in three variants ([`U2Variant`]): `"are"` is u2′ of (4.2.15) with P from
+//!   the ARE of F0; `"dre"` and `"dre_printed"` are u2 of (4.2.8) with P̂(t) from the DRE (4.2.9)
+//!   for F̂(t) = F0 + φ(t) A.
+//!
+//! **The two F̂ (reading of (4.2.10)).** The text approximates g − c ≈ (g̲ − c) e^{−(α−β)(t−t0)}
+//! and substitutes it into (4.2.11). Doing so:
+//! ∫_{t0}^{t} e^{−(α−β)(t−τ)} (g̲ − c) e^{−(α−β)(τ−t0)} dτ = (g̲ − c)(t − t0) e^{−(α−β)(t−t0)}, so
+//! F_t ≈ [(g̲ − c) − γ − α (g̲ − c)(t − t0)] e^{−(α−β)(t−t0)} A.
+//! Deriving (4.2.11) from (4.2.6)–(4.2.7) gives γ = α [x1(t0) e^{βt0} − c/(α−β)] (the text prints
+//! cβ/(α−β), a typo: with it the constant term would not match (4.2.10) unless β = 1). Hence
+//! - derived (`"dre"`): φ(t) = [g̲ + βc/(α−β) − α x1(t0) e^{βt0} − α (g̲ − c)(t − t0)] e^{−(α−β)(t−t0)},
+//! - printed (`"dre_printed"`, (4.2.10) as printed): φ(t) = [g̲ + βc/(α−β) + α (g̲ − c)(t − t0)] e^{−(α−β)(t−t0)}.
+//!
+//! They agree in the constant term when x1(t0) = 0 and differ in the sign of the (t − t0) term.
+//! Only the derived one makes ‖F_t − F̂_t‖ smaller than ‖F_t‖ (Fig. 4.1e) — tested below.
+//! Here t0 = 0, c = 1 and g̲ = g(t0) = 0 for all three memory functions.
+
+use crate::sim::math::riccati::{solve_are, AreSolution, DreProblem, DreTable};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::SimError;
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use super::{ChainedLaw, Coords};
+
+/// Upper bound c of the memory function (section 4.2.1); (4.4.1) has c = 1.
+pub const C_UPPER: f64 = 1.0;
+/// Lower bound g̲ = g(t0) of the memory functions used here.
+pub const G_LOWER: f64 = 0.0;
+/// Largest order n supported (the scaling e^{(n−2)βt} grows fast; the matrices stay small).
+pub const MAX_ORDER: usize = 9;
+/// Node spacing of the DRE table (s).
+pub const DRE_TABLE_STEP: f64 = 0.002;
+
+/// The u2 variants, as scene files spell them.
+pub const U2_VARIANTS: [&str; 3] = ["are", "dre", "dre_printed"];
+/// The memory functions, as scene files spell them.
+pub const MEMORIES: [&str; 3] = ["integral", "min", "max"];
+
+/// Which u2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum U2Variant {
+    /// u2′ (4.2.15): P from the ARE of F0.
+    Are,
+    /// u2 (4.2.8) with F̂ derived from (4.2.11) (see the module doc).
+    Dre,
+    /// u2 (4.2.8) with F̂ exactly as (4.2.10) prints it.
+    DrePrinted,
+}
+
+impl U2Variant {
+    /// Parses the scene spelling.
+    pub fn parse(s: &str) -> Result<Self, SimError> {
+        match s {
+            "are" => Ok(U2Variant::Are),
+            "dre" => Ok(U2Variant::Dre),
+            "dre_printed" => Ok(U2Variant::DrePrinted),
+            other => Err(SimError::invalid(
+                "controller.u2",
+                "one of \"are\", \"dre\", \"dre_printed\"",
+                format!("\"{other}\""),
+            )),
+        }
+    }
+
+    /// Legend text with the equation number.
+    pub fn label(self) -> &'static str {
+        match self {
+            U2Variant::Are => "u2′ (4.2.15), ARE",
+            U2Variant::Dre => "u2 (4.2.8), DRE, F̂ derived",
+            U2Variant::DrePrinted => "u2 (4.2.8), DRE, F̂ as printed (4.2.10)",
+        }
+    }
+}
+
+/// Which memory function g (section 4.4). All have g(t0) = 0, g → c = 1 when z(t0) ≠ 0, and
+/// g ≡ 0 when z(t0) = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Memory {
+    /// (4.4.1): g = t I / (1 + t I), I = ∫ ‖z‖ dτ.
+    Integral,
+    /// g = c tanh(t · min_{η ≤ t} (‖z(η)‖ + ‖z(t0)‖)): the minimum is at least ‖z(t0)‖, so
+    /// c − g ≤ 2c e^{−2t‖z(t0)‖} is L². (Forms that need z to shrink before g can grow, e.g.
+    /// c (1 − min ‖z‖/‖z(t0)‖), are circular and diverge for n ≥ 4: not used.)
+    Min,
+    /// g = c tanh(t · max_{η ≤ t} ‖z(η)‖): c − g ≤ 2c e^{−2t‖z(t0)‖} is L².
+    Max,
+}
+
+impl Memory {
+    /// Parses the scene spelling.
+    pub fn parse(s: &str) -> Result<Self, SimError> {
+        match s {
+            "integral" => Ok(Memory::Integral),
+            "min" => Ok(Memory::Min),
+            "max" => Ok(Memory::Max),
+            other => Err(SimError::invalid(
+                "controller.memory",
+                "one of \"integral\", \"min\", \"max\"",
+                format!("\"{other}\""),
+            )),
+        }
+    }
+}
+
+/// The chapter-4 controller's parameters (`[controller]` of a chapter-4 scene).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SmoothParams {
+    /// α of (4.2.1) (1/s), α > β.
+    pub alpha: f64,
+    /// β of (4.2.1) and of the scaling (4.2.2) (1/s), 0 < β < α.
+    pub beta: f64,
+    /// Diagonal of Q2 (n − 1 entries), or one entry for q·I.
+    pub q2: Vec<f64>,
+    /// R2 > 0.
+    pub r2: f64,
+    /// `"are"`, `"dre"` or `"dre_printed"`.
+    pub u2: String,
+    /// `"integral"` (4.4.1), `"min"` or `"max"`.
+    pub memory: String,
+}
+
+impl Default for SmoothParams {
+    /// The text's simulation (section 4.5): α = 1, β = 0.5, Q2 = I, R2 = 1, g of (4.4.1).
+    fn default() -> Self {
+        SmoothParams { alpha: 1.0, beta: 0.5, q2: vec![1.0], r2: 1.0, u2: "dre".into(), memory: "integral".into() }
+    }
+}
+
+impl Tunable for SmoothParams {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(
+            ParamMeta::positive("alpha", "1/s", 0.0, 20.0, "α of u1 = −α x1 + g e^{−βt} (4.2.1); α > β").labelled("α"),
+            &mut self.alpha,
+        );
+        v.real(
+            ParamMeta::positive("beta", "1/s", 0.0, 10.0, "β: decay of g e^{−βt} and rate of the scaling (4.2.2)")
+                .labelled("β"),
+            &mut self.beta,
+        );
+        let single = self.q2.len() == 1;
+        for (i, q) in self.q2.iter_mut().enumerate() {
+            let name = format!("q2.{i}");
+            let label = if single { "Q2 (× I)".to_string() } else { format!("Q2[{i},{i}]") };
+            v.real(
+                ParamMeta::positive(&name, "", 0.0, 1e4, "state weight of the Riccati equations").labelled(&label),
+                q,
+            );
+        }
+        v.real(ParamMeta::positive("r2", "", 0.0, 1e4, "input weight R2 of u2").labelled("R2"), &mut self.r2);
+        v.choice(
+            ParamMeta::new("u2", "", 0.0, 0.0, "u2′ of (4.2.15) (ARE) or u2 of (4.2.8) (DRE)"),
+            &U2_VARIANTS,
+            &mut self.u2,
+        );
+        v.choice(
+            ParamMeta::new("memory", "", 0.0, 0.0, "memory function g of section 4.4"),
+            &MEMORIES,
+            &mut self.memory,
+        );
+    }
+}
+
+/// The chapter-4 law, ready to simulate with [`super::simulate_law`] (state: x in (4.1.1) order;
+/// one internal state, I = ∫ ‖z‖ dτ).
+#[derive(Debug, Clone)]
+pub struct SmoothLaw {
+    /// The parameters it was built from.
+    pub params: SmoothParams,
+    variant: U2Variant,
+    memory: Memory,
+    m: usize,
+    q: DMatrix<f64>,
+    f0: DMatrix<f64>,
+    are: Option<AreSolution>,
+    dre: Option<DreTable>,
+    /// Last row of P (ARE) divided by R2.
+    k_are: Vec<f64>,
+    z0_norm: f64,
+    x1_0: f64,
+    running: f64,
+}
+
+/// The time function φ of F̂(t) = F0 + φ(t) A, for variant `v` (0 for the ARE).
+pub fn phi(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64) -> f64 {
+    let (c, gl) = (C_UPPER, G_LOWER);
+    let decay = (-(alpha - beta) * t).exp();
+    match v {
+        U2Variant::Are => 0.0,
+        // Derived from (4.2.11) with the corrected γ (module doc).
+        U2Variant::Dre => (gl + beta * c / (alpha - beta) - alpha * x1_0 - alpha * (gl - c) * t) * decay,
+        // (4.2.10) as printed.
+        U2Variant::DrePrinted => (gl + beta * c / (alpha - beta) + alpha * (gl - c) * t) * decay,
+    }
+}
+
+impl SmoothLaw {
+    /// Validates the parameters (α > β > 0, Q2 length, choices) for order `n`.
+    pub fn new(params: SmoothParams) -> Result<Self, SimError> {
+        let variant = U2Variant::parse(&params.u2)?;
+        let memory = Memory::parse(&params.memory)?;
+        if !(params.alpha > params.beta && params.beta > 0.0) {
+            return Err(SimError::invalid(
+                "controller.beta",
+                &format!("0 < beta < alpha = {} ((4.2.1) needs α > β > 0)", params.alpha),
+                params.beta,
+            ));
+        }
+        if !(params.r2 > 0.0 && params.r2.is_finite()) {
+            return Err(SimError::invalid("controller.r2", "a positive number", params.r2));
+        }
+        Ok(SmoothLaw {
+            params,
+            variant,
+            memory,
+            m: 0,
+            q: DMatrix::zeros(0, 0),
+            f0: DMatrix::zeros(0, 0),
+            are: None,
+            dre: None,
+            k_are: Vec::new(),
+            z0_norm: 0.0,
+            x1_0: 0.0,
+            running: 0.0,
+        })
+    }
+
+    /// The u2 variant.
+    pub fn variant(&self) -> U2Variant {
+        self.variant
+    }
+
+    /// The ARE solution of {F0, B} (after `start`).
+    pub fn are(&self) -> Option<&AreSolution> {
+        self.are.as_ref()
+    }
+
+    /// The DRE table (after `start`, DRE variants only).
+    pub fn dre(&self) -> Option<&DreTable> {
+        self.dre.as_ref()
+    }
+
+    /// True when z(t0) = 0 (the (4.2.2) branch where ξ ≡ 0).
+    pub fn z0_is_zero(&self) -> bool {
+        self.z0_norm == 0.0
+    }
+
+    /// The memory function g at time t from I = ∫‖z‖, the current ‖z‖ and the running
+    /// min / max `running` of ‖z‖ at past step ends.
+    pub fn g(&self, t: f64, integral: f64, nz: f64) -> f64 {
+        if self.z0_norm == 0.0 {
+            return 0.0;
+        }
+        match self.memory {
+            Memory::Integral => {
+                let ti = t * integral;
+                C_UPPER * ti / (1.0 + ti)
+            }
+            Memory::Min => C_UPPER * (t * self.running.min(nz + self.z0_norm)).tanh(),
+            Memory::Max => C_UPPER * (t * self.running.max(nz)).tanh(),
+        }
+    }
+
+    /// φ(t) of this law's F̂ (0 for the ARE variant).
+    pub fn phi(&self, t: f64) -> f64 {
+        phi(self.variant, self.params.alpha, self.params.beta, self.x1_0, t)
+    }
+
+    /// The coefficient of A in F_t(z, t) (4.2.7): g − α x1 e^{βt} + cβ/(α − β).
+    pub fn f_t(&self, t: f64, x1: f64, g: f64) -> f64 {
+        let (a, b) = (self.params.alpha, self.params.beta);
+        g - a * x1 * (b * t).exp() + C_UPPER * b / (a - b)
+    }
+
+    /// P̂(t) (the DRE table, or the constant ARE solution).
+    pub fn p_hat(&self, t: f64) -> DMatrix<f64> {
+        match (&self.dre, &self.are) {
+            (Some(d), _) => d.p_at(t),
+            (None, Some(a)) => a.p.clone(),
+            _ => DMatrix::zeros(self.m, self.m),
+        }
+    }
+
+    /// The scaled state ξ of (4.2.2) at time t from z.
+    pub fn xi(&self, t: f64, z: &[f64], out: &mut [f64]) {
+        let e = (self.params.beta * t).exp();
+        let m = z.len();
+        let mut s = 1.0;
+        for i in (0..m).rev() {
+            out[i] = if self.z0_norm == 0.0 { 0.0 } else { z[i] * s };
+            s *= e;
+        }
+    }
+
+    /// Q2 (after `start`).
+    pub fn q2(&self) -> &DMatrix<f64> {
+        &self.q
+    }
+}
+
+impl ChainedLaw for SmoothLaw {
+    fn id(&self) -> &'static str {
+        "smooth"
+    }
+    fn label(&self) -> String {
+        format!("proposed (4.2.1) + {}", self.variant.label())
+    }
+    fn coords(&self) -> Coords {
+        Coords::Reordered
+    }
+    fn pure_feedback(&self) -> bool {
+        true
+    }
+    fn internal_states(&self) -> usize {
+        1
+    }
+    fn internal_names(&self) -> Vec<String> {
+        vec!["I".into()]
+    }
+
+    fn start(&mut self, x0: &[f64], horizon: f64, internal0: &mut [f64]) -> Result<(), SimError> {
+        let n = x0.len();
+        if !(3..=MAX_ORDER).contains(&n) {
+            return Err(SimError::invalid(
+                "initial_state",
+                &format!("between 3 and {MAX_ORDER} entries (the order n)"),
+                n,
+            ));
+        }
+        let m = n - 1;
+        let p = &self.params;
+        let q2 = match p.q2.len() {
+            1 => vec![p.q2[0]; m],
+            l if l == m => p.q2.clone(),
+            l => {
+                return Err(SimError::invalid(
+                    "controller.q2",
+                    &format!("one entry (q·I) or n − 1 = {m} diagonal entries"),
+                    format!("{l} entries"),
+                ))
+            }
+        };
+        if let Some((i, q)) = q2.iter().enumerate().find(|(_, q)| !(**q > 0.0 && q.is_finite())) {
+            return Err(SimError::invalid(&format!("controller.q2.{i}"), "a positive number (Q2 > 0)", q));
+        }
+        self.m = m;
+        self.q = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(q2));
+        // F0 = diag{β(n−2), …, β, 0} − cβ/(α−β) A (proof of Theorem 2).
+        let mut f0 = DMatrix::zeros(m, m);
+        let mut a = DMatrix::zeros(m, m);
+        for i in 0..m {
+            f0[(i, i)] = p.beta * (m - 1 - i) as f64;
+            if i + 1 < m {
+                a[(i, i + 1)] = 1.0;
+                f0[(i, i + 1)] = -C_UPPER * p.beta / (p.alpha - p.beta);
+            }
+        }
+        let mut g = DMatrix::zeros(m, m);
+        g[(m - 1, m - 1)] = 1.0 / p.r2;
+        let are = solve_are(&f0, &g, &self.q)?;
+        self.k_are = (0..m).map(|j| are.p[(m - 1, j)] / p.r2).collect();
+        self.x1_0 = x0[0];
+        self.z0_norm = x0[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.running = match self.memory {
+            Memory::Min => 2.0 * self.z0_norm,
+            _ => self.z0_norm,
+        };
+        self.dre = if self.variant == U2Variant::Are {
+            None
+        } else {
+            let (variant, alpha, beta, x1_0) = (self.variant, p.alpha, p.beta, self.x1_0);
+            let phi_fn = move |t: f64| phi(variant, alpha, beta, x1_0, t);
+            // Integrate back from where φ has vanished (below 1e-11), at least 20 s past the run.
+            let mut t_flat = 0.0;
+            while t_flat < 5000.0 && (0..5).any(|k| phi_fn(t_flat + k as f64).abs() > 1e-11) {
+                t_flat += 1.0;
+            }
+            let t_h = horizon.max(t_flat) + 20.0;
+            let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn };
+            Some(DreTable::solve(&prob, &are.p, t_h, DRE_TABLE_STEP)?)
+        };
+        self.f0 = f0;
+        self.are = Some(are);
+        internal0[0] = 0.0;
+        Ok(())
+    }
+
+    #[inline]
+    fn control(&self, t: f64, _t_seg: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2] {
+        let z = &x[1..];
+        let nz = z.iter().map(|v| v * v).sum::<f64>().sqrt();
+        dinternal[0] = nz;
+        let (alpha, beta) = (self.params.alpha, self.params.beta);
+        if self.z0_norm == 0.0 {
+            return [-alpha * x[0], 0.0];
+        }
+        let g = self.g(t, internal[0], nz);
+        let e = (beta * t).exp();
+        let u1 = -alpha * x[0] + g / e;
+        let m = self.m;
+        let mut row = [0.0; MAX_ORDER];
+        match &self.dre {
+            Some(d) => {
+                d.row_at(t, m - 1, &mut row[..m]);
+                for r in row.iter_mut().take(m) {
+                    *r /= self.params.r2;
+                }
+            }
+            None => row[..m].copy_from_slice(&self.k_are),
+        }
+        // u2 = −R2⁻¹ Bᵀ P ξ with ξ_i = z_i e^{(n−1−i)βt} (4.2.2), built from the last entry up.
+        let mut s = 1.0;
+        let mut u2 = 0.0;
+        for i in (0..m).rev() {
+            u2 -= row[i] * z[i] * s;
+            s *= e;
+        }
+        [u1, u2]
+    }
+
+    fn after_step(&mut self, _t: f64, x: &[f64], _internal: &[f64]) {
+        let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.running = match self.memory {
+            Memory::Min => self.running.min(nz + self.z0_norm),
+            Memory::Max => self.running.max(nz),
+            Memory::Integral => self.running,
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::control::chained::simulate_law;
+
+    fn law(u2: &str) -> SmoothLaw {
+        SmoothLaw::new(SmoothParams { u2: u2.into(), ..SmoothParams::default() }).unwrap()
+    }
+
+    fn norm_at(run: &crate::sim::control::chained::LawRun, t: f64) -> f64 {
+        let k = run.t.iter().position(|&s| s >= t - 1e-9).unwrap();
+        run.x[k].iter().map(|v| v * v).sum::<f64>().sqrt()
+    }
+
+    #[test]
+    fn are_variant_reproduces_the_reference_norms() {
+        // Independent implementation (issue 3): ‖x‖ = 0.198, 0.0946, 0.0030, 8.85e-5 at 5, 10, 15, 20 s.
+        let mut l = law("are");
+        let run = simulate_law(&mut l, &[0.0, 0.0, 1.0], 1e-3, 20.0).unwrap();
+        let want = [(5.0, 0.198), (10.0, 0.0946), (15.0, 0.0030), (20.0, 8.85e-5)];
+        for (t, w) in want {
+            let got = norm_at(&run, t);
+            assert!((got - w).abs() / w < 0.02, "t = {t}: ‖x‖ = {got}, reference {w}");
+        }
+        let are = l.are().unwrap();
+        assert!(are.residual <= 1e-9);
+    }
+
+    #[test]
+    fn dre_tables_satisfy_the_riccati_equation() {
+        for v in ["dre", "dre_printed"] {
+            let mut l = law(v);
+            let mut i0 = [0.0];
+            l.start(&[0.0, 0.0, 1.0], 20.0, &mut i0).unwrap();
+            let d = l.dre().unwrap();
+            assert!(d.residual() <= 1e-9, "{v}: {}", d.residual());
+            assert!(d.terminal_residual <= 1e-9);
+        }
+    }
+
+    #[test]
+    fn derived_f_hat_is_closer_to_f_t_than_zero_and_than_the_printed_one() {
+        // Fig. 4.1e: ‖F_t − F̂_t‖ with the derived F̂ is smaller than ‖F_t‖ (u2′); the printed
+        // F̂ is not.
+        let mut energy = std::collections::BTreeMap::new();
+        for v in ["are", "dre", "dre_printed"] {
+            let mut l = law(v);
+            let run = simulate_law(&mut l, &[0.0, 0.0, 1.0], 1e-3, 20.0).unwrap();
+            let mut e = 0.0;
+            for k in 0..run.t.len() {
+                let nz = run.x[k][1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+                let g = l.g(run.t[k], run.internal[k][0], nz);
+                let d = l.f_t(run.t[k], run.x[k][0], g) - l.phi(run.t[k]);
+                e += d * d * 1e-3;
+            }
+            energy.insert(v, e);
+        }
+        assert!(energy["dre"] < 0.5 * energy["are"], "{energy:?}");
+        assert!(energy["dre_printed"] > energy["dre"], "{energy:?}");
+    }
+
+    #[test]
+    fn zero_z_branch_reduces_to_negative_feedback() {
+        let mut l = law("dre");
+        let run = simulate_law(&mut l, &[2.0, 0.0, 0.0], 1e-3, 5.0).unwrap();
+        let last = run.x.last().unwrap();
+        assert!((last[0] - 2.0 * (-5.0f64).exp()).abs() < 1e-9);
+        assert!(last[1] == 0.0 && last[2] == 0.0);
+        assert!(run.u2.iter().all(|&u| u == 0.0));
+    }
+
+    #[test]
+    fn every_memory_and_variant_stabilises_orders_three_to_five() {
+        for n in 3..=5 {
+            for mem in MEMORIES {
+                for v in U2_VARIANTS {
+                    let mut l = SmoothLaw::new(SmoothParams { u2: v.into(), memory: mem.into(), ..Default::default() })
+                        .unwrap();
+                    let mut x0 = vec![0.0; n];
+                    x0[n - 1] = 1.0;
+                    x0[1] = -0.5;
+                    let run = simulate_law(&mut l, &x0, 5e-3, 40.0).unwrap();
+                    let end = norm_at(&run, 40.0);
+                    assert!(end < 1e-6, "n = {n}, {mem}, {v}: ‖x(40)‖ = {end:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        assert!(SmoothLaw::new(SmoothParams { beta: 1.0, ..Default::default() }).is_err());
+        assert!(SmoothLaw::new(SmoothParams { u2: "lqr".into(), ..Default::default() }).is_err());
+        let mut l = SmoothLaw::new(SmoothParams { q2: vec![1.0, 2.0, 3.0], ..Default::default() }).unwrap();
+        let e = l.start(&[0.0, 0.0, 1.0], 10.0, &mut [0.0]).unwrap_err().to_string();
+        assert!(e.contains("controller.q2"), "{e}");
+        let mut l = law("are");
+        assert!(l.start(&[0.0, 1.0], 10.0, &mut [0.0]).is_err());
+    }
+}
