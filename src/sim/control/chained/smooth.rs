@@ -438,6 +438,140 @@ impl ChainedLaw for SmoothLaw {
     }
 }
 
+/// What chapter 4 derives from a run of [`SmoothLaw`]: the memory function, the model
+/// difference of Fig. 4.1e and the inverse-optimal cost of Theorem 4, per sample.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SmoothAnalysis {
+    /// g(z, t) per sample.
+    pub g: Vec<f64>,
+    /// ‖F_t(z, t) − F̂_t(t)‖ per sample (‖A‖₂ = 1, so the modulus of the difference of the
+    /// coefficients of A in (4.2.7) and (4.2.10)); ‖F_t‖ for the ARE variant.
+    pub model_difference: Vec<f64>,
+    /// The constant k of Theorem 4, from its lower bound over the run (times 1 + 1e-9).
+    pub k: f64,
+    /// Cost-to-go J1(t) = ∫_t^T {[x1 y] Q1 [x1 y]ᵀ + u1²} dτ per sample (trapezoid, y = e^{−βτ}).
+    pub j1: Vec<f64>,
+    /// Cost-to-go J2(t) = ∫_t^T [ξᵀ Q̂2 ξ + R2 u2²] dτ per sample, Q̂2 = Q2 − N (4.2.14).
+    pub j2: Vec<f64>,
+    /// V1′(x1, y) = α x1² − 2 g x1 y + k y² at the first and last samples.
+    pub v1: (f64, f64),
+    /// V2(ξ) = ξᵀ P̂ ξ at the first and last samples.
+    pub v2: (f64, f64),
+}
+
+impl SmoothAnalysis {
+    /// J = J1 + J2 over the whole run.
+    pub fn cost(&self) -> f64 {
+        self.j1.first().copied().unwrap_or(0.0) + self.j2.first().copied().unwrap_or(0.0)
+    }
+
+    /// Theorem 4 along the run: J(0) should equal V1′(0) + V2(0) − V1′(T) − V2(T); the relative
+    /// gap measures how exact the run and the quadrature are.
+    pub fn optimality_gap(&self) -> f64 {
+        let want = self.v1.0 + self.v2.0 - self.v1.1 - self.v2.1;
+        (self.cost() - want).abs() / want.abs().max(1e-300)
+    }
+}
+
+/// Computes g, the model difference and the inverse-optimal cost of Theorem 4 for a run of `law`.
+pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
+    let len = run.t.len();
+    let (alpha, beta, r2) = (law.params.alpha, law.params.beta, law.params.r2);
+    let mut g = Vec::with_capacity(len);
+    let mut diff = Vec::with_capacity(len);
+    let mut delta = Vec::with_capacity(len);
+    // The running min/max of the memory at each sample is recomputed here from the samples.
+    let mut replay = law.clone();
+    replay.running = match law.memory {
+        Memory::Min => 2.0 * law.z0_norm,
+        _ => law.z0_norm,
+    };
+    for k in 0..len {
+        let (t, x) = (run.t[k], &run.x[k]);
+        let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let gk = replay.g(t, run.internal[k].first().copied().unwrap_or(0.0), nz);
+        if k > 0 {
+            // `after_step` ran before the sample was recorded in the simulation.
+        }
+        replay.after_step(t, x, &[]);
+        let d = if law.z0_norm == 0.0 { 0.0 } else { law.f_t(t, x[0], gk) - law.phi(t) };
+        g.push(gk);
+        diff.push(d.abs());
+        delta.push(d);
+    }
+    if len < 2 || law.z0_norm == 0.0 {
+        return SmoothAnalysis { g, model_difference: diff, ..Default::default() };
+    }
+    // ġ by central differences (one-sided at the ends).
+    let gdot: Vec<f64> = (0..len)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(len - 1));
+            (g[b] - g[a]) / (run.t[b] - run.t[a])
+        })
+        .collect();
+    // k of Theorem 4: above c²/α and the two expressions in ġ, g over the whole run.
+    let mut kb = C_UPPER * C_UPPER / alpha;
+    for i in 0..len {
+        let (gg, gd) = (g[i], gdot[i]);
+        let b2 = (gd * gd + gg * gg * beta * (4.0 * alpha + beta) - 2.0 * gg * gd * (beta + 2.0 * alpha))
+            / (4.0 * alpha * alpha * beta);
+        let b3 = (gd * gd + gg * gg * beta * (2.0 * alpha + beta) - 2.0 * gg * gd * (beta + alpha))
+            / (2.0 * alpha * alpha * beta);
+        kb = kb.max(b2).max(b3);
+    }
+    let kk = kb * (1.0 + 1e-9);
+    let m = run.x[0].len() - 1;
+    let mut xi = vec![0.0; m];
+    let mut i1 = Vec::with_capacity(len);
+    let mut i2 = Vec::with_capacity(len);
+    let mut v2 = (0.0, 0.0);
+    for k in 0..len {
+        let (t, x) = (run.t[k], &run.x[k]);
+        let y = (-beta * t).exp();
+        let (x1, gg, gd) = (x[0], g[k], gdot[k]);
+        // Q1(t) of Theorem 4.
+        let q12 = gd - (alpha + beta) * gg;
+        let q22 = 2.0 * kk * beta + gg * gg;
+        let u1 = run.u1[k];
+        i1.push(alpha * alpha * x1 * x1 + 2.0 * q12 * x1 * y + q22 * y * y + u1 * u1);
+        law.xi(t, &x[1..], &mut xi);
+        let p = law.p_hat(t);
+        // ξᵀ Q̂2 ξ = ξᵀ Q2 ξ − 2 δ ξᵀ P̂ A ξ, (A ξ)_i = ξ_{i+1}.
+        let mut xqx = 0.0;
+        let mut xpax = 0.0;
+        let mut xpx = 0.0;
+        for i in 0..m {
+            for j in 0..m {
+                xqx += xi[i] * law.q[(i, j)] * xi[j];
+                xpx += xi[i] * p[(i, j)] * xi[j];
+                if j + 1 < m {
+                    xpax += xi[i] * p[(i, j)] * xi[j + 1];
+                }
+            }
+        }
+        i2.push(xqx - 2.0 * delta[k] * xpax + r2 * run.u2[k] * run.u2[k]);
+        if k == 0 {
+            v2.0 = xpx;
+        }
+        if k == len - 1 {
+            v2.1 = xpx;
+        }
+    }
+    let to_go = |f: &[f64]| {
+        let mut out = vec![0.0; len];
+        for k in (0..len - 1).rev() {
+            out[k] = out[k + 1] + 0.5 * (f[k] + f[k + 1]) * (run.t[k + 1] - run.t[k]);
+        }
+        out
+    };
+    let v1 = |k: usize| {
+        let y = (-beta * run.t[k]).exp();
+        let x1 = run.x[k][0];
+        alpha * x1 * x1 - 2.0 * g[k] * x1 * y + kk * y * y
+    };
+    SmoothAnalysis { j1: to_go(&i1), j2: to_go(&i2), v1: (v1(0), v1(len - 1)), v2, k: kk, g, model_difference: diff }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -497,6 +631,19 @@ mod tests {
         }
         assert!(energy["dre"] < 0.5 * energy["are"], "{energy:?}");
         assert!(energy["dre_printed"] > energy["dre"], "{energy:?}");
+    }
+
+    #[test]
+    fn inverse_optimal_cost_equals_the_value_functions() {
+        // Theorem 4: J1 = V1′(t0) and J2 = V2(t0) along the closed loop (minus what is left at T).
+        for v in U2_VARIANTS {
+            let mut l = law(v);
+            let run = simulate_law(&mut l, &[0.3, -0.2, 1.0], 1e-3, 30.0).unwrap();
+            let a = analyse(&l, &run);
+            assert!(a.k > 1.0);
+            assert!(a.optimality_gap() < 1e-4, "{v}: J = {}, V = {:?} {:?}", a.cost(), a.v1, a.v2);
+            assert!(a.j1.windows(2).all(|w| w[0] >= w[1] - 1e-12), "{v}: J1 decreasing");
+        }
     }
 
     #[test]
