@@ -1,1 +1,387 @@
-//! (being written)
+//! Pomet's time-varying control (4.5.1) and the ρ-exponential homogeneous stabiliser (4.5.2).
+//!
+//! Both are written for n = 3 on the system printed above (4.5.1): `x1' = u1, x2' = u2,
+//! x3' = x2 u1` (the chained form (1.3.1), [`Coords::Chained`]).
+//!
+//! **Pomet (4.5.1)**: `u1 = −x1 + x3 cos t`, `u2 = −x2 + x3² sin t`, with the Lyapunov function
+//! printed after (4.5.1) ([`pomet_v`]):
+//!
+//! ```text
+//! V(t, x) = (x1 − x3 (cos t + sin t)/2)² + (x2 − x3² (sin t − cos t)/2)² + x3².
+//! ```
+//!
+//! **ρ-exponential (4.5.2)**: `u1 = −x1 + λ x3 cos t`, `u2 = −x2 + λ³ x3² sin t`, with λ > 0 from
+//! (4.5.3) `V(t, Δ_λ x) = C`, `Δ_λ x = (λ x1, λ x2, λ² x3)`. λ = 1/ρ(x) for the homogeneous
+//! "norm" ρ of the dilation, and the closed loop is homogeneous of degree 0: `u(Δ_μ x) = μ u(x)`.
+//!
+//! *Solving (4.5.3).* `g(λ) = V(t, Δ_λ x)` is a polynomial in λ with powers 2..8,
+//! `g(0) = 0 < C`, and `g(λ) ≥ λ⁴ x3²` (its last square), so `g(λ_hi) ≥ C` at
+//! `λ_hi = (C/x3²)^{1/4}`. For x3 = 0, `g = λ²(x1² + x2²)` and λ is explicit. `g` need not be
+//! monotone (the cross terms `−λ³ x1 x3 (cos t + sin t)` and `−λ⁵ x2 x3² (sin t − cos t)` can be
+//! negative), so (4.5.3) can have several roots. We take the **smallest** root: `Δ_λ x` is the
+//! first point of the dilation orbit of x, coming out of the origin, on the level set V = C.
+//! That choice keeps the homogeneity (`λ(Δ_μ x) = λ(x)/μ`), and it is the root reached
+//! continuously from λ = 0. The solve is cheap and allocation-free: a lower bound
+//! `λ_lo = min_k (C/(5 |a_k|))^{1/k}` over the five coefficients `a_k` of g (below it
+//! `g ≤ Σ |a_k| λ^k ≤ C`), a geometric scan upward with ratio [`SCAN_RATIO`] to the first
+//! λ with `g ≥ C` (at most `λ_hi`), then bisection in that bracket to a relative width of
+//! [`LAMBDA_RTOL`]. (Two roots closer together than the scan ratio may be stepped over; the
+//! root found is then the next one.) At x = 0 the control is 0.
+//!
+//! *The level C.* The text says C can only be found by numerical tests; [`RhoExpParams`]
+//! documents the value chosen and the test behind it.
+
+use serde::{Deserialize, Serialize};
+
+use super::sigma::validate_prefixed;
+use super::{ChainedLaw, Coords};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::SimError;
+
+/// Ratio of the geometric scan for the first root of (4.5.3).
+pub const SCAN_RATIO: f64 = 1.05;
+
+/// Relative width to which the root of (4.5.3) is bisected.
+pub const LAMBDA_RTOL: f64 = 1e-13;
+
+/// The Lyapunov function printed after (4.5.1).
+pub fn pomet_v(t: f64, x: &[f64]) -> f64 {
+    let (c, s) = (t.cos(), t.sin());
+    let a = x[0] - 0.5 * x[2] * (c + s);
+    let b = x[1] - 0.5 * x[2] * x[2] * (s - c);
+    a * a + b * b + x[2] * x[2]
+}
+
+fn check_order(name: &str, x0: &[f64]) -> Result<(), SimError> {
+    if x0.len() != 3 {
+        return Err(SimError::Dimension(format!(
+            "{name} is written for the third-order chained system (4.5.1) only, got n = {}",
+            x0.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Pomet's time-varying control (4.5.1), n = 3. No parameters.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Pomet;
+
+impl ChainedLaw for Pomet {
+    fn id(&self) -> &'static str {
+        "pomet"
+    }
+    fn label(&self) -> String {
+        "Pomet time-varying (4.5.1)".to_string()
+    }
+    fn coords(&self) -> Coords {
+        Coords::Chained
+    }
+    fn pure_feedback(&self) -> bool {
+        true
+    }
+    fn start(&mut self, x0: &[f64], _horizon: f64, _internal0: &mut [f64]) -> Result<(), SimError> {
+        check_order("Pomet's control (4.5.1)", x0)
+    }
+    fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
+        // (4.5.1)
+        [-x[0] + x[2] * t.cos(), -x[1] + x[2] * x[2] * t.sin()]
+    }
+}
+
+/// Tuning of the ρ-exponential stabiliser (4.5.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RhoExpParams {
+    /// Level C of (4.5.3) `V(t, Δ_λ x) = C` (dimensionless, > 0). Larger C: larger λ (the state
+    /// is dilated out to a larger level set), so stronger time-varying terms `λ x3 cos t`,
+    /// `λ³ x3² sin t` and larger inputs. The text gives no value; the default
+    /// [`RhoExpParams::DEFAULT_C`] is from a scan.
+    pub c: f64,
+}
+
+impl RhoExpParams {
+    /// Default level C = 4. Chosen by simulating the third-order system from the chained state
+    /// x(0) = (0, 0, 1) at dt = 1e-3 over 30 s (the ignored test `level_scan_from_the_literal_start`):
+    ///
+    /// | C | 0.1 | 1 | 2 | 2.5 | 3 | 3.5 | **4** | 5 | 7 | 10 | 30 |
+    /// |---|---|---|---|---|---|---|---|---|---|---|---|
+    /// | 2 % settling (s) | — | 26.6 | 15.2 | 12.6 | 12.0 | 10.0 | **9.8** | 11.3 | 9.2 | 17.1 | — |
+    /// | ‖x(30)‖ | 5e-1 | 1e-2 | 2e-4 | 3e-5 | 9e-6 | 6e-7 | **1e-7** | 4e-6 | 1e-6 | 7e-4 | 2e-2 |
+    /// | peak u2 | 0.12 | 0.53 | 0.87 | 1.03 | 1.19 | 1.35 | **1.50** | 1.80 | 2.39 | 3.27 | 10.4 |
+    ///
+    /// The dependence is not monotone; C = 4 has the smallest final error and (nearly) the
+    /// shortest settling time with a moderate input peak. C = 2 reproduces the text's "around
+    /// 15 s" settling time (Fig. 4.2). From the physically equivalent start (chained (0, 1, 0),
+    /// x3 ≡ 0) the time-varying terms vanish and C does not matter.
+    pub const DEFAULT_C: f64 = 4.0;
+}
+
+impl Default for RhoExpParams {
+    fn default() -> Self {
+        RhoExpParams { c: RhoExpParams::DEFAULT_C }
+    }
+}
+
+impl Tunable for RhoExpParams {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(
+            ParamMeta::positive("c", "", 0.0, 1e6, "level C of V(t, Δ_λ x) = C (4.5.3); sets the homogeneous norm"),
+            &mut self.c,
+        );
+    }
+}
+
+/// The ρ-exponential stabiliser (4.5.2), n = 3.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RhoExp {
+    /// Tuning.
+    pub params: RhoExpParams,
+}
+
+impl RhoExp {
+    /// A ρ-exponential stabiliser with the given tuning.
+    pub fn new(params: RhoExpParams) -> Self {
+        RhoExp { params }
+    }
+}
+
+/// g(λ) = V(t, Δ_λ x) of (4.5.3), from `p = cos t + sin t`, `q = sin t − cos t`.
+#[inline]
+fn v_dilated(lambda: f64, x: &[f64], p: f64, q: f64) -> f64 {
+    let l2x3 = lambda * lambda * x[2];
+    let a = lambda * x[0] - 0.5 * l2x3 * p;
+    let b = lambda * x[1] - 0.5 * l2x3 * l2x3 * q;
+    a * a + b * b + l2x3 * l2x3
+}
+
+/// The smallest λ > 0 with `V(t, Δ_λ x) = c` (4.5.3); `None` at x = 0 (no root) or on overflow.
+pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
+    let (x1, x2, x3) = (x[0], x[1], x[2]);
+    let r2 = x1 * x1 + x2 * x2;
+    if x3 == 0.0 {
+        if r2 == 0.0 {
+            return None;
+        }
+        let l = (c / r2).sqrt();
+        return l.is_finite().then_some(l);
+    }
+    let (cs, sn) = (t.cos(), t.sin());
+    let (p, q) = (cs + sn, sn - cs);
+    let x3s = x3 * x3;
+    // Coefficients of g(λ) = Σ a_k λ^k, k = 2, 3, 4, 5, 8 (magnitudes).
+    let coef = [
+        (2, r2),
+        (3, (x1 * x3 * p).abs()),
+        (4, x3s * (0.25 * p * p + 1.0)),
+        (5, (x2 * x3s * q).abs()),
+        (8, 0.25 * x3s * x3s * q * q),
+    ];
+    let mut lo = f64::INFINITY;
+    for (k, a) in coef {
+        if a > 0.0 {
+            lo = lo.min((c / (5.0 * a)).powf(1.0 / k as f64));
+        }
+    }
+    let hi = (c / x3s).sqrt().sqrt();
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0) {
+        return None;
+    }
+    let mut a = lo.min(hi);
+    if v_dilated(a, x, p, q) >= c {
+        return Some(a);
+    }
+    // Scan upward to the first λ with g ≥ C; g(hi) ≥ C guarantees an end.
+    let mut b = a;
+    loop {
+        let next = (b * SCAN_RATIO).min(hi);
+        if v_dilated(next, x, p, q) >= c || next >= hi {
+            a = b;
+            b = next;
+            break;
+        }
+        b = next;
+    }
+    // Bisection on [a, b]: g(a) < C ≤ g(b).
+    while b - a > LAMBDA_RTOL * b {
+        let m = 0.5 * (a + b);
+        if v_dilated(m, x, p, q) >= c {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    let l = 0.5 * (a + b);
+    l.is_finite().then_some(l)
+}
+
+impl ChainedLaw for RhoExp {
+    fn id(&self) -> &'static str {
+        "rho_exp"
+    }
+    fn label(&self) -> String {
+        format!("ρ-exponential stabiliser, C = {} (4.5.2)", self.params.c)
+    }
+    fn coords(&self) -> Coords {
+        Coords::Chained
+    }
+    fn pure_feedback(&self) -> bool {
+        true
+    }
+    fn start(&mut self, x0: &[f64], _horizon: f64, _internal0: &mut [f64]) -> Result<(), SimError> {
+        check_order("the ρ-exponential stabiliser (4.5.2)", x0)?;
+        validate_prefixed("rho_exp", &mut self.params.clone())
+    }
+    fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
+        match solve_lambda(self.params.c, t, x) {
+            // (4.5.2)
+            Some(l) => [-x[0] + l * x[2] * t.cos(), -x[1] + l * l * l * x[2] * x[2] * t.sin()],
+            // x = 0 (or a state so small that λ overflows): the time-varying terms vanish.
+            None => [-x[0], -x[1]],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::control::chained::metrics::{measure, ControllerMetrics};
+    use crate::sim::control::chained::simulate_law;
+
+    fn run(law: &mut dyn ChainedLaw, x0: &[f64]) -> (ControllerMetrics, Vec<f64>) {
+        let r = simulate_law(law, x0, 1e-3, 30.0).unwrap();
+        (measure(&r, law.id(), &law.label(), law.pure_feedback()), r.norms())
+    }
+
+    #[test]
+    fn lambda_solves_the_level_equation_and_is_the_smallest_root() {
+        let c = 0.7;
+        for (t, x) in [(0.3, [0.2, -0.5, 0.8]), (2.0, [1.0, 0.0, -0.1]), (4.0, [0.0, 0.0, 1e-6]), (1.0, [0.3, 0.4, 0.0])]
+        {
+            let l = solve_lambda(c, t, &x).unwrap();
+            let p = t.cos() + t.sin();
+            let q = t.sin() - t.cos();
+            let g = v_dilated(l, &x, p, q);
+            assert!((g - c).abs() < 1e-9 * c, "t {t} x {x:?}: g(λ) = {g}");
+            assert!((pomet_v(t, &[l * x[0], l * x[1], l * l * x[2]]) - c).abs() < 1e-9);
+            // No smaller root on a fine grid.
+            for k in 1..2000 {
+                let s = l * k as f64 / 2000.0;
+                assert!(v_dilated(s, &x, p, q) < c * (1.0 + 1e-9), "root below λ at {s}");
+            }
+        }
+        assert_eq!(solve_lambda(c, 0.0, &[0.0, 0.0, 0.0]), None);
+    }
+
+    #[test]
+    fn lambda_is_homogeneous() {
+        let x = [0.4, -0.3, 0.9];
+        let mu = 3.7;
+        let l = solve_lambda(1.0, 1.1, &x).unwrap();
+        let lm = solve_lambda(1.0, 1.1, &[mu * x[0], mu * x[1], mu * mu * x[2]]).unwrap();
+        assert!((lm * mu / l - 1.0).abs() < 1e-10, "{l} {lm}");
+    }
+
+    #[test]
+    fn lambda_takes_the_first_of_several_roots() {
+        // At t = π/2 (p = q = 1) and x = (0, 10, 1): g = (10λ − λ⁴/2)² + 5λ⁴/4 rises to a hump
+        // near λ = 2 (g ≈ 164), dips near λ = 2.7 (g ≈ 68), then rises for good.
+        let t = std::f64::consts::FRAC_PI_2;
+        let x = [0.0, 10.0, 1.0];
+        let (p, q) = (t.cos() + t.sin(), t.sin() - t.cos());
+        let g = |l: f64| v_dilated(l, &x, p, q);
+        // Find a level between a local max and the following local min.
+        let grid: Vec<f64> = (1..20000).map(|k| k as f64 * 1e-3).collect();
+        let vals: Vec<f64> = grid.iter().map(|l| g(*l)).collect();
+        let imax = (1..vals.len() - 1).find(|&i| vals[i] > vals[i - 1] && vals[i] > vals[i + 1]).unwrap();
+        let imin = (imax + 1..vals.len() - 1).find(|&i| vals[i] < vals[i - 1] && vals[i] < vals[i + 1]).unwrap();
+        let c = 0.5 * (vals[imax] + vals[imin]);
+        let l = solve_lambda(c, t, &x).unwrap();
+        assert!(l < grid[imax], "λ = {l} should lie before the hump at {}", grid[imax]);
+        assert!((g(l) - c).abs() < 1e-9 * c);
+    }
+
+    #[test]
+    fn refuses_other_orders() {
+        assert!(matches!(Pomet.start(&[0.0; 4], 30.0, &mut []), Err(SimError::Dimension(_))));
+        assert!(matches!(RhoExp::default().start(&[0.0; 2], 30.0, &mut []), Err(SimError::Dimension(_))));
+        let mut bad = RhoExp::new(RhoExpParams { c: 0.0 });
+        match bad.start(&[0.0, 0.0, 1.0], 30.0, &mut []) {
+            Err(SimError::InvalidParameter { name, .. }) => assert_eq!(name, "rho_exp.c"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn control_is_zero_at_the_origin() {
+        assert_eq!(RhoExp::default().control(1.0, 1.0, &[0.0; 3], &[], &mut []), [0.0, 0.0]);
+        assert_eq!(Pomet.control(1.0, 1.0, &[0.0; 3], &[], &mut []), [0.0, 0.0]);
+    }
+
+    #[test]
+    #[ignore = "exploration: prints the level scan behind RhoExpParams::DEFAULT_C"]
+    fn level_scan_from_the_literal_start() {
+        for c in [0.01, 0.1, 1.0, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 7.0, 10.0, 30.0] {
+            let mut law = RhoExp::new(RhoExpParams { c });
+            let (m, n) = run(&mut law, &[0.0, 0.0, 1.0]);
+            let mut law = RhoExp::new(RhoExpParams { c });
+            let (mp, np) = run(&mut law, &Coords::Chained.from_reordered(&[0.0, 0.0, 1.0]));
+            eprintln!(
+                "C = {c}: literal ts2 {:?} ts5 {:?} peaks {:.3} {:.3} |x(30)| {:.2e}; physical ts2 {:?} ts5 {:?} |x(30)| {:.2e}",
+                m.settling_time_2pct,
+                m.settling_time_5pct,
+                m.peak_u1,
+                m.peak_u2,
+                n.last().unwrap(),
+                mp.settling_time_2pct,
+                mp.settling_time_5pct,
+                np.last().unwrap()
+            );
+        }
+    }
+
+    #[test]
+    fn pomet_is_slow_and_rho_exp_faster() {
+        let x0 = [0.0, 0.0, 1.0];
+        let (pm, pn) = run(&mut Pomet, &x0);
+        let (rm, rn) = run(&mut RhoExp::default(), &x0);
+        eprintln!("pomet literal: {pm:?}, |x(30)| = {:.3e}", pn.last().unwrap());
+        eprintln!("rho_exp literal: {rm:?}, |x(30)| = {:.3e}", rn.last().unwrap());
+        // Both continuous: the largest step-to-step change is O(dt) (ρ-exp: |u2'| ≈ 10.6 at t ≈ 1.85 s).
+        assert!(pm.max_jump < 0.002 && rm.max_jump < 0.02, "{} {}", pm.max_jump, rm.max_jump);
+        // Pomet: asymptotic and slow, still at a quarter of ‖x(0)‖ after 30 s.
+        assert_eq!(pm.settling_time_5pct, None);
+        assert!(*pn.last().unwrap() > 0.1);
+        // ρ-exponential: settles within 2 % in about 10 s and keeps converging.
+        assert!(rm.settling_time_2pct.unwrap() < 12.0, "{:?}", rm.settling_time_2pct);
+        assert!(*rn.last().unwrap() < 1e-5);
+        // Both oscillate (periodic time-varying terms) before converging.
+        assert!(pm.sign_changes > 0 && rm.sign_changes > 0);
+    }
+
+    #[test]
+    fn rho_exp_jump_scales_with_the_step() {
+        // A continuous law: halving dt halves the largest sample-to-sample change.
+        let mut jumps = Vec::new();
+        for dt in [2e-3, 1e-3] {
+            let mut law = RhoExp::default();
+            let r = simulate_law(&mut law, &[0.0, 0.0, 1.0], dt, 5.0).unwrap();
+            jumps.push(measure(&r, law.id(), &law.label(), true).max_jump);
+        }
+        let ratio = jumps[0] / jumps[1];
+        assert!((ratio - 2.0).abs() < 0.1, "{jumps:?}");
+    }
+
+    #[test]
+    fn physical_start_has_no_time_varying_action() {
+        // The (4.1.1) state (0, 0, 1) is the chained (0, 1, 0): x3 stays 0, both laws reduce to
+        // u = (−x1, −x2) and converge like e^{−t}.
+        let x0 = Coords::Chained.from_reordered(&[0.0, 0.0, 1.0]);
+        let (pm, _) = run(&mut Pomet, &x0);
+        let (rm, rn) = run(&mut RhoExp::default(), &x0);
+        eprintln!("pomet physical: {pm:?}");
+        eprintln!("rho_exp physical: {rm:?}");
+        assert_eq!(pm.settling_time_2pct, rm.settling_time_2pct);
+        assert!((rm.settling_time_2pct.unwrap() - 0.02_f64.ln().abs()).abs() < 0.01);
+        assert!(*rn.last().unwrap() < 1e-12);
+    }
+}
