@@ -29,7 +29,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::sigma::{place_poles, resolve_poles, validate_prefixed, visit_poles};
+use super::sigma::{check_finite_state, place_poles, resolve_poles, validate_prefixed, visit_poles};
 use super::{ChainedLaw, Coords};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
@@ -146,16 +146,17 @@ impl ChainedLaw for DynamicU1 {
     fn start(&mut self, x0: &[f64], horizon: f64, internal0: &mut [f64]) -> Result<(), SimError> {
         let n = x0.len();
         check_order("dynamic-u1 control [58]", n)?;
+        check_finite_state(x0)?;
         let p = self.params.clone();
         validate_prefixed("dynamic_u1", &mut p.clone())?;
-        if !(p.k1 > p.zeta) {
+        if p.k1 <= p.zeta {
             return Err(SimError::invalid("dynamic_u1.k1", &format!("a number > zeta = {}", p.zeta), p.k1));
         }
         let poles = resolve_poles("dynamic_u1.poles", &p.poles, n - 1)?;
         let norm = x0.iter().map(|v| v * v).sum::<f64>().sqrt();
         let u10 = p.c_u * norm; // u1(t0) = c_u ‖x(t0)‖ (section 3.3)
         let yd0 = (p.k1 * x0[0] + u10) / (p.k1 - p.zeta);
-        if !(yd0.abs() > 1e-12 * norm) || !yd0.is_finite() {
+        if !yd0.is_finite() || yd0.abs() <= 1e-12 * norm {
             return Err(SimError::Singular {
                 what: "dynamic-u1 control [58]: y_d(0) = (k1 x1(0) + c_u ‖x(0)‖)/(k1 − ζ) is zero, so the \
                        scaling z_i / y_d^{n−1−i} is undefined; change dynamic_u1.c_u (or start off the origin)"
@@ -217,9 +218,18 @@ impl Default for TianLiParams {
 
 impl Tunable for TianLiParams {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
-        v.real(ParamMeta::positive("alpha", "1/s", 0.0, 100.0, "larger augmented eigenvalue α (α > β)"), &mut self.alpha);
-        v.real(ParamMeta::positive("beta", "1/s", 0.0, 100.0, "smaller augmented eigenvalue β: u1 ~ e^{−βt}"), &mut self.beta);
-        v.real(ParamMeta::new("x0_aug", "m·s", -100.0, 100.0, "initial value of the augmented state x0"), &mut self.x0_aug);
+        v.real(
+            ParamMeta::positive("alpha", "1/s", 0.0, 100.0, "larger augmented eigenvalue α (α > β)"),
+            &mut self.alpha,
+        );
+        v.real(
+            ParamMeta::positive("beta", "1/s", 0.0, 100.0, "smaller augmented eigenvalue β: u1 ~ e^{−βt}"),
+            &mut self.beta,
+        );
+        v.real(
+            ParamMeta::new("x0_aug", "m·s", -100.0, 100.0, "initial value of the augmented state x0"),
+            &mut self.x0_aug,
+        );
         visit_poles(v, &mut self.poles, "closed-loop pole of the scaled z-subsystem");
     }
 }
@@ -274,9 +284,10 @@ impl ChainedLaw for TianLi {
     fn start(&mut self, x0: &[f64], horizon: f64, internal0: &mut [f64]) -> Result<(), SimError> {
         let n = x0.len();
         check_order("Tian–Li control [70]", n)?;
+        check_finite_state(x0)?;
         let p = self.params.clone();
         validate_prefixed("tian_li", &mut p.clone())?;
-        if !(p.alpha > p.beta) {
+        if p.alpha <= p.beta {
             return Err(SimError::invalid("tian_li.alpha", &format!("a number > beta = {}", p.beta), p.alpha));
         }
         let poles = resolve_poles("tian_li.poles", &p.poles, n - 1)?;
@@ -293,7 +304,7 @@ impl ChainedLaw for TianLi {
         let f_inf = be * be * (al * x00 + x10) / (al - be);
         self.coef_beta = f_inf;
         self.coef_alpha = -al * al * (be * x00 + x10) / (al - be);
-        if !(f_inf.abs() > 1e-12 * (1.0 + x00.abs() + x10.abs()) * be * be) {
+        if !f_inf.is_finite() || f_inf.abs() <= 1e-12 * (1.0 + x00.abs() + x10.abs()) * be * be {
             return Err(SimError::Singular {
                 what: "Tian–Li control [70]: α x0(0) + x1(0) = 0, so f(∞) = 0 and u1 decays like e^{−αt}; the \
                        limit pair of the e^{βt} scaling is uncontrollable; change tian_li.x0_aug"
@@ -321,7 +332,7 @@ impl ChainedLaw for TianLi {
         dinternal[0] = x[0]; // x0' = x1 (section 3.3)
         let eb = (self.params.beta * t).exp();
         let u1 = self.f(t) / eb; // u1 = e^{−βt} f(t)
-        // ξi = zi e^{(n−1−i)βt}
+                                 // ξi = zi e^{(n−1−i)βt}
         let u2 = scaled_feedback(&self.gains, x, eb);
         [u1, if u2.is_finite() { u2 } else { 0.0 }]
     }

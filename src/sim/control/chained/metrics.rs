@@ -52,7 +52,7 @@ pub fn settling_time(t: &[f64], norm: &[f64], fraction: f64) -> Option<f64> {
         return Some(0.0);
     }
     let bound = fraction * norm[0];
-    let outside = |v: f64| !(v <= bound);
+    let outside = |v: f64| v.is_nan() || v > bound;
     if outside(norm[len - 1]) {
         return None;
     }
@@ -75,7 +75,7 @@ pub fn sign_changes(t: &[f64], u: &[f64], from: f64) -> usize {
     let mut last = 0.0_f64;
     let mut count = 0;
     for (&tk, &uk) in t.iter().zip(u) {
-        if tk < from || !(uk.abs() > floor) {
+        if tk < from || uk.is_nan() || uk.abs() <= floor {
             continue;
         }
         if last != 0.0 && (uk > 0.0) != (last > 0.0) {
@@ -165,5 +165,64 @@ mod tests {
         // After t = 5: u1 constant (0 changes), u2 alternates over t = 5..10 (5 changes).
         assert_eq!(m.sign_changes, 5);
         assert!(m.pure_feedback);
+    }
+
+    /// Every law of this module from the dissertation's x(0) = (0, 0, 1), given literally in
+    /// each law's native coordinates and mapped from the (4.1.1) state: the Table 4.1 columns.
+    #[test]
+    fn table_4_1_from_both_readings_of_the_initial_state() {
+        use crate::sim::control::chained::aperiodic::{DynamicU1, TianLi};
+        use crate::sim::control::chained::periodic::Periodic;
+        use crate::sim::control::chained::pomet::{Pomet, RhoExp};
+        use crate::sim::control::chained::sigma::SigmaProcess;
+        use crate::sim::control::chained::{simulate_law, ChainedLaw};
+        let laws: Vec<Box<dyn Fn() -> Box<dyn ChainedLaw>>> = vec![
+            Box::new(|| Box::new(SigmaProcess::default())),
+            Box::new(|| Box::new(Pomet)),
+            Box::new(|| Box::new(RhoExp::default())),
+            Box::new(|| Box::new(Periodic::default())),
+            Box::new(|| Box::new(DynamicU1::default())),
+            Box::new(|| Box::new(TianLi::default())),
+        ];
+        let mut rows = Vec::new();
+        for make in &laws {
+            for literal in [true, false] {
+                let mut law = make();
+                let x0 = if literal { vec![0.0, 0.0, 1.0] } else { law.coords().from_reordered(&[0.0, 0.0, 1.0]) };
+                let run = simulate_law(&mut *law, &x0, 1e-3, 30.0).unwrap();
+                let m = measure(&run, law.id(), &law.label(), law.pure_feedback());
+                eprintln!(
+                    "{:<11} {:<8} x0 {:?}: ts2 {:?} ts5 {:?} peak u1 {:.3} u2 {:.3} jump {:.4} signs {} |x(30)| {:.2e}",
+                    m.id,
+                    if literal { "literal" } else { "physical" },
+                    x0,
+                    m.settling_time_2pct,
+                    m.settling_time_5pct,
+                    m.peak_u1,
+                    m.peak_u2,
+                    m.max_jump,
+                    m.sign_changes,
+                    run.norms().last().unwrap()
+                );
+                // JSON-serialisable as the Table 4.1 export.
+                assert!(serde_json::to_string(&m).unwrap().contains(&m.id));
+                rows.push((literal, m));
+            }
+        }
+        let get = |id: &str, literal: bool| rows.iter().find(|(l, m)| *l == literal && m.id == id).unwrap().1.clone();
+        // Continuity: only the σ-process jumps (at t_s).
+        for id in ["pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"] {
+            assert!(get(id, true).max_jump < 0.05, "{id}");
+        }
+        assert!(get("sigma", true).max_jump > 1.0);
+        // Convergence from the literal start: Pomet and the periodic law do not settle in 30 s.
+        assert_eq!(get("pomet", true).settling_time_5pct, None);
+        assert_eq!(get("periodic", true).settling_time_5pct, None);
+        for id in ["sigma", "rho_exp", "dynamic_u1", "tian_li"] {
+            assert!(get(id, true).settling_time_2pct.is_some(), "{id}");
+        }
+        // Pure feedback column.
+        assert!(get("pomet", true).pure_feedback && get("rho_exp", true).pure_feedback);
+        assert!(!get("sigma", true).pure_feedback && !get("tian_li", true).pure_feedback);
     }
 }

@@ -24,24 +24,18 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::sigma::validate_prefixed;
+use super::sigma::{check_finite_state, validate_prefixed};
 use super::{ChainedLaw, Coords};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
 
 /// Tuning of the periodic control.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PeriodicParams {
     /// Gains c_1..c_{n−2} of `u2 = −ξ2 − Σ c_j ξ_{j+2} cos(j t)` (dimensionless; positive values
     /// stabilise, larger is faster up to the averaging limit); empty means all 1.
     pub c: Vec<f64>,
-}
-
-impl Default for PeriodicParams {
-    fn default() -> Self {
-        PeriodicParams { c: Vec::new() }
-    }
 }
 
 impl Tunable for PeriodicParams {
@@ -87,6 +81,7 @@ impl ChainedLaw for Periodic {
         if n < 3 {
             return Err(SimError::Dimension(format!("periodic control: needs n ≥ 3, got n = {n}")));
         }
+        check_finite_state(x0)?;
         validate_prefixed("periodic", &mut self.params.clone())?;
         let c = &self.params.c;
         if !c.is_empty() && c.len() != n - 2 {

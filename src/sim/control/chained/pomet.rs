@@ -33,7 +33,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::sigma::validate_prefixed;
+use super::sigma::{check_finite_state, validate_prefixed};
 use super::{ChainedLaw, Coords};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
@@ -80,7 +80,8 @@ impl ChainedLaw for Pomet {
         true
     }
     fn start(&mut self, x0: &[f64], _horizon: f64, _internal0: &mut [f64]) -> Result<(), SimError> {
-        check_order("Pomet's control (4.5.1)", x0)
+        check_order("Pomet's control (4.5.1)", x0)?;
+        check_finite_state(x0)
     }
     fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
         // (4.5.1)
@@ -229,6 +230,7 @@ impl ChainedLaw for RhoExp {
     }
     fn start(&mut self, x0: &[f64], _horizon: f64, _internal0: &mut [f64]) -> Result<(), SimError> {
         check_order("the ρ-exponential stabiliser (4.5.2)", x0)?;
+        check_finite_state(x0)?;
         validate_prefixed("rho_exp", &mut self.params.clone())
     }
     fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
@@ -255,7 +257,8 @@ mod tests {
     #[test]
     fn lambda_solves_the_level_equation_and_is_the_smallest_root() {
         let c = 0.7;
-        for (t, x) in [(0.3, [0.2, -0.5, 0.8]), (2.0, [1.0, 0.0, -0.1]), (4.0, [0.0, 0.0, 1e-6]), (1.0, [0.3, 0.4, 0.0])]
+        for (t, x) in
+            [(0.3, [0.2, -0.5, 0.8]), (2.0, [1.0, 0.0, -0.1]), (4.0, [0.0, 0.0, 1e-6]), (1.0, [0.3, 0.4, 0.0])]
         {
             let l = solve_lambda(c, t, &x).unwrap();
             let p = t.cos() + t.sin();

@@ -89,6 +89,14 @@ pub(crate) fn validate_prefixed(prefix: &str, p: &mut dyn Tunable) -> Result<(),
     }
 }
 
+/// Refuses an initial state with a non-finite entry.
+pub(crate) fn check_finite_state(x0: &[f64]) -> Result<(), SimError> {
+    match x0.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(SimError::invalid(&format!("x0.{i}"), "a finite number", x0[i])),
+        None => Ok(()),
+    }
+}
+
 /// The default poles `−(1 + 0.5 i)`, i = 0..m−1: distinct, so Ackermann's formula is well conditioned.
 pub fn default_poles(m: usize) -> Vec<f64> {
     (0..m).map(|i| -(1.0 + 0.5 * i as f64)).collect()
@@ -147,7 +155,7 @@ pub fn place_poles(a: &DMatrix<f64>, b: &DVector<f64>, poles: &[f64]) -> Result<
     let sv = c.clone().svd(false, false).singular_values;
     let smax = sv.max();
     let smin = sv.min();
-    if !(smax > 0.0) || smin <= CONTROLLABILITY_TOL * smax {
+    if smax <= 0.0 || smin <= CONTROLLABILITY_TOL * smax {
         return Err(SimError::NoSolution(format!(
             "place_poles: the pair (A, b) is not controllable (controllability matrix singular values {smin:.3e}..{smax:.3e})"
         )));
@@ -161,9 +169,11 @@ pub fn place_poles(a: &DMatrix<f64>, b: &DVector<f64>, poles: &[f64]) -> Result<
     let mut e_m = DVector::<f64>::zeros(m);
     e_m[m - 1] = 1.0;
     // w = C^{-T} e_m, so K^T = w^T p(A), K = p(A)^T w.
-    let w: DVector<f64> = c.transpose().lu().solve(&e_m).ok_or_else(|| {
-        SimError::NoSolution("place_poles: the controllability matrix is singular".to_string())
-    })?;
+    let w: DVector<f64> = c
+        .transpose()
+        .lu()
+        .solve(&e_m)
+        .ok_or_else(|| SimError::NoSolution("place_poles: the controllability matrix is singular".to_string()))?;
     let k: DVector<f64> = p_of_a.transpose() * w;
     if k.iter().any(|v| !v.is_finite()) {
         return Err(SimError::NoSolution("place_poles: the gain is not finite".to_string()));
@@ -226,12 +236,13 @@ impl ChainedLaw for SigmaProcess {
         if n < 3 {
             return Err(SimError::Dimension(format!("σ-process: needs a chained state of order n ≥ 3, got n = {n}")));
         }
+        check_finite_state(x0)?;
         let mut p = self.params.clone();
         validate_prefixed("sigma", &mut p)?;
         let poles = resolve_poles("sigma.poles", &p.poles, n - 1)?;
         // x1 on [0, t_s] under the constant open-loop u1.
         let x1s = x0[0] + p.u1_open * p.t_s;
-        if !(x1s.abs() >= X1_SWITCH_MIN) {
+        if !x1s.is_finite() || x1s.abs() < X1_SWITCH_MIN {
             return Err(SimError::Singular {
                 what: "σ-process: x1(t_s) = x1(0) + u1_open·t_s lies on the singular set x1 = 0; \
                        change sigma.u1_open or sigma.t_s"
