@@ -1,12 +1,12 @@
-//! The aperiodic time-varying controls of section 3.3 (and 4.5): the dynamic-u1 control of [58]
-//! and the augmented-x0 control of Tian and Li [70], both on the reordered chained form (4.1.1)
+//! The aperiodic time-varying controls of section 3.3 (and 4.5): the dynamic-u1 control of \[58\]
+//! and the augmented-x0 control of Tian and Li \[70\], both on the reordered chained form (4.1.1)
 //! ([`Coords::Reordered`]): `x1' = u1`, `z' = u1 A z + B u2`, `z = (x2..xn)` (4.1.3), any n ≥ 3.
 //!
 //! Both drive x1 with a u1 that decays like one exponential mode, use that mode to scale z as in
 //! (4.2.2), and close the loop with a constant linear gain on the scaled state. The text gives u1
 //! for both but **not u2**; the u2 below is ours (a brief's reading, documented per law).
 //!
-//! **[58] ([`DynamicU1`])**: `u1' = −(k1 + ζ) u1 − k1 ζ x1`, `u1(0) = c_u ‖x(0)‖` (u1 is an internal
+//! **\[58\] ([`DynamicU1`])**: `u1' = −(k1 + ζ) u1 − k1 ζ x1`, `u1(0) = c_u ‖x(0)‖` (u1 is an internal
 //! state). The virtual output `y_d = (k1 x1 + u1)/(k1 − ζ)` satisfies `y_d' = −ζ y_d` (section 3.3:
 //! `y_d' = (k1 u1 + u1')/(k1 − ζ) = −ζ (u1 + k1 x1)/(k1 − ζ)`), so `y_d = y_d(0) e^{−ζt}`. The
 //! other mode, `f = (ζ x1 + u1)/(ζ − k1)`, decays like `e^{−k1 t}`, and `u1 = −ζ y_d − k1 f`.
@@ -15,7 +15,7 @@
 //! `u2 = −K ξ` with K placing the poles of the limit pair `(diag(ζ(n−2), …, ζ, 0) − ζ A, B)`.
 //! y_d is computed from the state (x1, u1) at every evaluation, as a dynamic feedback would.
 //!
-//! **[70] ([`TianLi`])**: the augmented `x0' = x1, x1' = u1` (x0 an internal state, `x0(0)` =
+//! **\[70\] ([`TianLi`])**: the augmented `x0' = x1, x1' = u1` (x0 an internal state, `x0(0)` =
 //! [`TianLiParams::x0_aug`]) with closed-loop eigenvalues −α, −β (α > β > 0) has
 //! `x0 = a e^{−αt} + b e^{−βt}`, `b = (α x0(0) + x1(0))/(α − β)`, `a = −(β x0(0) + x1(0))/(α − β)`,
 //! hence `u1 = x0'' = α² a e^{−αt} + β² b e^{−βt} = e^{−βt} f(t)` with exactly the printed
@@ -75,7 +75,7 @@ fn scaled_feedback(gains: &[f64], x: &[f64], s: f64) -> f64 {
     u2
 }
 
-/// Tuning of the dynamic-u1 control of [58].
+/// Tuning of the dynamic-u1 control of \[58\].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DynamicU1Params {
@@ -104,7 +104,7 @@ impl Tunable for DynamicU1Params {
     }
 }
 
-/// The dynamic-u1 control of [58] (section 3.3) with our scaled linear u2.
+/// The dynamic-u1 control of \[58\] (section 3.3) with our scaled linear u2.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DynamicU1 {
     /// Tuning.
@@ -113,7 +113,7 @@ pub struct DynamicU1 {
 }
 
 impl DynamicU1 {
-    /// A [58] law with the given tuning.
+    /// A \[58\] law with the given tuning.
     pub fn new(params: DynamicU1Params) -> Self {
         DynamicU1 { params, gains: Vec::new() }
     }
@@ -195,7 +195,7 @@ impl ChainedLaw for DynamicU1 {
     }
 }
 
-/// Tuning of the Tian–Li control [70].
+/// Tuning of the Tian–Li control \[70\].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TianLiParams {
@@ -234,7 +234,7 @@ impl Tunable for TianLiParams {
     }
 }
 
-/// The Tian–Li control [70] (section 3.3) with our scaled linear u2.
+/// The Tian–Li control \[70\] (section 3.3) with our scaled linear u2.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TianLi {
     /// Tuning.
@@ -246,7 +246,7 @@ pub struct TianLi {
 }
 
 impl TianLi {
-    /// A [70] law with the given tuning.
+    /// A \[70\] law with the given tuning.
     pub fn new(params: TianLiParams) -> Self {
         TianLi { params, ..TianLi::default() }
     }

@@ -40,9 +40,9 @@ pub struct ControllerMetrics {
     pub pure_feedback: bool,
 }
 
-/// The earliest sample time after which `norm ≤ fraction · norm[0]` for the rest of the run.
+/// The earliest sample time after which `norm ≤ fraction · norm\[0\]` for the rest of the run.
 ///
-/// `None` when the last sample is outside (or there are no samples); `Some(0)` when `norm[0] = 0`.
+/// `None` when the last sample is outside (or there are no samples); `Some(0)` when `norm\[0\] = 0`.
 pub fn settling_time(t: &[f64], norm: &[f64], fraction: f64) -> Option<f64> {
     let len = t.len().min(norm.len());
     if len == 0 {
@@ -62,7 +62,7 @@ pub fn settling_time(t: &[f64], norm: &[f64], fraction: f64) -> Option<f64> {
     }
 }
 
-/// Largest |a[k+1] − a[k]|.
+/// Largest `|a[k+1] − a[k]|` over consecutive samples (0 for fewer than two).
 pub fn max_jump(a: &[f64]) -> f64 {
     a.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max)
 }

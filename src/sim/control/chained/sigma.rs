@@ -181,7 +181,7 @@ pub fn place_poles(a: &DMatrix<f64>, b: &DVector<f64>, poles: &[f64]) -> Result<
     Ok(k)
 }
 
-/// The ξ2..ξn subsystem of section 3.2 with `u1 = −k ξ1`: `A[0][·] = 0`, and for the row of
+/// The ξ2..ξn subsystem of section 3.2 with `u1 = −k ξ1`: `A\[0\][·] = 0`, and for the row of
 /// ξi (i = 3..n, row r = i − 2): `A[r][r−1] = −k`, `A[r][r] = (i−2) k`; `b = e_1`.
 pub fn sigma_subsystem(n: usize, k: f64) -> (DMatrix<f64>, DVector<f64>) {
     let m = n.saturating_sub(1);
