@@ -2,7 +2,7 @@
 
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{lie_bracket, parking, Scenario};
+use crate::sim::scenario::{chained, comparison, lie_bracket, parking, Scenario};
 use crate::sim::SimError;
 use serde::de::DeserializeOwned;
 
@@ -20,7 +20,12 @@ pub trait SceneConfig: DeserializeOwned {
 
 /// The scenario families, as scene files name them.
 pub fn scenario_kinds() -> &'static [&'static str] {
-    &[lie_bracket::LieBracketScene::KIND, parking::ParkingScene::KIND]
+    &[
+        lie_bracket::LieBracketScene::KIND,
+        parking::ParkingScene::KIND,
+        chained::SmoothScene::KIND,
+        comparison::ComparisonScene::KIND,
+    ]
 }
 
 pub(super) fn kinds_in_words() -> String {
@@ -36,6 +41,8 @@ pub(super) fn build(
     match kind {
         lie_bracket::LieBracketScene::KIND => build_as::<lie_bracket::LieBracketScene>(doc, locate),
         parking::ParkingScene::KIND => build_as::<parking::ParkingScene>(doc, locate),
+        chained::SmoothScene::KIND => build_as::<chained::SmoothScene>(doc, locate),
+        comparison::ComparisonScene::KIND => build_as::<comparison::ComparisonScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),

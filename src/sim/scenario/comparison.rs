@@ -1,0 +1,486 @@
+//! Section 4.5 and Table 4.1 made measurable: every controller chapter 4 is compared with, on the
+//! same chained system from the same initial state, side by side (`stabiliser_comparison`).
+//!
+//! **Which initial state** (`initial_state_reading`). The text simulates all controllers "for the
+//! same system with the same initial condition" x(0) = (0, 0, 1), but (4.5.1) orders the states as
+//! (1.3.1) does while chapter 4 uses (4.1.1). `"literal"` (default, the text's reading) hands the
+//! numbers of `initial_state` to each law in its own coordinates (chained (1.3.1) for σ-process,
+//! Pomet and ρ-exp; power form for the periodic law; (4.1.1) for the others), so the physical
+//! starting points differ. `"mapped"` converts the (4.1.1) state to each law's coordinates, so all
+//! start from one physical state (from (0, 0, 1) the mapped chained state is (0, 1, 0), where
+//! Pomet's, ρ-exp's and the periodic law's time-varying terms vanish).
+//!
+//! Signals: `<id>.x1..xn` in the law's own coordinates (as the text plots them), `<id>.u1`,
+//! `<id>.u2`, and `<id>.norm` = ‖x‖ of the state in chained coordinates (the same physical
+//! quantity for every law; the settling times are measured on it).
+
+use crate::scene::SceneConfig;
+use crate::sim::control::chained::aperiodic::{DynamicU1, DynamicU1Params, TianLi, TianLiParams};
+use crate::sim::control::chained::metrics::{measure, ControllerMetrics};
+use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
+use crate::sim::control::chained::pomet::{Pomet, RhoExp, RhoExpParams};
+use crate::sim::control::chained::sigma::{SigmaParams, SigmaProcess};
+use crate::sim::control::chained::smooth::{SmoothLaw, SmoothParams};
+use crate::sim::control::chained::{simulate_law, ChainedLaw, Coords, LawRun};
+use crate::sim::draw::{DrawList, Rgba};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::scenario::chained::{draw_actors, Actor, Start, VehicleView};
+use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings, Table};
+use crate::sim::SimError;
+use glam::DVec3;
+use serde::Deserialize;
+
+/// Controller ids, in the order the table lists them.
+pub const CONTROLLERS: [&str; 7] = ["smooth", "sigma", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"];
+/// The readings of the initial state.
+pub const READINGS: [&str; 2] = ["literal", "mapped"];
+
+/// One colour per controller (the view's ghosts and the plots' lines).
+pub const COLORS: [Rgba; 7] = [
+    [0.20, 0.45, 0.85, 1.0],
+    [0.85, 0.20, 0.20, 1.0],
+    [0.95, 0.55, 0.15, 1.0],
+    [0.20, 0.70, 0.35, 1.0],
+    [0.60, 0.35, 0.80, 1.0],
+    [0.55, 0.40, 0.25, 1.0],
+    [0.10, 0.65, 0.70, 1.0],
+];
+
+fn all_controllers() -> Vec<String> {
+    CONTROLLERS.iter().map(|s| s.to_string()).collect()
+}
+
+fn literal() -> String {
+    "literal".into()
+}
+
+/// The scene file of the comparison.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComparisonScene {
+    /// Always `"stabiliser_comparison"`.
+    pub scenario: String,
+    /// Optional window title.
+    #[serde(default)]
+    pub title: Option<String>,
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// The common initial state (numbers as the text gives them).
+    #[serde(default)]
+    pub initial_state: Option<Vec<f64>>,
+    /// `"literal"` or `"mapped"` (module doc).
+    #[serde(default = "literal")]
+    pub initial_state_reading: String,
+    /// Which controllers, by id.
+    #[serde(default = "all_controllers")]
+    pub controllers: Vec<String>,
+    /// The chapter-4 controller.
+    #[serde(default)]
+    pub smooth: SmoothParams,
+    /// σ-process (section 3.2).
+    #[serde(default)]
+    pub sigma: SigmaParams,
+    /// ρ-exponential stabiliser (4.5.2).
+    #[serde(default)]
+    pub rho_exp: RhoExpParams,
+    /// Periodic time-varying control (section 3.3).
+    #[serde(default)]
+    pub periodic: PeriodicParams,
+    /// Dynamic u1 of [58].
+    #[serde(default)]
+    pub dynamic_u1: DynamicU1Params,
+    /// Tian–Li [70].
+    #[serde(default)]
+    pub tian_li: TianLiParams,
+    /// How the states are shown.
+    #[serde(default)]
+    pub vehicle: VehicleView,
+}
+
+impl SceneConfig for ComparisonScene {
+    const KIND: &'static str = "stabiliser_comparison";
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
+        if self.controllers.is_empty() {
+            return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
+        }
+        for (i, c) in self.controllers.iter().enumerate() {
+            if !CONTROLLERS.contains(&c.as_str()) {
+                return Err(SimError::invalid(
+                    &format!("controllers.{i}"),
+                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
+                    format!("\"{c}\""),
+                ));
+            }
+        }
+        if !READINGS.contains(&self.initial_state_reading.as_str()) {
+            return Err(SimError::invalid(
+                "initial_state_reading",
+                "\"literal\" or \"mapped\"",
+                format!("\"{}\"", self.initial_state_reading),
+            ));
+        }
+        let start = Start::new(self.initial_state, self.vehicle)?;
+        start.view()?;
+        SmoothLaw::new(self.smooth.clone())?;
+        Ok(Box::new(Comparison {
+            sim: self.sim,
+            start,
+            reading: self.initial_state_reading,
+            controllers: self.controllers,
+            smooth: self.smooth,
+            sigma: self.sigma,
+            rho_exp: self.rho_exp,
+            periodic: self.periodic,
+            dynamic_u1: self.dynamic_u1,
+            tian_li: self.tian_li,
+            title: self.title,
+            run: Run::default(),
+            outcomes: Vec::new(),
+        }))
+    }
+}
+
+/// One controller's run and measures.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The law's id.
+    pub id: String,
+    /// The initial state in the law's own coordinates.
+    pub native_start: Vec<f64>,
+    /// The run (states in (4.1.1) order).
+    pub run: LawRun,
+    /// Table 4.1 measured.
+    pub metrics: ControllerMetrics,
+    /// −d ln‖x‖/dt fitted over the second half of the run (1/s): exponential convergence gives
+    /// a clear positive rate, asymptotic (algebraic) convergence a rate that tends to zero.
+    pub decay_rate: f64,
+}
+
+/// The comparison scenario.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// The common initial state and the view.
+    pub start: Start,
+    /// `"literal"` or `"mapped"`.
+    pub reading: String,
+    /// Controllers, by id.
+    pub controllers: Vec<String>,
+    /// Parameters of each controller.
+    pub smooth: SmoothParams,
+    /// σ-process.
+    pub sigma: SigmaParams,
+    /// ρ-exponential.
+    pub rho_exp: RhoExpParams,
+    /// Periodic.
+    pub periodic: PeriodicParams,
+    /// [58].
+    pub dynamic_u1: DynamicU1Params,
+    /// [70].
+    pub tian_li: TianLiParams,
+    title: Option<String>,
+    run: Run,
+    outcomes: Vec<Outcome>,
+}
+
+impl Comparison {
+    /// The runs and measures (after `simulate`).
+    pub fn outcomes(&self) -> &[Outcome] {
+        &self.outcomes
+    }
+
+    fn law(&self, id: &str) -> Result<Box<dyn ChainedLaw + Send>, SimError> {
+        Ok(match id {
+            "smooth" => Box::new(SmoothLaw::new(self.smooth.clone())?),
+            "sigma" => Box::new(SigmaProcess::new(self.sigma.clone())),
+            "pomet" => Box::new(Pomet),
+            "rho_exp" => Box::new(RhoExp::new(self.rho_exp.clone())),
+            "periodic" => Box::new(Periodic::new(self.periodic.clone())),
+            "dynamic_u1" => Box::new(DynamicU1::new(self.dynamic_u1.clone())),
+            "tian_li" => Box::new(TianLi::new(self.tian_li.clone())),
+            other => return Err(SimError::invalid("controllers", "a known controller", other)),
+        })
+    }
+
+    fn color(&self, id: &str) -> Rgba {
+        CONTROLLERS.iter().position(|c| *c == id).map_or([0.5, 0.5, 0.5, 1.0], |i| COLORS[i])
+    }
+}
+
+impl Tunable for Comparison {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        self.sim.visit(v);
+        self.start.visit(v);
+        v.choice(
+            ParamMeta::new(
+                "initial_state_reading",
+                "",
+                0.0,
+                0.0,
+                "the text's numbers in each law's coordinates, or one physical state",
+            ),
+            &READINGS,
+            &mut self.reading,
+        );
+        let on = |id: &str| self.controllers.iter().any(|c| c == id);
+        let (s, g, r, p, d, t) =
+            (on("smooth"), on("sigma"), on("rho_exp"), on("periodic"), on("dynamic_u1"), on("tian_li"));
+        let mut group = |name: &str, show: bool, f: &mut dyn FnMut(&mut dyn ParamVisitor)| {
+            if show {
+                v.begin_group(name);
+                f(v);
+                v.end_group();
+            }
+        };
+        group("smooth", s, &mut |v| self.smooth.visit(v));
+        group("sigma", g, &mut |v| self.sigma.visit(v));
+        group("rho_exp", r, &mut |v| self.rho_exp.visit(v));
+        group("periodic", p, &mut |v| self.periodic.visit(v));
+        group("dynamic_u1", d, &mut |v| self.dynamic_u1.visit(v));
+        group("tian_li", t, &mut |v| self.tian_li.visit(v));
+    }
+}
+
+/// −d ln‖x‖/dt by least squares over the second half of the run (samples with ‖x‖ > 1e-12).
+fn decay_rate(t: &[f64], norm: &[f64]) -> f64 {
+    let half = t.last().copied().unwrap_or(0.0) / 2.0;
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(norm)
+        .filter(|(t, n)| **t >= half && **n > 1e-12 && n.is_finite())
+        .map(|(t, n)| (*t, n.ln()))
+        .collect();
+    if pts.len() < 2 {
+        return f64::NAN;
+    }
+    let k = pts.len() as f64;
+    let (mt, my) = (pts.iter().map(|p| p.0).sum::<f64>() / k, pts.iter().map(|p| p.1).sum::<f64>() / k);
+    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + (p.0 - mt) * (p.1 - my), b + (p.0 - mt).powi(2)));
+    -sxy / sxx
+}
+
+impl Scenario for Comparison {
+    fn kind(&self) -> &'static str {
+        ComparisonScene::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "Chapter 4 compared with other stabilisers (section 4.5)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        check_sim(&self.sim)?;
+        self.start.resolve()?;
+        let x0 = self.start.initial_state.clone();
+        let mapped = self.reading == "mapped";
+        let (dt, duration) = (self.sim.dt, self.sim.duration);
+        let mut jobs = Vec::new();
+        for id in &self.controllers {
+            let law = self.law(id)?;
+            let native = if mapped { law.coords().from_reordered(&x0) } else { x0.clone() };
+            jobs.push((id.clone(), law, native));
+        }
+        // The laws are independent: simulate them on all cores.
+        let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
+        let mut results: Vec<Option<Result<(LawRun, bool, String), SimError>>> =
+            (0..jobs.len()).map(|_| None).collect();
+        std::thread::scope(|s| {
+            let chunks: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
+            let mut per: Vec<Vec<_>> = (0..workers).map(|_| Vec::new()).collect();
+            for (i, c) in chunks.into_iter().enumerate() {
+                per[i % workers].push(c);
+            }
+            for group in per {
+                s.spawn(move || {
+                    for ((id, law, native), slot) in group {
+                        let r = simulate_law(law.as_mut(), native, dt, duration)
+                            .map(|r| (r, law.pure_feedback(), law.label()))
+                            .map_err(|e| match e {
+                                SimError::InvalidParameter { name, expected, got } => {
+                                    SimError::InvalidParameter { name, expected: format!("{expected} ({id})"), got }
+                                }
+                                SimError::Diverged { t, what } => {
+                                    SimError::Diverged { t, what: format!("{id}: {what}") }
+                                }
+                                other => other,
+                            });
+                        *slot = Some(r);
+                    }
+                });
+            }
+        });
+        let mut outcomes = Vec::new();
+        let mut columns = Vec::new();
+        let mut t_common = Vec::new();
+        for ((id, law, native), res) in jobs.into_iter().zip(results) {
+            let (r, pure, label) = res.unwrap_or_else(|| Err(SimError::NoSolution(format!("{id} did not run"))))?;
+            let metrics = measure(&r, &id, &label, pure);
+            let norms = r.norms();
+            let coords = law.coords();
+            let n = x0.len();
+            let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
+            for x in &r.x {
+                let xn = if coords == Coords::Reordered { x.clone() } else { coords.from_reordered(x) };
+                for (c, v) in native_cols.iter_mut().zip(xn) {
+                    c.push(v);
+                }
+            }
+            for (i, c) in native_cols.into_iter().enumerate() {
+                columns.push((format!("{id}.x{}", i + 1), "state".to_string(), c));
+            }
+            columns.push((format!("{id}.u1"), "input".to_string(), r.u1.clone()));
+            columns.push((format!("{id}.u2"), "input".to_string(), r.u2.clone()));
+            columns.push((format!("{id}.norm"), "norm".to_string(), norms.clone()));
+            if t_common.is_empty() {
+                t_common = r.t.clone();
+            }
+            outcomes.push(Outcome { id, native_start: native, decay_rate: decay_rate(&r.t, &norms), run: r, metrics });
+        }
+        let run = Run::from_columns(t_common, columns);
+        if let Some((what, t)) = run.first_non_finite() {
+            return Err(SimError::Diverged { t, what });
+        }
+        self.run = run;
+        self.outcomes = outcomes;
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.sim.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        let Ok(view) = self.start.view() else {
+            out.clear();
+            return;
+        };
+        let actors: Vec<Actor<'_>> =
+            self.outcomes.iter().map(|o| Actor { name: &o.id, color: self.color(&o.id), x: &o.run.x }).collect();
+        draw_actors(view, &actors, self.run.index_at(t), out);
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        let ids: Vec<&str> = self.outcomes.iter().map(|o| o.id.as_str()).collect();
+        let colors: Vec<Rgba> = ids.iter().map(|id| self.color(id)).collect();
+        let plot = |title: &str, y: &str, s: &str| PlotSpec {
+            title: title.into(),
+            y_label: y.into(),
+            signals: ids.iter().map(|id| format!("{id}.{s}")).collect(),
+            xy: Vec::new(),
+            colors: colors.clone(),
+        };
+        vec![
+            plot("‖x‖ (chained coordinates)", "‖x‖", "norm"),
+            plot("u1", "u1", "u1"),
+            plot("u2", "u2", "u2"),
+            plot("x1", "x1", "x1"),
+        ]
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let mut q = vec![
+            Quantity::new("initial state (as given)", fmt_vec(&self.start.initial_state)),
+            Quantity::new("initial state reading", &self.reading),
+        ];
+        for o in &self.outcomes {
+            q.push(Quantity::new(format!("{}: start in its coordinates", o.id), fmt_vec(&o.native_start)));
+        }
+        q
+    }
+
+    fn tables(&self) -> Vec<Table> {
+        let f = |s: Option<f64>| s.map_or("—".to_string(), |t| format!("{t:.2}"));
+        let rows = self
+            .outcomes
+            .iter()
+            .map(|o| {
+                let m = &o.metrics;
+                let peak = m.peak_u1.max(m.peak_u2).max(1e-300);
+                vec![
+                    o.id.replace('_', " "),
+                    f(m.settling_time_2pct),
+                    f(m.settling_time_5pct),
+                    format!("{:.3}", m.peak_u1),
+                    format!("{:.3}", m.peak_u2),
+                    format!("{:.3}", m.max_jump),
+                    if m.max_jump > 0.1 * peak { "discontinuous".into() } else { "continuous".into() },
+                    format!("{:.3}", o.decay_rate),
+                    m.sign_changes.to_string(),
+                    if m.pure_feedback { "yes".into() } else { "no".into() },
+                ]
+            })
+            .collect();
+        vec![Table {
+            title: "Table 4.1, measured".into(),
+            columns: [
+                "controller",
+                "settle 2 % (s)",
+                "settle 5 % (s)",
+                "peak |u1|",
+                "peak |u2|",
+                "largest jump",
+                "continuity",
+                "decay rate (1/s)",
+                "sign changes",
+                "pure feedback",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            rows,
+            note: format!(
+                "x(0) = {} read {} ({}); settling on ‖x‖ in chained coordinates; sign changes of u1 and u2 after the 5 % settling time; decay rate = −d ln‖x‖/dt over the second half",
+                fmt_vec(&self.start.initial_state),
+                self.reading,
+                if self.reading == "literal" {
+                    "the same numbers in each law's own coordinates, as the text does"
+                } else {
+                    "one physical state mapped into each law's coordinates"
+                }
+            ),
+        }]
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        self.outcomes.iter().filter_map(|o| o.run.x.last()).flatten().copied().collect()
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::json;
+        let mut m = serde_json::Map::new();
+        let list: Vec<_> = self
+            .outcomes
+            .iter()
+            .map(|o| {
+                let mut v = serde_json::to_value(&o.metrics).unwrap_or_default();
+                if let Some(obj) = v.as_object_mut() {
+                    obj.insert("decay_rate".into(), json!(o.decay_rate.is_finite().then_some(o.decay_rate)));
+                    obj.insert("initial_state_native".into(), json!(o.native_start));
+                    obj.insert("final_norm".into(), json!(o.run.norms().last()));
+                }
+                v
+            })
+            .collect();
+        m.insert("controllers".into(), json!(list));
+        m.insert("initial_state_reading".into(), json!(self.reading));
+        m
+    }
+
+    fn handles(&self) -> Vec<Handle> {
+        self.start.handle().into_iter().collect()
+    }
+
+    fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
+        id == 0 && self.start.drag(to)
+    }
+}
