@@ -168,6 +168,38 @@ impl Camera {
         let y = (1.0 - clip.y / clip.w) * 0.5 * h;
         (x.is_finite() && y.is_finite()).then_some([x, y])
     }
+
+    /// The ray through pixel `px` (x right, y down, origin top-left) of a `w` × `h` viewport:
+    /// `(origin, unit direction)` in world coordinates, the inverse of [`Camera::project`]. The
+    /// origin is the eye. `None` for non-finite input or an empty viewport.
+    pub fn ray(&self, px: [f64; 2], w: f64, h: f64) -> Option<(DVec3, DVec3)> {
+        if !(px[0].is_finite() && px[1].is_finite() && w > 0.0 && h > 0.0 && self.is_valid()) {
+            return None;
+        }
+        let ndc_x = 2.0 * px[0] / w - 1.0;
+        let ndc_y = 1.0 - 2.0 * px[1] / h;
+        let tan_y = (self.fov_y * 0.5).tan();
+        let (right, up) = self.right_up();
+        let forward = -self.back();
+        let dir = forward + ndc_x * tan_y * (w / h) * right + ndc_y * tan_y * up;
+        let dir = dir.try_normalize()?;
+        Some((self.eye(), dir))
+    }
+
+    /// Where the ray through pixel `px` of a `w` × `h` viewport meets the horizontal plane
+    /// `z = plane_z` (world); `None` when the ray is parallel to the plane or meets it behind
+    /// the eye (dragging on such a plane has nowhere to go).
+    pub fn pick_on_plane_z(&self, px: [f64; 2], w: f64, h: f64, plane_z: f64) -> Option<DVec3> {
+        let (origin, dir) = self.ray(px, w, h)?;
+        if !plane_z.is_finite() || dir.z.abs() < 1e-9 {
+            return None;
+        }
+        let s = (plane_z - origin.z) / dir.z;
+        (s > 0.0 && s.is_finite()).then(|| {
+            let p = origin + s * dir;
+            DVec3::new(p.x, p.y, plane_z)
+        })
+    }
 }
 
 #[cfg(test)]
@@ -207,6 +239,45 @@ mod tests {
         c.pan(10.0, 5.0, 480.0);
         let after = c.project(p, 640.0, 480.0).unwrap();
         assert!(after[0] > before[0] && after[1] > before[1], "{before:?} {after:?}");
+    }
+
+    #[test]
+    fn ray_is_the_inverse_of_project() {
+        let cams = [
+            Camera::default(),
+            Camera { target: DVec3::new(5.0, -3.0, 0.5), distance: 4.0, yaw: 0.7, pitch: 1.2, fov_y: 0.9 },
+            Camera { target: DVec3::new(-100.0, 40.0, 2.0), distance: 60.0, yaw: 3.9, pitch: -0.3, fov_y: 0.5 },
+        ];
+        for c in cams {
+            for (w, h) in [(640.0, 480.0), (300.0, 700.0)] {
+                for px in [[0.0, 0.0], [w * 0.5, h * 0.5], [w * 0.9, h * 0.2], [17.0, h - 3.0]] {
+                    let (o, d) = c.ray(px, w, h).unwrap();
+                    assert!((d.length() - 1.0).abs() < 1e-12);
+                    assert!((o - c.eye()).length() < 1e-9);
+                    for s in [0.5, 3.0, 50.0] {
+                        let back = c.project(o + s * d, w, h).unwrap();
+                        assert!((back[0] - px[0]).abs() < 1e-6 && (back[1] - px[1]).abs() < 1e-6, "{px:?} {back:?}");
+                    }
+                }
+            }
+        }
+        assert!(Camera::default().ray([f64::NAN, 0.0], 640.0, 480.0).is_none());
+        assert!(Camera::default().ray([1.0, 1.0], 0.0, 480.0).is_none());
+    }
+
+    #[test]
+    fn picking_on_a_plane_returns_the_projected_point() {
+        let c = Camera { target: DVec3::new(1.0, 2.0, 0.0), ..Camera::default() };
+        for p in [DVec3::new(1.0, 2.0, 0.0), DVec3::new(3.5, -1.0, 0.0), DVec3::new(0.0, 4.0, 0.75)] {
+            let px = c.project(p, 800.0, 600.0).unwrap();
+            let q = c.pick_on_plane_z(px, 800.0, 600.0, p.z).unwrap();
+            assert!((q - p).length() < 1e-6, "{p} {q}");
+        }
+        // Looking down at the plane from above: a plane above the eye is behind it.
+        assert!(c.pick_on_plane_z([400.0, 300.0], 800.0, 600.0, c.eye().z + 1.0).is_none());
+        // A horizontal ray (the eye level, pitch 0) never meets a plane below.
+        let level = Camera { pitch: 0.0, ..Camera::default() };
+        assert!(level.pick_on_plane_z([400.0, 300.0], 800.0, 600.0, -1.0).is_none());
     }
 
     #[test]
