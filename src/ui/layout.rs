@@ -1,8 +1,10 @@
 //! The whole app layout, shared by the window and `record --ui` so both show the same thing.
 //!
-//! Left panel: scene picker, transport, view options, parameters, quantities. Right panel: plots.
+//! Left panel: scene picker, transport, view options, input bars (when the scenario has bounded
+//! inputs), parameters, quantities. Right panel: plots, and the scenario's tables under them.
 //! Central area: the 3D view, an image of the renderer's target texture, with mouse camera
-//! control (left-drag orbit, right/middle-drag pan, wheel zoom).
+//! control (left-drag orbit, right/middle-drag pan, wheel zoom) and the scenario's draggable
+//! handles (a left-press on a handle's ring drags it in the horizontal plane through it).
 
 use std::path::PathBuf;
 
@@ -12,7 +14,7 @@ use crate::sim::scenario::Scenario;
 
 use crate::record::{fit_camera, run_bounds, FIT_SAMPLES};
 
-use super::{params_ui, plots_ui, quantities_ui, scene_picker_ui, transport_ui, Transport};
+use super::{input_bars_ui, params_ui, plots_ui, quantities_ui, scene_picker_ui, table_ui, transport_ui, Transport};
 
 /// Width of the left (controls) panel, in points.
 pub const LEFT_PANEL_WIDTH: f32 = 310.0;
@@ -24,6 +26,23 @@ const VIEW_BACKGROUND: egui::Color32 = egui::Color32::from_rgb(30, 32, 36);
 const ORBIT_RAD_PER_POINT: f64 = 0.008;
 /// Logarithmic zoom per point of scroll (one wheel notch is about 50 points: ×1.13).
 const ZOOM_PER_POINT: f64 = 0.0025;
+/// A left-press within this distance (points) of a handle's ring drags the handle.
+pub const HANDLE_PICK_RADIUS: f32 = 12.0;
+/// Radius of a handle's ring (points); larger while hovered or dragged.
+const HANDLE_RING_RADIUS: f32 = 7.0;
+/// Largest share of the plots panel's height the tables take.
+const TABLES_MAX_SHARE: f32 = 0.55;
+/// Smallest width of the plots panel (points) when the scenario has tables.
+const RIGHT_PANEL_WIDTH_WITH_TABLES: f32 = 440.0;
+
+/// The handle being dragged: its id and the height of the horizontal plane it moves in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandleDrag {
+    /// [`crate::sim::scenario::Handle::id`].
+    pub id: usize,
+    /// z of the drag plane (display coordinates): the handle's height when the drag began.
+    pub plane_z: f64,
+}
 
 /// Everything the app layout keeps between frames (the scenario itself is passed separately,
 /// because the recorder borrows it).
@@ -55,6 +74,8 @@ pub struct AppState {
     /// the layout then paints neither. Large egui fills are slow on software GPUs, so the
     /// recorder uses this; the result looks the same.
     pub composite_view: bool,
+    /// The handle being dragged in the view, if any (a left-drag then moves it, not the camera).
+    pub handle_drag: Option<HandleDrag>,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
 }
@@ -88,6 +109,7 @@ impl AppState {
             view_aspect: 16.0 / 9.0,
             fit_pending: true,
             composite_view: false,
+            handle_drag: None,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -102,6 +124,7 @@ impl AppState {
         self.transport.t = 0.0;
         self.transport.playing = false;
         self.error = None;
+        self.handle_drag = None;
         self.sim_ok = !scenario.run().is_empty();
         self.fit(scenario);
         self.fit_pending = true;
@@ -187,8 +210,23 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 left_panel(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), duration, &mut out);
             });
         });
+        let tables = scenario.as_deref().map(|s| s.tables()).unwrap_or_default();
+        // A table of about eight columns needs a wider plots panel.
+        let min_right = if tables.is_empty() { 260.0 } else { RIGHT_PANEL_WIDTH_WITH_TABLES };
         let right = egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH).frame(panel_frame);
-        right.size_range(260.0..=640.0).show(root, |ui| {
+        right.size_range(min_right..=640.0).show(root, |ui| {
+            if !tables.is_empty() {
+                // Tables sit under the plots at their natural height (at most a share of the
+                // panel); the plots share the rest.
+                let max = (ui.available_height() * TABLES_MAX_SHARE).max(80.0);
+                let bottom = egui::Panel::bottom("tables").resizable(false).show_separator_line(false);
+                bottom.max_size(max).frame(egui::Frame::NONE).show(ui, |ui| {
+                    ui.add_space(4.0);
+                    egui::CollapsingHeader::new("Tables").default_open(true).show(ui, |ui| {
+                        table_ui(&tables, ui);
+                    });
+                });
+            }
             ui.heading("Plots");
             egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match scenario.as_deref() {
                 Some(sc) => plots_ui(sc.run(), &sc.plots(), app.transport.t, ui),
@@ -198,7 +236,7 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
             });
         });
         egui::CentralPanel::no_frame().show(root, |ui| {
-            view_ui(ui, app, scenario.as_deref(), &mut out);
+            view_ui(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), &mut out);
         });
     });
     out
@@ -236,6 +274,13 @@ fn left_panel(
     });
     ui.separator();
 
+    let bars = scenario.input_bars(app.transport.t);
+    if !bars.is_empty() {
+        egui::CollapsingHeader::new("Inputs").default_open(true).show(ui, |ui| {
+            input_bars_ui(&bars, ui);
+        });
+    }
+
     egui::CollapsingHeader::new("Parameters").default_open(true).show(ui, |ui| {
         if params_ui(scenario.params(), ui) {
             app.resimulate(scenario);
@@ -247,7 +292,7 @@ fn left_panel(
     });
 }
 
-fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario>, out: &mut AppUiOutput) {
+fn view_ui(ui: &mut egui::Ui, app: &mut AppState, mut scenario: Option<&mut dyn Scenario>, out: &mut AppUiOutput) {
     let rect = ui.max_rect();
     let ppp = ui.ctx().pixels_per_point();
     out.view_size_px = [((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1)];
@@ -256,7 +301,7 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario
         app.view_aspect = f64::from(rect.width() / rect.height());
     }
     if app.fit_pending {
-        if let Some(sc) = scenario {
+        if let Some(sc) = scenario.as_deref() {
             app.fit(sc);
         }
         app.fit_pending = false;
@@ -273,9 +318,31 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario
         }
     }
 
+    // Handles: a left-drag that starts on one moves it instead of orbiting.
+    let handles = scenario.as_deref().map(|s| s.handles()).unwrap_or_default();
+    let on_screen = project_handles(&app.camera, &handles, rect);
+    if resp.drag_started_by(egui::PointerButton::Primary) {
+        let origin = ui.input(|i| i.pointer.press_origin());
+        app.handle_drag = origin
+            .and_then(|p| nearest_handle(&on_screen, p, HANDLE_PICK_RADIUS))
+            .map(|k| HandleDrag { id: handles[k].id, plane_z: handles[k].position.z });
+    }
+    if let Some(drag) = app.handle_drag {
+        let moved = resp.drag_started() || resp.drag_delta() != egui::Vec2::ZERO;
+        if resp.dragged_by(egui::PointerButton::Primary) && moved {
+            if let (Some(p), Some(sc)) = (resp.interact_pointer_pos(), scenario.as_deref_mut()) {
+                drag_handle_to(app, sc, drag, rect, p, out);
+            }
+        }
+        if resp.drag_stopped() || !resp.dragged() {
+            app.handle_drag = None;
+        }
+    }
+    let dragging_handle = app.handle_drag.is_some();
+
     // Camera control.
     let d = resp.drag_delta();
-    if d != egui::Vec2::ZERO {
+    if d != egui::Vec2::ZERO && !dragging_handle {
         if resp.dragged_by(egui::PointerButton::Primary) {
             app.camera.orbit(-f64::from(d.x) * ORBIT_RAD_PER_POINT, f64::from(d.y) * ORBIT_RAD_PER_POINT);
         } else if resp.dragged_by(egui::PointerButton::Secondary) || resp.dragged_by(egui::PointerButton::Middle) {
@@ -290,8 +357,27 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario
         }
     }
 
-    // Overlay: the time, and how to drive the camera.
+    // The handles' rings, the hovered (or dragged) one highlighted with its label as a tooltip.
     let painter = ui.painter_at(rect);
+    let hovered = match app.handle_drag {
+        Some(drag) => handles.iter().position(|h| h.id == drag.id),
+        None if resp.hovered() => resp.hover_pos().and_then(|p| nearest_handle(&on_screen, p, HANDLE_PICK_RADIUS)),
+        None => None,
+    };
+    for (k, pos) in on_screen.iter().enumerate() {
+        if let Some(pos) = pos {
+            paint_ring(&painter, *pos, hovered == Some(k));
+        }
+    }
+    if let Some(k) = hovered {
+        if let Some(pos) = on_screen[k] {
+            let anchor = egui::PopupAnchor::Position(pos + egui::vec2(HANDLE_PICK_RADIUS, HANDLE_PICK_RADIUS));
+            egui::Tooltip::always_open(ui.ctx().clone(), ui.layer_id(), resp.id.with("handle"), anchor)
+                .show(|ui| ui.label(&handles[k].label));
+        }
+    }
+
+    // Overlay: the time, and how to drive the camera.
     if scenario.is_some() {
         overlay_text(
             &painter,
@@ -301,13 +387,83 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, scenario: Option<&dyn Scenario
             egui::FontId::monospace(15.0),
         );
     }
+    let help = if handles.is_empty() {
+        "drag: orbit · right-drag: pan · wheel: zoom"
+    } else {
+        "drag: orbit · drag a ring: move it · right-drag: pan · wheel: zoom"
+    };
     overlay_text(
         &painter,
         rect.left_bottom() + egui::vec2(10.0, -8.0),
         egui::Align2::LEFT_BOTTOM,
-        "drag: orbit · right-drag: pan · wheel: zoom",
+        help,
         egui::FontId::proportional(12.0),
     );
+}
+
+/// Moves the dragged handle to where the pointer's ray meets its plane, and re-simulates when
+/// the scenario took the move (the same path as a panel edit: errors are shown, the view keeps
+/// the last good frame).
+fn drag_handle_to(
+    app: &mut AppState,
+    scenario: &mut dyn Scenario,
+    drag: HandleDrag,
+    rect: egui::Rect,
+    pointer: egui::Pos2,
+    out: &mut AppUiOutput,
+) {
+    let local = pointer - rect.min;
+    let (w, h) = (f64::from(rect.width()), f64::from(rect.height()));
+    let Some(to) = app.camera.pick_on_plane_z([f64::from(local.x), f64::from(local.y)], w, h, drag.plane_z) else {
+        return;
+    };
+    if scenario.drag_handle(drag.id, to) {
+        app.resimulate(scenario);
+        out.resimulated = true;
+    }
+}
+
+/// Screen positions (points) of `handles` in the view `rect`; `None` for one behind the eye or
+/// outside the view.
+pub fn project_handles(
+    camera: &Camera,
+    handles: &[crate::sim::scenario::Handle],
+    rect: egui::Rect,
+) -> Vec<Option<egui::Pos2>> {
+    let (w, h) = (f64::from(rect.width()), f64::from(rect.height()));
+    handles
+        .iter()
+        .map(|hd| {
+            let p = camera.project(hd.position, w, h)?;
+            let pos = rect.min + egui::vec2(p[0] as f32, p[1] as f32);
+            rect.expand(HANDLE_PICK_RADIUS).contains(pos).then_some(pos)
+        })
+        .collect()
+}
+
+/// Index of the handle nearest to `p` within `radius` points, if any.
+fn nearest_handle(on_screen: &[Option<egui::Pos2>], p: egui::Pos2, radius: f32) -> Option<usize> {
+    on_screen
+        .iter()
+        .enumerate()
+        .filter_map(|(k, q)| q.map(|q| (k, q.distance(p))))
+        .filter(|(_, d)| *d <= radius)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+}
+
+/// A handle's ring: white on a dark outline (legible on sky and ground), amber when hot.
+fn paint_ring(painter: &egui::Painter, pos: egui::Pos2, hot: bool) {
+    let (r, color) = if hot {
+        (HANDLE_RING_RADIUS + 2.0, egui::Color32::from_rgb(255, 196, 40))
+    } else {
+        (HANDLE_RING_RADIUS, egui::Color32::from_gray(245))
+    };
+    if hot {
+        painter.circle_filled(pos, r, egui::Color32::from_rgba_unmultiplied(255, 196, 40, 60));
+    }
+    painter.circle_stroke(pos, r, egui::Stroke::new(4.0, egui::Color32::from_black_alpha(150)));
+    painter.circle_stroke(pos, r, egui::Stroke::new(2.0, color));
 }
 
 /// Light text on a translucent dark box, legible over sky and ground alike.

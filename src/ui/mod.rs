@@ -4,19 +4,25 @@
 //! [`app_ui`] lays out the full app; the window ([`crate::app`]) and `record --ui`
 //! ([`crate::record`]) both call it, so a recorded frame shows what the window shows.
 
+mod bars;
 mod layout;
 pub mod paint;
 mod params;
 mod picker;
 mod plots;
 mod quantities;
+mod table;
 mod transport;
 
 pub use crate::record::{fit_camera, run_bounds, FIT_SAMPLES};
 
-pub use layout::{app_ui, AppState, AppUiOutput, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH};
+pub use bars::input_bars_ui;
+pub use layout::{
+    app_ui, project_handles, AppState, AppUiOutput, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
+};
 pub use params::{params_ui, slider_range};
 pub use picker::{scene_label, scene_picker_ui};
 pub use plots::{plots_ui, thinned};
 pub use quantities::quantities_ui;
+pub use table::table_ui;
 pub use transport::{transport_ui, Transport, STEP_S};
