@@ -29,6 +29,9 @@ pub mod render;
 pub mod record;
 
 #[cfg(feature = "app")]
+pub mod figures;
+
+#[cfg(feature = "app")]
 pub mod ui;
 
 #[cfg(feature = "app")]

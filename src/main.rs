@@ -1,4 +1,4 @@
-//! The `nhsim` command line: `view`, `record`, `run`, `list`.
+//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`.
 //!
 //! Exit codes: 0 ok, 2 bad input (scene, flag, value), 1 any other failure. Every error is one
 //! line on stderr.
@@ -70,6 +70,18 @@ enum Command {
         /// Override a scene value: PATH=VALUE.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+    },
+    /// Render the dissertation's figures headless to PNG (DIR/fig4_1.png, ...).
+    Figures {
+        /// Output directory (created when missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Directory of the scene files the figures use (default: scenes/).
+        #[arg(long)]
+        scenes: Option<PathBuf>,
+        /// Figure size WIDTHxHEIGHT.
+        #[arg(long, default_value = "1600x1000", value_parser = parse_size)]
+        size: (u32, u32),
     },
     /// List the scenes shipped in scenes/.
     List,
@@ -161,6 +173,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             let loaded = load(&scene, &set)?;
             run_outputs(&loaded, csv.as_deref(), json.as_deref())
         }
+        Some(Command::Figures { out, scenes, size }) => figures(out, scenes, size),
         Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
             positive("fps", fps)?;
             if let Some(d) = duration {
@@ -272,6 +285,30 @@ fn record(
     let s = nhsim::record::record(loaded, &opts).map_err(|e| Failure::Other(e.to_string()))?;
     eprintln!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
     Ok(())
+}
+
+#[cfg(feature = "app")]
+fn figures(out: PathBuf, scenes: Option<PathBuf>, size: (u32, u32)) -> Result<(), Failure> {
+    let opts = nhsim::figures::FigureOptions {
+        out_dir: out,
+        scenes_dir: scenes.unwrap_or_else(scene::default_scene_dir),
+        width: size.0,
+        height: size.1,
+    };
+    let written = nhsim::figures::render_figures(&nhsim::figures::default_figures(), &opts).map_err(|e| {
+        if e.is_bad_input() {
+            Failure::Input(e.to_string())
+        } else {
+            Failure::Other(e.to_string())
+        }
+    })?;
+    eprintln!("nhsim: wrote {} figures to {}", written.len(), opts.out_dir.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "app"))]
+fn figures(_out: PathBuf, _scenes: Option<PathBuf>, _size: (u32, u32)) -> Result<(), Failure> {
+    Err(Failure::Other("this nhsim was built without the `app` feature; `figures` needs it".into()))
 }
 
 #[cfg(not(feature = "app"))]
