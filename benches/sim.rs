@@ -1,5 +1,6 @@
 //! Simulation speed: `nhsim run` of the parking scene (target ≤ 5 ms for 10 s at dt = 1 ms) and
-//! re-simulation after a parameter change for every scene (target ≤ 16 ms, one frame).
+//! re-simulation after a parameter change for every scene (target ≤ 16 ms, one frame); chapter 4:
+//! `ch4_smooth` 20 s at dt = 1 ms (≤ 5 ms) and `ch4_compare` (≤ 30 ms).
 //!
 //! Prints the medians the foundation issue names, then runs the criterion groups.
 
@@ -71,6 +72,16 @@ fn print_figures() {
         }
     });
     println!("  breakdown: 30000 car transforms: {ms:.3} ms");
+    // Chapter 4 (issue 3): 20 s of ch4_smooth at dt = 1 ms, RK4, DRE table included (≤ 5 ms), and
+    // every comparison controller over 30 s (≤ 30 ms).
+    for (file, target, what) in [
+        ("ch4_smooth.toml", 5.0, "ch4_smooth run (20 s, dt = 1 ms, DRE table included)"),
+        ("ch4_compare.toml", 30.0, "ch4_compare run (7 controllers, 30 s, dt = 1 ms)"),
+    ] {
+        let mut s = load_file(&scenes_dir().join(file), &[]).expect("chapter 4 scene loads");
+        let ms = median_ms(31, || s.scenario.simulate().expect("simulates"));
+        println!("FIGURE {what}: {ms:.3} ms median (target <= {target} ms)");
+    }
     for path in list_scenes(&scenes_dir()) {
         let mut s = load_file(&path, &[]).expect("scene loads");
         // A parameter change as the panel makes it: nudge the first scenario parameter, re-simulate.

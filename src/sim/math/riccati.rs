@@ -159,29 +159,59 @@ pub struct DreProblem<'a> {
     pub phi: &'a dyn Fn(f64) -> f64,
 }
 
-impl DreProblem<'_> {
-    /// Ṗ = −(P F + Fᵀ P + Q − P G P) at time t, row-major, into `out`.
-    fn rhs(&self, t: f64, p: &[f64], out: &mut [f64]) {
-        let m = self.f0.nrows();
+/// The problem's matrices as flat row-major arrays, so that the right-hand side is cheap.
+struct FlatDre<'p, 'a> {
+    m: usize,
+    f0: Vec<f64>,
+    a: Vec<f64>,
+    g: Vec<f64>,
+    q: Vec<f64>,
+    phi: &'p dyn Fn(f64) -> f64,
+    _src: std::marker::PhantomData<&'a ()>,
+}
+
+impl<'p, 'a> FlatDre<'p, 'a> {
+    fn new(p: &'p DreProblem<'a>) -> Self {
+        let m = p.f0.nrows();
+        let flat = |x: &DMatrix<f64>| (0..m * m).map(|k| x[(k / m, k % m)]).collect::<Vec<f64>>();
+        FlatDre {
+            m,
+            f0: flat(p.f0),
+            a: flat(p.a),
+            g: flat(p.g),
+            q: flat(p.q),
+            phi: p.phi,
+            _src: std::marker::PhantomData,
+        }
+    }
+
+    /// Ṗ = −(P F + Fᵀ P + Q − P G P) at time t, row-major, into `out` (P symmetric: the upper
+    /// triangle is computed and mirrored). `f` and `gp` are scratch of length m².
+    fn rhs(&self, t: f64, p: &[f64], out: &mut [f64], f: &mut [f64], gp: &mut [f64]) {
+        let m = self.m;
         let phi = (self.phi)(t);
-        // F = F0 + φ A (row-major access through nalgebra's (i, j)).
+        for k in 0..m * m {
+            f[k] = self.f0[k] + phi * self.a[k];
+        }
+        // GP = G P.
         for i in 0..m {
             for j in 0..m {
-                let mut pf = 0.0;
-                let mut fp = 0.0;
-                let mut pgp = 0.0;
+                let mut s = 0.0;
                 for l in 0..m {
-                    let f_lj = self.f0[(l, j)] + phi * self.a[(l, j)];
-                    let f_li = self.f0[(l, i)] + phi * self.a[(l, i)];
-                    pf += p[i * m + l] * f_lj;
-                    fp += f_li * p[l * m + j];
-                    let mut gp = 0.0;
-                    for r in 0..m {
-                        gp += self.g[(l, r)] * p[r * m + j];
-                    }
-                    pgp += p[i * m + l] * gp;
+                    s += self.g[i * m + l] * p[l * m + j];
                 }
-                out[i * m + j] = -(pf + fp + self.q[(i, j)] - pgp);
+                gp[i * m + j] = s;
+            }
+        }
+        for i in 0..m {
+            for j in i..m {
+                let mut v = self.q[i * m + j];
+                for l in 0..m {
+                    // (P F)_{ij} + (Fᵀ P)_{ij} − (P G P)_{ij}
+                    v += p[i * m + l] * f[l * m + j] + f[l * m + i] * p[l * m + j] - p[i * m + l] * gp[l * m + j];
+                }
+                out[i * m + j] = -v;
+                out[j * m + i] = -v;
             }
         }
     }
@@ -203,33 +233,28 @@ impl DreTable {
         let mut cur: Vec<f64> = (0..mm).map(|k| terminal[(k / m, k % m)]).collect();
         let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
             (vec![0.0; mm], vec![0.0; mm], vec![0.0; mm], vec![0.0; mm], vec![0.0; mm]);
+        let (mut fs, mut gs) = (vec![0.0; mm], vec![0.0; mm]);
+        let flat = FlatDre::new(problem);
+        let mut rhs = |t: f64, p: &[f64], out: &mut [f64]| flat.rhs(t, p, out, &mut fs, &mut gs);
         p[nodes * mm..].copy_from_slice(&cur);
         for j in (0..nodes).rev() {
             let t = (j + 1) as f64 * h;
             // Backward step: dt = −h.
-            problem.rhs(t, &cur, &mut k1);
+            rhs(t, &cur, &mut k1);
             for k in 0..mm {
                 tmp[k] = cur[k] - 0.5 * h * k1[k];
             }
-            problem.rhs(t - 0.5 * h, &tmp, &mut k2);
+            rhs(t - 0.5 * h, &tmp, &mut k2);
             for k in 0..mm {
                 tmp[k] = cur[k] - 0.5 * h * k2[k];
             }
-            problem.rhs(t - 0.5 * h, &tmp, &mut k3);
+            rhs(t - 0.5 * h, &tmp, &mut k3);
             for k in 0..mm {
                 tmp[k] = cur[k] - h * k3[k];
             }
-            problem.rhs(t - h, &tmp, &mut k4);
+            rhs(t - h, &tmp, &mut k4);
             for k in 0..mm {
                 cur[k] -= h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
-            }
-            // Keep P symmetric against rounding.
-            for i in 0..m {
-                for l in 0..i {
-                    let s = 0.5 * (cur[i * m + l] + cur[l * m + i]);
-                    cur[i * m + l] = s;
-                    cur[l * m + i] = s;
-                }
             }
             if !cur.iter().all(|v| v.is_finite()) {
                 return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
@@ -238,7 +263,7 @@ impl DreTable {
         }
         for j in 0..=nodes {
             let (pj, dpj) = (&p[j * mm..(j + 1) * mm], &mut dp[j * mm..(j + 1) * mm]);
-            problem.rhs(j as f64 * h, pj, dpj);
+            rhs(j as f64 * h, pj, dpj);
         }
         let terminal_residual = are_residual(problem.f0, problem.g, problem.q, terminal);
         Ok(DreTable { m, h, p, dp, terminal_residual, horizon })

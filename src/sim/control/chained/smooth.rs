@@ -380,12 +380,13 @@ impl ChainedLaw for SmoothLaw {
         } else {
             let (variant, alpha, beta, x1_0) = (self.variant, p.alpha, p.beta, self.x1_0);
             let phi_fn = move |t: f64| phi(variant, alpha, beta, x1_0, t);
-            // Integrate back from where φ has vanished (below 1e-11), at least 20 s past the run.
+            // Integrate back from where φ has vanished (below 1e-10), at least 10 s past the run:
+            // backward, the DRE forgets its terminal value at twice the closed-loop rate.
             let mut t_flat = 0.0;
-            while t_flat < 5000.0 && (0..5).any(|k| phi_fn(t_flat + k as f64).abs() > 1e-11) {
+            while t_flat < 5000.0 && (0..5).any(|k| phi_fn(t_flat + k as f64).abs() > 1e-10) {
                 t_flat += 1.0;
             }
-            let t_h = horizon.max(t_flat) + 20.0;
+            let t_h = horizon.max(t_flat) + 10.0;
             let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn };
             Some(DreTable::solve(&prob, &are.p, t_h, DRE_TABLE_STEP)?)
         };
