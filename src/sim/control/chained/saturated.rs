@@ -49,7 +49,8 @@
 //! # The published values (n = 3, k = δ1 = δ2 = 1, d = 4, ε = (0.499, 0.5))
 //!
 //! Case 1, `x0 = (12, 5, 3)`: `t_d = 8`, t2 = 12 as printed, but t1 = 6.0962 here (text:
-//! 6.2146); t1 does not move when dt is halved (< 1e-9). Case 2, `x0 = (6, 5, 3)`: `t_d = 2`,
+//! 6.2146); halving dt from 1e-3 to 5e-4 moves t1 by 5e-7 (RK4 loses order across the
+//! saturation kinks of u2, which are not located as events). Case 2, `x0 = (6, 5, 3)`: `t_d = 2`,
 //! t1 = 10.0000 (x1 reaches −d at t = 10 with w′ already in Ω2), t2 = 14.0000 (text: 10.0012,
 //! 14.0024 = t1 + |x1(t1)|, consistent with an event detected one variable solver step,
 //! ≈ 1.2e-3 s, after the crossing). Where 6.2146 comes from we cannot say for sure; see the
@@ -981,7 +982,8 @@ mod tests {
             assert_bounds(&p, &r);
             prop_assert!(r.t2.is_some(), "t2 not reached from {x0:?}");
             prop_assert_eq!(r.flipped, x0[0] < 0.0);
-            check_final_state(&p, &r, final_state_bound(&p, 3))?;
+            static BOUND: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+            check_final_state(&p, &r, *BOUND.get_or_init(|| final_state_bound(&p, 3)))?;
         }
     }
 
@@ -996,7 +998,8 @@ mod tests {
             let r = simulate_saturated(&p, &x0, 0.02, 800.0).unwrap();
             assert_bounds(&p, &r);
             prop_assert!(r.t2.is_some(), "t2 not reached from {x0:?}");
-            check_final_state(&p, &r, final_state_bound(&p, 4))?;
+            static BOUND: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+            check_final_state(&p, &r, *BOUND.get_or_init(|| final_state_bound(&p, 4)))?;
         }
     }
 }
