@@ -2,7 +2,7 @@
 
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{chained, comparison, lie_bracket, parking, Scenario};
+use crate::sim::scenario::{chained, comparison, lie_bracket, parking, saturated, Scenario};
 use crate::sim::SimError;
 use serde::de::DeserializeOwned;
 
@@ -25,6 +25,7 @@ pub fn scenario_kinds() -> &'static [&'static str] {
         parking::ParkingScene::KIND,
         chained::SmoothScene::KIND,
         comparison::ComparisonScene::KIND,
+        saturated::SaturatedScene::KIND,
     ]
 }
 
@@ -43,6 +44,7 @@ pub(super) fn build(
         parking::ParkingScene::KIND => build_as::<parking::ParkingScene>(doc, locate),
         chained::SmoothScene::KIND => build_as::<chained::SmoothScene>(doc, locate),
         comparison::ComparisonScene::KIND => build_as::<comparison::ComparisonScene>(doc, locate),
+        saturated::SaturatedScene::KIND => build_as::<saturated::SaturatedScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),

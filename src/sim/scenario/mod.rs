@@ -8,6 +8,7 @@ pub mod chained;
 pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;
+pub mod saturated;
 
 use crate::sim::draw::DrawList;
 use crate::sim::params::Tunable;

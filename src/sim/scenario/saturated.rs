@@ -1,0 +1,274 @@
+//! Chapter 5: the saturated stabiliser of a chained system from one initial state
+//! (`saturated_stabiliser`), shown as the chain, a unicycle or a car (Remark 5.3.1: parking).
+//!
+//! The switching instants t1, t2 are located exactly by the controller's own driver
+//! ([`crate::sim::control::chained::saturated`]); the run's samples are the grid k·dt plus t1
+//! and t2. The buffer zone |x1| ≤ d is drawn; the input bars show |u1| ≤ δ1 and |u2| ≤ δ2.
+
+use crate::scene::SceneConfig;
+use crate::sim::control::chained::saturated::{simulate_saturated, suggest_d, SaturatedParams, SaturatedRun};
+use crate::sim::draw::{palette, DrawList, Label, Polyline};
+use crate::sim::params::{ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::scenario::chained::{draw_actors, run_columns, Actor, Start, VehicleView, View};
+use crate::sim::scenario::{check_sim, fmt_vec, Handle, InputBar, PlotSpec, Quantity, Scenario, SimSettings};
+use crate::sim::SimError;
+use glam::DVec3;
+use serde::Deserialize;
+
+/// The scene file of the chapter-5 scenario.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SaturatedScene {
+    /// Always `"saturated_stabiliser"`.
+    pub scenario: String,
+    /// Optional window title.
+    #[serde(default)]
+    pub title: Option<String>,
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// x(t0) in the order (4.1.1) (or give `vehicle.start`).
+    #[serde(default)]
+    pub initial_state: Option<Vec<f64>>,
+    /// The controller (`k`, `d`, `epsilon`, `delta1`, `delta2`, `t_m`).
+    #[serde(default)]
+    pub controller: SaturatedParams,
+    /// How the state is shown.
+    #[serde(default)]
+    pub vehicle: VehicleView,
+}
+
+impl SceneConfig for SaturatedScene {
+    const KIND: &'static str = "saturated_stabiliser";
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
+        let start = Start::new(self.initial_state, self.vehicle)?;
+        start.view()?;
+        self.controller.check(start.initial_state.len())?;
+        Ok(Box::new(Saturated {
+            sim: self.sim,
+            start,
+            controller: self.controller,
+            title: self.title,
+            run: Run::default(),
+            sat: SaturatedRun::default(),
+        }))
+    }
+}
+
+/// The chapter-5 scenario.
+#[derive(Debug, Clone)]
+pub struct Saturated {
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// Initial state and view.
+    pub start: Start,
+    /// Controller parameters.
+    pub controller: SaturatedParams,
+    title: Option<String>,
+    run: Run,
+    sat: SaturatedRun,
+}
+
+impl Saturated {
+    /// The controller's run (after `simulate`).
+    pub fn saturated_run(&self) -> &SaturatedRun {
+        &self.sat
+    }
+
+    fn n(&self) -> usize {
+        self.start.initial_state.len()
+    }
+
+    fn peak(v: &[f64]) -> f64 {
+        v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+    }
+
+    fn x_t2_norm(&self) -> Option<f64> {
+        self.sat.x_at_t2().map(|x| x.iter().map(|v| v * v).sum::<f64>().sqrt())
+    }
+}
+
+impl Tunable for Saturated {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        self.sim.visit(v);
+        self.start.visit(v);
+        v.begin_group("controller");
+        self.controller.visit(v);
+        v.end_group();
+    }
+}
+
+impl Scenario for Saturated {
+    fn kind(&self) -> &'static str {
+        SaturatedScene::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "Saturated stabiliser (chapter 5)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        check_sim(&self.sim)?;
+        self.start.resolve()?;
+        self.controller.check(self.n())?;
+        let r = simulate_saturated(&self.controller, &self.start.initial_state, self.sim.dt, self.sim.duration)?;
+        let law_run = crate::sim::control::chained::LawRun {
+            t: r.t.clone(),
+            x: r.x.clone(),
+            u1: r.u1.clone(),
+            u2: r.u2.clone(),
+            internal: Vec::new(),
+        };
+        let m = self.n() - 1;
+        let mut extra: Vec<(String, String, Vec<f64>)> = (0..m)
+            .map(|i| (format!("w{}", i + 1), "transformed".to_string(), r.w.iter().map(|w| w[i]).collect()))
+            .collect();
+        extra.push(("norm".into(), "norm".into(), law_run.norms()));
+        let run = Run::from_columns(r.t.clone(), run_columns("", &law_run, extra));
+        if let Some((what, t)) = run.first_non_finite() {
+            return Err(SimError::Diverged { t, what });
+        }
+        self.run = run;
+        self.sat = r;
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.sim.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        let Ok(view) = self.start.view() else {
+            out.clear();
+            return;
+        };
+        let k = self.sat.index_at(t);
+        draw_actors(view, &[Actor { name: "saturated", color: palette::BLUE, x: &self.sat.x }], k, out);
+        // The buffer zone |x1| ≤ d: x1 is the chain's first axis and the vehicle's x.
+        let d = self.controller.d;
+        let (lo, hi) = out.bounds().unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));
+        let (y0, y1) = (lo.y.min(-1.0) - 1.0, hi.y.max(1.0) + 1.0);
+        for x in [-d, d] {
+            out.lines.push(Polyline {
+                points: vec![DVec3::new(x, y0, 0.02), DVec3::new(x, y1, 0.02)],
+                color: [0.85, 0.55, 0.10, 1.0],
+                width: 2.0,
+                dashed: true,
+            });
+        }
+        out.labels.push(Label {
+            p_in_world: DVec3::new(d, y1, 0.05),
+            text: format!("buffer zone |x1| <= d = {d}"),
+            color: palette::BLACK,
+        });
+        if view == View::Chain {
+            // Mark t1 and t2 on the path.
+            for (tt, name) in [(self.sat.t1, "t1"), (self.sat.t2, "t2")] {
+                if let Some(tt) = tt {
+                    let x = &self.sat.x[self.sat.index_at(tt)];
+                    out.labels.push(Label {
+                        p_in_world: DVec3::new(x[0], x[1], x[2]),
+                        text: format!("{name} = {tt:.3} s"),
+                        color: palette::BLACK,
+                    });
+                }
+            }
+        }
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        let n = self.n();
+        let xs: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+        let xs: Vec<&str> = xs.iter().map(String::as_str).collect();
+        let ws: Vec<String> = (1..n).map(|i| format!("w{i}")).collect();
+        let ws: Vec<&str> = ws.iter().map(String::as_str).collect();
+        vec![
+            PlotSpec::time("States (4.1.1)", "x", &xs),
+            PlotSpec::time("Inputs (5.2.4), (5.2.6), |u_i| <= δ_i", "u", &["u1", "u2"]),
+            PlotSpec::time("w (5.2.7) / w′ (5.2.8)", "w", &ws),
+        ]
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let f = |s: Option<f64>| s.map_or("not reached".to_string(), |t| format!("{t:.4} s"));
+        let (d_sug, frac) = suggest_d(self.controller.k, self.controller.delta1, self.n(), self.controller.t_m);
+        let mut q = vec![
+            Quantity::new("initial state x(0)", fmt_vec(&self.start.initial_state)),
+            Quantity::new("t_d (x1 enters the buffer zone)", format!("{:.4} s", self.sat.t_d)),
+            Quantity::new("t1 (u2 linear)", f(self.sat.t1)),
+            Quantity::new("t2 (x1 = 0, controls stop)", f(self.sat.t2)),
+            Quantity::new("branch", self.sat.branch.map_or("—".to_string(), |b| b.to_string())),
+            Quantity::new("coordinates flipped (x1(0) < 0)", self.sat.flipped),
+            Quantity::new("peak |u1| (δ1)", format!("{:.4} ({})", Self::peak(&self.sat.u1), self.controller.delta1)),
+            Quantity::new("peak |u2| (δ2)", format!("{:.4} ({})", Self::peak(&self.sat.u2), self.controller.delta2)),
+            Quantity::new(
+                format!("suggested d for T_m = {} s (section 5.2.2)", self.controller.t_m),
+                format!("{d_sug:.3} (leaves {:.1} % of the state)", 100.0 * frac),
+            ),
+        ];
+        if let Some(nrm) = self.x_t2_norm() {
+            q.push(Quantity::new("‖x(t2)‖", format!("{nrm:.3e}")));
+        }
+        q
+    }
+
+    fn input_bars(&self, t: f64) -> Vec<InputBar> {
+        if self.sat.t.is_empty() {
+            return Vec::new();
+        }
+        let k = self.sat.index_at(t);
+        vec![
+            InputBar::new("u1", self.sat.u1[k], self.controller.delta1),
+            InputBar::new("u2", self.sat.u2[k], self.controller.delta2),
+        ]
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        let Some(x) = self.sat.x.last() else { return Vec::new() };
+        match self.start.view() {
+            Ok(v) => v.pose(x),
+            Err(_) => x.clone(),
+        }
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::json;
+        let mut m = serde_json::Map::new();
+        let r = &self.sat;
+        m.insert("t_d".into(), json!(r.t_d));
+        m.insert("t1".into(), json!(r.t1));
+        m.insert("t2".into(), json!(r.t2));
+        m.insert("branch".into(), json!(r.branch));
+        m.insert("flipped".into(), json!(r.flipped));
+        m.insert("peak_u1".into(), json!(Self::peak(&r.u1)));
+        m.insert("peak_u2".into(), json!(Self::peak(&r.u2)));
+        let within = r.u1.iter().all(|u| u.abs() <= self.controller.delta1 * (1.0 + 1e-12))
+            && r.u2.iter().all(|u| u.abs() <= self.controller.delta2 * (1.0 + 1e-12));
+        m.insert("inputs_within_bounds".into(), json!(within));
+        m.insert("norm_at_t2".into(), json!(self.x_t2_norm()));
+        m.insert("x_at_t2".into(), json!(r.x_at_t2()));
+        m.insert("initial_state".into(), json!(self.start.initial_state));
+        if let Some(x) = r.x.last() {
+            m.insert("final_chained_state".into(), json!(x));
+        }
+        let (d_sug, frac) = suggest_d(self.controller.k, self.controller.delta1, self.n(), self.controller.t_m);
+        m.insert("suggested_d".into(), json!({"t_m": self.controller.t_m, "d": d_sug, "fraction_left": frac}));
+        m
+    }
+
+    fn handles(&self) -> Vec<Handle> {
+        self.start.handle().into_iter().collect()
+    }
+
+    fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
+        id == 0 && self.start.drag(to)
+    }
+}
