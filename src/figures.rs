@@ -614,27 +614,6 @@ fn publication_style(ctx: &egui::Context) {
     });
 }
 
-/// Replaces characters the built-in fonts lack with look-alikes (‖ → ||), so that no legend
-/// shows a missing-glyph box.
-fn displayable(ctx: &egui::Context, text: &str, font: &egui::FontId) -> String {
-    ctx.fonts_mut(|f| {
-        if f.has_glyphs(font, text) {
-            return text.to_string();
-        }
-        text.chars()
-            .map(|c| match c {
-                c if f.has_glyph(font, c) => c.to_string(),
-                '‖' => "||".to_string(),
-                '′' => "'".to_string(),
-                '−' => "-".to_string(),
-                '≤' => "<=".to_string(),
-                '≥' => ">=".to_string(),
-                c => c.to_string(),
-            })
-            .collect()
-    })
-}
-
 /// The figure's layout: the title, then the panels two per row (an odd last one spans the row).
 fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
     let frame = egui::Frame::NONE.fill(egui::Color32::WHITE).inner_margin(egui::Margin::symmetric(18, 12));
@@ -643,7 +622,7 @@ fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
         let heading = egui::TextStyle::Heading.resolve(ui.style());
         let body = egui::TextStyle::Body.resolve(ui.style());
         ui.vertical_centered(|ui| {
-            ui.label(egui::RichText::new(displayable(&ctx, &fig.title, &heading)).heading().strong());
+            ui.label(egui::RichText::new(crate::ui::displayable(&ctx, &fig.title, &heading)).heading().strong());
         });
         ui.add_space(6.0);
         let n = fig.panels.len();
@@ -672,7 +651,7 @@ fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
                             .follow_insertion_order(true),
                     )
                     .x_axis_label("t (s)")
-                    .y_axis_label(displayable(&ctx, &panel.y_label, &body))
+                    .y_axis_label(crate::ui::displayable(&ctx, &panel.y_label, &body))
                     .include_x(0.0)
                     .include_x(panel.t_end)
                     .allow_drag(false)
@@ -690,13 +669,13 @@ fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
                     .y_axis_formatter(|mark, _| tick_label(mark.value, mark.step_size));
                 plot.show(ui, |pui| {
                     for (i, line) in panel.lines.iter().enumerate() {
-                        let legend = displayable(&ctx, &line.legend, &body);
+                        let legend = crate::ui::displayable(&ctx, &line.legend, &body);
                         let points = PlotPoints::new(line.points.clone());
                         pui.line(Line::new(legend, points).color(PALETTE[i % PALETTE.len()]).width(2.0));
                     }
                 });
                 ui.vertical_centered(|ui| {
-                    ui.label(displayable(&ctx, &panel.caption, &body));
+                    ui.label(crate::ui::displayable(&ctx, &panel.caption, &body));
                 });
             });
         }

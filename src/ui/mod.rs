@@ -26,3 +26,31 @@ pub use plots::{plots_ui, thinned};
 pub use quantities::quantities_ui;
 pub use table::table_ui;
 pub use transport::{transport_ui, Transport, STEP_S};
+
+/// Replaces characters the built-in fonts lack with look-alikes (‖ → ||), so that no label,
+/// legend or table cell shows a missing-glyph box.
+pub fn displayable(ctx: &egui::Context, text: &str, font: &egui::FontId) -> String {
+    ctx.fonts_mut(|f| {
+        if f.has_glyphs(font, text) {
+            return text.to_string();
+        }
+        text.chars()
+            .map(|c| match c {
+                c if f.has_glyph(font, c) => c.to_string(),
+                '‖' => "||".to_string(),
+                '′' => "'".to_string(),
+                '−' => "-".to_string(),
+                '≤' => "<=".to_string(),
+                '≥' => ">=".to_string(),
+                c => c.to_string(),
+            })
+            .collect()
+    })
+}
+
+
+/// [`displayable`] in the body font of `ui`.
+pub fn body_text(ui: &egui::Ui, text: &str) -> String {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    displayable(ui.ctx(), text, &font)
+}

@@ -27,14 +27,14 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
     let per_title = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y * 2.0;
     let height = (ui.available_height() / n - per_title).clamp(PLOT_HEIGHT.0, PLOT_HEIGHT.1);
     for (i, spec) in plots.iter().enumerate() {
-        ui.label(egui::RichText::new(&spec.title).strong());
+        ui.label(egui::RichText::new(super::body_text(ui, &spec.title)).strong());
         let mut missing: Vec<&str> = Vec::new();
         let plot = Plot::new(("plot", i, &spec.title))
             .height(height)
             .legend(
                 Legend::default().text_style(egui::TextStyle::Small).background_alpha(0.6).follow_insertion_order(true),
             )
-            .y_axis_label(spec.y_label.clone())
+            .y_axis_label(super::body_text(ui, &spec.y_label))
             .allow_scroll(false);
         if spec.xy.is_empty() {
             let t_end = run.t.last().copied().unwrap_or(0.0);

@@ -13,9 +13,9 @@ pub fn quantities_ui(q: &[Quantity], ui: &mut egui::Ui) {
     let col = ((ui.available_width() - 12.0) / 2.0).max(60.0);
     egui::Grid::new(ui.scope_id().with("quantities")).num_columns(2).striped(true).max_col_width(col).show(ui, |ui| {
         for item in q {
-            ui.add(egui::Label::new(&item.name).truncate()).on_hover_text(&item.name);
-            ui.add(egui::Label::new(egui::RichText::new(&item.value).monospace()).truncate())
-                .on_hover_text(&item.value);
+            let (name, value) = (super::body_text(ui, &item.name), super::body_text(ui, &item.value));
+            ui.add(egui::Label::new(&name).truncate()).on_hover_text(&name);
+            ui.add(egui::Label::new(egui::RichText::new(&value).monospace()).truncate()).on_hover_text(&value);
             ui.end_row();
         }
     });

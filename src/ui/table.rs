@@ -19,7 +19,7 @@ pub fn table_ui(tables: &[Table], ui: &mut egui::Ui) {
             ui.add_space(6.0);
         }
         if !table.title.is_empty() {
-            ui.label(egui::RichText::new(&table.title).strong());
+            ui.label(egui::RichText::new(super::body_text(ui, &table.title)).strong());
         }
         let ncols = table.rows.iter().map(Vec::len).chain(Some(table.columns.len())).max().unwrap_or(0);
         if ncols == 0 {
@@ -47,14 +47,14 @@ pub fn table_ui(tables: &[Table], ui: &mut egui::Ui) {
             });
         }
         if !table.note.is_empty() {
-            ui.add(egui::Label::new(egui::RichText::new(&table.note).small().weak()).wrap());
+            ui.add(egui::Label::new(egui::RichText::new(super::body_text(ui, &table.note)).small().weak()).wrap());
         }
     }
 }
 
 /// One cell: numbers in monospace digits (so that columns of numbers line up), text as it is.
 fn cell(ui: &mut egui::Ui, text: &str) {
-    let rich = egui::RichText::new(text);
+    let rich = egui::RichText::new(super::body_text(ui, text));
     ui.label(if looks_numeric(text) {
         rich.family(egui::FontFamily::Monospace).size(small_size(ui))
     } else {
