@@ -82,6 +82,40 @@ fn print_figures() {
         let ms = median_ms(31, || s.scenario.simulate().expect("simulates"));
         println!("FIGURE {what}: {ms:.3} ms median (target <= {target} ms)");
     }
+    {
+        use nhsim::sim::control::chained::smooth::{analyse, SmoothLaw, SmoothParams};
+        use nhsim::sim::control::chained::{simulate_law, ChainedLaw};
+        let x0 = [0.0, 0.0, 1.0];
+        let ms = median_ms(31, || {
+            let mut l = SmoothLaw::new(SmoothParams::default()).expect("law");
+            l.start(&x0, 20.0, &mut [0.0]).expect("starts");
+            black_box(l);
+        });
+        println!("  breakdown: ch4 Riccati (ARE + DRE table): {ms:.3} ms");
+        let f0 = nalgebra::DMatrix::from_row_slice(2, 2, &[0.5, -1.0, 0.0, 0.0]);
+        let g = nalgebra::DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]);
+        let q = nalgebra::DMatrix::identity(2, 2);
+        let ms = median_ms(31, || {
+            black_box(nhsim::sim::math::riccati::solve_are(&f0, &g, &q).expect("solves"));
+        });
+        println!("  breakdown: ch4 one ARE solve: {ms:.4} ms");
+        for id in ["smooth", "sigma", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"] {
+            let mut s =
+                load_file(&scenes_dir().join("ch4_compare.toml"), &[format!("controllers=[\"{id}\"]")]).expect("loads");
+            let ms = median_ms(11, || s.scenario.simulate().expect("simulates"));
+            println!("  breakdown: ch4_compare {id} alone: {ms:.3} ms");
+        }
+        let mut law = SmoothLaw::new(SmoothParams::default()).expect("law");
+        let ms = median_ms(31, || {
+            black_box(simulate_law(&mut law, &x0, 1e-3, 20.0).expect("simulates"));
+        });
+        println!("  breakdown: ch4 simulate_law (Riccati + 20000 RK4 steps): {ms:.3} ms");
+        let run = simulate_law(&mut law, &x0, 1e-3, 20.0).expect("simulates");
+        let ms = median_ms(31, || {
+            black_box(analyse(&law, &run));
+        });
+        println!("  breakdown: ch4 analyse (g, model difference, cost): {ms:.3} ms");
+    }
     for path in list_scenes(&scenes_dir()) {
         let mut s = load_file(&path, &[]).expect("scene loads");
         // A parameter change as the panel makes it: nudge the first scenario parameter, re-simulate.

@@ -48,7 +48,6 @@ pub fn displayable(ctx: &egui::Context, text: &str, font: &egui::FontId) -> Stri
     })
 }
 
-
 /// [`displayable`] in the body font of `ui`.
 pub fn body_text(ui: &egui::Ui, text: &str) -> String {
     let font = egui::TextStyle::Body.resolve(ui.style());

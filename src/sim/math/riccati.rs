@@ -7,10 +7,11 @@
 //!   its Kronecker form), and checked: the residual is returned and the closed loop F − G P must
 //!   be Hurwitz.
 //! - **DRE** Ṗ + P F(t) + F(t)ᵀ P + Q − P G P = 0 is unstable forward in time, so it is integrated
-//!   backward (RK4) from a far horizon where F(t) has reached F0 and P = the ARE solution, and
-//!   tabulated; [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
+//!   backward from a horizon where F(t) has (nearly) reached F0, starting at the ARE solution, and
+//!   tabulated. Each step is RK4 extrapolated (one step against two half steps, Richardson), so
+//!   the local error is O(h⁶); [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
 //!   equation itself at the nodes. [`DreTable::residual`] checks the table against the equation
-//!   with an independent sixth-order finite difference of the tabulated P.
+//!   with an independent eighth-order finite difference of the tabulated P.
 //!
 //! Matrices are small (n − 1 ≤ 8 for the chained systems here); the ARE uses nalgebra, the DRE
 //! table flat row-major arrays so that the simulation's lookups never allocate.
@@ -95,7 +96,8 @@ pub fn solve_are(f: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>) -> Result
     let residual = are_residual(f, g, q, &p);
     let closed_loop_abscissa =
         (f - g * &p).complex_eigenvalues().iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
-    if !(residual <= 1e-9 * q.norm().max(1.0)) || !(closed_loop_abscissa < 0.0) {
+    let residual_ok = residual <= 1e-9 * q.norm().max(1.0);
+    if !residual_ok || closed_loop_abscissa.is_nan() || closed_loop_abscissa >= 0.0 {
         return Err(SimError::NoSolution(format!(
             "Riccati equation: no stabilising solution (residual {residual:.2e}, closed-loop abscissa {closed_loop_abscissa:.2e})"
         )));
@@ -139,8 +141,14 @@ pub struct DreTable {
     p: Vec<f64>,
     /// Ṗ at the nodes, from the equation.
     dp: Vec<f64>,
-    /// ARE residual of the terminal value.
+    /// ARE residual of the terminal value for the pair frozen at the horizon, F0 + φ(T) A.
     pub terminal_residual: f64,
+    /// [`DreTable::residual`], computed once when the table is made.
+    residual: f64,
+    /// Number of intervals.
+    nodes: usize,
+    /// 1 / h.
+    inv_h: f64,
     /// The horizon the table was integrated back from.
     pub horizon: f64,
 }
@@ -167,6 +175,8 @@ struct FlatDre<'p, 'a> {
     g: Vec<f64>,
     q: Vec<f64>,
     phi: &'p dyn Fn(f64) -> f64,
+    /// `Some(γ)` when G = γ e_m e_mᵀ.
+    rank_one_last: Option<f64>,
     _src: std::marker::PhantomData<&'a ()>,
 }
 
@@ -174,24 +184,42 @@ impl<'p, 'a> FlatDre<'p, 'a> {
     fn new(p: &'p DreProblem<'a>) -> Self {
         let m = p.f0.nrows();
         let flat = |x: &DMatrix<f64>| (0..m * m).map(|k| x[(k / m, k % m)]).collect::<Vec<f64>>();
+        let g = flat(p.g);
+        let last = m * m - 1;
+        let rank_one_last = g.iter().enumerate().all(|(k, v)| k == last || *v == 0.0).then_some(g[last]);
         FlatDre {
             m,
             f0: flat(p.f0),
             a: flat(p.a),
-            g: flat(p.g),
+            g,
             q: flat(p.q),
             phi: p.phi,
+            rank_one_last,
             _src: std::marker::PhantomData,
         }
     }
 
-    /// Ṗ = −(P F + Fᵀ P + Q − P G P) at time t, row-major, into `out` (P symmetric: the upper
+    /// Ṗ = −(P F + Fᵀ P + Q − P G P) where F = F0 + φ A, row-major, into `out` (P symmetric: the upper
     /// triangle is computed and mirrored). `f` and `gp` are scratch of length m².
-    fn rhs(&self, t: f64, p: &[f64], out: &mut [f64], f: &mut [f64], gp: &mut [f64]) {
+    fn rhs(&self, phi: f64, p: &[f64], out: &mut [f64], f: &mut [f64], gp: &mut [f64]) {
         let m = self.m;
-        let phi = (self.phi)(t);
         for k in 0..m * m {
             f[k] = self.f0[k] + phi * self.a[k];
+        }
+        if let Some(gamma) = self.rank_one_last {
+            // G = γ e_m e_mᵀ (one input on the last state, as in (4.2.8)): P G P = γ p_m p_mᵀ.
+            let last = m - 1;
+            for i in 0..m {
+                for j in i..m {
+                    let mut v = self.q[i * m + j] - gamma * p[i * m + last] * p[last * m + j];
+                    for l in 0..m {
+                        v += p[i * m + l] * f[l * m + j] + f[l * m + i] * p[l * m + j];
+                    }
+                    out[i * m + j] = -v;
+                    out[j * m + i] = -v;
+                }
+            }
+            return;
         }
         // GP = G P.
         for i in 0..m {
@@ -222,7 +250,7 @@ impl DreTable {
     /// of about `h`, tabulating P and Ṗ at every node.
     pub fn solve(problem: &DreProblem<'_>, terminal: &DMatrix<f64>, horizon: f64, h: f64) -> Result<Self, SimError> {
         let m = problem.f0.nrows();
-        if !(horizon > 0.0) || !(h > 0.0) {
+        if horizon.is_nan() || h.is_nan() || horizon <= 0.0 || h <= 0.0 {
             return Err(SimError::invalid("riccati horizon", "positive horizon and step", format!("{horizon}, {h}")));
         }
         let nodes = (horizon / h).ceil() as usize;
@@ -231,30 +259,29 @@ impl DreTable {
         let mut p = vec![0.0; (nodes + 1) * mm];
         let mut dp = vec![0.0; (nodes + 1) * mm];
         let mut cur: Vec<f64> = (0..mm).map(|k| terminal[(k / m, k % m)]).collect();
-        let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
-            (vec![0.0; mm], vec![0.0; mm], vec![0.0; mm], vec![0.0; mm], vec![0.0; mm]);
         let (mut fs, mut gs) = (vec![0.0; mm], vec![0.0; mm]);
         let flat = FlatDre::new(problem);
-        let mut rhs = |t: f64, p: &[f64], out: &mut [f64]| flat.rhs(t, p, out, &mut fs, &mut gs);
+        // Every stage time of the extrapolated step lies on the quarter grid t = i h/4: tabulate φ
+        // there once (φ typically costs an exponential).
+        let phis: Vec<f64> = (0..=4 * nodes).map(|i| (flat.phi)(i as f64 * 0.25 * h)).collect();
+        let quarter = 4.0 / h;
+        let mut rhs = |t: f64, p: &[f64], out: &mut [f64]| {
+            // t ≥ 0: adding ½ and truncating rounds (f64::round is a libm call on baseline x86-64).
+            let i = ((t * quarter + 0.5) as usize).min(phis.len() - 1);
+            flat.rhs(phis[i], p, out, &mut fs, &mut gs)
+        };
+        let mut scratch = Rk4Scratch::new(mm);
+        let (mut full, mut half, mut twice) = (vec![0.0; mm], vec![0.0; mm], vec![0.0; mm]);
         p[nodes * mm..].copy_from_slice(&cur);
         for j in (0..nodes).rev() {
             let t = (j + 1) as f64 * h;
-            // Backward step: dt = −h.
-            rhs(t, &cur, &mut k1);
+            // Backward by h: one RK4 step and two half steps, extrapolated (Richardson): the
+            // local error drops from O(h⁵) to O(h⁶), so a 5× coarser table meets the same residual.
+            scratch.step(&mut rhs, t, &cur, -h, &mut full);
+            scratch.step(&mut rhs, t, &cur, -0.5 * h, &mut half);
+            scratch.step(&mut rhs, t - 0.5 * h, &half, -0.5 * h, &mut twice);
             for k in 0..mm {
-                tmp[k] = cur[k] - 0.5 * h * k1[k];
-            }
-            rhs(t - 0.5 * h, &tmp, &mut k2);
-            for k in 0..mm {
-                tmp[k] = cur[k] - 0.5 * h * k2[k];
-            }
-            rhs(t - 0.5 * h, &tmp, &mut k3);
-            for k in 0..mm {
-                tmp[k] = cur[k] - h * k3[k];
-            }
-            rhs(t - h, &tmp, &mut k4);
-            for k in 0..mm {
-                cur[k] -= h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+                cur[k] = twice[k] + (twice[k] - full[k]) / 15.0;
             }
             if !cur.iter().all(|v| v.is_finite()) {
                 return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
@@ -265,8 +292,12 @@ impl DreTable {
             let (pj, dpj) = (&p[j * mm..(j + 1) * mm], &mut dp[j * mm..(j + 1) * mm]);
             rhs(j as f64 * h, pj, dpj);
         }
-        let terminal_residual = are_residual(problem.f0, problem.g, problem.q, terminal);
-        Ok(DreTable { m, h, p, dp, terminal_residual, horizon })
+        // The terminal value is the ARE solution of the pair frozen at the horizon.
+        let frozen = problem.f0 + problem.a * (problem.phi)(horizon);
+        let terminal_residual = are_residual(&frozen, problem.g, problem.q, terminal);
+        let mut table = DreTable { m, h, p, dp, terminal_residual, horizon, residual: 0.0, nodes, inv_h: 1.0 / h };
+        table.residual = table.fd_residual();
+        Ok(table)
     }
 
     /// Dimension m of P.
@@ -288,12 +319,29 @@ impl DreTable {
     }
 
     /// Row `i` of P(t) into `out` (length m).
+    #[inline]
     pub fn row_at(&self, t: f64, i: usize, out: &mut [f64]) {
         let (k, s) = self.locate(t);
-        let mm = self.m * self.m;
-        let (a, b) = (k * mm + i * self.m, (k + 1) * mm + i * self.m);
-        for (j, o) in out.iter_mut().enumerate().take(self.m) {
-            *o = hermite(self.p[a + j], self.dp[a + j], self.p[b + j], self.dp[b + j], s, self.h);
+        let m = self.m;
+        let mm = m * m;
+        // Hermite basis once per call, then two slices of the table.
+        let s2 = s * s;
+        let s3 = s2 * s;
+        let (b0, b1, b2, b3) =
+            (2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * self.h, -2.0 * s3 + 3.0 * s2, (s3 - s2) * self.h);
+        let a = k * mm + i * m;
+        let b = a + mm;
+        let (p0, p1) = (&self.p[a..a + m], &self.p[b..b + m]);
+        let (d0, d1) = (&self.dp[a..a + m], &self.dp[b..b + m]);
+        for (j, o) in out[..m].iter_mut().enumerate() {
+            *o = b0 * p0[j] + b1 * d0[j] + b2 * p1[j] + b3 * d1[j];
+        }
+    }
+
+    /// The whole P(t), row-major, into `out` (length m²).
+    pub fn p_into(&self, t: f64, out: &mut [f64]) {
+        for i in 0..self.m {
+            self.row_at(t, i, &mut out[i * self.m..(i + 1) * self.m]);
         }
     }
 
@@ -302,29 +350,71 @@ impl DreTable {
         DMatrix::from_fn(self.m, self.m, |i, j| self.entry_at(t, i, j))
     }
 
+    #[inline]
     fn locate(&self, t: f64) -> (usize, f64) {
-        let nodes = self.p.len() / (self.m * self.m) - 1;
-        let u = (t / self.h).clamp(0.0, nodes as f64);
-        let k = (u.floor() as usize).min(nodes - 1);
+        let nodes = self.nodes;
+        let u = (t * self.inv_h).clamp(0.0, nodes as f64);
+        let k = (u as usize).min(nodes - 1);
         (k, u - k as f64)
     }
 
-    /// Largest |Ṗ_fd − Ṗ_equation| over the interior nodes, where Ṗ_fd is the sixth-order
+    /// Largest |Ṗ_fd − Ṗ_equation| over the interior nodes, where Ṗ_fd is the eighth-order
     /// central difference of the tabulated P: how well the table satisfies (4.2.9).
     pub fn residual(&self) -> f64 {
+        self.residual
+    }
+
+    fn fd_residual(&self) -> f64 {
         let mm = self.m * self.m;
         let nodes = self.p.len() / mm - 1;
         let mut worst: f64 = 0.0;
-        for j in 3..nodes.saturating_sub(2) {
+        // Eighth-order central difference: its truncation error (h⁸ P⁽⁹⁾/630) stays well below
+        // the integration error it is meant to expose.
+        const C8: [f64; 4] = [4.0 / 5.0, -1.0 / 5.0, 4.0 / 105.0, -1.0 / 280.0];
+        for j in 4..nodes.saturating_sub(3) {
             for e in 0..mm {
                 let at = |k: usize| self.p[k * mm + e];
-                let fd = (-at(j - 3) + 9.0 * at(j - 2) - 45.0 * at(j - 1) + 45.0 * at(j + 1) - 9.0 * at(j + 2)
-                    + at(j + 3))
-                    / (60.0 * self.h);
+                let fd = C8.iter().enumerate().map(|(i, c)| c * (at(j + i + 1) - at(j - i - 1))).sum::<f64>() / self.h;
                 worst = worst.max((fd - self.dp[j * mm + e]).abs());
             }
         }
         worst
+    }
+}
+
+/// Scratch for one classical RK4 step of a flat system.
+struct Rk4Scratch {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Rk4Scratch {
+    fn new(n: usize) -> Self {
+        Rk4Scratch { k1: vec![0.0; n], k2: vec![0.0; n], k3: vec![0.0; n], k4: vec![0.0; n], tmp: vec![0.0; n] }
+    }
+
+    /// `out` = RK4 step of y' = f(t, y) from (t, y) by `h` (negative: backward).
+    fn step(&mut self, f: &mut impl FnMut(f64, &[f64], &mut [f64]), t: f64, y: &[f64], h: f64, out: &mut [f64]) {
+        let n = y.len();
+        f(t, y, &mut self.k1);
+        for k in 0..n {
+            self.tmp[k] = y[k] + 0.5 * h * self.k1[k];
+        }
+        f(t + 0.5 * h, &self.tmp, &mut self.k2);
+        for k in 0..n {
+            self.tmp[k] = y[k] + 0.5 * h * self.k2[k];
+        }
+        f(t + 0.5 * h, &self.tmp, &mut self.k3);
+        for k in 0..n {
+            self.tmp[k] = y[k] + h * self.k3[k];
+        }
+        f(t + h, &self.tmp, &mut self.k4);
+        for k in 0..n {
+            out[k] = y[k] + h / 6.0 * (self.k1[k] + 2.0 * self.k2[k] + 2.0 * self.k3[k] + self.k4[k]);
+        }
     }
 }
 

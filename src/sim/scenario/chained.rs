@@ -15,7 +15,7 @@
 use crate::scene::SceneConfig;
 use crate::sim::control::chained::metrics::settling_time;
 use crate::sim::control::chained::smooth::{analyse, SmoothAnalysis, SmoothLaw, SmoothParams};
-use crate::sim::control::chained::{simulate_law, LawRun};
+use crate::sim::control::chained::{simulate_law, LawRun, States};
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Rgba, Surface};
 use crate::sim::model::car::{car_from_chained, chained_from_car};
 use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
@@ -164,7 +164,7 @@ pub struct Actor<'a> {
     /// Colour.
     pub color: Rgba,
     /// States per sample.
-    pub x: &'a [Vec<f64>],
+    pub x: &'a States,
 }
 
 /// Most points of a drawn path.
@@ -525,7 +525,7 @@ pub fn run_columns(
     r: &LawRun,
     extra: Vec<(String, String, Vec<f64>)>,
 ) -> Vec<(String, String, Vec<f64>)> {
-    let n = r.x.first().map_or(0, Vec::len);
+    let n = r.x.dim();
     let mut cols = Vec::with_capacity(n + 2 + extra.len());
     for i in 0..n {
         cols.push((format!("{prefix}x{}", i + 1), "state".to_string(), r.x.iter().map(|x| x[i]).collect()));
@@ -635,7 +635,7 @@ impl Scenario for Smooth {
         let Some(x) = self.law_run.x.last() else { return Vec::new() };
         match self.start.view() {
             Ok(v) => v.pose(x),
-            Err(_) => x.clone(),
+            Err(_) => x.to_vec(),
         }
     }
 

@@ -141,6 +141,9 @@ impl SceneConfig for ComparisonScene {
     }
 }
 
+/// A simulated law with whether it is pure feedback and its label.
+type LawResult = Result<(LawRun, bool, String), SimError>;
+
 /// One controller's run and measures.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -195,7 +198,7 @@ impl Comparison {
         Ok(match id {
             "smooth" => Box::new(SmoothLaw::new(self.smooth.clone())?),
             "sigma" => Box::new(SigmaProcess::new(self.sigma.clone())),
-            "pomet" => Box::new(Pomet),
+            "pomet" => Box::new(Pomet::default()),
             "rho_exp" => Box::new(RhoExp::new(self.rho_exp.clone())),
             "periodic" => Box::new(Periodic::new(self.periodic.clone())),
             "dynamic_u1" => Box::new(DynamicU1::new(self.dynamic_u1.clone())),
@@ -288,8 +291,7 @@ impl Scenario for Comparison {
         }
         // The laws are independent: simulate them on all cores.
         let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
-        let mut results: Vec<Option<Result<(LawRun, bool, String), SimError>>> =
-            (0..jobs.len()).map(|_| None).collect();
+        let mut results: Vec<Option<LawResult>> = (0..jobs.len()).map(|_| None).collect();
         std::thread::scope(|s| {
             let chunks: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
             let mut per: Vec<Vec<_>> = (0..workers).map(|_| Vec::new()).collect();
@@ -325,8 +327,8 @@ impl Scenario for Comparison {
             let coords = law.coords();
             let n = x0.len();
             let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
-            for x in &r.x {
-                let xn = if coords == Coords::Reordered { x.clone() } else { coords.from_reordered(x) };
+            for x in r.x.iter() {
+                let xn = if coords == Coords::Reordered { x.to_vec() } else { coords.from_reordered(x) };
                 for (c, v) in native_cols.iter_mut().zip(xn) {
                     c.push(v);
                 }

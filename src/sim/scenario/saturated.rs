@@ -51,6 +51,7 @@ impl SceneConfig for SaturatedScene {
             title: self.title,
             run: Run::default(),
             sat: SaturatedRun::default(),
+            states: Default::default(),
         }))
     }
 }
@@ -67,6 +68,7 @@ pub struct Saturated {
     title: Option<String>,
     run: Run,
     sat: SaturatedRun,
+    states: crate::sim::control::chained::States,
 }
 
 impl Saturated {
@@ -118,10 +120,10 @@ impl Scenario for Saturated {
         let r = simulate_saturated(&self.controller, &self.start.initial_state, self.sim.dt, self.sim.duration)?;
         let law_run = crate::sim::control::chained::LawRun {
             t: r.t.clone(),
-            x: r.x.clone(),
+            x: crate::sim::control::chained::States::from_rows(&r.x),
             u1: r.u1.clone(),
             u2: r.u2.clone(),
-            internal: Vec::new(),
+            internal: crate::sim::control::chained::States::with_capacity(0, 0),
         };
         let m = self.n() - 1;
         let mut extra: Vec<(String, String, Vec<f64>)> = (0..m)
@@ -134,6 +136,7 @@ impl Scenario for Saturated {
         }
         self.run = run;
         self.sat = r;
+        self.states = law_run.x;
         Ok(())
     }
 
@@ -151,7 +154,7 @@ impl Scenario for Saturated {
             return;
         };
         let k = self.sat.index_at(t);
-        draw_actors(view, &[Actor { name: "saturated", color: palette::BLUE, x: &self.sat.x }], k, out);
+        draw_actors(view, &[Actor { name: "saturated", color: palette::BLUE, x: &self.states }], k, out);
         // The buffer zone |x1| ≤ d: x1 is the chain's first axis and the vehicle's x.
         let d = self.controller.d;
         let (lo, hi) = out.bounds().unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));

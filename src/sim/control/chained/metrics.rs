@@ -154,7 +154,13 @@ mod tests {
         let x: Vec<Vec<f64>> = t.iter().map(|t| vec![0.5_f64.powf(*t), 0.0, 0.0]).collect();
         let u1: Vec<f64> = t.iter().map(|t| if *t < 5.0 { 2.0 } else { -1.0 }).collect();
         let u2: Vec<f64> = t.iter().map(|t| if (*t as usize) % 2 == 0 { 0.1 } else { -0.1 }).collect();
-        let run = LawRun { t: t.clone(), x, u1, u2, internal: vec![Vec::new(); 11] };
+        let run = LawRun {
+            t: t.clone(),
+            x: crate::sim::control::chained::States::from_rows(&x),
+            u1,
+            u2,
+            internal: crate::sim::control::chained::States::from_rows(&vec![Vec::new(); 11]),
+        };
         let m = measure(&run, "test", "Test", true);
         // 0.5^t ≤ 0.05 from t = 5 (0.03125), ≤ 0.02 from t = 6.
         assert_eq!(m.settling_time_5pct, Some(5.0));
@@ -178,7 +184,7 @@ mod tests {
         use crate::sim::control::chained::{simulate_law, ChainedLaw};
         let laws: Vec<Box<dyn Fn() -> Box<dyn ChainedLaw>>> = vec![
             Box::new(|| Box::new(SigmaProcess::default())),
-            Box::new(|| Box::new(Pomet)),
+            Box::new(|| Box::new(Pomet::default())),
             Box::new(|| Box::new(RhoExp::default())),
             Box::new(|| Box::new(Periodic::default())),
             Box::new(|| Box::new(DynamicU1::default())),

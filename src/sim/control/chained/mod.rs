@@ -18,9 +18,36 @@ pub mod saturated;
 pub mod sigma;
 pub mod smooth;
 
-use crate::sim::math::ode::Rk4;
 use crate::sim::model::{chained, power};
 use crate::sim::SimError;
+
+/// sin t and cos t of the last time asked for. RK4 evaluates a law twice at each half step and
+/// once more at the step's end (where the next step starts), so the time-periodic laws reuse
+/// about half of their trigonometry.
+#[derive(Debug, Clone, Default)]
+pub struct TrigCache(std::cell::Cell<Option<(f64, f64, f64)>>);
+
+impl TrigCache {
+    /// (sin t, cos t).
+    #[inline]
+    pub fn sin_cos(&self, t: f64) -> (f64, f64) {
+        if let Some((ct, s, c)) = self.0.get() {
+            if ct == t {
+                return (s, c);
+            }
+        }
+        let (s, c) = t.sin_cos();
+        self.0.set(Some((t, s, c)));
+        (s, c)
+    }
+}
+
+impl PartialEq for TrigCache {
+    /// A cache carries no state of the law: all caches are equal.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
 
 /// The coordinates a law is written in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,19 +126,90 @@ pub trait ChainedLaw {
     }
 }
 
+/// Vectors of one dimension, one per sample, stored flat (one allocation for a whole run).
+/// `states[k]` is sample k as a slice.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct States {
+    dim: usize,
+    data: Vec<f64>,
+    count: usize,
+}
+
+impl States {
+    /// Empty, for vectors of dimension `dim`, with room for `samples`.
+    pub fn with_capacity(dim: usize, samples: usize) -> Self {
+        States { dim, data: Vec::with_capacity(dim * samples), count: 0 }
+    }
+
+    /// From one `Vec` per sample (all of the same length).
+    pub fn from_rows(rows: &[Vec<f64>]) -> Self {
+        let dim = rows.first().map_or(0, Vec::len);
+        let mut s = States::with_capacity(dim, rows.len());
+        for r in rows {
+            s.push(r);
+        }
+        s
+    }
+
+    /// Appends one sample (`x.len()` must be the dimension).
+    pub fn push(&mut self, x: &[f64]) {
+        debug_assert_eq!(x.len(), self.dim);
+        self.data.extend_from_slice(x);
+        self.count += 1;
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The dimension of each sample.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The samples in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = &[f64]> + DoubleEndedIterator + '_ {
+        (0..self.count).map(move |k| &self.data[k * self.dim..(k + 1) * self.dim])
+    }
+
+    /// The first sample.
+    pub fn first(&self) -> Option<&[f64]> {
+        (self.count > 0).then(|| &self[0])
+    }
+
+    /// The last sample.
+    pub fn last(&self) -> Option<&[f64]> {
+        (self.count > 0).then(|| &self[self.count - 1])
+    }
+}
+
+impl std::ops::Index<usize> for States {
+    type Output = [f64];
+    fn index(&self, k: usize) -> &[f64] {
+        assert!(k < self.count, "sample {k} of {}", self.count);
+        &self.data[k * self.dim..(k + 1) * self.dim]
+    }
+}
+
 /// A simulated law: samples on the common grid `t = k dt`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LawRun {
     /// Sample times.
     pub t: Vec<f64>,
-    /// State in the ordering (4.1.1), one `Vec` of length n per sample.
-    pub x: Vec<Vec<f64>>,
+    /// State in the ordering (4.1.1), length n per sample.
+    pub x: States,
     /// Inputs per sample.
     pub u1: Vec<f64>,
     /// Inputs per sample.
     pub u2: Vec<f64>,
-    /// Internal states per sample (possibly empty vectors).
-    pub internal: Vec<Vec<f64>>,
+    /// Internal states per sample (dimension 0 when the law has none).
+    pub internal: States,
 }
 
 impl LawRun {
@@ -141,31 +239,46 @@ pub fn simulate_law(law: &mut dyn ChainedLaw, x0_native: &[f64], dt: f64, durati
     let mut s = Vec::with_capacity(n + m);
     s.extend_from_slice(x0_native);
     s.extend_from_slice(&internal0);
-    let mut rk = Rk4::new(n + m);
+    let mut rk = Fsal::new(n + m);
     let mut out = LawRun {
         t: Vec::with_capacity(steps + 1),
-        x: Vec::with_capacity(steps + 1),
+        x: States::with_capacity(n, steps + 1),
         u1: Vec::with_capacity(steps + 1),
         u2: Vec::with_capacity(steps + 1),
-        internal: Vec::with_capacity(steps + 1),
+        internal: States::with_capacity(m, steps + 1),
     };
-    let mut scratch = vec![0.0; m];
-    let mut record = |law: &dyn ChainedLaw, t: f64, s: &[f64], out: &mut LawRun| -> Result<(), SimError> {
-        let u = law.control(t, t, &s[..n], &s[n..], &mut scratch);
-        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
-            return Err(SimError::Diverged { t, what: format!("{} state {}", law.id(), i + 1) });
-        }
-        if !u[0].is_finite() || !u[1].is_finite() {
-            return Err(SimError::Diverged { t, what: format!("{} input", law.id()) });
-        }
-        out.t.push(t);
-        out.x.push(coords.to_reordered(&s[..n]));
-        out.u1.push(u[0]);
-        out.u2.push(u[1]);
-        out.internal.push(s[n..].to_vec());
-        Ok(())
-    };
-    record(&*law, 0.0, &s, &mut out)?;
+    let mut reordered = vec![0.0; n];
+    // The derivative at the current sample doubles as the next step's first RK4 stage (the law
+    // is evaluated there once, for the recorded inputs and for the step).
+    let mut k1 = vec![0.0; n + m];
+    let mut record =
+        |law: &dyn ChainedLaw, t: f64, s: &[f64], k1: &mut [f64], out: &mut LawRun| -> Result<(), SimError> {
+            let u = eval(law, coords, n, t, t, s, k1);
+            if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+                return Err(SimError::Diverged { t, what: format!("{} state {}", law.id(), i + 1) });
+            }
+            if !u[0].is_finite() || !u[1].is_finite() {
+                return Err(SimError::Diverged { t, what: format!("{} input", law.id()) });
+            }
+            out.t.push(t);
+            match coords {
+                Coords::Reordered => out.x.push(&s[..n]),
+                // (4.1.1) x_1 = (1.3.1) x_1, x_i = (1.3.1) x_{n+2−i}: a permutation, no allocation.
+                Coords::Chained => {
+                    reordered[0] = s[0];
+                    for i in 1..n {
+                        reordered[i] = s[n - i];
+                    }
+                    out.x.push(&reordered);
+                }
+                Coords::Power => out.x.push(&coords.to_reordered(&s[..n])),
+            }
+            out.u1.push(u[0]);
+            out.u2.push(u[1]);
+            out.internal.push(&s[n..]);
+            Ok(())
+        };
+    record(&*law, 0.0, &s, &mut k1, &mut out)?;
     let mut next_break = 0;
     for k in 0..steps {
         let t0 = k as f64 * dt;
@@ -176,27 +289,63 @@ pub fn simulate_law(law: &mut dyn ChainedLaw, x0_native: &[f64], dt: f64, durati
         }
         while next_break < breaks.len() && breaks[next_break] < t1 - 1e-12 {
             let b = breaks[next_break];
-            step(&mut rk, &*law, coords, n, t, &mut s, b - t);
+            rk.step(&*law, coords, n, t, &mut s, b - t, &k1);
             t = b;
             next_break += 1;
+            // The segment after a breakpoint starts on the new branch: fresh first stage.
+            eval(&*law, coords, n, t, t, &s, &mut k1);
         }
-        step(&mut rk, &*law, coords, n, t, &mut s, t1 - t);
+        rk.step(&*law, coords, n, t, &mut s, t1 - t, &k1);
         law.after_step(t1, &s[..n], &s[n..]);
-        record(&*law, t1, &s, &mut out)?;
+        record(&*law, t1, &s, &mut k1, &mut out)?;
     }
     Ok(out)
 }
 
-fn step(rk: &mut Rk4, law: &dyn ChainedLaw, coords: Coords, n: usize, t: f64, s: &mut [f64], h: f64) {
-    if h <= 0.0 {
-        return;
+/// The plant-and-law derivative at (t, s) into `ds`, the law's branch picked at `t_seg`.
+#[inline]
+fn eval(law: &dyn ChainedLaw, coords: Coords, n: usize, t: f64, t_seg: f64, s: &[f64], ds: &mut [f64]) -> [f64; 2] {
+    let (x, q) = s.split_at(n);
+    let (dx, dq) = ds.split_at_mut(n);
+    let u = law.control(t, t_seg, x, q, dq);
+    coords.rhs(x, u[0], u[1], dx);
+    u
+}
+
+/// Classical RK4 whose first stage is handed in (first same as last: the derivative at a
+/// recorded sample is computed once).
+struct Fsal {
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Fsal {
+    fn new(n: usize) -> Self {
+        Fsal { k2: vec![0.0; n], k3: vec![0.0; n], k4: vec![0.0; n], tmp: vec![0.0; n] }
     }
-    let t_seg = t;
-    let mut f = |t: f64, s: &[f64], ds: &mut [f64]| {
-        let (x, q) = s.split_at(n);
-        let (dx, dq) = ds.split_at_mut(n);
-        let u = law.control(t, t_seg, x, q, dq);
-        coords.rhs(x, u[0], u[1], dx);
-    };
-    rk.step(&mut f, t, s, h);
+
+    #[allow(clippy::too_many_arguments)]
+    fn step(&mut self, law: &dyn ChainedLaw, coords: Coords, n: usize, t: f64, s: &mut [f64], h: f64, k1: &[f64]) {
+        if h <= 0.0 {
+            return;
+        }
+        let len = s.len();
+        for i in 0..len {
+            self.tmp[i] = s[i] + 0.5 * h * k1[i];
+        }
+        eval(law, coords, n, t + 0.5 * h, t, &self.tmp, &mut self.k2);
+        for i in 0..len {
+            self.tmp[i] = s[i] + 0.5 * h * self.k2[i];
+        }
+        eval(law, coords, n, t + 0.5 * h, t, &self.tmp, &mut self.k3);
+        for i in 0..len {
+            self.tmp[i] = s[i] + h * self.k3[i];
+        }
+        eval(law, coords, n, t + h, t, &self.tmp, &mut self.k4);
+        for i in 0..len {
+            s[i] += h / 6.0 * (k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        }
+    }
 }

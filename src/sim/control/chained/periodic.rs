@@ -54,12 +54,13 @@ pub struct Periodic {
     pub params: PeriodicParams,
     /// The gains in use (set by `start`).
     gains: Vec<f64>,
+    trig: super::TrigCache,
 }
 
 impl Periodic {
     /// A periodic control with the given tuning.
     pub fn new(params: PeriodicParams) -> Self {
-        Periodic { params, gains: Vec::new() }
+        Periodic { params, gains: Vec::new(), trig: Default::default() }
     }
 }
 
@@ -95,7 +96,7 @@ impl ChainedLaw for Periodic {
         Ok(())
     }
     fn control(&self, t: f64, _t_seg: f64, xi: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
-        let (s, c) = (t.sin(), t.cos());
+        let (s, c) = self.trig.sin_cos(t);
         // Σ_j ξ_{j+2}² and Σ_j c_j ξ_{j+2} cos(j t), with cos(j t) by the Chebyshev recurrence.
         let mut sq = 0.0;
         let mut lin = 0.0;

@@ -65,8 +65,10 @@ fn check_order(name: &str, x0: &[f64]) -> Result<(), SimError> {
 }
 
 /// Pomet's time-varying control (4.5.1), n = 3. No parameters.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Pomet;
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pomet {
+    trig: super::TrigCache,
+}
 
 impl ChainedLaw for Pomet {
     fn id(&self) -> &'static str {
@@ -87,7 +89,8 @@ impl ChainedLaw for Pomet {
     }
     fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
         // (4.5.1)
-        [-x[0] + x[2] * t.cos(), -x[1] + x[2] * x[2] * t.sin()]
+        let (sn, cs) = self.trig.sin_cos(t);
+        [-x[0] + x[2] * cs, -x[1] + x[2] * x[2] * sn]
     }
 }
 
@@ -139,12 +142,13 @@ impl Tunable for RhoExpParams {
 pub struct RhoExp {
     /// Tuning.
     pub params: RhoExpParams,
+    trig: super::TrigCache,
 }
 
 impl RhoExp {
     /// A ρ-exponential stabiliser with the given tuning.
     pub fn new(params: RhoExpParams) -> Self {
-        RhoExp { params }
+        RhoExp { params, trig: Default::default() }
     }
 }
 
@@ -159,6 +163,12 @@ fn v_dilated(lambda: f64, x: &[f64], p: f64, q: f64) -> f64 {
 
 /// The smallest λ > 0 with `V(t, Δ_λ x) = c` (4.5.3); `None` at x = 0 (no root) or on overflow.
 pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
+    let (sn, cs) = t.sin_cos();
+    solve_lambda_sc(c, sn, cs, x)
+}
+
+/// [`solve_lambda`] with sin t and cos t given.
+pub fn solve_lambda_sc(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
     let (x1, x2, x3) = (x[0], x[1], x[2]);
     let r2 = x1 * x1 + x2 * x2;
     if x3 == 0.0 {
@@ -168,7 +178,6 @@ pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
         let l = (c / r2).sqrt();
         return l.is_finite().then_some(l);
     }
-    let (cs, sn) = (t.cos(), t.sin());
     let (p, q) = (cs + sn, sn - cs);
     let x3s = x3 * x3;
     // Coefficients of g(λ) = Σ a_k λ^k, k = 2, 3, 4, 5, 8 (magnitudes).
@@ -181,17 +190,26 @@ pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
     ];
     let hi = (c / x3s).sqrt().sqrt();
     // Lower bound: the root u0 of S(u) = Σ |a_k| u^k = C (g ≤ S, so g < C below u0). S is convex
-    // and increasing, so Newton from hi (where S ≥ C) decreases monotonically onto u0.
+    // and increasing, so Newton from any u with S(u) ≥ C decreases monotonically onto u0. Each
+    // u_k = (C/|a_k|)^{1/k} has S(u_k) ≥ C; start from the smallest of those that need only
+    // square roots (k = 2, 4, 8).
+    let [a2, a3, a4, a5, a8] = coef.map(|(_, a)| a);
     let s_and_ds = |u: f64| {
-        let (mut sv, mut dv) = (0.0, 0.0);
-        for (k, a) in coef {
-            let uk1 = u.powi(k - 1);
-            sv += a * uk1 * u;
-            dv += k as f64 * a * uk1;
-        }
+        let u2 = u * u;
+        let u3 = u2 * u;
+        let u4 = u2 * u2;
+        let u7 = u4 * u3;
+        let sv = a2 * u2 + a3 * u3 + a4 * u4 + a5 * u4 * u + a8 * u4 * u4;
+        let dv = 2.0 * a2 * u + 3.0 * a3 * u2 + 4.0 * a4 * u3 + 5.0 * a5 * u4 + 8.0 * a8 * u7;
         (sv, dv)
     };
     let mut lo = hi;
+    if a2 > 0.0 {
+        lo = lo.min((c / a2).sqrt());
+    }
+    if a8 > 0.0 {
+        lo = lo.min((c / a8).sqrt().sqrt().sqrt());
+    }
     for _ in 0..60 {
         let (sv, dv) = s_and_ds(lo);
         let next = lo - (sv - c) / dv;
@@ -212,21 +230,28 @@ pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
     if v_dilated(a, x, p, q) >= c {
         return Some(a);
     }
-    // Scan upward to the first λ with g ≥ C; g(hi) ≥ C guarantees an end.
+    // Scan upward to the first λ with g ≥ C; g(hi) ≥ C guarantees an end. Each step is the
+    // larger of the ratio step and a step that provably skips no root: |g′| ≤ S′(hi) on
+    // [0, hi], so g stays below C for (C − g(b))/S′(hi) beyond b.
+    let lipschitz = s_and_ds(hi).1;
     let mut b = a;
+    let mut gb = v_dilated(b, x, p, q);
+    let mut g_next;
     loop {
-        let next = (b * SCAN_RATIO).min(hi);
-        if v_dilated(next, x, p, q) >= c || next >= hi {
+        let next = (b + (c - gb) / lipschitz).max(b * SCAN_RATIO).min(hi);
+        g_next = v_dilated(next, x, p, q);
+        if g_next >= c || next >= hi {
             a = b;
             b = next;
             break;
         }
         b = next;
+        gb = g_next;
     }
     // Illinois false position on [a, b] with g(a) < C ≤ g(b): the bracket is kept (so the root
     // found is the first one, as with bisection) but convergence is superlinear (≈ 8 evaluations
     // instead of ≈ 45 for bisection to the same tolerance).
-    let (mut fa, mut fb) = (v_dilated(a, x, p, q) - c, v_dilated(b, x, p, q) - c);
+    let (mut fa, mut fb) = (gb - c, g_next - c);
     let mut side = 0i8;
     for _ in 0..200 {
         if b - a <= LAMBDA_RTOL * b {
@@ -279,9 +304,10 @@ impl ChainedLaw for RhoExp {
         validate_prefixed("rho_exp", &mut self.params.clone())
     }
     fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
-        match solve_lambda(self.params.c, t, x) {
+        let (sn, cs) = self.trig.sin_cos(t);
+        match solve_lambda_sc(self.params.c, sn, cs, x) {
             // (4.5.2)
-            Some(l) => [-x[0] + l * x[2] * t.cos(), -x[1] + l * l * l * x[2] * x[2] * t.sin()],
+            Some(l) => [-x[0] + l * x[2] * cs, -x[1] + l * l * l * x[2] * x[2] * sn],
             // x = 0 (or a state so small that λ overflows): the time-varying terms vanish.
             None => [-x[0], -x[1]],
         }
@@ -350,7 +376,7 @@ mod tests {
 
     #[test]
     fn refuses_other_orders() {
-        assert!(matches!(Pomet.start(&[0.0; 4], 30.0, &mut []), Err(SimError::Dimension(_))));
+        assert!(matches!(Pomet::default().start(&[0.0; 4], 30.0, &mut []), Err(SimError::Dimension(_))));
         assert!(matches!(RhoExp::default().start(&[0.0; 2], 30.0, &mut []), Err(SimError::Dimension(_))));
         let mut bad = RhoExp::new(RhoExpParams { c: 0.0 });
         match bad.start(&[0.0, 0.0, 1.0], 30.0, &mut []) {
@@ -362,7 +388,7 @@ mod tests {
     #[test]
     fn control_is_zero_at_the_origin() {
         assert_eq!(RhoExp::default().control(1.0, 1.0, &[0.0; 3], &[], &mut []), [0.0, 0.0]);
-        assert_eq!(Pomet.control(1.0, 1.0, &[0.0; 3], &[], &mut []), [0.0, 0.0]);
+        assert_eq!(Pomet::default().control(1.0, 1.0, &[0.0; 3], &[], &mut []), [0.0, 0.0]);
     }
 
     #[test]
@@ -390,7 +416,7 @@ mod tests {
     #[test]
     fn pomet_is_slow_and_rho_exp_faster() {
         let x0 = [0.0, 0.0, 1.0];
-        let (pm, pn) = run(&mut Pomet, &x0);
+        let (pm, pn) = run(&mut Pomet::default(), &x0);
         let (rm, rn) = run(&mut RhoExp::default(), &x0);
         eprintln!("pomet literal: {pm:?}, |x(30)| = {:.3e}", pn.last().unwrap());
         eprintln!("rho_exp literal: {rm:?}, |x(30)| = {:.3e}", rn.last().unwrap());
@@ -424,7 +450,7 @@ mod tests {
         // The (4.1.1) state (0, 0, 1) is the chained (0, 1, 0): x3 stays 0, both laws reduce to
         // u = (−x1, −x2) and converge like e^{−t}.
         let x0 = Coords::Chained.from_reordered(&[0.0, 0.0, 1.0]);
-        let (pm, _) = run(&mut Pomet, &x0);
+        let (pm, _) = run(&mut Pomet::default(), &x0);
         let (rm, rn) = run(&mut RhoExp::default(), &x0);
         eprintln!("pomet physical: {pm:?}");
         eprintln!("rho_exp physical: {rm:?}");
