@@ -178,9 +178,12 @@ fn chained_scenes_can_be_shown_as_a_vehicle_or_as_the_chain() {
     assert!(list.is_finite());
     // The unicycle view reports the unicycle's pose, which maps back to the chained state.
     assert_eq!(uni.scenario.final_state().len(), 3);
-    let chain = load("ch5_parking.toml", &["vehicle.kind=\"chain\""]);
+    let chain = load("ch4_compare.toml", &[]);
     chain.scenario.draw(3.0, &mut list);
     assert!(list.glyphs.iter().any(|g| matches!(g.kind, GlyphKind::Marker { .. })));
+    let uni = load("ch5_saturated_case1.toml", &["vehicle.kind=\"unicycle\""]);
+    uni.scenario.draw(3.0, &mut list);
+    assert!(list.glyphs.iter().any(|g| matches!(g.kind, GlyphKind::Unicycle { .. })));
     // A car view needs n = 4: a third-order chain cannot be shown as a car.
     let e = load_file(&scene("ch5_saturated_case1.toml"), &["vehicle.kind=\"car\"".to_string()]).err().unwrap();
     assert!(e.to_string().contains("vehicle.kind") && e.to_string().contains("n = 4"), "{e}");

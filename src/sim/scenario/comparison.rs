@@ -293,10 +293,22 @@ impl Scenario for Comparison {
         let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
         let mut results: Vec<Option<LawResult>> = (0..jobs.len()).map(|_| None).collect();
         std::thread::scope(|s| {
-            let chunks: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
+            // Longest first onto the least-loaded worker (ρ-exp, with its λ solve, costs the most).
+            let cost = |id: &str| -> f64 {
+                if id == "rho_exp" {
+                    3.0
+                } else {
+                    1.0
+                }
+            };
+            let mut chunks: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
+            chunks.sort_by(|a, b| cost(&b.0 .0).total_cmp(&cost(&a.0 .0)));
             let mut per: Vec<Vec<_>> = (0..workers).map(|_| Vec::new()).collect();
-            for (i, c) in chunks.into_iter().enumerate() {
-                per[i % workers].push(c);
+            let mut load = vec![0.0f64; workers];
+            for c in chunks {
+                let w = (0..workers).min_by(|&a, &b| load[a].total_cmp(&load[b])).unwrap_or(0);
+                load[w] += cost(&c.0 .0);
+                per[w].push(c);
             }
             for group in per {
                 s.spawn(move || {
@@ -328,9 +340,16 @@ impl Scenario for Comparison {
             let n = x0.len();
             let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
             for x in r.x.iter() {
-                let xn = if coords == Coords::Reordered { x.to_vec() } else { coords.from_reordered(x) };
-                for (c, v) in native_cols.iter_mut().zip(xn) {
-                    c.push(v);
+                match coords {
+                    Coords::Reordered => native_cols.iter_mut().zip(x).for_each(|(c, v)| c.push(*v)),
+                    // (1.3.1) x_1 = (4.1.1) x_1, x_i = (4.1.1) x_{n+2−i}: a permutation.
+                    Coords::Chained => {
+                        native_cols[0].push(x[0]);
+                        for i in 1..n {
+                            native_cols[i].push(x[n - i]);
+                        }
+                    }
+                    Coords::Power => native_cols.iter_mut().zip(coords.from_reordered(x)).for_each(|(c, v)| c.push(v)),
                 }
             }
             for (i, c) in native_cols.into_iter().enumerate() {

@@ -107,7 +107,7 @@ pub struct RhoExpParams {
 
 impl RhoExpParams {
     /// Default level C = 4. Chosen by simulating the third-order system from the chained state
-    /// x(0) = (0, 0, 1) at dt = 1e-3 over 30 s (the ignored test `level_scan_from_the_literal_start`):
+    /// x(0) = (0, 0, 1) at dt = 1e-3 over 30 s (the test `level_scan_behind_the_default_and_the_text`):
     ///
     /// | C | 0.1 | 1 | 2 | 2.5 | 3 | 3.5 | **4** | 5 | 7 | 10 | 30 |
     /// |---|---|---|---|---|---|---|---|---|---|---|---|
@@ -189,6 +189,31 @@ pub fn solve_lambda_sc(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
         (8, 0.25 * x3s * x3s * q * q),
     ];
     let hi = (c / x3s).sqrt().sqrt();
+    let (s3, s5) = (-x1 * x3 * p, -x2 * x3s * q);
+    if s3 >= 0.0 && s5 >= 0.0 {
+        // Every coefficient of g is ≥ 0 (Descartes: exactly one positive root) and g is increasing
+        // and convex for λ > 0, so Newton from hi (g(hi) ≥ x3² hi⁴ = C) decreases monotonically
+        // onto the root: the smallest root, in about six steps and no scan.
+        let (a4, a8) = (coef[2].1, coef[4].1);
+        let mut l = hi;
+        for _ in 0..100 {
+            let l2 = l * l;
+            let l3 = l2 * l;
+            let l4 = l2 * l2;
+            let gv = r2 * l2 + s3 * l3 + a4 * l4 + s5 * l4 * l + a8 * l4 * l4;
+            let dg = 2.0 * r2 * l + 3.0 * s3 * l2 + 4.0 * a4 * l3 + 5.0 * s5 * l4 + 8.0 * a8 * l4 * l3;
+            let next = l - (gv - c) / dg;
+            if !(next.is_finite() && next > 0.0) {
+                break;
+            }
+            let done = l - next <= LAMBDA_RTOL * l;
+            l = next;
+            if done {
+                break;
+            }
+        }
+        return l.is_finite().then_some(l);
+    }
     // Lower bound: the root u0 of S(u) = Σ |a_k| u^k = C (g ≤ S, so g < C below u0). S is convex
     // and increasing, so Newton from any u with S(u) ≥ C decreases monotonically onto u0. Each
     // u_k = (C/|a_k|)^{1/k} has S(u_k) ≥ C; start from the smallest of those that need only
@@ -392,25 +417,21 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "exploration: prints the level scan behind RhoExpParams::DEFAULT_C"]
-    fn level_scan_from_the_literal_start() {
-        for c in [0.01, 0.1, 1.0, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 7.0, 10.0, 30.0] {
-            let mut law = RhoExp::new(RhoExpParams { c });
-            let (m, n) = run(&mut law, &[0.0, 0.0, 1.0]);
-            let mut law = RhoExp::new(RhoExpParams { c });
-            let (mp, np) = run(&mut law, &Coords::Chained.from_reordered(&[0.0, 0.0, 1.0]));
-            eprintln!(
-                "C = {c}: literal ts2 {:?} ts5 {:?} peaks {:.3} {:.3} |x(30)| {:.2e}; physical ts2 {:?} ts5 {:?} |x(30)| {:.2e}",
-                m.settling_time_2pct,
-                m.settling_time_5pct,
-                m.peak_u1,
-                m.peak_u2,
-                n.last().unwrap(),
-                mp.settling_time_2pct,
-                mp.settling_time_5pct,
-                np.last().unwrap()
-            );
+    fn level_scan_behind_the_default_and_the_text() {
+        // The scan of RhoExpParams: from the literal start, C = 4 ends closest to the origin among
+        // C = 1, 2, 4, 10, and C = 2 settles (2 %) in about 15 s, the text's "around 15 sec".
+        let end = |c: f64| {
+            let (m, n) = run(&mut RhoExp::new(RhoExpParams { c }), &[0.0, 0.0, 1.0]);
+            (m.settling_time_2pct, *n.last().unwrap())
+        };
+        let (s2, n2) = end(2.0);
+        let (_, n4) = end(4.0);
+        for c in [1.0, 10.0] {
+            assert!(end(c).1 > n4, "C = {c} should end farther than C = 4 ({n4:e})");
         }
+        assert!(n2 > n4);
+        let s2 = s2.expect("C = 2 settles within 30 s");
+        assert!((14.0..16.5).contains(&s2), "C = 2: 2 % settling {s2}");
     }
 
     #[test]

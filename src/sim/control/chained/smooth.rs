@@ -192,12 +192,20 @@ pub struct SmoothLaw {
     /// The last (t, e^{βt}, R2⁻¹ × last row of P̂(t)): RK4 asks twice at each half step and once
     /// more at each step's end, so half the evaluations reuse it.
     cache: std::cell::Cell<(f64, f64, [f64; MAX_ORDER])>,
+    /// (δ, e^{βδ}, uses): the last time increment between cache misses (RK4's half step) and its
+    /// exponential, so that e^{β(t+δ)} = e^{βt} e^{βδ} costs a multiplication; recomputed exactly
+    /// every 64 uses (the product drifts by at most ~64 ulp).
+    step_exp: std::cell::Cell<(f64, f64, u32)>,
 }
 
 /// The time function φ of F̂(t) = F0 + φ(t) A, for variant `v` (0 for the ARE).
 pub fn phi(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64) -> f64 {
+    phi_with_decay(v, alpha, beta, x1_0, t, (-(alpha - beta) * t).exp())
+}
+
+/// [`phi`] with e^{−(α−β)t} given.
+fn phi_with_decay(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64, decay: f64) -> f64 {
     let (c, gl) = (C_UPPER, G_LOWER);
-    let decay = (-(alpha - beta) * t).exp();
     match v {
         U2Variant::Are => 0.0,
         // Derived from (4.2.11) with the corrected γ (module doc).
@@ -236,6 +244,7 @@ impl SmoothLaw {
             x1_0: 0.0,
             running: 0.0,
             cache: std::cell::Cell::new((f64::NAN, 0.0, [0.0; MAX_ORDER])),
+            step_exp: std::cell::Cell::new((f64::NAN, 0.0, 0)),
         })
     }
 
@@ -413,6 +422,7 @@ impl ChainedLaw for SmoothLaw {
         self.f0 = f0;
         self.are = Some(are);
         self.cache.set((f64::NAN, 0.0, [0.0; MAX_ORDER]));
+        self.step_exp.set((f64::NAN, 0.0, 0));
         internal0[0] = 0.0;
         Ok(())
     }
@@ -430,7 +440,17 @@ impl ChainedLaw for SmoothLaw {
         let m = self.m;
         let (ct, mut e, mut row) = self.cache.get();
         if ct != t {
-            e = (beta * t).exp();
+            let (sd, sf, uses) = self.step_exp.get();
+            let d = t - ct;
+            e = if uses < 64 && (d - sd).abs() <= 1e-12 * d.abs().max(1e-300) && ct.is_finite() {
+                self.step_exp.set((sd, sf, uses + 1));
+                e * sf
+            } else {
+                if d.is_finite() && d > 0.0 {
+                    self.step_exp.set((d, (beta * d).exp(), 0));
+                }
+                (beta * t).exp()
+            };
             match &self.dre {
                 Some(d) => {
                     d.row_at(t, m - 1, &mut row[..m]);
@@ -511,15 +531,31 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
         Memory::Min => 2.0 * law.z0_norm,
         _ => law.z0_norm,
     };
+    // e^{βt} and ξ of (4.2.2) per sample, each exponential computed once.
+    let m = run.x.dim().saturating_sub(1);
+    let mut ebs = Vec::with_capacity(len);
+    let mut xis = vec![0.0; len * m];
     for k in 0..len {
         let (t, x) = (run.t[k], &run.x[k]);
+        let eb = (beta * t).exp();
+        ebs.push(eb);
+        let mut sc = 1.0;
+        for i in (0..m).rev() {
+            xis[k * m + i] = if law.z0_norm == 0.0 { 0.0 } else { x[1 + i] * sc };
+            sc *= eb;
+        }
         let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
         let gk = replay.g(t, run.internal[k].first().copied().unwrap_or(0.0), nz);
-        if k > 0 {
-            // `after_step` ran before the sample was recorded in the simulation.
-        }
+        // (`after_step` ran before each sample was recorded in the simulation.)
         replay.after_step(t, x, &[]);
-        let d = if law.z0_norm == 0.0 { 0.0 } else { law.f_t(t, x[0], gk) - law.phi(t) };
+        let d = if law.z0_norm == 0.0 {
+            0.0
+        } else {
+            // F_t of (4.2.7) minus F̂_t: g − α x1 e^{βt} + cβ/(α − β) − φ(t).
+            let decay = if law.variant == U2Variant::Are { 0.0 } else { (-(alpha - beta) * t).exp() };
+            gk - alpha * x[0] * eb + C_UPPER * beta / (alpha - beta)
+                - phi_with_decay(law.variant, alpha, beta, law.x1_0, t, decay)
+        };
         g.push(gk);
         diff.push(d.abs());
         delta.push(d);
@@ -545,22 +581,20 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
         kb = kb.max(b2).max(b3);
     }
     let kk = kb * (1.0 + 1e-9);
-    let m = run.x[0].len() - 1;
-    let mut xi = vec![0.0; m];
     let mut pbuf = vec![0.0; m * m];
     let mut i1 = Vec::with_capacity(len);
     let mut i2 = Vec::with_capacity(len);
     let mut v2 = (0.0, 0.0);
     for k in 0..len {
         let (t, x) = (run.t[k], &run.x[k]);
-        let y = (-beta * t).exp();
+        let (eb, xi) = (ebs[k], &xis[k * m..(k + 1) * m]);
+        let y = 1.0 / eb;
         let (x1, gg, gd) = (x[0], g[k], gdot[k]);
         // Q1(t) of Theorem 4.
         let q12 = gd - (alpha + beta) * gg;
         let q22 = 2.0 * kk * beta + gg * gg;
         let u1 = run.u1[k];
         i1.push(alpha * alpha * x1 * x1 + 2.0 * q12 * x1 * y + q22 * y * y + u1 * u1);
-        law.xi(t, &x[1..], &mut xi);
         law.p_hat_into(t, &mut pbuf);
         let p = |i: usize, j: usize| pbuf[i * m + j];
         // ξᵀ Q̂2 ξ = ξᵀ Q2 ξ − 2 δ ξᵀ P̂ A ξ, (A ξ)_i = ξ_{i+1}.
@@ -592,7 +626,7 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
         out
     };
     let v1 = |k: usize| {
-        let y = (-beta * run.t[k]).exp();
+        let y = 1.0 / ebs[k];
         let x1 = run.x[k][0];
         alpha * x1 * x1 - 2.0 * g[k] * x1 * y + kk * y * y
     };
