@@ -45,3 +45,15 @@ fn snapshot_parallel_parking() {
     let rgba = render_scene("ch3_parallel_parking", 0.5);
     snapshot::check("scene_ch3_parallel_parking", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn snapshot_saturated_parking() {
+    let rgba = render_scene("ch5_parking", 0.45);
+    snapshot::check("scene_ch5_parking", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_comparison_chain_view() {
+    let rgba = render_scene("ch4_compare", 0.1);
+    snapshot::check("scene_ch4_compare", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

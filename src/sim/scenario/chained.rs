@@ -259,13 +259,10 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             out.glyphs.push(glyph);
         }
         if actors.len() > 1 {
-            let start = view.point(&a.x[0]);
-            let dy = (i as f64) * 0.04 * span;
-            out.labels.push(Label {
-                p_in_world: start + DVec3::new(0.0, -dy, 0.02 * span),
-                text: a.name.replace('_', " "),
-                color: c,
-            });
+            // Beside the moving glyph, stacked by index so that labels of actors that start
+            // together do not print over each other.
+            let dz = (0.03 + 0.045 * i as f64) * span;
+            out.labels.push(Label { p_in_world: p + DVec3::new(0.0, 0.0, dz), text: a.name.replace('_', " "), color: c });
         }
     }
     if view != View::Chain {
