@@ -17,7 +17,6 @@
 
 use std::collections::HashMap;
 use std::fs;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use egui_plot::{Corner, Legend, Line, Plot, PlotPoints};
@@ -757,30 +756,13 @@ fn nice_step(raw: f64) -> f64 {
 }
 
 /// Encodes `rgba` as an RGB PNG under a temporary name in the same directory, then renames it.
+/// Writes the figure as a PNG, whole or not at all (the recorder's atomic writer).
 fn write_png(path: &Path, rgba: &[u8], width: u32, height: u32) -> Result<(), FigureError> {
-    use image::ImageEncoder;
-    let rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|px| [px[0], px[1], px[2]]).collect();
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "figure".into());
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    let write_err = |source| FigureError::Write { path: path.to_path_buf(), source };
-    let result = (|| {
-        let file = fs::File::create(&tmp).map_err(write_err)?;
-        let mut w = BufWriter::new(file);
-        image::codecs::png::PngEncoder::new(&mut w)
-            .write_image(&rgb, width, height, image::ExtendedColorType::Rgb8)
-            .map_err(|e| match e {
-                image::ImageError::IoError(source) => FigureError::Write { path: path.to_path_buf(), source },
-                other => FigureError::Encode { path: path.to_path_buf(), message: other.to_string() },
-            })?;
-        let file = w.into_inner().map_err(|e| write_err(e.into_error()))?;
-        file.sync_data().ok();
-        drop(file);
-        fs::rename(&tmp, path).map_err(write_err)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    crate::record::write_png(path, rgba, &mut Vec::new(), width, height).map_err(|e| match e {
+        crate::record::RecordError::Encode { path, message } => FigureError::Encode { path, message },
+        crate::record::RecordError::Write { path, source } => FigureError::Write { path, source },
+        other => FigureError::Write { path: path.to_path_buf(), source: std::io::Error::other(other.to_string()) },
+    })
 }
 
 #[cfg(test)]

@@ -794,7 +794,13 @@ impl PngWriter {
 }
 
 /// Encodes `rgba` as an RGB PNG (fast compression) under a temporary name, then renames it.
-fn write_png(path: &Path, rgba: &[u8], rgb: &mut Vec<u8>, width: u32, height: u32) -> Result<(), RecordError> {
+pub(crate) fn write_png(
+    path: &Path,
+    rgba: &[u8],
+    rgb: &mut Vec<u8>,
+    width: u32,
+    height: u32,
+) -> Result<(), RecordError> {
     use image::ImageEncoder;
     rgb.clear();
     rgb.reserve(rgba.len() / 4 * 3);

@@ -270,16 +270,18 @@ impl DreTable {
             let i = ((t * quarter + 0.5) as usize).min(phis.len() - 1);
             flat.rhs(phis[i], p, out, &mut fs, &mut gs)
         };
-        let mut scratch = Rk4Scratch::new(mm);
-        let (mut full, mut half, mut twice) = (vec![0.0; mm], vec![0.0; mm], vec![0.0; mm]);
+        let mut rk = crate::sim::math::ode::Rk4::new(mm);
+        let (mut full, mut twice) = (vec![0.0; mm], vec![0.0; mm]);
         p[nodes * mm..].copy_from_slice(&cur);
         for j in (0..nodes).rev() {
             let t = (j + 1) as f64 * h;
             // Backward by h: one RK4 step and two half steps, extrapolated (Richardson): the
             // local error drops from O(h⁵) to O(h⁶), so a 5× coarser table meets the same residual.
-            scratch.step(&mut rhs, t, &cur, -h, &mut full);
-            scratch.step(&mut rhs, t, &cur, -0.5 * h, &mut half);
-            scratch.step(&mut rhs, t - 0.5 * h, &half, -0.5 * h, &mut twice);
+            full.copy_from_slice(&cur);
+            rk.step(&mut rhs, t, &mut full, -h);
+            twice.copy_from_slice(&cur);
+            rk.step(&mut rhs, t, &mut twice, -0.5 * h);
+            rk.step(&mut rhs, t - 0.5 * h, &mut twice, -0.5 * h);
             for k in 0..mm {
                 cur[k] = twice[k] + (twice[k] - full[k]) / 15.0;
             }
@@ -379,42 +381,6 @@ impl DreTable {
             }
         }
         worst
-    }
-}
-
-/// Scratch for one classical RK4 step of a flat system.
-struct Rk4Scratch {
-    k1: Vec<f64>,
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
-    tmp: Vec<f64>,
-}
-
-impl Rk4Scratch {
-    fn new(n: usize) -> Self {
-        Rk4Scratch { k1: vec![0.0; n], k2: vec![0.0; n], k3: vec![0.0; n], k4: vec![0.0; n], tmp: vec![0.0; n] }
-    }
-
-    /// `out` = RK4 step of y' = f(t, y) from (t, y) by `h` (negative: backward).
-    fn step(&mut self, f: &mut impl FnMut(f64, &[f64], &mut [f64]), t: f64, y: &[f64], h: f64, out: &mut [f64]) {
-        let n = y.len();
-        f(t, y, &mut self.k1);
-        for k in 0..n {
-            self.tmp[k] = y[k] + 0.5 * h * self.k1[k];
-        }
-        f(t + 0.5 * h, &self.tmp, &mut self.k2);
-        for k in 0..n {
-            self.tmp[k] = y[k] + 0.5 * h * self.k2[k];
-        }
-        f(t + 0.5 * h, &self.tmp, &mut self.k3);
-        for k in 0..n {
-            self.tmp[k] = y[k] + h * self.k3[k];
-        }
-        f(t + h, &self.tmp, &mut self.k4);
-        for k in 0..n {
-            out[k] = y[k] + h / 6.0 * (self.k1[k] + 2.0 * self.k2[k] + 2.0 * self.k3[k] + self.k4[k]);
-        }
     }
 }
 

@@ -262,7 +262,11 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             // Beside the moving glyph, stacked by index so that labels of actors that start
             // together do not print over each other.
             let dz = (0.03 + 0.045 * i as f64) * span;
-            out.labels.push(Label { p_in_world: p + DVec3::new(0.0, 0.0, dz), text: a.name.replace('_', " "), color: c });
+            out.labels.push(Label {
+                p_in_world: p + DVec3::new(0.0, 0.0, dz),
+                text: a.name.replace('_', " "),
+                color: c,
+            });
         }
     }
     if view != View::Chain {
@@ -498,12 +502,17 @@ impl Smooth {
     }
 
     fn peak(v: &[f64]) -> f64 {
-        v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+        peak(v)
     }
 
     fn n(&self) -> usize {
         self.start.initial_state.len()
     }
+}
+
+/// max |v_k| (0 for an empty slice).
+pub fn peak(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
 }
 
 impl Tunable for Smooth {

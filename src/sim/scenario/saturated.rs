@@ -82,7 +82,7 @@ impl Saturated {
     }
 
     fn peak(v: &[f64]) -> f64 {
-        v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+        super::chained::peak(v)
     }
 
     fn x_t2_norm(&self) -> Option<f64> {
