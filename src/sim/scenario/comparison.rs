@@ -87,10 +87,10 @@ pub struct ComparisonScene {
     /// Periodic time-varying control (section 3.3).
     #[serde(default)]
     pub periodic: PeriodicParams,
-    /// Dynamic u1 of [58].
+    /// Dynamic u1 of \[58\].
     #[serde(default)]
     pub dynamic_u1: DynamicU1Params,
-    /// Tian–Li [70].
+    /// Tian–Li \[70\].
     #[serde(default)]
     pub tian_li: TianLiParams,
     /// How the states are shown.
@@ -179,9 +179,9 @@ pub struct Comparison {
     pub rho_exp: RhoExpParams,
     /// Periodic.
     pub periodic: PeriodicParams,
-    /// [58].
+    /// The dynamic-u1 control of \[58\].
     pub dynamic_u1: DynamicU1Params,
-    /// [70].
+    /// Tian–Li \[70\].
     pub tian_li: TianLiParams,
     title: Option<String>,
     run: Run,
