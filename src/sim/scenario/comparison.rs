@@ -141,8 +141,50 @@ impl SceneConfig for ComparisonScene {
     }
 }
 
-/// A simulated law with whether it is pure feedback and its label.
-type LawResult = Result<(LawRun, bool, String), SimError>;
+/// A law's outcome and its run's columns, or why it failed.
+type LawResult = Result<(Outcome, Vec<(String, String, Vec<f64>)>), SimError>;
+
+/// Measures a law's run and turns it into columns (on the worker thread that simulated it): the
+/// states in the law's own coordinates, the inputs, ‖x‖. The outcome keeps the (4.1.1) states
+/// for the view; the inputs move into the columns.
+fn finish(
+    id: &str,
+    law: &(dyn ChainedLaw + Send),
+    native: &[f64],
+    mut r: LawRun,
+) -> (Outcome, Vec<(String, String, Vec<f64>)>) {
+    let metrics = measure(&r, id, &law.label(), law.pure_feedback());
+    let norms = r.norms();
+    let coords = law.coords();
+    let n = r.x.dim();
+    let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
+    for x in r.x.iter() {
+        match coords {
+            Coords::Reordered => native_cols.iter_mut().zip(x).for_each(|(c, v)| c.push(*v)),
+            // (1.3.1) x_1 = (4.1.1) x_1, x_i = (4.1.1) x_{n+2−i}: a permutation.
+            Coords::Chained => {
+                native_cols[0].push(x[0]);
+                for i in 1..n {
+                    native_cols[i].push(x[n - i]);
+                }
+            }
+            Coords::Power => native_cols.iter_mut().zip(coords.from_reordered(x)).for_each(|(c, v)| c.push(v)),
+        }
+    }
+    let mut columns: Vec<(String, String, Vec<f64>)> = native_cols
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| (format!("{id}.x{}", i + 1), "state".to_string(), c))
+        .collect();
+    columns.push((format!("{id}.u1"), "input".to_string(), std::mem::take(&mut r.u1)));
+    columns.push((format!("{id}.u2"), "input".to_string(), std::mem::take(&mut r.u2)));
+    let decay = decay_rate(&r.t, &norms);
+    let final_norm = norms.last().copied().unwrap_or(0.0);
+    columns.push((format!("{id}.norm"), "norm".to_string(), norms));
+    let outcome =
+        Outcome { id: id.to_string(), native_start: native.to_vec(), decay_rate: decay, final_norm, run: r, metrics };
+    (outcome, columns)
+}
 
 /// One controller's run and measures.
 #[derive(Debug, Clone)]
@@ -151,8 +193,10 @@ pub struct Outcome {
     pub id: String,
     /// The initial state in the law's own coordinates.
     pub native_start: Vec<f64>,
-    /// The run (states in (4.1.1) order).
+    /// The run's states in (4.1.1) order (its time and inputs move into the scenario's `Run`).
     pub run: LawRun,
+    /// ‖x‖ at the end of the run.
+    pub final_norm: f64,
     /// Table 4.1 measured.
     pub metrics: ControllerMetrics,
     /// −d ln‖x‖/dt fitted over the second half of the run (1/s): exponential convergence gives
@@ -314,7 +358,7 @@ impl Scenario for Comparison {
                 s.spawn(move || {
                     for ((id, law, native), slot) in group {
                         let r = simulate_law(law.as_mut(), native, dt, duration)
-                            .map(|r| (r, law.pure_feedback(), law.label()))
+                            .map(|r| finish(id, law.as_ref(), native, r))
                             .map_err(|e| match e {
                                 SimError::InvalidParameter { name, expected, got } => {
                                     SimError::InvalidParameter { name, expected: format!("{expected} ({id})"), got }
@@ -332,36 +376,13 @@ impl Scenario for Comparison {
         let mut outcomes = Vec::new();
         let mut columns = Vec::new();
         let mut t_common = Vec::new();
-        for ((id, law, native), res) in jobs.into_iter().zip(results) {
-            let (r, pure, label) = res.unwrap_or_else(|| Err(SimError::NoSolution(format!("{id} did not run"))))?;
-            let metrics = measure(&r, &id, &label, pure);
-            let norms = r.norms();
-            let coords = law.coords();
-            let n = x0.len();
-            let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
-            for x in r.x.iter() {
-                match coords {
-                    Coords::Reordered => native_cols.iter_mut().zip(x).for_each(|(c, v)| c.push(*v)),
-                    // (1.3.1) x_1 = (4.1.1) x_1, x_i = (4.1.1) x_{n+2−i}: a permutation.
-                    Coords::Chained => {
-                        native_cols[0].push(x[0]);
-                        for i in 1..n {
-                            native_cols[i].push(x[n - i]);
-                        }
-                    }
-                    Coords::Power => native_cols.iter_mut().zip(coords.from_reordered(x)).for_each(|(c, v)| c.push(v)),
-                }
-            }
-            for (i, c) in native_cols.into_iter().enumerate() {
-                columns.push((format!("{id}.x{}", i + 1), "state".to_string(), c));
-            }
-            columns.push((format!("{id}.u1"), "input".to_string(), r.u1.clone()));
-            columns.push((format!("{id}.u2"), "input".to_string(), r.u2.clone()));
-            columns.push((format!("{id}.norm"), "norm".to_string(), norms.clone()));
+        for ((id, _, _), res) in jobs.into_iter().zip(results) {
+            let (mut outcome, cols) = res.unwrap_or_else(|| Err(SimError::NoSolution(format!("{id} did not run"))))?;
             if t_common.is_empty() {
-                t_common = r.t.clone();
+                t_common = std::mem::take(&mut outcome.run.t);
             }
-            outcomes.push(Outcome { id, native_start: native, decay_rate: decay_rate(&r.t, &norms), run: r, metrics });
+            columns.extend(cols);
+            outcomes.push(outcome);
         }
         let run = Run::from_columns(t_common, columns);
         if let Some((what, t)) = run.first_non_finite() {
@@ -487,7 +508,7 @@ impl Scenario for Comparison {
                 if let Some(obj) = v.as_object_mut() {
                     obj.insert("decay_rate".into(), json!(o.decay_rate.is_finite().then_some(o.decay_rate)));
                     obj.insert("initial_state_native".into(), json!(o.native_start));
-                    obj.insert("final_norm".into(), json!(o.run.norms().last()));
+                    obj.insert("final_norm".into(), json!(o.final_norm));
                 }
                 v
             })
