@@ -685,7 +685,9 @@ fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
 /// about six labels, a fine step a fifth of it, and a coarse one five times it.
 fn nice_steps(input: egui_plot::GridInput) -> [f64; 3] {
     let span = (input.bounds.1 - input.bounds.0).abs();
-    let step = nice_step(span / 6.0).max(input.base_step_size * 5.0);
+    // Round after taking the larger, so that the labelled step is always 1, 2 or 5 × 10^k (egui's
+    // minimum spacing alone gave steps like 0.316).
+    let step = nice_step((span / 6.0).max(input.base_step_size * 5.0));
     [step / 5.0, step, step * 5.0]
 }
 

@@ -42,6 +42,7 @@ pub fn displayable(ctx: &egui::Context, text: &str, font: &egui::FontId) -> Stri
                 '−' => "-".to_string(),
                 '≤' => "<=".to_string(),
                 '≥' => ">=".to_string(),
+                '\u{302}' => "^".to_string(),
                 c => c.to_string(),
             })
             .collect()
