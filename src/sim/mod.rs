@@ -9,7 +9,9 @@ pub mod error;
 pub mod math;
 pub mod model;
 pub mod params;
+pub mod plan;
 pub mod run;
 pub mod scenario;
+pub mod world;
 
 pub use error::SimError;

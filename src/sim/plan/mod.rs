@@ -1,0 +1,3 @@
+//! Planners (chapter 6 onward).
+
+pub mod auv_poly;
