@@ -225,7 +225,12 @@ impl LawRun {
 /// sample k are those the law gives at t_k (after a breakpoint at t_k, the new branch).
 ///
 /// Errors: a non-finite state or input ([`SimError::Diverged`]) at the first time it appears.
-pub fn simulate_law(law: &mut dyn ChainedLaw, x0_native: &[f64], dt: f64, duration: f64) -> Result<LawRun, SimError> {
+pub fn simulate_law<L: ChainedLaw + ?Sized>(
+    law: &mut L,
+    x0_native: &[f64],
+    dt: f64,
+    duration: f64,
+) -> Result<LawRun, SimError> {
     let n = x0_native.len();
     let m = law.internal_states();
     let mut internal0 = vec![0.0; m];
@@ -252,7 +257,7 @@ pub fn simulate_law(law: &mut dyn ChainedLaw, x0_native: &[f64], dt: f64, durati
     // is evaluated there once, for the recorded inputs and for the step).
     let mut k1 = vec![0.0; n + m];
     let mut record =
-        |law: &dyn ChainedLaw, t: f64, s: &[f64], k1: &mut [f64], out: &mut LawRun| -> Result<(), SimError> {
+        |law: &L, t: f64, s: &[f64], k1: &mut [f64], out: &mut LawRun| -> Result<(), SimError> {
             let u = eval(law, coords, n, t, t, s, k1);
             if let Some(i) = s.iter().position(|v| !v.is_finite()) {
                 return Err(SimError::Diverged { t, what: format!("{} state {}", law.id(), i + 1) });
@@ -304,7 +309,7 @@ pub fn simulate_law(law: &mut dyn ChainedLaw, x0_native: &[f64], dt: f64, durati
 
 /// The plant-and-law derivative at (t, s) into `ds`, the law's branch picked at `t_seg`.
 #[inline]
-fn eval(law: &dyn ChainedLaw, coords: Coords, n: usize, t: f64, t_seg: f64, s: &[f64], ds: &mut [f64]) -> [f64; 2] {
+fn eval<L: ChainedLaw + ?Sized>(law: &L, coords: Coords, n: usize, t: f64, t_seg: f64, s: &[f64], ds: &mut [f64]) -> [f64; 2] {
     let (x, q) = s.split_at(n);
     let (dx, dq) = ds.split_at_mut(n);
     let u = law.control(t, t_seg, x, q, dq);
@@ -327,7 +332,7 @@ impl Fsal {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn step(&mut self, law: &dyn ChainedLaw, coords: Coords, n: usize, t: f64, s: &mut [f64], h: f64, k1: &[f64]) {
+    fn step<L: ChainedLaw + ?Sized>(&mut self, law: &L, coords: Coords, n: usize, t: f64, s: &mut [f64], h: f64, k1: &[f64]) {
         if h <= 0.0 {
             return;
         }

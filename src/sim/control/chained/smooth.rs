@@ -582,6 +582,7 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
     }
     let kk = kb * (1.0 + 1e-9);
     let mut pbuf = vec![0.0; m * m];
+    let qflat: Vec<f64> = (0..m * m).map(|k| law.q[(k / m, k % m)]).collect();
     let mut i1 = Vec::with_capacity(len);
     let mut i2 = Vec::with_capacity(len);
     let mut v2 = (0.0, 0.0);
@@ -603,7 +604,7 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
         let mut xpx = 0.0;
         for i in 0..m {
             for j in 0..m {
-                xqx += xi[i] * law.q[(i, j)] * xi[j];
+                xqx += xi[i] * qflat[i * m + j] * xi[j];
                 xpx += xi[i] * p(i, j) * xi[j];
                 if j + 1 < m {
                     xpax += xi[i] * p(i, j) * xi[j + 1];
