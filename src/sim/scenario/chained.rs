@@ -174,8 +174,9 @@ const PATH_POINTS: usize = 1500;
 /// (the origin) and, for the chain view, the axes.
 pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawList) {
     out.clear();
-    let mut lo = DVec3::splat(-1.0);
-    let mut hi = DVec3::splat(1.0);
+    // Bounds of every path and the goal (the origin), so the view scales with the motion.
+    let mut lo = DVec3::ZERO;
+    let mut hi = DVec3::ZERO;
     for a in actors {
         let stride = (a.x.len() / PATH_POINTS).max(1);
         for x in a.x.iter().step_by(stride) {
@@ -186,7 +187,7 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             }
         }
     }
-    let span = (hi - lo).max_element().max(2.0);
+    let span = (hi - lo).max_element().max(0.05);
     let center = (lo + hi) * 0.5;
     let spacing = nice_spacing(span);
     out.surfaces.push(Surface::Ground {
@@ -243,7 +244,7 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
                 color: c,
             },
             View::Unicycle => Glyph {
-                kind: GlyphKind::Unicycle { radius: (0.06 * span).clamp(0.05, 0.5) },
+                kind: GlyphKind::Unicycle { radius: (0.05 * span).clamp(0.005, 0.5) },
                 p_in_world: DVec3::new(q[0], q[1], 0.0),
                 world_from_body: yaw(q[2]),
                 color: c,
@@ -274,7 +275,8 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
         let goal = view.pose(&vec![0.0; if matches!(view, View::Car(_)) { 4 } else { 3 }]);
         let l = match view {
             View::Car(l) => l,
-            _ => 0.1 * span,
+            // A unicycle's goal: a small pose outline about its wheel's size.
+            _ => 0.08 * span,
         };
         let (c, s) = (goal[2].cos(), goal[2].sin());
         let pts = [(-0.4, -0.36), (1.42, -0.36), (1.42, 0.36), (-0.4, 0.36), (-0.4, -0.36)]
