@@ -1,1 +1,406 @@
-//! (being written)
+//! The underwater world of chapter 6: a water column between the sea surface (depth 0) and the
+//! seabed (depth `d`), elliptic-paraboloid hills growing from the seabed, and spheres.
+//!
+//! z points down (depth). A hill with peak `(xp, yp, zp)` has the surface
+//! `z − zp = (x − xp)²/m² + (y − yp)²/n²` (section 6.1.2) and occupies the points below it and
+//! above the seabed: `s(x, y, z) ≤ 0` and `z ≤ d`, with `s` of (6.1.3) (`s > 0` outside). `s` has
+//! the unit of depth: it is the vertical gap from the point down to the hill's surface.
+//!
+//! Obstacles may move with a constant velocity: [`Hill::at`] and [`Sphere::at`] give them at time
+//! `t` (`position(t) = position(0) + velocity · t`).
+//!
+//! [`World::clearance`] is a signed Euclidean distance estimate (negative inside): exact for
+//! spheres; for a hill outside it is the exact distance to the unclipped paraboloid (a lower bound
+//! of the distance to the clipped hill, exact whenever the nearest surface point lies above the
+//! seabed); inside it is the first-order estimate `s/|∇s|` capped by the distance to the seabed
+//! face. Everything here is plain f64 geometry; parry shapes of the same hills (a convex mesh of the
+//! clipped paraboloid) would later replace the distance queries and give an independent collision
+//! check.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::SimError;
+
+/// Bisection steps of the nearest-point search in [`Hill::distance`] (each halves the bracket).
+const DISTANCE_BISECTIONS: usize = 100;
+
+/// An elliptic-paraboloid hill growing from the seabed (section 6.1.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Hill {
+    /// Peak x position `xp` at t = 0, m.
+    pub xp: f64,
+    /// Peak y position `yp` at t = 0, m.
+    pub yp: f64,
+    /// Peak depth `zp` at t = 0, m (0 = surface; must lie in `[0, d)`).
+    pub zp: f64,
+    /// Width parameter `m` along x, √m: the seabed ellipse has semi-axis `m √(d − zp)` (larger: wider).
+    pub m: f64,
+    /// Width parameter `n` along y, √m: the seabed ellipse has semi-axis `n √(d − zp)` (larger: wider).
+    pub n: f64,
+    /// Velocity of the whole hill, m/s (zero for the text's static hills).
+    pub velocity: [f64; 3],
+}
+
+impl Default for Hill {
+    /// The hill of Table 6.1's scenario: `(50, 50, 36)`, `m = 4`, `n = 2`.
+    fn default() -> Self {
+        Hill { xp: 50.0, yp: 50.0, zp: 36.0, m: 4.0, n: 2.0, velocity: [0.0; 3] }
+    }
+}
+
+/// The ellipse where a hill meets the seabed: `(x − cx)²/a² + (y − cy)²/b² = 1` (section 6.2.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeabedEllipse {
+    /// Centre `(xp, yp)`, m.
+    pub center: [f64; 2],
+    /// Semi-axes `(m √(d − zp), n √(d − zp))`, m.
+    pub semi_axes: [f64; 2],
+}
+
+impl SeabedEllipse {
+    /// The point at angle `α`: `(xp + m√(d − zp) cos α, yp + n√(d − zp) sin α)` (section 6.2.2).
+    pub fn point(&self, alpha: f64) -> [f64; 2] {
+        [self.center[0] + self.semi_axes[0] * alpha.cos(), self.center[1] + self.semi_axes[1] * alpha.sin()]
+    }
+
+    /// The x interval `[xp − m√(d − zp), xp + m√(d − zp)]` over which the hill can be hit.
+    pub fn x_range(&self) -> (f64, f64) {
+        (self.center[0] - self.semi_axes[0], self.center[0] + self.semi_axes[0])
+    }
+
+    /// True when `(x, y)` lies inside or on the ellipse.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        let u = (x - self.center[0]) / self.semi_axes[0];
+        let v = (y - self.center[1]) / self.semi_axes[1];
+        u * u + v * v <= 1.0
+    }
+}
+
+impl Hill {
+    /// A static hill with peak `(xp, yp, zp)` and widths `m`, `n`.
+    pub fn new(xp: f64, yp: f64, zp: f64, m: f64, n: f64) -> Self {
+        Hill { xp, yp, zp, m, n, velocity: [0.0; 3] }
+    }
+
+    /// The hill moved to time `t` (its peak at `peak + velocity · t`).
+    pub fn at(&self, t: f64) -> Hill {
+        Hill {
+            xp: self.xp + self.velocity[0] * t,
+            yp: self.yp + self.velocity[1] * t,
+            zp: self.zp + self.velocity[2] * t,
+            ..*self
+        }
+    }
+
+    /// `s(x, y, z) = (x − xp)²/m² + (y − yp)²/n² − (z − zp)` of (6.1.3): positive outside, in m.
+    pub fn s(&self, p: [f64; 3]) -> f64 {
+        let u = (p[0] - self.xp) / self.m;
+        let v = (p[1] - self.yp) / self.n;
+        u * u + v * v - (p[2] - self.zp)
+    }
+
+    /// Depth of the hill's top surface above `(x, y)`: `min(zp + (x−xp)²/m² + (y−yp)²/n², d)`.
+    pub fn surface_depth(&self, x: f64, y: f64, depth: f64) -> f64 {
+        let u = (x - self.xp) / self.m;
+        let v = (y - self.yp) / self.n;
+        (self.zp + u * u + v * v).min(depth)
+    }
+
+    /// The seabed ellipse of section 6.2.2, where the hill meets `z = d`.
+    pub fn seabed_ellipse(&self, depth: f64) -> SeabedEllipse {
+        let r = (depth - self.zp).max(0.0).sqrt();
+        SeabedEllipse { center: [self.xp, self.yp], semi_axes: [self.m * r, self.n * r] }
+    }
+
+    /// True when `p` lies inside or on the hill clipped at the seabed: `s ≤ 0` and `z ≤ d`.
+    pub fn contains(&self, p: [f64; 3], depth: f64) -> bool {
+        self.s(p) <= 0.0 && p[2] <= depth
+    }
+
+    /// Signed Euclidean distance estimate from `p` to the hill clipped at depth `depth` (negative
+    /// inside); see the module docs for what is exact.
+    pub fn distance(&self, p: [f64; 3], depth: f64) -> f64 {
+        let s = self.s(p);
+        let dx = p[0] - self.xp;
+        let dy = p[1] - self.yp;
+        let (m2, n2) = (self.m * self.m, self.n * self.n);
+        if s <= 0.0 {
+            let g = [2.0 * dx / m2, 2.0 * dy / n2, -1.0];
+            let grad = (g[0] * g[0] + g[1] * g[1] + 1.0).sqrt();
+            let est = s / grad;
+            return if p[2] <= depth { est.max(p[2] - depth) } else { (p[2] - depth).max(est.abs()) };
+        }
+        // Outside: the nearest point q satisfies q − p = λ ∇s(q), i.e.
+        // q_x − xp = dx/(1 − 2λ/m²), q_y − yp = dy/(1 − 2λ/n²), q_z = z − λ, with λ ∈ [−s, 0]
+        // the unique root of g(λ) = (q_x−xp)²/m² + (q_y−yp)²/n² − (q_z − zp) (increasing in λ).
+        let g = |lam: f64| {
+            let qx = dx / (1.0 - 2.0 * lam / m2);
+            let qy = dy / (1.0 - 2.0 * lam / n2);
+            qx * qx / m2 + qy * qy / n2 - (p[2] - lam - self.zp)
+        };
+        let (mut lo, mut hi) = (-s, 0.0);
+        for _ in 0..DISTANCE_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+            if hi - lo <= f64::EPSILON * (1.0 + s) {
+                break;
+            }
+        }
+        let lam = 0.5 * (lo + hi);
+        let ex = dx / (1.0 - 2.0 * lam / m2) - dx;
+        let ey = dy / (1.0 - 2.0 * lam / n2) - dy;
+        (ex * ex + ey * ey + lam * lam).sqrt()
+    }
+
+    /// Checks the hill against a water column of depth `depth`: finite values, `m, n > 0`, the
+    /// peak in the water (`0 ≤ zp < d`, a peak at or below the seabed is no hill, one above the
+    /// surface is outside the water). `name` prefixes the field names in errors.
+    pub fn validate(&self, depth: f64, name: &str) -> Result<(), SimError> {
+        for (field, v) in [("xp", self.xp), ("yp", self.yp), ("zp", self.zp)] {
+            if !v.is_finite() {
+                return Err(SimError::invalid(&format!("{name}.{field}"), "a finite number", v));
+            }
+        }
+        for (field, v) in [("m", self.m), ("n", self.n)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SimError::invalid(&format!("{name}.{field}"), "a number > 0", v));
+            }
+        }
+        if !(self.zp >= 0.0 && self.zp < depth) {
+            return Err(SimError::invalid(
+                &format!("{name}.zp"),
+                &format!("a peak depth in [0, {depth}) (inside the water)"),
+                self.zp,
+            ));
+        }
+        if self.velocity.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::invalid(
+                &format!("{name}.velocity"),
+                "finite numbers",
+                format!("{:?}", self.velocity),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Tunable for Hill {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(ParamMeta::new("xp", "m", -1000.0, 1000.0, "peak x position"), &mut self.xp);
+        v.real(ParamMeta::new("yp", "m", -1000.0, 1000.0, "peak y position"), &mut self.yp);
+        v.real(ParamMeta::new("zp", "m", 0.0, 1000.0, "peak depth (0 = surface)"), &mut self.zp);
+        v.real(ParamMeta::positive("m", "√m", 0.0, 100.0, "width along x: seabed semi-axis m√(d − zp)"), &mut self.m);
+        v.real(ParamMeta::positive("n", "√m", 0.0, 100.0, "width along y: seabed semi-axis n√(d − zp)"), &mut self.n);
+        for (i, (name, label)) in [("velocity.0", "vx"), ("velocity.1", "vy"), ("velocity.2", "vz")].iter().enumerate()
+        {
+            v.real(ParamMeta::new(name, "m/s", -10.0, 10.0, "hill velocity").labelled(label), &mut self.velocity[i]);
+        }
+    }
+}
+
+/// A spherical obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Sphere {
+    /// Centre at t = 0, m (z is depth).
+    pub center: [f64; 3],
+    /// Radius, m (> 0).
+    pub radius: f64,
+    /// Velocity of the centre, m/s.
+    pub velocity: [f64; 3],
+}
+
+impl Default for Sphere {
+    fn default() -> Self {
+        Sphere { center: [50.0, 50.0, 50.0], radius: 5.0, velocity: [0.0; 3] }
+    }
+}
+
+impl Sphere {
+    /// The sphere moved to time `t`.
+    pub fn at(&self, t: f64) -> Sphere {
+        let c = self.center;
+        let v = self.velocity;
+        Sphere { center: [c[0] + v[0] * t, c[1] + v[1] * t, c[2] + v[2] * t], ..*self }
+    }
+
+    /// Signed distance from `p` to the sphere (negative inside), m.
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        let d = [p[0] - self.center[0], p[1] - self.center[1], p[2] - self.center[2]];
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - self.radius
+    }
+
+    /// True when `p` lies inside or on the sphere.
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        self.distance(p) <= 0.0
+    }
+
+    /// Checks finiteness and `radius > 0`; `name` prefixes the field names in errors.
+    pub fn validate(&self, name: &str) -> Result<(), SimError> {
+        if self.center.iter().chain(self.velocity.iter()).any(|v| !v.is_finite()) {
+            return Err(SimError::invalid(&format!("{name}.center"), "finite numbers", format!("{:?}", self.center)));
+        }
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return Err(SimError::invalid(&format!("{name}.radius"), "a number > 0", self.radius));
+        }
+        Ok(())
+    }
+}
+
+/// The water column with its obstacles (z down: 0 = surface, `depth` = seabed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct World {
+    /// Seabed depth `d`, m (> 0).
+    pub depth: f64,
+    /// Hills growing from the seabed.
+    pub hills: Vec<Hill>,
+    /// Spherical obstacles.
+    pub spheres: Vec<Sphere>,
+}
+
+impl Default for World {
+    /// The 100 m deep world of Table 6.1 with its one hill.
+    fn default() -> Self {
+        World { depth: 100.0, hills: vec![Hill::default()], spheres: Vec::new() }
+    }
+}
+
+impl World {
+    /// Checks the depth and every obstacle (`hills.i.field`, `spheres.i.field` in errors).
+    pub fn validate(&self) -> Result<(), SimError> {
+        if !(self.depth.is_finite() && self.depth > 0.0) {
+            return Err(SimError::invalid("depth", "a number > 0", self.depth));
+        }
+        for (i, h) in self.hills.iter().enumerate() {
+            h.validate(self.depth, &format!("hills.{i}"))?;
+        }
+        for (i, s) in self.spheres.iter().enumerate() {
+            s.validate(&format!("spheres.{i}"))?;
+        }
+        Ok(())
+    }
+
+    /// True when `p` lies between the surface and the seabed (`0 ≤ z ≤ d`).
+    pub fn in_water(&self, p: [f64; 3]) -> bool {
+        p[2] >= 0.0 && p[2] <= self.depth
+    }
+
+    /// True when `p` lies inside (or on) any obstacle at time `t`.
+    pub fn inside(&self, p: [f64; 3], t: f64) -> bool {
+        self.hills.iter().any(|h| h.at(t).contains(p, self.depth)) || self.spheres.iter().any(|s| s.at(t).contains(p))
+    }
+
+    /// Smallest signed distance estimate from `p` to any obstacle at time `t` (negative inside;
+    /// `+∞` without obstacles). Hills: see the module docs; the surface and seabed are not obstacles.
+    pub fn clearance(&self, p: [f64; 3], t: f64) -> f64 {
+        let h = self.hills.iter().map(|h| h.at(t).distance(p, self.depth));
+        let s = self.spheres.iter().map(|s| s.at(t).distance(p));
+        h.chain(s).fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl Tunable for World {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(ParamMeta::positive("depth", "m", 0.0, 10_000.0, "seabed depth d"), &mut self.depth);
+        for (i, h) in self.hills.iter_mut().enumerate() {
+            v.begin_group(&format!("hills.{i}"));
+            h.visit(v);
+            v.end_group();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn s_is_positive_outside_and_the_hill_is_clipped_at_the_seabed() {
+        let h = Hill::default();
+        let d = 100.0;
+        assert!(h.s([50.0, 50.0, 30.0]) > 0.0); // above the peak
+        assert_eq!(h.s([50.0, 50.0, 36.0]), 0.0); // on the peak
+        assert!(h.contains([50.0, 50.0, 40.0], d));
+        assert!(!h.contains([50.0, 50.0, 101.0], d)); // below the seabed
+                                                      // On the seabed ellipse the surface meets z = d.
+        let e = h.seabed_ellipse(d);
+        assert_eq!(e.semi_axes, [32.0, 16.0]);
+        assert_eq!(e.x_range(), (18.0, 82.0));
+        for k in 0..8 {
+            let [x, y] = e.point(k as f64 * 0.7);
+            assert!(h.s([x, y, d]).abs() < 1e-9);
+            assert!(e.contains(x * (1.0 - 1e-12) + 50.0 * 1e-12, y * (1.0 - 1e-12) + 50.0 * 1e-12));
+        }
+        assert_eq!(h.surface_depth(100.0, 0.0, d), d);
+        assert_eq!(h.surface_depth(50.0, 52.0, d), 37.0);
+    }
+
+    #[test]
+    fn distance_is_exact_outside_and_negative_inside() {
+        let h = Hill::default();
+        let d = 100.0;
+        // Straight above the peak the nearest point is the peak.
+        assert!((h.distance([50.0, 50.0, 30.0], d) - 6.0).abs() < 1e-12);
+        // Brute force over a fine grid of surface points agrees with the root search.
+        let p = [57.0, 46.0, 30.0];
+        let mut best = f64::INFINITY;
+        for i in 0..=400 {
+            for j in 0..=400 {
+                let x = 40.0 + 30.0 * i as f64 / 400.0;
+                let y = 40.0 + 20.0 * j as f64 / 400.0;
+                let z = h.surface_depth(x, y, 1e9);
+                let dd = ((x - p[0]).powi(2) + (y - p[1]).powi(2) + (z - p[2]).powi(2)).sqrt();
+                best = best.min(dd);
+            }
+        }
+        let got = h.distance(p, d);
+        assert!(got <= best + 1e-9 && got > best - 0.05, "{got} vs {best}");
+        assert!(h.distance([50.0, 50.0, 40.0], d) < 0.0);
+        assert!(h.distance([50.0, 50.0, 99.0], d) >= -1.0 - 1e-12);
+        assert!(h.distance(p, d).is_finite());
+    }
+
+    #[test]
+    fn moving_obstacles_and_world_queries() {
+        let mut w = World::default();
+        w.hills[0].velocity = [1.0, 0.0, 0.0];
+        w.spheres.push(Sphere { center: [0.0, 0.0, 50.0], radius: 2.0, velocity: [0.0, 1.0, 0.0] });
+        assert!(w.validate().is_ok());
+        assert!(w.inside([50.0, 50.0, 40.0], 0.0));
+        assert!(!w.inside([50.0, 50.0, 40.0], 10.0)); // the peak moved to x = 60
+        assert!(w.inside([60.0, 50.0, 40.0], 10.0));
+        assert!(w.inside([0.0, 10.0, 50.0], 10.0));
+        assert!((w.clearance([0.0, 10.0, 45.0], 10.0) - 3.0).abs() < 1e-12);
+        assert!(w.in_water([0.0, 0.0, 0.0]) && !w.in_water([0.0, 0.0, 100.5]));
+        assert_eq!(World { hills: vec![], ..World::default() }.clearance([0.0; 3], 0.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn invalid_worlds_name_the_field() {
+        let bad = |f: &dyn Fn(&mut World)| {
+            let mut w = World::default();
+            f(&mut w);
+            match w.validate() {
+                Err(SimError::InvalidParameter { name, .. }) => name,
+                other => panic!("{other:?}"),
+            }
+        };
+        assert_eq!(bad(&|w| w.hills[0].m = 0.0), "hills.0.m");
+        assert_eq!(bad(&|w| w.hills[0].n = -1.0), "hills.0.n");
+        assert_eq!(bad(&|w| w.hills[0].zp = 100.0), "hills.0.zp");
+        assert_eq!(bad(&|w| w.hills[0].zp = -1.0), "hills.0.zp");
+        assert_eq!(bad(&|w| w.hills[0].xp = f64::NAN), "hills.0.xp");
+        assert_eq!(bad(&|w| w.depth = 0.0), "depth");
+        assert_eq!(bad(&|w| w.spheres.push(Sphere { radius: 0.0, ..Sphere::default() })), "spheres.0.radius");
+        let w: World = serde_json::from_str(r#"{"depth": 50, "hills": [{"xp": 1, "zp": 20}]}"#).unwrap();
+        assert_eq!(w.hills[0].m, 4.0);
+        assert!(serde_json::from_str::<World>(r#"{"deep": 50}"#).is_err());
+    }
+}
