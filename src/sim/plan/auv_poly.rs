@@ -470,6 +470,9 @@ pub struct AuvPlanParams {
     pub angle_steps: usize,
     /// Most contours tried before giving up with [`SimError::NoSolution`].
     pub max_rings: usize,
+    /// After this many contours the step doubles (and again after as many more, …), so that far
+    /// detours are reached in few contours; 0 keeps the text's uniform step `iδ` throughout.
+    pub doubling_rings: usize,
     /// Roll gain k of (6.2.6), 1/s: `φ = φ0 e^{−k(t − t0)}`.
     pub roll_gain: f64,
     /// Uniform sample times on `(t0, tf)` at which (6.2.9) and (6.2.10) are checked.
@@ -488,7 +491,8 @@ impl Default for AuvPlanParams {
         AuvPlanParams {
             delta: 100.0,
             angle_steps: 360,
-            max_rings: 20_000,
+            max_rings: 5_000,
+            doubling_rings: 100,
             roll_gain: 1.0,
             samples: 400,
             margin: 0.1,
@@ -514,6 +518,10 @@ impl Tunable for AuvPlanParams {
         v.real(ParamMeta::positive("delta", "m³", 0.0, 1e9, "contour step δ of (6.2.15)"), &mut self.delta);
         v.integer(ParamMeta::new("angle_steps", "", 4.0, 3600.0, "angles per contour (6.2.16)"), &mut self.angle_steps);
         v.integer(ParamMeta::new("max_rings", "", 1.0, 1e7, "most contours tried"), &mut self.max_rings);
+        v.integer(
+            ParamMeta::new("doubling_rings", "", 0.0, 1e7, "contours per doubling of δ (0: uniform iδ)"),
+            &mut self.doubling_rings,
+        );
         v.real(ParamMeta::positive("roll_gain", "1/s", 0.0, 100.0, "roll gain k of (6.2.6)"), &mut self.roll_gain);
         v.integer(
             ParamMeta::new("samples", "", 8.0, 1e6, "sample times checking (6.2.9), (6.2.10)"),
@@ -898,8 +906,10 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     let mut free_outside_strip = first.is_none();
     let step = std::f64::consts::TAU / params.angle_steps as f64;
     let angles: Vec<(f64, f64)> = (0..params.angle_steps).map(|j| (j as f64 * step).sin_cos()).collect();
+    let mut id = 0.0;
     for i in 1..=params.max_rings {
-        let id = i as f64 * params.delta;
+        let doublings = if params.doubling_rings == 0 { 0 } else { ((i - 1) / params.doubling_rings).min(1000) };
+        id += params.delta * 2f64.powi(doublings as i32);
         let (rb, rc) = ((id / pi.p1).sqrt(), (id / pi.p3).sqrt());
         for (j, &(sa, ca)) in angles.iter().enumerate() {
             let (b4, c4) = (b_opt + rb * ca, c_opt + rc * sa);
@@ -920,8 +930,9 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
         }
     }
     Err(SimError::NoSolution(format!(
-        "{why_not_optimal}; no collision-free point inside the depth strip within {} contours of step δ = {} m³",
-        params.max_rings, params.delta
+        "{why_not_optimal}; no collision-free point inside the depth strip within {} contours (J up to J* + {id:.4e} m³); \
+         a boundary point close to an obstacle with its velocity pointing into it cannot be cleared by any (b4, c4)",
+        params.max_rings
     )))
 }
 
@@ -953,5 +964,230 @@ mod tests {
         assert_eq!(p.kind, PlanKind::Optimal);
         assert_eq!((p.b4, p.c4), (b4, c4));
         assert!(p.cost >= 0.0 && (p.cost - p.pi.min_value()).abs() < 1e-9 * p.pi.p5.abs().max(1.0));
+    }
+
+    /// Integrates (6.1.1)–(6.1.2) under the reference controls from the plan's start pose.
+    fn drive(p: &Plan, dt: f64) -> f64 {
+        let steps = ((p.tf() - p.t0()) / dt).round() as usize;
+        let mut q = p.pose(p.t0()).unwrap().to_array();
+        let mut rk = Rk4::new(6);
+        let pitch = p.family.pitch;
+        let mut f = |t: f64, x: &[f64], dx: &mut [f64]| {
+            let c = p.controls(t).unwrap();
+            let qd = kinematics(&[x[0], x[1], x[2], x[3], x[4], x[5]], &c, pitch).unwrap();
+            dx.copy_from_slice(&qd);
+        };
+        let mut worst: f64 = 0.0;
+        for k in 0..steps {
+            let t = p.t0() + k as f64 * dt;
+            rk.step(&mut f, t, &mut q, dt);
+            let want = p.pose(t + dt).unwrap().to_array();
+            for i in 0..6 {
+                worst = worst.max((q[i] - want[i]).abs());
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn reference_controls_drive_the_kinematics_along_the_plan() {
+        for pitch in PitchSign::ALL {
+            let params = AuvPlanParams { pitch, ..AuvPlanParams::default() };
+            let w = table_6_1_world();
+            let p = plan(&Boundary::table_6_1_start(), &Boundary::table_6_1_goal(), &w, &params).unwrap();
+            let e = drive(&p, 1e-3);
+            eprintln!("{pitch}: max pose error along the plan at dt = 1e-3: {e:.3e}");
+            assert!(e < 1e-9, "{pitch}: {e:e}");
+            // The plan meets its boundary conditions.
+            let end = p.pose(p.tf()).unwrap();
+            let g = Boundary::table_6_1_goal().pose;
+            for (a, b) in [(end.x, g.x), (end.y, g.y), (end.z, g.z), (end.theta, g.theta), (end.psi, g.psi)] {
+                assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+            }
+            assert!((p.controls(p.t0()).unwrap().v - 5.0).abs() < 1e-12);
+            assert!((p.controls(p.tf()).unwrap().v - 4.0).abs() < 1e-12);
+        }
+    }
+
+    /// Dense check, independent of the planner's samples: the smallest `s` over every hill while the
+    /// path is in the water column, and the depth range.
+    fn dense_check(p: &Plan, w: &World, n: usize) -> (f64, f64, f64) {
+        let (mut smin, mut zmin, mut zmax) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for j in 0..=n {
+            let t = p.t0() + (p.tf() - p.t0()) * j as f64 / n as f64;
+            let q = p.position(t);
+            zmin = zmin.min(q[2]);
+            zmax = zmax.max(q[2]);
+            for h in &w.hills {
+                smin = smin.min(h.at(t).s(q));
+            }
+        }
+        (smin, zmin, zmax)
+    }
+
+    #[test]
+    fn table_6_1_replan_avoids_the_hill() {
+        let w = table_6_1_world();
+        let params = AuvPlanParams::default();
+        let p0 = plan(
+            &Boundary::table_6_1_start(),
+            &Boundary::table_6_1_goal(),
+            &World { hills: vec![], ..w.clone() },
+            &params,
+        )
+        .unwrap();
+        // The initial plan passes through the hill (Fig. 6.5).
+        let hit = p0.first_collision(&w, &params);
+        assert!(hit.is_some());
+        // When does the sensing sphere R_s = 20 first reach the hill, on a 1 s grid?
+        let sensed = (0..40).find(|&k| w.clearance(p0.position(k as f64), k as f64) <= 20.0);
+        eprintln!("initial plan hits {hit:?}; the hill is within R_s = 20 m from t = {sensed:?} s");
+        let start = p0.boundary_at(11.0).unwrap();
+        for printed_sign in [false, true] {
+            let pr = AuvPlanParams { printed_sign, ..params };
+            let p = plan(&start, &Boundary::table_6_1_goal(), &w, &pr).unwrap();
+            let (smin, zmin, zmax) = dense_check(&p, &w, 20_000);
+            eprintln!(
+                "replan at 11 s, printed_sign = {printed_sign}: b4 = {:.5e}, c4 = {:.5e} ({}; {}), J = {:.4e}, \
+                 min s = {smin:.4}, z in [{zmin:.3}, {zmax:.3}] (text: b4 = 9.4517e-6, c4 = -7.5544e-4)",
+                p.b4,
+                p.c4,
+                p.kind.as_str(),
+                p.reason,
+                p.cost
+            );
+            if !printed_sign {
+                assert_ne!(p.kind, PlanKind::Optimal);
+                assert!(smin > 0.0, "{smin}");
+                assert!(zmin >= 0.0 && zmax <= w.depth);
+            }
+        }
+    }
+
+    #[test]
+    fn assumption_violations_are_errors() {
+        let w = table_6_1_world();
+        let pr = AuvPlanParams::default();
+        let (s, g) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
+        let field = |r: Result<Plan, SimError>| match r {
+            Err(SimError::InvalidParameter { name, .. }) => name,
+            Err(e) => format!("{e}"),
+            Ok(_) => "ok".into(),
+        };
+        let mut g2 = g;
+        g2.pose.x = 10.0;
+        assert_eq!(field(plan(&s, &g2, &w, &pr)), "goal.x");
+        let mut s2 = s;
+        s2.pose.psi = std::f64::consts::FRAC_PI_2;
+        assert_eq!(field(plan(&s2, &g, &w, &pr)), "start.psi");
+        s2.pose.psi = -2.0;
+        assert_eq!(field(plan(&s2, &g, &w, &pr)), "start.psi");
+        let mut s3 = s;
+        s3.pose.theta = std::f64::consts::FRAC_PI_2;
+        assert_eq!(field(plan(&s3, &g, &w, &pr)), "start.theta");
+        let mut g3 = g;
+        g3.pose = AuvPose { x: 50.0, y: 50.0, z: 40.0, ..g.pose };
+        assert_eq!(field(plan(&s, &g3, &w, &pr)), "goal.pose");
+        let mut g4 = g;
+        g4.t = 0.0;
+        assert_eq!(field(plan(&s, &g4, &w, &pr)), "goal.t");
+        // A start on the surface heading up: empty depth strip.
+        let mut s4 = s;
+        s4.pose.z = 0.0;
+        s4.pose.theta = -std::f64::consts::FRAC_PI_6; // heading up (ż < 0 under nose-down)
+        match plan(&s4, &g, &w, &pr) {
+            Err(SimError::NoSolution(m)) => assert!(m.contains("depth strip"), "{m}"),
+            other => panic!("{other:?}"),
+        }
+        // Under the nose-down sign θ0 = π/6 dives: from the surface that is fine.
+        assert!(plan(&AuvPose { z: 0.0, ..s.pose }.into_start(), &g, &w, &pr).is_ok());
+        // Too slow to cover x: x(t) not increasing.
+        let mut g5 = g;
+        g5.pose.x = 11.0;
+        assert!(matches!(plan(&s, &g5, &w, &pr), Err(SimError::NoSolution(_))));
+        // Kinematics at θ = π/2.
+        let c = AuvControls { v: 1.0, ..AuvControls::default() };
+        assert!(matches!(
+            kinematics(&[0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0], &c, PitchSign::NoseUp),
+            Err(SimError::Singular { .. })
+        ));
+        let bad = AuvPlanParams { delta: 0.0, ..pr };
+        assert_eq!(field(plan(&s, &g, &w, &bad)), "delta");
+        let bw = World { hills: vec![Hill::new(50.0, 50.0, 36.0, 0.0, 2.0)], ..w.clone() };
+        assert_eq!(field(plan(&s, &g, &bw, &pr)), "hills.0.m");
+        assert!("nose_up".parse::<PitchSign>().is_ok() && "up".parse::<PitchSign>().is_err());
+    }
+
+    impl AuvPose {
+        fn into_start(self) -> Boundary {
+            Boundary { pose: AuvPose { theta: std::f64::consts::FRAC_PI_6, ..self }, ..Boundary::table_6_1_start() }
+        }
+    }
+
+    /// Micro-timing of one replan with 4 hills (run with `--release -- --ignored --nocapture`;
+    /// speed targets belong in benches, so this only prints).
+    #[test]
+    #[ignore]
+    fn replan_timing_with_four_hills() {
+        let mut w = table_6_1_world();
+        w.hills.extend([
+            Hill::new(20.0, 80.0, 64.0, 3.0, 2.0),
+            Hill::new(75.0, 30.0, 75.0, 4.0, 2.0),
+            Hill::new(30.0, 70.0, 51.0, 4.0, 2.0),
+        ]);
+        let pr = AuvPlanParams::default();
+        let p0 =
+            plan(&Boundary::table_6_1_start(), &Boundary::table_6_1_goal(), &World { hills: vec![], ..w.clone() }, &pr)
+                .unwrap();
+        let start = p0.boundary_at(11.0).unwrap();
+        let goal = Boundary::table_6_1_goal();
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..2000 {
+            let t = std::time::Instant::now();
+            let p = plan(&start, &goal, &w, &pr).unwrap();
+            times.push(t.elapsed().as_secs_f64() * 1e6);
+            last = Some(p);
+        }
+        times.sort_by(f64::total_cmp);
+        let p = last.unwrap();
+        eprintln!(
+            "one replan, 4 hills ({}, {}): median {:.2} µs, p10 {:.2} µs, p90 {:.2} µs",
+            p.kind.as_str(),
+            p.reason,
+            times[times.len() / 2],
+            times[times.len() / 10],
+            times[9 * times.len() / 10]
+        );
+    }
+
+    mod property {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn hill() -> impl Strategy<Value = Hill> {
+            (15.0..85.0f64, 0.0..100.0f64, 20.0..95.0f64, 1.0..5.0f64, 1.0..4.0f64)
+                .prop_map(|(xp, yp, zp, m, n)| Hill::new(xp, yp, zp, m, n))
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+            /// Theorem 10: with the boundary points outside every hill (Assumption 2) a
+            /// collision-free plan inside the water is found.
+            #[test]
+            fn a_collision_free_plan_is_found(hills in proptest::collection::vec(hill(), 1..5)) {
+                let (s, g) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
+                let w = World { depth: 100.0, hills, spheres: vec![] };
+                let pr = AuvPlanParams::default();
+                // Assumption 2 with room: s > margin + 2 m at both ends (see the module docs).
+                let ok = [s, g].iter().all(|b| w.hills.iter().all(|h| h.s(b.pose.position()) > pr.margin + 2.0));
+                prop_assume!(ok);
+                let p = plan(&s, &g, &w, &pr).map_err(|e| TestCaseError::fail(format!("{e}")))?;
+                let (smin, zmin, zmax) = dense_check(&p, &w, 4000);
+                prop_assert!(smin > 0.0, "min s = {} ({})", smin, p.reason);
+                prop_assert!(zmin >= 0.0 && zmax <= w.depth, "z in [{}, {}]", zmin, zmax);
+            }
+        }
     }
 }
