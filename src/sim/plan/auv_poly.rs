@@ -167,7 +167,7 @@ pub struct AuvControls {
 /// Errors with [`SimError::Singular`] when `|θ| ≥ π/2 − PITCH_GUARD` (Assumption 3).
 pub fn kinematics(q: &[f64; 6], c: &AuvControls, pitch: PitchSign) -> Result<[f64; 6], SimError> {
     let (phi, theta, psi) = (q[3], q[4], q[5]);
-    if !(theta.abs() < std::f64::consts::FRAC_PI_2 - PITCH_GUARD) {
+    if theta.is_nan() || theta.abs() >= std::f64::consts::FRAC_PI_2 - PITCH_GUARD {
         return Err(SimError::Singular {
             what: "pitch θ = ±π/2 in (6.1.2) (Assumption 3)".into(),
             at: format!("θ = {theta}"),
@@ -363,7 +363,7 @@ impl Family {
                 min_dx = min_dx.min(dx.eval(tv));
             }
         }
-        if !(min_dx > 0.0) {
+        if min_dx.is_nan() || min_dx <= 0.0 {
             return Err(SimError::NoSolution(format!(
                 "x(t) of (6.2.2) is not increasing on [{t0}, {tf}] (min ẋ = {min_dx:.4} m/s): \
                  the boundary speeds do not fit x_f − x_0 = {} m in {} s",
@@ -802,7 +802,7 @@ impl Plan {
         let p = self.position(t);
         let (d, _) = self.derivatives(t);
         let h = d[0].hypot(d[1]);
-        if !(h > 0.0) {
+        if h.is_nan() || h <= 0.0 {
             return Err(SimError::Singular {
                 what: "vertical motion: θ = ±π/2 (Assumption 3)".into(),
                 at: format!("t = {t}"),
@@ -820,7 +820,7 @@ impl Plan {
         let h2 = d[0] * d[0] + d[1] * d[1];
         let v2 = h2 + d[2] * d[2];
         let h = h2.sqrt();
-        if !(h > 0.0) {
+        if h.is_nan() || h <= 0.0 {
             return Err(SimError::Singular {
                 what: "vertical motion: θ = ±π/2 (Assumption 3)".into(),
                 at: format!("t = {t}"),
@@ -908,7 +908,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     let angles: Vec<(f64, f64)> = (0..params.angle_steps).map(|j| (j as f64 * step).sin_cos()).collect();
     let mut id = 0.0;
     for i in 1..=params.max_rings {
-        let doublings = if params.doubling_rings == 0 { 0 } else { ((i - 1) / params.doubling_rings).min(1000) };
+        let doublings = (i - 1).checked_div(params.doubling_rings).map_or(0, |d| d.min(1000));
         id += params.delta * 2f64.powi(doublings as i32);
         let (rb, rc) = ((id / pi.p1).sqrt(), (id / pi.p3).sqrt());
         for (j, &(sa, ca)) in angles.iter().enumerate() {
