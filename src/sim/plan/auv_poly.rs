@@ -49,7 +49,15 @@
 //! the first point that is collision-free and inside the strip: [`PlanKind::Optimal`] when it is
 //! the optimum, [`PlanKind::Suboptimal`] when it is the first collision-free point found,
 //! [`PlanKind::DepthAdjusted`] when an earlier collision-free point lay outside the strip (Step 3
-//! of section 6.2.4).
+//! of section 6.2.4). After [`AuvPlanParams::doubling_rings`] contours the step doubles, so that
+//! far detours are reached in few contours.
+//!
+//! # Theorem 10
+//!
+//! Its proof overlooks that near a boundary point the path's first-order motion is fixed by the
+//! boundary data: a boundary point just outside a hill (s ≈ 0 there) whose velocity points into it
+//! admits no collision-free `(b4, c4)` at all. With some room (`s > margin` by a few metres at both
+//! ends, the property test uses 2 m) a plan is always found.
 
 use std::fmt;
 use std::str::FromStr;
