@@ -896,13 +896,17 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     }
     let strip = depth_strip(&fam, world.depth, params.samples)?;
     let cons = Constraints::new(&fam, world, params);
+    // A candidate that passes the sampled check is verified on a 16× denser grid before it is
+    // accepted: a far detour (a large contour) can swing through a hill between coarse samples.
+    let dense = Constraints::new(&fam, world, &AuvPlanParams { samples: params.samples.saturating_mul(16), ..*params });
+    let mut dense_cache = (false, usize::MAX);
     let pi = fam.pi_coefficients();
     if !(pi.p1 > 0.0 && pi.p3 > 0.0) {
         return Err(SimError::Singular { what: "p1, p3 of Theorem 9 must be > 0".into(), at: format!("{pi:?}") });
     }
     let (b_opt, c_opt) = pi.optimum();
     let mut cache = (false, usize::MAX);
-    let first = cons.first_hit(b_opt, c_opt, &mut cache);
+    let first = cons.first_hit(b_opt, c_opt, &mut cache).or_else(|| dense.first_hit(b_opt, c_opt, &mut dense_cache));
     let why_not_optimal = match first {
         None if strip.contains(c_opt) => {
             let reason = "the optimum (6.2.13) is collision-free and inside the depth strip (6.2.10)".to_string();
@@ -921,7 +925,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
         let (rb, rc) = ((id / pi.p1).sqrt(), (id / pi.p3).sqrt());
         for (j, &(sa, ca)) in angles.iter().enumerate() {
             let (b4, c4) = (b_opt + rb * ca, c_opt + rc * sa);
-            if cons.first_hit(b4, c4, &mut cache).is_some() {
+            if cons.first_hit(b4, c4, &mut cache).is_some() || dense.first_hit(b4, c4, &mut dense_cache).is_some() {
                 continue;
             }
             if !strip.contains(c4) {
@@ -1130,43 +1134,6 @@ mod tests {
         fn into_start(self) -> Boundary {
             Boundary { pose: AuvPose { theta: std::f64::consts::FRAC_PI_6, ..self }, ..Boundary::table_6_1_start() }
         }
-    }
-
-    /// Micro-timing of one replan with 4 hills (run with `--release -- --ignored --nocapture`;
-    /// speed targets belong in benches, so this only prints).
-    #[test]
-    #[ignore]
-    fn replan_timing_with_four_hills() {
-        let mut w = table_6_1_world();
-        w.hills.extend([
-            Hill::new(20.0, 80.0, 64.0, 3.0, 2.0),
-            Hill::new(75.0, 30.0, 75.0, 4.0, 2.0),
-            Hill::new(30.0, 70.0, 51.0, 4.0, 2.0),
-        ]);
-        let pr = AuvPlanParams::default();
-        let p0 =
-            plan(&Boundary::table_6_1_start(), &Boundary::table_6_1_goal(), &World { hills: vec![], ..w.clone() }, &pr)
-                .unwrap();
-        let start = p0.boundary_at(11.0).unwrap();
-        let goal = Boundary::table_6_1_goal();
-        let mut times = Vec::new();
-        let mut last = None;
-        for _ in 0..2000 {
-            let t = std::time::Instant::now();
-            let p = plan(&start, &goal, &w, &pr).unwrap();
-            times.push(t.elapsed().as_secs_f64() * 1e6);
-            last = Some(p);
-        }
-        times.sort_by(f64::total_cmp);
-        let p = last.unwrap();
-        eprintln!(
-            "one replan, 4 hills ({}, {}): median {:.2} µs, p10 {:.2} µs, p90 {:.2} µs",
-            p.kind.as_str(),
-            p.reason,
-            times[times.len() / 2],
-            times[times.len() / 10],
-            times[9 * times.len() / 10]
-        );
     }
 
     mod property {

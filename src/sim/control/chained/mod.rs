@@ -256,33 +256,32 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
     // The derivative at the current sample doubles as the next step's first RK4 stage (the law
     // is evaluated there once, for the recorded inputs and for the step).
     let mut k1 = vec![0.0; n + m];
-    let mut record =
-        |law: &L, t: f64, s: &[f64], k1: &mut [f64], out: &mut LawRun| -> Result<(), SimError> {
-            let u = eval(law, coords, n, t, t, s, k1);
-            if let Some(i) = s.iter().position(|v| !v.is_finite()) {
-                return Err(SimError::Diverged { t, what: format!("{} state {}", law.id(), i + 1) });
-            }
-            if !u[0].is_finite() || !u[1].is_finite() {
-                return Err(SimError::Diverged { t, what: format!("{} input", law.id()) });
-            }
-            out.t.push(t);
-            match coords {
-                Coords::Reordered => out.x.push(&s[..n]),
-                // (4.1.1) x_1 = (1.3.1) x_1, x_i = (1.3.1) x_{n+2−i}: a permutation, no allocation.
-                Coords::Chained => {
-                    reordered[0] = s[0];
-                    for i in 1..n {
-                        reordered[i] = s[n - i];
-                    }
-                    out.x.push(&reordered);
+    let mut record = |law: &L, t: f64, s: &[f64], k1: &mut [f64], out: &mut LawRun| -> Result<(), SimError> {
+        let u = eval(law, coords, n, t, t, s, k1);
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::Diverged { t, what: format!("{} state {}", law.id(), i + 1) });
+        }
+        if !u[0].is_finite() || !u[1].is_finite() {
+            return Err(SimError::Diverged { t, what: format!("{} input", law.id()) });
+        }
+        out.t.push(t);
+        match coords {
+            Coords::Reordered => out.x.push(&s[..n]),
+            // (4.1.1) x_1 = (1.3.1) x_1, x_i = (1.3.1) x_{n+2−i}: a permutation, no allocation.
+            Coords::Chained => {
+                reordered[0] = s[0];
+                for i in 1..n {
+                    reordered[i] = s[n - i];
                 }
-                Coords::Power => out.x.push(&coords.to_reordered(&s[..n])),
+                out.x.push(&reordered);
             }
-            out.u1.push(u[0]);
-            out.u2.push(u[1]);
-            out.internal.push(&s[n..]);
-            Ok(())
-        };
+            Coords::Power => out.x.push(&coords.to_reordered(&s[..n])),
+        }
+        out.u1.push(u[0]);
+        out.u2.push(u[1]);
+        out.internal.push(&s[n..]);
+        Ok(())
+    };
     record(&*law, 0.0, &s, &mut k1, &mut out)?;
     let mut next_break = 0;
     for k in 0..steps {
@@ -309,7 +308,15 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
 
 /// The plant-and-law derivative at (t, s) into `ds`, the law's branch picked at `t_seg`.
 #[inline]
-fn eval<L: ChainedLaw + ?Sized>(law: &L, coords: Coords, n: usize, t: f64, t_seg: f64, s: &[f64], ds: &mut [f64]) -> [f64; 2] {
+fn eval<L: ChainedLaw + ?Sized>(
+    law: &L,
+    coords: Coords,
+    n: usize,
+    t: f64,
+    t_seg: f64,
+    s: &[f64],
+    ds: &mut [f64],
+) -> [f64; 2] {
     let (x, q) = s.split_at(n);
     let (dx, dq) = ds.split_at_mut(n);
     let u = law.control(t, t_seg, x, q, dq);
@@ -332,7 +339,16 @@ impl Fsal {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn step<L: ChainedLaw + ?Sized>(&mut self, law: &L, coords: Coords, n: usize, t: f64, s: &mut [f64], h: f64, k1: &[f64]) {
+    fn step<L: ChainedLaw + ?Sized>(
+        &mut self,
+        law: &L,
+        coords: Coords,
+        n: usize,
+        t: f64,
+        s: &mut [f64],
+        h: f64,
+        k1: &[f64],
+    ) {
         if h <= 0.0 {
             return;
         }
