@@ -21,7 +21,10 @@
 //! negative), so (4.5.3) can have several roots. We take the **smallest** root: `Δ_λ x` is the
 //! first point of the dilation orbit of x, coming out of the origin, on the level set V = C.
 //! That choice keeps the homogeneity (`λ(Δ_μ x) = λ(x)/μ`), and it is the root reached
-//! continuously from λ = 0. The solve is cheap and allocation-free: a lower bound λ_lo, the
+//! continuously from λ = 0. The solve is allocation-free. Usually Newton from λ_hi converges in
+//! about four steps to a root r that a cheap certificate proves to be the smallest one
+//! ([`solve_lambda_sc`]: a bracket of relative width 8e-14 around r, and g < C below it by
+//! interval bounds of g and g′ on pieces). When that fails, the general solve: a lower bound λ_lo, the
 //! root of `S(λ) = Σ |a_k| λ^k = C` over the five coefficients `a_k` of g (below it `g ≤ S < C`;
 //! Newton from λ_hi, monotone since S is convex), a geometric scan upward with ratio
 //! [`SCAN_RATIO`] to the first λ with `g ≥ C` (at most `λ_hi`), then Illinois false position in
@@ -168,7 +171,100 @@ pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
 }
 
 /// [`solve_lambda`] with sin t and cos t given.
+///
+/// First Newton on g from λ_hi, whose limit r is returned only once it is *certified* to be the
+/// smallest root to [`FAST_EPS`] ([`fast_lambda`]); otherwise (rare: near-tangent levels, Newton
+/// wandering) the general solve of the module doc runs. Both paths are functions of (t, x) only.
 pub fn solve_lambda_sc(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
+    if x[2] != 0.0 {
+        if let Some(l) = fast_lambda(c, sn, cs, x[0], x[1], x[2]) {
+            return Some(l);
+        }
+    }
+    solve_lambda_general(c, sn, cs, x)
+}
+
+/// Half-width (relative) of the bracket [`fast_lambda`] certifies around its root.
+const FAST_EPS: f64 = 4e-14;
+
+/// The fast path of [`solve_lambda_sc`] (x3 ≠ 0): Newton from λ_hi to a limit r, then a
+/// certificate that r is the smallest root; `None` when Newton or the certificate fails.
+///
+/// The certificate: (i) `g(r(1−ε)) < C ≤ g(r(1+ε))`, ε = [`FAST_EPS`], so a root lies within
+/// ε r of r; (ii) `g < C` on `(0, r(1−ε)]`, walked down in pieces [u, v] from `v = r(1−ε)`: a
+/// piece passes if a lower bound of `g′(λ)/λ` on it (positive terms at u, negative at v) is
+/// positive, since then g rises to g(v) < C, or if an upper bound of g on it (positive terms at
+/// v, negative at u) is below C; either way g(u) < C for the next piece down.
+#[inline]
+fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64) -> Option<f64> {
+    let (p, q) = (cs + sn, sn - cs);
+    let x3s = x3 * x3;
+    let r2 = x1 * x1 + x2 * x2;
+    let s3 = -x1 * x3 * p;
+    let a4 = x3s * (0.25 * p * p + 1.0);
+    let s5 = -x2 * x3s * q;
+    let a8 = 0.25 * x3s * x3s * q * q;
+    let mut l = (c / x3s).sqrt().sqrt();
+    let mut converged = false;
+    for _ in 0..12 {
+        let l2 = l * l;
+        let l3 = l2 * l;
+        let l4 = l2 * l2;
+        let gv = ((a8 * l3 + s5) * l + a4) * l4 + (s3 * l + r2) * l2;
+        let dg = ((8.0 * a8 * l4 + 5.0 * s5 * l) * l3 + 4.0 * a4 * l3) + (3.0 * s3 * l + 2.0 * r2) * l;
+        let step = (gv - c) / dg;
+        let next = l - step;
+        if !(next.is_finite() && next > 0.0) {
+            return None;
+        }
+        l = next;
+        if step.abs() <= 1e-12 * l {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return None;
+    }
+    let x = [x1, x2, x3];
+    let (lo, hi) = (l * (1.0 - FAST_EPS), l * (1.0 + FAST_EPS));
+    if !(v_dilated(lo, &x, p, q) < c && v_dilated(hi, &x, p, q) >= c) {
+        return None;
+    }
+    // (ii) Pieces [u, v] = [v (1 − w), v] from v = lo down: the relative width w doubles after a
+    // piece that passes and shrinks fourfold after one that fails; w ≥ 1/2 reaches down to 0.
+    let (p3, n3) = (s3.max(0.0), s3.min(0.0));
+    let (p5, n5) = (s5.max(0.0), s5.min(0.0));
+    let (mut v, mut w) = (lo, 1.0 / 32.0);
+    for _ in 0..48 {
+        let u = if w >= 0.5 { 0.0 } else { v * (1.0 - w) };
+        let (u2, v2) = (u * u, v * v);
+        let (u3, v3) = (u2 * u, v2 * v);
+        // g′(λ)/λ = 2 r2 + 3 s3 λ + 4 a4 λ² + 5 s5 λ³ + 8 a8 λ⁶ ≥ dmin on [u, v].
+        let dmin = 2.0 * r2 + 3.0 * (p3 * u + n3 * v) + 4.0 * a4 * u2 + 5.0 * (p5 * u3 + n5 * v3) + 8.0 * a8 * u3 * u3;
+        let pass = dmin > 0.0 || {
+            let (u4, v4) = (u2 * u2, v2 * v2);
+            let gmax = r2 * v2 + (p3 * v3 + n3 * u3) + a4 * v4 + (p5 * v4 * v + n5 * u4 * u) + a8 * v4 * v4;
+            gmax < c * (1.0 - 1e-12)
+        };
+        if pass {
+            if u == 0.0 {
+                return Some(l);
+            }
+            v = u;
+            w *= 2.0;
+        } else {
+            w *= 0.25;
+            if w < 1e-6 {
+                return None;
+            }
+        }
+    }
+    None
+}
+
+/// The general solve of (4.5.3) (module doc): lower bound, certified scan, Illinois.
+fn solve_lambda_general(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
     let (x1, x2, x3) = (x[0], x[1], x[2]);
     let r2 = x1 * x1 + x2 * x2;
     if x3 == 0.0 {
