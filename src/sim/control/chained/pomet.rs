@@ -26,12 +26,12 @@
 //! ([`solve_lambda_sc`]: a bracket of relative width 8e-14 around r, and g < C below it by
 //! interval bounds of g and g′ on pieces). When that fails, the general solve: a lower bound λ_lo, the
 //! root of `S(λ) = Σ |a_k| λ^k = C` over the five coefficients `a_k` of g (below it `g ≤ S < C`;
-//! Newton from λ_hi, monotone since S is convex), a geometric scan upward with ratio
-//! [`SCAN_RATIO`] to the first λ with `g ≥ C` (at most `λ_hi`), then Illinois false position in
-//! that bracket to a relative width of [`LAMBDA_RTOL`] (about 22 evaluations of g per solve on
-//! the comparison scene, against 55 with a loose bound and bisection). (Two roots closer
-//! together than the scan ratio may be stepped over; the
-//! root found is then the next one.) At x = 0 the control is 0.
+//! Newton from λ_hi, monotone since S is convex), a walk upward in pieces (starting at ratio
+//! [`SCAN_RATIO`]) to the first λ with `g ≥ C` (at most `λ_hi`), each piece certified by the same
+//! interval bounds (root-free, or g increasing on it so that its crossing is the first), then
+//! Illinois false position in that bracket to a relative width of [`LAMBDA_RTOL`]. (An earlier
+//! uncertified ratio scan could step over two close roots near tangencies, e.g. at C = 10 around
+//! t ≈ 2.7 s.) At x = 0 the control is 0.
 //!
 //! *The level C.* The text says C can only be found by numerical tests; [`RhoExpParams`]
 //! documents the value chosen and the test behind it.
@@ -233,20 +233,12 @@ fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64) -> Option<f6
     }
     // (ii) Pieces [u, v] = [v (1 − w), v] from v = lo down: the relative width w doubles after a
     // piece that passes and shrinks fourfold after one that fails; w ≥ 1/2 reaches down to 0.
-    let (p3, n3) = (s3.max(0.0), s3.min(0.0));
-    let (p5, n5) = (s5.max(0.0), s5.min(0.0));
+    let coef = Coef { r2, s3, a4, s5, a8 };
     let (mut v, mut w) = (lo, 1.0 / 32.0);
     for _ in 0..48 {
         let u = if w >= 0.5 { 0.0 } else { v * (1.0 - w) };
-        let (u2, v2) = (u * u, v * v);
-        let (u3, v3) = (u2 * u, v2 * v);
-        // g′(λ)/λ = 2 r2 + 3 s3 λ + 4 a4 λ² + 5 s5 λ³ + 8 a8 λ⁶ ≥ dmin on [u, v].
-        let dmin = 2.0 * r2 + 3.0 * (p3 * u + n3 * v) + 4.0 * a4 * u2 + 5.0 * (p5 * u3 + n5 * v3) + 8.0 * a8 * u3 * u3;
-        let pass = dmin > 0.0 || {
-            let (u4, v4) = (u2 * u2, v2 * v2);
-            let gmax = r2 * v2 + (p3 * v3 + n3 * u3) + a4 * v4 + (p5 * v4 * v + n5 * u4 * u) + a8 * v4 * v4;
-            gmax < c * (1.0 - 1e-12)
-        };
+        let (dmin, gmax) = coef.piece_bounds(u, v);
+        let pass = dmin > 0.0 || gmax < c * (1.0 - 1e-12);
         if pass {
             if u == 0.0 {
                 return Some(l);
@@ -261,6 +253,33 @@ fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64) -> Option<f6
         }
     }
     None
+}
+
+/// The coefficients of g(λ) = r2 λ² + s3 λ³ + a4 λ⁴ + s5 λ⁵ + a8 λ⁸ (r2, a4, a8 ≥ 0).
+#[derive(Clone, Copy)]
+struct Coef {
+    r2: f64,
+    s3: f64,
+    a4: f64,
+    s5: f64,
+    a8: f64,
+}
+
+impl Coef {
+    /// On [u, v] (0 ≤ u ≤ v): a lower bound of g′(λ)/λ = 2 r2 + 3 s3 λ + 4 a4 λ² + 5 s5 λ³ + 8 a8 λ⁶
+    /// and an upper bound of g (each term's positive part at one end, negative part at the other).
+    #[inline]
+    fn piece_bounds(&self, u: f64, v: f64) -> (f64, f64) {
+        let Coef { r2, s3, a4, s5, a8 } = *self;
+        let (p3, n3) = (s3.max(0.0), s3.min(0.0));
+        let (p5, n5) = (s5.max(0.0), s5.min(0.0));
+        let (u2, v2) = (u * u, v * v);
+        let (u3, v3) = (u2 * u, v2 * v);
+        let dmin = 2.0 * r2 + 3.0 * (p3 * u + n3 * v) + 4.0 * a4 * u2 + 5.0 * (p5 * u3 + n5 * v3) + 8.0 * a8 * u3 * u3;
+        let (u4, v4) = (u2 * u2, v2 * v2);
+        let gmax = r2 * v2 + (p3 * v3 + n3 * u3) + a4 * v4 + (p5 * v4 * v + n5 * u4 * u) + a8 * v4 * v4;
+        (dmin, gmax)
+    }
 }
 
 /// The general solve of (4.5.3) (module doc): lower bound, certified scan, Illinois.
@@ -351,23 +370,42 @@ fn solve_lambda_general(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
     if v_dilated(a, x, p, q) >= c {
         return Some(a);
     }
-    // Scan upward to the first λ with g ≥ C; g(hi) ≥ C guarantees an end. Each step is the
-    // larger of the ratio step and a step that provably skips no root: |g′| ≤ S′(hi) on
-    // [0, hi], so g stays below C for (C − g(b))/S′(hi) beyond b.
-    let lipschitz = s_and_ds(hi).1;
+    // Walk upward in pieces [b, v] to the first λ with g ≥ C (g(hi) ≥ C guarantees an end). A
+    // piece below C is passed only when certified root-free (g increasing on it, or an upper
+    // bound of g below C); a piece that reaches C is accepted only when g is increasing on it
+    // (so the crossing in it is the first and only one); otherwise the piece shrinks.
+    let coef =
+        Coef { r2, s3: -x1 * x3 * p, a4: x3s * (0.25 * p * p + 1.0), s5: -x2 * x3s * q, a8: 0.25 * x3s * x3s * q * q };
     let mut b = a;
     let mut gb = v_dilated(b, x, p, q);
     let mut g_next;
+    let mut w = SCAN_RATIO - 1.0;
     loop {
-        let next = (b + (c - gb) / lipschitz).max(b * SCAN_RATIO).min(hi);
+        let next = (b * (1.0 + w)).min(hi);
         g_next = v_dilated(next, x, p, q);
-        if g_next >= c || next >= hi {
-            a = b;
-            b = next;
-            break;
+        let (dmin, gmax) = coef.piece_bounds(b, next);
+        let rising = dmin > 0.0;
+        if g_next >= c {
+            if rising || w < 1e-9 {
+                a = b;
+                b = next;
+                break;
+            }
+            w *= 0.25;
+            continue;
         }
-        b = next;
-        gb = g_next;
+        if rising || gmax < c * (1.0 - 1e-12) || w < 1e-9 {
+            if next >= hi {
+                a = b;
+                b = next;
+                break;
+            }
+            b = next;
+            gb = g_next;
+            w = (w * 2.0).min(1.0);
+        } else {
+            w *= 0.25;
+        }
     }
     // Illinois false position on [a, b] with g(a) < C ≤ g(b): the bracket is kept (so the root
     // found is the first one, as with bisection) but convergence is superlinear (≈ 8 evaluations
