@@ -165,6 +165,9 @@ pub struct DreProblem<'a> {
     pub q: &'a DMatrix<f64>,
     /// The scalar time function φ(t).
     pub phi: &'a dyn Fn(f64) -> f64,
+    /// Optionally, φ on a uniform grid: `phi_grid(step, count)` = [φ(i·step) for i in 0..count]
+    /// (for a φ that the caller tabulates faster than point by point); `None` calls `phi`.
+    pub phi_grid: Option<&'a dyn Fn(f64, usize) -> Vec<f64>>,
 }
 
 /// The problem's matrices as flat row-major arrays, so that the right-hand side is cheap.
@@ -258,45 +261,28 @@ impl DreTable {
         let mm = m * m;
         let mut p = vec![0.0; (nodes + 1) * mm];
         let mut dp = vec![0.0; (nodes + 1) * mm];
-        let mut cur: Vec<f64> = (0..mm).map(|k| terminal[(k / m, k % m)]).collect();
-        let (mut fs, mut gs) = (vec![0.0; mm], vec![0.0; mm]);
         let flat = FlatDre::new(problem);
         // Every stage time of the extrapolated step lies on the quarter grid t = i h/4: tabulate φ
         // there once (φ typically costs an exponential).
-        let phis: Vec<f64> = (0..=4 * nodes).map(|i| (flat.phi)(i as f64 * 0.25 * h)).collect();
-        let quarter = 4.0 / h;
-        let mut rhs = |t: f64, p: &[f64], out: &mut [f64]| {
-            // t ≥ 0: adding ½ and truncating rounds (f64::round is a libm call on baseline x86-64).
-            let i = ((t * quarter + 0.5) as usize).min(phis.len() - 1);
-            flat.rhs(phis[i], p, out, &mut fs, &mut gs)
+        let phis: Vec<f64> = match problem.phi_grid {
+            Some(grid) => grid(0.25 * h, 4 * nodes + 1),
+            None => (0..=4 * nodes).map(|i| (flat.phi)(i as f64 * 0.25 * h)).collect(),
         };
-        let mut rk = crate::sim::math::ode::Rk4::new(mm);
-        let (mut full, mut twice) = (vec![0.0; mm], vec![0.0; mm]);
-        p[nodes * mm..].copy_from_slice(&cur);
-        for j in (0..nodes).rev() {
-            let t = (j + 1) as f64 * h;
-            // Backward by h: one RK4 step and two half steps, extrapolated (Richardson): the
-            // local error drops from O(h⁵) to O(h⁶), so a 5× coarser table meets the same residual.
-            full.copy_from_slice(&cur);
-            rk.step(&mut rhs, t, &mut full, -h);
-            twice.copy_from_slice(&cur);
-            rk.step(&mut rhs, t, &mut twice, -0.5 * h);
-            rk.step(&mut rhs, t - 0.5 * h, &mut twice, -0.5 * h);
-            for k in 0..mm {
-                cur[k] = twice[k] + (twice[k] - full[k]) / 15.0;
-            }
-            if !cur.iter().all(|v| v.is_finite()) {
-                return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
-            }
-            p[j * mm..(j + 1) * mm].copy_from_slice(&cur);
+        debug_assert_eq!(phis.len(), 4 * nodes + 1);
+        let terminal: Vec<f64> = (0..mm).map(|k| terminal[(k / m, k % m)]).collect();
+        macro_rules! fixed {
+            ($($k:literal)*) => {
+                match (m, flat.rank_one_last) {
+                    $(($k, Some(gamma)) => integrate_rank_one::<$k>(&flat, gamma, &phis, &terminal, h, nodes, &mut p, &mut dp),)*
+                    _ => integrate_general(&flat, &phis, &terminal, h, nodes, &mut p, &mut dp),
+                }
+            };
         }
-        for j in 0..=nodes {
-            let (pj, dpj) = (&p[j * mm..(j + 1) * mm], &mut dp[j * mm..(j + 1) * mm]);
-            rhs(j as f64 * h, pj, dpj);
-        }
+        fixed!(1 2 3 4 5 6 7 8)?;
         // The terminal value is the ARE solution of the pair frozen at the horizon.
         let frozen = problem.f0 + problem.a * (problem.phi)(horizon);
-        let terminal_residual = are_residual(&frozen, problem.g, problem.q, terminal);
+        let terminal = DMatrix::from_row_slice(m, m, &terminal);
+        let terminal_residual = are_residual(&frozen, problem.g, problem.q, &terminal);
         let mut table = DreTable { m, h, p, dp, terminal_residual, horizon, residual: 0.0, nodes, inv_h: 1.0 / h };
         table.residual = table.fd_residual();
         Ok(table)
@@ -384,6 +370,178 @@ impl DreTable {
     }
 }
 
+/// Backward extrapolated RK4 for any G (the general right-hand side), P and Ṗ into `p`, `dp`.
+#[allow(clippy::too_many_arguments)]
+fn integrate_general(
+    flat: &FlatDre<'_, '_>,
+    phis: &[f64],
+    terminal: &[f64],
+    h: f64,
+    nodes: usize,
+    p: &mut [f64],
+    dp: &mut [f64],
+) -> Result<(), SimError> {
+    let mm = flat.m * flat.m;
+    let mut cur = terminal.to_vec();
+    let (mut fs, mut gs) = (vec![0.0; mm], vec![0.0; mm]);
+    let quarter = 4.0 / h;
+    let mut rhs = |t: f64, p: &[f64], out: &mut [f64]| {
+        // t ≥ 0: adding ½ and truncating rounds (f64::round is a libm call on baseline x86-64).
+        let i = ((t * quarter + 0.5) as usize).min(phis.len() - 1);
+        flat.rhs(phis[i], p, out, &mut fs, &mut gs)
+    };
+    let mut rk = crate::sim::math::ode::Rk4::new(mm);
+    let (mut full, mut twice) = (vec![0.0; mm], vec![0.0; mm]);
+    p[nodes * mm..].copy_from_slice(&cur);
+    for j in (0..nodes).rev() {
+        let t = (j + 1) as f64 * h;
+        // Backward by h: one RK4 step and two half steps, extrapolated (Richardson): the
+        // local error drops from O(h⁵) to O(h⁶), so a 5× coarser table meets the same residual.
+        full.copy_from_slice(&cur);
+        rk.step(&mut rhs, t, &mut full, -h);
+        twice.copy_from_slice(&cur);
+        rk.step(&mut rhs, t, &mut twice, -0.5 * h);
+        rk.step(&mut rhs, t - 0.5 * h, &mut twice, -0.5 * h);
+        for k in 0..mm {
+            cur[k] = twice[k] + (twice[k] - full[k]) / 15.0;
+        }
+        if !cur.iter().all(|v| v.is_finite()) {
+            return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
+        }
+        p[j * mm..(j + 1) * mm].copy_from_slice(&cur);
+    }
+    for j in 0..=nodes {
+        let (pj, dpj) = (&p[j * mm..(j + 1) * mm], &mut dp[j * mm..(j + 1) * mm]);
+        rhs(j as f64 * h, pj, dpj);
+    }
+    Ok(())
+}
+
+/// Ṗ = −(P F + Fᵀ P + Q − γ p_m p_mᵀ), F = F0 + φ A, for G = γ e_m e_mᵀ and a fixed M: the
+/// same operations, in the same order, as [`FlatDre::rhs`] on that branch.
+#[inline(always)]
+fn rhs_rank_one<const M: usize>(
+    f0: &[[f64; M]; M],
+    a: &[[f64; M]; M],
+    q: &[[f64; M]; M],
+    gamma: f64,
+    phi: f64,
+    p: &[[f64; M]; M],
+) -> [[f64; M]; M] {
+    let mut f = [[0.0; M]; M];
+    for l in 0..M {
+        for j in 0..M {
+            f[l][j] = f0[l][j] + phi * a[l][j];
+        }
+    }
+    let last = M - 1;
+    let mut out = [[0.0; M]; M];
+    for i in 0..M {
+        for j in i..M {
+            let mut v = q[i][j] - gamma * p[i][last] * p[last][j];
+            for l in 0..M {
+                v += p[i][l] * f[l][j] + f[l][i] * p[l][j];
+            }
+            out[i][j] = -v;
+            out[j][i] = -v;
+        }
+    }
+    out
+}
+
+/// `x + c k`, entrywise.
+#[inline(always)]
+fn axpy<const M: usize>(x: &[[f64; M]; M], c: f64, k: &[[f64; M]; M]) -> [[f64; M]; M] {
+    let mut o = *x;
+    for i in 0..M {
+        for j in 0..M {
+            o[i][j] += c * k[i][j];
+        }
+    }
+    o
+}
+
+/// The RK4 combination `x + dt/6 (k1 + 2 k2 + 2 k3 + k4)`, as [`crate::sim::math::ode::Rk4::step`] forms it.
+#[inline(always)]
+fn rk4_combine<const M: usize>(x: &[[f64; M]; M], dt: f64, k: [&[[f64; M]; M]; 4]) -> [[f64; M]; M] {
+    let mut o = *x;
+    for i in 0..M {
+        for j in 0..M {
+            o[i][j] += dt / 6.0 * (k[0][i][j] + 2.0 * k[1][i][j] + 2.0 * k[2][i][j] + k[3][i][j]);
+        }
+    }
+    o
+}
+
+/// Backward extrapolated RK4 for G = γ e_m e_mᵀ and m = M, on fixed-size arrays. The full step
+/// and the first half step start from the same (t, P): their first stage is evaluated once, and
+/// it is also Ṗ at that node. Same arithmetic as [`integrate_general`], stage for stage.
+#[allow(clippy::too_many_arguments)]
+fn integrate_rank_one<const M: usize>(
+    flat: &FlatDre<'_, '_>,
+    gamma: f64,
+    phis: &[f64],
+    terminal: &[f64],
+    h: f64,
+    nodes: usize,
+    p: &mut [f64],
+    dp: &mut [f64],
+) -> Result<(), SimError> {
+    let mm = M * M;
+    let to_fixed = |v: &[f64]| {
+        let mut o = [[0.0; M]; M];
+        for i in 0..M {
+            o[i].copy_from_slice(&v[i * M..(i + 1) * M]);
+        }
+        o
+    };
+    let store = |v: &[[f64; M]; M], out: &mut [f64]| {
+        for i in 0..M {
+            out[i * M..(i + 1) * M].copy_from_slice(&v[i]);
+        }
+    };
+    let (f0, a, q) = (to_fixed(&flat.f0), to_fixed(&flat.a), to_fixed(&flat.q));
+    let rhs = |i: usize, p: &[[f64; M]; M]| rhs_rank_one::<M>(&f0, &a, &q, gamma, phis[i], p);
+    let mut cur = to_fixed(terminal);
+    store(&cur, &mut p[nodes * mm..]);
+    // Stage times on the quarter grid: node j + 1 is index 4 (j + 1); backward by h/4 is −1.
+    let mut k1 = rhs(4 * nodes, &cur);
+    let (hf, hh) = (-h, -0.5 * h);
+    for j in (0..nodes).rev() {
+        let i0 = 4 * (j + 1);
+        store(&k1, &mut dp[(j + 1) * mm..(j + 2) * mm]);
+        // Full step −h: stages at i0, i0 − 2, i0 − 2, i0 − 4.
+        let k2 = rhs(i0 - 2, &axpy(&cur, 0.5 * hf, &k1));
+        let k3 = rhs(i0 - 2, &axpy(&cur, 0.5 * hf, &k2));
+        let k4 = rhs(i0 - 4, &axpy(&cur, hf, &k3));
+        let full = rk4_combine(&cur, hf, [&k1, &k2, &k3, &k4]);
+        // Two half steps −h/2: stages at i0, i0 − 1, i0 − 1, i0 − 2, then i0 − 2, …, i0 − 4.
+        let k2 = rhs(i0 - 1, &axpy(&cur, 0.5 * hh, &k1));
+        let k3 = rhs(i0 - 1, &axpy(&cur, 0.5 * hh, &k2));
+        let k4 = rhs(i0 - 2, &axpy(&cur, hh, &k3));
+        let mid = rk4_combine(&cur, hh, [&k1, &k2, &k3, &k4]);
+        let m1 = rhs(i0 - 2, &mid);
+        let m2 = rhs(i0 - 3, &axpy(&mid, 0.5 * hh, &m1));
+        let m3 = rhs(i0 - 3, &axpy(&mid, 0.5 * hh, &m2));
+        let m4 = rhs(i0 - 4, &axpy(&mid, hh, &m3));
+        let twice = rk4_combine(&mid, hh, [&m1, &m2, &m3, &m4]);
+        let mut finite = true;
+        for r in 0..M {
+            for c in 0..M {
+                cur[r][c] = twice[r][c] + (twice[r][c] - full[r][c]) / 15.0;
+                finite &= cur[r][c].is_finite();
+            }
+        }
+        if !finite {
+            return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
+        }
+        store(&cur, &mut p[j * mm..(j + 1) * mm]);
+        k1 = rhs(4 * j, &cur);
+    }
+    store(&k1, &mut dp[..mm]);
+    Ok(())
+}
+
 /// Cubic Hermite interpolation on [0, 1] scaled by step h.
 #[inline]
 fn hermite(p0: f64, d0: f64, p1: f64, d1: f64, s: f64, h: f64) -> f64 {
@@ -446,7 +604,7 @@ mod tests {
         let (f, g, q) = double_integrator();
         let are = solve_are(&f, &g, &q).unwrap();
         let zero = |_t: f64| 0.0;
-        let prob = DreProblem { f0: &f, a: &f, g: &g, q: &q, phi: &zero };
+        let prob = DreProblem { f0: &f, a: &f, g: &g, q: &q, phi: &zero, phi_grid: None };
         let table = DreTable::solve(&prob, &are.p, 10.0, 0.01).unwrap();
         assert!((table.p_at(3.3) - &are.p).norm() < 1e-12);
         assert!(table.residual() < 1e-10);
@@ -458,7 +616,7 @@ mod tests {
         let are = solve_are(&f, &g, &q).unwrap();
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
         let phi = |t: f64| (1.0 + 2.0 * t) * (-0.5 * t).exp();
-        let prob = DreProblem { f0: &f, a: &a, g: &g, q: &q, phi: &phi };
+        let prob = DreProblem { f0: &f, a: &a, g: &g, q: &q, phi: &phi, phi_grid: None };
         let table = DreTable::solve(&prob, &are.p, 80.0, 0.005).unwrap();
         assert!(table.residual() < 1e-9, "residual {}", table.residual());
         // A finer table agrees at off-node times (interpolation + integration error).

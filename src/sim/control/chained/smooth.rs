@@ -203,6 +203,22 @@ pub fn phi(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64) -> f64 {
     phi_with_decay(v, alpha, beta, x1_0, t, (-(alpha - beta) * t).exp())
 }
 
+/// e^{rate · i · step} for i = 0..count, from 64 + count/64 exponentials: e^{rate (64 b + r) step} =
+/// e^{rate 64 b step} e^{rate r step}, within a few ulp of the exponential of each product.
+pub fn exp_grid(rate: f64, step: f64, count: usize) -> Vec<f64> {
+    const LO: usize = 64;
+    let lo: Vec<f64> = (0..LO.min(count)).map(|r| (rate * (r as f64 * step)).exp()).collect();
+    let mut out = Vec::with_capacity(count);
+    let mut b = 0;
+    while out.len() < count {
+        let hi = (rate * ((b * LO) as f64 * step)).exp();
+        let take = LO.min(count - out.len());
+        out.extend(lo[..take].iter().map(|l| hi * l));
+        b += 1;
+    }
+    out
+}
+
 /// [`phi`] with e^{−(α−β)t} given.
 fn phi_with_decay(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64, decay: f64) -> f64 {
     let (c, gl) = (C_UPPER, G_LOWER);
@@ -416,7 +432,12 @@ impl ChainedLaw for SmoothLaw {
             }
             let frozen = &f0 + &a * phi_fn(t_h);
             let terminal = solve_are(&frozen, &g, &self.q)?;
-            let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn };
+            // φ on the DRE's quarter grid with two short tables of exponentials instead of one each.
+            let phi_grid = move |step: f64, count: usize| {
+                let decay = exp_grid(-(alpha - beta), step, count);
+                (0..count).map(|i| phi_with_decay(variant, alpha, beta, x1_0, i as f64 * step, decay[i])).collect()
+            };
+            let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn, phi_grid: Some(&phi_grid) };
             Some(DreTable::solve(&prob, &terminal.p, t_h, DRE_TABLE_STEP)?)
         };
         self.f0 = f0;
