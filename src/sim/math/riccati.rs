@@ -328,8 +328,18 @@ impl DreTable {
 
     /// The whole P(t), row-major, into `out` (length m²).
     pub fn p_into(&self, t: f64, out: &mut [f64]) {
-        for i in 0..self.m {
-            self.row_at(t, i, &mut out[i * self.m..(i + 1) * self.m]);
+        // As `row_at` for every row, with the node and the Hermite basis found once.
+        let (k, s) = self.locate(t);
+        let mm = self.m * self.m;
+        let s2 = s * s;
+        let s3 = s2 * s;
+        let (b0, b1, b2, b3) =
+            (2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * self.h, -2.0 * s3 + 3.0 * s2, (s3 - s2) * self.h);
+        let a = k * mm;
+        let (p0, p1) = (&self.p[a..a + mm], &self.p[a + mm..a + 2 * mm]);
+        let (d0, d1) = (&self.dp[a..a + mm], &self.dp[a + mm..a + 2 * mm]);
+        for (j, o) in out[..mm].iter_mut().enumerate() {
+            *o = b0 * p0[j] + b1 * d0[j] + b2 * p1[j] + b3 * d1[j];
         }
     }
 

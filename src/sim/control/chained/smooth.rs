@@ -287,6 +287,11 @@ impl SmoothLaw {
     /// The memory function g at time t from I = ∫‖z‖, the current ‖z‖ and the running
     /// min / max `running` of ‖z‖ at past step ends.
     pub fn g(&self, t: f64, integral: f64, nz: f64) -> f64 {
+        self.g_with(t, integral, nz, self.running)
+    }
+
+    /// [`SmoothLaw::g`] with the running min / max given.
+    fn g_with(&self, t: f64, integral: f64, nz: f64, running: f64) -> f64 {
         if self.z0_norm == 0.0 {
             return 0.0;
         }
@@ -295,8 +300,17 @@ impl SmoothLaw {
                 let ti = t * integral;
                 C_UPPER * ti / (1.0 + ti)
             }
-            Memory::Min => C_UPPER * (t * self.running.min(nz + self.z0_norm)).tanh(),
-            Memory::Max => C_UPPER * (t * self.running.max(nz)).tanh(),
+            Memory::Min => C_UPPER * (t * running.min(nz + self.z0_norm)).tanh(),
+            Memory::Max => C_UPPER * (t * running.max(nz)).tanh(),
+        }
+    }
+
+    /// The running min / max after a step that ends with ‖z‖ = `nz`.
+    fn next_running(&self, running: f64, nz: f64) -> f64 {
+        match self.memory {
+            Memory::Min => running.min(nz + self.z0_norm),
+            Memory::Max => running.max(nz),
+            Memory::Integral => running,
         }
     }
 
@@ -496,11 +510,7 @@ impl ChainedLaw for SmoothLaw {
 
     fn after_step(&mut self, _t: f64, x: &[f64], _internal: &[f64]) {
         let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        self.running = match self.memory {
-            Memory::Min => self.running.min(nz + self.z0_norm),
-            Memory::Max => self.running.max(nz),
-            Memory::Integral => self.running,
-        };
+        self.running = self.next_running(self.running, nz);
     }
 }
 
@@ -545,80 +555,61 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
     let (alpha, beta, r2) = (law.params.alpha, law.params.beta, law.params.r2);
     let mut g = Vec::with_capacity(len);
     let mut diff = Vec::with_capacity(len);
-    let mut delta = Vec::with_capacity(len);
-    // The running min/max of the memory at each sample is recomputed here from the samples.
-    let mut replay = law.clone();
-    replay.running = match law.memory {
+    let m = run.x.dim().saturating_sub(1);
+    let zero_z = law.z0_norm == 0.0;
+    let is_are = law.variant == U2Variant::Are;
+    // e^{βt} and e^{−(α−β)t} per sample: on the uniform grid t_k = k dt that `simulate_law`
+    // records, from two short tables each ([`exp_grid`]); otherwise one exponential per sample.
+    let dt = run.t.get(1).copied().unwrap_or(0.0);
+    let uniform = dt > 0.0 && run.t.iter().enumerate().all(|(k, &t)| t == k as f64 * dt);
+    let (ebs, decays) = if uniform {
+        let d = if is_are { Vec::new() } else { exp_grid(-(alpha - beta), dt, len) };
+        (exp_grid(beta, dt, len), d)
+    } else {
+        let d = if is_are { Vec::new() } else { run.t.iter().map(|t| (-(alpha - beta) * t).exp()).collect() };
+        (run.t.iter().map(|t| (beta * t).exp()).collect::<Vec<f64>>(), d)
+    };
+    // The running min/max of the memory at each sample, replayed from the samples.
+    let mut running = match law.memory {
         Memory::Min => 2.0 * law.z0_norm,
         _ => law.z0_norm,
     };
-    // e^{βt} and ξ of (4.2.2) per sample, each exponential computed once.
-    let m = run.x.dim().saturating_sub(1);
-    let mut ebs = Vec::with_capacity(len);
-    let mut xis = vec![0.0; len * m];
-    for k in 0..len {
-        let (t, x) = (run.t[k], &run.x[k]);
-        let eb = (beta * t).exp();
-        ebs.push(eb);
-        let mut sc = 1.0;
-        for i in (0..m).rev() {
-            xis[k * m + i] = if law.z0_norm == 0.0 { 0.0 } else { x[1 + i] * sc };
-            sc *= eb;
-        }
-        let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        let gk = replay.g(t, run.internal[k].first().copied().unwrap_or(0.0), nz);
-        // (`after_step` ran before each sample was recorded in the simulation.)
-        replay.after_step(t, x, &[]);
-        let d = if law.z0_norm == 0.0 {
-            0.0
-        } else {
-            // F_t of (4.2.7) minus F̂_t: g − α x1 e^{βt} + cβ/(α − β) − φ(t).
-            let decay = if law.variant == U2Variant::Are { 0.0 } else { (-(alpha - beta) * t).exp() };
-            gk - alpha * x[0] * eb + C_UPPER * beta / (alpha - beta)
-                - phi_with_decay(law.variant, alpha, beta, law.x1_0, t, decay)
-        };
-        g.push(gk);
-        diff.push(d.abs());
-        delta.push(d);
+    let mm = m * m;
+    let mut pbuf = vec![0.0; mm];
+    let p_are: Vec<f64> = law.are.as_ref().map_or(vec![0.0; mm], |a| (0..mm).map(|k| a.p[(k / m, k % m)]).collect());
+    if law.dre.is_none() {
+        pbuf.copy_from_slice(&p_are);
     }
-    if len < 2 || law.z0_norm == 0.0 {
-        return SmoothAnalysis { g, model_difference: diff, ..Default::default() };
-    }
-    // ġ by central differences (one-sided at the ends).
-    let gdot: Vec<f64> = (0..len)
-        .map(|k| {
-            let (a, b) = (k.saturating_sub(1), (k + 1).min(len - 1));
-            (g[b] - g[a]) / (run.t[b] - run.t[a])
-        })
-        .collect();
-    // k of Theorem 4: above c²/α and the two expressions in ġ, g over the whole run.
-    let mut kb = C_UPPER * C_UPPER / alpha;
-    for i in 0..len {
-        let (gg, gd) = (g[i], gdot[i]);
-        let b2 = (gd * gd + gg * gg * beta * (4.0 * alpha + beta) - 2.0 * gg * gd * (beta + 2.0 * alpha))
-            / (4.0 * alpha * alpha * beta);
-        let b3 = (gd * gd + gg * gg * beta * (2.0 * alpha + beta) - 2.0 * gg * gd * (beta + alpha))
-            / (2.0 * alpha * alpha * beta);
-        kb = kb.max(b2).max(b3);
-    }
-    let kk = kb * (1.0 + 1e-9);
-    let mut pbuf = vec![0.0; m * m];
-    let qflat: Vec<f64> = (0..m * m).map(|k| law.q[(k / m, k % m)]).collect();
-    let mut i1 = Vec::with_capacity(len);
+    let qflat: Vec<f64> = (0..mm).map(|k| law.q[(k / m, k % m)]).collect();
+    let mut xi = [0.0; MAX_ORDER];
     let mut i2 = Vec::with_capacity(len);
     let mut v2 = (0.0, 0.0);
     for k in 0..len {
         let (t, x) = (run.t[k], &run.x[k]);
-        let (eb, xi) = (ebs[k], &xis[k * m..(k + 1) * m]);
-        let y = 1.0 / eb;
-        let (x1, gg, gd) = (x[0], g[k], gdot[k]);
-        // Q1(t) of Theorem 4.
-        let q12 = gd - (alpha + beta) * gg;
-        let q22 = 2.0 * kk * beta + gg * gg;
-        let u1 = run.u1[k];
-        i1.push(alpha * alpha * x1 * x1 + 2.0 * q12 * x1 * y + q22 * y * y + u1 * u1);
-        law.p_hat_into(t, &mut pbuf);
-        let p = |i: usize, j: usize| pbuf[i * m + j];
+        let eb = ebs[k];
+        let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let gk = law.g_with(t, run.internal[k].first().copied().unwrap_or(0.0), nz, running);
+        // (`after_step` ran before each sample was recorded in the simulation.)
+        running = law.next_running(running, nz);
+        g.push(gk);
+        if zero_z {
+            diff.push(0.0);
+            continue;
+        }
+        // F_t of (4.2.7) minus F̂_t: g − α x1 e^{βt} + cβ/(α − β) − φ(t).
+        let decay = if is_are { 0.0 } else { decays[k] };
+        let d = gk - alpha * x[0] * eb + C_UPPER * beta / (alpha - beta)
+            - phi_with_decay(law.variant, alpha, beta, law.x1_0, t, decay);
+        diff.push(d.abs());
+        // ξ of (4.2.2).
+        let mut sc = 1.0;
+        for i in (0..m).rev() {
+            xi[i] = x[1 + i] * sc;
+            sc *= eb;
+        }
+        if let Some(dre) = &law.dre {
+            dre.p_into(t, &mut pbuf);
+        }
         // ξᵀ Q̂2 ξ = ξᵀ Q2 ξ − 2 δ ξᵀ P̂ A ξ, (A ξ)_i = ξ_{i+1}.
         let mut xqx = 0.0;
         let mut xpax = 0.0;
@@ -626,13 +617,13 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
         for i in 0..m {
             for j in 0..m {
                 xqx += xi[i] * qflat[i * m + j] * xi[j];
-                xpx += xi[i] * p(i, j) * xi[j];
+                xpx += xi[i] * pbuf[i * m + j] * xi[j];
                 if j + 1 < m {
-                    xpax += xi[i] * p(i, j) * xi[j + 1];
+                    xpax += xi[i] * pbuf[i * m + j] * xi[j + 1];
                 }
             }
         }
-        i2.push(xqx - 2.0 * delta[k] * xpax + r2 * run.u2[k] * run.u2[k]);
+        i2.push(xqx - 2.0 * d * xpax + r2 * run.u2[k] * run.u2[k]);
         if k == 0 {
             v2.0 = xpx;
         }
@@ -640,19 +631,51 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
             v2.1 = xpx;
         }
     }
-    let to_go = |f: &[f64]| {
-        let mut out = vec![0.0; len];
-        for k in (0..len - 1).rev() {
-            out[k] = out[k + 1] + 0.5 * (f[k] + f[k + 1]) * (run.t[k + 1] - run.t[k]);
-        }
-        out
+    if len < 2 || zero_z {
+        return SmoothAnalysis { g, model_difference: diff, ..Default::default() };
+    }
+    // ġ by central differences (one-sided at the ends).
+    let gdot = |k: usize| {
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(len - 1));
+        (g[b] - g[a]) / (run.t[b] - run.t[a])
     };
+    // k of Theorem 4: above c²/α and the two expressions in ġ, g over the whole run.
+    let mut kb = C_UPPER * C_UPPER / alpha;
+    for i in 0..len {
+        let (gg, gd) = (g[i], gdot(i));
+        let b2 = (gd * gd + gg * gg * beta * (4.0 * alpha + beta) - 2.0 * gg * gd * (beta + 2.0 * alpha))
+            / (4.0 * alpha * alpha * beta);
+        let b3 = (gd * gd + gg * gg * beta * (2.0 * alpha + beta) - 2.0 * gg * gd * (beta + alpha))
+            / (2.0 * alpha * alpha * beta);
+        kb = kb.max(b2).max(b3);
+    }
+    let kk = kb * (1.0 + 1e-9);
+    let i1 = |k: usize| {
+        let y = 1.0 / ebs[k];
+        let (x1, gg, gd) = (run.x[k][0], g[k], gdot(k));
+        // Q1(t) of Theorem 4.
+        let q12 = gd - (alpha + beta) * gg;
+        let q22 = 2.0 * kk * beta + gg * gg;
+        let u1 = run.u1[k];
+        alpha * alpha * x1 * x1 + 2.0 * q12 * x1 * y + q22 * y * y + u1 * u1
+    };
+    // Cost-to-go by the trapezoid rule, from the end.
+    let mut j1 = vec![0.0; len];
+    let mut j2 = vec![0.0; len];
+    let mut f1_next = i1(len - 1);
+    for k in (0..len - 1).rev() {
+        let f1 = i1(k);
+        let h = run.t[k + 1] - run.t[k];
+        j1[k] = j1[k + 1] + 0.5 * (f1 + f1_next) * h;
+        j2[k] = j2[k + 1] + 0.5 * (i2[k] + i2[k + 1]) * h;
+        f1_next = f1;
+    }
     let v1 = |k: usize| {
         let y = 1.0 / ebs[k];
         let x1 = run.x[k][0];
         alpha * x1 * x1 - 2.0 * g[k] * x1 * y + kk * y * y
     };
-    SmoothAnalysis { j1: to_go(&i1), j2: to_go(&i2), v1: (v1(0), v1(len - 1)), v2, k: kk, g, model_difference: diff }
+    SmoothAnalysis { j1, j2, v1: (v1(0), v1(len - 1)), v2, k: kk, g, model_difference: diff }
 }
 
 #[cfg(test)]
