@@ -191,11 +191,35 @@ pub struct SmoothLaw {
     running: f64,
     /// The last (t, e^{βt}, R2⁻¹ × last row of P̂(t)): RK4 asks twice at each half step and once
     /// more at each step's end, so half the evaluations reuse it.
-    cache: std::cell::Cell<(f64, f64, [f64; MAX_ORDER])>,
+    /// (Separate cells: the row is read entry by entry, never copied as a whole.)
+    cache: StageCache,
+    /// 1 / R2.
+    inv_r2: f64,
     /// (δ, e^{βδ}, uses): the last time increment between cache misses (RK4's half step) and its
     /// exponential, so that e^{β(t+δ)} = e^{βt} e^{βδ} costs a multiplication; recomputed exactly
     /// every 64 uses (the product drifts by at most ~64 ulp).
     step_exp: std::cell::Cell<(f64, f64, u32)>,
+}
+
+/// The last (t, e^{βt}, e^{−βt}, R2⁻¹ × last row of P̂(t)) the law was asked at: RK4 asks twice
+/// at each half step and once more at each step's end, so half the evaluations reuse it.
+#[derive(Debug, Clone)]
+struct StageCache {
+    t: std::cell::Cell<f64>,
+    e: std::cell::Cell<f64>,
+    e_inv: std::cell::Cell<f64>,
+    row: [std::cell::Cell<f64>; MAX_ORDER],
+}
+
+impl Default for StageCache {
+    fn default() -> Self {
+        StageCache {
+            t: std::cell::Cell::new(f64::NAN),
+            e: std::cell::Cell::new(0.0),
+            e_inv: std::cell::Cell::new(0.0),
+            row: Default::default(),
+        }
+    }
 }
 
 /// The time function φ of F̂(t) = F0 + φ(t) A, for variant `v` (0 for the ARE).
@@ -259,8 +283,9 @@ impl SmoothLaw {
             z0_norm: 0.0,
             x1_0: 0.0,
             running: 0.0,
-            cache: std::cell::Cell::new((f64::NAN, 0.0, [0.0; MAX_ORDER])),
+            cache: StageCache::default(),
             step_exp: std::cell::Cell::new((f64::NAN, 0.0, 0)),
+            inv_r2: 1.0,
         })
     }
 
@@ -456,7 +481,8 @@ impl ChainedLaw for SmoothLaw {
         };
         self.f0 = f0;
         self.are = Some(are);
-        self.cache.set((f64::NAN, 0.0, [0.0; MAX_ORDER]));
+        self.cache = StageCache::default();
+        self.inv_r2 = 1.0 / p.r2;
         self.step_exp.set((f64::NAN, 0.0, 0));
         internal0[0] = 0.0;
         Ok(())
@@ -473,36 +499,45 @@ impl ChainedLaw for SmoothLaw {
         }
         let g = self.g(t, internal[0], nz);
         let m = self.m;
-        let (ct, mut e, mut row) = self.cache.get();
+        let c = &self.cache;
+        let ct = c.t.get();
         if ct != t {
             let (sd, sf, uses) = self.step_exp.get();
             let d = t - ct;
-            e = if uses < 64 && (d - sd).abs() <= 1e-12 * d.abs().max(1e-300) && ct.is_finite() {
+            let e = if uses < 64 && (d - sd).abs() <= 1e-12 * d.abs().max(1e-300) && ct.is_finite() {
                 self.step_exp.set((sd, sf, uses + 1));
-                e * sf
+                c.e.get() * sf
             } else {
                 if d.is_finite() && d > 0.0 {
                     self.step_exp.set((d, (beta * d).exp(), 0));
                 }
                 (beta * t).exp()
             };
+            let mut row = [0.0; MAX_ORDER];
             match &self.dre {
                 Some(d) => {
                     d.row_at(t, m - 1, &mut row[..m]);
-                    for r in row.iter_mut().take(m) {
-                        *r /= self.params.r2;
+                    for (r, cell) in row.iter().zip(&c.row).take(m) {
+                        cell.set(r * self.inv_r2);
                     }
                 }
-                None => row[..m].copy_from_slice(&self.k_are),
+                None => {
+                    for (r, cell) in self.k_are.iter().zip(&c.row) {
+                        cell.set(*r);
+                    }
+                }
             }
-            self.cache.set((t, e, row));
+            c.t.set(t);
+            c.e.set(e);
+            c.e_inv.set(1.0 / e);
         }
-        let u1 = -alpha * x[0] + g / e;
+        let e = c.e.get();
+        let u1 = -alpha * x[0] + g * c.e_inv.get();
         // u2 = −R2⁻¹ Bᵀ P ξ with ξ_i = z_i e^{(n−1−i)βt} (4.2.2), built from the last entry up.
         let mut s = 1.0;
         let mut u2 = 0.0;
         for i in (0..m).rev() {
-            u2 -= row[i] * z[i] * s;
+            u2 -= c.row[i].get() * z[i] * s;
             s *= e;
         }
         [u1, u2]
