@@ -173,7 +173,7 @@ pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
 /// [`solve_lambda`] with sin t and cos t given.
 ///
 /// First Newton on g from λ_hi, whose limit r is returned only once it is *certified* to be the
-/// smallest root to [`FAST_EPS`] ([`fast_lambda`]); otherwise (rare: near-tangent levels, Newton
+/// smallest root to `FAST_EPS` (`fast_lambda`); otherwise (rare: near-tangent levels, Newton
 /// wandering) the general solve of the module doc runs. Both paths are functions of (t, x) only.
 pub fn solve_lambda_sc(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
     if x[2] != 0.0 {
