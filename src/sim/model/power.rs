@@ -36,39 +36,48 @@ fn sign(i: usize) -> f64 {
 
 /// Power-form state ξ from chained state x (see the module doc for the formula).
 pub fn power_from_chained(x: &[f64]) -> Vec<f64> {
+    let mut xi = vec![0.0; x.len()];
+    power_from_chained_into(x, &mut xi);
+    xi
+}
+
+/// [`power_from_chained`] into `xi` (same length as `x`), without allocating.
+pub fn power_from_chained_into(x: &[f64], xi: &mut [f64]) {
     let n = x.len();
-    let mut xi = Vec::with_capacity(n);
     if n == 0 {
-        return xi;
+        return;
     }
     let x1 = x[0];
-    xi.push(x1);
+    xi[0] = x1;
     // 1-based k = 2..n is zero-based kk = 1..n−1; 1-based i is zero-based ii = i − 1.
     for kk in 1..n {
         let k = kk + 1;
-        let s: f64 = (2..=k).map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1]).sum();
-        xi.push(s);
+        xi[kk] = (2..=k).map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1]).sum();
     }
-    xi
 }
 
 /// Chained state x from power-form state ξ, the inverse of [`power_from_chained`].
 ///
 /// Solves ξₖ = (−1)^k xₖ + Σ_{i<k} … for xₖ, k = 2, 3, … in turn.
 pub fn chained_from_power(xi: &[f64]) -> Vec<f64> {
+    let mut x = vec![0.0; xi.len()];
+    chained_from_power_into(xi, &mut x);
+    x
+}
+
+/// [`chained_from_power`] into `x` (same length as `xi`), without allocating.
+pub fn chained_from_power_into(xi: &[f64], x: &mut [f64]) {
     let n = xi.len();
-    let mut x = Vec::with_capacity(n);
     if n == 0 {
-        return x;
+        return;
     }
     let x1 = xi[0];
-    x.push(x1);
+    x[0] = x1;
     for kk in 1..n {
         let k = kk + 1;
         let lower: f64 = (2..k).map(|i| sign(i) * pow_over_factorial(x1, k - i) * x[i - 1]).sum();
-        x.push(sign(k) * (xi[kk] - lower));
+        x[kk] = sign(k) * (xi[kk] - lower);
     }
-    x
 }
 
 /// Power form (1.3.2): writes ξ̇ into `dxi` (over the common length of `xi` and `dxi`).

@@ -158,6 +158,7 @@ fn finish(
     let coords = law.coords();
     let n = r.x.dim();
     let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
+    let (mut chained_buf, mut power_buf) = (vec![0.0; n], vec![0.0; n]);
     for x in r.x.iter() {
         match coords {
             Coords::Reordered => native_cols.iter_mut().zip(x).for_each(|(c, v)| c.push(*v)),
@@ -168,7 +169,15 @@ fn finish(
                     native_cols[i].push(x[n - i]);
                 }
             }
-            Coords::Power => native_cols.iter_mut().zip(coords.from_reordered(x)).for_each(|(c, v)| c.push(v)),
+            Coords::Power => {
+                // (4.1.1) → (1.3.1) (a permutation) → power form, in scratch buffers.
+                chained_buf[0] = x[0];
+                for i in 1..n {
+                    chained_buf[i] = x[n - i];
+                }
+                crate::sim::model::power::power_from_chained_into(&chained_buf, &mut power_buf);
+                native_cols.iter_mut().zip(&power_buf).for_each(|(c, v)| c.push(*v));
+            }
         }
     }
     let mut columns: Vec<(String, String, Vec<f64>)> = native_cols
@@ -338,11 +347,14 @@ impl Scenario for Comparison {
         let mut results: Vec<Option<LawResult>> = (0..jobs.len()).map(|_| None).collect();
         std::thread::scope(|s| {
             // Longest first onto the least-loaded worker (ρ-exp, with its λ solve, costs the most).
+            // Relative costs measured on the comparison scene (bench breakdown, 30 s at 1 ms).
             let cost = |id: &str| -> f64 {
-                if id == "rho_exp" {
-                    3.0
-                } else {
-                    1.0
+                match id {
+                    "rho_exp" => 3.5,
+                    "smooth" => 1.3,
+                    "periodic" => 1.1,
+                    "sigma" | "dynamic_u1" => 0.8,
+                    _ => 1.0,
                 }
             };
             let mut chunks: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();

@@ -253,6 +253,7 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
         internal: States::with_capacity(m, steps + 1),
     };
     let mut reordered = vec![0.0; n];
+    let mut chained_buf = vec![0.0; n];
     // The derivative at the current sample doubles as the next step's first RK4 stage (the law
     // is evaluated there once, for the recorded inputs and for the step).
     let mut k1 = vec![0.0; n + m];
@@ -275,7 +276,14 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
                 }
                 out.x.push(&reordered);
             }
-            Coords::Power => out.x.push(&coords.to_reordered(&s[..n])),
+            Coords::Power => {
+                power::chained_from_power_into(&s[..n], &mut chained_buf);
+                reordered[0] = chained_buf[0];
+                for i in 1..n {
+                    reordered[i] = chained_buf[n - i];
+                }
+                out.x.push(&reordered);
+            }
         }
         out.u1.push(u[0]);
         out.u2.push(u[1]);
