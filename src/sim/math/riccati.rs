@@ -209,21 +209,6 @@ impl<'p, 'a> FlatDre<'p, 'a> {
         for k in 0..m * m {
             f[k] = self.f0[k] + phi * self.a[k];
         }
-        if let Some(gamma) = self.rank_one_last {
-            // G = γ e_m e_mᵀ (one input on the last state, as in (4.2.8)): P G P = γ p_m p_mᵀ.
-            let last = m - 1;
-            for i in 0..m {
-                for j in i..m {
-                    let mut v = self.q[i * m + j] - gamma * p[i * m + last] * p[last * m + j];
-                    for l in 0..m {
-                        v += p[i * m + l] * f[l * m + j] + f[l * m + i] * p[l * m + j];
-                    }
-                    out[i * m + j] = -v;
-                    out[j * m + i] = -v;
-                }
-            }
-            return;
-        }
         // GP = G P.
         for i in 0..m {
             for j in 0..m {

@@ -278,14 +278,7 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             // A unicycle's goal: a small pose outline about its wheel's size.
             _ => 0.08 * span,
         };
-        let (c, s) = (goal[2].cos(), goal[2].sin());
-        let pts = [(-0.4, -0.36), (1.42, -0.36), (1.42, 0.36), (-0.4, 0.36), (-0.4, -0.36)]
-            .iter()
-            .map(|&(bx, by)| {
-                let (bx, by) = (bx * l, by * l);
-                DVec3::new(goal[0] + c * bx - s * by, goal[1] + s * bx + c * by, 0.015)
-            })
-            .collect();
+        let pts = super::parking::footprint([goal[0], goal[1], goal[2], 0.0], l, DVec3::ZERO);
         out.lines.push(Polyline { points: pts, color: palette::RED, width: 2.5, dashed: false });
     }
     out.focus = Some(center);
@@ -498,9 +491,14 @@ impl Smooth {
         self.law.as_ref()
     }
 
+    /// ‖x‖ per sample: the run's `norm` signal (computed once, when simulated).
+    fn norms(&self) -> &[f64] {
+        self.run.signal("norm").map_or(&[], |s| s.values.as_slice())
+    }
+
     /// Settling time at `fraction` of ‖x(0)‖.
     pub fn settling(&self, fraction: f64) -> Option<f64> {
-        settling_time(&self.law_run.t, &self.law_run.norms(), fraction)
+        settling_time(&self.run.t, self.norms(), fraction)
     }
 
     fn peak(v: &[f64]) -> f64 {
@@ -664,7 +662,7 @@ impl Scenario for Smooth {
             m.insert("are_residual".into(), json!(l.are().map(|a| a.residual)));
             m.insert("dre_residual".into(), json!(l.dre().map(|d| d.residual())));
         }
-        let norms = r.norms();
+        let norms = self.norms();
         let at: Vec<_> = [5.0, 10.0, 15.0, 20.0]
             .iter()
             .filter(|&&t| t <= self.sim.duration + 1e-9)

@@ -426,13 +426,7 @@ impl Scenario for Comparison {
     fn plots(&self) -> Vec<PlotSpec> {
         let ids: Vec<&str> = self.outcomes.iter().map(|o| o.id.as_str()).collect();
         let colors: Vec<Rgba> = ids.iter().map(|id| self.color(id)).collect();
-        let plot = |title: &str, y: &str, s: &str| PlotSpec {
-            title: title.into(),
-            y_label: y.into(),
-            signals: ids.iter().map(|id| format!("{id}.{s}")).collect(),
-            xy: Vec::new(),
-            colors: colors.clone(),
-        };
+        let plot = |title: &str, y: &str, s: &str| PlotSpec::per_prefix(title, y, &ids, s, &colors);
         vec![
             plot("‖x‖ (chained coordinates)", "‖x‖", "norm"),
             plot("u1", "u1", "u1"),

@@ -32,6 +32,24 @@ pub struct PlotSpec {
 }
 
 impl PlotSpec {
+    /// A time-series plot of `<prefix>.<signal>` for every prefix (one vehicle, method or
+    /// controller each), in `colors`.
+    pub fn per_prefix(
+        title: &str,
+        y_label: &str,
+        prefixes: &[&str],
+        signal: &str,
+        colors: &[crate::sim::draw::Rgba],
+    ) -> Self {
+        PlotSpec {
+            title: title.to_string(),
+            y_label: y_label.to_string(),
+            signals: prefixes.iter().map(|p| format!("{p}.{signal}")).collect(),
+            xy: Vec::new(),
+            colors: colors.to_vec(),
+        }
+    }
+
     /// A time-series plot of `signals`.
     pub fn time(title: &str, y_label: &str, signals: &[&str]) -> Self {
         PlotSpec {

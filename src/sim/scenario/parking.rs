@@ -310,15 +310,9 @@ impl Scenario for Parking {
     }
 
     fn plots(&self) -> Vec<PlotSpec> {
-        let names = |s: &str| self.methods.iter().map(|m| format!("{}.{s}", m.as_str())).collect::<Vec<_>>();
+        let methods: Vec<&str> = self.methods.iter().map(|m| m.as_str()).collect();
         let colors: Vec<_> = (0..self.methods.len()).map(palette::vehicle).collect();
-        let plot = |title: &str, y: &str, s: &str| PlotSpec {
-            title: title.into(),
-            y_label: y.into(),
-            signals: names(s),
-            xy: Vec::new(),
-            colors: colors.clone(),
-        };
+        let plot = |title: &str, y: &str, s: &str| PlotSpec::per_prefix(title, y, &methods, s, &colors);
 
         vec![
             plot("y (sideways)", "y (m)", "y"),
@@ -366,7 +360,7 @@ impl Scenario for Parking {
 }
 
 /// The closed outline of a car's footprint at pose `q` (a parking bay), shifted by `off`.
-fn footprint(q: [f64; 4], l: f64, off: DVec3) -> Vec<DVec3> {
+pub(crate) fn footprint(q: [f64; 4], l: f64, off: DVec3) -> Vec<DVec3> {
     let (c, s) = (q[2].cos(), q[2].sin());
     [(-0.4, -0.36), (1.42, -0.36), (1.42, 0.36), (-0.4, 0.36), (-0.4, -0.36)]
         .iter()

@@ -346,8 +346,13 @@ impl SmoothLaw {
 
     /// The coefficient of A in F_t(z, t) (4.2.7): g − α x1 e^{βt} + cβ/(α − β).
     pub fn f_t(&self, t: f64, x1: f64, g: f64) -> f64 {
+        self.f_t_with(x1, g, (self.params.beta * t).exp())
+    }
+
+    /// [`SmoothLaw::f_t`] with e^{βt} given.
+    fn f_t_with(&self, x1: f64, g: f64, eb: f64) -> f64 {
         let (a, b) = (self.params.alpha, self.params.beta);
-        g - a * x1 * (b * t).exp() + C_UPPER * b / (a - b)
+        g - a * x1 * eb + C_UPPER * b / (a - b)
     }
 
     /// P̂(t) (the DRE table, or the constant ARE solution).
@@ -631,10 +636,9 @@ pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
             diff.push(0.0);
             continue;
         }
-        // F_t of (4.2.7) minus F̂_t: g − α x1 e^{βt} + cβ/(α − β) − φ(t).
+        // F_t of (4.2.7) minus F̂_t.
         let decay = if is_are { 0.0 } else { decays[k] };
-        let d = gk - alpha * x[0] * eb + C_UPPER * beta / (alpha - beta)
-            - phi_with_decay(law.variant, alpha, beta, law.x1_0, t, decay);
+        let d = law.f_t_with(x[0], gk, eb) - phi_with_decay(law.variant, alpha, beta, law.x1_0, t, decay);
         diff.push(d.abs());
         // ξ of (4.2.2).
         let mut sc = 1.0;
