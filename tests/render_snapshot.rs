@@ -259,3 +259,119 @@ fn measure_frames_per_second() {
         60.0 / start.elapsed().as_secs_f64()
     );
 }
+
+/// An elliptic-paraboloid hill of (6.1.3) (z down): apex depth `zp` at (xp, yp), seabed at
+/// `depth`, s = z − zp − ((x − xp)/m)² − ((y − yp)/n)² = 0 on its surface; tessellated on
+/// rings of its seabed ellipse.
+fn hill_mesh(xp: f64, yp: f64, zp: f64, m: f64, n: f64, depth: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let (rings, seg) = (12u32, 32u32);
+    let r_max = (depth - zp).sqrt();
+    let mut pos = vec![[xp, yp, zp]];
+    for i in 1..=rings {
+        let r = r_max * f64::from(i) / f64::from(rings);
+        for k in 0..seg {
+            let a = std::f64::consts::TAU * f64::from(k) / f64::from(seg);
+            pos.push([xp + m * r * a.cos(), yp + n * r * a.sin(), zp + r * r]);
+        }
+    }
+    let mut idx = Vec::new();
+    for k in 0..seg {
+        idx.push([0, 1 + k, 1 + (k + 1) % seg]);
+    }
+    for i in 1..rings {
+        let (a0, b0) = (1 + (i - 1) * seg, 1 + i * seg);
+        for k in 0..seg {
+            let k1 = (k + 1) % seg;
+            idx.push([a0 + k, b0 + k, b0 + k1]);
+            idx.push([a0 + k, b0 + k1, a0 + k1]);
+        }
+    }
+    (pos, idx)
+}
+
+/// A rectangle at depth `z` as two triangles.
+fn plane(x: [f64; 2], y: [f64; 2], z: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    (vec![[x[0], y[0], z], [x[1], y[0], z], [x[1], y[1], z], [x[0], y[1], z]], vec![[0, 1, 2], [0, 2, 3]])
+}
+
+/// The underwater scene: z down, seabed at 100, one hill, an AUV pitched nose down and turned
+/// towards +y (east), its translucent sensing sphere, the translucent sea surface, a plan.
+pub fn underwater_scene() -> DrawList {
+    use nhsim::sim::draw::Environment;
+    let mut list = DrawList {
+        frame: WorldFrame::ZDown,
+        environment: Environment::Underwater { depth: 100.0 },
+        ..DrawList::default()
+    };
+    let (p, i) = plane([0.0, 100.0], [0.0, 100.0], 100.0);
+    list.surfaces.push(Surface::Mesh { positions: p, indices: i, color: [0.55, 0.5, 0.38, 1.0] });
+    let (p, i) = hill_mesh(50.0, 50.0, 40.0, 4.0, 2.0, 100.0);
+    list.surfaces.push(Surface::Mesh { positions: p, indices: i, color: [0.62, 0.55, 0.4, 1.0] });
+    let (p, i) = plane([0.0, 100.0], [0.0, 100.0], 0.0);
+    list.surfaces.push(Surface::Mesh { positions: p, indices: i, color: [0.5, 0.75, 0.9, 0.25] });
+    // Body z down (NED): yaw ψ about z, then pitch θ about y, as (6.1.1)'s Euler angles.
+    let q = DQuat::from_euler(glam::EulerRot::ZYX, 0.6, -0.25, 0.0);
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Auv { length: 8.0 },
+        p_in_world: DVec3::new(25.0, 20.0, 30.0),
+        world_from_body: q,
+        color: [0.95, 0.75, 0.1, 1.0],
+    });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Marker { radius: 20.0 },
+        p_in_world: DVec3::new(25.0, 20.0, 30.0),
+        world_from_body: DQuat::IDENTITY,
+        color: [0.6, 0.9, 1.0, 0.18],
+    });
+    let plan: Vec<DVec3> = (0..=50)
+        .map(|k| {
+            let t = f64::from(k) / 50.0;
+            DVec3::new(25.0 + 60.0 * t, 20.0 + 70.0 * t * t, 30.0 + 40.0 * t)
+        })
+        .collect();
+    list.lines.push(Polyline { points: plan, color: palette::RED, width: 2.0, dashed: true });
+    list
+}
+
+/// A camera over the underwater scene, looking north-east and down.
+pub fn underwater_camera() -> Camera {
+    Camera { target: DVec3::new(50.0, -50.0, -60.0), distance: 190.0, yaw: -2.3, pitch: 0.45, fov_y: 0.8 }
+}
+
+#[test]
+fn render_underwater_matches_the_snapshot() {
+    let gpu = gpu();
+    let (list, cam) = (underwater_scene(), underwater_camera());
+    let px = render(&gpu, &list, &cam, 320, 240);
+    let big = render(&gpu, &list, &cam, 800, 600);
+    let path = std::env::temp_dir().join("render_underwater_check.png");
+    image::save_buffer(&path, &big, 800, 600, image::ExtendedColorType::Rgba8).unwrap();
+    // Water, not the light sky of the air scenes: the frame is bluish everywhere.
+    let (mut blue, mut total) = (0usize, 0usize);
+    for p in px.chunks_exact(4) {
+        total += 1;
+        if p[2] > p[0] {
+            blue += 1;
+        }
+    }
+    assert!(blue * 2 > total, "{blue} of {total} pixels bluish");
+    if let Err(e) = snapshot::check("render_underwater", &px, 320, 240) {
+        panic!("{e} (adapter: {})", gpu.adapter_summary());
+    }
+}
+
+#[test]
+fn translucent_sphere_and_sea_surface_blend() {
+    let gpu = gpu();
+    let cam = underwater_camera();
+    let with = render(&gpu, &underwater_scene(), &cam, 160, 120);
+    let mut bare = underwater_scene();
+    bare.glyphs.retain(|g| !matches!(g.kind, GlyphKind::Marker { .. }));
+    let without = render(&gpu, &bare, &cam, 160, 120);
+    // The sphere changes the pixels it covers, but not to its own colour: they are blended.
+    let (changed, _) = snapshot::count_differences(&with, &without);
+    assert!(changed > 100, "the sensing sphere changed only {changed} pixels");
+    let sphere = [0.6f32, 0.9, 1.0].map(|c| (c * 255.0) as i32);
+    let opaque = with.chunks_exact(4).filter(|p| (0..3).all(|k| (i32::from(p[k]) - sphere[k]).abs() < 6)).count();
+    assert!(opaque < changed / 10, "{opaque} pixels show the sphere opaque");
+}

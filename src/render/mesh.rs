@@ -6,7 +6,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec2, DVec3};
 
-use crate::sim::draw::Surface;
+use crate::sim::draw::{Surface, WorldFrame};
 
 /// One mesh vertex as the GPU sees it (40 bytes).
 #[repr(C)]
@@ -342,12 +342,21 @@ pub fn primitive(p: Prim) -> MeshData {
     m
 }
 
-/// Display-z of a height sample (z-down worlds flip).
+/// Display-z of a height sample (z-down worlds turn by π about x: depth h shows at −h).
 fn display_z(h: f64, flip: bool) -> f64 {
     if flip {
         -h
     } else {
         h
+    }
+}
+
+/// Display-y of a world y (z-down worlds turn by π about x: y shows at −y).
+fn display_y(y: f64, flip: bool) -> f64 {
+    if flip {
+        -y
+    } else {
+        y
     }
 }
 
@@ -410,7 +419,13 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
             {
                 return None;
             }
-            let anchor = DVec3::new(o.x + st.x * (nx - 1) as f64 * 0.5, o.y + st.y * (ny - 1) as f64 * 0.5, 0.0);
+            let anchor = DVec3::new(
+                o.x + st.x * (nx - 1) as f64 * 0.5,
+                display_y(o.y + st.y * (ny - 1) as f64 * 0.5, flip),
+                0.0,
+            );
+            // Display y runs the other way in a z-down world.
+            let sy = display_y(st.y, flip);
             let h = |i: usize, j: usize| heights[j * nx + i];
             let z = |i: usize, j: usize| display_z(h(i, j), flip);
             let mut m = MeshData::default();
@@ -428,8 +443,8 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
                     let (i0, i1) = (i.saturating_sub(1), (i + 1).min(nx - 1));
                     let (j0, j1) = (j.saturating_sub(1), (j + 1).min(ny - 1));
                     let dzdx = (zs(i1, j) - zs(i0, j)) / (st.x * (i1 - i0) as f64);
-                    let dzdy = (zs(i, j1) - zs(i, j0)) / (st.y * (j1 - j0) as f64);
-                    let p = DVec3::new(o.x + st.x * i as f64, o.y + st.y * j as f64, zc) - anchor;
+                    let dzdy = (zs(i, j1) - zs(i, j0)) / (sy * (j1 - j0) as f64);
+                    let p = DVec3::new(o.x + st.x * i as f64, display_y(o.y, flip) + sy * j as f64, zc) - anchor;
                     m.vertex(p, DVec3::new(-dzdx, -dzdy, 1.0), DVec2::ZERO, 1.0, 0.0);
                 }
             }
@@ -444,6 +459,36 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
                         m.tri(idx(i, j), idx(i + 1, j + 1), idx(i, j + 1));
                     }
                 }
+            }
+            Some(SurfaceMesh { mesh: m, anchor, color: *color })
+        }
+        Surface::Mesh { positions, indices, color } => {
+            let frame = if flip { WorldFrame::ZDown } else { WorldFrame::ZUp };
+            let pts: Vec<DVec3> = positions.iter().map(|p| frame.display(DVec3::from_array(*p))).collect();
+            let n = pts.len();
+            if n < 3 || indices.is_empty() || pts.iter().any(|p| !p.is_finite()) {
+                return None;
+            }
+            if indices.iter().any(|t| t.iter().any(|&i| i as usize >= n)) {
+                return None;
+            }
+            let (lo, hi) = pts.iter().fold((pts[0], pts[0]), |(a, b), p| (a.min(*p), b.max(*p)));
+            let anchor = (lo + hi) * 0.5;
+            // Area-weighted vertex normals (the cross product's length is twice the area).
+            let mut normals = vec![DVec3::ZERO; n];
+            for t in indices {
+                let [a, b, c] = t.map(|i| pts[i as usize]);
+                let nrm = (b - a).cross(c - a);
+                for &i in t {
+                    normals[i as usize] += nrm;
+                }
+            }
+            let mut m = MeshData::default();
+            for (p, nrm) in pts.iter().zip(&normals) {
+                m.vertex(*p - anchor, nrm.normalize_or(DVec3::Z), DVec2::ZERO, 1.0, 0.0);
+            }
+            for t in indices {
+                m.tri(t[0], t[1], t[2]);
             }
             Some(SurfaceMesh { mesh: m, anchor, color: *color })
         }

@@ -9,7 +9,7 @@ use super::camera::Camera;
 use super::font;
 use super::mesh::{self, MeshData, Prim, Vertex, PRIM_COUNT};
 use super::target::{Target, DEPTH_FORMAT};
-use crate::sim::draw::{DrawList, GlyphKind, Rgba, Surface, WorldFrame};
+use crate::sim::draw::{DrawList, Environment, GlyphKind, Rgba, Surface, WorldFrame};
 
 /// The per-frame uniform block (matches `Frame` in `shaders/common.wgsl`).
 #[repr(C)]
@@ -189,6 +189,8 @@ pub struct Renderer {
     mesh: wgpu::RenderPipeline,
     mesh_blend: wgpu::RenderPipeline,
     surface: wgpu::RenderPipeline,
+    /// Translucent surfaces (sea surface): blended, depth-tested, no depth write, drawn last.
+    surface_blend: wgpu::RenderPipeline,
     /// The ground plane seen from above: drawn first, without depth test or write.
     ground: wgpu::RenderPipeline,
     /// The ground plane seen from below, with depth.
@@ -239,22 +241,38 @@ fn v4(v: DVec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
 }
 
-/// Display coordinates of a point given in the list's frame.
+/// Display coordinates of a point given in the list's frame ([`WorldFrame::display`]).
 fn display(p: DVec3, flip: bool) -> DVec3 {
+    frame_of(flip).display(p)
+}
+
+/// Display orientation of a body rotation given in the list's frame ([`WorldFrame::display_rot`]).
+fn display_rot(q: DQuat, flip: bool) -> DQuat {
+    frame_of(flip).display_rot(q)
+}
+
+fn frame_of(flip: bool) -> WorldFrame {
     if flip {
-        DVec3::new(p.x, p.y, -p.z)
+        WorldFrame::ZDown
     } else {
-        p
+        WorldFrame::ZUp
     }
 }
 
-/// Display orientation of a body rotation given in the list's frame: conjugation by the
-/// reflection z → −z, which negates the quaternion's x and y.
-fn display_rot(q: DQuat, flip: bool) -> DQuat {
-    if flip {
-        DQuat::from_xyzw(-q.x, -q.y, q.z, q.w)
-    } else {
-        q
+/// The style of an underwater scene of seabed depth `depth`: blue water, darker below, fog
+/// over a few depths, light from the surface.
+fn underwater_style(base: &Style, depth: f64) -> Style {
+    let d = if depth.is_finite() && depth > 0.0 { depth } else { 100.0 };
+    Style {
+        background_top: [0.16, 0.42, 0.58, 1.0],
+        background_bottom: [0.02, 0.11, 0.2, 1.0],
+        light_dir_in_world: DVec3::new(-0.2, 0.3, 0.93),
+        ambient: 0.45,
+        fog_color: [0.05, 0.23, 0.35, 1.0],
+        // e^{-1} of the colour left after about five seabed depths.
+        fog_density: 1.0 / (5.0 * d),
+        show_axes: false,
+        ..base.clone()
     }
 }
 
@@ -595,6 +613,8 @@ impl Renderer {
         let mesh_blend =
             mk(spec("nhsim translucent mesh", &mesh_m, "vs_mesh", "fs_mesh", mb, back, false, C::Greater, true));
         let surface = mk(spec("nhsim surface", &mesh_m, "vs_mesh", "fs_mesh", mb, None, true, C::Greater, false));
+        let surface_blend =
+            mk(spec("nhsim translucent surface", &mesh_m, "vs_mesh", "fs_mesh", mb, None, false, C::Greater, true));
         // Everything else sits above the ground, so seen from above it needs no depth at all.
         let ground = mk(spec("nhsim ground", &mesh_m, "vs_ground", "fs_ground", mb, None, false, C::Always, false));
         let ground_depth =
@@ -623,6 +643,7 @@ impl Renderer {
             mesh,
             mesh_blend,
             surface,
+            surface_blend,
             ground,
             ground_depth,
             line,
@@ -670,6 +691,29 @@ impl Renderer {
         list: &DrawList,
         camera: &Camera,
     ) {
+        // The list's environment overrides the look for this frame only.
+        let saved = match list.environment {
+            Environment::Air => None,
+            Environment::Underwater { depth } => {
+                let water = underwater_style(&self.style, depth);
+                Some(std::mem::replace(&mut self.style, water))
+            }
+        };
+        self.encode_styled(device, queue, encoder, target, list, camera);
+        if let Some(style) = saved {
+            self.style = style;
+        }
+    }
+
+    fn encode_styled(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &Target,
+        list: &DrawList,
+        camera: &Camera,
+    ) {
         let valid = camera.is_valid();
         let camera = if valid { *camera } else { Camera::default() };
         let origin = camera.target;
@@ -705,7 +749,8 @@ impl Renderer {
                     let rel = *anchor - origin;
                     let ground = matches!(s.source, Surface::Ground { .. });
                     let flat = eye_above_ground && ground;
-                    surface_draws.push((i, self.scratch_mesh.len() as u32, flat, ground));
+                    let translucent = color[3] < 1.0;
+                    surface_draws.push((i, self.scratch_mesh.len() as u32, flat, ground, translucent));
                     self.scratch_mesh.push(MeshInstance {
                         rot: [0.0, 0.0, 0.0, 1.0],
                         pos: v4(rel, 0.0),
@@ -786,8 +831,8 @@ impl Renderer {
         let inst = &self.mesh_instances.buffer;
         // Grounds seen from above first (no depth), then the other surfaces (with depth).
         for flat_pass in [true, false] {
-            for &(i, at, flat, ground) in &surface_draws {
-                if flat != flat_pass {
+            for &(i, at, flat, ground, translucent) in &surface_draws {
+                if flat != flat_pass || translucent {
                     continue;
                 }
                 if let Some((m, _, _)) = &self.surfaces[i].mesh {
@@ -819,6 +864,20 @@ impl Renderer {
                     pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(0..m.index_count, 0, 0..end - start);
                 }
+            }
+        }
+        // Translucent surfaces (the sea surface) over everything opaque, depth-tested.
+        for &(i, at, _, _, translucent) in &surface_draws {
+            if !translucent {
+                continue;
+            }
+            if let Some((m, _, _)) = &self.surfaces[i].mesh {
+                pass.set_pipeline(&self.surface_blend);
+                let off = u64::from(at) * stride;
+                pass.set_vertex_buffer(0, m.vertices.slice(..));
+                pass.set_vertex_buffer(1, inst.slice(off..off + stride));
+                pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..m.index_count, 0, 0..1);
             }
         }
         let n_lines = self.scratch_lines.len() as u32;
@@ -1146,13 +1205,14 @@ mod tests {
     }
 
     #[test]
-    fn z_down_flip_is_a_proper_rotation() {
+    fn z_down_display_is_a_proper_rotation() {
         let q = DQuat::from_euler(glam::EulerRot::ZYX, 0.7, 0.3, -0.2);
         let f = display_rot(q, true);
         let v = DVec3::new(0.3, -1.2, 0.8);
-        let flip = |p: DVec3| DVec3::new(p.x, p.y, -p.z);
-        // F R F v == R' v
-        assert!((flip(q * flip(v)) - f * v).length() < 1e-12);
+        // D R D⁻¹ (D v) == R' (D v), and D keeps handedness (det +1).
+        assert!((display(q * v, true) - f * display(v, true)).length() < 1e-12);
+        let (x, y, z) = (display(DVec3::X, true), display(DVec3::Y, true), display(DVec3::Z, true));
+        assert!((x.cross(y) - z).length() < 1e-12);
     }
 
     #[test]

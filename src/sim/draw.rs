@@ -34,14 +34,56 @@ pub mod palette {
     }
 }
 
-/// Which way the scenario's vertical axis points; the renderer flips `ZDown` for display.
+/// Which way the scenario's vertical axis points; the renderer turns `ZDown` for display.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WorldFrame {
     /// z up (ground vehicles, UAV map).
     #[default]
     ZUp,
-    /// z down: depth below the sea surface (chapter 6).
+    /// z down: depth below the sea surface (chapter 6; x north, y east, z down, right-handed).
+    /// Shown turned by π about x — (x, y, z) ↦ (x, −y, −z) — a rotation, so nothing is mirrored:
+    /// a right-handed NED world stays right-handed on screen, z up.
     ZDown,
+}
+
+impl WorldFrame {
+    /// Display coordinates (right-handed, z up) of a point given in this frame.
+    pub fn display(self, p: DVec3) -> DVec3 {
+        match self {
+            WorldFrame::ZUp => p,
+            WorldFrame::ZDown => DVec3::new(p.x, -p.y, -p.z),
+        }
+    }
+
+    /// The point of this frame shown at display coordinates `p` (the inverse of
+    /// [`WorldFrame::display`]; the turn by π is its own inverse).
+    pub fn from_display(self, p: DVec3) -> DVec3 {
+        self.display(p)
+    }
+
+    /// Display orientation of a body rotation given in this frame: D q D⁻¹ with D the turn by π
+    /// about x, which negates the y and z components of the quaternion. A body frame of the
+    /// z-down world (x forward, y starboard, z down) is shown as a display body frame (x
+    /// forward, y port, z up), the convention glyph meshes are built in.
+    pub fn display_rot(self, q: DQuat) -> DQuat {
+        match self {
+            WorldFrame::ZUp => q,
+            WorldFrame::ZDown => DQuat::from_xyzw(q.x, -q.y, -q.z, q.w),
+        }
+    }
+}
+
+/// The medium the scene is in: it sets the renderer's background, fog and light.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Environment {
+    /// Air: the light sky and ground of the ground-vehicle and UAV scenes.
+    #[default]
+    Air,
+    /// Under water (chapter 6): blue water that darkens with depth, fog by distance.
+    Underwater {
+        /// Seabed depth d (the scene's unit): the fog and tint scale with it.
+        depth: f64,
+    },
 }
 
 /// The shape of a vehicle glyph, with the joint values it needs.
@@ -155,6 +197,17 @@ pub enum Surface {
         /// Colour.
         color: Rgba,
     },
+    /// A triangle mesh (hills, the sea surface) in the list's frame, smooth-shaded: normals are
+    /// the area-weighted averages of the triangles at each vertex. Alpha below 1 draws it
+    /// translucent, after everything opaque, without writing depth.
+    Mesh {
+        /// Vertices.
+        positions: Vec<[f64; 3]>,
+        /// Triangles (indices into `positions`).
+        indices: Vec<[u32; 3]>,
+        /// Colour (alpha < 1: translucent).
+        color: Rgba,
+    },
 }
 
 /// Everything one frame shows, in display-world coordinates.
@@ -170,8 +223,11 @@ pub struct DrawList {
     pub lines: Vec<Polyline>,
     /// Text labels.
     pub labels: Vec<Label>,
-    /// A point the camera should look at when it follows (e.g. the selected vehicle).
+    /// A point the camera should look at when it follows (e.g. the selected vehicle), in the
+    /// list's frame.
     pub focus: Option<DVec3>,
+    /// Air or water: background, fog and light.
+    pub environment: Environment,
 }
 
 impl DrawList {
@@ -182,16 +238,25 @@ impl DrawList {
         self.lines.clear();
         self.labels.clear();
         self.focus = None;
+        self.environment = Environment::Air;
     }
 
-    /// Axis-aligned bounds of every point in the list (glyph origins, line vertices), if any.
+    /// Axis-aligned bounds, in display coordinates ([`WorldFrame::display`]), of every point in
+    /// the list (glyph origins, line vertices, mesh-surface vertices), if any.
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let frame = self.frame;
+        let mesh_points = self.surfaces.iter().flat_map(|s| match s {
+            Surface::Mesh { positions, .. } => positions.as_slice(),
+            _ => &[],
+        });
         let mut it = self
             .glyphs
             .iter()
             .map(|g| g.p_in_world)
             .chain(self.lines.iter().flat_map(|l| l.points.iter().copied()))
-            .filter(|p| p.is_finite());
+            .chain(mesh_points.map(|p| DVec3::from_array(*p)))
+            .filter(|p| p.is_finite())
+            .map(|p| frame.display(p));
         let first = it.next()?;
         Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
     }
@@ -217,4 +282,40 @@ impl DrawList {
 /// Rotation about the world z axis by `yaw` (rad): a planar heading θ.
 pub fn yaw(yaw: f64) -> DQuat {
     DQuat::from_rotation_z(yaw)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn z_down_display_is_a_rotation_consistent_with_points() {
+        let f = WorldFrame::ZDown;
+        let (a, b) = (DVec3::new(1.0, 2.0, 3.0), DVec3::new(-0.5, 0.7, 0.2));
+        // A rotation keeps handedness: the cross product maps to the cross product.
+        assert!((f.display(a.cross(b)) - f.display(a).cross(f.display(b))).length() < 1e-12);
+        assert_eq!(f.from_display(f.display(a)), a);
+        // Depth 40 (z down) is 40 below the display's z = 0; north stays +x.
+        assert_eq!(f.display(DVec3::new(0.0, 0.0, 40.0)).z, -40.0);
+        assert_eq!(f.display(DVec3::X), DVec3::X);
+        // Orientations follow the points: D R v = R' D v.
+        let q = DQuat::from_euler(glam::EulerRot::ZYX, 0.7, 0.3, -0.2);
+        let v = DVec3::new(0.3, -1.2, 0.8);
+        assert!((f.display(q * v) - f.display_rot(q) * f.display(v)).length() < 1e-12);
+        // A level AUV heading north (body z down) shows its display body z up.
+        assert!((f.display_rot(DQuat::IDENTITY) * f.display(DVec3::Z) - DVec3::NEG_Z).length() < 1e-12);
+        assert_eq!(WorldFrame::ZUp.display(a), a);
+    }
+
+    #[test]
+    fn bounds_are_in_display_coordinates() {
+        let mut l = DrawList { frame: WorldFrame::ZDown, ..Default::default() };
+        l.surfaces.push(Surface::Mesh {
+            positions: vec![[0.0, 10.0, 5.0], [2.0, 0.0, 80.0], [1.0, 1.0, 40.0]],
+            indices: vec![[0, 1, 2]],
+            color: [1.0; 4],
+        });
+        let (lo, hi) = l.bounds().unwrap();
+        assert_eq!((lo, hi), (DVec3::new(0.0, -10.0, -80.0), DVec3::new(2.0, 0.0, -5.0)));
+    }
 }

@@ -164,7 +164,7 @@ impl AppState {
         }
         if self.follow {
             if let Some(p) = self.draw.focus {
-                self.camera.follow(p);
+                self.camera.follow(self.draw.frame.display(p));
             }
         }
     }
