@@ -104,3 +104,32 @@ fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
     let c = mix(in.color.rgb, frame.fog.rgb, in.fog);
     return vec4<f32>(finish(c), a);
 }
+
+// Hairlines: native 1-px lines (no width, caps, dashes or anti-aliasing), per-vertex fog.
+struct HairIn {
+    @location(0) pos: vec4<f32>,
+    @location(1) color: vec4<f32>,
+};
+
+struct HairOut {
+    @builtin(position) pos: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+@vertex
+fn vs_hair(in: HairIn) -> HairOut {
+    var out: HairOut;
+    let w = pull(in.pos.xyz);
+    out.pos = frame.view_proj * vec4<f32>(w, 1.0);
+    var fog = 0.0;
+    if (frame.fog.a > 0.0) {
+        fog = clamp(1.0 - exp(-frame.fog.a * length(w - frame.eye.xyz)), 0.0, 1.0);
+    }
+    out.color = vec4<f32>(mix(in.color.rgb, frame.fog.rgb, fog), in.color.a);
+    return out;
+}
+
+@fragment
+fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(finish(in.color.rgb), 1.0);
+}

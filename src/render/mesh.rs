@@ -39,10 +39,13 @@ pub enum Prim {
     Aircraft = 5,
     /// Low-detail aircraft (about 20 triangles) for aircraft a few pixels wide; same size.
     AircraftLow = 6,
+    /// A flat dart (4 triangles, both faces) for aircraft under about 10 pixels: the heading
+    /// still shows, and 10,000 of them cost what 500 detailed ones do. Same size.
+    AircraftDart = 7,
 }
 
 /// Number of [`Prim`] meshes.
-pub const PRIM_COUNT: usize = 7;
+pub const PRIM_COUNT: usize = 8;
 
 /// Indexed triangles under construction.
 #[derive(Debug, Clone, Default)]
@@ -301,6 +304,15 @@ pub fn primitive(p: Prim) -> MeshData {
             plate(&mut m, &tail_plane, DVec3::Z, 0.8);
             let fin = [DVec3::new(-0.3, 0.0, 0.02), DVec3::new(-0.42, 0.0, 0.02), DVec3::new(-0.43, 0.0, 0.14)];
             plate(&mut m, &fin, DVec3::Y, 0.8);
+        }
+        Prim::AircraftDart => {
+            // Nose, port wing tip, tail notch, starboard wing tip; lit from either side.
+            let nose = DVec3::new(0.36, 0.0, 0.0);
+            let (port, notch, stbd) = (DVec3::new(-0.4, 0.5, 0.0), DVec3::new(-0.2, 0.0, 0.0), DVec3::new(-0.4, -0.5, 0.0));
+            for n in [DVec3::Z, -DVec3::Z] {
+                m.flat_polygon(&[nose, port, notch], n, 1.0);
+                m.flat_polygon(&[nose, notch, stbd], n, 1.0);
+            }
         }
         Prim::Aircraft => {
             // Fuselage along x.

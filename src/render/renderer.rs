@@ -46,6 +46,15 @@ struct LineInstance {
     params: [f32; 4],
 }
 
+/// One vertex of a hairline (native 1-px line list): position relative to the render origin,
+/// linear colour.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct HairVertex {
+    pos: [f32; 4],
+    color: [f32; 4],
+}
+
 /// One label character: anchor, cell offset and atlas texel, colours.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
@@ -196,17 +205,24 @@ pub struct Renderer {
     /// The ground plane seen from below, with depth.
     ground_depth: wgpu::RenderPipeline,
     line: wgpu::RenderPipeline,
+    /// Polylines of width ≤ 1 px that are not dashed, as native 1-px lines: a software
+    /// rasteriser sets up a line far more cheaply than the two triangles of a quad (10,000 UAV
+    /// trails: ~100 ms a frame as quads).
+    hairline: wgpu::RenderPipeline,
     text: wgpu::RenderPipeline,
     prims: Vec<Option<GpuMesh>>,
     /// Indices of one quad of four vertices (sky, line segments, characters).
     quad: wgpu::Buffer,
     mesh_instances: GrowBuffer,
     line_instances: GrowBuffer,
+    hair_vertices: GrowBuffer,
     text_instances: GrowBuffer,
     surfaces: Vec<CachedSurface>,
     scratch_prims: Vec<Vec<MeshInstance>>,
     scratch_mesh: Vec<MeshInstance>,
     scratch_lines: Vec<LineInstance>,
+    scratch_hair: Vec<HairVertex>,
+    scratch_hair_segments: Vec<LineInstance>,
     scratch_text: Vec<TextInstance>,
 }
 
@@ -452,6 +468,7 @@ struct PipelineSpec<'a> {
     depth_write: bool,
     depth_compare: wgpu::CompareFunction,
     blend: bool,
+    topology: wgpu::PrimitiveTopology,
 }
 
 fn pipeline(
@@ -470,7 +487,7 @@ fn pipeline(
             buffers: spec.buffers,
         },
         primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
+            topology: spec.topology,
             strip_index_format: None,
             front_face: wgpu::FrontFace::Ccw,
             cull_mode: spec.cull,
@@ -602,6 +619,7 @@ impl Renderer {
             depth_write,
             depth_compare,
             blend,
+            topology: wgpu::PrimitiveTopology::TriangleList,
         };
         let back = Some(wgpu::Face::Back);
         let mb: &[Option<wgpu::VertexBufferLayout<'_>>] = &mesh_buffers;
@@ -620,9 +638,31 @@ impl Renderer {
         let ground_depth =
             mk(spec("nhsim ground (depth)", &mesh_m, "vs_ground", "fs_ground", mb, None, true, C::Greater, false));
         let line = mk(spec("nhsim line", &line_m, "vs_line", "fs_line", pb, None, false, C::GreaterEqual, true));
+        let hair_attrs = [
+            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: 0 },
+            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: 1 },
+        ];
+        let hair_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: 32,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &hair_attrs,
+        })];
+        let hairline = mk(PipelineSpec {
+            topology: wgpu::PrimitiveTopology::LineList,
+            ..spec("nhsim hairline", &line_m, "vs_hair", "fs_hair", &hair_buffers, None, false, C::GreaterEqual, false)
+        });
         let text = mk(spec("nhsim text", &text_m, "vs_text", "fs_text", pb, None, false, C::Always, true));
         let prims =
-            [Prim::Box, Prim::Wheel, Prim::Sphere, Prim::Cone, Prim::Torpedo, Prim::Aircraft, Prim::AircraftLow]
+            [
+                Prim::Box,
+                Prim::Wheel,
+                Prim::Sphere,
+                Prim::Cone,
+                Prim::Torpedo,
+                Prim::Aircraft,
+                Prim::AircraftLow,
+                Prim::AircraftDart,
+            ]
                 .into_iter()
                 .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
                 .collect();
@@ -647,23 +687,27 @@ impl Renderer {
             ground,
             ground_depth,
             line,
+            hairline,
             text,
             prims,
             quad,
             mesh_instances: GrowBuffer::new(device, "nhsim mesh instances", instance_usage),
             line_instances: GrowBuffer::new(device, "nhsim line instances", instance_usage),
+            hair_vertices: GrowBuffer::new(device, "nhsim hairline vertices", instance_usage),
             text_instances: GrowBuffer::new(device, "nhsim text instances", instance_usage),
             surfaces: Vec::new(),
             scratch_prims: (0..2 * PRIM_COUNT).map(|_| Vec::new()).collect(),
             scratch_mesh: Vec::new(),
             scratch_lines: Vec::new(),
+            scratch_hair: Vec::new(),
+            scratch_hair_segments: Vec::new(),
             scratch_text: Vec::new(),
         }
     }
 
     /// Number of polyline segments the last frame drew (after merging sub-pixel runs).
     pub fn line_segments(&self) -> usize {
-        self.scratch_lines.len()
+        self.scratch_lines.len() + self.scratch_hair.len() / 2
     }
 
     /// Clears `target`, draws `list` seen by `camera`, and submits.
@@ -727,6 +771,7 @@ impl Renderer {
         }
         self.scratch_mesh.clear();
         self.scratch_lines.clear();
+        self.scratch_hair.clear();
         self.scratch_text.clear();
         if valid {
             self.expand_glyphs(list, origin, flip, camera.eye() - origin, h / (2.0 * (camera.fov_y * 0.5).tan()));
@@ -791,6 +836,7 @@ impl Renderer {
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
         self.mesh_instances.write(device, queue, bytemuck::cast_slice(&self.scratch_mesh));
         self.line_instances.write(device, queue, bytemuck::cast_slice(&self.scratch_lines));
+        self.hair_vertices.write(device, queue, bytemuck::cast_slice(&self.scratch_hair));
         self.text_instances.write(device, queue, bytemuck::cast_slice(&self.scratch_text));
 
         let bottom = lin(st.background_bottom);
@@ -879,6 +925,12 @@ impl Renderer {
                 pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..m.index_count, 0, 0..1);
             }
+        }
+        let n_hair = self.scratch_hair.len() as u32;
+        if n_hair > 0 {
+            pass.set_pipeline(&self.hairline);
+            pass.set_vertex_buffer(0, self.hair_vertices.buffer.slice(..u64::from(n_hair) * 32));
+            pass.draw(0..n_hair, 0..1);
         }
         let n_lines = self.scratch_lines.len() as u32;
         if n_lines > 0 {
@@ -1077,9 +1129,15 @@ impl Renderer {
                 }
                 GlyphKind::Aircraft { span } => {
                     if positive(span) {
-                        // Level of detail: aircraft under 40 px wide use the low-detail mesh.
+                        // Level of detail: a dart under 10 px wide, the low-detail mesh under 40.
                         let px = span * px_per_unit / (parts.p - eye).length().max(1e-9);
-                        let prim = if px < 40.0 { Prim::AircraftLow } else { Prim::Aircraft };
+                        let prim = if px < 10.0 {
+                            Prim::AircraftDart
+                        } else if px < 40.0 {
+                            Prim::AircraftLow
+                        } else {
+                            Prim::Aircraft
+                        };
                         parts.part(prim, DVec3::ZERO, id, DVec3::splat(span), c);
                     }
                 }
@@ -1126,8 +1184,20 @@ impl Renderer {
                 }
             }
         }
+        let hair = &mut self.scratch_hair_segments;
+        hair.clear();
         for l in &list.lines {
-            ctx.push(out, l.points.iter().map(|&p| display(p, flip)), l.color, l.width, l.dashed);
+            let points = l.points.iter().map(|&p| display(p, flip));
+            if l.width <= 1.0 && !l.dashed {
+                ctx.push(hair, points, l.color, l.width, false);
+            } else {
+                ctx.push(out, points, l.color, l.width, l.dashed);
+            }
+        }
+        for seg in hair.iter() {
+            for p in [seg.p0, seg.p1] {
+                self.scratch_hair.push(HairVertex { pos: [p[0], p[1], p[2], 1.0], color: seg.color });
+            }
         }
     }
 

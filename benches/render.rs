@@ -1,0 +1,91 @@
+//! Renderer speed at scale (issue 5): 10,000 aircraft with trails over the UAV map, rendered
+//! headless at 1280×720 and read back (what a recorded frame costs before PNG encoding).
+//! Prints `FIGURE render 10000 aircraft with trails 1280x720: N fps median (target >= 30)`.
+
+use std::time::Instant;
+
+use glam::DVec3;
+use nhsim::render::{Camera, Gpu, Renderer, Target, COLOR_FORMAT};
+use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
+
+/// 10,000 aircraft on a 100 × 75 map, each with a 24-point trail behind it.
+fn scene(n: usize, t: f64) -> DrawList {
+    let mut list = DrawList::default();
+    list.surfaces.push(Surface::Ground { center: [50.0, 37.5], half_extent: 55.0, spacing: 5.0 });
+    let cols = (n as f64).sqrt().ceil() as usize;
+    for i in 0..n {
+        let (cx, cy) = ((i % cols) as f64 + 0.5, (i / cols) as f64 + 0.5);
+        let (cx, cy) = (cx * 100.0 / cols as f64, cy * 75.0 / cols as f64);
+        let (r, w) = (0.35, 0.4 + 0.1 * (i % 7) as f64);
+        let at = |s: f64| DVec3::new(cx + r * (w * s).cos(), cy + r * (w * s).sin(), 1.0);
+        let th = w * t + std::f64::consts::FRAC_PI_2;
+        list.glyphs.push(Glyph {
+            kind: GlyphKind::Aircraft { span: 0.25 },
+            p_in_world: at(t),
+            world_from_body: yaw(th),
+            color: palette::vehicle(i),
+        });
+        list.lines.push(Polyline {
+            points: (0..24).map(|k| at(t - 0.25 * k as f64)).collect(),
+            color: palette::vehicle(i),
+            width: std::env::var("LW").ok().and_then(|v| v.parse().ok()).unwrap_or(1.5),
+            dashed: false,
+        });
+    }
+    list
+}
+
+fn main() {
+    let gpu = match Gpu::headless() {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("render bench skipped: {e}");
+            return;
+        }
+    };
+    let (w, h) = if std::env::var("SMALL").is_ok() { (640, 360) } else { (1280, 720) };
+    let target = Target::new(&gpu.device, w, h);
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    let camera = Camera { target: DVec3::new(50.0, 37.5, 0.0), distance: 120.0, yaw: -1.5707963, pitch: 1.1, fov_y: 0.8 };
+    let n = 10_000;
+    let mut times = Vec::new();
+    for f in 0..40 {
+        let mut list = scene(n, f as f64 * 0.1);
+        let skip = std::env::var("SKIP").unwrap_or_default();
+        if skip.contains('l') { list.lines.clear(); }
+        if skip.contains('g') { list.glyphs.clear(); }
+        if skip.contains('s') { list.surfaces.clear(); }
+        if let Ok(k) = std::env::var("KEEP_LINES") { list.lines.truncate(k.parse().unwrap()); }
+        let start = Instant::now();
+        renderer.render(&gpu.device, &gpu.queue, &target, &list, &camera);
+        let px = target.read_rgba(&gpu.device, &gpu.queue).expect("reads back");
+        if f == 0 {
+            if let Ok(path) = std::env::var("NHSIM_RENDER_BENCH_PNG") {
+                let _ = image::save_buffer(&path, &px, w, h, image::ExtendedColorType::Rgba8);
+            }
+        }
+        std::hint::black_box(px);
+        if f >= 5 {
+            times.push(start.elapsed().as_secs_f64());
+        }
+    }
+    // Where the time goes: the CPU side alone (expansion, upload) versus the whole frame.
+    let list = scene(n, 0.0);
+    let mut cpu = Vec::new();
+    for _ in 0..10 {
+        let start = Instant::now();
+        let mut enc = gpu.device.create_command_encoder(&Default::default());
+        renderer.encode(&gpu.device, &gpu.queue, &mut enc, &target, &list, &camera);
+        cpu.push(start.elapsed().as_secs_f64());
+        drop(enc);
+    }
+    cpu.sort_by(f64::total_cmp);
+    println!("  breakdown: encode (CPU expansion + uploads) {:.2} ms median", cpu[cpu.len() / 2] * 1e3);
+    times.sort_by(f64::total_cmp);
+    let med = times[times.len() / 2];
+    println!(
+        "FIGURE render {n} aircraft with trails {w}x{h}: {:.1} fps median (target >= 30) ({} line segments)",
+        1.0 / med,
+        renderer.line_segments()
+    );
+}
