@@ -12,6 +12,7 @@ pub mod params;
 pub mod plan;
 pub mod run;
 pub mod scenario;
+pub mod uav;
 pub mod world;
 
 pub use error::SimError;

@@ -1,0 +1,125 @@
+//! Chapter 7: UAV motion planning (section 7.2), coverage search (section 7.4) and cooperative
+//! formation control (section 7.3), simulation core only.
+//!
+//! Units: the maps of Tables 7.1–7.3 are in miles, so lengths here are miles, times seconds,
+//! speeds miles per second and angles radians. Everything is f64, fixed-step and seeded.
+//!
+//! - [`planner`]: the unicycle (7.1.1), the path family (7.2.1)–(7.2.2) with parameter a4, the
+//!   controls (7.2.3), the avoidance condition (7.2.7) for moving discs, receding replanning every
+//!   T_s and the mission-time extension of Theorem 12.
+//! - [`coverage`]: the hexagonal cover of the rectangle of Table 7.1, Voronoi assignment to the
+//!   UAVs of Table 7.2, the counter-clockwise waypoint order, the polygons of Table 7.3.
+//! - [`mission`]: the search mission driver (parameters, run, metrics).
+//! - [`formation`]: feedback linearisation (7.3.1), Frenet-frame formations (7.3.2), the
+//!   cooperative control (7.3.5)–(7.3.7) with the switching matrices of section 7.4.1, trajectories
+//!   of section 7.3.3 and collision avoidance (7.3.9); the formation driver.
+//! - [`grid`]: a uniform spatial hash for neighbour-limited sensing (no O(N²) scans).
+
+pub mod grid;
+
+pub mod planner;
+
+/// A point or vector in the plane, miles.
+pub type Vec2 = [f64; 2];
+
+/// A small seeded generator (xorshift64*), so that runs are bit-reproducible without a dependency.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from `seed` (any value; zero is remapped, xorshift needs a non-zero state).
+    pub fn new(seed: u64) -> Self {
+        // SplitMix64 finaliser spreads small seeds over the whole state.
+        let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        Rng(if z == 0 { 0x2545_F491_4F6C_DD1D } else { z })
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform integer in [0, n) (n > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        ((self.next_u64() >> 32) * n as u64 >> 32) as usize
+    }
+}
+
+/// Angle wrapped into (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::PI;
+    let mut w = a.rem_euclid(2.0 * PI);
+    if w > PI {
+        w -= 2.0 * PI;
+    }
+    w
+}
+
+#[allow(dead_code)]
+pub(crate) fn sub(a: Vec2, b: Vec2) -> Vec2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+#[allow(dead_code)]
+pub(crate) fn norm(a: Vec2) -> f64 {
+    a[0].hypot(a[1])
+}
+
+#[allow(dead_code)]
+pub(crate) fn dist(a: Vec2, b: Vec2) -> f64 {
+    norm(sub(a, b))
+}
+
+/// Checks that `v` is finite, naming the field otherwise.
+pub(crate) fn finite(name: &str, v: f64) -> Result<f64, crate::sim::SimError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(crate::sim::SimError::invalid(name, "a finite number", v))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rng_is_seeded_and_uniform() {
+        let mut a = Rng::new(7);
+        let mut b = Rng::new(7);
+        let mut c = Rng::new(8);
+        let xs: Vec<u64> = (0..8).map(|_| a.next_u64()).collect();
+        let ys: Vec<u64> = (0..8).map(|_| b.next_u64()).collect();
+        let zs: Vec<u64> = (0..8).map(|_| c.next_u64()).collect();
+        assert_eq!(xs, ys);
+        assert_ne!(xs, zs);
+        let mut counts = [0usize; 3];
+        for _ in 0..30_000 {
+            counts[a.below(3)] += 1;
+        }
+        for n in counts {
+            assert!((9_000..11_000).contains(&n), "{counts:?}");
+        }
+        let m: f64 = (0..10_000).map(|_| a.uniform(2.0, 4.0)).sum::<f64>() / 10_000.0;
+        assert!((m - 3.0).abs() < 0.03, "{m}");
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        use std::f64::consts::PI;
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(-PI / 2.0 - 2.0 * PI) + PI / 2.0).abs() < 1e-12);
+        assert!(wrap_angle(-PI) > 0.0);
+    }
+}
