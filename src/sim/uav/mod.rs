@@ -15,8 +15,9 @@
 //!   of section 7.3.3 and collision avoidance (7.3.9); the formation driver.
 //! - [`grid`]: a uniform spatial hash for neighbour-limited sensing (no O(N²) scans).
 
+pub mod coverage;
 pub mod grid;
-
+pub mod mission;
 pub mod planner;
 
 /// A point or vector in the plane, miles.
@@ -71,12 +72,10 @@ pub(crate) fn sub(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-#[allow(dead_code)]
 pub(crate) fn norm(a: Vec2) -> f64 {
     a[0].hypot(a[1])
 }
 
-#[allow(dead_code)]
 pub(crate) fn dist(a: Vec2, b: Vec2) -> f64 {
     norm(sub(a, b))
 }

@@ -549,18 +549,17 @@ pub fn fly_leg(
         run.q.push([q[0], q[1], q[2], s.v, s.omega]);
     };
     push(&mut run, t, q, &plan);
-    let steps_total = ((plan.tf - t0) / dt).ceil() as usize;
+    // Steps land on t0 + k·dt; the last one ends exactly at t_f (which a Theorem-12 extension by
+    // T_s may have moved).
     let mut k = 0usize;
-    while k < steps_total.max(1) {
-        let h = (plan.tf - t).min(dt);
-        if h <= 1e-12 {
-            break;
-        }
+    while plan.tf - t > 1e-9 * (1.0 + t.abs()) {
+        let t_next = (t0 + (k + 1) as f64 * dt).min(plan.tf);
+        let h = t_next - t;
         q = unicycle_rk4(q, t, h, |s| {
             let ps = plan.sample(s);
             (ps.v, ps.omega)
         });
-        t += h;
+        t = t_next;
         k += 1;
         if t + 1e-9 >= next_replan && plan.tf - t >= p.replan_period - 1e-9 {
             let v = plan.sample(t).v;

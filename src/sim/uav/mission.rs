@@ -1,0 +1,575 @@
+//! The search part of section 7.4: cover, assign, order, fly (section 7.2 planner), sense.
+//!
+//! Readings (the text gives no numbers for these):
+//! - the sensing radius R_s and cruise speed are parameters (defaults 10 miles, 0.05 mi/s);
+//! - a cover centre inside a polygon of Table 7.3 (or closer to it than the clearance the planner
+//!   needs) is moved to the nearest point at that clearance ([`WaypointRule::Move`], default) or
+//!   dropped ([`WaypointRule::Drop`]);
+//! - the heading at a waypoint bisects the incoming and outgoing chords, clamped to within
+//!   `max_relative_heading` of the incoming chord; a leg whose start heading is further than that
+//!   from its chord begins with turn legs to via points `turn_step` ahead (each turns by at most
+//!   2·max_relative_heading), so ẋ of (7.2.2) never changes sign;
+//! - a leg's time is `⌈L / (v_c dt)⌉ dt` for a chord of L miles; a UAV that has visited all its
+//!   waypoints holds its last pose with v = ω = 0 to the end of the horizon;
+//! - the polygons enter (7.2.7) as discs along their edges ([`super::coverage::polygon_discs`]).
+
+use super::coverage::{
+    hex_cover, order_waypoints, polygon_discs, push_out, signed_distance, table_7_2_starts, table_7_3_polygons,
+    voronoi_assign, Rect,
+};
+use super::planner::{fly_leg, AvoidParams, MovingDisc, UavState};
+use super::{dist, wrap_angle, Vec2};
+use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::SimError;
+
+/// What happens to a cover centre inside (or too close to) a polygon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WaypointRule {
+    /// Move it to the nearest point at the planner's clearance outside the polygon.
+    #[default]
+    Move,
+    /// Drop it.
+    Drop,
+}
+
+/// Parameters of the search mission (section 7.4).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SearchParams {
+    /// The region of Table 7.1.
+    pub region: Rect,
+    /// UAV starts `(x, y, θ)` (Table 7.2).
+    pub starts: Vec<[f64; 3]>,
+    /// Static polygons (Table 7.3), vertices in order.
+    pub polygons: Vec<Vec<Vec2>>,
+    /// Targets placed in the scene, miles.
+    pub targets: Vec<Vec2>,
+    /// Sensing radius R_s (= cover circle radius), miles.
+    pub sensing_radius: f64,
+    /// Cruise speed v_c at every waypoint, mi/s.
+    pub cruise_speed: f64,
+    /// Integration step, s.
+    pub dt: f64,
+    /// Simulated time, s.
+    pub horizon: f64,
+    /// Lattice offsets tried per axis by the hexagonal cover.
+    pub cover_offsets: usize,
+    /// Relative distance tolerance for "nearest" ties in the waypoint order.
+    pub tie_tolerance: f64,
+    /// Largest heading relative to a leg's chord, rad.
+    pub max_relative_heading: f64,
+    /// Distance to a turn via point, miles.
+    pub turn_step: f64,
+    /// Radius of the discs that stand for polygon edges in (7.2.7), miles.
+    pub edge_disc_radius: f64,
+    /// Cell of the grid on which coverage is measured, miles.
+    pub coverage_cell: f64,
+    /// Cover centres inside polygons: moved or dropped.
+    pub waypoint_rule: WaypointRule,
+    /// The planner of section 7.2.
+    pub avoid: AvoidParams,
+}
+
+impl Default for SearchParams {
+    fn default() -> Self {
+        SearchParams {
+            region: Rect::default(),
+            starts: table_7_2_starts(),
+            polygons: table_7_3_polygons(),
+            targets: vec![[50.0, 40.0], [85.0, 15.0], [15.0, 62.0], [26.0, 20.0]],
+            sensing_radius: 10.0,
+            cruise_speed: 0.05,
+            dt: 1.0,
+            horizon: 3000.0,
+            cover_offsets: 8,
+            tie_tolerance: 0.05,
+            max_relative_heading: std::f64::consts::FRAC_PI_3,
+            turn_step: 3.0,
+            edge_disc_radius: 0.5,
+            coverage_cell: 0.25,
+            waypoint_rule: WaypointRule::Move,
+            avoid: AvoidParams::default(),
+        }
+    }
+}
+
+impl Tunable for SearchParams {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(
+            ParamMeta::positive("sensing_radius", "mi", 0.0, 1000.0, "sensing radius R_s = cover circle radius"),
+            &mut self.sensing_radius,
+        );
+        v.real(
+            ParamMeta::positive("cruise_speed", "mi/s", 0.0, 10.0, "speed v_c at the waypoints"),
+            &mut self.cruise_speed,
+        );
+        v.real(ParamMeta::positive("dt", "s", 0.0, 100.0, "integration step"), &mut self.dt);
+        v.real(ParamMeta::positive("horizon", "s", 0.0, 1e6, "simulated time"), &mut self.horizon);
+        v.integer(
+            ParamMeta::new("cover_offsets", "", 1.0, 64.0, "lattice offsets tried per axis"),
+            &mut self.cover_offsets,
+        );
+        v.real(
+            ParamMeta::new("tie_tolerance", "", 0.0, 1.0, "relative tolerance of 'nearest' ties"),
+            &mut self.tie_tolerance,
+        );
+        v.real(
+            ParamMeta::positive("max_relative_heading", "rad", 0.0, 1.4, "largest heading relative to a leg's chord"),
+            &mut self.max_relative_heading,
+        );
+        v.real(ParamMeta::positive("turn_step", "mi", 0.0, 100.0, "distance to a turn via point"), &mut self.turn_step);
+        v.real(
+            ParamMeta::positive("edge_disc_radius", "mi", 0.0, 10.0, "discs standing for polygon edges in (7.2.7)"),
+            &mut self.edge_disc_radius,
+        );
+        v.real(
+            ParamMeta::positive("coverage_cell", "mi", 0.0, 10.0, "coverage measurement grid"),
+            &mut self.coverage_cell,
+        );
+        let mut rule = match self.waypoint_rule {
+            WaypointRule::Move => "move",
+            WaypointRule::Drop => "drop",
+        }
+        .to_string();
+        v.choice(
+            ParamMeta::new("waypoint_rule", "", 0.0, 0.0, "cover centres inside polygons"),
+            &["move", "drop"],
+            &mut rule,
+        );
+        self.waypoint_rule = if rule == "drop" { WaypointRule::Drop } else { WaypointRule::Move };
+        v.begin_group("avoid");
+        self.avoid.visit(v);
+        v.end_group();
+    }
+}
+
+impl Tunable for AvoidParams {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(
+            ParamMeta::positive("uav_radius", "mi", 0.0, 100.0, "UAV envelope radius r (Fig. 7.3)"),
+            &mut self.uav_radius,
+        );
+        v.real(ParamMeta::new("margin", "mi", 0.0, 100.0, "extra clearance on r + R in (7.2.5)"), &mut self.margin);
+        v.integer(ParamMeta::new("samples", "", 2.0, 1e5, "sample times of (7.2.7)"), &mut self.samples);
+        v.real(ParamMeta::positive("replan_period", "s", 0.0, 1e5, "replanning period T_s"), &mut self.replan_period);
+        v.integer(
+            ParamMeta::new("max_extensions", "", 0.0, 1e5, "most T_s extensions (Theorem 12)"),
+            &mut self.max_extensions,
+        );
+        let mut f = self.frame.as_str().to_string();
+        v.choice(ParamMeta::new("frame", "", 0.0, 0.0, "axes of y = f(x) (7.2.1)"), &["chord", "world"], &mut f);
+        self.frame = if f == "world" { super::planner::PlanFrame::World } else { super::planner::PlanFrame::Chord };
+    }
+}
+
+fn first_violation(p: &mut dyn Tunable) -> Result<(), SimError> {
+    match check_ranges(p).into_iter().next() {
+        Some((name, expected, got)) => Err(SimError::invalid(&name, &expected, got)),
+        None => Ok(()),
+    }
+}
+
+impl SearchParams {
+    /// Checks ranges, lists and the step relations.
+    pub fn validate(&self) -> Result<(), SimError> {
+        first_violation(&mut self.clone())?;
+        self.region.validate("region")?;
+        if self.starts.is_empty() {
+            return Err(SimError::invalid("starts", "at least one UAV start", "none"));
+        }
+        for (i, s) in self.starts.iter().enumerate() {
+            if s.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid(&format!("starts.{i}"), "finite (x, y, θ)", format!("{s:?}")));
+            }
+        }
+        for (i, p) in self.polygons.iter().enumerate() {
+            if p.len() < 3 || p.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid(
+                    &format!("polygons.{i}"),
+                    "at least 3 finite vertices",
+                    format!("{p:?}"),
+                ));
+            }
+        }
+        for (i, t) in self.targets.iter().enumerate() {
+            if t.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid(&format!("targets.{i}"), "a finite point", format!("{t:?}")));
+            }
+        }
+        let ratio = self.avoid.replan_period / self.dt;
+        if (ratio - ratio.round()).abs() > 1e-9 || ratio.round() < 1.0 {
+            return Err(SimError::invalid("avoid.replan_period", "a whole multiple of dt", self.avoid.replan_period));
+        }
+        let cells = self.region.area() / (self.coverage_cell * self.coverage_cell);
+        if cells > 5e7 {
+            return Err(SimError::invalid(
+                "coverage_cell",
+                "a cell giving at most 5e7 cells over the region",
+                self.coverage_cell,
+            ));
+        }
+        if self.horizon / self.dt > 1e7 {
+            return Err(SimError::invalid("horizon", "at most 1e7 steps of dt", self.horizon));
+        }
+        Ok(())
+    }
+}
+
+/// One circle of the cover.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CoverCircle {
+    /// The waypoint (moved out of polygons when needed), miles.
+    pub centre: Vec2,
+    /// The lattice centre of the hexagonal cover.
+    pub lattice_centre: Vec2,
+    /// Index of the UAV it is assigned to (Voronoi).
+    pub owner: usize,
+    /// Moved out of a polygon.
+    pub moved: bool,
+    /// Dropped (inside a polygon with [`WaypointRule::Drop`], or could not be moved).
+    pub dropped: bool,
+    /// When its UAV reached it, s.
+    pub visited_at: Option<f64>,
+}
+
+/// The planned search: circles and each UAV's waypoint order.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SearchPlan {
+    /// Cover circles (radius = sensing radius).
+    pub circles: Vec<CoverCircle>,
+    /// For each UAV, indices into `circles` in visiting order (dropped ones left out).
+    pub order: Vec<Vec<usize>>,
+}
+
+/// Clearance a waypoint needs from a polygon so that the planner's discs leave it free.
+fn waypoint_clearance(p: &SearchParams) -> f64 {
+    p.avoid.uav_radius + p.edge_disc_radius + p.avoid.margin + 0.1 * p.edge_disc_radius
+}
+
+/// Cover (hexagonal), Voronoi assignment and waypoint order (section 7.4).
+pub fn plan_search(p: &SearchParams) -> Result<SearchPlan, SimError> {
+    p.validate()?;
+    let lattice = hex_cover(&p.region, p.sensing_radius, p.cover_offsets)?;
+    let clearance = waypoint_clearance(p);
+    let starts: Vec<Vec2> = p.starts.iter().map(|s| [s[0], s[1]]).collect();
+    let mut circles: Vec<CoverCircle> = lattice
+        .iter()
+        .map(|&c| {
+            let near = p.polygons.iter().any(|poly| signed_distance(c, poly) < clearance);
+            let (centre, moved, dropped) = match (near, p.waypoint_rule) {
+                (false, _) => (c, false, false),
+                (true, WaypointRule::Drop) => (c, false, true),
+                (true, WaypointRule::Move) => match push_out(c, &p.polygons, clearance) {
+                    Some(q) => (q, true, false),
+                    None => (c, false, true),
+                },
+            };
+            CoverCircle { centre, lattice_centre: c, owner: 0, moved, dropped, visited_at: None }
+        })
+        .collect();
+    let owners = voronoi_assign(&circles.iter().map(|c| c.centre).collect::<Vec<_>>(), &starts);
+    for (c, o) in circles.iter_mut().zip(owners) {
+        c.owner = o;
+    }
+    let centres: Vec<Vec2> = circles.iter().map(|c| c.centre).collect();
+    let order = (0..starts.len())
+        .map(|u| {
+            let ids: Vec<usize> =
+                (0..circles.len()).filter(|&k| circles[k].owner == u && !circles[k].dropped).collect();
+            order_waypoints(&centres, &ids, starts[u], p.starts[u][2], p.tie_tolerance)
+        })
+        .collect();
+    Ok(SearchPlan { circles, order })
+}
+
+/// One UAV's samples on the run's time vector.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct UavTrack {
+    /// x, miles.
+    pub x: Vec<f64>,
+    /// y, miles.
+    pub y: Vec<f64>,
+    /// Heading θ, rad.
+    pub theta: Vec<f64>,
+    /// Speed v, mi/s.
+    pub v: Vec<f64>,
+    /// Turn rate ω, rad/s.
+    pub omega: Vec<f64>,
+}
+
+impl UavTrack {
+    fn push(&mut self, q: [f64; 5]) {
+        self.x.push(q[0]);
+        self.y.push(q[1]);
+        self.theta.push(q[2]);
+        self.v.push(q[3]);
+        self.omega.push(q[4]);
+    }
+}
+
+/// A target and when it was found.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TargetFound {
+    /// Position, miles.
+    pub p: Vec2,
+    /// First sample time at which a UAV had it within R_s, s.
+    pub found_at: Option<f64>,
+    /// Which UAV.
+    pub found_by: Option<usize>,
+}
+
+/// Scalar results of a search run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SearchMetrics {
+    /// Fraction of the coverage grid's cell centres that some sensing disc swept.
+    pub coverage_fraction: f64,
+    /// Waypoints reached.
+    pub waypoints_visited: usize,
+    /// Waypoints planned (not dropped).
+    pub waypoints_total: usize,
+    /// Targets found.
+    pub targets_found: usize,
+}
+
+/// A recorded search mission.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SearchRun {
+    /// Sample times, s (k·dt).
+    pub t: Vec<f64>,
+    /// One track per UAV.
+    pub uavs: Vec<UavTrack>,
+    /// The plan, with visit times filled in.
+    pub plan: SearchPlan,
+    /// Targets.
+    pub targets: Vec<TargetFound>,
+    /// Sensing radius, miles (for drawing the circles).
+    pub sensing_radius: f64,
+    /// Polygons (Table 7.3).
+    pub polygons: Vec<Vec<Vec2>>,
+    /// Results.
+    pub metrics: SearchMetrics,
+}
+
+impl SearchRun {
+    /// The tracks as named signals `uav<i>.x|y|theta|v|omega` (i from 1).
+    pub fn to_run(&self) -> Run {
+        let mut cols = Vec::new();
+        for (i, u) in self.uavs.iter().enumerate() {
+            for (n, v) in [("x", &u.x), ("y", &u.y), ("theta", &u.theta), ("v", &u.v), ("omega", &u.omega)] {
+                let group = if n == "v" || n == "omega" { "input" } else { "state" };
+                cols.push((format!("uav{}.{n}", i + 1), group.to_string(), v.clone()));
+            }
+        }
+        Run::from_columns(self.t.clone(), cols)
+    }
+}
+
+/// Cells swept by sensing discs, on a grid of cell centres over the region.
+struct CoverageGrid {
+    rect: Rect,
+    nx: usize,
+    ny: usize,
+    hit: Vec<bool>,
+}
+
+impl CoverageGrid {
+    fn new(rect: Rect, cell: f64) -> Self {
+        let nx = ((rect.x1 - rect.x0) / cell).ceil().max(1.0) as usize;
+        let ny = ((rect.y1 - rect.y0) / cell).ceil().max(1.0) as usize;
+        CoverageGrid { rect, nx, ny, hit: vec![false; nx * ny] }
+    }
+
+    #[cfg(test)]
+    fn centre(&self, i: usize, j: usize) -> Vec2 {
+        let cx = (self.rect.x1 - self.rect.x0) / self.nx as f64;
+        let cy = (self.rect.y1 - self.rect.y0) / self.ny as f64;
+        [self.rect.x0 + (i as f64 + 0.5) * cx, self.rect.y0 + (j as f64 + 0.5) * cy]
+    }
+
+    fn mark(&mut self, p: Vec2, r: f64) {
+        let cx = (self.rect.x1 - self.rect.x0) / self.nx as f64;
+        let cy = (self.rect.y1 - self.rect.y0) / self.ny as f64;
+        let j0 = (((p[1] - r - self.rect.y0) / cy).floor().max(0.0)) as usize;
+        let j1 = (((p[1] + r - self.rect.y0) / cy).ceil().max(0.0) as usize).min(self.ny);
+        let r2 = r * r;
+        for j in j0..j1 {
+            let y = self.rect.y0 + (j as f64 + 0.5) * cy;
+            let dy = y - p[1];
+            if dy * dy > r2 {
+                continue;
+            }
+            let h = (r2 - dy * dy).sqrt();
+            // Cells whose centre x lies in [p.x − h, p.x + h].
+            let i0 = ((p[0] - h - self.rect.x0) / cx - 0.5).ceil().max(0.0) as usize;
+            let i1f = ((p[0] + h - self.rect.x0) / cx - 0.5).floor();
+            if i1f < 0.0 {
+                continue;
+            }
+            let i1 = (i1f as usize).min(self.nx - 1);
+            for i in i0..=i1 {
+                self.hit[j * self.nx + i] = true;
+            }
+        }
+    }
+
+    fn fraction(&self) -> f64 {
+        self.hit.iter().filter(|h| **h).count() as f64 / self.hit.len() as f64
+    }
+}
+
+/// Legs `here → goal`, with turn legs first when the start heading is too far from the chord.
+fn legs_to(here: &UavState, goal: Vec2, goal_heading: f64, p: &SearchParams) -> Vec<UavState> {
+    let amax = p.max_relative_heading;
+    let mut out = Vec::new();
+    let mut cur = *here;
+    for _ in 0..8 {
+        let chord = (goal[1] - cur.y).atan2(goal[0] - cur.x);
+        let a0 = wrap_angle(cur.theta - chord);
+        if a0.abs() <= amax || dist(cur.position(), goal) < 1e-9 {
+            break;
+        }
+        // Turn toward the goal: a via at bearing θ0 ∓ α_max, arriving with heading θ0 ∓ 2α_max.
+        let s = a0.signum();
+        let b = cur.theta - s * amax;
+        let via = UavState {
+            x: cur.x + p.turn_step * b.cos(),
+            y: cur.y + p.turn_step * b.sin(),
+            theta: wrap_angle(cur.theta - 2.0 * s * amax),
+            v: p.cruise_speed,
+        };
+        out.push(via);
+        cur = via;
+    }
+    let chord = (goal[1] - cur.y).atan2(goal[0] - cur.x);
+    let rel = wrap_angle(goal_heading - chord).clamp(-amax, amax);
+    out.push(UavState { x: goal[0], y: goal[1], theta: wrap_angle(chord + rel), v: p.cruise_speed });
+    out
+}
+
+/// Heading at waypoint `w` between `prev` and `next`: the bisector of the chords, within
+/// `amax` of the incoming one.
+fn waypoint_heading(prev: Vec2, w: Vec2, next: Option<Vec2>, amax: f64) -> f64 {
+    let cin = (w[1] - prev[1]).atan2(w[0] - prev[0]);
+    match next {
+        None => cin,
+        Some(n) => {
+            let cout = (n[1] - w[1]).atan2(n[0] - w[0]);
+            let half = 0.5 * wrap_angle(cout - cin);
+            wrap_angle(cin + half.clamp(-amax, amax))
+        }
+    }
+}
+
+/// Runs the search mission of section 7.4 over the horizon.
+pub fn run_search(p: &SearchParams) -> Result<SearchRun, SimError> {
+    let mut plan = plan_search(p)?;
+    let n_steps = (p.horizon / p.dt).round() as usize;
+    let t: Vec<f64> = (0..=n_steps).map(|k| k as f64 * p.dt).collect();
+    let mut discs: Vec<MovingDisc> = Vec::new();
+    for poly in &p.polygons {
+        discs.extend(polygon_discs(poly, p.edge_disc_radius));
+    }
+    let mut uavs = Vec::with_capacity(p.starts.len());
+    let mut grid = CoverageGrid::new(p.region, p.coverage_cell);
+    let mut targets: Vec<TargetFound> =
+        p.targets.iter().map(|&q| TargetFound { p: q, found_at: None, found_by: None }).collect();
+    let rs = p.sensing_radius;
+    for (u, s) in p.starts.iter().enumerate() {
+        let mut track = UavTrack::default();
+        let mut here = UavState { x: s[0], y: s[1], theta: s[2], v: p.cruise_speed };
+        track.push([here.x, here.y, here.theta, here.v, 0.0]);
+        let mut k = 0usize; // samples after the first
+        let mut prev_wp = here.position();
+        let order = plan.order[u].clone();
+        'tour: for (n, &ci) in order.iter().enumerate() {
+            let w = plan.circles[ci].centre;
+            let next = order.get(n + 1).map(|&c| plan.circles[c].centre);
+            let heading = waypoint_heading(prev_wp, w, next, p.max_relative_heading);
+            prev_wp = w;
+            for leg in legs_to(&here, w, heading, p) {
+                let l = dist(here.position(), leg.position());
+                if l < 1e-9 {
+                    continue;
+                }
+                let steps = (l / (p.cruise_speed * p.dt)).ceil().max(1.0);
+                let t0 = k as f64 * p.dt;
+                let run = fly_leg(&here, &leg, t0, t0 + steps * p.dt, p.dt, &discs, &p.avoid)?;
+                for q in run.q.iter().skip(1) {
+                    if k >= n_steps {
+                        break 'tour;
+                    }
+                    track.push(*q);
+                    k += 1;
+                }
+                let last = run.q.last().copied().unwrap_or([here.x, here.y, here.theta, here.v, 0.0]);
+                here = UavState { x: last[0], y: last[1], theta: last[2], v: last[3] };
+            }
+            if dist(here.position(), w) < 1e-3 {
+                plan.circles[ci].visited_at = Some(k as f64 * p.dt);
+            }
+        }
+        // Hold the last pose to the end of the horizon.
+        while track.x.len() < t.len() {
+            let i = track.x.len() - 1;
+            track.push([track.x[i], track.y[i], track.theta[i], 0.0, 0.0]);
+        }
+        // Sensing: coverage marks every half cell of travel, targets at every sample.
+        let mut last_mark: Option<Vec2> = None;
+        for i in 0..track.x.len() {
+            let q = [track.x[i], track.y[i]];
+            if last_mark.is_none_or(|m| dist(m, q) >= 0.5 * p.coverage_cell) || i + 1 == track.x.len() {
+                grid.mark(q, rs);
+                last_mark = Some(q);
+            }
+            for tg in targets.iter_mut() {
+                let found_earlier = tg.found_at.is_some_and(|f| f <= t[i]);
+                if !found_earlier && dist(tg.p, q) <= rs {
+                    tg.found_at = Some(t[i]);
+                    tg.found_by = Some(u);
+                }
+            }
+        }
+        uavs.push(track);
+    }
+    let metrics = SearchMetrics {
+        coverage_fraction: grid.fraction(),
+        waypoints_visited: plan.circles.iter().filter(|c| c.visited_at.is_some()).count(),
+        waypoints_total: plan.circles.iter().filter(|c| !c.dropped).count(),
+        targets_found: targets.iter().filter(|t| t.found_at.is_some()).count(),
+    };
+    Ok(SearchRun { t, uavs, plan, targets, sensing_radius: rs, polygons: p.polygons.clone(), metrics })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coverage_grid_marks_a_disc() {
+        let mut g = CoverageGrid::new(Rect { x0: 0.0, y0: 0.0, x1: 10.0, y1: 10.0 }, 0.05);
+        g.mark([5.0, 5.0], 2.0);
+        let want = std::f64::consts::PI * 4.0 / 100.0;
+        assert!((g.fraction() - want).abs() < 2e-3, "{} vs {want}", g.fraction());
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let c = g.centre(i, j);
+                let d = dist(c, [5.0, 5.0]);
+                if (d - 2.0).abs() > 1e-9 {
+                    assert_eq!(g.hit[j * g.nx + i], d <= 2.0, "{c:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_parameters_name_the_field() {
+        let p = SearchParams { sensing_radius: -1.0, ..Default::default() };
+        assert!(matches!(plan_search(&p), Err(SimError::InvalidParameter { name, .. }) if name == "sensing_radius"));
+        let p = SearchParams { avoid: AvoidParams { replan_period: 2.5, ..Default::default() }, ..Default::default() };
+        assert!(matches!(p.validate(), Err(SimError::InvalidParameter { name, .. }) if name == "avoid.replan_period"));
+        let p = SearchParams { starts: vec![], ..Default::default() };
+        assert!(matches!(p.validate(), Err(SimError::InvalidParameter { name, .. }) if name == "starts"));
+    }
+}
