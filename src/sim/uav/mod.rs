@@ -16,6 +16,7 @@
 //! - [`grid`]: a uniform spatial hash for neighbour-limited sensing (no O(N²) scans).
 
 pub mod coverage;
+pub mod formation;
 pub mod grid;
 pub mod mission;
 pub mod planner;
