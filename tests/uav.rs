@@ -84,7 +84,8 @@ fn circular_formation_with_obstacle_keeps_clear() {
             [56.0, 41.0, 1.5],
         ],
         circle_rate: 0.02,
-        obstacles: vec![[52.0, 48.0, 0.5]],
+        // On the circle that UAV 2's slot (d = (−2, −1)) sweeps, radius √85 ≈ 9.22 mi, reached near t = 56 s.
+        obstacles: vec![[55.73, 47.22, 0.5]],
         horizon: 80.0,
         ..Default::default()
     };

@@ -656,7 +656,9 @@ impl Formation {
         self.pts.clear();
         self.pts.extend(self.q.iter().map(|q| [q[0] + l * q[2].cos(), q[1] + l * q[2].sin()]));
         let vmax = self.vw.iter().map(|w| w[0].abs() + w[1].abs() * l).fold(0.0, f64::max);
-        let reach = self.p.elastic_range + 2.0 * vmax * self.p.dt;
+        // Capped at 2l: a transient fast enough to exceed it is not resolved by dt anyway, and an
+        // unbounded reach would turn the grid query into an all-pairs scan.
+        let reach = self.p.elastic_range + (2.0 * vmax * self.p.dt).min(self.p.elastic_range);
         self.grid.rebuild(&self.pts, reach);
         self.rep.clear();
         for i in 0..n {

@@ -97,7 +97,7 @@ impl SpatialGrid {
 
     /// Calls `f(j, distance)` for every stored point j ≠ `skip` within `radius` of `p` (inclusive).
     pub fn for_each_within(&self, p: Vec2, radius: f64, skip: usize, mut f: impl FnMut(usize, f64)) {
-        if self.nx == 0 || !(radius >= 0.0) || !p[0].is_finite() || !p[1].is_finite() {
+        if self.nx == 0 || radius.is_nan() || radius < 0.0 || !p[0].is_finite() || !p[1].is_finite() {
             return;
         }
         let r2 = radius * radius;

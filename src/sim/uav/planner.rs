@@ -305,16 +305,16 @@ impl PolyPlan {
         PlanSample { p: self.to_world([x, y]), theta, v, omega }
     }
 
-    fn to_world(&self, p: Vec2) -> Vec2 {
+    fn to_world(self, p: Vec2) -> Vec2 {
         [self.origin[0] + self.cos * p[0] - self.sin * p[1], self.origin[1] + self.sin * p[0] + self.cos * p[1]]
     }
 
-    fn to_plan(&self, p: Vec2) -> Vec2 {
+    fn to_plan(self, p: Vec2) -> Vec2 {
         let d = [p[0] - self.origin[0], p[1] - self.origin[1]];
         [self.cos * d[0] + self.sin * d[1], -self.sin * d[0] + self.cos * d[1]]
     }
 
-    fn to_plan_vec(&self, v: Vec2) -> Vec2 {
+    fn to_plan_vec(self, v: Vec2) -> Vec2 {
         [self.cos * v[0] + self.sin * v[1], -self.sin * v[0] + self.cos * v[1]]
     }
 
@@ -532,7 +532,7 @@ pub fn fly_leg(
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(SimError::invalid("dt", "a step > 0 s", dt));
     }
-    if !(p.replan_period >= dt) {
+    if p.replan_period.is_nan() || p.replan_period < dt {
         return Err(SimError::invalid("replan_period", "a period ≥ dt", p.replan_period));
     }
     let at = |t: f64| -> Vec<MovingDisc> {
