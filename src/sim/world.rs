@@ -253,6 +253,25 @@ impl Sphere {
     }
 }
 
+/// Which obstacle of a [`World`]: its list and index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleId {
+    /// `World::hills[i]`.
+    Hill(usize),
+    /// `World::spheres[i]`.
+    Sphere(usize),
+}
+
+impl std::fmt::Display for ObstacleId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ObstacleId::Hill(i) => write!(f, "hill {i}"),
+            ObstacleId::Sphere(i) => write!(f, "sphere {i}"),
+        }
+    }
+}
+
 /// The water column with its obstacles (z down: 0 = surface, `depth` = seabed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

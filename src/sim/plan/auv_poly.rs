@@ -34,11 +34,33 @@
 //! `f3 c4 < f1²/n² b4² + 2 f1 (f2 − yp)/n² b4 + (f2 − yp)²/n² + (x − xp)²/m² + zp − f4`.
 //! The text prints `− (x − xp)²/m²`, which contradicts `s > 0` outside (it would let a path pass
 //! through the hill's flanks); we use `+` (a path never enters a hill), and the printed sign is
-//! available as [`AuvPlanParams::printed_sign`] for comparison only. The criterion is checked at
-//! [`AuvPlanParams::samples`] uniform times on `(t0, tf)`, only at those where `x(t)` lies over the
-//! hill's seabed ellipse x-range (section 6.2.2), with a safety margin
-//! [`AuvPlanParams::margin`] (`s > margin`) covering the gaps between samples. Moving hills are
-//! taken at each sample's time. Spheres impose `|p(t) − c|² > (r + margin)²` at the same samples.
+//! available as [`AuvPlanParams::printed_sign`] for comparison only (its hills are then checked
+//! at the samples only, as printed, not certified).
+//!
+//! # Certification (every returned plan)
+//!
+//! Candidates are first rejected cheaply at [`AuvPlanParams::samples`] uniform times (a sampled
+//! violation is a real one). A candidate that passes is accepted only after a proof over the whole
+//! of `[t0, tf]`: for each hill `s(t) > margin` wherever `x(t)` lies over the seabed ellipse's
+//! x-range (section 6.2.2; outside it `s > d − z ≥ 0`), for each sphere `|p − c| > r + margin`.
+//! The proof splits `[t0, tf]` into segments; on a segment of half-width `r` around `tc`,
+//! `s(t) ≥ s(tc) − |ṡ(tc)| r − M2 r²/2` (Taylor with the Lagrange remainder), with `M2 ≥ |s̈|`
+//! built from closed-form bounds of `|ẋ|, |ẍ|, |f1'|, |f1''|, |f2'|, |f2''|, |ḟ3|, |f̈3|, |ḟ4|, |f̈4|`
+//! over the family (f1 = (u² − h²)²: `|f1'| ≤ 8h³/(3√3)`, `|f1''| ≤ 8h²`; the cubics at their
+//! ends and vertices) and `|X| ≤ |X(tc)| + r max|Ẋ|` on the segment. Segments that fail are halved
+//! (at most 36 times); a centre inside the margin refutes the candidate, and so does a segment
+//! that cannot be decided. The depth `0 ≤ z ≤ d` is checked exactly: `z` is a quartic, its
+//! extremes lie at the ends (the boundary depths) or at the roots of ż (a cubic, bracketed between
+//! the roots of z̈ and bisected). The proofs are exact up to floating-point rounding of the values
+//! (the bounds carry a 1e-9 relative safety factor). Moving obstacles are taken at each time.
+//!
+//! # Speed
+//!
+//! Contours below a lower bound of `J − J*` over the points that satisfy every sampled row are
+//! skipped: in `B = √p1 (b4 − b4*)`, `C = √p3 (c4 − c4*)` the contours are circles `B² + C² = iδ`
+//! and each row is `C < a2 (B − B0)² + C0`; the bound is the larger of the best single-row distance
+//! (a depressed cubic) and a grid bound of the lower envelope of the rows (`envelope_lower_bound`).
+//! Skipping changes no result: the skipped contours hold no point that passes the rows.
 //!
 //! # Depth strip (6.2.10) and contour expansion (6.2.15)–(6.2.16)
 //!
@@ -66,7 +88,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::math::poly::Poly;
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
-use crate::sim::world::World;
+use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
 
 /// Pitch angles closer than this to `±π/2` are singular (Assumption 3, (6.1.2)), rad.
@@ -502,7 +524,7 @@ impl Default for AuvPlanParams {
             max_rings: 5_000,
             doubling_rings: 100,
             roll_gain: 1.0,
-            samples: 400,
+            samples: 100,
             margin: 0.1,
             pitch: PitchSign::NoseDown,
             printed_sign: false,
@@ -552,6 +574,499 @@ impl Tunable for AuvPlanParams {
     }
 }
 
+/// Safety factor on every derivative bound of the certification (covers floating-point rounding
+/// in the bounds, which is many orders of magnitude smaller).
+const BOUND_SAFETY: f64 = 1.0 + 1e-9;
+
+/// Deepest bisection of the certification before a segment counts as not certified.
+const MAX_BISECTIONS: u32 = 36;
+
+/// Initial segments of the certification over `[t0, tf]`.
+const INITIAL_SEGMENTS: usize = 16;
+
+/// Largest `|a|` over `[lo, hi]` of the quadratic `c0 + c1 v + c2 v²`: at the ends or the vertex.
+fn max_abs_quadratic(c: [f64; 3], lo: f64, hi: f64) -> f64 {
+    let f = |v: f64| c[0] + v * (c[1] + v * c[2]);
+    let mut m = f(lo).abs().max(f(hi).abs());
+    if c[2] != 0.0 {
+        let v = -c[1] / (2.0 * c[2]);
+        if v > lo && v < hi {
+            m = m.max(f(v).abs());
+        }
+    }
+    m
+}
+
+/// `c0 + c1 v + c2 v² + c3 v³` and its derivative.
+fn cubic_d(c: &[f64; 4], v: f64) -> (f64, f64) {
+    (c[0] + v * (c[1] + v * (c[2] + v * c[3])), c[1] + v * (2.0 * c[2] + v * 3.0 * c[3]))
+}
+
+/// The first four coefficients of `p` (zero-padded).
+fn coeffs4(p: &Poly) -> [f64; 4] {
+    let mut c = [0.0; 4];
+    for (k, v) in p.coeffs().iter().take(4).enumerate() {
+        c[k] = *v;
+    }
+    c
+}
+
+/// The real roots of the cubic `c0 + c1 v + c2 v² + c3 v³` in `[lo, hi]`, ascending: the cubic is
+/// split into monotone pieces at the roots of its derivative (a quadratic, closed form) and each
+/// sign change is bisected to `1e-15` of the interval's scale. Returns how many were written into `out`.
+fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
+    let f = |v: f64| c[0] + v * (c[1] + v * (c[2] + v * c[3]));
+    // Breakpoints: lo, roots of c1 + 2c2 v + 3c3 v² inside (lo, hi), hi.
+    let mut br = [lo, hi, hi, hi];
+    let mut nb = 1;
+    let (a, b, q) = (3.0 * c[3], 2.0 * c[2], c[1]);
+    let mut crit = [f64::NAN; 2];
+    if a != 0.0 {
+        let disc = b * b - 4.0 * a * q;
+        if disc >= 0.0 {
+            let sq = disc.sqrt();
+            let r = -0.5 * (b + b.signum() * sq);
+            crit = if r != 0.0 { [r / a, q / r] } else { [0.0, 0.0] };
+        }
+    } else if b != 0.0 {
+        crit[0] = -q / b;
+    }
+    if crit[0] > crit[1] {
+        crit.swap(0, 1);
+    }
+    for v in crit {
+        if v > lo && v < hi {
+            br[nb] = v;
+            nb += 1;
+        }
+    }
+    br[nb] = hi;
+    // About 50 halvings: to a few ulps of the interval's scale (not to adjacent floats, which near
+    // zero would take a thousand).
+    let tol = 1e-15 * (hi - lo).abs().max(lo.abs()).max(hi.abs());
+    let mut n = 0;
+    for k in 0..nb {
+        let (mut a, mut b) = (br[k], br[k + 1]);
+        let (fa, fb) = (f(a), f(b));
+        if fa == 0.0 {
+            if n == 0 || out[n - 1] != a {
+                out[n] = a;
+                n += 1;
+            }
+            continue;
+        }
+        if fb == 0.0 || fa.signum() == fb.signum() {
+            if fb == 0.0 && k + 1 == nb && (n == 0 || out[n - 1] != b) {
+                out[n] = b;
+                n += 1;
+            }
+            continue;
+        }
+        let sa = fa.signum();
+        while b - a > tol {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if f(m).signum() == sa {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        if n < 3 {
+            out[n] = 0.5 * (a + b);
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Fixed-size copies of the family's polynomials and bounds of their derivatives, for the inner
+/// loops of [`plan`] and the certification (no allocation).
+#[derive(Debug, Clone, Copy)]
+struct Fast {
+    t0: f64,
+    tf: f64,
+    x0: f64,
+    xf: f64,
+    /// `x(t)`, absolute t.
+    x: [f64; 4],
+    /// `f2(x)`, absolute x.
+    f2: [f64; 4],
+    /// `f4(t)`, absolute t.
+    f4: [f64; 4],
+    /// Bounds over `[t0, tf]` (t) and `[x0, xf]` (x): `|ẋ|, |ẍ|`, `|f1|, |f1'|, |f1''|`,
+    /// `|f2'|, |f2''|`, `|f3'|, |f3''|`, `|f4'|, |f4''|`.
+    xd_max: f64,
+    xdd_max: f64,
+    f1d_max: f64,
+    f1dd_max: f64,
+    f2d_max: f64,
+    f2dd_max: f64,
+    f3d_max: f64,
+    f3dd_max: f64,
+    f4d_max: f64,
+    f4dd_max: f64,
+}
+
+/// The family's functions at one time: `x, ẋ`, `f1, f1', f2, f2'` (d/dx) at `x(t)`, `f3, ḟ3, f4, ḟ4`.
+#[derive(Debug, Clone, Copy)]
+struct At {
+    x: f64,
+    xd: f64,
+    f1: f64,
+    f1d: f64,
+    f2: f64,
+    f2d: f64,
+    f3: f64,
+    f3d: f64,
+    f4: f64,
+    f4d: f64,
+}
+
+impl Fast {
+    fn new(fam: &Family) -> Fast {
+        let (t0, tf, x0, xf) = (fam.start.t, fam.goal.t, fam.start.pose.x, fam.goal.pose.x);
+        let (x, f2, f4) = (coeffs4(&fam.x_of_t), coeffs4(&fam.f2), coeffs4(&fam.f4));
+        let d1 = |c: [f64; 4]| [c[1], 2.0 * c[2], 3.0 * c[3]];
+        let d2 = |c: [f64; 4]| [2.0 * c[2], 6.0 * c[3], 0.0];
+        // f1 = (u² − h²)² with u = x − (x0 + xf)/2, h = (xf − x0)/2: |f1'| ≤ 8h³/(3√3), |f1''| ≤ 8h²
+        // (the extremes of 4u(u² − h²) and 12u² − 4h² on [−h, h]); the same for f3 over t.
+        let (hx, ht) = (0.5 * (xf - x0), 0.5 * (tf - t0));
+        let k = 8.0 / (3.0 * 3f64.sqrt());
+        let s = BOUND_SAFETY;
+        Fast {
+            t0,
+            tf,
+            x0,
+            xf,
+            x,
+            f2,
+            f4,
+            xd_max: s * max_abs_quadratic(d1(x), t0, tf),
+            xdd_max: s * max_abs_quadratic(d2(x), t0, tf),
+            f1d_max: s * k * hx * hx * hx,
+            f1dd_max: s * 8.0 * hx * hx,
+            f2d_max: s * max_abs_quadratic(d1(f2), x0, xf),
+            f2dd_max: s * max_abs_quadratic(d2(f2), x0, xf),
+            f3d_max: s * k * ht * ht * ht,
+            f3dd_max: s * 8.0 * ht * ht,
+            f4d_max: s * max_abs_quadratic(d1(f4), t0, tf),
+            f4dd_max: s * max_abs_quadratic(d2(f4), t0, tf),
+        }
+    }
+
+    fn at(&self, t: f64) -> At {
+        let (x, xd) = cubic_d(&self.x, t);
+        let (f2, f2d) = cubic_d(&self.f2, x);
+        let (f4, f4d) = cubic_d(&self.f4, t);
+        let (ua, ub) = (x - self.x0, x - self.xf);
+        let g = ua * ub;
+        let (va, vb) = (t - self.t0, t - self.tf);
+        let h = va * vb;
+        At { x, xd, f1: g * g, f1d: 2.0 * g * (ua + ub), f2, f2d, f3: h * h, f3d: 2.0 * h * (va + vb), f4, f4d }
+    }
+
+    /// `z(t) = f4 + c4 f3` as a quartic in absolute t.
+    fn z_coeffs(&self, c4: f64) -> [f64; 5] {
+        // f3 = ((t − t0)(t − tf))² = (t² − σ t + π)², σ = t0 + tf, π = t0 tf.
+        let (sg, pr) = (self.t0 + self.tf, self.t0 * self.tf);
+        let f3 = [pr * pr, -2.0 * sg * pr, sg * sg + 2.0 * pr, -2.0 * sg, 1.0];
+        [self.f4[0] + c4 * f3[0], self.f4[1] + c4 * f3[1], self.f4[2] + c4 * f3[2], self.f4[3] + c4 * f3[3], c4 * f3[4]]
+    }
+
+    /// The exact depth range of `z = f4 + c4 f3` over `[from, tf]`: the ends and the roots of ż
+    /// (a cubic, bracketed and bisected to the last bit). `z_from`/`z_tf` are the end depths
+    /// (the boundary data at the family's ends, exact).
+    fn depth_range(&self, c4: f64, from: f64, z_from: f64, z_tf: f64) -> (f64, f64) {
+        let z = self.z_coeffs(c4);
+        let dz = [z[1], 2.0 * z[2], 3.0 * z[3], 4.0 * z[4]];
+        let mut roots = [0.0; 3];
+        let n = cubic_roots_in(dz, from, self.tf, &mut roots);
+        let (mut lo, mut hi) = (z_from.min(z_tf), z_from.max(z_tf));
+        for &t in &roots[..n] {
+            if t > from && t < self.tf {
+                let v = z[0] + t * (z[1] + t * (z[2] + t * (z[3] + t * z[4])));
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// Bounds of the candidate `(b4, c4)`'s derivatives over the whole family (see [`Fast`]):
+/// `|dy/dx|`, `|d²y/dx²|`, `|ż|`, `|z̈|`.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    b4: f64,
+    c4: f64,
+    yd: f64,
+    ydd: f64,
+    zd: f64,
+    zdd: f64,
+}
+
+impl Candidate {
+    fn new(f: &Fast, b4: f64, c4: f64) -> Candidate {
+        Candidate {
+            b4,
+            c4,
+            yd: f.f2d_max + b4.abs() * f.f1d_max,
+            ydd: f.f2dd_max + b4.abs() * f.f1dd_max,
+            zd: f.f4d_max + c4.abs() * f.f3d_max,
+            zdd: f.f4dd_max + c4.abs() * f.f3dd_max,
+        }
+    }
+}
+
+/// The outcome of a certification over a time interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Verdict {
+    /// Proved clear everywhere.
+    Clear,
+    /// Violated at this time (a point was evaluated inside the margin).
+    Hit(f64),
+    /// Neither proved nor refuted after [`MAX_BISECTIONS`] bisections near this time (counts as a hit).
+    Undecided(f64),
+}
+
+/// Proves or refutes `g(t) > 0` on `[from, to]`. `eval(t, r)` returns `None` when the segment of
+/// half-width `r` around `t` provably needs no check (it lies outside the obstacle's reach), or
+/// `Some((g, ġ, M2))` with `M2 ≥ |g̈|` on the segment. A segment is clear when
+/// `g − |ġ| r − M2 r²/2 > 0` (Taylor's theorem with the Lagrange remainder: the smallest value of
+/// `g(tc) + ġ(tc) u + g̈(ξ) u²/2` over `|u| ≤ r`); a centre with `g ≤ 0` is a hit; otherwise the
+/// segment is halved. Segments are searched left first, so a hit is (close to) the earliest.
+fn certify(from: f64, to: f64, mut eval: impl FnMut(f64, f64) -> Option<(f64, f64, f64)>) -> Verdict {
+    if to <= from {
+        return Verdict::Clear;
+    }
+    let mut stack = [(0.0f64, 0.0f64, 0u32); INITIAL_SEGMENTS + 2 * MAX_BISECTIONS as usize + 2];
+    let w = (to - from) / INITIAL_SEGMENTS as f64;
+    let mut n = 0;
+    for k in (0..INITIAL_SEGMENTS).rev() {
+        stack[n] = (from + w * k as f64, if k + 1 == INITIAL_SEGMENTS { to } else { from + w * (k + 1) as f64 }, 0);
+        n += 1;
+    }
+    while n > 0 {
+        n -= 1;
+        let (a, b, depth) = stack[n];
+        let (tc, r) = (0.5 * (a + b), 0.5 * (b - a));
+        let Some((g, gd, m2)) = eval(tc, r) else { continue };
+        if g.is_nan() || g <= 0.0 {
+            return Verdict::Hit(tc);
+        }
+        if g - gd.abs() * r - 0.5 * m2 * r * r > 0.0 {
+            continue;
+        }
+        if depth >= MAX_BISECTIONS || tc <= a || tc >= b {
+            return Verdict::Undecided(tc);
+        }
+        stack[n] = (tc, b, depth + 1);
+        stack[n + 1] = (a, tc, depth + 1);
+        n += 2;
+    }
+    Verdict::Clear
+}
+
+/// Certifies `s > margin` of (6.1.3) for hill `h0` along the candidate over `[from, to]`, wherever
+/// `x(t)` is over the hill's seabed ellipse x-range (section 6.2.2; outside it
+/// `(x − xp)²/m² > d − zp`, so `s > d − z ≥ 0`: the path, which stays in the water, cannot be
+/// inside the hill). Moving hills are taken at each time; the x-range uses the widest ellipse
+/// over the interval.
+fn certify_hill(f: &Fast, c: &Candidate, h0: &Hill, depth: f64, margin: f64, from: f64, to: f64) -> Verdict {
+    let (v, inv_m2, inv_n2) = (h0.velocity, 1.0 / (h0.m * h0.m), 1.0 / (h0.n * h0.n));
+    let zp_min = h0.at(from).zp.min(h0.at(to).zp);
+    let ax = h0.m * (depth - zp_min).max(0.0).sqrt();
+    // Bounds of |Ẋ|, |Ẍ|, |Ẏ|, |Ÿ|, |Z̈| for X = x − xp(t), Y = y(x(t)) − yp(t), Z = z − zp(t).
+    let xd = f.xd_max + v[0].abs();
+    let xdd = f.xdd_max;
+    let yd = c.yd * f.xd_max + v[1].abs();
+    let ydd = c.ydd * f.xd_max * f.xd_max + c.yd * f.xdd_max;
+    let zdd = c.zdd;
+    certify(from, to, |t, r| {
+        let p = f.at(t);
+        let hx = p.x - (h0.xp + v[0] * t);
+        if hx.abs() - xd * r > ax {
+            return None;
+        }
+        let hxd = p.xd - v[0];
+        let y = p.f2 + c.b4 * p.f1 - (h0.yp + v[1] * t);
+        let ydt = (p.f2d + c.b4 * p.f1d) * p.xd - v[1];
+        let z = p.f4 + c.c4 * p.f3 - (h0.zp + v[2] * t);
+        let zdt = p.f4d + c.c4 * p.f3d - v[2];
+        let s = hx * hx * inv_m2 + y * y * inv_n2 - z;
+        let sd = 2.0 * hx * hxd * inv_m2 + 2.0 * y * ydt * inv_n2 - zdt;
+        // s̈ = 2(Ẋ² + X Ẍ)/m² + 2(Ẏ² + Y Ÿ)/n² − Z̈, with |X| ≤ |X(tc)| + r max|Ẋ| on the segment.
+        let m2 = BOUND_SAFETY
+            * (2.0 * (xd * xd + (hx.abs() + xd * r) * xdd) * inv_m2
+                + 2.0 * (yd * yd + (y.abs() + yd * r) * ydd) * inv_n2
+                + zdd);
+        if hx.abs() > ax && s <= margin {
+            // Outside the x-range: no collision here, but not provably clear either; halve.
+            return Some((f64::MIN_POSITIVE, 0.0, f64::INFINITY));
+        }
+        Some((s - margin, sd, m2))
+    })
+}
+
+/// Certifies `|p(t) − c(t)| > r + margin` for sphere `s0` along the candidate over `[from, to]`.
+fn certify_sphere(f: &Fast, c: &Candidate, s0: &Sphere, margin: f64, from: f64, to: f64) -> Verdict {
+    let (v, rr) = (s0.velocity, s0.radius + margin);
+    let xd = f.xd_max + v[0].abs();
+    let yd = c.yd * f.xd_max + v[1].abs();
+    let zd = c.zd + v[2].abs();
+    let (xdd, ydd, zdd) = (f.xdd_max, c.ydd * f.xd_max * f.xd_max + c.yd * f.xdd_max, c.zdd);
+    certify(from, to, |t, r| {
+        let p = f.at(t);
+        let cen = s0.at(t).center;
+        let dx = p.x - cen[0];
+        if dx.abs() - xd * r > rr {
+            return None;
+        }
+        let dy = p.f2 + c.b4 * p.f1 - cen[1];
+        let dz = p.f4 + c.c4 * p.f3 - cen[2];
+        let (vx, vy, vz) = (p.xd - v[0], (p.f2d + c.b4 * p.f1d) * p.xd - v[1], p.f4d + c.c4 * p.f3d - v[2]);
+        let g = dx * dx + dy * dy + dz * dz - rr * rr;
+        let gd = 2.0 * (dx * vx + dy * vy + dz * vz);
+        let m2 = BOUND_SAFETY
+            * 2.0
+            * (xd * xd
+                + yd * yd
+                + zd * zd
+                + (dx.abs() + xd * r) * xdd
+                + (dy.abs() + yd * r) * ydd
+                + (dz.abs() + zd * r) * zdd);
+        Some((g, gd, m2))
+    })
+}
+
+/// Certifies every obstacle of `world` (the hills only when `hills`) along the candidate over
+/// `[from, tf]`; the first obstacle not proved clear, with its verdict.
+fn certify_world(
+    f: &Fast,
+    b4: f64,
+    c4: f64,
+    world: &World,
+    margin: f64,
+    from: f64,
+    hills: bool,
+) -> Option<(ObstacleId, Verdict)> {
+    let c = Candidate::new(f, b4, c4);
+    for (k, h) in world.hills.iter().enumerate().filter(|_| hills) {
+        let v = certify_hill(f, &c, h, world.depth, margin, from, f.tf);
+        if v != Verdict::Clear {
+            return Some((ObstacleId::Hill(k), v));
+        }
+    }
+    for (k, s) in world.spheres.iter().enumerate() {
+        let v = certify_sphere(f, &c, s, margin, from, f.tf);
+        if v != Verdict::Clear {
+            return Some((ObstacleId::Sphere(k), v));
+        }
+    }
+    None
+}
+
+/// Grid intervals of [`envelope_lower_bound`].
+const ENVELOPE_INTERVALS: usize = 48;
+
+/// A row of (6.2.9) in the normalised plane of [`row_lower_bound`]: `C < a2 (B − B0)² + C0`.
+#[derive(Debug, Clone, Copy)]
+struct Parabola {
+    a2: f64,
+    b0: f64,
+    c0: f64,
+}
+
+impl Parabola {
+    fn of_row(r: &HillRow, b_opt: f64, c_opt: f64, sp1: f64, sp3: f64) -> Parabola {
+        // C_max(B) = λ ((Y0 + k B)²/n² + a − c* f3), λ = √p3/f3, Y0 = yr + b* f1, k = f1/√p1.
+        let lam = sp3 / r.f3;
+        let k = r.f1 / sp1;
+        let y0 = r.yr + b_opt * r.f1;
+        Parabola {
+            a2: lam * k * k * r.inv_n2,
+            b0: if k != 0.0 { -y0 / k } else { 0.0 },
+            c0: lam * (r.a - c_opt * r.f3),
+        }
+    }
+
+    fn eval(&self, b: f64) -> f64 {
+        let u = b - self.b0;
+        self.a2 * u * u + self.c0
+    }
+}
+
+/// A lower bound of `J − J*` over the points that satisfy every sampled row at once: they lie in
+/// `C ≤ U(B) = min_r (a2 (B − B0)² + C0)_r`, so `J − J* ≥ min_B B² + min(0, U(B))²`. On a grid of
+/// `B` over `[−B_max, B_max]` each interval `[B1, B2]` has `U ≤ min_r max(P_r(B1), P_r(B2))` (each
+/// parabola is convex), which bounds the minimum over the interval from below; beyond `B_max`,
+/// `J − J* ≥ B_max²`. Rows with `C0 ≥ 0` never push `U` below 0 and are left out.
+fn envelope_lower_bound(rows: &[Parabola], b_max: f64) -> f64 {
+    if rows.is_empty() || b_max.is_nan() || b_max <= 0.0 || !b_max.is_finite() {
+        return 0.0;
+    }
+    let h = 2.0 * b_max / ENVELOPE_INTERVALS as f64;
+    let mut best = b_max * b_max;
+    let mut prev_b = -b_max;
+    // U at the grid points, evaluated row by row (max of the two ends per row, min over rows).
+    let mut u_prev: Vec<f64> = rows.iter().map(|p| p.eval(prev_b)).collect();
+    for k in 1..=ENVELOPE_INTERVALS {
+        let b = -b_max + h * k as f64;
+        let mut upper = f64::INFINITY;
+        for (p, up) in rows.iter().zip(u_prev.iter_mut()) {
+            let v = p.eval(b);
+            upper = upper.min(v.max(*up));
+            *up = v;
+        }
+        let bmin = if prev_b <= 0.0 && b >= 0.0 { 0.0 } else { prev_b.abs().min(b.abs()) };
+        let c = upper.min(0.0);
+        best = best.min(bmin * bmin + c * c);
+        prev_b = b;
+    }
+    best
+}
+
+/// A lower bound of `J − J*` over the points `(b4, c4)` that satisfy one sampled row of (6.2.9)
+/// (Theorem 9's contours are circles in `B = √p1 (b4 − b4*)`, `C = √p3 (c4 − c4*)`): the row reads
+/// `C < a2 (B − B0)² + C0`; when the optimum violates it, the squared distance from the origin to
+/// that region is the minimum of `B² + min(0, a2 (B − B0)² + C0)²`, attained at a root of a
+/// depressed cubic or at the two zeros of the parabola. Every row's value is a lower bound of the
+/// minimum over the points that satisfy all rows, so contours below the largest one hold no
+/// collision-free point and are skipped.
+fn row_lower_bound(r: &HillRow, b_opt: f64, c_opt: f64, sp1: f64, sp3: f64) -> f64 {
+    // C_max(B) = λ ((Y0 + k B)²/n² + a − c* f3), λ = √p3/f3, Y0 = yr + b* f1, k = f1/√p1.
+    let lam = sp3 / r.f3;
+    let y0 = r.yr + b_opt * r.f1;
+    let k = r.f1 / sp1;
+    let a2 = lam * k * k * r.inv_n2;
+    let c0 = lam * (r.a - c_opt * r.f3);
+    if a2.is_nan() || a2 <= 0.0 || c0.is_nan() || c0 >= 0.0 || !lam.is_finite() {
+        return if c0 < 0.0 && a2 == 0.0 { c0 * c0 } else { 0.0 };
+    }
+    let b0 = -y0 / k;
+    if a2 * b0 * b0 + c0 >= 0.0 {
+        return 0.0; // the optimum satisfies this row
+    }
+    // u = B − B0 = w v with w = √(−C0/a2): C_max = −C0 (v² − 1), v ∈ [−1, 1] where C_max ≤ 0.
+    let w = (-c0 / a2).sqrt();
+    let dist2 = |v: f64| {
+        let bb = w * v + b0;
+        let cc = -c0 * (v * v - 1.0);
+        bb * bb + cc * cc
+    };
+    let mut best = dist2(-1.0).min(dist2(1.0));
+    // d/dv: w (w v + B0) + 2 C0² v (v² − 1) = 0, i.e. 2C0² v³ + (w² − 2C0²) v + w B0 = 0.
+    let mut roots = [0.0; 3];
+    let n = cubic_roots_in([w * b0, w * w - 2.0 * c0 * c0, 0.0, 2.0 * c0 * c0], -1.0, 1.0, &mut roots);
+    for &v in &roots[..n] {
+        best = best.min(dist2(v));
+    }
+    best
+}
+
 /// One sample of (6.2.9) for one hill: `(yr + b4 f1)²/n² + a − c4 f3 > 0`.
 #[derive(Debug, Clone, Copy)]
 struct HillRow {
@@ -599,31 +1114,35 @@ impl fmt::Display for Hit {
 }
 
 impl Constraints {
-    fn new(fam: &Family, world: &World, p: &AuvPlanParams) -> Constraints {
-        let (t0, tf) = (fam.start.t, fam.goal.t);
-        let mut hills = Vec::new();
+    fn new(f: &Fast, world: &World, p: &AuvPlanParams) -> Constraints {
+        let (t0, tf) = (f.t0, f.tf);
+        let mut hills = Vec::with_capacity(p.samples * world.hills.len().min(4) / 2);
         let mut spheres = Vec::new();
+        let eh: Vec<(f64, f64, f64)> = world
+            .hills
+            .iter()
+            .map(|h| (h.m * h.m, 1.0 / (h.n * h.n), h.seabed_ellipse(world.depth).semi_axes[0]))
+            .collect();
         for j in 1..p.samples {
             let t = t0 + (tf - t0) * j as f64 / p.samples as f64;
-            let x = fam.x_of_t.eval(t);
-            let (f1, f2, f3, f4) = (fam.f1.eval(x), fam.f2.eval(x), fam.f3.eval(t), fam.f4.eval(t));
+            let a = f.at(t);
+            let (x, f1, f2, f3, f4) = (a.x, a.f1, a.f2, a.f3, a.f4);
             for (k, h0) in world.hills.iter().enumerate() {
-                let h = h0.at(t);
-                let (lo, hi) = h.seabed_ellipse(world.depth).x_range();
-                if x < lo || x > hi {
+                let (m2, inv_n2, mut ax) = eh[k];
+                let (xp, yp, zp) = if h0.velocity == [0.0; 3] {
+                    (h0.xp, h0.yp, h0.zp)
+                } else {
+                    let h = h0.at(t);
+                    ax = h.seabed_ellipse(world.depth).semi_axes[0];
+                    (h.xp, h.yp, h.zp)
+                };
+                let dx = x - xp;
+                if dx.abs() > ax {
                     continue; // only over the seabed ellipse (section 6.2.2)
                 }
-                let u = (x - h.xp) / h.m;
-                let ux = if p.printed_sign { -u * u } else { u * u };
-                hills.push(HillRow {
-                    obstacle: k,
-                    t,
-                    f1,
-                    yr: f2 - h.yp,
-                    f3,
-                    a: ux + h.zp - f4 - p.margin,
-                    inv_n2: 1.0 / (h.n * h.n),
-                });
+                let ux = dx * dx / m2;
+                let ux = if p.printed_sign { -ux } else { ux };
+                hills.push(HillRow { obstacle: k, t, f1, yr: f2 - yp, f3, a: ux + zp - f4 - p.margin, inv_n2 });
             }
             for (k, s0) in world.spheres.iter().enumerate() {
                 let s = s0.at(t);
@@ -657,6 +1176,32 @@ impl Constraints {
         r.xr2 + y * y + z * z > r.r2
     }
 
+    /// True when some hill row rejects `(b4, c4)`: tries the rows `hint` and `last` first (the ones
+    /// that rejected the same angle on the previous contour and the previous candidate), then every
+    /// 8th row (a collision spans a run of consecutive samples), then all; records the rejecting row.
+    fn hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
+        let rows = &self.hills;
+        for i in [*hint, *last] {
+            if i < rows.len() && !Self::hill_ok(&rows[i], b4, c4) {
+                *hint = i;
+                *last = i;
+                return true;
+            }
+        }
+        let found = (0..rows.len())
+            .step_by(8)
+            .find(|&i| !Self::hill_ok(&rows[i], b4, c4))
+            .or_else(|| rows.iter().position(|r| !Self::hill_ok(r, b4, c4)));
+        match found {
+            Some(i) => {
+                *hint = i;
+                *last = i;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// The first violated sample, trying the one that failed last time first (`cache`).
     fn first_hit(&self, b4: f64, c4: f64, cache: &mut (bool, usize)) -> Option<Hit> {
         let (sph, idx) = *cache;
@@ -687,6 +1232,10 @@ impl Constraints {
 /// Errors (empty strip) when a boundary depth lies outside `[0, d]`, when a boundary point lies on
 /// the surface or the seabed heading out of the water, or when the sampled bounds cross.
 pub fn depth_strip(fam: &Family, depth: f64, samples: usize) -> Result<DepthStrip, SimError> {
+    depth_strip_fast(fam, &Fast::new(fam), depth, samples)
+}
+
+fn depth_strip_fast(fam: &Family, fast: &Fast, depth: f64, samples: usize) -> Result<DepthStrip, SimError> {
     let (t0, tf) = (fam.start.t, fam.goal.t);
     let dz = fam.f4.derivative();
     for (name, t, z, out_sign) in [("start", t0, fam.start.pose.z, 1.0), ("goal", tf, fam.goal.pose.z, -1.0)] {
@@ -703,8 +1252,9 @@ pub fn depth_strip(fam: &Family, depth: f64, samples: usize) -> Result<DepthStri
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     for j in 1..samples {
         let t = t0 + (tf - t0) * j as f64 / samples as f64;
-        let f3 = fam.f3.eval(t);
-        let f4 = fam.f4.eval(t);
+        let (va, vb) = (t - t0, t - tf);
+        let f3 = (va * vb) * (va * vb);
+        let f4 = cubic_d(&fast.f4, t).0;
         lo = lo.max(-f4 / f3);
         hi = hi.min((depth - f4) / f3);
     }
@@ -856,16 +1406,57 @@ impl Plan {
         Ok(Boundary { t, pose: self.pose(t)?, speed: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() })
     }
 
-    /// The first sample (of `samples` on `(t0, tf)`) at which the plan violates (6.2.9) for some
-    /// obstacle of `world` with margin `margin`: `Some((description, t))`; `None` when it is clear.
-    /// This is Remark 6.3.1's test of whether a newly sensed obstacle forces a replan.
+    /// Remark 6.3.1's test of whether an obstacle of `world` makes the plan collide from time
+    /// `from` on: the certified check of [`plan`] (module docs) over `[max(from, t0), tf]`; `None`
+    /// when the plan is proved clear by `margin`.
+    pub fn collision(&self, world: &World, margin: f64, from: f64) -> Option<Collision> {
+        let fast = Fast::new(&self.family);
+        let from = from.max(self.t0());
+        match certify_world(&fast, self.b4, self.c4, world, margin, from, true)? {
+            (obstacle, Verdict::Hit(t)) => Some(Collision { obstacle, t, certain: true }),
+            (obstacle, Verdict::Undecided(t)) => Some(Collision { obstacle, t, certain: false }),
+            (obstacle, Verdict::Clear) => Some(Collision { obstacle, t: from, certain: false }),
+        }
+    }
+
+    /// [`Plan::collision`] over the whole plan with `params.margin`, as `(description, t)`.
     pub fn first_collision(&self, world: &World, params: &AuvPlanParams) -> Option<(String, f64)> {
-        let c = Constraints::new(&self.family, world, params);
-        c.first_hit(self.b4, self.c4, &mut (false, usize::MAX)).map(|h| (h.to_string(), h.t))
+        self.collision(world, params.margin, self.t0()).map(|c| (c.to_string(), c.t))
+    }
+
+    /// The exact depth range `(min z, max z)` of the plan over `[max(from, t0), tf]`: the ends and
+    /// the roots of ż (a cubic), m.
+    pub fn depth_range(&self, from: f64) -> (f64, f64) {
+        let fast = Fast::new(&self.family);
+        let from = from.clamp(self.t0(), self.tf());
+        let z_from = if from == self.t0() { self.family.start.pose.z } else { self.position(from)[2] };
+        fast.depth_range(self.c4, from, z_from, self.family.goal.pose.z)
+    }
+}
+
+/// Where a plan meets an obstacle ([`Plan::collision`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collision {
+    /// The obstacle.
+    pub obstacle: ObstacleId,
+    /// A time of the collision, s (the earliest found by the left-first search).
+    pub t: f64,
+    /// True when a point inside the margin was found; false when the check could only not prove
+    /// the plan clear (it then counts as a collision).
+    pub certain: bool,
+}
+
+impl fmt::Display for Collision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} {} t = {:.2} s", self.obstacle, if self.certain { "at" } else { "near (not certified)" }, self.t)
     }
 }
 
 /// Plans from `start` to `goal` among the obstacles of `world` (section 6.2.4, Steps 1–3).
+///
+/// Every returned plan is certified (module docs): `s > margin` for every hill wherever the path
+/// is over its seabed ellipse x-range, clear of every sphere by the margin, and `0 ≤ z ≤ d`, all
+/// over the whole of `[t0, tf]`.
 ///
 /// Errors: invalid parameters or world, Assumption 3 ([`Family::new`]), a boundary point inside an
 /// obstacle (Assumption 2), an empty depth strip, and no feasible point within `max_rings` contours.
@@ -888,53 +1479,105 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             if s.at(b.t).distance(p) <= params.margin {
                 return Err(SimError::invalid(
                     &format!("{name}.pose"),
-                    &format!("a point outside sphere {k} (Assumption 2)"),
+                    &format!("a point outside sphere {k} by more than the margin (Assumption 2)"),
                     format!("({}, {}, {})", p[0], p[1], p[2]),
                 ));
             }
         }
     }
-    let strip = depth_strip(&fam, world.depth, params.samples)?;
-    let cons = Constraints::new(&fam, world, params);
-    // A candidate that passes the sampled check is verified on a 16× denser grid before it is
-    // accepted: a far detour (a large contour) can swing through a hill between coarse samples.
-    let dense = Constraints::new(&fam, world, &AuvPlanParams { samples: params.samples.saturating_mul(16), ..*params });
-    let mut dense_cache = (false, usize::MAX);
+    let fast = Fast::new(&fam);
+    let strip = depth_strip_fast(&fam, &fast, world.depth, params.samples)?;
+    let cons = Constraints::new(&fast, world, params);
     let pi = fam.pi_coefficients();
-    if !(pi.p1 > 0.0 && pi.p3 > 0.0) {
+    if !(pi.p1 > 0.0 && pi.p3 > 0.0 && pi.p1.is_finite() && pi.p3.is_finite()) {
         return Err(SimError::Singular { what: "p1, p3 of Theorem 9 must be > 0".into(), at: format!("{pi:?}") });
     }
-    let (b_opt, c_opt) = pi.optimum();
+    let (t0, z0, zf, depth) = (fam.start.t, fam.start.pose.z, fam.goal.pose.z, world.depth);
+    // A candidate is collision-free when no sampled row rejects it and the certification proves it.
     let mut cache = (false, usize::MAX);
-    let first = cons.first_hit(b_opt, c_opt, &mut cache).or_else(|| dense.first_hit(b_opt, c_opt, &mut dense_cache));
-    let why_not_optimal = match first {
-        None if strip.contains(c_opt) => {
+    let free = |b4: f64, c4: f64, cache: &mut (bool, usize)| -> Result<(), String> {
+        if let Some(hit) = cons.first_hit(b4, c4, cache) {
+            return Err(hit.to_string());
+        }
+        // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
+        match certify_world(&fast, b4, c4, world, params.margin, t0, !params.printed_sign) {
+            None => Ok(()),
+            Some((id, Verdict::Hit(t))) => Err(format!("{id} at t = {t:.2} s")),
+            Some((id, Verdict::Undecided(t))) => Err(format!("{id} near t = {t:.2} s (not certified)")),
+            Some((id, Verdict::Clear)) => Err(format!("{id}")),
+        }
+    };
+    let in_water = |c4: f64| {
+        strip.contains(c4) && {
+            let (lo, hi) = fast.depth_range(c4, t0, z0, zf);
+            lo >= 0.0 && hi <= depth
+        }
+    };
+    let (b_opt, c_opt) = pi.optimum();
+    let first = free(b_opt, c_opt, &mut cache);
+    let why_not_optimal = match &first {
+        Ok(()) if in_water(c_opt) => {
             let reason = "the optimum (6.2.13) is collision-free and inside the depth strip (6.2.10)".to_string();
             return Ok(Plan::from_family(fam, b_opt, c_opt, PlanKind::Optimal, reason, strip, params.roll_gain));
         }
-        None => format!("the optimum leaves the depth strip [{:.6e}, {:.6e}]", strip.lo, strip.hi),
-        Some(hit) => format!("the optimum collides with {hit}"),
+        Ok(()) => format!("the optimum leaves the depth strip [{:.6e}, {:.6e}]", strip.lo, strip.hi),
+        Err(hit) => format!("the optimum collides with {hit}"),
     };
-    let mut free_outside_strip = first.is_none();
+    let mut free_outside_strip = first.is_ok();
+    let (sp1, sp3) = (pi.p1.sqrt(), pi.p3.sqrt());
+    // Contours below these levels hold no collision-free point (rows) / no point in the strip.
+    let strip_bound = {
+        let d = (strip.lo - c_opt).max(c_opt - strip.hi).max(0.0);
+        pi.p3 * d * d
+    };
+    let mut skip_below = if first.is_ok() {
+        strip_bound
+    } else {
+        let single = cons.hills.iter().map(|r| row_lower_bound(r, b_opt, c_opt, sp1, sp3)).fold(0.0, f64::max);
+        let rows: Vec<Parabola> = cons
+            .hills
+            .iter()
+            .map(|r| Parabola::of_row(r, b_opt, c_opt, sp1, sp3))
+            .filter(|p| p.c0 < 0.0 && p.a2.is_finite() && p.b0.is_finite())
+            .collect();
+        single.max(envelope_lower_bound(&rows, 3.0 * single.sqrt()))
+    };
+    skip_below *= 1.0 - 1e-6; // rounding in the bound
     let step = std::f64::consts::TAU / params.angle_steps as f64;
     let angles: Vec<(f64, f64)> = (0..params.angle_steps).map(|j| (j as f64 * step).sin_cos()).collect();
     let mut id = 0.0;
+    let mut skipped = 0usize;
+    let (mut hints, mut last) = (vec![usize::MAX; angles.len()], usize::MAX);
     for i in 1..=params.max_rings {
         let doublings = (i - 1).checked_div(params.doubling_rings).map_or(0, |d| d.min(1000));
         id += params.delta * 2f64.powi(doublings as i32);
+        if id < skip_below {
+            skipped += 1;
+            continue;
+        }
         let (rb, rc) = ((id / pi.p1).sqrt(), (id / pi.p3).sqrt());
         for (j, &(sa, ca)) in angles.iter().enumerate() {
             let (b4, c4) = (b_opt + rb * ca, c_opt + rc * sa);
-            if cons.first_hit(b4, c4, &mut cache).is_some() || dense.first_hit(b4, c4, &mut dense_cache).is_some() {
+            if free_outside_strip && !strip.contains(c4) {
                 continue;
             }
-            if !strip.contains(c4) {
-                free_outside_strip = true;
+            if cons.hill_rejects(b4, c4, &mut hints[j], &mut last) {
+                continue;
+            }
+            if free(b4, c4, &mut cache).is_err() {
+                continue;
+            }
+            if !in_water(c4) {
+                if !free_outside_strip {
+                    free_outside_strip = true;
+                    skip_below = skip_below.max(strip_bound * (1.0 - 1e-6));
+                }
                 continue;
             }
             let kind = if free_outside_strip { PlanKind::DepthAdjusted } else { PlanKind::Suboptimal };
             let reason = format!(
-                "{why_not_optimal}; first {} point on contour i = {i} (J = J* + {id:.4e} m³), α = {:.1}°",
+                "{why_not_optimal}; first {} point on contour i = {i} (J = J* + {id:.4e} m³), α = {:.1}° \
+                 ({skipped} contours skipped by the bound)",
                 if free_outside_strip { "collision-free point inside the depth strip" } else { "collision-free" },
                 j as f64 * step.to_degrees()
             );
@@ -942,8 +1585,9 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
         }
     }
     Err(SimError::NoSolution(format!(
-        "{why_not_optimal}; no collision-free point inside the depth strip within {} contours (J up to J* + {id:.4e} m³); \
-         a boundary point close to an obstacle with its velocity pointing into it cannot be cleared by any (b4, c4)",
+        "{why_not_optimal}; no certified collision-free point inside the depth strip within {} contours \
+         (J up to J* + {id:.4e} m³); a boundary point close to an obstacle with its velocity pointing into it \
+         cannot be cleared by any (b4, c4)",
         params.max_rings
     )))
 }
