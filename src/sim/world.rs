@@ -336,6 +336,187 @@ impl Tunable for World {
     }
 }
 
+/// A triangle mesh of a hill clipped at the seabed, for the renderer and for parry (world
+/// frame, z down): the top surface on a polar grid of the seabed ellipse plus the flat seabed cap.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HillMesh {
+    /// Vertex positions, m. The top surface's vertices lie on the paraboloid; the cap repeats the rim.
+    pub vertices: Vec<[f64; 3]>,
+    /// Unit outward normals per vertex (the analytic `∇s/|∇s|` on the top, `+z` on the cap).
+    pub normals: Vec<[f64; 3]>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub indices: Vec<[u32; 3]>,
+    /// A bound of how far a point of the true clipped hill can lie from the mesh's solid, m:
+    /// `max (e·H e)/6` over the top's edges (the linear interpolation error of the quadratic
+    /// surface, `H = diag(2/m², 2/n²)`) plus the rim's chord sagitta and depth gap.
+    pub tessellation_error: f64,
+}
+
+impl Hill {
+    /// The mesh of the hill at t = 0 clipped at `depth`, `rings ≥ 1` rings and `sectors ≥ 3`
+    /// sectors on the seabed ellipse (vertices inscribed: the mesh's solid lies inside the hill).
+    pub fn mesh(&self, depth: f64, rings: usize, sectors: usize) -> HillMesh {
+        let (rings, sectors) = (rings.max(1), sectors.max(3));
+        let e = self.seabed_ellipse(depth);
+        let [a, b] = e.semi_axes;
+        let h = (depth - self.zp).max(0.0);
+        let mut m = HillMesh::default();
+        let normal = |x: f64, y: f64| {
+            let g = [2.0 * (x - self.xp) / (self.m * self.m), 2.0 * (y - self.yp) / (self.n * self.n), -1.0];
+            let l = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+            [g[0] / l, g[1] / l, g[2] / l]
+        };
+        m.vertices.push([self.xp, self.yp, self.zp]);
+        m.normals.push([0.0, 0.0, -1.0]);
+        for i in 1..=rings {
+            let rho = i as f64 / rings as f64;
+            for j in 0..sectors {
+                let phi = std::f64::consts::TAU * j as f64 / sectors as f64;
+                let (x, y) = (self.xp + a * rho * phi.cos(), self.yp + b * rho * phi.sin());
+                let z = if i == rings { depth } else { self.zp + h * rho * rho };
+                m.vertices.push([x, y, z]);
+                m.normals.push(normal(x, y));
+            }
+        }
+        let v = |i: usize, j: usize| -> u32 {
+            if i == 0 {
+                0
+            } else {
+                (1 + (i - 1) * sectors + j % sectors) as u32
+            }
+        };
+        let mut tris = Vec::new();
+        for j in 0..sectors {
+            tris.push([v(0, 0), v(1, j), v(1, j + 1)]);
+        }
+        for i in 1..rings {
+            for j in 0..sectors {
+                tris.push([v(i, j), v(i + 1, j), v(i + 1, j + 1)]);
+                tris.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
+            }
+        }
+        // The cap: the rim repeated with the seabed normal, and its centre.
+        let cap0 = m.vertices.len() as u32;
+        for j in 0..sectors {
+            let p = m.vertices[v(rings, j) as usize];
+            m.vertices.push(p);
+            m.normals.push([0.0, 0.0, 1.0]);
+        }
+        let centre = m.vertices.len() as u32;
+        m.vertices.push([self.xp, self.yp, depth]);
+        m.normals.push([0.0, 0.0, 1.0]);
+        for j in 0..sectors as u32 {
+            tris.push([centre, cap0 + (j + 1) % sectors as u32, cap0 + j]);
+        }
+        // Orient every triangle outward (its normal along the vertices' outward normals).
+        for t in &mut tris {
+            let [p0, p1, p2] = [m.vertices[t[0] as usize], m.vertices[t[1] as usize], m.vertices[t[2] as usize]];
+            let (u, w) = ([p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]], [p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]]);
+            let c = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+            let nsum = (0..3).fold([0.0; 3], |acc, k| {
+                let n = m.normals[t[k] as usize];
+                [acc[0] + n[0], acc[1] + n[1], acc[2] + n[2]]
+            });
+            if c[0] * nsum[0] + c[1] * nsum[1] + c[2] * nsum[2] < 0.0 {
+                t.swap(1, 2);
+            }
+        }
+        m.indices = tris;
+        // Tessellation error (see the field's doc).
+        let (hx, hy) = (2.0 / (self.m * self.m), 2.0 / (self.n * self.n));
+        let mut err_top: f64 = 0.0;
+        for t in &m.indices[..sectors * (2 * rings - 1)] {
+            for (i, k) in [(0, 1), (1, 2), (2, 0)] {
+                let (p, q) = (m.vertices[t[i] as usize], m.vertices[t[k] as usize]);
+                let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+                err_top = err_top.max((hx * dx * dx + hy * dy * dy) / 6.0);
+            }
+        }
+        let dphi = std::f64::consts::TAU / sectors as f64;
+        let chord = 2.0 * a.max(b) * (0.5 * dphi).sin();
+        let kappa = if a > 0.0 && b > 0.0 { (a / (b * b)).max(b / (a * a)) } else { 0.0 };
+        let rim = chord * chord * kappa / 8.0 + h * (0.5 * dphi).sin().powi(2);
+        m.tessellation_error = err_top + rim;
+        m
+    }
+}
+
+/// The result of [`parry_path_check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathCheck {
+    /// Smallest distance from a path sample to an obstacle's parry shape (a sample inside counts 0), m.
+    pub min_distance: f64,
+    /// Samples inside a parry shape, or closer to a hill mesh than its tessellation error (not
+    /// provably outside the true hill).
+    pub not_clear: usize,
+    /// The largest hill tessellation error used, m.
+    pub tessellation_error: f64,
+    /// Smallest and largest depth of the samples, m.
+    pub depth_range: (f64, f64),
+}
+
+/// An independent check of a travelled path with parry3d-f64: every hill as a [`TriMesh`]
+/// ([`Hill::mesh`], oriented, for solid point queries) moved to each sample's time, every sphere
+/// as a [`Ball`]. A sample is clear of a hill when it lies outside the mesh by more than the mesh's
+/// tessellation error (the mesh is inscribed, so that proves it outside the true hill).
+///
+/// [`TriMesh`]: parry3d_f64::shape::TriMesh
+/// [`Ball`]: parry3d_f64::shape::Ball
+pub fn parry_path_check(
+    world: &World,
+    times: &[f64],
+    points: &[[f64; 3]],
+    rings: usize,
+    sectors: usize,
+) -> Result<PathCheck, SimError> {
+    use parry3d_f64::math::{Pose, Vector};
+    use parry3d_f64::query::PointQuery;
+    use parry3d_f64::shape::{Ball, TriMesh, TriMeshFlags};
+    if times.len() != points.len() {
+        return Err(SimError::Dimension(format!("{} times for {} points", times.len(), points.len())));
+    }
+    let mut meshes = Vec::new();
+    let mut tess: f64 = 0.0;
+    for (k, h) in world.hills.iter().enumerate() {
+        let m = h.mesh(world.depth, rings, sectors);
+        tess = tess.max(m.tessellation_error);
+        let verts = m.vertices.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
+        let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+        let mesh = TriMesh::with_flags(verts, m.indices.clone(), flags)
+            .map_err(|e| SimError::invalid(&format!("hills.{k}"), "a hill that tessellates into a closed mesh", e))?;
+        meshes.push((mesh, m.tessellation_error, h.velocity));
+    }
+    let mut out = PathCheck {
+        min_distance: f64::INFINITY,
+        not_clear: 0,
+        tessellation_error: tess,
+        depth_range: (f64::INFINITY, f64::NEG_INFINITY),
+    };
+    for (t, p) in times.iter().zip(points) {
+        let pt = Vector::new(p[0], p[1], p[2]);
+        out.depth_range = (out.depth_range.0.min(p[2]), out.depth_range.1.max(p[2]));
+        let mut clear = true;
+        for (mesh, err, v) in &meshes {
+            let pose = Pose::from_translation(Vector::new(v[0] * t, v[1] * t, v[2] * t));
+            let proj = mesh.project_point(&pose, pt, true);
+            let d = if proj.is_inside { 0.0 } else { (proj.point - pt).length() };
+            out.min_distance = out.min_distance.min(d);
+            clear &= d > *err;
+        }
+        for s in &world.spheres {
+            let c = s.at(*t).center;
+            let pose = Pose::from_translation(Vector::new(c[0], c[1], c[2]));
+            let d = Ball::new(s.radius).distance_to_point(&pose, pt, true);
+            out.min_distance = out.min_distance.min(d);
+            clear &= d > 0.0;
+        }
+        if !clear {
+            out.not_clear += 1;
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
