@@ -3,7 +3,8 @@
 //!
 //! Prints `FIGURE auv_replan_us <median µs>` and `FIGURE auv_mission_kinematic_ms <median ms>`.
 
-use nhsim::sim::plan::auv_poly::{plan, AuvPlanParams, Boundary};
+use nhsim::sim::plan::auv_mission::{run_mission, AuvMission};
+use nhsim::sim::plan::auv_poly::{depth_strip, plan, AuvPlanParams, Boundary, Family};
 use nhsim::sim::world::{Hill, World};
 use std::hint::black_box;
 use std::time::Instant;
@@ -45,4 +46,47 @@ fn main() {
         black_box(plan(black_box(&start), &goal, &world, &pr).ok());
     });
     println!("FIGURE auv_replan_us {:.3}", s * 1e6);
+    for samples in [50, 200, 400] {
+        let prs = AuvPlanParams { samples, ..pr };
+        let q = plan(&start, &goal, &world, &prs).expect("replans");
+        let t = median_s(31, 20, || {
+            black_box(plan(black_box(&start), &goal, &world, &prs).ok());
+        });
+        println!("  samples = {samples}: {:.3} µs (b4 = {:.5e}, c4 = {:.5e})", t * 1e6, q.b4, q.c4);
+    }
+    // Where the time goes.
+    let us = |f: &mut dyn FnMut()| median_s(31, 50, f) * 1e6;
+    let fam = Family::new(&start, &goal, pr.pitch).expect("family");
+    println!(
+        "  breakdown: Family::new {:.3} µs",
+        us(&mut || {
+            black_box(Family::new(&start, &goal, pr.pitch).ok());
+        })
+    );
+    println!(
+        "  breakdown: pi_coefficients {:.3} µs",
+        us(&mut || {
+            black_box(fam.pi_coefficients());
+        })
+    );
+    println!(
+        "  breakdown: depth_strip {:.3} µs",
+        us(&mut || {
+            black_box(depth_strip(&fam, 100.0, pr.samples).ok());
+        })
+    );
+    println!(
+        "  breakdown: plan without obstacles {:.3} µs",
+        us(&mut || {
+            black_box(plan(&start, &goal, &empty, &pr).ok());
+        })
+    );
+    let m = AuvMission::multiple_obstacles();
+    let mp = AuvMission::multiple_obstacles_params();
+    let r = run_mission(&m, &mp).expect("mission runs");
+    println!("mission: {} plans, {} steps", r.plans.len(), r.path.t.len());
+    let s = median_s(11, 1, || {
+        black_box(run_mission(&m, &mp).ok());
+    });
+    println!("FIGURE auv_mission_kinematic_ms {:.3}", s * 1e3);
 }

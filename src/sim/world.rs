@@ -13,9 +13,9 @@
 //! spheres; for a hill outside it is the exact distance to the unclipped paraboloid (a lower bound
 //! of the distance to the clipped hill, exact whenever the nearest surface point lies above the
 //! seabed); inside it is the first-order estimate `s/|∇s|` capped by the distance to the seabed
-//! face. Everything here is plain f64 geometry; parry shapes of the same hills (a convex mesh of the
-//! clipped paraboloid) would later replace the distance queries and give an independent collision
-//! check.
+//! face. Everything here is plain f64 geometry. [`Hill::mesh`] tessellates a hill (for the
+//! renderer and for parry) with a bound of its tessellation error, and [`parry_path_check`] checks
+//! a travelled path independently with parry3d-f64 shapes of the same obstacles.
 
 use serde::{Deserialize, Serialize};
 
@@ -602,5 +602,36 @@ mod tests {
         let w: World = serde_json::from_str(r#"{"depth": 50, "hills": [{"xp": 1, "zp": 20}]}"#).unwrap();
         assert_eq!(w.hills[0].m, 4.0);
         assert!(serde_json::from_str::<World>(r#"{"deep": 50}"#).is_err());
+    }
+
+    #[test]
+    fn hill_mesh_is_closed_inscribed_and_parry_sees_inside_and_outside() {
+        let h = Hill::default();
+        let d = 100.0;
+        let m = h.mesh(d, 32, 128);
+        assert_eq!(m.vertices.len(), m.normals.len());
+        for (p, n) in m.vertices.iter().zip(&m.normals) {
+            assert!(h.s(*p).abs() < 1e-9 || (p[2] - d).abs() < 1e-12, "{p:?}");
+            assert!(((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() - 1.0).abs() < 1e-12);
+        }
+        let coarse = h.mesh(d, 8, 32);
+        assert!(coarse.tessellation_error > m.tessellation_error && m.tessellation_error > 0.0);
+        // Samples just inside and just outside the true hill, checked by parry on the mesh.
+        let w = World::default();
+        let inside = [[50.0, 50.0, 40.0], [60.0, 52.0, 99.0]];
+        let c = parry_path_check(&w, &[0.0, 0.0], &inside, 32, 128).unwrap();
+        assert_eq!((c.not_clear, c.min_distance), (2, 0.0));
+        let outside = [[50.0, 50.0, 30.0], [10.0, 10.0, 10.0]];
+        let c = parry_path_check(&w, &[0.0, 0.0], &outside, 32, 128).unwrap();
+        assert_eq!(c.not_clear, 0);
+        assert!((c.min_distance - 6.0).abs() < 1e-9, "{c:?}");
+        // A point outside the true hill but closer than the tessellation error is not clear.
+        let near = [50.0, 50.0, 36.0 - 0.5 * m.tessellation_error];
+        assert_eq!(parry_path_check(&w, &[0.0], &[near], 32, 128).unwrap().not_clear, 1);
+        // Moving hills are moved to each sample's time.
+        let mut wm = World::default();
+        wm.hills[0].velocity = [1.0, 0.0, 0.0];
+        assert_eq!(parry_path_check(&wm, &[10.0], &[[60.0, 50.0, 40.0]], 32, 128).unwrap().not_clear, 1);
+        assert!(parry_path_check(&w, &[0.0], &[], 8, 8).is_err());
     }
 }

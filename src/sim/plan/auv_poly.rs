@@ -1544,7 +1544,17 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     };
     skip_below *= 1.0 - 1e-6; // rounding in the bound
     let step = std::f64::consts::TAU / params.angle_steps as f64;
-    let angles: Vec<(f64, f64)> = (0..params.angle_steps).map(|j| (j as f64 * step).sin_cos()).collect();
+    // (sin, cos) of α = j·step by rotation, re-synchronised every 32 angles (error ~1e-15).
+    let (ss, cs) = step.sin_cos();
+    let mut angles: Vec<(f64, f64)> = Vec::with_capacity(params.angle_steps);
+    let (mut sa, mut ca) = (0.0f64, 1.0f64);
+    for j in 0..params.angle_steps {
+        if j % 32 == 0 {
+            (sa, ca) = (j as f64 * step).sin_cos();
+        }
+        angles.push((sa, ca));
+        (sa, ca) = (sa * cs + ca * ss, ca * cs - sa * ss);
+    }
     let mut id = 0.0;
     let mut skipped = 0usize;
     let (mut hints, mut last) = (vec![usize::MAX; angles.len()], usize::MAX);
@@ -1778,6 +1788,29 @@ mod tests {
         fn into_start(self) -> Boundary {
             Boundary { pose: AuvPose { theta: std::f64::consts::FRAC_PI_6, ..self }, ..Boundary::table_6_1_start() }
         }
+    }
+
+    #[test]
+    fn a_hill_between_the_samples_is_caught_by_the_certification() {
+        // A narrow hill (1.2 m wide at the seabed along x) that the optimum crosses between two of
+        // 8 samples: the samples see nothing, the certification must.
+        let (s, g) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
+        let pr = AuvPlanParams { samples: 8, ..AuvPlanParams::default() };
+        let p0 = plan(&s, &g, &World { hills: vec![], ..table_6_1_world() }, &pr).unwrap();
+        let t_mid = 0.5 * (20.0 + 25.0); // between the samples at 20 s and 25 s
+        let q = p0.position(t_mid);
+        let w = World { depth: 100.0, hills: vec![Hill::new(q[0], q[1], q[2] - 5.0, 0.1, 2.0)], spheres: vec![] };
+        let c = Constraints::new(&Fast::new(&p0.family), &w, &pr);
+        assert!(c.first_hit(p0.b4, p0.c4, &mut (false, usize::MAX)).is_none(), "the samples see the hill");
+        let hit = p0.collision(&w, pr.margin, 0.0).expect("the certification sees it");
+        assert!(hit.certain && (hit.t - t_mid).abs() < 1.0, "{hit:?}");
+        let p = plan(&s, &g, &w, &pr).unwrap();
+        assert_ne!(p.kind, PlanKind::Optimal);
+        let (smin, zmin, zmax) = dense_check(&p, &w, 200_000);
+        assert!(smin > pr.margin, "{smin}");
+        assert!(zmin >= 0.0 && zmax <= w.depth);
+        let (lo, hi) = p.depth_range(0.0);
+        assert!((lo - zmin).abs() < 1e-6 && (hi - zmax).abs() < 1e-6, "{lo} {hi} vs {zmin} {zmax}");
     }
 
     mod property {
