@@ -7,6 +7,7 @@
 pub mod car;
 pub mod chained;
 pub mod hopping;
+pub mod nps_auv;
 pub mod power;
 pub mod unicycle;
 

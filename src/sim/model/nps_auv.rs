@@ -1,0 +1,658 @@
+//! The NPS AUV II dynamics (6.4.6) of section 6.4.2, with the parameters of section 6.4.3.
+//!
+//! # State, frames and signs
+//!
+//! The state is `s = (x, y, z, φ, θ, ψ, u, v, w, p, q, r)` ([`STATE_NAMES`]): the position of the
+//! centre of gravity in the world frame (z is depth, pointing down), the Z–Y–X Euler angles, and
+//! the body velocities (surge `u`, sway `v`, heave `w`, body rates `p, q, r` = `ωx, ωy, ωz`). The
+//! text calls the surge speed `v`; here it is `u` (index [`U`]) and `v` is the sway.
+//!
+//! The vehicle is simulated in the convention of (6.1.1)–(6.1.2) *as printed*, which is Fossen's [14]
+//! (z down, body z down, **θ > 0 is nose up**, `ż = −u sin θ`): the rotation `R(θ̄)` printed in
+//! section 6.4.1 has `−sin θ` in its third row, and the restoring terms `z_CB B cos θ sin φ`,
+//! `z_CB B sin θ` of (6.4.6) restore exactly when `z_CB < 0` (centre of buoyancy above the centre
+//! of gravity) in this convention. The planner of section 6.2 uses the opposite pitch sign
+//! ([`crate::sim::plan::auv_poly::PitchSign::NoseDown`]); the tracking controller maps it
+//! (`crate::sim::control::auv_tracking`).
+//!
+//! # The model (6.4.6)
+//!
+//! Sway and heave are neglected (the text: "the sway velocity and heave velocity are always zero"),
+//! so `v̇ = ẇ = 0` and a state with `v ≠ 0` or `w ≠ 0` is rejected. The kinematics are
+//! `ṗ = R(θ̄)(u, v, w)ᵀ` (= (6.1.1) with `v = w = 0`) and (6.1.2). The dynamics are (6.4.6) with
+//! `r_i = ρ/2 Lⁱ`, the stern planes `δs` and bow planes `δb` entering as `r3 u² (M_ds δs + 2 M_db δb)`.
+//!
+//! # Readings
+//!
+//! - **Surge drag.** (6.4.6) prints `(m − r3 X_v̇) v̇ = r2 X_vv v² + T` with `X_vv = 0.053`: that is
+//!   Healey & Lienard's *sway* coefficient `X_vv = +5.3e−2`, and with `+` it pushes the vehicle
+//!   forward (constant thrust then blows up in finite time; tested). We keep the magnitude and make
+//!   it a drag: `r2 X_vv u|u|` with `X_vv = −0.053` (`u|u|` so that it opposes motion astern too).
+//!   The controller cancels this term exactly, so the choice changes only the thrust it needs
+//!   (18.6 kN at 5 m/s; Healey's own axial drag `C_d0 = 0.00385` would need 1.35 kN).
+//! - **Coefficient names.** The text's `X_v̇, K_ωx, K_ω̇x, K_ωyωz, M_ω̇y, M_vωy, M_ωxωz, N_ωz, N_ωxωy,
+//!   N_ω̇z, N_dωz` are Healey & Lienard's (1993, in Fossen [14]) `X_u̇, K_p, K_ṗ, K_qr, M_q̇, M_q, M_pr,
+//!   N_r, N_pq, N_ṙ, N_δr`; every value the text lists matches theirs, and the list covers every
+//!   coefficient of (6.4.6), so nothing had to be filled in.
+//! - **Limits.** The text gives none; the planes and the rudder are limited to ±20° (the NPS AUV II's
+//!   usual ±0.4 rad rounded down, as the brief says), and the thrust to `[thrust_min, thrust_max]`,
+//!   by default ±40 kN (about twice the drag at 5 m/s, the plan's top speed).
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::SimError;
+
+/// Index of x (m) in the state.
+pub const X: usize = 0;
+/// Index of y (m).
+pub const Y: usize = 1;
+/// Index of the depth z (m).
+pub const Z: usize = 2;
+/// Index of the roll φ (rad).
+pub const PHI: usize = 3;
+/// Index of the pitch θ (rad, > 0 nose up).
+pub const THETA: usize = 4;
+/// Index of the yaw ψ (rad).
+pub const PSI: usize = 5;
+/// Index of the surge speed u (the text's v), m/s.
+pub const U: usize = 6;
+/// Index of the sway speed v (held at 0 by (6.4.6)), m/s.
+pub const V: usize = 7;
+/// Index of the heave speed w (held at 0 by (6.4.6)), m/s.
+pub const W: usize = 8;
+/// Index of the roll rate p = ωx, rad/s.
+pub const P: usize = 9;
+/// Index of the pitch rate q = ωy, rad/s.
+pub const Q: usize = 10;
+/// Index of the yaw rate r = ωz, rad/s.
+pub const R: usize = 11;
+/// Dimension of the state.
+pub const STATE_DIM: usize = 12;
+/// The state's names, in order.
+pub const STATE_NAMES: [&str; STATE_DIM] = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"];
+
+/// The state `(x, y, z, φ, θ, ψ, u, v, w, p, q, r)`.
+pub type AuvState = [f64; STATE_DIM];
+
+/// Pitch angles closer than this to `±π/2` are singular for (6.1.2), rad.
+pub const PITCH_GUARD: f64 = 1e-6;
+
+/// The parameters of (6.4.6): section 6.4.3's NPS AUV II values and the actuator limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NpsAuvParams {
+    /// Mass m, kg (5454.54).
+    pub mass: f64,
+    /// Roll inertia I_x, N m s² (2038).
+    pub ix: f64,
+    /// Pitch inertia I_y, N m s² (13587).
+    pub iy: f64,
+    /// Yaw inertia I_z, N m s² (13587).
+    pub iz: f64,
+    /// Buoyancy B, N (53.4 kN).
+    pub buoyancy: f64,
+    /// Water density ρ, kg/m³ (1000).
+    pub rho: f64,
+    /// Length L, m (5.3); `r_i = ρ/2 Lⁱ`.
+    pub length: f64,
+    /// Added mass X_v̇ (Healey's X_u̇), dimensionless (−0.0076).
+    pub x_vdot: f64,
+    /// Surge drag X_vv, dimensionless; enters as `r2 X_vv u|u|` (−0.053: the text's 0.053 made a drag).
+    pub x_vv: f64,
+    /// Roll damping K_ωx (K_p), dimensionless (−0.011).
+    pub k_wx: f64,
+    /// Added roll inertia K_ω̇x (K_ṗ), dimensionless (−0.001).
+    pub k_wx_dot: f64,
+    /// Cross term K_ωyωz (K_qr), dimensionless (0.017).
+    pub k_wywz: f64,
+    /// Added pitch inertia M_ω̇y (M_q̇), dimensionless (−0.017).
+    pub m_wy_dot: f64,
+    /// Pitch damping M_vωy (M_q), dimensionless (−0.068).
+    pub m_vwy: f64,
+    /// Stern-plane moment M_ds (M_δs), dimensionless (−0.041).
+    pub m_ds: f64,
+    /// Bow-plane moment M_db (M_δb/2, per plane), dimensionless (0.0035).
+    pub m_db: f64,
+    /// Cross term M_ωxωz (M_pr), dimensionless (0.005).
+    pub m_wxwz: f64,
+    /// Vertical position z_CB of the centre of buoyancy in the body frame, m (0; < 0 is above the CG and restoring).
+    pub z_cb: f64,
+    /// Yaw damping N_ωz (N_r), dimensionless (−0.016).
+    pub n_wz: f64,
+    /// Cross term N_ωxωy (N_pq), dimensionless (−0.021).
+    pub n_wxwy: f64,
+    /// Added yaw inertia N_ω̇z (N_ṙ), dimensionless (−0.0034).
+    pub n_wz_dot: f64,
+    /// Rudder moment N_dr (the text's N_dωz, Healey's N_δr), dimensionless (−0.013).
+    pub n_dr: f64,
+    /// Largest thrust T, N (the text gives none: 40 kN).
+    pub thrust_max: f64,
+    /// Smallest thrust T (astern), N (−40 kN; 0 for a propeller that cannot reverse).
+    pub thrust_min: f64,
+    /// Largest deflection of the rudder, stern and bow planes, rad (20°).
+    pub fin_max: f64,
+}
+
+impl Default for NpsAuvParams {
+    /// Section 6.4.3's values; drag sign and limits as the module docs explain.
+    fn default() -> Self {
+        NpsAuvParams {
+            mass: 5454.54,
+            ix: 2038.0,
+            iy: 13587.0,
+            iz: 13587.0,
+            buoyancy: 53.4e3,
+            rho: 1000.0,
+            length: 5.3,
+            x_vdot: -0.0076,
+            x_vv: -0.053,
+            k_wx: -0.011,
+            k_wx_dot: -0.001,
+            k_wywz: 0.017,
+            m_wy_dot: -0.017,
+            m_vwy: -0.068,
+            m_ds: -0.041,
+            m_db: 0.0035,
+            m_wxwz: 0.005,
+            z_cb: 0.0,
+            n_wz: -0.016,
+            n_wxwy: -0.021,
+            n_wz_dot: -0.0034,
+            n_dr: -0.013,
+            thrust_max: 40e3,
+            thrust_min: -40e3,
+            fin_max: 20f64.to_radians(),
+        }
+    }
+}
+
+impl Tunable for NpsAuvParams {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        let coef = |name: &'static str, help: &'static str| ParamMeta::new(name, "", -1.0, 1.0, help);
+        let neg = |name: &'static str, help: &'static str| ParamMeta::new(name, "", -1.0, 0.0, help);
+        v.real(ParamMeta::positive("mass", "kg", 0.0, 1e7, "mass m of (6.4.6)"), &mut self.mass);
+        v.real(ParamMeta::positive("ix", "N m s²", 0.0, 1e8, "roll inertia I_x"), &mut self.ix);
+        v.real(ParamMeta::positive("iy", "N m s²", 0.0, 1e8, "pitch inertia I_y"), &mut self.iy);
+        v.real(ParamMeta::positive("iz", "N m s²", 0.0, 1e8, "yaw inertia I_z"), &mut self.iz);
+        v.real(ParamMeta::new("buoyancy", "N", 0.0, 1e8, "buoyancy B (acts through z_CB)"), &mut self.buoyancy);
+        v.real(ParamMeta::positive("rho", "kg/m³", 0.0, 1e4, "water density ρ"), &mut self.rho);
+        v.real(ParamMeta::positive("length", "m", 0.0, 100.0, "length L; r_i = ρ/2 L^i"), &mut self.length);
+        v.real(neg("x_vdot", "added mass X_v̇ (≤ 0)"), &mut self.x_vdot);
+        v.real(neg("x_vv", "surge drag X_vv in r2 X_vv u|u| (≤ 0: a drag)"), &mut self.x_vv);
+        v.real(neg("k_wx", "roll damping K_ωx (≤ 0)"), &mut self.k_wx);
+        v.real(neg("k_wx_dot", "added roll inertia K_ω̇x (≤ 0)"), &mut self.k_wx_dot);
+        v.real(coef("k_wywz", "cross term K_ωyωz"), &mut self.k_wywz);
+        v.real(neg("m_wy_dot", "added pitch inertia M_ω̇y (≤ 0)"), &mut self.m_wy_dot);
+        v.real(neg("m_vwy", "pitch damping M_vωy (≤ 0)"), &mut self.m_vwy);
+        v.real(coef("m_ds", "stern-plane moment M_ds"), &mut self.m_ds);
+        v.real(coef("m_db", "bow-plane moment M_db (per plane)"), &mut self.m_db);
+        v.real(coef("m_wxwz", "cross term M_ωxωz"), &mut self.m_wxwz);
+        v.real(
+            ParamMeta::new("z_cb", "m", -10.0, 10.0, "z of the centre of buoyancy (< 0: above the CG)"),
+            &mut self.z_cb,
+        );
+        v.real(neg("n_wz", "yaw damping N_ωz (≤ 0)"), &mut self.n_wz);
+        v.real(coef("n_wxwy", "cross term N_ωxωy"), &mut self.n_wxwy);
+        v.real(neg("n_wz_dot", "added yaw inertia N_ω̇z (≤ 0)"), &mut self.n_wz_dot);
+        v.real(coef("n_dr", "rudder moment N_dr"), &mut self.n_dr);
+        v.real(ParamMeta::positive("thrust_max", "N", 0.0, 1e7, "largest thrust T"), &mut self.thrust_max);
+        v.real(ParamMeta::new("thrust_min", "N", -1e7, 0.0, "smallest thrust T (astern)"), &mut self.thrust_min);
+        v.real(
+            ParamMeta::positive("fin_max", "rad", 0.0, std::f64::consts::FRAC_PI_2, "rudder and plane limit"),
+            &mut self.fin_max,
+        );
+    }
+}
+
+impl NpsAuvParams {
+    /// Checks every field against its range, and that the planes and the rudder act at all.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let mut copy = *self;
+        if let Some((name, expected, got)) = check_ranges(&mut copy).into_iter().next() {
+            return Err(SimError::invalid(&name, &expected, got));
+        }
+        if self.m_ds - 2.0 * self.m_db == 0.0 {
+            return Err(SimError::invalid(
+                "m_ds",
+                "M_ds − 2 M_db ≠ 0 (with δb = −δs the planes must produce a pitch moment)",
+                format!("M_ds = {}, M_db = {}", self.m_ds, self.m_db),
+            ));
+        }
+        if self.n_dr == 0.0 {
+            return Err(SimError::invalid("n_dr", "N_dr ≠ 0 (the rudder must produce a yaw moment)", 0.0));
+        }
+        Ok(())
+    }
+}
+
+/// The four inputs of section 6.4.2: thrust and the three control surfaces.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Actuators {
+    /// Surge thrust T, N.
+    pub thrust: f64,
+    /// Rudder δr, rad.
+    pub rudder: f64,
+    /// Stern planes δs, rad.
+    pub stern: f64,
+    /// Bow planes δb, rad (the controller sets δb = −δs, section 6.4.2).
+    pub bow: f64,
+}
+
+/// Which inputs were at their limits (per sample).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Saturation {
+    /// The commanded thrust reached `thrust_min` or `thrust_max`.
+    pub thrust: bool,
+    /// The commanded rudder reached ±`fin_max`.
+    pub rudder: bool,
+    /// The commanded stern planes reached ±`fin_max`.
+    pub stern: bool,
+    /// The commanded bow planes reached ±`fin_max`.
+    pub bow: bool,
+}
+
+impl Saturation {
+    /// True when any input is at its limit.
+    pub fn any(&self) -> bool {
+        self.thrust || self.rudder || self.stern || self.bow
+    }
+}
+
+/// The NPS AUV II: parameters and the constants of (6.4.6) derived from them once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NpsAuv {
+    params: NpsAuvParams,
+    /// `r_i = ρ/2 Lⁱ`, index i = 0..5 (r_0 unused).
+    r: [f64; 6],
+    /// `m − r3 X_v̇`, `I_x − r5 K_ω̇x`, `I_y − r5 M_ω̇y`, `I_z − r5 N_ω̇z`: the left-hand sides of (6.4.6).
+    inertia: [f64; 4],
+    /// (6.4.6) divided through by its left-hand side, term by term.
+    c: Coefficients,
+}
+
+/// The right-hand side coefficients of (6.4.6), each divided by its row's effective inertia.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Coefficients {
+    u_drag: f64,
+    u_thrust: f64,
+    p_qr: f64,
+    p_up: f64,
+    p_restore: f64,
+    q_pr: f64,
+    q_uq: f64,
+    q_stern: f64,
+    q_bow: f64,
+    q_restore: f64,
+    r_pq: f64,
+    r_ur: f64,
+    r_rudder: f64,
+}
+
+impl NpsAuv {
+    /// The vehicle with validated parameters; errors name the offending field.
+    pub fn new(params: NpsAuvParams) -> Result<NpsAuv, SimError> {
+        params.validate()?;
+        let p = &params;
+        let mut r = [0.0; 6];
+        for (i, ri) in r.iter_mut().enumerate().skip(1) {
+            *ri = 0.5 * p.rho * p.length.powi(i as i32); // r_i = ρ/2 L^i (section 6.4.2)
+        }
+        // Left-hand sides of (6.4.6).
+        let inertia =
+            [p.mass - r[3] * p.x_vdot, p.ix - r[5] * p.k_wx_dot, p.iy - r[5] * p.m_wy_dot, p.iz - r[5] * p.n_wz_dot];
+        let [mu, mp, mq, mr] = inertia;
+        let b = p.z_cb * p.buoyancy;
+        let c = Coefficients {
+            u_drag: r[2] * p.x_vv / mu,
+            u_thrust: 1.0 / mu,
+            p_qr: r[5] * p.k_wywz / mp,
+            p_up: r[4] * p.k_wx / mp,
+            p_restore: b / mp,
+            q_pr: (r[5] * p.m_wxwz + p.iz - p.ix) / mq,
+            q_uq: r[4] * p.m_vwy / mq,
+            q_stern: r[3] * p.m_ds / mq,
+            q_bow: 2.0 * r[3] * p.m_db / mq,
+            q_restore: b / mq,
+            r_pq: (r[5] * p.n_wxwy + p.ix - p.iy) / mr,
+            r_ur: r[4] * p.n_wz / mr,
+            r_rudder: r[3] * p.n_dr / mr,
+        };
+        Ok(NpsAuv { params, r, inertia, c })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &NpsAuvParams {
+        &self.params
+    }
+
+    /// `r_i = ρ/2 Lⁱ` for i = 1..5 (section 6.4.2); `r(0)` is 0.
+    pub fn r(&self, i: usize) -> f64 {
+        self.r.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// The effective inertias `(m − r3 X_v̇, I_x − r5 K_ω̇x, I_y − r5 M_ω̇y, I_z − r5 N_ω̇z)` of (6.4.6).
+    pub fn effective_inertia(&self) -> [f64; 4] {
+        self.inertia
+    }
+
+    /// A state at `pose = (x, y, z, φ, θ, ψ)` moving straight ahead at surge speed `u`.
+    pub fn state(pose: [f64; 6], u: f64) -> AuvState {
+        let mut s = [0.0; STATE_DIM];
+        s[..6].copy_from_slice(&pose);
+        s[U] = u;
+        s
+    }
+
+    /// Checks that `s` is finite, off the pitch singularity and has no sway/heave; names the field.
+    pub fn check_state(s: &AuvState) -> Result<(), SimError> {
+        if let Some(i) = s.iter().position(|x| !x.is_finite()) {
+            return Err(SimError::invalid(&format!("state.{}", STATE_NAMES[i]), "a finite number", s[i]));
+        }
+        if s[THETA].abs() >= std::f64::consts::FRAC_PI_2 - PITCH_GUARD {
+            return Err(SimError::Singular {
+                what: "pitch θ = ±π/2 in (6.1.2)".into(),
+                at: format!("θ = {}", s[THETA]),
+            });
+        }
+        for i in [V, W] {
+            if s[i] != 0.0 {
+                return Err(SimError::invalid(
+                    &format!("state.{}", STATE_NAMES[i]),
+                    "0 ((6.4.6) neglects sway and heave: the vehicle is nonholonomic)",
+                    s[i],
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Clamps a command to the actuator limits; which inputs were at a limit.
+    ///
+    /// A non-finite command is passed through (the caller reports it).
+    pub fn saturate(&self, cmd: &Actuators) -> (Actuators, Saturation) {
+        let p = &self.params;
+        let fin = |x: f64| x.clamp(-p.fin_max, p.fin_max);
+        let at_fin = |x: f64| x.abs() >= p.fin_max;
+        (
+            Actuators {
+                thrust: cmd.thrust.clamp(p.thrust_min, p.thrust_max),
+                rudder: fin(cmd.rudder),
+                stern: fin(cmd.stern),
+                bow: fin(cmd.bow),
+            },
+            Saturation {
+                thrust: cmd.thrust >= p.thrust_max || cmd.thrust <= p.thrust_min,
+                rudder: at_fin(cmd.rudder),
+                stern: at_fin(cmd.stern),
+                bow: at_fin(cmd.bow),
+            },
+        )
+    }
+
+    /// `ṡ` of (6.1.1)–(6.1.2) and (6.4.6) for inputs `a` (taken as given: saturate first).
+    ///
+    /// Allocation-free. Near `θ = ±π/2` the `1/cos θ` of (6.1.2) uses `max(cos θ, sin PITCH_GUARD)`
+    /// so that the value stays finite; [`NpsAuv::check_state`] reports the singularity.
+    #[inline]
+    pub fn rhs(&self, s: &AuvState, a: &Actuators) -> AuvState {
+        let c = &self.c;
+        let (sf, cf) = s[PHI].sin_cos();
+        let (st, ct) = s[THETA].sin_cos();
+        let (sp, cp) = s[PSI].sin_cos();
+        let ct_safe = ct.max(PITCH_GUARD.sin());
+        let (u, v, w) = (s[U], s[V], s[W]);
+        let (p, q, r) = (s[P], s[Q], s[R]);
+        // ṗ = R(θ̄) ν with the rotation of section 6.4.1; with v = w = 0 this is (6.1.1) as printed.
+        let sfst = sf * st;
+        let cfst = cf * st;
+        let xd = cp * ct * u + (cp * sfst - sp * cf) * v + (cp * cfst + sp * sf) * w;
+        let yd = sp * ct * u + (sp * sfst + cp * cf) * v + (sp * cfst - cp * sf) * w;
+        let zd = -st * u + ct * sf * v + ct * cf * w;
+        // (6.1.2).
+        let tt = st / ct_safe;
+        let phid = p + sf * tt * q + cf * tt * r;
+        let thetad = cf * q - sf * r;
+        let psid = (sf * q + cf * r) / ct_safe;
+        // (6.4.6), each row divided by its left-hand side (drag as u|u|, see the module docs).
+        let ud = c.u_drag * u * u.abs() + c.u_thrust * a.thrust;
+        let pd = c.p_qr * q * r + c.p_up * u * p + c.p_restore * ct * sf;
+        let u2 = u * u;
+        let qd = c.q_pr * p * r + c.q_uq * u * q + u2 * (c.q_stern * a.stern + c.q_bow * a.bow) + c.q_restore * st;
+        let rd = c.r_pq * p * q + c.r_ur * u * r + u2 * c.r_rudder * a.rudder;
+        [xd, yd, zd, phid, thetad, psid, ud, 0.0, 0.0, pd, qd, rd]
+    }
+
+    /// One classical RK4 step of [`NpsAuv::rhs`] over `dt` with the inputs held, in place.
+    #[inline]
+    pub fn step(&self, s: &mut AuvState, a: &Actuators, dt: f64) {
+        let k1 = self.rhs(s, a);
+        let k2 = self.rhs(&axpy(s, 0.5 * dt, &k1), a);
+        let k3 = self.rhs(&axpy(s, 0.5 * dt, &k2), a);
+        let k4 = self.rhs(&axpy(s, dt, &k3), a);
+        for i in 0..STATE_DIM {
+            s[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+
+    /// Kinetic energy with added mass, `½ (m − r3 X_v̇) u² + ½ Σ I′ ω²`, J (an energy-like check of (6.4.6)).
+    pub fn kinetic_energy(&self, s: &AuvState) -> f64 {
+        let [mu, mp, mq, mr] = self.inertia;
+        0.5 * (mu * s[U] * s[U] + mp * s[P] * s[P] + mq * s[Q] * s[Q] + mr * s[R] * s[R])
+    }
+
+    /// Potential of the restoring moments of (6.4.6), `z_CB B cos θ cos φ`, J (0 with the text's z_CB = 0).
+    pub fn restoring_potential(&self, s: &AuvState) -> f64 {
+        self.params.z_cb * self.params.buoyancy * s[THETA].cos() * s[PHI].cos()
+    }
+}
+
+#[inline]
+fn axpy(x: &AuvState, a: f64, y: &AuvState) -> AuvState {
+    let mut out = *x;
+    for i in 0..STATE_DIM {
+        out[i] += a * y[i];
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::model::test_util::Rng;
+
+    fn auv() -> NpsAuv {
+        NpsAuv::new(NpsAuvParams::default()).unwrap()
+    }
+
+    fn run(auv: &NpsAuv, s: &mut AuvState, a: &Actuators, dt: f64, steps: usize) {
+        for _ in 0..steps {
+            auv.step(s, a, dt);
+        }
+    }
+
+    #[test]
+    fn derived_constants_follow_section_6_4_2() {
+        let a = auv();
+        // r_i = ρ/2 L^i with ρ = 1000, L = 5.3.
+        assert!((a.r(2) - 500.0 * 5.3 * 5.3).abs() < 1e-9);
+        assert!((a.r(5) - 500.0 * 5.3f64.powi(5)).abs() < 1e-6);
+        let [mu, mp, mq, mr] = a.effective_inertia();
+        assert!((mu - (5454.54 + 0.0076 * 500.0 * 5.3f64.powi(3))).abs() < 1e-9, "{mu}");
+        assert!((mp - (2038.0 + 0.001 * 500.0 * 5.3f64.powi(5))).abs() < 1e-6, "{mp}");
+        assert!((mq - (13587.0 + 0.017 * 500.0 * 5.3f64.powi(5))).abs() < 1e-6, "{mq}");
+        assert!((mr - (13587.0 + 0.0034 * 500.0 * 5.3f64.powi(5))).abs() < 1e-6, "{mr}");
+    }
+
+    #[test]
+    fn at_rest_with_zero_inputs_stays_at_rest() {
+        let a = auv();
+        let s0 = NpsAuv::state([3.0, -2.0, 40.0, 0.3, -0.4, 1.0], 0.0);
+        let ds = a.rhs(&s0, &Actuators::default());
+        assert_eq!(ds, [0.0; STATE_DIM], "z_CB = 0: no restoring moment, no motion");
+        let mut s = s0;
+        run(&a, &mut s, &Actuators::default(), 0.01, 1000);
+        assert_eq!(s, s0);
+        // Fins do nothing at rest (their moments scale with u²).
+        let fins = Actuators { thrust: 0.0, rudder: 0.3, stern: -0.3, bow: 0.3 };
+        assert_eq!(a.rhs(&s0, &fins), [0.0; STATE_DIM]);
+    }
+
+    #[test]
+    fn constant_thrust_reaches_the_steady_surge_speed() {
+        let a = auv();
+        let thrust = 10e3;
+        let mut s = NpsAuv::state([0.0, 0.0, 10.0, 0.0, 0.0, 0.3], 0.0);
+        run(&a, &mut s, &Actuators { thrust, ..Default::default() }, 0.01, 6000);
+        // r2 X_vv u|u| + T = 0  =>  u = sqrt(T / (r2 |X_vv|)).
+        let u_ss = (thrust / (a.r(2) * 0.053)).sqrt();
+        assert!((s[U] - u_ss).abs() < 1e-6 * u_ss, "{} vs {u_ss}", s[U]);
+        // Straight along the heading, level, no rotation.
+        assert!((s[Y] / s[X] - 0.3f64.tan()).abs() < 1e-9 && s[Z] == 10.0);
+        assert_eq!([s[PHI], s[THETA], s[PSI], s[P], s[Q], s[R]], [0.0, 0.0, 0.3, 0.0, 0.0, 0.0]);
+        // Astern thrust: the same speed backwards (drag u|u|).
+        let mut s = NpsAuv::state([0.0; 6], 0.0);
+        run(&a, &mut s, &Actuators { thrust: -thrust, ..Default::default() }, 0.01, 6000);
+        assert!((s[U] + u_ss).abs() < 1e-6 * u_ss, "{}", s[U]);
+    }
+
+    #[test]
+    fn the_printed_drag_sign_blows_up_under_constant_thrust() {
+        // Why x_vv = −0.053: with the printed +0.053, u̇ = (r2 X_vv u² + T)/m′ > 0 grows without bound
+        // (finite escape time). Integrate that scalar law directly, since validation rejects x_vv > 0.
+        let a = auv();
+        let [mu, ..] = a.effective_inertia();
+        let (k, thrust) = (a.r(2) * 0.053 / mu, 10e3 / mu);
+        let mut u: f64 = 0.0;
+        let mut t = 0.0;
+        while u.is_finite() && u < 1e6 && t < 60.0 {
+            u += 1e-3 * (k * u * u + thrust);
+            t += 1e-3;
+        }
+        // Escape time π/(2 sqrt(k T/m′)) ≈ 0.78 s.
+        let t_esc = std::f64::consts::FRAC_PI_2 / (k * thrust).sqrt();
+        assert!(u >= 1e6 && (t - t_esc).abs() < 0.05, "u = {u} at t = {t}, escape {t_esc}");
+        let bad = NpsAuvParams { x_vv: 0.053, ..Default::default() };
+        assert!(matches!(NpsAuv::new(bad), Err(SimError::InvalidParameter { name, .. }) if name == "x_vv"));
+    }
+
+    #[test]
+    fn coasting_energy_decays_by_the_dissipated_power() {
+        // T = 0, fins 0, z_CB = 0, one body rate zero (so the cubic cross terms of (6.4.6) vanish):
+        // dE/dt = r2 X_vv u²|u| + r4 u (K_ωx p² + M_vωy q² + N_ωz r²) ≤ 0.
+        let a = auv();
+        let mut rng = Rng(0x5eed);
+        for k in 0..200 {
+            let mut s = NpsAuv::state([0.0, 0.0, 20.0, rng.uniform(-1.0, 1.0), rng.uniform(-1.2, 1.2), 0.0], 0.0);
+            s[U] = rng.uniform(0.0, 6.0);
+            s[P] = rng.uniform(-0.5, 0.5);
+            s[Q] = rng.uniform(-0.5, 0.5);
+            s[R] = rng.uniform(-0.5, 0.5);
+            s[P + k % 3] = 0.0;
+            let d = a.rhs(&s, &Actuators::default());
+            let [mu, mp, mq, mr] = a.effective_inertia();
+            let de = mu * s[U] * d[U] + mp * s[P] * d[P] + mq * s[Q] * d[Q] + mr * s[R] * d[R];
+            let p = a.params();
+            let want = a.r(2) * p.x_vv * s[U].powi(3)
+                + a.r(4) * s[U] * (p.k_wx * s[P] * s[P] + p.m_vwy * s[Q] * s[Q] + p.n_wz * s[R] * s[R]);
+            assert!((de - want).abs() < 1e-9 * want.abs().max(1.0), "{de} vs {want}");
+            assert!(de <= 0.0);
+        }
+        // Along a run the energy falls monotonically.
+        let mut s = NpsAuv::state([0.0, 0.0, 20.0, 0.0, 0.0, 0.0], 4.0);
+        s[R] = 0.2;
+        let mut e = a.kinetic_energy(&s);
+        for _ in 0..100 {
+            run(&a, &mut s, &Actuators::default(), 0.01, 10);
+            let e1 = a.kinetic_energy(&s);
+            assert!(e1 < e, "{e1} ≥ {e}");
+            e = e1;
+        }
+    }
+
+    #[test]
+    fn roll_pendulum_conserves_energy_with_restoring_buoyancy() {
+        // z_CB < 0 (CB above CG), at rest, level pitch: only roll moves, ½ I′x p² + z_CB B cos θ cos φ is conserved.
+        let a = NpsAuv::new(NpsAuvParams { z_cb: -0.061, ..Default::default() }).unwrap();
+        let mut s = NpsAuv::state([0.0, 0.0, 20.0, 0.4, 0.0, 0.0], 0.0);
+        let energy = |s: &AuvState| a.kinetic_energy(s) + a.restoring_potential(s);
+        let e0 = energy(&s);
+        let mut phi_min: f64 = 0.4;
+        for _ in 0..20_000 {
+            a.step(&mut s, &Actuators::default(), 1e-3);
+            phi_min = phi_min.min(s[PHI]);
+        }
+        assert!((energy(&s) - e0).abs() < 1e-9 * e0.abs(), "{} vs {e0}", energy(&s));
+        assert!((phi_min + 0.4).abs() < 1e-3, "swings to −φ0: {phi_min}");
+        assert_eq!([s[THETA], s[Q], s[R]], [0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn planes_and_rudder_turn_the_vehicle_the_documented_way() {
+        let a = auv();
+        let s = NpsAuv::state([0.0, 0.0, 20.0, 0.0, 0.0, 0.0], 5.0);
+        // δs > 0 with δb = −δs: pitch moment r3 u² (M_ds − 2 M_db) δs < 0, nose down.
+        let d = a.rhs(&s, &Actuators { stern: 0.1, bow: -0.1, ..Default::default() });
+        let [_, _, mq, mr] = a.effective_inertia();
+        let want = a.r(3) * 25.0 * (-0.041 - 2.0 * 0.0035) * 0.1 / mq;
+        assert!((d[Q] - want).abs() < 1e-12 && want < 0.0);
+        let d = a.rhs(&s, &Actuators { rudder: 0.1, ..Default::default() });
+        assert!((d[R] - a.r(3) * 25.0 * -0.013 * 0.1 / mr).abs() < 1e-12);
+        // Nose up (θ > 0) at speed rises: ż = −u sin θ < 0 ((6.1.1) as printed).
+        let d = a.rhs(&NpsAuv::state([0.0, 0.0, 20.0, 0.0, 0.3, 0.0], 5.0), &Actuators::default());
+        assert!((d[Z] + 5.0 * 0.3f64.sin()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn saturation_clamps_and_flags_each_input() {
+        let a = auv();
+        let lim = 20f64.to_radians();
+        let (out, sat) = a.saturate(&Actuators { thrust: 1e6, rudder: -1.0, stern: 0.1, bow: -0.1 });
+        assert_eq!(out, Actuators { thrust: 40e3, rudder: -lim, stern: 0.1, bow: -0.1 });
+        assert_eq!(sat, Saturation { thrust: true, rudder: true, stern: false, bow: false });
+        let (out, sat) = a.saturate(&Actuators { thrust: -1e6, rudder: 0.0, stern: 2.0, bow: -2.0 });
+        assert_eq!((out.thrust, out.stern, out.bow), (-40e3, lim, -lim));
+        assert!(sat.thrust && sat.stern && sat.bow && !sat.rudder && sat.any());
+        assert!(!a.saturate(&Actuators::default()).1.any());
+    }
+
+    #[test]
+    fn bad_parameters_and_states_are_rejected_by_name() {
+        let name = |p: NpsAuvParams| match NpsAuv::new(p) {
+            Err(SimError::InvalidParameter { name, .. }) => name,
+            other => panic!("expected an error, got {other:?}"),
+        };
+        let d = NpsAuvParams::default();
+        assert_eq!(name(NpsAuvParams { mass: 0.0, ..d }), "mass");
+        assert_eq!(name(NpsAuvParams { iy: -1.0, ..d }), "iy");
+        assert_eq!(name(NpsAuvParams { length: f64::NAN, ..d }), "length");
+        assert_eq!(name(NpsAuvParams { n_wz: 0.1, ..d }), "n_wz");
+        assert_eq!(name(NpsAuvParams { thrust_min: 1.0, ..d }), "thrust_min");
+        assert_eq!(name(NpsAuvParams { fin_max: 2.0, ..d }), "fin_max");
+        assert_eq!(name(NpsAuvParams { n_dr: 0.0, ..d }), "n_dr");
+        assert_eq!(name(NpsAuvParams { m_ds: 0.007, ..d }), "m_ds");
+        let mut s = NpsAuv::state([0.0; 6], 1.0);
+        assert!(NpsAuv::check_state(&s).is_ok());
+        s[V] = 0.1;
+        assert!(matches!(NpsAuv::check_state(&s), Err(SimError::InvalidParameter { name, .. }) if name == "state.v"));
+        s[V] = 0.0;
+        s[THETA] = std::f64::consts::FRAC_PI_2;
+        assert!(matches!(NpsAuv::check_state(&s), Err(SimError::Singular { .. })));
+        s[THETA] = 0.0;
+        s[Q] = f64::INFINITY;
+        assert!(matches!(NpsAuv::check_state(&s), Err(SimError::InvalidParameter { name, .. }) if name == "state.q"));
+        // At θ = π/2 itself the right-hand side stays finite.
+        let d = auv().rhs(
+            &NpsAuv::state([0.0, 0.0, 0.0, 0.1, std::f64::consts::FRAC_PI_2, 0.0], 1.0),
+            &Actuators { rudder: 0.1, ..Default::default() },
+        );
+        assert!(d.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn default_params_deserialize_from_an_empty_table() {
+        let p: NpsAuvParams = toml::from_str("").unwrap();
+        assert_eq!(p, NpsAuvParams::default());
+        assert!(toml::from_str::<NpsAuvParams>("masss = 1.0").is_err());
+    }
+}
