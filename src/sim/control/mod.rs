@@ -1,4 +1,5 @@
 //! Controllers and open-loop steering (chapter 3 onward).
 
+pub mod auv_tracking;
 pub mod chained;
 pub mod open_loop;

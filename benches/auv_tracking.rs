@@ -1,0 +1,91 @@
+//! Section 6.4: a 40 s NPS AUV II tracking run of the 6.4.3 scene at dt = 1 ms (40 000 RK4 steps
+//! with the controller, every sample recorded), target ≤ 50 ms on one core in release.
+//!
+//! Prints `FIGURE auv_tracking_40s_ms <median ms>`, a breakdown, then runs the criterion group.
+
+use criterion::{criterion_group, Criterion};
+use nhsim::sim::control::auv_tracking::{scene_6_4_3, simulate_tracking, AuvReference, Tracker, TrackingParams};
+use nhsim::sim::model::nps_auv::{Actuators, NpsAuv, NpsAuvParams};
+use nhsim::sim::plan::auv_poly::{plan, AuvPlanParams, Plan};
+use nhsim::sim::world::World;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Median wall time of `f` over `n` runs, in milliseconds.
+fn median_ms(n: usize, mut f: impl FnMut()) -> f64 {
+    let mut v: Vec<f64> = (0..n)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[n / 2]
+}
+
+fn scene() -> (NpsAuv, Plan, [f64; 12]) {
+    let (start, goal, s0) = scene_6_4_3();
+    let world = World { depth: 100.0, hills: vec![], spheres: vec![] };
+    let pl = plan(&start, &goal, &world, &AuvPlanParams::default()).expect("plans");
+    (NpsAuv::new(NpsAuvParams::default()).expect("vehicle"), pl, s0)
+}
+
+fn print_figures() {
+    let (auv, pl, s0) = scene();
+    let params = TrackingParams::default();
+    let run = || simulate_tracking(&auv, &params, &pl, 0.0, s0, 1e-3, 40.0).expect("tracks");
+    let ms = median_ms(31, || {
+        black_box(run());
+    });
+    println!("FIGURE auv_tracking_40s_ms {ms:.3}");
+    println!("  (6.4.3 scene, 40 s at dt = 1 ms, 40001 samples recorded; target <= 50 ms)");
+    let sum = run().summary();
+    println!(
+        "  final |e| = {:.3} m, final |θe|, |ψe| = {:.4}, {:.4} rad",
+        sum.final_position_error, sum.final_angle_error[1], sum.final_angle_error[2]
+    );
+    // Breakdown: the plant alone (4 right-hand sides per step), the reference alone, the controller.
+    let a = Actuators { thrust: 1e4, rudder: 0.05, stern: -0.05, bow: 0.05 };
+    let ms = median_ms(31, || {
+        let mut s = NpsAuv::state([0.0, 0.0, 10.0, 0.0, 0.0, 0.0], 3.0);
+        for _ in 0..40_000 {
+            auv.step(&mut s, &a, 1e-3);
+        }
+        black_box(s);
+    });
+    println!("  breakdown: 40000 RK4 steps of (6.4.6) alone: {ms:.3} ms");
+    let ms = median_ms(31, || {
+        for k in 0..40_000 {
+            black_box(pl.sample(k as f64 * 1e-3).expect("regular"));
+        }
+    });
+    println!("  breakdown: 40000 reference samples of the plan: {ms:.3} ms");
+    let tracker = Tracker::new(auv, params, 0.0, s0).expect("tracker");
+    let ms = median_ms(31, || {
+        for _ in 0..40_000 {
+            black_box(tracker.sample(&pl).expect("controls"));
+        }
+    });
+    println!("  breakdown: 40000 controller samples ((6.4.5), (6.4.8), (6.4.7), reference): {ms:.3} ms");
+}
+
+fn bench(c: &mut Criterion) {
+    let (auv, pl, s0) = scene();
+    let params = TrackingParams::default();
+    c.bench_function("auv_tracking/6.4.3_40s", |b| {
+        b.iter(|| black_box(simulate_tracking(&auv, &params, &pl, 0.0, s0, 1e-3, 40.0).expect("tracks")))
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20);
+    targets = bench
+}
+
+fn main() {
+    print_figures();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
