@@ -38,6 +38,13 @@
 //!   nothing, as in the model.
 //! - **γ** is not given in section 6.4.3 ("chosen appropriately"); the default is 0.5 (see
 //!   [`TrackingParams`]). The other gains are the text's, `k1 = k2 = k3 = 1`, `h1 = h2 = h3 = 5`.
+//! - **The weight of the position error.** `V = ½|x̄_e|² + k̄ᵀf(θ̄_e)` adds m² to a pure number, so
+//!   it carries an implicit weight of 1 m⁻². We make it `1/ℓ²` ([`TrackingParams::position_scale`])
+//!   and let the position pull saturate at a radius L ([`TrackingParams::position_saturation`],
+//!   a Huber-shaped V); both leave the proof of (6.4.5) and (6.4.8) intact (x̄_e enters only as
+//!   `∂V/∂x̄_e`). [`TrackingParams::printed`] is the text's law (ℓ = 1 m, L = ∞): it tracks from
+//!   1 cm but, under ±20° planes, swings into a growing bang-bang oscillation from 10 cm and pitches
+//!   the 6.4.3 vehicle through θ = −π/2 (tested); the defaults ℓ = 7 m, L = 10 m track the scene.
 //! - **Sampling.** The controller is evaluated once per step and its (saturated) output held over
 //!   the RK4 step, as a digital controller at `1/dt` would.
 //! - **Roll** is not actuated ((6.4.6) has no roll input); its error is only bounded ((6.4.9)).
@@ -211,7 +218,8 @@ pub fn reference_from_path(
     let h2 = vel[0] * vel[0] + vel[1] * vel[1];
     let v2 = h2 + vel[2] * vel[2];
     let theta = (-dp[2]).atan2(h2.v.sqrt());
-    if !(h2.v > 0.0) || !(theta.abs() < std::f64::consts::FRAC_PI_2 - PITCH_GUARD) {
+    let regular = h2.v > 0.0 && theta.abs() < std::f64::consts::FRAC_PI_2 - PITCH_GUARD;
+    if !regular {
         return Err(SimError::Singular {
             what: "vertical reference motion: θ = ±π/2 (Assumption 3)".into(),
             at: format!("ṗ = {dp:?}"),
@@ -876,10 +884,6 @@ mod tests {
         s
     }
 
-    fn pose(s: &AuvState) -> [f64; 6] {
-        [s[X], s[Y], s[Z], s[PHI], s[THETA], s[PSI]]
-    }
-
     fn sample_at(run: &TrackingRun, t: f64) -> &TrackingSample {
         run.samples.iter().min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs())).unwrap()
     }
@@ -1208,6 +1212,21 @@ mod tests {
         .unwrap();
         // (It drifts a little with the unactuated roll, see the previous test.)
         assert!(max_err(&calm) < 0.25 && calm.summary().saturated_fraction == [0.0; 4]);
+    }
+
+    #[test]
+    fn the_printed_law_from_the_6_4_3_start_reports_the_pitch_singularity() {
+        // ℓ = 1 m, L = ∞ asks for pitch rates of 130 rad/s at the start (z_e = 26 m); the vehicle
+        // noses over through θ = −π/2, which is reported, not integrated into NaNs.
+        let (pl, s0) = scene_plan();
+        let r = simulate_tracking(&auv_with_fins(20.0), &TrackingParams::printed(), &pl, 0.0, s0, 1e-3, 40.0);
+        assert!(matches!(r, Err(SimError::Singular { .. })), "{r:?}");
+        let k = Tracker::new(auv_with_fins(20.0), TrackingParams::printed(), 0.0, s0)
+            .unwrap()
+            .sample(&pl)
+            .unwrap()
+            .kinematic;
+        assert!(k.rates[1] < -100.0, "{:?}", k.rates);
     }
 
     #[test]
