@@ -28,7 +28,8 @@ fn scene(n: usize, t: f64) -> DrawList {
         list.lines.push(Polyline {
             points: (0..24).map(|k| at(t - 0.25 * k as f64)).collect(),
             color: palette::vehicle(i),
-            width: std::env::var("LW").ok().and_then(|v| v.parse().ok()).unwrap_or(1.5),
+            // 1 px: drawn as native hairlines (at this density wider trails would merge anyway).
+            width: 1.0,
             dashed: false,
         });
     }
@@ -43,19 +44,20 @@ fn main() {
             return;
         }
     };
-    let (w, h) = if std::env::var("SMALL").is_ok() { (640, 360) } else { (1280, 720) };
+    let (w, h) = (1280, 720);
     let target = Target::new(&gpu.device, w, h);
     let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
-    let camera = Camera { target: DVec3::new(50.0, 37.5, 0.0), distance: 120.0, yaw: -1.5707963, pitch: 1.1, fov_y: 0.8 };
+    let camera = Camera {
+        target: DVec3::new(50.0, 37.5, 0.0),
+        distance: 120.0,
+        yaw: -std::f64::consts::FRAC_PI_2,
+        pitch: 1.1,
+        fov_y: 0.8,
+    };
     let n = 10_000;
     let mut times = Vec::new();
     for f in 0..40 {
-        let mut list = scene(n, f as f64 * 0.1);
-        let skip = std::env::var("SKIP").unwrap_or_default();
-        if skip.contains('l') { list.lines.clear(); }
-        if skip.contains('g') { list.glyphs.clear(); }
-        if skip.contains('s') { list.surfaces.clear(); }
-        if let Ok(k) = std::env::var("KEEP_LINES") { list.lines.truncate(k.parse().unwrap()); }
+        let list = scene(n, f as f64 * 0.1);
         let start = Instant::now();
         renderer.render(&gpu.device, &gpu.queue, &target, &list, &camera);
         let px = target.read_rgba(&gpu.device, &gpu.queue).expect("reads back");

@@ -652,20 +652,19 @@ impl Renderer {
             ..spec("nhsim hairline", &line_m, "vs_hair", "fs_hair", &hair_buffers, None, false, C::GreaterEqual, false)
         });
         let text = mk(spec("nhsim text", &text_m, "vs_text", "fs_text", pb, None, false, C::Always, true));
-        let prims =
-            [
-                Prim::Box,
-                Prim::Wheel,
-                Prim::Sphere,
-                Prim::Cone,
-                Prim::Torpedo,
-                Prim::Aircraft,
-                Prim::AircraftLow,
-                Prim::AircraftDart,
-            ]
-                .into_iter()
-                .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
-                .collect();
+        let prims = [
+            Prim::Box,
+            Prim::Wheel,
+            Prim::Sphere,
+            Prim::Cone,
+            Prim::Torpedo,
+            Prim::Aircraft,
+            Prim::AircraftLow,
+            Prim::AircraftDart,
+        ]
+        .into_iter()
+        .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
+        .collect();
         let instance_usage = wgpu::BufferUsages::VERTEX;
         // Four vertices per quad, indexed, so that each corner is shaded once.
         let quad = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -263,11 +263,12 @@ pub enum ObstacleId {
     Sphere(usize),
 }
 
+/// Counted from 1 ("hill 1" is `Hill(0)`), as the text and the app number obstacles.
 impl std::fmt::Display for ObstacleId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ObstacleId::Hill(i) => write!(f, "hill {i}"),
-            ObstacleId::Sphere(i) => write!(f, "sphere {i}"),
+            ObstacleId::Hill(i) => write!(f, "hill {}", i + 1),
+            ObstacleId::Sphere(i) => write!(f, "sphere {}", i + 1),
         }
     }
 }

@@ -148,8 +148,9 @@ pub struct FollowerState {
 /// A vehicle that follows a reference plan: the kinematics under the reference controls by
 /// default ([`KinematicFollower`]), a dynamics tracker later.
 pub trait Follower {
-    /// Places the vehicle at `start`.
-    fn reset(&mut self, start: &Boundary) -> Result<(), SimError>;
+    /// Places the vehicle at the mission's `start` (or where it really starts, for a vehicle with
+    /// its own initial state); returns its state there.
+    fn reset(&mut self, start: &Boundary) -> Result<FollowerState, SimError>;
     /// Advances from `t` to `t + dt` following `reference`; the state at `t + dt`.
     fn step(&mut self, reference: &Plan, t: f64, dt: f64) -> Result<FollowerState, SimError>;
 }
@@ -169,10 +170,10 @@ impl Default for KinematicFollower {
 }
 
 impl Follower for KinematicFollower {
-    fn reset(&mut self, start: &Boundary) -> Result<(), SimError> {
+    fn reset(&mut self, start: &Boundary) -> Result<FollowerState, SimError> {
         self.q = start.pose.to_array();
         self.controls = AuvControls { v: start.speed, ..AuvControls::default() };
-        Ok(())
+        Ok(FollowerState { pose: start.pose, speed: start.speed })
     }
 
     fn step(&mut self, reference: &Plan, t: f64, dt: f64) -> Result<FollowerState, SimError> {
@@ -439,9 +440,8 @@ pub fn run_mission_with(
         plan: first,
     }];
     let mut events = Vec::new();
-    follower.reset(&mission.start)?;
+    let mut state = follower.reset(&mission.start)?;
     let mut path = MissionPath::default();
-    let mut state = FollowerState { pose: mission.start.pose, speed: mission.start.speed };
     let mut current = 0usize;
     for k in 0..=total_steps {
         let t = t0 + k as f64 * dt;

@@ -4,6 +4,7 @@
 //! them through [`Scenario::params`] and calls [`Scenario::simulate`] again: the whole horizon is
 //! re-simulated at once, so the timeline and the plots always show the full run.
 
+pub mod auv;
 pub mod chained;
 pub mod comparison;
 pub mod lie_bracket;

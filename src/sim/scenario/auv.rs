@@ -1,0 +1,697 @@
+//! Chapter 6: an AUV's real-time collision-free mission among paraboloid seabed hills
+//! (`auv_mission`, sections 6.2–6.3).
+//!
+//! The mission loop is [`crate::sim::plan::auv_mission`]: optimal plan (6.2.13) among the known
+//! obstacles, sensing sphere R_s, a replan every T_s only when a newly sensed obstacle makes the
+//! current plan collide (Remark 6.3.1). This module turns a scene file into that mission, records
+//! the run (`t,x,y,z,phi,theta,psi,v,wx,wy,wz`, then `clearance` and each hill's `s` of (6.1.3)),
+//! and draws the water column: z points down (depth), shown through [`WorldFrame::ZDown`].
+//!
+//! Hills are coloured by what the AUV knows at the frame's time: unknown (sand), sensed (amber),
+//! sensed and forcing a replan (red). The current plan is dashed, abandoned plans are faded, the
+//! travelled path is solid; the sensing sphere is translucent.
+
+use glam::{DQuat, DVec3};
+use serde::Deserialize;
+
+use crate::scene::SceneConfig;
+use crate::sim::control::auv_tracking::{plan_pitch, TrackerFollower, TrackingParams, TrackingSample};
+use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
+use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult};
+use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign};
+use crate::sim::run::Run;
+use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
+use crate::sim::world::{Hill, ObstacleId, Sphere, World};
+use crate::sim::SimError;
+
+/// One `[[obstacles]]` entry: `kind = "hill"` (xp, yp, zp, m, n, velocity) or `kind = "sphere"`
+/// (center, radius, velocity).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ObstacleSpec {
+    /// An elliptic-paraboloid hill of (6.1.3).
+    Hill(Hill),
+    /// A sphere.
+    Sphere(Sphere),
+}
+
+/// The vehicle's own start in `[tracking.start]`: pose (x, y, z, phi, theta, psi; θ in the
+/// plan's pitch sign) and surge speed.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleStart {
+    /// Pose.
+    pub pose: AuvPose,
+    /// Surge speed u, m/s (0: at rest).
+    #[serde(default)]
+    pub speed: f64,
+}
+
+/// The `[tracking]` table: when present the mission is flown by the NPS AUV II dynamics (6.4.6)
+/// under the kinematic law (6.4.5) and the backstepping law (6.4.8) (section 6.4), instead of
+/// following the plan exactly with the kinematics.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingTable {
+    /// k1..k3, h1..h3, γ and the low-speed guard.
+    #[serde(default)]
+    pub gains: TrackingParams,
+    /// The NPS AUV II parameters and actuator limits (section 6.4.3).
+    #[serde(default)]
+    pub vehicle: NpsAuvParams,
+    /// Where the vehicle starts (default: on the plan's start, at its speed).
+    #[serde(default)]
+    pub start: Option<VehicleStart>,
+}
+
+/// The `[world]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldTable {
+    /// Seabed depth d, m (z points down; 0 is the surface).
+    pub depth: f64,
+}
+
+/// The scene file of the chapter-6 mission.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AuvScene {
+    /// Always `"auv_mission"`.
+    pub scenario: String,
+    /// Optional window title.
+    #[serde(default)]
+    pub title: Option<String>,
+    /// T, T_s, R_s, dt, the sensing reading and `[mission.plan]` (δ, angle steps, roll gain k, ...).
+    #[serde(default)]
+    pub mission: AuvMissionParams,
+    /// Start time, pose (x, y, z, phi, theta, psi) and speed.
+    pub start: Boundary,
+    /// Goal pose and speed; its time is `start.t + mission.duration` (a `t` given here is ignored).
+    pub goal: Boundary,
+    /// The water column.
+    pub world: WorldTable,
+    /// Hills and spheres (unknown to the AUV until sensed, unless listed in `a_priori`).
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Indices into `obstacles` known before the start.
+    #[serde(default)]
+    pub a_priori: Vec<usize>,
+    /// Torque-level tracking on the NPS AUV II (section 6.4); absent: kinematic following.
+    #[serde(default)]
+    pub tracking: Option<TrackingTable>,
+}
+
+impl SceneConfig for AuvScene {
+    const KIND: &'static str = "auv_mission";
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
+        for (k, &i) in self.a_priori.iter().enumerate() {
+            if i >= self.obstacles.len() {
+                return Err(SimError::invalid(
+                    &format!("a_priori.{k}"),
+                    &format!("an index into obstacles (0..{})", self.obstacles.len()),
+                    i,
+                ));
+            }
+        }
+        let s = Auv {
+            mission: self.mission,
+            start: self.start,
+            goal: self.goal,
+            depth: self.world.depth,
+            obstacles: self.obstacles,
+            a_priori: self.a_priori,
+            tracking: self.tracking,
+            title: self.title,
+            run: Run::default(),
+            result: None,
+            samples: Vec::new(),
+        };
+        if let Some(tr) = &s.tracking {
+            tr.gains.validate()?;
+            tr.vehicle.validate()?;
+        }
+        s.mission()?.validate()?;
+        s.mission.validate()?;
+        Ok(Box::new(s))
+    }
+}
+
+/// The chapter-6 scenario.
+#[derive(Debug, Clone)]
+pub struct Auv {
+    /// Mission tuning (T, T_s, R_s, dt, planner).
+    pub mission: AuvMissionParams,
+    /// Start boundary.
+    pub start: Boundary,
+    /// Goal boundary (time: start + T).
+    pub goal: Boundary,
+    /// Seabed depth d, m.
+    pub depth: f64,
+    /// The obstacles.
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Obstacles known at the start (indices).
+    pub a_priori: Vec<usize>,
+    /// Torque-level tracking (section 6.4), when on.
+    pub tracking: Option<TrackingTable>,
+    title: Option<String>,
+    run: Run,
+    result: Option<MissionResult>,
+    /// The tracker's samples (one per step, at its start) when tracking.
+    samples: Vec<TrackingSample>,
+}
+
+/// Colours of the scene.
+const SAND: Rgba = [0.72, 0.64, 0.48, 1.0];
+const HILL: Rgba = [0.66, 0.58, 0.44, 1.0];
+const SENSED: Rgba = [0.93, 0.68, 0.22, 1.0];
+const FORCED: Rgba = [0.86, 0.3, 0.22, 1.0];
+const AUV_COLOR: Rgba = [0.98, 0.8, 0.15, 1.0];
+const SURFACE: Rgba = [0.55, 0.8, 0.95, 0.22];
+const SENSOR: Rgba = [0.6, 0.9, 1.0, 0.16];
+
+/// Drawn length of the AUV, m: about twice the NPS AUV II's 5.3 m, so that it shows in a view of
+/// the whole 100 m column (the path and the clearances are the real ones).
+const AUV_DRAWN_LENGTH: f64 = 10.0;
+
+/// Tessellation of a drawn hill (rings, sectors).
+const HILL_MESH: (usize, usize) = (14, 48);
+
+impl Auv {
+    /// The mission the scene describes (obstacle order: hills first, then spheres, each in file
+    /// order; `a_priori` indices are mapped accordingly).
+    pub fn mission(&self) -> Result<AuvMission, SimError> {
+        let mut world = World { depth: self.depth, hills: vec![], spheres: vec![] };
+        let mut ids = Vec::with_capacity(self.obstacles.len());
+        for o in &self.obstacles {
+            match o {
+                ObstacleSpec::Hill(h) => {
+                    ids.push(ObstacleId::Hill(world.hills.len()));
+                    world.hills.push(*h);
+                }
+                ObstacleSpec::Sphere(s) => {
+                    ids.push(ObstacleId::Sphere(world.spheres.len()));
+                    world.spheres.push(*s);
+                }
+            }
+        }
+        let mut goal = self.goal;
+        goal.t = self.start.t + self.mission.duration;
+        let a_priori = self.a_priori.iter().filter_map(|&i| ids.get(i).copied()).collect();
+        Ok(AuvMission { start: self.start, goal, world, a_priori })
+    }
+
+    /// The mission's result (after `simulate`).
+    pub fn result(&self) -> Option<&MissionResult> {
+        self.result.as_ref()
+    }
+
+    /// The file index of obstacle `id`.
+    fn file_index(&self, id: ObstacleId) -> Option<usize> {
+        let (mut h, mut s) = (0, 0);
+        for (k, o) in self.obstacles.iter().enumerate() {
+            match o {
+                ObstacleSpec::Hill(_) => {
+                    if id == ObstacleId::Hill(h) {
+                        return Some(k);
+                    }
+                    h += 1;
+                }
+                ObstacleSpec::Sphere(_) => {
+                    if id == ObstacleId::Sphere(s) {
+                        return Some(k);
+                    }
+                    s += 1;
+                }
+            }
+        }
+        None
+    }
+
+    /// What the AUV knows of obstacle `k` (file index) at time `t`: 0 unknown, 1 sensed,
+    /// 2 sensed and forced a replan.
+    fn knowledge(&self, k: usize, t: f64) -> u8 {
+        let Some(r) = &self.result else { return 0 };
+        let mut state = 0;
+        for s in &r.sensed {
+            if self.file_index(s.obstacle) == Some(k) && (s.a_priori || s.t <= t) {
+                state = state.max(1);
+                if s.forced_replan.is_some_and(|tr| tr <= t) {
+                    state = 2;
+                }
+            }
+        }
+        state
+    }
+
+    /// The x–y extent of the scene: boundary points and obstacles, with a margin.
+    fn extent(&self) -> ([f64; 2], [f64; 2]) {
+        let mut lo = [self.start.pose.x.min(self.goal.pose.x), self.start.pose.y.min(self.goal.pose.y)];
+        let mut hi = [self.start.pose.x.max(self.goal.pose.x), self.start.pose.y.max(self.goal.pose.y)];
+        for o in &self.obstacles {
+            let (c, r) = match o {
+                ObstacleSpec::Hill(h) => {
+                    let e = h.seabed_ellipse(self.depth);
+                    (e.center, e.semi_axes)
+                }
+                ObstacleSpec::Sphere(s) => ([s.center[0], s.center[1]], [s.radius, s.radius]),
+            };
+            for i in 0..2 {
+                lo[i] = lo[i].min(c[i] - r[i]);
+                hi[i] = hi[i].max(c[i] + r[i]);
+            }
+        }
+        let pad = 0.08 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0);
+        ([lo[0] - pad, hi[0] + pad], [lo[1] - pad, hi[1] + pad])
+    }
+}
+
+/// The orientation of the AUV glyph: body x along the direction of travel. With the planner's
+/// pitch sign σ (ż = σ v sin θ, [`PitchSign`]), the body is turned by ψ about z, by −σθ about y
+/// and by φ about x (z down), so that body x = (cos θ cos ψ, cos θ sin ψ, σ sin θ), the velocity
+/// direction of (6.1.1) as the planner integrates it.
+pub fn auv_orientation(pose: &AuvPose, pitch: PitchSign) -> DQuat {
+    DQuat::from_rotation_z(pose.psi)
+        * DQuat::from_rotation_y(-pitch.sigma() * pose.theta)
+        * DQuat::from_rotation_x(pose.phi)
+}
+
+fn rect(x: [f64; 2], y: [f64; 2], z: f64, color: Rgba) -> Surface {
+    Surface::Mesh {
+        positions: vec![[x[0], y[0], z], [x[1], y[0], z], [x[1], y[1], z], [x[0], y[1], z]],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        color,
+    }
+}
+
+impl Tunable for Auv {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.begin_group("mission");
+        self.mission.visit(v);
+        v.end_group();
+        for (name, b) in [("start", &mut self.start), ("goal", &mut self.goal)] {
+            v.begin_group(name);
+            if name == "start" {
+                v.real(ParamMeta::new("t", "s", -1e5, 1e5, "start time t0"), &mut b.t);
+            }
+            v.real(ParamMeta::positive("speed", "m/s", 0.0, 100.0, "speed v"), &mut b.speed);
+            v.begin_group("pose");
+            let p = &mut b.pose;
+            v.real(ParamMeta::new("x", "m", -1e4, 1e4, "x (north)"), &mut p.x);
+            v.real(ParamMeta::new("y", "m", -1e4, 1e4, "y (east)"), &mut p.y);
+            v.real(ParamMeta::new("z", "m", 0.0, 1e4, "depth z"), &mut p.z);
+            v.real(ParamMeta::new("phi", "rad", -3.2, 3.2, "roll φ"), &mut p.phi);
+            v.real(ParamMeta::new("theta", "rad", -1.57, 1.57, "pitch θ (|θ| < π/2, Assumption 3)"), &mut p.theta);
+            v.real(ParamMeta::new("psi", "rad", -1.57, 1.57, "yaw ψ (|ψ| < π/2, Assumption 2)"), &mut p.psi);
+            v.end_group();
+            v.end_group();
+        }
+        v.begin_group("world");
+        v.real(ParamMeta::positive("depth", "m", 0.0, 1e4, "seabed depth d"), &mut self.depth);
+        v.end_group();
+        if let Some(tr) = &mut self.tracking {
+            v.begin_group("tracking");
+            v.begin_group("gains");
+            tr.gains.visit(v);
+            v.end_group();
+            v.begin_group("vehicle");
+            tr.vehicle.visit(v);
+            v.end_group();
+            v.end_group();
+        }
+        for (i, o) in self.obstacles.iter_mut().enumerate() {
+            v.begin_group(&format!("obstacles.{i}"));
+            match o {
+                ObstacleSpec::Hill(h) => h.visit(v),
+                ObstacleSpec::Sphere(s) => {
+                    for (k, n) in ["x", "y", "z"].iter().enumerate() {
+                        let name = ["center.0", "center.1", "center.2"][k];
+                        v.real(ParamMeta::new(name, "m", -1e4, 1e4, "centre").labelled(n), &mut s.center[k]);
+                    }
+                    v.real(ParamMeta::positive("radius", "m", 0.0, 1e4, "radius"), &mut s.radius);
+                }
+            }
+            v.end_group();
+        }
+    }
+}
+
+impl Scenario for Auv {
+    fn kind(&self) -> &'static str {
+        AuvScene::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "AUV mission among seabed hills (chapter 6)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        self.mission.validate()?;
+        let mission = self.mission()?;
+        mission.validate()?;
+        let (r, samples) = match &self.tracking {
+            None => (run_mission(&mission, &self.mission)?, Vec::new()),
+            Some(tr) => {
+                tr.gains.validate()?;
+                let auv = NpsAuv::new(tr.vehicle)?;
+                let pitch = self.mission.plan.pitch;
+                let initial = tr.start.map(|v| {
+                    let q = v.pose;
+                    NpsAuv::state([q.x, q.y, q.z, q.phi, plan_pitch(q.theta, pitch), q.psi], v.speed)
+                });
+                let mut f = TrackerFollower::new(auv, tr.gains, pitch, initial);
+                let r = run_mission_with(&mission, &self.mission, &mut f)?;
+                (r, std::mem::take(&mut f.samples))
+            }
+        };
+        let p = &r.path;
+        let col = |f: &dyn Fn(usize) -> f64| (0..p.t.len()).map(f).collect::<Vec<f64>>();
+        let mut cols: Vec<(String, String, Vec<f64>)> = vec![
+            ("x".into(), "state".into(), col(&|k| p.pose[k].x)),
+            ("y".into(), "state".into(), col(&|k| p.pose[k].y)),
+            ("z".into(), "state".into(), col(&|k| p.pose[k].z)),
+            ("phi".into(), "state".into(), col(&|k| p.pose[k].phi)),
+            ("theta".into(), "state".into(), col(&|k| p.pose[k].theta)),
+            ("psi".into(), "state".into(), col(&|k| p.pose[k].psi)),
+            ("v".into(), "input".into(), col(&|k| p.controls[k].v)),
+            ("wx".into(), "input".into(), col(&|k| p.controls[k].wx)),
+            ("wy".into(), "input".into(), col(&|k| p.controls[k].wy)),
+            ("wz".into(), "input".into(), col(&|k| p.controls[k].wz)),
+        ];
+        let w = &mission.world;
+        if !w.hills.is_empty() || !w.spheres.is_empty() {
+            cols.push(("clearance".into(), "world".into(), col(&|k| w.clearance(p.pose[k].position(), p.t[k]))));
+        }
+        for (i, h) in w.hills.iter().enumerate() {
+            cols.push((format!("hill{}.s", i + 1), "world".into(), col(&|k| h.at(p.t[k]).s(p.pose[k].position()))));
+        }
+        if !samples.is_empty() {
+            // Sample k is the tracker at t_k (its inputs hold over [t_k, t_k+1)); the final row
+            // repeats the last sample's inputs, speed and rates (1 dt before the end).
+            let at = |k: usize| &samples[k.min(samples.len() - 1)];
+            let desired = |k: usize, i: usize| r.plans[p.plan_index[k]].plan.position(p.t[k])[i];
+            for (i, name) in ["x_d", "y_d", "z_d"].iter().enumerate() {
+                cols.push((name.to_string(), "reference".into(), col(&|k| desired(k, i))));
+            }
+            type Input = fn(&TrackingSample) -> f64;
+            let inputs: [(&str, Input); 4] = [
+                ("T", |s| s.inputs.thrust),
+                ("delta_r", |s| s.inputs.rudder),
+                ("delta_s", |s| s.inputs.stern),
+                ("delta_b", |s| s.inputs.bow),
+            ];
+            for (name, f) in inputs {
+                cols.push((name.to_string(), "input".into(), col(&|k| f(at(k)))));
+            }
+            // The vehicle's own speed and rates replace the plan's reference controls in v, wx,
+            // wy, wz (surge u and body rates p, q, r); sway and heave follow.
+            for (name, i) in [("v", nps_auv::U), ("wx", nps_auv::P), ("wy", nps_auv::Q), ("wz", nps_auv::R)] {
+                if let Some(c) = cols.iter_mut().find(|c| c.0 == name) {
+                    c.2 = col(&|k| at(k).state[i]);
+                }
+            }
+            for (name, i) in [("sway", nps_auv::V), ("heave", nps_auv::W)] {
+                cols.push((name.to_string(), "state".into(), col(&|k| at(k).state[i])));
+            }
+            cols.push((
+                "error".into(),
+                "tracking".into(),
+                col(&|k| {
+                    let d = r.plans[p.plan_index[k]].plan.position(p.t[k]);
+                    let q = p.pose[k].position();
+                    ((d[0] - q[0]).powi(2) + (d[1] - q[1]).powi(2) + (d[2] - q[2]).powi(2)).sqrt()
+                }),
+            ));
+        }
+        let run = Run::from_columns(p.t.clone(), cols);
+        if let Some((what, t)) = run.first_non_finite() {
+            return Err(SimError::Diverged { t, what });
+        }
+        self.run = run;
+        self.result = Some(r);
+        self.samples = samples;
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.mission.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        out.frame = WorldFrame::ZDown;
+        out.environment = Environment::Underwater { depth: self.depth };
+        let (xr, yr) = self.extent();
+        out.surfaces.push(rect(xr, yr, self.depth, SAND));
+        for (k, o) in self.obstacles.iter().enumerate() {
+            let color = match self.knowledge(k, t) {
+                0 => HILL,
+                1 => SENSED,
+                _ => FORCED,
+            };
+            match o {
+                ObstacleSpec::Hill(h) => {
+                    let hill = h.at(t);
+                    let m = hill.mesh(self.depth, HILL_MESH.0, HILL_MESH.1);
+                    out.surfaces.push(Surface::Mesh { positions: m.vertices, indices: m.indices, color });
+                    out.labels.push(Label {
+                        p_in_world: DVec3::new(hill.xp, hill.yp, hill.zp - 3.0),
+                        text: format!("hill {}", k + 1),
+                        color: palette::WHITE,
+                    });
+                }
+                ObstacleSpec::Sphere(s) => {
+                    let s = s.at(t);
+                    out.glyphs.push(Glyph {
+                        kind: GlyphKind::Marker { radius: s.radius },
+                        p_in_world: DVec3::from_array(s.center),
+                        world_from_body: DQuat::IDENTITY,
+                        color,
+                    });
+                }
+            }
+        }
+        out.surfaces.push(rect(xr, yr, 0.0, SURFACE));
+        for (b, name) in [(&self.start, "start"), (&self.goal, "goal")] {
+            let p = DVec3::new(b.pose.x, b.pose.y, b.pose.z);
+            out.glyphs.push(Glyph {
+                kind: GlyphKind::Marker { radius: 1.2 },
+                p_in_world: p,
+                world_from_body: DQuat::IDENTITY,
+                color: if name == "goal" { palette::RED } else { palette::GREEN },
+            });
+            out.labels.push(Label { p_in_world: p - DVec3::Z * 3.0, text: name.into(), color: palette::WHITE });
+        }
+        let Some(r) = &self.result else { return };
+        let path = &r.path;
+        if path.t.is_empty() {
+            return;
+        }
+        let k = self.run.index_at(t).min(path.t.len() - 1);
+        let pos = |i: usize| DVec3::from_array(path.pose[i].position());
+        // The travelled path.
+        let stride = (path.t.len() / 2000).max(1);
+        let mut travelled: Vec<DVec3> = (0..=k).step_by(stride).map(pos).collect();
+        travelled.push(pos(k));
+        out.lines.push(Polyline { points: travelled, color: AUV_COLOR, width: 2.5, dashed: false });
+        // Plans: the current one dashed from now on, earlier ones faded over their whole span.
+        let current = path.plan_index[k];
+        for (i, rec) in r.plans.iter().enumerate().take(current + 1) {
+            let (t0, t1) = (if i == current { path.t[k] } else { rec.plan.t0() }, rec.plan.tf());
+            let n = 120;
+            let pts: Vec<DVec3> =
+                (0..=n).map(|j| DVec3::from_array(rec.plan.position(t0 + (t1 - t0) * j as f64 / n as f64))).collect();
+            let (color, width) = if i == current { (palette::RED, 2.0) } else { ([0.75, 0.78, 0.82, 0.55], 1.5) };
+            out.lines.push(Polyline { points: pts, color, width, dashed: i == current });
+        }
+        let pose = &path.pose[k];
+        let p = pos(k);
+        out.glyphs.push(Glyph {
+            kind: GlyphKind::Auv { length: AUV_DRAWN_LENGTH },
+            p_in_world: p,
+            world_from_body: auv_orientation(pose, self.mission.plan.pitch),
+            color: AUV_COLOR,
+        });
+        if self.mission.sensing_range > 0.0 {
+            out.glyphs.push(Glyph {
+                kind: GlyphKind::Marker { radius: self.mission.sensing_range },
+                p_in_world: p,
+                world_from_body: DQuat::IDENTITY,
+                color: SENSOR,
+            });
+        }
+        out.focus = Some(p);
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        let n_hills = self.obstacles.iter().filter(|o| matches!(o, ObstacleSpec::Hill(_))).count();
+        let hills: Vec<String> = (0..n_hills).map(|i| format!("hill{}.s", i + 1)).collect();
+        let hills: Vec<&str> = hills.iter().map(String::as_str).collect();
+        if self.tracking.is_some() {
+            return vec![
+                PlotSpec::time("Position and plan (Fig. 6.11 b–d)", "m", &["x", "x_d", "y", "y_d", "z", "z_d"]),
+                PlotSpec::time("Tracking error |x_d − x| (Fig. 6.11 a)", "m", &["error"]),
+                PlotSpec::time("Orientation (Fig. 6.11 e–g)", "rad", &["phi", "theta", "psi"]),
+                PlotSpec::time("Thrust T (Fig. 6.11 h)", "N", &["T"]),
+                PlotSpec::time("Rudder δr, planes δs = −δb (Fig. 6.11 i–k)", "rad", &["delta_r", "delta_s", "delta_b"]),
+                PlotSpec::time("Surge, sway, heave", "m/s", &["v", "sway", "heave"]),
+                PlotSpec::time("Body rates p, q, r", "rad/s", &["wx", "wy", "wz"]),
+            ];
+        }
+        vec![
+            PlotSpec::time("Linear velocity v (Fig. 6.6)", "m/s", &["v"]),
+            PlotSpec::time("Angular velocities (Fig. 6.7)", "rad/s", &["wx", "wy", "wz"]),
+            PlotSpec::time("Orientation (Fig. 6.8)", "rad", &["phi", "theta", "psi"]),
+            PlotSpec::time("Depth z", "m", &["z"]),
+            PlotSpec::time("s (6.1.3) per hill: > 0 outside (Fig. 6.9)", "m", &hills),
+            PlotSpec::time("Clearance to the nearest obstacle", "m", &["clearance"]),
+        ]
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let Some(r) = &self.result else { return Vec::new() };
+        let m = &r.metrics;
+        let mut q = vec![
+            Quantity::new("plans", r.plans.len()),
+            Quantity::new("min clearance", format!("{:.3} m", m.min_clearance)),
+            Quantity::new("collisions", m.collisions),
+            Quantity::new("depth range", format!("{:.2} .. {:.2} m", m.min_depth, m.max_depth)),
+            Quantity::new("final error", format!("{:.2e} m", m.final_error)),
+        ];
+        for (i, p) in r.plans.iter().enumerate() {
+            q.push(Quantity::new(
+                format!("plan {} at {:.2} s ({})", i + 1, p.t, p.kind.as_str()),
+                format!("b4 = {:.6e}, c4 = {:.6e}", p.b4, p.c4),
+            ));
+        }
+        for s in &r.sensed {
+            let name = self.file_index(s.obstacle).map_or("?".to_string(), |k| format!("obstacle {}", k + 1));
+            let when = if s.a_priori { "known a priori".to_string() } else { format!("sensed at {:.2} s", s.t) };
+            let forced = s.forced_replan.map_or(String::new(), |t| format!(", forced a replan at {t:.2} s"));
+            q.push(Quantity::new(name, format!("{when}{forced}")));
+        }
+        for e in &r.events {
+            q.push(Quantity::new(format!("event at {:.2} s", e.t), &e.what));
+        }
+        q
+    }
+
+    fn input_bars(&self, t: f64) -> Vec<crate::sim::scenario::InputBar> {
+        use crate::sim::scenario::InputBar;
+        let Some(tr) = &self.tracking else { return Vec::new() };
+        if self.samples.is_empty() {
+            return Vec::new();
+        }
+        let k = self.run.index_at(t).min(self.samples.len() - 1);
+        let a = &self.samples[k].inputs;
+        let fin = tr.vehicle.fin_max;
+        let thrust = if a.thrust >= 0.0 { tr.vehicle.thrust_max } else { -tr.vehicle.thrust_min };
+        vec![
+            InputBar::new("T (N)", a.thrust, thrust),
+            InputBar::new("δr (rad)", a.rudder, fin),
+            InputBar::new("δs (rad)", a.stern, fin),
+            InputBar::new("δb (rad)", a.bow, fin),
+        ]
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        self.result.as_ref().and_then(|r| r.path.pose.last()).map(|p| p.to_array().to_vec()).unwrap_or_default()
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::json;
+        let mut out = serde_json::Map::new();
+        let Some(r) = &self.result else { return out };
+        let plans: Vec<serde_json::Value> = r
+            .plans
+            .iter()
+            .map(|p| json!({"t": p.t, "b4": p.b4, "c4": p.c4, "kind": p.kind.as_str(), "reason": p.reason}))
+            .collect();
+        out.insert("plans".into(), json!(plans));
+        let m = &r.metrics;
+        out.insert("min_clearance".into(), json!(m.min_clearance));
+        out.insert("collisions".into(), json!(m.collisions));
+        out.insert("min_depth".into(), json!(m.min_depth));
+        out.insert("max_depth".into(), json!(m.max_depth));
+        out.insert("final_error".into(), json!(m.final_error));
+        let sensed: Vec<serde_json::Value> = r
+            .sensed
+            .iter()
+            .map(|s| {
+                json!({"obstacle": self.file_index(s.obstacle), "t": s.t, "a_priori": s.a_priori,
+                       "forced_replan": s.forced_replan})
+            })
+            .collect();
+        out.insert("sensed".into(), json!(sensed));
+        let events: Vec<serde_json::Value> = r.events.iter().map(|e| json!({"t": e.t, "what": e.what})).collect();
+        out.insert("events".into(), json!(events));
+        if let (Some(tr), Some(e)) = (&self.tracking, self.run.signal("error")) {
+            let fin = tr.vehicle.fin_max;
+            let within = self.samples.iter().all(|s| {
+                let a = &s.inputs;
+                a.rudder.abs() <= fin
+                    && a.stern.abs() <= fin
+                    && a.bow.abs() <= fin
+                    && a.thrust <= tr.vehicle.thrust_max
+                    && a.thrust >= tr.vehicle.thrust_min
+            });
+            let sat = self.samples.iter().filter(|s| s.saturation.any()).count();
+            out.insert(
+                "tracking".into(),
+                json!({
+                    "final_position_error": e.values.last(),
+                    "max_position_error": e.values.iter().cloned().fold(0.0, f64::max),
+                    "inputs_within_limits": within,
+                    "fraction_of_steps_at_a_limit": sat as f64 / self.samples.len().max(1) as f64,
+                }),
+            );
+        }
+        out
+    }
+
+    fn handles(&self) -> Vec<Handle> {
+        self.obstacles
+            .iter()
+            .enumerate()
+            .map(|(k, o)| {
+                let p = match o {
+                    ObstacleSpec::Hill(h) => [h.xp, h.yp, h.zp],
+                    ObstacleSpec::Sphere(s) => s.center,
+                };
+                Handle {
+                    id: k,
+                    label: format!("obstacle {}: drag to move it (x, y)", k + 1),
+                    position: WorldFrame::ZDown.display(DVec3::from_array(p)),
+                }
+            })
+            .collect()
+    }
+
+    fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
+        let w = WorldFrame::ZDown.from_display(to);
+        if !w.is_finite() {
+            return false;
+        }
+        match self.obstacles.get_mut(id) {
+            Some(ObstacleSpec::Hill(h)) => {
+                h.xp = w.x;
+                h.yp = w.y;
+                true
+            }
+            Some(ObstacleSpec::Sphere(s)) => {
+                s.center[0] = w.x;
+                s.center[1] = w.y;
+                true
+            }
+            None => false,
+        }
+    }
+}

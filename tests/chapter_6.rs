@@ -1,0 +1,215 @@
+//! Chapter 6 through the scenes, as a user runs them: the published plan of Table 6.1, the
+//! missions checked independently with parry, torque-level tracking on the NPS AUV II, the JSON
+//! and CSV outputs, the drawing, the hill handles, and bad input.
+
+use glam::DVec3;
+use nhsim::scene::{load_file, load_str};
+use nhsim::sim::draw::{DrawList, Environment, GlyphKind, Surface, WorldFrame};
+use nhsim::sim::world::{parry_path_check, Hill, World};
+use std::path::PathBuf;
+
+fn scene(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+fn load(name: &str) -> nhsim::scene::LoadedScene {
+    load_file(&scene(name), &[]).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn signal<'a>(s: &'a nhsim::scene::LoadedScene, name: &str) -> &'a [f64] {
+    &s.scenario.run().signal(name).unwrap_or_else(|| panic!("no signal {name}")).values
+}
+
+/// The hills of a scene's `[[obstacles]]`, read back from the file (independently of the scenario).
+fn hills_of(name: &str) -> World {
+    let text = std::fs::read_to_string(scene(name)).unwrap();
+    let doc: toml::Table = toml::from_str(&text).unwrap();
+    let depth = doc["world"]["depth"].as_float().unwrap();
+    let mut hills = Vec::new();
+    for o in doc.get("obstacles").and_then(|o| o.as_array()).into_iter().flatten() {
+        let g = |k: &str| o[k].as_float().unwrap();
+        hills.push(Hill::new(g("xp"), g("yp"), g("zp"), g("m"), g("n")));
+    }
+    World { depth, hills, spheres: vec![] }
+}
+
+fn sig4(x: f64) -> String {
+    format!("{x:.3e}")
+}
+
+#[test]
+fn table_6_1_initial_plan_is_reproduced_and_the_hill_forces_one_replan() {
+    let s = load("ch6_auv_single_obstacle.toml");
+    let r = s.scenario.results();
+    let plans = r["plans"].as_array().unwrap();
+    // Table 6.1's outcome: b4* = 3.217e-6, c4* = -1.0616e-4 (4 significant digits).
+    assert_eq!(sig4(f(&plans[0]["b4"])), "3.217e-6");
+    assert_eq!(sig4(f(&plans[0]["c4"])), "-1.062e-4");
+    assert_eq!(plans[0]["kind"], "optimal");
+    // The hill is unknown at the start, is sensed, and forces exactly one replan (Fig. 6.5).
+    assert_eq!(plans.len(), 2, "{plans:?}");
+    assert_ne!(plans[1]["kind"], "optimal");
+    assert!(plans[1]["reason"].as_str().unwrap().contains("hill 1"), "{}", plans[1]["reason"]);
+    let t1 = f(&plans[1]["t"]);
+    assert!((5.0..=15.0).contains(&t1), "replanned at {t1} s");
+    assert_eq!(r["collisions"], 0);
+    assert!(f(&r["final_error"]) < 1e-6);
+}
+
+#[test]
+fn published_missions_stay_outside_every_hill_and_in_the_water_checked_with_parry() {
+    for name in ["ch6_auv_single_obstacle.toml", "ch6_auv_multi_obstacle.toml"] {
+        let s = load(name);
+        let (x, y, z) = (signal(&s, "x"), signal(&s, "y"), signal(&s, "z"));
+        let t = &s.scenario.run().t;
+        let pts: Vec<[f64; 3]> = (0..t.len()).map(|k| [x[k], y[k], z[k]]).collect();
+        let world = hills_of(name);
+        let c = parry_path_check(&world, t, &pts, 64, 512).unwrap();
+        assert_eq!(c.not_clear, 0, "{name}: {c:?}");
+        assert!(c.min_distance > 0.0, "{name}: {c:?}");
+        assert!(c.depth_range.0 >= 0.0 && c.depth_range.1 <= world.depth, "{name}: {c:?}");
+        // s of (6.1.3) per hill, recorded by the scenario, is positive outside the hill.
+        for i in 1..=world.hills.len() {
+            let s_i = signal(&s, &format!("hill{i}.s"));
+            let xy_over = |k: usize| world.hills[i - 1].seabed_ellipse(world.depth).contains(x[k], y[k]);
+            assert!((0..t.len()).filter(|&k| xy_over(k)).all(|k| s_i[k] > 0.0), "{name}: inside hill {i}");
+        }
+        let r = s.scenario.results();
+        assert_eq!(r["collisions"], 0, "{name}");
+        assert!(f(&r["min_clearance"]) > 0.0 && f(&r["min_depth"]) >= 0.0 && f(&r["max_depth"]) <= 100.0);
+    }
+}
+
+#[test]
+fn multi_obstacle_mission_senses_as_the_text_says() {
+    let s = load("ch6_auv_multi_obstacle.toml");
+    let r = s.scenario.results();
+    let sensed = r["sensed"].as_array().unwrap();
+    // Hill 1 is known a priori; hill 2 is sensed at the 12th second (section 6.3.2).
+    assert!(sensed.iter().any(|e| e["obstacle"] == 0 && e["a_priori"] == true));
+    let h2 = sensed.iter().find(|e| e["obstacle"] == 1).expect("hill 2 sensed");
+    assert_eq!(f(&h2["t"]), 12.0);
+    // Hill 4 is sensed and forces nothing ("no threat").
+    let h4 = sensed.iter().find(|e| e["obstacle"] == 3).expect("hill 4 sensed");
+    assert!(h4["forced_replan"].is_null());
+}
+
+#[test]
+fn csv_has_the_issue_columns() {
+    let s = load("ch6_auv_single_obstacle.toml");
+    let mut buf = Vec::new();
+    s.scenario.run().write_csv(&mut buf).unwrap();
+    let text = String::from_utf8(buf).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with("t,x,y,z,phi,theta,psi,v,wx,wy,wz,"), "{header}");
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+}
+
+#[test]
+fn tracking_on_the_nps_auv_ii_comes_onto_the_plan_within_the_actuator_limits() {
+    let s = load("ch6_auv_tracking.toml");
+    let mut buf = Vec::new();
+    s.scenario.run().write_csv(&mut buf).unwrap();
+    let text = String::from_utf8(buf).unwrap();
+    let header = text.lines().next().unwrap();
+    for col in ["x_d", "y_d", "z_d", "T", "delta_r", "delta_s", "delta_b"] {
+        assert!(header.split(',').any(|c| c == col), "{col} missing: {header}");
+    }
+    let r = s.scenario.results();
+    let tr = &r["tracking"];
+    assert_eq!(tr["inputs_within_limits"], true);
+    let e = signal(&s, "error");
+    // From 37 m off the plan at rest: within 1 m at 33 s. The plan's final pull-up needs ~30° of
+    // stern plane at 4 m/s (its feedforward), beyond the ±20° limit, so the vehicle falls behind in
+    // the last seconds and ends within 3 m (less than the 5.3 m hull) — see the README.
+    let at = |t: f64| e[s.scenario.run().index_at(t)];
+    assert!(e[0] > 30.0, "{}", e[0]);
+    assert!(at(33.0) < 1.0, "{}", at(33.0));
+    assert!(f(&tr["final_position_error"]) < 3.0, "{tr}");
+    let fin = 20f64.to_radians();
+    for name in ["delta_r", "delta_s", "delta_b"] {
+        assert!(signal(&s, name).iter().all(|d| d.abs() <= fin + 1e-12), "{name}");
+    }
+    let (ds, db) = (signal(&s, "delta_s"), signal(&s, "delta_b"));
+    assert!(ds.iter().zip(db).all(|(a, b)| (a + b).abs() < 1e-12), "δs = −δb");
+    // With wider planes the same vehicle ends on the plan.
+    let wide = load_file(&scene("ch6_auv_tracking.toml"), &["tracking.vehicle.fin_max=0.61".to_string()]).unwrap();
+    let e = f(&wide.scenario.results()["tracking"]["final_position_error"]);
+    assert!(e < 0.5, "{e}");
+}
+
+#[test]
+fn the_view_is_the_underwater_world() {
+    let s = load("ch6_auv_single_obstacle.toml");
+    let mut l = DrawList::default();
+    s.scenario.draw(12.0, &mut l);
+    assert_eq!(l.frame, WorldFrame::ZDown);
+    assert!(matches!(l.environment, Environment::Underwater { depth } if depth == 100.0));
+    assert!(l.is_finite());
+    // Seabed, the hill, the translucent sea surface.
+    let meshes: Vec<&Surface> = l.surfaces.iter().filter(|s| matches!(s, Surface::Mesh { .. })).collect();
+    assert_eq!(meshes.len(), 3);
+    assert!(meshes.iter().any(|m| matches!(m, Surface::Mesh { color, .. } if color[3] < 1.0)));
+    // The AUV points along its path: body x is the direction of travel.
+    let auv = l.glyphs.iter().find(|g| matches!(g.kind, GlyphKind::Auv { .. })).expect("AUV drawn");
+    let run = s.scenario.run();
+    let k = run.index_at(12.0);
+    let p = |n: &str, k: usize| run.signal(n).unwrap().values[k];
+    let dir = DVec3::new(p("x", k + 1) - p("x", k - 1), p("y", k + 1) - p("y", k - 1), p("z", k + 1) - p("z", k - 1));
+    let body_x = auv.world_from_body * DVec3::X;
+    assert!(body_x.dot(dir.normalize()) > 0.999, "{body_x} vs {dir}");
+    // The sensing sphere is translucent and the hill has been sensed (coloured) by 12 s.
+    assert!(l
+        .glyphs
+        .iter()
+        .any(|g| matches!(g.kind, GlyphKind::Marker { radius } if radius == 20.0) && g.color[3] < 1.0));
+    let mut before = DrawList::default();
+    s.scenario.draw(0.0, &mut before);
+    let hill_color = |l: &DrawList| match &l.surfaces[1] {
+        Surface::Mesh { color, .. } => *color,
+        _ => panic!(),
+    };
+    assert_ne!(hill_color(&before), hill_color(&l));
+}
+
+#[test]
+fn dragging_a_hill_moves_it_and_replans() {
+    let mut s = load("ch6_auv_single_obstacle.toml");
+    let h = s.scenario.handles();
+    assert_eq!(h.len(), 1);
+    // Handles are in display coordinates (z up): the peak at depth 36 shows at z = −36.
+    assert!((h[0].position - DVec3::new(50.0, -50.0, -36.0)).length() < 1e-12);
+    // Move the hill far off the path: the first plan no longer collides.
+    assert!(s.scenario.drag_handle(0, DVec3::new(50.0, -5.0, -36.0)));
+    s.scenario.simulate().unwrap();
+    let r = s.scenario.results();
+    assert_eq!(r["plans"].as_array().unwrap().len(), 1, "{}", r["plans"]);
+}
+
+#[test]
+fn bad_chapter_6_input_is_a_clear_error() {
+    let base = std::fs::read_to_string(scene("ch6_auv_single_obstacle.toml")).unwrap();
+    let cases = [
+        // A typo in a hill's field.
+        (base.replace("zp = 36.0", "zq = 36.0"), "zq"),
+        // x_f = x_0: the family (6.2.2) is singular.
+        (base.replace("x = 90.0", "x = 10.0"), "x"),
+        // A hill whose peak is below the seabed.
+        (base.replace("zp = 36.0", "zp = 120.0"), "zp"),
+        // An a priori index that names no obstacle.
+        (base.replace("title = ", "a_priori = [3]\ntitle = "), "a_priori.0"),
+        // T_s not a whole number of steps.
+        (base.replace("dt = 0.01 ", "dt = 0.3 "), "dt"),
+    ];
+    for (text, field) in cases {
+        let e = match load_str(&text, "bad.toml", &[]) {
+            Ok(_) => panic!("accepted a bad scene naming {field}"),
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains("bad.toml") && e.contains(field), "{field}: {e}");
+    }
+}
