@@ -1,9 +1,12 @@
 //! Chapter 6 speed: one replan (optimum, contour search, depth strip) among the four hills of
 //! Table 6.3 (target ≤ 20 µs median) and the whole multi-obstacle mission of section 6.3.2.
 //!
-//! Prints `FIGURE auv_replan_us <median µs>` and `FIGURE auv_mission_kinematic_ms <median ms>`.
+//! Prints `FIGURE auv_replan_us <median µs>`, `FIGURE auv_mission_kinematic_ms <median ms>` and
+//! `FIGURE auv_mission_nps_1ms_ms <median ms>` (the same mission on the NPS AUV II at dt = 1 ms).
 
-use nhsim::sim::plan::auv_mission::{run_mission, AuvMission};
+use nhsim::sim::control::auv_tracking::{TrackerFollower, TrackingParams};
+use nhsim::sim::model::nps_auv::{NpsAuv, NpsAuvParams};
+use nhsim::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams};
 use nhsim::sim::plan::auv_poly::{depth_strip, plan, AuvPlanParams, Boundary, Family};
 use nhsim::sim::world::{Hill, World};
 use std::hint::black_box;
@@ -89,4 +92,23 @@ fn main() {
         black_box(run_mission(&m, &mp).ok());
     });
     println!("FIGURE auv_mission_kinematic_ms {:.3}", s * 1e3);
+    // Issue 4: the whole 40 s multi-obstacle mission flown by the NPS AUV II dynamics (6.4.6)
+    // under the tracking laws (6.4.5), (6.4.8) at dt = 1 ms (target ≤ 50 ms).
+    let mp_nps = AuvMissionParams { dt: 0.001, ..mp };
+    let mut follower = || {
+        let auv = NpsAuv::new(NpsAuvParams::default()).expect("vehicle");
+        TrackerFollower::new(auv, TrackingParams::default(), mp_nps.plan.pitch, None)
+    };
+    let r = run_mission_with(&m, &mp_nps, &mut follower()).expect("NPS mission runs");
+    println!(
+        "NPS mission: {} plans, {} steps, final error {:.3} m, {} collisions",
+        r.plans.len(),
+        r.path.t.len(),
+        r.metrics.final_error,
+        r.metrics.collisions
+    );
+    let s = median_s(11, 1, || {
+        black_box(run_mission_with(&m, &mp_nps, &mut follower()).ok());
+    });
+    println!("FIGURE auv_mission_nps_1ms_ms {:.3} (target <= 50 ms)", s * 1e3);
 }

@@ -22,7 +22,8 @@ use serde::{Deserialize, Serialize};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
 
-/// Bisection steps of the nearest-point search in [`Hill::distance`] (each halves the bracket).
+/// Most steps of the nearest-point search in [`Hill::distance`] (safeguarded Newton: a step that
+/// would leave the bracket halves it instead).
 const DISTANCE_BISECTIONS: usize = 100;
 
 /// An elliptic-paraboloid hill growing from the seabed (section 6.1.2).
@@ -119,6 +120,23 @@ impl Hill {
         self.s(p) <= 0.0 && p[2] <= depth
     }
 
+    /// Either a lower bound of [`Hill::distance`] at `p` or a value ≥ `cap`: every point of the
+    /// paraboloid within `cap` of `p` lies no deeper than `z + cap`, so inside the box x ∈ xp ± a,
+    /// y ∈ yp ± b, z ∈ [zp, z + cap] with (a, b) = (m, n)·√(z + cap − zp); the distance to that box
+    /// is returned (0 inside it, and for an infinite `cap`).
+    pub fn distance_lower_bound(&self, p: [f64; 3], cap: f64) -> f64 {
+        if !cap.is_finite() {
+            return 0.0;
+        }
+        let zmax = p[2] + cap;
+        let r = (zmax - self.zp).max(0.0).sqrt();
+        let (a, b) = (self.m * r, self.n * r);
+        let gap = |v: f64, lo: f64, hi: f64| (lo - v).max(v - hi).max(0.0);
+        let (gx, gy, gz) =
+            (gap(p[0], self.xp - a, self.xp + a), gap(p[1], self.yp - b, self.yp + b), gap(p[2], self.zp, zmax));
+        (gx * gx + gy * gy + gz * gz).sqrt()
+    }
+
     /// Signed Euclidean distance estimate from `p` to the hill clipped at depth `depth` (negative
     /// inside); see the module docs for what is exact.
     pub fn distance(&self, p: [f64; 3], depth: f64) -> f64 {
@@ -135,24 +153,31 @@ impl Hill {
         // Outside: the nearest point q satisfies q − p = λ ∇s(q), i.e.
         // q_x − xp = dx/(1 − 2λ/m²), q_y − yp = dy/(1 − 2λ/n²), q_z = z − λ, with λ ∈ [−s, 0]
         // the unique root of g(λ) = (q_x−xp)²/m² + (q_y−yp)²/n² − (q_z − zp) (increasing in λ).
-        let g = |lam: f64| {
-            let qx = dx / (1.0 - 2.0 * lam / m2);
-            let qy = dy / (1.0 - 2.0 * lam / n2);
-            qx * qx / m2 + qy * qy / n2 - (p[2] - lam - self.zp)
-        };
+        // Safeguarded Newton on the bracket [−s, 0]: g' = 4q_x²/(m⁴a) + 4q_y²/(n⁴b) + 1 > 0 with
+        // a = 1 − 2λ/m², b = 1 − 2λ/n²; a step leaving the bracket bisects instead. Converges in
+        // a handful of steps where plain bisection took ~50.
         let (mut lo, mut hi) = (-s, 0.0);
+        let mut lam = 0.5 * (lo + hi);
         for _ in 0..DISTANCE_BISECTIONS {
-            let mid = 0.5 * (lo + hi);
-            if g(mid) > 0.0 {
-                hi = mid;
+            let (a, b) = (1.0 - 2.0 * lam / m2, 1.0 - 2.0 * lam / n2);
+            let (qx, qy) = (dx / a, dy / b);
+            let gv = qx * qx / m2 + qy * qy / n2 - (p[2] - lam - self.zp);
+            if gv > 0.0 {
+                hi = lam;
             } else {
-                lo = mid;
+                lo = lam;
             }
-            if hi - lo <= f64::EPSILON * (1.0 + s) {
+            let dg = 4.0 * qx * qx / (m2 * m2 * a) + 4.0 * qy * qy / (n2 * n2 * b) + 1.0;
+            let mut next = lam - gv / dg;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            let done = (next - lam).abs() <= 4.0 * f64::EPSILON * (1.0 + s) || hi - lo <= f64::EPSILON * (1.0 + s);
+            lam = next;
+            if done {
                 break;
             }
         }
-        let lam = 0.5 * (lo + hi);
         let ex = dx / (1.0 - 2.0 * lam / m2) - dx;
         let ey = dy / (1.0 - 2.0 * lam / n2) - dy;
         (ex * ex + ey * ey + lam * lam).sqrt()
@@ -320,9 +345,24 @@ impl World {
     /// Smallest signed distance estimate from `p` to any obstacle at time `t` (negative inside;
     /// `+∞` without obstacles). Hills: see the module docs; the surface and seabed are not obstacles.
     pub fn clearance(&self, p: [f64; 3], t: f64) -> f64 {
-        let h = self.hills.iter().map(|h| h.at(t).distance(p, self.depth));
-        let s = self.spheres.iter().map(|s| s.at(t).distance(p));
-        h.chain(s).fold(f64::INFINITY, f64::min)
+        self.clearance_below(p, t, f64::INFINITY)
+    }
+
+    /// [`World::clearance`] when it is below `cap`, otherwise some value ≥ `cap` (hills whose
+    /// bounding box is at least `cap` away are not measured exactly): the cheap form of a running
+    /// minimum.
+    pub fn clearance_below(&self, p: [f64; 3], t: f64, cap: f64) -> f64 {
+        let mut best = cap;
+        for h in &self.hills {
+            let h = h.at(t);
+            if h.distance_lower_bound(p, best) < best {
+                best = best.min(h.distance(p, self.depth));
+            }
+        }
+        for s in &self.spheres {
+            best = best.min(s.at(t).distance(p));
+        }
+        best
     }
 }
 
@@ -566,6 +606,38 @@ mod tests {
         assert!(h.distance([50.0, 50.0, 40.0], d) < 0.0);
         assert!(h.distance([50.0, 50.0, 99.0], d) >= -1.0 - 1e-12);
         assert!(h.distance(p, d).is_finite());
+    }
+
+    #[test]
+    fn box_bound_is_below_the_distance_and_the_capped_clearance_agrees() {
+        let w = World {
+            depth: 100.0,
+            hills: vec![Hill::new(50.0, 50.0, 36.0, 4.0, 2.0), Hill::new(20.0, 30.0, 64.0, 3.0, 2.0)],
+            spheres: vec![],
+        };
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut u = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let p = [120.0 * u() - 10.0, 120.0 * u() - 10.0, 100.0 * u()];
+            for h in &w.hills {
+                let (cap, d) = (60.0 * u(), h.distance(p, 100.0));
+                let lb = h.distance_lower_bound(p, cap);
+                assert!(lb <= d.max(0.0) + 1e-9 || (lb >= cap && d >= cap), "{p:?}: {lb} {d} {cap}");
+            }
+            let exact = w.clearance(p, 0.0);
+            let cap = 40.0 * u();
+            let capped = w.clearance_below(p, 0.0, cap);
+            if exact < cap {
+                assert_eq!(capped, exact, "{p:?}");
+            } else {
+                assert!(capped >= cap.min(exact) - 1e-12, "{p:?}");
+            }
+        }
     }
 
     #[test]

@@ -543,7 +543,7 @@ fn metrics(world: &World, path: &MissionPath, goal: &Boundary) -> MissionMetrics
     };
     for (t, pose) in path.t.iter().zip(&path.pose) {
         let p = pose.position();
-        m.min_clearance = m.min_clearance.min(world.clearance(p, *t));
+        m.min_clearance = world.clearance_below(p, *t, m.min_clearance);
         if world.inside(p, *t) {
             m.collisions += 1;
         }

@@ -502,15 +502,34 @@ impl Scenario for Auv {
         let mut travelled: Vec<DVec3> = (0..=k).step_by(stride).map(pos).collect();
         travelled.push(pos(k));
         out.lines.push(Polyline { points: travelled, color: AUV_COLOR, width: 2.5, dashed: false });
-        // Plans: the current one dashed from now on, earlier ones faded over their whole span.
+        // Plans: the current one dashed from now on; its past and every abandoned plan faded.
         let current = path.plan_index[k];
-        for (i, rec) in r.plans.iter().enumerate().take(current + 1) {
-            let (t0, t1) = (if i == current { path.t[k] } else { rec.plan.t0() }, rec.plan.tf());
+        let span = |plan: &crate::sim::plan::auv_poly::Plan, t0: f64, t1: f64| -> Vec<DVec3> {
             let n = 120;
-            let pts: Vec<DVec3> =
-                (0..=n).map(|j| DVec3::from_array(rec.plan.position(t0 + (t1 - t0) * j as f64 / n as f64))).collect();
-            let (color, width) = if i == current { (palette::RED, 2.0) } else { ([0.75, 0.78, 0.82, 0.55], 1.5) };
-            out.lines.push(Polyline { points: pts, color, width, dashed: i == current });
+            (0..=n).map(|j| DVec3::from_array(plan.position(t0 + (t1 - t0) * j as f64 / n as f64))).collect()
+        };
+        let faded = [0.75, 0.78, 0.82, 0.55];
+        for (i, rec) in r.plans.iter().enumerate().take(current + 1) {
+            let (t0, tf) = (rec.plan.t0(), rec.plan.tf());
+            if i == current {
+                let now = path.t[k].clamp(t0, tf);
+                if now > t0 {
+                    out.lines.push(Polyline {
+                        points: span(&rec.plan, t0, now),
+                        color: faded,
+                        width: 1.5,
+                        dashed: false,
+                    });
+                }
+                out.lines.push(Polyline {
+                    points: span(&rec.plan, now, tf),
+                    color: palette::RED,
+                    width: 2.0,
+                    dashed: true,
+                });
+            } else {
+                out.lines.push(Polyline { points: span(&rec.plan, t0, tf), color: faded, width: 1.5, dashed: false });
+            }
         }
         let pose = &path.pose[k];
         let p = pos(k);
