@@ -95,7 +95,7 @@ fn main() {
     // Issue 4: the whole 40 s multi-obstacle mission flown by the NPS AUV II dynamics (6.4.6)
     // under the tracking laws (6.4.5), (6.4.8) at dt = 1 ms (target ≤ 50 ms).
     let mp_nps = AuvMissionParams { dt: 0.001, ..mp };
-    let mut follower = || {
+    let follower = || {
         let auv = NpsAuv::new(NpsAuvParams::default()).expect("vehicle");
         TrackerFollower::new(auv, TrackingParams::default(), mp_nps.plan.pitch, None)
     };
