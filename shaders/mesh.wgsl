@@ -25,10 +25,10 @@ fn qrot(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
     return v + q.w * t + cross(q.xyz, t);
 }
 
-@vertex
-fn vs_mesh(in: MeshIn) -> MeshOut {
-    let world = qrot(in.i_rot, in.pos * in.i_scale.xyz) + in.i_pos.xyz;
-    var n = normalize(qrot(in.i_rot, in.normal / in.i_scale.xyz));
+// Lit, fogged colour of a vertex at `world` with normal `n_in` (two-sided), base colour `base`
+// (linear rgb) times `tint`; no specular highlight when `matte`.
+fn shade(world: vec3<f32>, n_in: vec3<f32>, base: vec3<f32>, tint: f32, matte: bool) -> vec3<f32> {
+    var n = n_in;
     let to_eye = frame.eye.xyz - world;
     // Two-sided: light the side that faces the eye.
     if (dot(n, to_eye) < 0.0) {
@@ -39,23 +39,49 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
     let sky = mix(0.7, 1.0, n.z * 0.5 + 0.5);
     let diffuse = max(dot(n, l), 0.0);
     let light = ambient * sky + (1.0 - ambient) * diffuse;
-    // Specular x^40 by squaring (pow is slow on software rasterisers); none on the ground
-    // (aux.y > 0).
+    // Specular x^40 by squaring (pow is slow on software rasterisers).
     let h = normalize(l + normalize(to_eye));
     let x = max(dot(n, h), 0.0);
     let x2 = x * x;
     let x4 = x2 * x2;
     let x8 = x4 * x4;
     let x32 = (x8 * x8) * (x8 * x8);
-    let spec = x32 * x8 * 0.12 * select(1.0, 0.0, in.aux.y > 0.0);
+    let spec = x32 * x8 * 0.12 * select(1.0, 0.0, matte);
     var fog = 0.0;
     if (frame.fog.a > 0.0) {
         fog = clamp(1.0 - exp(-frame.fog.a * length(to_eye)), 0.0, 1.0);
     }
-    let lit = in.i_color.rgb * in.aux.x * light + vec3<f32>(spec);
+    let lit = base * tint * light + vec3<f32>(spec);
+    return mix(lit, frame.fog.rgb, fog);
+}
+
+@vertex
+fn vs_mesh(in: MeshIn) -> MeshOut {
+    let world = qrot(in.i_rot, in.pos * in.i_scale.xyz) + in.i_pos.xyz;
+    let n = normalize(qrot(in.i_rot, in.normal / in.i_scale.xyz));
+    // No specular on the ground (aux.y > 0).
+    let c = shade(world, n, in.i_color.rgb, in.aux.x, in.aux.y > 0.0);
     var out: MeshOut;
     out.pos = frame.view_proj * vec4<f32>(world, 1.0);
-    out.color = vec4<f32>(mix(lit, frame.fog.rgb, fog), in.i_color.a);
+    out.color = vec4<f32>(c, in.i_color.a);
+    return out;
+}
+
+// Batched small glyphs (10,000 aircraft): vertices already in the world (relative to the
+// render origin), one draw for all; software rasterisers pay their front end per instance.
+struct BatchIn {
+    // xyz: position, w: tint.
+    @location(0) pos: vec4<f32>,
+    @location(1) normal: vec4<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+@vertex
+fn vs_batch(in: BatchIn) -> MeshOut {
+    let c = shade(in.pos.xyz, normalize(in.normal.xyz), in.color.rgb, in.pos.w, false);
+    var out: MeshOut;
+    out.pos = frame.view_proj * vec4<f32>(in.pos.xyz, 1.0);
+    out.color = vec4<f32>(c, in.color.a);
     return out;
 }
 

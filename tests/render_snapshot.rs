@@ -375,3 +375,34 @@ fn translucent_sphere_and_sea_surface_blend() {
     let opaque = with.chunks_exact(4).filter(|p| (0..3).all(|k| (i32::from(p[k]) - sphere[k]).abs() < 6)).count();
     assert!(opaque < changed / 10, "{opaque} pixels show the sphere opaque");
 }
+
+#[test]
+fn batched_darts_draw_what_instanced_darts_draw() {
+    use nhsim::sim::draw::Environment;
+    let gpu = gpu();
+    let mut list = DrawList { environment: Environment::Air, ..DrawList::default() };
+    list.surfaces.push(Surface::Ground { center: [0.0, 0.0], half_extent: 12.0, spacing: 1.0 });
+    for i in 0..400 {
+        let (x, y) = (f64::from(i % 20) - 9.5, f64::from(i / 20) - 9.5);
+        list.glyphs.push(Glyph {
+            kind: GlyphKind::Aircraft { span: 0.6 },
+            p_in_world: DVec3::new(x, y, 0.5),
+            world_from_body: yaw(0.3 * f64::from(i)),
+            color: palette::vehicle(i as usize),
+        });
+    }
+    let cam = Camera { target: DVec3::ZERO, distance: 60.0, yaw: -1.2, pitch: 1.0, fov_y: 0.8 };
+    let (w, h) = (320, 240);
+    let target = Target::new(&gpu.device, w, h);
+    let mut px = Vec::new();
+    for batch_min in [usize::MAX, 1] {
+        let mut r = Renderer::new(&gpu.device, COLOR_FORMAT);
+        r.dart_batch_min = batch_min;
+        r.render(&gpu.device, &gpu.queue, &target, &list, &cam);
+        px.push(target.read_rgba(&gpu.device, &gpu.queue).unwrap());
+    }
+    let (differ, worst) = snapshot::count_differences(&px[0], &px[1]);
+    let covered = px[0].chunks_exact(4).filter(|p| p[2].abs_diff(p[0]) > 40).count();
+    assert!(covered > 500, "darts cover only {covered} pixels");
+    assert!(differ * 50 < covered, "{differ} pixels differ (worst {worst}) of {covered}");
+}

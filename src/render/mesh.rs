@@ -44,6 +44,11 @@ pub enum Prim {
     AircraftDart = 7,
 }
 
+/// The corners of [`Prim::AircraftDart`] (body frame, span 1): nose, port wing tip, tail notch,
+/// starboard wing tip; its triangles are (nose, port, notch) and (nose, notch, stbd).
+pub const DART: [DVec3; 4] =
+    [DVec3::new(0.36, 0.0, 0.0), DVec3::new(-0.4, 0.5, 0.0), DVec3::new(-0.2, 0.0, 0.0), DVec3::new(-0.4, -0.5, 0.0)];
+
 /// Number of [`Prim`] meshes.
 pub const PRIM_COUNT: usize = 8;
 

@@ -46,6 +46,19 @@ struct LineInstance {
     params: [f32; 4],
 }
 
+/// One vertex of the batched darts: position relative to the render origin (w: tint), normal,
+/// linear colour.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct BatchVertex {
+    pos: [f32; 4],
+    normal: [f32; 4],
+    color: [f32; 4],
+}
+
+/// Default of [`Renderer::dart_batch_min`].
+pub const DART_BATCH_MIN: usize = 256;
+
 /// One vertex of a hairline (native 1-px line list): position relative to the render origin,
 /// linear colour.
 #[repr(C)]
@@ -190,6 +203,9 @@ struct CachedSurface {
 pub struct Renderer {
     /// The look (background, light, fog, grid); change it between frames.
     pub style: Style,
+    /// At least this many opaque aircraft darts in a frame are transformed on the CPU and drawn
+    /// as one batch instead of as instances (same pixels; far cheaper on software rasterisers).
+    pub dart_batch_min: usize,
     atlas: wgpu::Texture,
     atlas_uploaded: bool,
     bind_group: wgpu::BindGroup,
@@ -209,6 +225,13 @@ pub struct Renderer {
     /// rasteriser sets up a line far more cheaply than the two triangles of a quad (10,000 UAV
     /// trails: ~100 ms a frame as quads).
     hairline: wgpu::RenderPipeline,
+    /// Many small darts as one non-instanced draw ([`BatchVertex`]).
+    batch: wgpu::RenderPipeline,
+    batch_vertices: GrowBuffer,
+    /// Indices of `batch_quads` darts (two triangles of four vertices each).
+    batch_indices: GrowBuffer,
+    batch_quads: u32,
+    scratch_batch: Vec<BatchVertex>,
     text: wgpu::RenderPipeline,
     prims: Vec<Option<GpuMesh>>,
     /// Indices of one quad of four vertices (sky, line segments, characters).
@@ -651,6 +674,18 @@ impl Renderer {
             topology: wgpu::PrimitiveTopology::LineList,
             ..spec("nhsim hairline", &line_m, "vs_hair", "fs_hair", &hair_buffers, None, false, C::GreaterEqual, false)
         });
+        let batch_attrs = [
+            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: 0 },
+            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: 1 },
+            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 32, shader_location: 2 },
+        ];
+        let batch_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: 48,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &batch_attrs,
+        })];
+        let batch =
+            mk(spec("nhsim dart batch", &mesh_m, "vs_batch", "fs_mesh", &batch_buffers, None, true, C::Greater, false));
         let text = mk(spec("nhsim text", &text_m, "vs_text", "fs_text", pb, None, false, C::Always, true));
         let prims = [
             Prim::Box,
@@ -674,6 +709,7 @@ impl Renderer {
         });
         Renderer {
             style: Style::default(),
+            dart_batch_min: DART_BATCH_MIN,
             atlas,
             atlas_uploaded: false,
             bind_group,
@@ -687,6 +723,11 @@ impl Renderer {
             ground_depth,
             line,
             hairline,
+            batch,
+            batch_vertices: GrowBuffer::new(device, "nhsim dart batch vertices", instance_usage),
+            batch_indices: GrowBuffer::new(device, "nhsim dart batch indices", wgpu::BufferUsages::INDEX),
+            batch_quads: 0,
+            scratch_batch: Vec::new(),
             text,
             prims,
             quad,
@@ -777,6 +818,31 @@ impl Renderer {
             self.expand_lines(list, &camera, origin, flip, w, h);
             self.expand_labels(list, origin, flip);
         }
+        // Many opaque darts: transformed here and drawn as one batch.
+        self.scratch_batch.clear();
+        let darts = &mut self.scratch_prims[Prim::AircraftDart as usize];
+        if darts.len() >= self.dart_batch_min {
+            for d in darts.drain(..) {
+                let q = glam::Quat::from_array(d.rot);
+                let (pos, scale) = (glam::Vec3::from_slice(&d.pos[..3]), glam::Vec3::from_slice(&d.scale[..3]));
+                let n = q * glam::Vec3::Z;
+                for c in mesh::DART {
+                    let w = q * (c.as_vec3() * scale) + pos;
+                    self.scratch_batch.push(BatchVertex {
+                        pos: [w.x, w.y, w.z, 1.0],
+                        normal: [n.x, n.y, n.z, 0.0],
+                        color: d.color,
+                    });
+                }
+            }
+        }
+        let n_darts = (self.scratch_batch.len() / 4) as u32;
+        if n_darts > self.batch_quads {
+            self.batch_quads = n_darts.next_power_of_two().max(1024);
+            let idx: Vec<u32> = (0..self.batch_quads).flat_map(|k| [0u32, 1, 2, 0, 2, 3].map(|i| 4 * k + i)).collect();
+            self.batch_indices.write(device, queue, bytemuck::cast_slice(&idx));
+        }
+        self.batch_vertices.write(device, queue, bytemuck::cast_slice(&self.scratch_batch));
         // Concatenate glyph instances by primitive, then one instance per surface.
         let mut prim_ranges = [(0u32, 0u32); 2 * PRIM_COUNT];
         for (k, v) in self.scratch_prims.iter().enumerate() {
@@ -893,6 +959,13 @@ impl Renderer {
                     pass.draw_indexed(0..m.index_count, 0, 0..1);
                 }
             }
+        }
+        // The dart batch is opaque: before the translucent glyphs.
+        if n_darts > 0 {
+            pass.set_pipeline(&self.batch);
+            pass.set_vertex_buffer(0, self.batch_vertices.buffer.slice(..u64::from(n_darts) * 4 * 48));
+            pass.set_index_buffer(self.batch_indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..6 * n_darts, 0, 0..1);
         }
         // Opaque glyphs, then translucent ones (shadows, ghosts) without depth writes.
         for (pipe, ranges) in [(&self.mesh, &prim_ranges[..PRIM_COUNT]), (&self.mesh_blend, &prim_ranges[PRIM_COUNT..])]
