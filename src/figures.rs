@@ -14,6 +14,13 @@
 //! Every distinct (scene, overrides) is loaded and simulated once, and every signal is checked
 //! before the GPU is touched: a missing signal is an error naming the figure, the panel and the
 //! signal.
+//!
+//! **Map panels** (chapter 7, [`chapter_7_figures`]): a panel whose one series is
+//! [`Series::map`] shows the scene's draw list at a time of its run instead of a time plot. The
+//! list is rendered headless by the same [`Renderer`] into a [`Target`] (top-down camera fitted
+//! to the run's bounds with [`crate::record::fit_camera`], then tightened to the map's box),
+//! read back and shown as an image in the panel, so a map figure has the same title and caption
+//! as the others.
 
 use std::collections::HashMap;
 use std::fs;
@@ -22,8 +29,13 @@ use std::path::{Path, PathBuf};
 use egui_plot::{Corner, Legend, Line, Plot, PlotPoints};
 use thiserror::Error;
 
-use crate::render::{Gpu, RenderError};
+use crate::render::{Camera, Gpu, RenderError, Renderer, Target, COLOR_FORMAT};
 use crate::scene::{self, LoadedScene, SceneError};
+use crate::sim::draw::DrawList;
+
+/// The signal of a map series: `@map` draws the run at its end, `@map:F` at the fraction F of
+/// the horizon (see [`Series::map`]).
+pub const MAP_SIGNAL: &str = "@map";
 
 /// Default figure width in pixels.
 pub const DEFAULT_WIDTH: u32 = 1600;
@@ -66,6 +78,27 @@ pub struct Series {
 }
 
 impl Series {
+    /// A map panel's series: the scene's draw list at the fraction `at` (0..=1) of its horizon
+    /// (1: the end, with the full trails), seen from above.
+    pub fn map(scene: &str, overrides: &[&str], at: f64, legend: &str) -> Self {
+        let signal = if at >= 1.0 { MAP_SIGNAL.to_string() } else { format!("{MAP_SIGNAL}:{at}") };
+        Series::new(scene, overrides, &signal, legend)
+    }
+
+    /// For a map series, the fraction of the horizon it is drawn at; `None` for a time series
+    /// (and for a malformed `@map:` suffix, which [`resolve`] reports).
+    pub fn map_time(&self) -> Option<f64> {
+        let rest = self.signal.strip_prefix(MAP_SIGNAL)?;
+        if rest.is_empty() {
+            return Some(1.0);
+        }
+        rest.strip_prefix(':')?.parse::<f64>().ok().filter(|f| (0.0..=1.0).contains(f))
+    }
+
+    fn is_map(&self) -> bool {
+        self.signal.starts_with(MAP_SIGNAL)
+    }
+
     /// A series from string slices.
     pub fn new(scene: &str, overrides: &[&str], signal: &str, legend: &str) -> Self {
         Series {
@@ -204,8 +237,71 @@ impl FigureError {
     }
 }
 
-/// The dissertation's figures of chapters 4 and 5.
+/// The dissertation's figures: chapters 4 and 5 (time plots), then chapter 7 (maps).
 pub fn default_figures() -> Vec<FigureSpec> {
+    let mut v = chapters_4_5_figures();
+    v.extend(chapter_7_figures());
+    v
+}
+
+/// Figs. 7.7–7.11: map pictures of the chapter-7 scenes, one map panel each.
+pub fn chapter_7_figures() -> Vec<FigureSpec> {
+    let map = |file: &str, title: &str, scene: &str, set: &[&str], at: f64, caption: &str| FigureSpec {
+        file: file.to_string(),
+        title: title.to_string(),
+        panels: vec![PanelSpec {
+            caption: caption.to_string(),
+            y_label: String::new(),
+            series: vec![Series::map(scene, set, at, "")],
+        }],
+    };
+    let search = "ch7_uav_search.toml";
+    vec![
+        map(
+            "fig7_7.png",
+            "Fig. 7.7 Waypoints for each UAV",
+            search,
+            &["view.show_route=true"],
+            0.0,
+            "cover circles (R_s = 10 mi) by owner (Voronoi), counter-clockwise routes from the starts of Table 7.2",
+        ),
+        map(
+            "fig7_8.png",
+            "Fig. 7.8 UAVs in searching",
+            search,
+            &[],
+            1.0,
+            "paths flown with the planner of section 7.2 around the obstacles of Table 7.3; found targets in red",
+        ),
+        map(
+            "fig7_9.png",
+            "Fig. 7.9 UAVs traveling through waypoints with a two-column formation",
+            "ch7_uav_formation_two_column.toml",
+            &[],
+            1.0,
+            "control (7.3.7) with switching sensing S1–S3, trajectory (7.3.8) dashed",
+        ),
+        map(
+            "fig7_10.png",
+            "Fig. 7.10 UAVs traveling through waypoints with a triangular formation",
+            "ch7_uav_formation_triangle.toml",
+            &[],
+            1.0,
+            "control (7.3.7) with switching sensing S1–S3, trajectory (7.3.8) dashed",
+        ),
+        map(
+            "fig7_11.png",
+            "Fig. 7.11 UAVs patrolling in triangular formations",
+            "ch7_uav_patrol.toml",
+            &[],
+            1.0,
+            "two groups of three on circles about their targets (section 7.3.3)",
+        ),
+    ]
+}
+
+/// Figs. 4.1, 4.2, 5.2 and 5.3: time plots.
+pub fn chapters_4_5_figures() -> Vec<FigureSpec> {
     let smooth = "ch4_smooth.toml";
     let are = "controller.u2=\"are\"";
     let dre = "controller.u2=\"dre\"";
@@ -303,6 +399,19 @@ pub struct PanelData {
     pub lines: Vec<LineData>,
     /// Last time of the longest run in the panel (s): the time axis spans `[0, t_end]`.
     pub t_end: f64,
+    /// For a map panel: the draw list and the box the camera frames (`lines` is empty).
+    pub map: Option<MapData>,
+}
+
+/// What a map panel shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapData {
+    /// The scene drawn at the series' time.
+    pub list: DrawList,
+    /// Lower corner of the box framed (display coordinates).
+    pub lo: glam::DVec3,
+    /// Upper corner.
+    pub hi: glam::DVec3,
 }
 
 /// A figure with its data, ready to render.
@@ -344,6 +453,13 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
             }
             let mut lines = Vec::with_capacity(p.series.len());
             let mut t_end: f64 = 0.0;
+            let mut map = None;
+            if p.series.iter().any(Series::is_map) && p.series.len() != 1 {
+                return Err(FigureError::InvalidSpec {
+                    figure: spec.file.clone(),
+                    message: format!("panel {caption}: a map series must be the panel's only series"),
+                });
+            }
             for s in &p.series {
                 let key = (s.scene.clone(), s.overrides.clone());
                 if !loaded.contains_key(&key) {
@@ -354,6 +470,30 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
                         source: Box::new(source),
                     })?;
                     loaded.insert(key.clone(), scene);
+                }
+                if s.is_map() {
+                    let Some(at) = s.map_time() else {
+                        return Err(FigureError::InvalidSpec {
+                            figure: spec.file.clone(),
+                            message: format!(
+                                "panel {caption}: map series `{}`: expected {MAP_SIGNAL} or {MAP_SIGNAL}:F with F in [0, 1]",
+                                s.signal
+                            ),
+                        });
+                    };
+                    let sc = &loaded[&key].scenario;
+                    let mut list = DrawList::default();
+                    sc.draw(at * sc.duration(), &mut list);
+                    list.retain_finite();
+                    let whole = crate::record::run_bounds(sc.as_ref(), crate::record::FIT_SAMPLES);
+                    let Some((lo, hi)) = whole.or_else(|| list.bounds()) else {
+                        return Err(FigureError::InvalidSpec {
+                            figure: spec.file.clone(),
+                            message: format!("panel {caption}: {} draws nothing to frame", s.scene),
+                        });
+                    };
+                    map = Some(MapData { list, lo, hi });
+                    continue;
                 }
                 let run = loaded[&key].scenario.run();
                 let Some(signal) = run.signal(&s.signal) else {
@@ -373,7 +513,7 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
                 t_end = t_end.max(run.t.last().copied().unwrap_or(0.0));
                 lines.push(LineData { legend: s.legend.clone(), points: thin(&run.t, &signal.values) });
             }
-            panels.push(PanelData { caption, y_label: p.y_label.clone(), lines, t_end });
+            panels.push(PanelData { caption, y_label: p.y_label.clone(), lines, t_end, map });
         }
         out.push(FigureData { file: spec.file.clone(), title: spec.title.clone(), panels });
     }
@@ -425,9 +565,11 @@ pub fn render_figures(specs: &[FigureSpec], opts: &FigureOptions) -> Result<Vec<
         .map_err(|source| FigureError::CreateDir { path: opts.out_dir.clone(), source })?;
     let gpu = Gpu::headless()?;
     let mut canvas = Canvas::new(&gpu, opts.width, opts.height);
+    let mut maps = MapPainter::default();
     let mut written = Vec::with_capacity(figures.len());
     for fig in &figures {
-        let rgba = canvas.render(&gpu, fig)?;
+        let images = maps.render(&gpu, fig, [opts.width, opts.height])?;
+        let rgba = canvas.render(&gpu, fig, &images)?;
         let path = opts.out_dir.join(&fig.file);
         write_png(&path, &rgba, opts.width, opts.height)?;
         written.push(path);
@@ -490,10 +632,23 @@ impl Canvas {
         }
     }
 
-    /// Lays out, paints and reads back `fig`: tightly packed RGBA rows, top first.
-    fn render(&mut self, gpu: &Gpu, fig: &FigureData) -> Result<Vec<u8>, FigureError> {
+    /// Lays out, paints and reads back `fig` (with its map panels' `images`): tightly packed
+    /// RGBA rows, top first.
+    fn render(&mut self, gpu: &Gpu, fig: &FigureData, images: &[Option<MapImage>]) -> Result<Vec<u8>, FigureError> {
         let ctx = egui::Context::default();
         publication_style(&ctx);
+        // Map images as egui textures (sRGB bytes, painted as they are, like every egui colour).
+        let textures: Vec<Option<egui::TextureHandle>> = images
+            .iter()
+            .enumerate()
+            .map(|(k, im)| {
+                im.as_ref().map(|im| {
+                    let size = [im.size[0] as usize, im.size[1] as usize];
+                    let image = egui::ColorImage::from_rgba_unmultiplied(size, &im.rgba);
+                    ctx.load_texture(format!("map {k}"), image, egui::TextureOptions::LINEAR)
+                })
+            })
+            .collect();
         let ppp = figure_pixels_per_point(self.size);
         let mut full = None;
         for pass in 0..PASSES {
@@ -508,7 +663,7 @@ impl Canvas {
                 ..Default::default()
             };
             input.viewports.entry(egui::ViewportId::ROOT).or_default().native_pixels_per_point = Some(ppp);
-            let out = ctx.run_ui(input, |ui| figure_ui(fig, ui));
+            let out = ctx.run_ui(input, |ui| figure_ui(fig, &textures, ui));
             self.painter.set_textures(&gpu.device, &gpu.queue, &out.textures_delta);
             if pass + 1 < PASSES {
                 self.painter.free_textures(&out.textures_delta);
@@ -613,8 +768,78 @@ fn publication_style(ctx: &egui::Context) {
     });
 }
 
+/// Title band and caption heights (points) the figure layout uses, for sizing map images.
+const TITLE_BAND: f32 = 2.0 * 12.0 + 19.0 * 1.4 + 6.0;
+
+/// A rendered map panel: sRGB RGBA rows, top first.
+struct MapImage {
+    rgba: Vec<u8>,
+    size: [u32; 2],
+}
+
+/// Renders map panels headless: one [`Renderer`], a [`Target`] per size.
+#[derive(Default)]
+struct MapPainter {
+    renderer: Option<Renderer>,
+    targets: HashMap<[u32; 2], Target>,
+}
+
+impl MapPainter {
+    /// The images of `fig`'s map panels (None for time-plot panels), each about its cell's size
+    /// in pixels for a figure of `size`.
+    fn render(&mut self, gpu: &Gpu, fig: &FigureData, size: [u32; 2]) -> Result<Vec<Option<MapImage>>, FigureError> {
+        let ppp = figure_pixels_per_point(size);
+        let n = fig.panels.len();
+        let cols = if n == 1 { 1 } else { 2 };
+        let rows = n.div_ceil(cols) as f32;
+        let mut out = Vec::with_capacity(n);
+        for (k, panel) in fig.panels.iter().enumerate() {
+            let Some(map) = &panel.map else {
+                out.push(None);
+                continue;
+            };
+            let spans = k + 1 == n && n % cols != 0;
+            let w_pt = (size[0] as f32 / ppp - 36.0 - if cols == 2 && !spans { 22.0 } else { 0.0 })
+                / if spans { 1.0 } else { cols as f32 };
+            let h_pt = ((size[1] as f32 / ppp - TITLE_BAND) - 10.0 * (rows - 1.0)) / rows - (13.5 * 1.4 + 8.0);
+            let px = [((w_pt * ppp).max(64.0)) as u32, ((h_pt * ppp).max(64.0)) as u32];
+            let renderer = self.renderer.get_or_insert_with(|| {
+                let mut r = Renderer::new(&gpu.device, COLOR_FORMAT);
+                r.style.background_top = [1.0, 1.0, 1.0, 1.0];
+                r.style.background_bottom = [1.0, 1.0, 1.0, 1.0];
+                r.style.show_axes = false;
+                r
+            });
+            renderer.style.pixel_scale = f64::from(ppp);
+            let target = self.targets.entry(px).or_insert_with(|| Target::new(&gpu.device, px[0], px[1]));
+            let camera = top_down_camera(map.lo, map.hi, target.aspect());
+            renderer.render(&gpu.device, &gpu.queue, target, &map.list, &camera);
+            let rgba = target.read_rgba(&gpu.device, &gpu.queue)?;
+            out.push(Some(MapImage { rgba, size: px }));
+        }
+        Ok(out)
+    }
+}
+
+/// A camera looking straight down (x right, y up on screen) at the box `lo`..`hi`, fitted with
+/// [`crate::record::fit_camera`] and then brought in until the box's wider side fills the view
+/// (a bounding sphere leaves a flat map small).
+pub fn top_down_camera(lo: glam::DVec3, hi: glam::DVec3, aspect: f64) -> Camera {
+    let mut camera = Camera { yaw: -std::f64::consts::FRAC_PI_2, pitch: 1.5620696805, ..Camera::default() };
+    crate::record::fit_camera(&mut camera, lo, hi, aspect);
+    let half_h = 0.5 * (hi.y - lo.y);
+    let half_w = 0.5 * (hi.x - lo.x);
+    let tan = (0.5 * camera.fov_y).tan();
+    let need = half_h.max(half_w / aspect.max(1e-3)) / tan * 1.1 + (hi.z - lo.z).max(0.0);
+    if need.is_finite() && need > 0.0 {
+        camera.distance = camera.distance.min(need);
+    }
+    camera
+}
+
 /// The figure's layout: the title, then the panels two per row (an odd last one spans the row).
-fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
+/// Map panels show their texture, fitted to the cell with its aspect kept.
+fn figure_ui(fig: &FigureData, textures: &[Option<egui::TextureHandle>], ui: &mut egui::Ui) {
     let frame = egui::Frame::NONE.fill(egui::Color32::WHITE).inner_margin(egui::Margin::symmetric(18, 12));
     egui::CentralPanel::default().frame(frame).show(ui, |ui| {
         let ctx = ui.ctx().clone();
@@ -638,6 +863,28 @@ fn figure_ui(fig: &FigureData, ui: &mut egui::Ui) {
             let w = if spans { area.width() } else { cell_w };
             let min = area.min + egui::vec2(col as f32 * (cell_w + gap.x), row as f32 * (cell_h + gap.y));
             let cell = egui::Rect::from_min_size(min, egui::vec2(w, cell_h));
+            if let Some(Some(tex)) = textures.get(k) {
+                ui.scope_builder(egui::UiBuilder::new().max_rect(cell), |ui| {
+                    let avail = egui::vec2(w, (cell_h - caption_h).max(40.0));
+                    let img = tex.size_vec2();
+                    let scale = (avail.x / img.x.max(1.0)).min(avail.y / img.y.max(1.0));
+                    let shown = img * scale;
+                    let (rect, _) = ui.allocate_exact_size(avail, egui::Sense::hover());
+                    let rect = egui::Rect::from_center_size(rect.center(), shown);
+                    let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+                    ui.painter().image(tex.id(), rect, uv, egui::Color32::WHITE);
+                    ui.painter().rect_stroke(
+                        rect,
+                        0.0,
+                        egui::Stroke::new(1.0, egui::Color32::from_gray(150)),
+                        egui::StrokeKind::Outside,
+                    );
+                    ui.vertical_centered(|ui| {
+                        ui.label(crate::ui::displayable(&ctx, &panel.caption, &body));
+                    });
+                });
+                continue;
+            }
             ui.scope_builder(egui::UiBuilder::new().max_rect(cell), |ui| {
                 let plot = Plot::new(("figure panel", &fig.file, k))
                     .width(w)
@@ -821,7 +1068,24 @@ mod tests {
     fn the_default_figures_are_well_formed() {
         let figs = default_figures();
         let files: Vec<&str> = figs.iter().map(|f| f.file.as_str()).collect();
-        assert_eq!(files, ["fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png"]);
+        assert_eq!(
+            files,
+            [
+                "fig4_1.png",
+                "fig4_2.png",
+                "fig5_2.png",
+                "fig5_3.png",
+                "fig7_7.png",
+                "fig7_8.png",
+                "fig7_9.png",
+                "fig7_10.png",
+                "fig7_11.png"
+            ]
+        );
+        assert_eq!(figs[4].panels[0].series[0].map_time(), Some(0.0));
+        assert_eq!(figs[5].panels[0].series[0].map_time(), Some(1.0));
+        assert_eq!(Series::new("a", &[], "@map:2", "").map_time(), None);
+        assert_eq!(Series::new("a", &[], "x1", "").map_time(), None);
         assert_eq!(figs[0].panels.len(), 5);
         assert_eq!(figs[0].panels[0].series[0].overrides, ["controller.u2=\"are\""]);
         assert_eq!(figs[1].panels[2].series.len(), 6);

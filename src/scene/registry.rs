@@ -2,7 +2,7 @@
 
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{chained, comparison, lie_bracket, parking, saturated, Scenario};
+use crate::sim::scenario::{chained, comparison, lie_bracket, parking, saturated, uav, Scenario};
 use crate::sim::SimError;
 use serde::de::DeserializeOwned;
 
@@ -26,6 +26,8 @@ pub fn scenario_kinds() -> &'static [&'static str] {
         chained::SmoothScene::KIND,
         comparison::ComparisonScene::KIND,
         saturated::SaturatedScene::KIND,
+        uav::UavSearchScene::KIND,
+        uav::UavFormationScene::KIND,
     ]
 }
 
@@ -45,6 +47,8 @@ pub(super) fn build(
         chained::SmoothScene::KIND => build_as::<chained::SmoothScene>(doc, locate),
         comparison::ComparisonScene::KIND => build_as::<comparison::ComparisonScene>(doc, locate),
         saturated::SaturatedScene::KIND => build_as::<saturated::SaturatedScene>(doc, locate),
+        uav::UavSearchScene::KIND => build_as::<uav::UavSearchScene>(doc, locate),
+        uav::UavFormationScene::KIND => build_as::<uav::UavFormationScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),

@@ -9,6 +9,7 @@ pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;
 pub mod saturated;
+pub mod uav;
 
 use crate::sim::draw::DrawList;
 use crate::sim::params::Tunable;

@@ -29,6 +29,7 @@
 
 use super::grid::SpatialGrid;
 use super::mission::UavTrack;
+use super::planner::MovingDisc;
 use super::{Rng, Vec2};
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
@@ -116,11 +117,15 @@ pub struct FormationParams {
     pub leader_sensed_by: Vec<usize>,
     /// Seed of the switching.
     pub seed: u64,
-    /// Step (= sampling period of the sensing switch), s.
+    /// Step (= sampling period of the sensing switch), s. Not a scene key: scenes set it
+    /// through `[sim] dt`.
+    #[serde(skip)]
     pub dt: f64,
-    /// Simulated time, s.
+    /// Simulated time, s. Not a scene key (`[sim] duration`).
+    #[serde(skip)]
     pub horizon: f64,
-    /// Record every this many steps.
+    /// Record every this many steps. Not a scene key (`[sim] record_every`).
+    #[serde(skip)]
     pub record_every: usize,
     /// UAV envelope radius r_i, miles.
     pub uav_radius: f64,
@@ -132,6 +137,9 @@ pub struct FormationParams {
     pub rho_max: f64,
     /// Static circular obstacles `(x, y, R)`, miles.
     pub obstacles: Vec<[f64; 3]>,
+    /// Moving circular obstacles (Fig. 7.3): centre at t = 0, constant velocity, radius; they
+    /// enter (7.3.9) as E_ik = φ_i − o_k(t) at each RK4 stage time.
+    pub moving_obstacles: Vec<MovingDisc>,
     /// Clamp v and ω.
     pub limits: bool,
     /// Least speed when `limits`, mi/s.
@@ -176,6 +184,7 @@ impl Default for FormationParams {
             elastic_range: 1.2,
             rho_max: 20.0,
             obstacles: Vec::new(),
+            moving_obstacles: Vec::new(),
             limits: false,
             v_min: 0.0,
             v_max: 1.0,
@@ -225,9 +234,15 @@ impl Tunable for FormationParams {
             ParamMeta::positive("sensing_range", "mi", 0.0, 1e4, "sensing range (range mode)"),
             &mut self.sensing_range,
         );
-        v.real(ParamMeta::positive("dt", "s", 0.0, 10.0, "step = sensing sampling period"), &mut self.dt);
-        v.real(ParamMeta::positive("horizon", "s", 0.0, 1e6, "simulated time"), &mut self.horizon);
-        v.integer(ParamMeta::new("record_every", "", 1.0, 1e6, "steps per recorded sample"), &mut self.record_every);
+        // K_c of (7.3.6): the first column is tuned, the second follows (rows sum to 1). Only a
+        // changed entry rewrites its row, so a range check never hides a non-stochastic K_c.
+        for (r, name) in ["kc_11", "kc_21"].into_iter().enumerate() {
+            let old = self.kc[r][0];
+            v.real(ParamMeta::new(name, "", 0.0, 1.0, "K_c (7.3.6) row r: (k, 1 − k)"), &mut self.kc[r][0]);
+            if self.kc[r][0] != old {
+                self.kc[r][1] = 1.0 - self.kc[r][0];
+            }
+        }
         v.real(ParamMeta::positive("uav_radius", "mi", 0.0, 100.0, "envelope radius r_i"), &mut self.uav_radius);
         v.real(ParamMeta::new("alpha", "mi/s", 0.0, 1e4, "elastic coefficient α of (7.3.9)"), &mut self.alpha);
         v.real(
@@ -269,6 +284,16 @@ impl FormationParams {
     pub fn validate(&self) -> Result<(), SimError> {
         if let Some((name, expected, got)) = check_ranges(&mut self.clone()).into_iter().next() {
             return Err(SimError::invalid(&name, &expected, got));
+        }
+        // dt, horizon and record_every are not visited (scenes set them through `[sim]`).
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 10.0) {
+            return Err(SimError::invalid("dt", "a step in (0, 10] s", self.dt));
+        }
+        if !(self.horizon.is_finite() && self.horizon >= self.dt && self.horizon <= 1e6) {
+            return Err(SimError::invalid("horizon", "a horizon in [dt, 1e6] s", self.horizon));
+        }
+        if self.record_every == 0 {
+            return Err(SimError::invalid("record_every", "at least 1 step per sample", 0));
         }
         let n = self.starts.len();
         if n == 0 {
@@ -324,6 +349,23 @@ impl FormationParams {
                 return Err(SimError::invalid(
                     "elastic_range",
                     &format!("l > r + L + R_{k} (7.3.9)"),
+                    self.elastic_range,
+                ));
+            }
+        }
+        for (k, o) in self.moving_obstacles.iter().enumerate() {
+            let vals = [o.x, o.y, o.vx, o.vy, o.radius];
+            if vals.iter().any(|v| !v.is_finite()) || o.radius <= 0.0 {
+                return Err(SimError::invalid(
+                    &format!("moving_obstacles.{k}"),
+                    "finite x, y, vx, vy and radius > 0",
+                    format!("{o:?}"),
+                ));
+            }
+            if self.elastic_range <= self.uav_radius + self.offset_l + o.radius {
+                return Err(SimError::invalid(
+                    "elastic_range",
+                    &format!("l > r + L + R of moving obstacle {k} (7.3.9)"),
                     self.elastic_range,
                 ));
             }
@@ -718,7 +760,12 @@ impl Formation {
                     u[1] += r * dv[1];
                 }
             }
-            for o in &p.obstacles {
+            let moving = p.moving_obstacles.iter().map(|m| {
+                let c = m.at(t);
+                [c[0], c[1], m.radius]
+            });
+            for o in p.obstacles.iter().copied().chain(moving) {
+                // (7.3.9): E_ik = φ_i − o_k, ρ2 with contact r_i + L + R_k (see the readings).
                 let ev = [self.phi[i][0] - o[0], self.phi[i][1] - o[1]];
                 let d = ev[0].hypot(ev[1]);
                 if d < p.elastic_range && d > 1e-12 {
@@ -809,7 +856,8 @@ pub struct FormationMetrics {
     pub uav_radius: f64,
     /// Least distance between two UAV positions (x, y) over every step, miles.
     pub min_separation: f64,
-    /// Least ‖(x, y) − o_k‖ − R_k − r over every step, miles (∞ without obstacles).
+    /// Least ‖(x, y) − o_k(t)‖ − R_k − r over every step, static and moving obstacles, miles
+    /// (∞ without obstacles).
     pub min_obstacle_clearance: f64,
 }
 
@@ -832,6 +880,11 @@ pub struct FormationRun {
     pub edges: Vec<Vec<(u32, u32)>>,
     /// max_i ‖ζ_i‖ per sample, miles.
     pub error: Vec<f64>,
+    /// Least distance between two UAV positions per sample, miles (∞ for one UAV).
+    pub separation: Vec<f64>,
+    /// Least ‖(x, y) − o_k(t)‖ − R_k − r over UAVs and obstacles (static and moving) per
+    /// sample, miles (∞ without obstacles).
+    pub clearance: Vec<f64>,
     /// Results.
     pub metrics: FormationMetrics,
 }
@@ -874,6 +927,8 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
         matrix: Vec::new(),
         edges: Vec::new(),
         error: Vec::new(),
+        separation: Vec::new(),
+        clearance: Vec::new(),
         metrics: FormationMetrics {
             formation_error: ErrorStats { initial: 0.0, final_: 0.0, max: 0.0 },
             uav_radius: p.uav_radius,
@@ -884,18 +939,29 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
     let mut grid = SpatialGrid::new(1.0);
     let mut pts = Vec::with_capacity(n);
     let cap = 4.0 * p.elastic_range.max(p.uav_radius);
-    let mut check = |f: &Formation, m: &mut FormationMetrics| {
+    // (separation, clearance) at the current state; the minima over steps go into the metrics.
+    let mut check = |f: &Formation, m: &mut FormationMetrics| -> (f64, f64) {
         pts.clear();
         pts.extend(f.poses().iter().map(|q| [q[0], q[1]]));
-        m.min_separation = m.min_separation.min(min_pair_distance(&mut grid, &pts, cap));
-        for q in &pts {
-            for o in &p.obstacles {
-                m.min_obstacle_clearance =
-                    m.min_obstacle_clearance.min((q[0] - o[0]).hypot(q[1] - o[1]) - o[2] - p.uav_radius);
+        let sep = min_pair_distance(&mut grid, &pts, cap);
+        m.min_separation = m.min_separation.min(sep);
+        let t = f.time();
+        let moving = p.moving_obstacles.iter().map(|d| {
+            let c = d.at(t);
+            [c[0], c[1], d.radius]
+        });
+        let mut clear = f64::INFINITY;
+        for o in p.obstacles.iter().copied().chain(moving) {
+            for q in &pts {
+                clear = clear.min((q[0] - o[0]).hypot(q[1] - o[1]) - o[2] - p.uav_radius);
             }
         }
+        m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);
+        (sep, clear)
     };
-    let record = |f: &Formation, run: &mut FormationRun| {
+    let record = |f: &Formation, run: &mut FormationRun, (sep, clear): (f64, f64)| {
+        run.separation.push(sep);
+        run.clearance.push(clear);
         run.t.push(f.time());
         for (i, (q, w)) in f.poses().iter().zip(f.controls()).enumerate() {
             let u = &mut run.uavs[i];
@@ -914,14 +980,14 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
         run.error.push(e);
         run.metrics.formation_error.max = run.metrics.formation_error.max.max(e);
     };
-    check(&f, &mut run.metrics);
+    let now = check(&f, &mut run.metrics);
     run.metrics.formation_error.initial = f.formation_error();
-    record(&f, &mut run);
+    record(&f, &mut run, now);
     for k in 1..=steps {
         f.step()?;
-        check(&f, &mut run.metrics);
+        let now = check(&f, &mut run.metrics);
         if k % p.record_every == 0 || k == steps {
-            record(&f, &mut run);
+            record(&f, &mut run, now);
         }
     }
     run.metrics.formation_error.final_ = f.formation_error();

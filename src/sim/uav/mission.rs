@@ -50,9 +50,11 @@ pub struct SearchParams {
     pub sensing_radius: f64,
     /// Cruise speed v_c at every waypoint, mi/s.
     pub cruise_speed: f64,
-    /// Integration step, s.
+    /// Integration step, s. Not a scene key: scenes set it through `[sim] dt`.
+    #[serde(skip)]
     pub dt: f64,
-    /// Simulated time, s.
+    /// Simulated time, s. Not a scene key: scenes set it through `[sim] duration`.
+    #[serde(skip)]
     pub horizon: f64,
     /// Lattice offsets tried per axis by the hexagonal cover.
     pub cover_offsets: usize,
@@ -105,8 +107,6 @@ impl Tunable for SearchParams {
             ParamMeta::positive("cruise_speed", "mi/s", 0.0, 10.0, "speed v_c at the waypoints"),
             &mut self.cruise_speed,
         );
-        v.real(ParamMeta::positive("dt", "s", 0.0, 100.0, "integration step"), &mut self.dt);
-        v.real(ParamMeta::positive("horizon", "s", 0.0, 1e6, "simulated time"), &mut self.horizon);
         v.integer(
             ParamMeta::new("cover_offsets", "", 1.0, 64.0, "lattice offsets tried per axis"),
             &mut self.cover_offsets,
@@ -175,6 +175,13 @@ impl SearchParams {
     /// Checks ranges, lists and the step relations.
     pub fn validate(&self) -> Result<(), SimError> {
         first_violation(&mut self.clone())?;
+        // dt and horizon are not visited (scenes set them through `[sim]`): checked here.
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 100.0) {
+            return Err(SimError::invalid("dt", "a step in (0, 100] s", self.dt));
+        }
+        if !(self.horizon.is_finite() && self.horizon >= self.dt && self.horizon <= 1e6) {
+            return Err(SimError::invalid("horizon", "a horizon in [dt, 1e6] s", self.horizon));
+        }
         self.region.validate("region")?;
         if self.starts.is_empty() {
             return Err(SimError::invalid("starts", "at least one UAV start", "none"));
