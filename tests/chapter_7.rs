@@ -344,3 +344,28 @@ mod images {
         snapshot::check("scene_ch7_uav_moving_obstacle", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
     }
 }
+
+#[cfg(feature = "app")]
+#[test]
+fn the_chapter_7_map_figures_are_written() {
+    use nhsim::figures::{chapter_7_figures, render_figures, FigureOptions};
+    let out = std::env::var_os("NHSIM_CH7_FIGURES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join(format!("nhsim-ch7-figures-{}", std::process::id())));
+    let (w, h) = if std::env::var_os("NHSIM_CH7_FIGURES").is_some() { (1600, 1000) } else { (640, 400) };
+    let opts = FigureOptions { out_dir: out.clone(), scenes_dir: scene(""), width: w, height: h };
+    let written = render_figures(&chapter_7_figures(), &opts).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = written.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, ["fig7_7.png", "fig7_8.png", "fig7_9.png", "fig7_10.png", "fig7_11.png"]);
+    for p in &written {
+        let img = image::open(p).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (w, h));
+        // A map, not an empty panel: many coloured (UAV) pixels and the dark region outline.
+        let coloured = img.pixels().filter(|q| q.0.iter().max().unwrap() - q.0.iter().min().unwrap() > 60).count();
+        let dark = img.pixels().filter(|q| q.0.iter().all(|c| *c < 60)).count();
+        assert!(coloured > 500 && dark > 200, "{}: {coloured} coloured, {dark} dark pixels", p.display());
+    }
+    if std::env::var_os("NHSIM_CH7_FIGURES").is_none() {
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+}

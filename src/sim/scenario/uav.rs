@@ -141,6 +141,9 @@ pub struct MapView {
     pub show_slots: bool,
     /// Trails of the UAVs up to the displayed time.
     pub show_trails: bool,
+    /// Formation: earlier poses drawn at this many evenly spaced times before the displayed
+    /// one, each group's outline (convex hull) joining them (Figs. 7.9–7.11).
+    pub snapshots: usize,
 }
 
 impl Default for MapView {
@@ -152,6 +155,7 @@ impl Default for MapView {
             show_sensing: true,
             show_slots: true,
             show_trails: true,
+            snapshots: 0,
         }
     }
 }
@@ -168,6 +172,10 @@ impl Tunable for MapView {
         v.flag(ParamMeta::new("show_sensing", "", 0.0, 0.0, "sensing graph edges"), &mut self.show_sensing);
         v.flag(ParamMeta::new("show_slots", "", 0.0, 0.0, "formation slots and virtual leader"), &mut self.show_slots);
         v.flag(ParamMeta::new("show_trails", "", 0.0, 0.0, "trails"), &mut self.show_trails);
+        v.integer(
+            ParamMeta::new("snapshots", "", 0.0, 50.0, "formation: earlier poses drawn along the trails"),
+            &mut self.snapshots,
+        );
         v.end_group();
     }
 }
@@ -348,6 +356,31 @@ fn draw_tracks(run: &Run, q: usize, k: usize, view: &MapView, out: &mut DrawList
             draw_uav(out, DVec3::new(x, y, 0.0), th, view.aircraft_span, color);
         }
     }
+}
+
+/// Convex hull of `pts`, counter-clockwise (Andrew's monotone chain); fewer than 3 points are
+/// returned as they are.
+fn convex_hull(pts: &[Vec2]) -> Vec<Vec2> {
+    let mut p: Vec<Vec2> = pts.iter().copied().filter(|q| q[0].is_finite() && q[1].is_finite()).collect();
+    if p.len() < 3 {
+        return p;
+    }
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let cross = |o: Vec2, a: Vec2, b: Vec2| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<Vec2> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &Vec2>> =
+            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        for &q in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
 }
 
 /// Least pairwise distance of `pts` (∞ for fewer than two).
@@ -1067,6 +1100,7 @@ impl Scenario for UavFormation {
         for tg in &self.targets {
             marker(out, *tg, Z_GLYPH, 0.8, palette::RED);
         }
+        self.draw_snapshots(now, out);
         draw_tracks(&self.run, self.q(), k, &self.view, out);
     }
 
@@ -1197,6 +1231,35 @@ impl Scenario for UavFormation {
 }
 
 impl UavFormation {
+    /// `view.snapshots` earlier formations, at s/(n + 1) of the time shown (s = 1..n).
+    fn draw_snapshots(&self, now: f64, out: &mut DrawList) {
+        let n = self.view.snapshots;
+        for s in 1..=n {
+            let ks = self.run.index_at(now * s as f64 / (n + 1) as f64);
+            let mut first = 0;
+            for r in &self.results {
+                let pts: Vec<Vec2> = r.uavs.iter().filter_map(|u| Some([*u.x.get(ks)?, *u.y.get(ks)?])).collect();
+                let mut hull: Vec<DVec3> = convex_hull(&pts).iter().map(|p| DVec3::new(p[0], p[1], Z_EDGE)).collect();
+                if hull.len() >= 2 {
+                    hull.push(hull[0]);
+                    out.lines.push(Polyline { points: hull, color: [0.2, 0.2, 0.25, 0.9], width: 1.5, dashed: false });
+                }
+                for (i, u) in r.uavs.iter().enumerate() {
+                    if let (Some(x), Some(y), Some(th)) = (u.x.get(ks), u.y.get(ks), u.theta.get(ks)) {
+                        let c = uav_color(first + i);
+                        out.glyphs.push(Glyph {
+                            kind: GlyphKind::Aircraft { span: self.view.aircraft_span },
+                            p_in_world: DVec3::new(*x, *y, Z_GLYPH - 0.05),
+                            world_from_body: yaw(*th),
+                            color: [0.55 + 0.45 * c[0], 0.55 + 0.45 * c[1], 0.55 + 0.45 * c[2], 1.0],
+                        });
+                    }
+                }
+                first += r.uavs.len();
+            }
+        }
+    }
+
     fn error_stats(&self) -> (f64, f64, f64) {
         let f = |g: fn(&FormationRun) -> f64| self.results.iter().map(g).fold(0.0, f64::max);
         (
@@ -1253,6 +1316,13 @@ mod tests {
             let (a, b, c) = (poly[t[0] as usize], poly[t[1] as usize], poly[t[2] as usize]);
             assert!((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0.0);
         }
+    }
+
+    #[test]
+    fn hull_of_a_triangle_formation_and_inner_points() {
+        let h = convex_hull(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.2], [1.0, 2.0], [1.0, 1.0]]);
+        assert_eq!(h, vec![[0.0, 0.0], [2.0, 0.0], [1.0, 2.0]]);
+        assert_eq!(convex_hull(&[[1.0, 1.0], [0.0, 0.0]]).len(), 2);
     }
 
     #[test]
