@@ -252,6 +252,13 @@ fn bad_input_names_the_field_and_the_line() {
     // The switching matrices are for six UAVs.
     let e = load_str(&text, "tri.toml", &["groups.team.starts=[[0.0, 0.0, 0.0]]".into()]).unwrap_err().to_string();
     assert!(e.contains("groups.team.starts") && e.contains("6 UAVs"), "{e}");
+    // Fewer UAVs: only with range sensing, and no more than the starts.
+    let e = load_str(&text, "tri.toml", &["uav_count=4".into()]).unwrap_err().to_string();
+    assert!(e.contains("6 UAVs"), "{e}");
+    let e = load_str(&text, "tri.toml", &["uav_count=9".into()]).unwrap_err().to_string();
+    assert!(e.contains("uav_count"), "{e}");
+    let four = load_str(&text, "tri.toml", &["uav_count=4".into(), "groups.team.sensing=\"range\"".into()]).unwrap();
+    assert_eq!(four.scenario.results()["uav_count"], 4);
     // The core's dt is a [sim] key, not a group key.
     let bad = text.replace("[groups.team]\n", "[groups.team]\ndt = 0.1\n");
     let e = load_str(&bad, "tri.toml", &[]).unwrap_err().to_string();

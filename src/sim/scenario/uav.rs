@@ -26,7 +26,9 @@
 //! **Handles.** Search: targets and polygons (dragged by their vertex mean). Formation: the
 //! waypoints of (7.3.8), the circle centres of section 7.3.3 (the patrolled targets), static
 //! obstacles, the start of each moving obstacle and the scene's targets. A drag re-simulates the
-//! whole horizon (search of Tables 7.1–7.3 ≈ 0.1 s in release, formation scenes a few ms).
+//! whole horizon. Measured in a debug build on the shared 2-core machine (release not measured):
+//! the search of Tables 7.1–7.3 (3000 s at dt = 1 s) loads and simulates in 1.5 s, a six-UAV
+//! formation re-simulates 200 s at dt = 0.05 s in 0.1 s (the 900 s scenes ≈ 0.45 s).
 
 use std::collections::BTreeMap;
 
@@ -764,6 +766,10 @@ pub struct UavFormationScene {
     /// Targets drawn on the map (markers), miles.
     #[serde(default)]
     pub targets: Vec<Vec2>,
+    /// Fly only the first `uav_count` starts of every group (all when absent or 0; the
+    /// switching matrices S1–S3 need 6).
+    #[serde(default)]
+    pub uav_count: usize,
     /// Independent formations by name (`[groups.team]`); UAVs are numbered through them in
     /// name order.
     pub groups: BTreeMap<String, FormationParams>,
@@ -785,6 +791,7 @@ impl SceneConfig for UavFormationScene {
             sim: self.sim,
             region: self.region,
             targets: self.targets,
+            uav_count: self.uav_count,
             groups: self.groups.into_iter().collect(),
             view: self.view,
             title: self.title,
@@ -806,6 +813,8 @@ pub struct UavFormation {
     pub region: Rect,
     /// Target markers.
     pub targets: Vec<Vec2>,
+    /// UAVs flying per group: the first of its starts (0: all).
+    pub uav_count: usize,
     /// The formations, by name.
     pub groups: Vec<(String, FormationParams)>,
     /// Map view.
@@ -841,6 +850,19 @@ impl UavFormation {
             .iter()
             .map(|(name, g)| {
                 let mut p = g.clone();
+                if self.uav_count > 0 {
+                    if self.uav_count > p.starts.len() {
+                        return Err(SimError::invalid(
+                            "uav_count",
+                            &format!("at most the {} starts of group {name} (0: all)", p.starts.len()),
+                            self.uav_count,
+                        ));
+                    }
+                    p.starts.truncate(self.uav_count);
+                    if p.offsets.len() > self.uav_count {
+                        p.offsets.truncate(self.uav_count);
+                    }
+                }
                 p.dt = self.sim.dt;
                 p.horizon = self.sim.duration;
                 p.record_every = self.sim.record_every;
@@ -907,6 +929,10 @@ impl UavFormation {
 impl Tunable for UavFormation {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
         self.sim.visit(v);
+        v.integer(
+            ParamMeta::new("uav_count", "", 0.0, 1e4, "UAVs flying per group (first of its starts; 0 = all)"),
+            &mut self.uav_count,
+        );
         v.begin_group("groups");
         for (name, g) in &mut self.groups {
             v.begin_group(name.as_str());
