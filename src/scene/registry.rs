@@ -2,7 +2,7 @@
 
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{auv, chained, comparison, lie_bracket, parking, saturated, Scenario};
+use crate::sim::scenario::{auv, chained, comparison, lie_bracket, parking, saturated, uav, Scenario};
 use crate::sim::SimError;
 use serde::de::DeserializeOwned;
 
@@ -27,6 +27,8 @@ pub fn scenario_kinds() -> &'static [&'static str] {
         comparison::ComparisonScene::KIND,
         saturated::SaturatedScene::KIND,
         auv::AuvScene::KIND,
+        uav::UavSearchScene::KIND,
+        uav::UavFormationScene::KIND,
     ]
 }
 
@@ -47,6 +49,8 @@ pub(super) fn build(
         comparison::ComparisonScene::KIND => build_as::<comparison::ComparisonScene>(doc, locate),
         saturated::SaturatedScene::KIND => build_as::<saturated::SaturatedScene>(doc, locate),
         auv::AuvScene::KIND => build_as::<auv::AuvScene>(doc, locate),
+        uav::UavSearchScene::KIND => build_as::<uav::UavSearchScene>(doc, locate),
+        uav::UavFormationScene::KIND => build_as::<uav::UavFormationScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),
