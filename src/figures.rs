@@ -240,8 +240,102 @@ impl FigureError {
 /// The dissertation's figures: chapters 4 and 5 (time plots), then chapter 7 (maps).
 pub fn default_figures() -> Vec<FigureSpec> {
     let mut v = chapters_4_5_figures();
+    v.extend(chapter_6_figures());
     v.extend(chapter_7_figures());
     v
+}
+
+/// Figs. 6.5–6.9 (the missions of section 6.3) and 6.11 (tracking on the NPS AUV II, section
+/// 6.4.3): the travelled path over the hills seen from above, and time plots.
+pub fn chapter_6_figures() -> Vec<FigureSpec> {
+    let single = "ch6_auv_single_obstacle.toml";
+    let multi = "ch6_auv_multi_obstacle.toml";
+    let tracking = "ch6_auv_tracking.toml";
+    let panel = |caption: &str, y_label: &str, series: Vec<Series>| PanelSpec {
+        caption: caption.to_string(),
+        y_label: y_label.to_string(),
+        series,
+    };
+    let lines = |scene: &str, names: &[(&str, &str)]| -> Vec<Series> {
+        names.iter().map(|(sig, legend)| Series::new(scene, &[], sig, legend)).collect()
+    };
+    let one = |file: &str, title: &str, caption: &str, y: &str, names: &[(&str, &str)]| FigureSpec {
+        file: file.to_string(),
+        title: title.to_string(),
+        panels: vec![panel(caption, y, lines(single, names))],
+    };
+    vec![
+        FigureSpec {
+            file: "fig6_5.png".into(),
+            title: "Fig. 6.5 The optimal collision-free trajectory (Table 6.1)".into(),
+            panels: vec![
+                panel(
+                    "the water column: first plan (faded) through the hill, travelled path (solid)",
+                    "",
+                    vec![Series::map(single, &[], 1.0, "")],
+                ),
+                panel("depth", "z [m]", lines(single, &[("z", "z")])),
+                panel("s (6.1.3) of the hill: positive outside", "s [m]", lines(single, &[("hill1.s", "hill 1")])),
+            ],
+        },
+        one("fig6_6.png", "Fig. 6.6 The linear velocity", "linear velocity v (6.2.4)", "v [m/s]", &[("v", "v")]),
+        one(
+            "fig6_7.png",
+            "Fig. 6.7 Angular velocities",
+            "angular velocities (6.2.5)",
+            "ω [rad/s]",
+            &[("wx", "ωx"), ("wy", "ωy"), ("wz", "ωz")],
+        ),
+        one(
+            "fig6_8.png",
+            "Fig. 6.8 Orientation angles",
+            "roll φ, pitch θ, yaw ψ",
+            "rad",
+            &[("phi", "φ"), ("theta", "θ"), ("psi", "ψ")],
+        ),
+        FigureSpec {
+            file: "fig6_9.png".into(),
+            title: "Fig. 6.9 The trajectory avoids obstacles (Tables 6.2, 6.3)".into(),
+            panels: vec![
+                panel(
+                    "the water column: four hills, hill 1 known at the start",
+                    "",
+                    vec![Series::map(multi, &[], 1.0, "")],
+                ),
+                panel(
+                    "s (6.1.3) per hill: positive outside",
+                    "s [m]",
+                    lines(
+                        multi,
+                        &[("hill1.s", "hill 1"), ("hill2.s", "hill 2"), ("hill3.s", "hill 3"), ("hill4.s", "hill 4")],
+                    ),
+                ),
+            ],
+        },
+        FigureSpec {
+            file: "fig6_11.png".into(),
+            title: "Fig. 6.11 Trajectory tracking on the NPS AUV II (section 6.4.3)".into(),
+            panels: vec![
+                panel("tracking error |x_d − x|", "m", lines(tracking, &[("error", "error")])),
+                panel(
+                    "position and plan",
+                    "m",
+                    lines(
+                        tracking,
+                        &[("x", "x"), ("x_d", "x_d"), ("y", "y"), ("y_d", "y_d"), ("z", "z"), ("z_d", "z_d")],
+                    ),
+                ),
+                panel("orientation", "rad", lines(tracking, &[("phi", "φ"), ("theta", "θ"), ("psi", "ψ")])),
+                panel("surge speed u", "m/s", lines(tracking, &[("v", "u")])),
+                panel("thrust T", "N", lines(tracking, &[("T", "T")])),
+                panel(
+                    "rudder δr, planes δs = −δb (±20°)",
+                    "rad",
+                    lines(tracking, &[("delta_r", "δr"), ("delta_s", "δs"), ("delta_b", "δb")]),
+                ),
+            ],
+        },
+    ]
 }
 
 /// Figs. 7.7–7.11: map pictures of the chapter-7 scenes, one map panel each.
@@ -812,7 +906,16 @@ impl MapPainter {
             });
             renderer.style.pixel_scale = f64::from(ppp);
             let target = self.targets.entry(px).or_insert_with(|| Target::new(&gpu.device, px[0], px[1]));
-            let camera = top_down_camera(map.lo, map.hi, target.aspect());
+            // Maps (z up) are seen from straight above; the water column of chapter 6 (z down)
+            // obliquely, from the south-west and above the surface, so that depth shows.
+            let camera = if map.list.frame == crate::sim::draw::WorldFrame::ZDown {
+                let mut c = Camera { yaw: -2.2, pitch: 0.42, ..Camera::default() };
+                crate::record::fit_camera(&mut c, map.lo, map.hi, target.aspect());
+                c.distance *= 0.8;
+                c
+            } else {
+                top_down_camera(map.lo, map.hi, target.aspect())
+            };
             renderer.render(&gpu.device, &gpu.queue, target, &map.list, &camera);
             let rgba = target.read_rgba(&gpu.device, &gpu.queue)?;
             out.push(Some(MapImage { rgba, size: px }));

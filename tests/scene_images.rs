@@ -57,3 +57,12 @@ fn snapshot_comparison_chain_view() {
     let rgba = render_scene("ch4_compare", 0.1);
     snapshot::check("scene_ch4_compare", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn snapshot_auv_multi_obstacle() {
+    let rgba = render_scene("ch6_auv_multi_obstacle", 0.6);
+    // Under water: the water background dominates (blue over red).
+    let blue = rgba.chunks_exact(4).filter(|p| p[2] > p[0]).count();
+    assert!(blue * 2 > rgba.len() / 4, "{blue} bluish pixels");
+    snapshot::check("scene_ch6_auv_multi_obstacle", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
