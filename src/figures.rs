@@ -1191,8 +1191,10 @@ mod tests {
                 "fig7_11.png"
             ]
         );
-        assert_eq!(figs[4].panels[0].series[0].map_time(), Some(0.0));
-        assert_eq!(figs[5].panels[0].series[0].map_time(), Some(1.0));
+        let by_file = |f: &str| figs.iter().find(|s| s.file == f).unwrap();
+        assert_eq!(by_file("fig7_7.png").panels[0].series[0].map_time(), Some(0.0));
+        assert_eq!(by_file("fig7_8.png").panels[0].series[0].map_time(), Some(1.0));
+        assert_eq!(by_file("fig6_5.png").panels[0].series[0].map_time(), Some(1.0));
         assert_eq!(Series::new("a", &[], "@map:2", "").map_time(), None);
         assert_eq!(Series::new("a", &[], "x1", "").map_time(), None);
         assert_eq!(figs[0].panels.len(), 5);
