@@ -7,7 +7,7 @@
 //! the body velocities (surge `u`, sway `v`, heave `w`, body rates `p, q, r` = `ωx, ωy, ωz`). The
 //! text calls the surge speed `v`; here it is `u` (index [`U`]) and `v` is the sway.
 //!
-//! The vehicle is simulated in the convention of (6.1.1)–(6.1.2) *as printed*, which is Fossen's [14]
+//! The vehicle is simulated in the convention of (6.1.1)–(6.1.2) *as printed*, which is Fossen's \[14\]
 //! (z down, body z down, **θ > 0 is nose up**, `ż = −u sin θ`): the rotation `R(θ̄)` printed in
 //! section 6.4.1 has `−sin θ` in its third row, and the restoring terms `z_CB B cos θ sin φ`,
 //! `z_CB B sin θ` of (6.4.6) restore exactly when `z_CB < 0` (centre of buoyancy above the centre
@@ -31,7 +31,7 @@
 //!   The controller cancels this term exactly, so the choice changes only the thrust it needs
 //!   (18.6 kN at 5 m/s; Healey's own axial drag `C_d0 = 0.00385` would need 1.35 kN).
 //! - **Coefficient names.** The text's `X_v̇, K_ωx, K_ω̇x, K_ωyωz, M_ω̇y, M_vωy, M_ωxωz, N_ωz, N_ωxωy,
-//!   N_ω̇z, N_dωz` are Healey & Lienard's (1993, in Fossen [14]) `X_u̇, K_p, K_ṗ, K_qr, M_q̇, M_q, M_pr,
+//!   N_ω̇z, N_dωz` are Healey & Lienard's (1993, in Fossen \[14\]) `X_u̇, K_p, K_ṗ, K_qr, M_q̇, M_q, M_pr,
 //!   N_r, N_pq, N_ṙ, N_δr`; every value the text lists matches theirs, and the list covers every
 //!   coefficient of (6.4.6), so nothing had to be filled in.
 //! - **Limits.** The text gives none; the planes and the rudder are limited to ±20° (the NPS AUV II's
