@@ -83,6 +83,24 @@ fn main() {
     }
     cpu.sort_by(f64::total_cmp);
     println!("  breakdown: encode (CPU expansion + uploads) {:.2} ms median", cpu[cpu.len() / 2] * 1e3);
+    for (what, keep_lines, keep_glyphs) in [("without trails", false, true), ("without aircraft", true, false)] {
+        let mut l = list.clone();
+        if !keep_lines {
+            l.lines.clear();
+        }
+        if !keep_glyphs {
+            l.glyphs.clear();
+        }
+        let mut v = Vec::new();
+        for _ in 0..10 {
+            let start = Instant::now();
+            let mut enc = gpu.device.create_command_encoder(&Default::default());
+            renderer.encode(&gpu.device, &gpu.queue, &mut enc, &target, &l, &camera);
+            v.push(start.elapsed().as_secs_f64());
+        }
+        v.sort_by(f64::total_cmp);
+        println!("  breakdown: encode {what} {:.2} ms median", v[v.len() / 2] * 1e3);
+    }
     times.sort_by(f64::total_cmp);
     let med = times[times.len() / 2];
     println!(

@@ -56,6 +56,9 @@ struct BatchVertex {
     color: [f32; 4],
 }
 
+/// Polylines holding at least this many points in all are expanded on two threads.
+const LINE_THREAD_POINTS: usize = 50_000;
+
 /// Default of [`Renderer::dart_batch_min`].
 pub const DART_BATCH_MIN: usize = 256;
 
@@ -1258,13 +1261,32 @@ impl Renderer {
         }
         let hair = &mut self.scratch_hair_segments;
         hair.clear();
-        for l in &list.lines {
-            let points = l.points.iter().map(|&p| display(p, flip));
-            if l.width <= 1.0 && !l.dashed {
-                ctx.push(hair, points, l.color, l.width, false);
-            } else {
-                ctx.push(out, points, l.color, l.width, l.dashed);
-            }
+        let expand =
+            |lines: &[crate::sim::draw::Polyline], out: &mut Vec<LineInstance>, hair: &mut Vec<LineInstance>| {
+                for l in lines {
+                    let points = l.points.iter().map(|&p| display(p, flip));
+                    if l.width <= 1.0 && !l.dashed {
+                        ctx.push(hair, points, l.color, l.width, false);
+                    } else {
+                        ctx.push(out, points, l.color, l.width, l.dashed);
+                    }
+                }
+            };
+        // Many points (10,000 UAV trails): the second half on a second thread — the rasteriser's
+        // threads only start after the submission, so the cores are free now. Same order, same
+        // segments as one thread.
+        let points: usize = list.lines.iter().map(|l| l.points.len()).sum();
+        if points >= LINE_THREAD_POINTS && list.lines.len() >= 2 {
+            let (a, b) = list.lines.split_at(list.lines.len() / 2);
+            let (mut out_b, mut hair_b) = (Vec::new(), Vec::new());
+            std::thread::scope(|sc| {
+                sc.spawn(|| expand(b, &mut out_b, &mut hair_b));
+                expand(a, out, hair);
+            });
+            out.append(&mut out_b);
+            hair.append(&mut hair_b);
+        } else {
+            expand(&list.lines, out, hair);
         }
         for seg in hair.iter() {
             for p in [seg.p0, seg.p1] {
