@@ -30,7 +30,8 @@ fn median_ms(n: usize, mut f: impl FnMut()) -> f64 {
     v[n / 2]
 }
 
-/// Moves the first non-`sim` real parameter by 0.1 % of its value, as a dragged slider would.
+/// Moves the first real parameter other than the step, the horizon and the sampling period (which
+/// must stay a whole number of steps) by 0.1 % of its value, as a dragged slider would.
 struct Nudge {
     sign: f64,
     done: bool,
@@ -38,7 +39,7 @@ struct Nudge {
 
 impl ParamVisitor for Nudge {
     fn real(&mut self, meta: ParamMeta<'_>, value: &mut f64) {
-        if !self.done && meta.name != "dt" && meta.name != "duration" {
+        if !self.done && !["dt", "duration", "sample_period"].contains(&meta.name) {
             let next = *value * (1.0 + self.sign * 1e-3);
             if meta.accepts(next) {
                 *value = next;
