@@ -191,6 +191,27 @@ fn dragging_a_hill_moves_it_and_replans() {
 }
 
 #[test]
+fn hills_can_be_added_and_removed() {
+    let mut s = load("ch6_auv_multi_obstacle.toml");
+    let labels: Vec<String> = s.scenario.actions().into_iter().map(|a| a.label).collect();
+    assert_eq!(labels, ["add hill", "remove 1", "remove 2", "remove 3", "remove 4"]);
+    // Remove hill 1 (known a priori): four obstacles become three, nothing is known at the start.
+    assert!(s.scenario.act(1));
+    s.scenario.simulate().unwrap();
+    assert_eq!(s.scenario.handles().len(), 3);
+    let r = s.scenario.results();
+    assert!(r["sensed"].as_array().unwrap().iter().all(|e| e["a_priori"] == false), "{}", r["sensed"]);
+    // Add one: it appears midway between start and goal, and the mission still avoids it.
+    assert!(s.scenario.act(0));
+    s.scenario.simulate().unwrap();
+    let h = s.scenario.handles();
+    assert_eq!(h.len(), 4);
+    assert!((h[3].position - DVec3::new(50.0, -50.0, -50.0)).length() < 1e-9, "{:?}", h[3].position);
+    assert_eq!(s.scenario.results()["collisions"], 0);
+    assert!(!s.scenario.act(99));
+}
+
+#[test]
 fn bad_chapter_6_input_is_a_clear_error() {
     let base = std::fs::read_to_string(scene("ch6_auv_single_obstacle.toml")).unwrap();
     let cases = [

@@ -281,6 +281,19 @@ fn left_panel(
         });
     }
 
+    let actions = scenario.actions();
+    if !actions.is_empty() {
+        egui::CollapsingHeader::new("Edit").default_open(true).show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                for a in &actions {
+                    if ui.button(&a.label).clicked() && scenario.act(a.id) {
+                        app.resimulate(scenario);
+                        out.resimulated = true;
+                    }
+                }
+            });
+        });
+    }
     egui::CollapsingHeader::new("Parameters").default_open(true).show(ui, |ui| {
         if params_ui(scenario.params(), ui) {
             app.resimulate(scenario);

@@ -22,7 +22,7 @@ use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult};
 use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign};
 use crate::sim::run::Run;
-use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
+use crate::sim::scenario::{Action, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
 
@@ -674,6 +674,33 @@ impl Scenario for Auv {
             );
         }
         out
+    }
+
+    /// "add hill" (a default-sized hill midway between start and goal), and "remove k" for each
+    /// obstacle.
+    fn actions(&self) -> Vec<Action> {
+        let mut v = vec![Action { id: 0, label: "add hill".into() }];
+        for k in 0..self.obstacles.len() {
+            v.push(Action { id: k + 1, label: format!("remove {}", k + 1) });
+        }
+        v
+    }
+
+    fn act(&mut self, id: usize) -> bool {
+        if id == 0 {
+            let (a, b) = (self.start.pose, self.goal.pose);
+            let zp = (0.5 * self.depth).clamp(0.0, self.depth);
+            self.obstacles.push(ObstacleSpec::Hill(Hill::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), zp, 2.0, 2.0)));
+            return true;
+        }
+        let k = id - 1;
+        if k >= self.obstacles.len() {
+            return false;
+        }
+        self.obstacles.remove(k);
+        // Indices after k move down; a removed a-priori obstacle is forgotten.
+        self.a_priori = self.a_priori.iter().filter(|&&i| i != k).map(|&i| if i > k { i - 1 } else { i }).collect();
+        true
     }
 
     fn handles(&self) -> Vec<Handle> {

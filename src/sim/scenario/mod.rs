@@ -125,6 +125,16 @@ pub struct Handle {
     pub position: glam::DVec3,
 }
 
+/// A button the panel shows for a scenario: an edit that is not one number (add or remove an
+/// obstacle). [`Scenario::act`] performs it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Action {
+    /// Identifier passed back to [`Scenario::act`].
+    pub id: usize,
+    /// The button's text.
+    pub label: String,
+}
+
 /// A simulated scenario.
 pub trait Scenario {
     /// The scenario family as `run --json` reports it (e.g. `"lie_bracket"`).
@@ -164,6 +174,15 @@ pub trait Scenario {
     /// Moves handle `id` to `to` (display coordinates) by editing the parameters; returns true
     /// when a parameter changed (the caller then calls [`Scenario::simulate`]).
     fn drag_handle(&mut self, _id: usize, _to: glam::DVec3) -> bool {
+        false
+    }
+    /// Edits the panel offers as buttons. None by default.
+    fn actions(&self) -> Vec<Action> {
+        Vec::new()
+    }
+    /// Performs action `id`; returns true when a parameter changed (the caller then calls
+    /// [`Scenario::simulate`]).
+    fn act(&mut self, _id: usize) -> bool {
         false
     }
 }
