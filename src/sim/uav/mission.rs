@@ -415,8 +415,8 @@ impl CoverageGrid {
                 continue;
             }
             let i1 = (i1f as usize).min(self.nx - 1);
-            for i in i0..=i1 {
-                self.hit[j * self.nx + i] = true;
+            if i0 <= i1 {
+                self.hit[j * self.nx + i0..=j * self.nx + i1].fill(true);
             }
         }
     }

@@ -410,10 +410,18 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
     let big_t = plan.tf - plan.t0;
     let n = p.samples.max(2);
     let mut forbidden: Vec<(f64, f64)> = Vec::new();
+    // x(t) runs monotonically from x0 to xf (a plan whose ẋ changes sign is refused), so a disc
+    // whose x stays farther than ρ from [x0, xf] over the leg gives no constraint at any sample:
+    // skipped before sampling (the same intervals, far fewer evaluations among many discs).
+    let (x_lo, x_hi) = (plan.x0.min(plan.xf), plan.x0.max(plan.xf));
     for d in discs {
         let rho = p.uav_radius + d.radius + p.margin;
         let c0 = plan.to_plan([d.x, d.y]);
         let vo = plan.to_plan_vec([d.vx, d.vy]);
+        let (xa, xb) = (c0[0], c0[0] + vo[0] * big_t);
+        if xa.max(xb) <= x_lo - rho || xa.min(xb) >= x_hi + rho {
+            continue;
+        }
         for j in 0..=n {
             let tau = big_t * j as f64 / n as f64;
             let x = plan.x_at(plan.t0 + tau);
