@@ -101,6 +101,23 @@ fn main() {
         v.sort_by(f64::total_cmp);
         println!("  breakdown: encode {what} {:.2} ms median", v[v.len() / 2] * 1e3);
     }
+    // The same frames without the readback: render and wait until the GPU has finished (what a
+    // window shows; a recording adds the readback above).
+    let mut gpu_only = Vec::new();
+    for f in 0..30 {
+        let list = scene(n, f as f64 * 0.1);
+        let start = Instant::now();
+        renderer.render(&gpu.device, &gpu.queue, &target, &list, &camera);
+        let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+        if f >= 5 {
+            gpu_only.push(start.elapsed().as_secs_f64());
+        }
+    }
+    gpu_only.sort_by(f64::total_cmp);
+    println!(
+        "  breakdown: render and wait for the GPU, no readback: {:.1} fps median",
+        1.0 / gpu_only[gpu_only.len() / 2]
+    );
     times.sort_by(f64::total_cmp);
     let med = times[times.len() / 2];
     println!(
