@@ -4,28 +4,15 @@
 //! Prints `FIGURE auv_replan_us <median µs>`, `FIGURE auv_mission_kinematic_ms <median ms>` and
 //! `FIGURE auv_mission_nps_1ms_ms <median ms>` (the same mission on the NPS AUV II at dt = 1 ms).
 
+mod common;
+use common::median_s;
+
 use nhsim::sim::control::auv_tracking::{TrackerFollower, TrackingParams};
 use nhsim::sim::model::nps_auv::{NpsAuv, NpsAuvParams};
 use nhsim::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams};
 use nhsim::sim::plan::auv_poly::{depth_strip, plan, AuvPlanParams, Boundary, Family};
 use nhsim::sim::world::{Hill, World};
 use std::hint::black_box;
-use std::time::Instant;
-
-/// Median wall time of `f` over `n` runs, in seconds (each run repeats `f` `inner` times).
-fn median_s(n: usize, inner: usize, mut f: impl FnMut()) -> f64 {
-    let mut v: Vec<f64> = (0..n)
-        .map(|_| {
-            let t = Instant::now();
-            for _ in 0..inner {
-                f();
-            }
-            t.elapsed().as_secs_f64() / inner as f64
-        })
-        .collect();
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[n / 2]
-}
 
 fn main() {
     // The setup of benches/sim.rs (issue 4's 514 µs): the Table 6.1 plan's state at 11 s, four hills.

@@ -3,26 +3,15 @@
 //!
 //! Prints `FIGURE auv_tracking_40s_ms <median ms>`, a breakdown, then runs the criterion group.
 
+mod common;
+use common::median_ms;
+
 use criterion::{criterion_group, Criterion};
 use nhsim::sim::control::auv_tracking::{scene_6_4_3, simulate_tracking, AuvReference, Tracker, TrackingParams};
 use nhsim::sim::model::nps_auv::{Actuators, NpsAuv, NpsAuvParams};
 use nhsim::sim::plan::auv_poly::{plan, AuvPlanParams, Plan};
 use nhsim::sim::world::World;
 use std::hint::black_box;
-use std::time::Instant;
-
-/// Median wall time of `f` over `n` runs, in milliseconds.
-fn median_ms(n: usize, mut f: impl FnMut()) -> f64 {
-    let mut v: Vec<f64> = (0..n)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[n / 2]
-}
 
 fn scene() -> (NpsAuv, Plan, [f64; 12]) {
     let (start, goal, s0) = scene_6_4_3();

@@ -2,6 +2,9 @@
 //! headless at 1280×720 and read back (what a recorded frame costs before PNG encoding).
 //! Prints `FIGURE render 10000 aircraft with trails 1280x720: N fps median (target >= 30)`.
 
+mod common;
+use common::median;
+
 use std::time::Instant;
 
 use glam::DVec3;
@@ -81,8 +84,7 @@ fn main() {
         cpu.push(start.elapsed().as_secs_f64());
         drop(enc);
     }
-    cpu.sort_by(f64::total_cmp);
-    println!("  breakdown: encode (CPU expansion + uploads) {:.2} ms median", cpu[cpu.len() / 2] * 1e3);
+    println!("  breakdown: encode (CPU expansion + uploads) {:.2} ms median", median(cpu) * 1e3);
     for (what, keep_lines, keep_glyphs) in [("without trails", false, true), ("without aircraft", true, false)] {
         let mut l = list.clone();
         if !keep_lines {
@@ -98,8 +100,7 @@ fn main() {
             renderer.encode(&gpu.device, &gpu.queue, &mut enc, &target, &l, &camera);
             v.push(start.elapsed().as_secs_f64());
         }
-        v.sort_by(f64::total_cmp);
-        println!("  breakdown: encode {what} {:.2} ms median", v[v.len() / 2] * 1e3);
+        println!("  breakdown: encode {what} {:.2} ms median", median(v) * 1e3);
     }
     // The same frames without the readback: render and wait until the GPU has finished (what a
     // window shows; a recording adds the readback above).
@@ -113,13 +114,8 @@ fn main() {
             gpu_only.push(start.elapsed().as_secs_f64());
         }
     }
-    gpu_only.sort_by(f64::total_cmp);
-    println!(
-        "  breakdown: render and wait for the GPU, no readback: {:.1} fps median",
-        1.0 / gpu_only[gpu_only.len() / 2]
-    );
-    times.sort_by(f64::total_cmp);
-    let med = times[times.len() / 2];
+    println!("  breakdown: render and wait for the GPU, no readback: {:.1} fps median", 1.0 / median(gpu_only));
+    let med = median(times);
     println!(
         "FIGURE render {n} aircraft with trails {w}x{h}: {:.1} fps median (target >= 30) ({} line segments)",
         1.0 / med,

@@ -4,6 +4,9 @@
 //!
 //! Prints the medians the foundation issue names, then runs the criterion groups.
 
+mod common;
+use common::median_ms;
+
 use criterion::{criterion_group, Criterion};
 use nhsim::scene::{list_scenes, load_file};
 use nhsim::sim::control::open_loop::{plan_auto, simulate_plan_flat, Method, OpenLoopParams};
@@ -11,23 +14,9 @@ use nhsim::sim::model::car::car_and_inputs_from_chained;
 use nhsim::sim::params::{ParamMeta, ParamVisitor};
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Instant;
 
 fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
-}
-
-/// Median wall time of `f` over `n` runs, in milliseconds.
-fn median_ms(n: usize, mut f: impl FnMut()) -> f64 {
-    let mut v: Vec<f64> = (0..n)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[n / 2]
 }
 
 /// Moves the first real parameter other than the step, the horizon and the sampling period (which

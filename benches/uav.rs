@@ -2,16 +2,14 @@
 //! 10,000 UAVs with range sensing through the grid (≤ 10 ms), and coverage planning of the
 //! Table 7.1 map (≤ 5 ms). Prints `FIGURE <name> <median>` lines.
 
+mod common;
+use common::median;
+
 use nhsim::sim::uav::formation::{Formation, FormationParams, SensingMode, Shape};
 use nhsim::sim::uav::mission::{plan_search, SearchParams};
 use nhsim::sim::uav::Rng;
 use std::hint::black_box;
 use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
-}
 
 fn swarm(n: usize) -> FormationParams {
     // A triangle formation of n UAVs with 1.5 mi spacing and range sensing, started on its slots

@@ -173,18 +173,6 @@ fn assumption_violations_are_errors_or_events() {
     assert!(r.metrics.min_clearance.is_finite() && r.metrics.final_error.is_finite());
 }
 
-/// A seeded xorshift generator (deterministic layouts).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
 /// Theorem 10 over 1,000 random layouts of 1–4 hills between Table 6.1's boundary points.
 ///
 /// Layouts: peaks uniform in x ∈ [15, 85], y ∈ [0, 100], z ∈ [20, 95], widths m ∈ [1, 5],
@@ -198,7 +186,7 @@ fn theorem_10_holds_on_random_layouts_and_parry_agrees() {
     const ROOM: f64 = 2.0;
     let (s, g) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
     let pr = AuvPlanParams::default();
-    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut rng = nhsim::sim::math::rng::Rng::new(0x9E37_79B9_7F4A_7C15);
     let (mut layouts, mut tried, mut kinds) = (0, 0, [0usize; 3]);
     let mut closest = f64::INFINITY;
     while layouts < 1000 {

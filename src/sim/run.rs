@@ -98,6 +98,15 @@ impl Run {
         }
     }
 
+    /// The run itself, or [`SimError::Diverged`] at the first non-finite value: what every
+    /// scenario checks before a run reaches the plots, the CSV or the renderer.
+    pub fn into_finite(self) -> Result<Run, crate::sim::SimError> {
+        match self.first_non_finite() {
+            Some((what, t)) => Err(crate::sim::SimError::Diverged { t, what }),
+            None => Ok(self),
+        }
+    }
+
     /// The first signal and time that hold a non-finite value, if any.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
         for s in &self.signals {

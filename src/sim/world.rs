@@ -615,13 +615,8 @@ mod tests {
             hills: vec![Hill::new(50.0, 50.0, 36.0, 4.0, 2.0), Hill::new(20.0, 30.0, 64.0, 3.0, 2.0)],
             spheres: vec![],
         };
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut u = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::sim::math::rng::Rng::new(0x9e37_79b9_7f4a_7c15);
+        let mut u = || rng.uniform(0.0, 1.0);
         for _ in 0..2000 {
             let p = [120.0 * u() - 10.0, 120.0 * u() - 10.0, 100.0 * u()];
             for h in &w.hills {

@@ -1036,7 +1036,7 @@ mod tests {
     fn law_rates_are_time_derivatives_along_the_motion() {
         let (pl, _) = scene_plan();
         let params = TrackingParams { position_saturation: 3.0, ..Default::default() };
-        let mut rng = Rng(42);
+        let mut rng = Rng::new(42);
         for _ in 0..50 {
             let t = rng.uniform(0.1, 39.9); // away from t0, tf where the reference's acceleration jumps
             let r = pl.sample(t).unwrap();

@@ -6,3 +6,4 @@ pub mod linalg;
 pub mod ode;
 pub mod poly;
 pub mod riccati;
+pub mod rng;

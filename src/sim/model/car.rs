@@ -214,7 +214,7 @@ impl ControlAffine for Car {
 mod tests {
     #[test]
     fn one_pass_transform_matches_the_separate_ones() {
-        let mut rng = crate::sim::model::test_util::Rng(7);
+        let mut rng = crate::sim::model::test_util::Rng::new(7);
         for _ in 0..500 {
             let z = [rng.uniform(-3.0, 3.0), rng.uniform(-2.0, 2.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];
             let u = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
@@ -248,7 +248,7 @@ mod tests {
 
     #[test]
     fn printed_constraints_annihilate_both_drives() {
-        let mut rng = Rng(17);
+        let mut rng = Rng::new(17);
         for drive in [Drive::Rear, Drive::Front] {
             let car = Car::new(L, drive).unwrap();
             for _ in 0..20 {
@@ -292,7 +292,7 @@ mod tests {
 
     #[test]
     fn round_trips_are_identity() {
-        let mut rng = Rng(29);
+        let mut rng = Rng::new(29);
         for _ in 0..100 {
             let q = random_q(&mut rng);
             let back = car_from_chained(chained_from_car(q, L).unwrap(), L);
@@ -322,7 +322,7 @@ mod tests {
         let qdot: Vec<Expr> = (0..4).map(|k| g[0][k].clone() * v1.clone() + g[1][k].clone() * v2.clone()).collect();
         let zdot: Vec<Expr> =
             z.iter().map(|zi| (0..4).fold(Expr::zero(), |acc, j| acc + zi.diff(j) * qdot[j].clone())).collect();
-        let mut rng = Rng(31);
+        let mut rng = Rng::new(31);
         for _ in 0..50 {
             let q = random_q(&mut rng);
             let p = [q[0], q[1], q[2], q[3], rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];

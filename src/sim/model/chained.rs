@@ -142,7 +142,7 @@ mod tests {
 
     #[test]
     fn fields_constraints_and_rhs_agree() {
-        let mut rng = Rng(7);
+        let mut rng = Rng::new(7);
         for n in 3..=7 {
             let c = Chained::new(n).unwrap();
             let q: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
@@ -165,7 +165,7 @@ mod tests {
 
     #[test]
     fn reordered_dynamics_match_chained_dynamics() {
-        let mut rng = Rng(11);
+        let mut rng = Rng::new(11);
         for n in 3..=7 {
             let x: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
             let (u1, u2) = (rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));

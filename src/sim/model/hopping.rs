@@ -93,7 +93,7 @@ mod tests {
     #[test]
     fn model_is_consistent() {
         let h = Hopper::new(0.8, 1.5, 0.4).unwrap();
-        let mut rng = Rng(41);
+        let mut rng = Rng::new(41);
         for _ in 0..20 {
             let q = [rng.uniform(-3.0, 3.0), rng.uniform(0.0, 1.0), rng.uniform(-3.0, 3.0)];
             check_model_consistency(&h, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);

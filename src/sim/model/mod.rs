@@ -50,18 +50,7 @@ pub(crate) mod test_util {
     use super::ControlAffine;
     use crate::sim::math::expr::eval_vec;
 
-    /// A small seeded xorshift generator: uniform numbers in [lo, hi).
-    pub struct Rng(pub u64);
-
-    impl Rng {
-        /// Next uniform sample in [lo, hi).
-        pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
+    pub use crate::sim::math::rng::Rng;
 
     /// Asserts |got_i − want_i| ≤ abs + rel·|want_i| componentwise.
     pub fn assert_close(got: &[f64], want: &[f64], abs: f64, rel: f64, ctx: &str) {

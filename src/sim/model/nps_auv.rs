@@ -541,7 +541,7 @@ mod tests {
         // T = 0, fins 0, z_CB = 0, one body rate zero (so the cubic cross terms of (6.4.6) vanish):
         // dE/dt = r2 X_vv u²|u| + r4 u (K_ωx p² + M_vωy q² + N_ωz r²) ≤ 0.
         let a = auv();
-        let mut rng = Rng(0x5eed);
+        let mut rng = Rng::new(0x5eed);
         for k in 0..200 {
             let mut s = NpsAuv::state([0.0, 0.0, 20.0, rng.uniform(-1.0, 1.0), rng.uniform(-1.2, 1.2), 0.0], 0.0);
             s[U] = rng.uniform(0.0, 6.0);

@@ -189,7 +189,7 @@ mod tests {
 
     #[test]
     fn round_trips_are_identity() {
-        let mut rng = Rng(3);
+        let mut rng = Rng::new(3);
         for n in 1..=9 {
             for _ in 0..20 {
                 let x: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
@@ -230,7 +230,7 @@ mod tests {
     #[test]
     fn integrated_side_by_side_with_chained_form() {
         let u = |t: f64| (t.cos(), (2.0 * t).sin());
-        let mut rng = Rng(5);
+        let mut rng = Rng::new(5);
         for n in 3..=6 {
             let x0: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
             let xi0 = power_from_chained(&x0);
@@ -244,7 +244,7 @@ mod tests {
 
     #[test]
     fn model_is_consistent_and_controllable() {
-        let mut rng = Rng(9);
+        let mut rng = Rng::new(9);
         for n in 3..=6 {
             let p = Power::new(n).unwrap();
             let q: Vec<f64> = (0..n).map(|_| rng.uniform(-1.5, 1.5)).collect();

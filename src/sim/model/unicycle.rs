@@ -99,7 +99,7 @@ mod tests {
 
     #[test]
     fn model_is_consistent() {
-        let mut rng = Rng(21);
+        let mut rng = Rng::new(21);
         for _ in 0..20 {
             let q = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-7.0, 7.0)];
             check_model_consistency(&Unicycle, &q, &[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
@@ -117,7 +117,7 @@ mod tests {
 
     #[test]
     fn round_trips_are_identity() {
-        let mut rng = Rng(1);
+        let mut rng = Rng::new(1);
         for _ in 0..100 {
             let q = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.5, 1.5)];
             let back = unicycle_from_chained(chained_from_unicycle(q).unwrap());

@@ -428,10 +428,7 @@ impl Scenario for Auv {
                 }),
             ));
         }
-        let run = Run::from_columns(p.t.clone(), cols);
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(p.t.clone(), cols).into_finite()?;
         self.run = run;
         self.result = Some(r);
         self.samples = samples;

@@ -568,10 +568,7 @@ impl Scenario for Smooth {
             ("J1".to_string(), "cost".to_string(), a.j1.clone()),
             ("J2".to_string(), "cost".to_string(), a.j2.clone()),
         ];
-        let run = Run::from_columns(r.t.clone(), run_columns("", &r, extra));
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(r.t.clone(), run_columns("", &r, extra)).into_finite()?;
         self.run = run;
         self.law_run = r;
         self.analysis = a;

@@ -396,10 +396,7 @@ impl Scenario for Comparison {
             columns.extend(cols);
             outcomes.push(outcome);
         }
-        let run = Run::from_columns(t_common, columns);
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(t_common, columns).into_finite()?;
         self.run = run;
         self.outcomes = outcomes;
         Ok(())

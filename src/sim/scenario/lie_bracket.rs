@@ -324,9 +324,7 @@ impl Scenario for LieBracket {
             t += dt;
             run.push(t, &rest);
         }
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = run.into_finite()?;
         self.outcomes = outcomes;
         self.run = run;
         Ok(())

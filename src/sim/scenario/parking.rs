@@ -246,10 +246,7 @@ impl Scenario for Parking {
             }
         }
         let t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
-        let run = Run::from_columns(t, columns);
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(t, columns).into_finite()?;
         self.run = run;
         self.outcomes = outcomes;
         Ok(())

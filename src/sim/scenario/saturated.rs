@@ -130,10 +130,7 @@ impl Scenario for Saturated {
             .map(|i| (format!("w{}", i + 1), "transformed".to_string(), r.w.iter().map(|w| w[i]).collect()))
             .collect();
         extra.push(("norm".into(), "norm".into(), law_run.norms()));
-        let run = Run::from_columns(r.t.clone(), run_columns("", &law_run, extra));
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(r.t.clone(), run_columns("", &law_run, extra)).into_finite()?;
         self.run = run;
         self.sat = r;
         self.states = law_run.x;

@@ -582,10 +582,7 @@ impl Scenario for UavSearch {
         }
         cols.push(("search.waypoints_visited".into(), "count".into(), visited));
         cols.push(("search.targets_found".into(), "count".into(), found));
-        let run = Run::from_columns(r.t.clone(), cols);
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(r.t.clone(), cols).into_finite()?;
         self.min_separation = min_separation;
         self.min_clearance = min_clear;
         self.run = run;
@@ -1014,10 +1011,7 @@ impl Scenario for UavFormation {
                 cols.push(("formation.min_obstacle_clearance".into(), "clearance".into(), clear));
             }
         }
-        let run = Run::from_columns(t, cols);
-        if let Some((what, t)) = run.first_non_finite() {
-            return Err(SimError::Diverged { t, what });
-        }
+        let run = Run::from_columns(t, cols).into_finite()?;
         self.run = run;
         self.results = results;
         self.min_separation_across = across;
