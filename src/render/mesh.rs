@@ -360,24 +360,6 @@ pub fn primitive(p: Prim) -> MeshData {
     m
 }
 
-/// Display-z of a height sample (z-down worlds turn by π about x: depth h shows at −h).
-fn display_z(h: f64, flip: bool) -> f64 {
-    if flip {
-        -h
-    } else {
-        h
-    }
-}
-
-/// Display-y of a world y (z-down worlds turn by π about x: y shows at −y).
-fn display_y(y: f64, flip: bool) -> f64 {
-    if flip {
-        -y
-    } else {
-        y
-    }
-}
-
 /// A surface mesh with coordinates relative to `anchor` (world), or `None` for invalid input.
 pub struct SurfaceMesh {
     /// The triangles, relative to `anchor`.
@@ -391,8 +373,8 @@ pub struct SurfaceMesh {
 /// Colour of the ground plane (sRGB).
 pub const GROUND_COLOR: [f32; 4] = [0.86, 0.87, 0.85, 1.0];
 
-/// Builds the mesh of a surface; `flip` turns z-down heights into display z.
-pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
+/// Builds the mesh of a surface given in `frame`, in display coordinates ([`WorldFrame::display`]).
+pub fn surface(s: &Surface, frame: WorldFrame) -> Option<SurfaceMesh> {
     match s {
         Surface::Ground { center, half_extent, spacing } => {
             let (c, h, sp) = (DVec2::from(*center), *half_extent, *spacing);
@@ -439,13 +421,13 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
             }
             let anchor = DVec3::new(
                 o.x + st.x * (nx - 1) as f64 * 0.5,
-                display_y(o.y + st.y * (ny - 1) as f64 * 0.5, flip),
+                frame.display(DVec3::Y * (o.y + st.y * (ny - 1) as f64 * 0.5)).y,
                 0.0,
             );
             // Display y runs the other way in a z-down world.
-            let sy = display_y(st.y, flip);
+            let sy = frame.display(DVec3::Y * st.y).y;
             let h = |i: usize, j: usize| heights[j * nx + i];
-            let z = |i: usize, j: usize| display_z(h(i, j), flip);
+            let z = |i: usize, j: usize| frame.display(DVec3::Z * h(i, j)).z;
             let mut m = MeshData::default();
             for j in 0..ny {
                 for i in 0..nx {
@@ -462,7 +444,8 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
                     let (j0, j1) = (j.saturating_sub(1), (j + 1).min(ny - 1));
                     let dzdx = (zs(i1, j) - zs(i0, j)) / (st.x * (i1 - i0) as f64);
                     let dzdy = (zs(i, j1) - zs(i, j0)) / (sy * (j1 - j0) as f64);
-                    let p = DVec3::new(o.x + st.x * i as f64, display_y(o.y, flip) + sy * j as f64, zc) - anchor;
+                    let p =
+                        DVec3::new(o.x + st.x * i as f64, frame.display(DVec3::Y * o.y).y + sy * j as f64, zc) - anchor;
                     m.vertex(p, DVec3::new(-dzdx, -dzdy, 1.0), DVec2::ZERO, 1.0, 0.0);
                 }
             }
@@ -481,7 +464,6 @@ pub fn surface(s: &Surface, flip: bool) -> Option<SurfaceMesh> {
             Some(SurfaceMesh { mesh: m, anchor, color: *color })
         }
         Surface::Mesh { positions, indices, color } => {
-            let frame = if flip { WorldFrame::ZDown } else { WorldFrame::ZUp };
             let pts: Vec<DVec3> = positions.iter().map(|p| frame.display(DVec3::from_array(*p))).collect();
             let n = pts.len();
             if n < 3 || indices.is_empty() || pts.iter().any(|p| !p.is_finite()) {
@@ -550,11 +532,11 @@ mod tests {
             heights: vec![0.0; 8],
             color: [1.0; 4],
         };
-        assert!(surface(&bad, false).is_none());
+        assert!(surface(&bad, WorldFrame::ZUp).is_none());
         let mut heights = vec![0.0; 9];
         heights[4] = f64::NAN;
         let s = Surface::HeightField { origin: [0.0, 0.0], step: [1.0, 1.0], nx: 3, ny: 3, heights, color: [1.0; 4] };
-        let m = surface(&s, true).unwrap();
+        let m = surface(&s, WorldFrame::ZDown).unwrap();
         assert!(m.mesh.vertices.iter().all(|v| v.pos.iter().all(|x| x.is_finite())));
         assert!(!m.mesh.indices.contains(&4), "no triangle may use the NaN sample");
         assert!(!m.mesh.indices.is_empty() && m.mesh.indices.len() < 8 * 3);

@@ -197,7 +197,7 @@ impl GpuMesh {
 /// A surface's GPU mesh, kept until the surface changes.
 struct CachedSurface {
     source: Surface,
-    flip: bool,
+    frame: WorldFrame,
     mesh: Option<(GpuMesh, DVec3, [f32; 4])>,
 }
 
@@ -281,24 +281,6 @@ fn mix(a: Rgba, b: Rgba, t: f32) -> Rgba {
 /// A point with w for the GPU.
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
-}
-
-/// Display coordinates of a point given in the list's frame ([`WorldFrame::display`]).
-fn display(p: DVec3, flip: bool) -> DVec3 {
-    frame_of(flip).display(p)
-}
-
-/// Display orientation of a body rotation given in the list's frame ([`WorldFrame::display_rot`]).
-fn display_rot(q: DQuat, flip: bool) -> DQuat {
-    frame_of(flip).display_rot(q)
-}
-
-fn frame_of(flip: bool) -> WorldFrame {
-    if flip {
-        WorldFrame::ZDown
-    } else {
-        WorldFrame::ZUp
-    }
 }
 
 /// The style of an underwater scene of seabed depth `depth`: blue water, darker below, fog
@@ -805,10 +787,10 @@ impl Renderer {
         let camera = if valid { *camera } else { Camera::default() };
         let origin = camera.target;
         let (w, h) = (f64::from(target.width), f64::from(target.height));
-        let flip = list.frame == WorldFrame::ZDown;
+        let frame = list.frame;
 
         self.upload_atlas(queue);
-        self.update_surfaces(device, list, flip);
+        self.update_surfaces(device, list, frame);
         for v in &mut self.scratch_prims {
             v.clear();
         }
@@ -817,9 +799,9 @@ impl Renderer {
         self.scratch_hair.clear();
         self.scratch_text.clear();
         if valid {
-            self.expand_glyphs(list, origin, flip, camera.eye() - origin, h / (2.0 * (camera.fov_y * 0.5).tan()));
-            self.expand_lines(list, &camera, origin, flip, w, h);
-            self.expand_labels(list, origin, flip);
+            self.expand_glyphs(list, origin, frame, camera.eye() - origin, h / (2.0 * (camera.fov_y * 0.5).tan()));
+            self.expand_lines(list, &camera, origin, frame, w, h);
+            self.expand_labels(list, origin, frame);
         }
         // Many opaque darts: transformed here and drawn as one batch.
         self.scratch_batch.clear();
@@ -1024,19 +1006,19 @@ impl Renderer {
     }
 
     /// Rebuilds the GPU meshes of surfaces that changed since the last frame.
-    fn update_surfaces(&mut self, device: &wgpu::Device, list: &DrawList, flip: bool) {
+    fn update_surfaces(&mut self, device: &wgpu::Device, list: &DrawList, frame: WorldFrame) {
         self.surfaces.truncate(list.surfaces.len());
         for (i, s) in list.surfaces.iter().enumerate() {
             let fresh = match self.surfaces.get(i) {
-                Some(c) => c.flip == flip && c.source == *s,
+                Some(c) => c.frame == frame && c.source == *s,
                 None => false,
             };
             if fresh {
                 continue;
             }
-            let mesh = mesh::surface(s, flip)
+            let mesh = mesh::surface(s, frame)
                 .and_then(|sm| GpuMesh::new(device, "nhsim surface", &sm.mesh).map(|g| (g, sm.anchor, sm.color)));
-            let cached = CachedSurface { source: s.clone(), flip, mesh };
+            let cached = CachedSurface { source: s.clone(), frame, mesh };
             if i < self.surfaces.len() {
                 self.surfaces[i] = cached;
             } else {
@@ -1047,22 +1029,22 @@ impl Renderer {
 
     /// Expands every finite glyph into primitive instances.
     /// `eye` is relative to `origin`; `px_per_unit` is pixels per world unit at distance 1.
-    fn expand_glyphs(&mut self, list: &DrawList, origin: DVec3, flip: bool, eye: DVec3, px_per_unit: f64) {
+    fn expand_glyphs(&mut self, list: &DrawList, origin: DVec3, frame: WorldFrame, eye: DVec3, px_per_unit: f64) {
         let wheel = self.style.wheel_color;
         // Shadows only over a ground plane seen in a z-up world.
         let has_ground = list.surfaces.iter().any(|s| matches!(s, Surface::Ground { .. }));
-        let ground_z = (!flip && has_ground).then_some(-origin.z);
+        let ground_z = (frame == WorldFrame::ZUp && has_ground).then_some(-origin.z);
         for g in &list.glyphs {
             if !(g.p_in_world.is_finite() && g.world_from_body.is_finite()) {
                 continue;
             }
-            let q = display_rot(g.world_from_body, flip);
+            let q = frame.display_rot(g.world_from_body);
             if q.length().is_nan() || q.length() <= 1e-9 {
                 continue;
             }
             let mut parts = GlyphParts {
                 out: &mut self.scratch_prims,
-                p: display(g.p_in_world, flip) - origin,
+                p: frame.display(g.p_in_world) - origin,
                 q: q.normalize(),
                 ground_z,
             };
@@ -1226,7 +1208,7 @@ impl Renderer {
     }
 
     /// Expands polylines (and the ground axes) into segment instances.
-    fn expand_lines(&mut self, list: &DrawList, camera: &Camera, origin: DVec3, flip: bool, w: f64, h: f64) {
+    fn expand_lines(&mut self, list: &DrawList, camera: &Camera, origin: DVec3, frame: WorldFrame, w: f64, h: f64) {
         let st = &self.style;
         let ctx = LineContext {
             origin,
@@ -1264,7 +1246,7 @@ impl Renderer {
         let expand =
             |lines: &[crate::sim::draw::Polyline], out: &mut Vec<LineInstance>, hair: &mut Vec<LineInstance>| {
                 for l in lines {
-                    let points = l.points.iter().map(|&p| display(p, flip));
+                    let points = l.points.iter().map(|&p| frame.display(p));
                     if l.width <= 1.0 && !l.dashed {
                         ctx.push(hair, points, l.color, l.width, false);
                     } else {
@@ -1296,14 +1278,14 @@ impl Renderer {
     }
 
     /// Lays out label characters centred above their anchors.
-    fn expand_labels(&mut self, list: &DrawList, origin: DVec3, flip: bool) {
+    fn expand_labels(&mut self, list: &DrawList, origin: DVec3, frame: WorldFrame) {
         const ADVANCE: f32 = font::GLYPH_W as f32;
         const LINE: f32 = font::GLYPH_H as f32 + 1.0;
         for label in &list.labels {
             if !label.p_in_world.is_finite() || label.text.is_empty() {
                 continue;
             }
-            let anchor = v4(display(label.p_in_world, flip) - origin, 0.0);
+            let anchor = v4(frame.display(label.p_in_world) - origin, 0.0);
             let color = lin(label.color);
             let luminance = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2];
             let halo = if luminance > 0.35 { [0.02, 0.02, 0.03, 0.85] } else { [1.0, 1.0, 1.0, 0.85] };
@@ -1371,11 +1353,12 @@ mod tests {
     #[test]
     fn z_down_display_is_a_proper_rotation() {
         let q = DQuat::from_euler(glam::EulerRot::ZYX, 0.7, 0.3, -0.2);
-        let f = display_rot(q, true);
+        let d = WorldFrame::ZDown;
+        let f = d.display_rot(q);
         let v = DVec3::new(0.3, -1.2, 0.8);
         // D R D⁻¹ (D v) == R' (D v), and D keeps handedness (det +1).
-        assert!((display(q * v, true) - f * display(v, true)).length() < 1e-12);
-        let (x, y, z) = (display(DVec3::X, true), display(DVec3::Y, true), display(DVec3::Z, true));
+        assert!((d.display(q * v) - f * d.display(v)).length() < 1e-12);
+        let (x, y, z) = (d.display(DVec3::X), d.display(DVec3::Y), d.display(DVec3::Z));
         assert!((x.cross(y) - z).length() < 1e-12);
     }
 
