@@ -210,6 +210,18 @@ pub enum Surface {
     },
 }
 
+impl Surface {
+    /// The rectangle x ∈ [x0, x1], y ∈ [y0, y1] at height (or depth) `z` as a two-triangle
+    /// [`Surface::Mesh`] (the sea surface, a seabed, a map region).
+    pub fn rect(x: [f64; 2], y: [f64; 2], z: f64, color: Rgba) -> Surface {
+        Surface::Mesh {
+            positions: vec![[x[0], y[0], z], [x[1], y[0], z], [x[1], y[1], z], [x[0], y[1], z]],
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+            color,
+        }
+    }
+}
+
 /// Everything one frame shows, in display-world coordinates.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DrawList {

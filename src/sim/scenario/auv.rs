@@ -277,14 +277,6 @@ pub fn auv_orientation(pose: &AuvPose, pitch: PitchSign) -> DQuat {
         * DQuat::from_rotation_x(pose.phi)
 }
 
-fn rect(x: [f64; 2], y: [f64; 2], z: f64, color: Rgba) -> Surface {
-    Surface::Mesh {
-        positions: vec![[x[0], y[0], z], [x[1], y[0], z], [x[1], y[1], z], [x[0], y[1], z]],
-        indices: vec![[0, 1, 2], [0, 2, 3]],
-        color,
-    }
-}
-
 impl Tunable for Auv {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
         v.begin_group("mission");
@@ -447,7 +439,7 @@ impl Scenario for Auv {
         out.frame = WorldFrame::ZDown;
         out.environment = Environment::Underwater { depth: self.depth };
         let (xr, yr) = self.extent();
-        out.surfaces.push(rect(xr, yr, self.depth, SAND));
+        out.surfaces.push(Surface::rect(xr, yr, self.depth, SAND));
         for (k, o) in self.obstacles.iter().enumerate() {
             let color = match self.knowledge(k, t) {
                 0 => HILL,
@@ -476,7 +468,7 @@ impl Scenario for Auv {
                 }
             }
         }
-        out.surfaces.push(rect(xr, yr, 0.0, SURFACE));
+        out.surfaces.push(Surface::rect(xr, yr, 0.0, SURFACE));
         for (b, name) in [(&self.start, "start"), (&self.goal, "goal")] {
             let p = DVec3::new(b.pose.x, b.pose.y, b.pose.z);
             out.glyphs.push(Glyph {

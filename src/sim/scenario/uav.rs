@@ -224,11 +224,7 @@ fn disc_mesh(c: Vec2, r: f64, z: f64, color: Rgba) -> Surface {
 }
 
 fn rect_mesh(r: &Rect, z: f64, color: Rgba) -> Surface {
-    Surface::Mesh {
-        positions: vec![[r.x0, r.y0, z], [r.x1, r.y0, z], [r.x1, r.y1, z], [r.x0, r.y1, z]],
-        indices: vec![[0, 1, 2], [0, 2, 3]],
-        color,
-    }
+    Surface::rect([r.x0, r.x1], [r.y0, r.y1], z, color)
 }
 
 fn rect_outline(r: &Rect, z: f64) -> Vec<DVec3> {
