@@ -98,7 +98,7 @@ impl Run {
         }
     }
 
-    /// The run itself, or [`SimError::Diverged`] at the first non-finite value: what every
+    /// The run itself, or [`crate::sim::SimError::Diverged`] at the first non-finite value: what every
     /// scenario checks before a run reaches the plots, the CSV or the renderer.
     pub fn into_finite(self) -> Result<Run, crate::sim::SimError> {
         match self.first_non_finite() {
