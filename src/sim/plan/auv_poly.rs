@@ -1109,7 +1109,9 @@ struct Hit {
 
 impl fmt::Display for Hit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} {} at t = {:.2} s", if self.sphere { "sphere" } else { "hill" }, self.obstacle, self.t)
+        // Named as everywhere else: counted from 1 (`ObstacleId`'s display).
+        let id = if self.sphere { ObstacleId::Sphere(self.obstacle) } else { ObstacleId::Hill(self.obstacle) };
+        write!(f, "{id} at t = {:.2} s", self.t)
     }
 }
 
@@ -1470,7 +1472,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             if h.at(b.t).s(p) <= params.margin {
                 return Err(SimError::invalid(
                     &format!("{name}.pose"),
-                    &format!("a point outside hill {k} by more than the margin (Assumption 2)"),
+                    &format!("a point outside {} by more than the margin (Assumption 2)", ObstacleId::Hill(k)),
                     format!("({}, {}, {}) with s = {:.4}", p[0], p[1], p[2], h.at(b.t).s(p)),
                 ));
             }
@@ -1479,7 +1481,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             if s.at(b.t).distance(p) <= params.margin {
                 return Err(SimError::invalid(
                     &format!("{name}.pose"),
-                    &format!("a point outside sphere {k} by more than the margin (Assumption 2)"),
+                    &format!("a point outside {} by more than the margin (Assumption 2)", ObstacleId::Sphere(k)),
                     format!("({}, {}, {})", p[0], p[1], p[2]),
                 ));
             }
