@@ -19,8 +19,9 @@ fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
 }
 
-/// Moves the first real parameter other than the step, the horizon and the sampling period (which
-/// must stay a whole number of steps) by 0.1 % of its value, as a dragged slider would.
+/// Moves the first non-zero real parameter other than the step, the horizon and the sampling
+/// period (which must stay a whole number of steps) by 0.1 % of its value, as a dragged slider
+/// would (a zero, e.g. x1(0) = 0 of the chapter-4 scenes, would not move).
 struct Nudge {
     sign: f64,
     done: bool,
@@ -28,7 +29,7 @@ struct Nudge {
 
 impl ParamVisitor for Nudge {
     fn real(&mut self, meta: ParamMeta<'_>, value: &mut f64) {
-        if !self.done && !["dt", "duration", "sample_period"].contains(&meta.name) {
+        if !self.done && *value != 0.0 && !["dt", "duration", "sample_period"].contains(&meta.name) {
             let next = *value * (1.0 + self.sign * 1e-3);
             if meta.accepts(next) {
                 *value = next;
@@ -100,6 +101,9 @@ fn print_figures() {
             black_box(simulate_law(&mut law, &x0, 1e-3, 20.0).expect("simulates"));
         });
         println!("  breakdown: ch4 simulate_law (Riccati + 20000 RK4 steps): {ms:.3} ms");
+        println!(
+            "FIGURE ch4_smooth simulation alone (20 s, dt = 1 ms, RK4 + DRE table, without the Theorem-4 analysis and the run's columns): {ms:.3} ms median (target <= 5 ms)"
+        );
         let run = simulate_law(&mut law, &x0, 1e-3, 20.0).expect("simulates");
         let ms = median_ms(31, || {
             black_box(analyse(&law, &run));

@@ -14,8 +14,8 @@
 
 use crate::scene::SceneConfig;
 use crate::sim::control::chained::metrics::settling_time;
-use crate::sim::control::chained::smooth::{analyse, SmoothAnalysis, SmoothLaw, SmoothParams};
-use crate::sim::control::chained::{simulate_law, LawRun, States};
+use crate::sim::control::chained::smooth::{analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams};
+use crate::sim::control::chained::{simulate_law_observed, LawRun, States};
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Rgba, Surface};
 use crate::sim::model::car::{car_from_chained, chained_from_car};
 use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
@@ -525,6 +525,36 @@ impl Tunable for Smooth {
     }
 }
 
+/// What the simulation hands the analysis thread of [`Smooth::simulate`].
+enum Piece {
+    /// The analysis, set up from the started law.
+    Start(Box<AnalysisStream>),
+    /// The next recorded samples.
+    Samples(Samples),
+}
+
+/// A copy of samples `range` of a [`LawRun`].
+struct Samples {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    internal: Vec<f64>,
+    u1: Vec<f64>,
+    u2: Vec<f64>,
+}
+
+impl Samples {
+    fn of(r: &LawRun, range: std::ops::Range<usize>) -> Self {
+        let (n, q) = (r.x.dim(), r.internal.dim());
+        Samples {
+            t: r.t[range.clone()].to_vec(),
+            x: r.x.as_flat()[range.start * n..range.end * n].to_vec(),
+            internal: r.internal.as_flat()[range.start * q..range.end * q].to_vec(),
+            u1: r.u1[range.clone()].to_vec(),
+            u2: r.u2[range].to_vec(),
+        }
+    }
+}
+
 /// Records a chained run as `t, x1..xn, u1, u2` followed by `extra` columns.
 pub fn run_columns(
     prefix: &str,
@@ -559,16 +589,64 @@ impl Scenario for Smooth {
         check_sim(&self.sim)?;
         self.start.resolve()?;
         let mut law = SmoothLaw::new(self.controller.clone())?;
-        let r = simulate_law(&mut law, &self.start.initial_state, self.sim.dt, self.sim.duration)?;
-        let a = analyse(&law, &r);
-        let extra = vec![
-            ("g".to_string(), "memory".to_string(), a.g.clone()),
-            ("model_difference".to_string(), "model".to_string(), a.model_difference.clone()),
-            ("norm".to_string(), "norm".to_string(), r.norms()),
-            ("J1".to_string(), "cost".to_string(), a.j1.clone()),
-            ("J2".to_string(), "cost".to_string(), a.j2.clone()),
-        ];
-        let run = Run::from_columns(r.t.clone(), run_columns("", &r, extra)).into_finite()?;
+        let (dt, duration) = (self.sim.dt, self.sim.duration);
+        // The analysis (g, model difference, Theorem 4's cost) runs on a second thread, on the
+        // samples the simulation has recorded so far, handed over in pieces of `CHUNK`: only the
+        // last piece and the cost-to-go sums wait for the simulation's end (on this 2-vCPU
+        // machine 5.9 ms instead of 6.8 for the scene; the simulation thread itself slows by
+        // ~10 % while the other vCPU works).
+        const CHUNK: usize = 1024;
+        let (r, a, cols) = std::thread::scope(|s| {
+            let (tx, rx) = std::sync::mpsc::channel::<Piece>();
+            let worker = s.spawn(move || {
+                let mut stream: Option<AnalysisStream> = None;
+                for piece in rx {
+                    match piece {
+                        Piece::Start(st) => stream = Some(*st),
+                        Piece::Samples(p) => {
+                            if let Some(st) = stream.as_mut() {
+                                st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
+                            }
+                        }
+                    }
+                }
+                stream.map(AnalysisStream::finish)
+            });
+            let mut sent = 0;
+            let expected = ((duration / dt).round() as usize).max(1) + 1;
+            let r = simulate_law_observed(&mut law, &self.start.initial_state, dt, duration, |law, run| {
+                if run.t.len() == 1 {
+                    let _ = tx.send(Piece::Start(Box::new(AnalysisStream::new(law, dt, expected))));
+                }
+                if run.t.len() - sent >= CHUNK {
+                    let _ = tx.send(Piece::Samples(Samples::of(run, sent..run.t.len())));
+                    sent = run.t.len();
+                }
+            });
+            if let Ok(r) = &r {
+                if sent < r.t.len() {
+                    let _ = tx.send(Piece::Samples(Samples::of(r, sent..r.t.len())));
+                }
+            }
+            drop(tx);
+            // Meanwhile: the state and input columns.
+            let cols = r.as_ref().ok().map(|r| {
+                let mut c = run_columns("", r, Vec::new());
+                c.push(("norm".to_string(), "norm".to_string(), r.norms()));
+                c
+            });
+            let a = worker.join().ok().flatten();
+            (r, a, cols)
+        });
+        let r = r?;
+        let a = a.unwrap_or_else(|| analyse(&law, &r));
+        let mut cols = cols.unwrap_or_default();
+        let at = cols.len() - 1;
+        cols.insert(at, ("g".to_string(), "memory".to_string(), a.g.clone()));
+        cols.insert(at + 1, ("model_difference".to_string(), "model".to_string(), a.model_difference.clone()));
+        cols.push(("J1".to_string(), "cost".to_string(), a.j1.clone()));
+        cols.push(("J2".to_string(), "cost".to_string(), a.j2.clone()));
+        let run = Run::from_columns(r.t.clone(), cols).into_finite()?;
         self.run = run;
         self.law_run = r;
         self.analysis = a;
@@ -683,5 +761,41 @@ impl Scenario for Smooth {
 
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
         id == 0 && self.start.drag(to)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::control::chained::smooth::analyse;
+
+    /// The analysis the scenario builds on its second thread, piece by piece while the run is
+    /// simulated, is the one `analyse` computes from the finished run, bit for bit, for each u2
+    /// variant and memory function; the run's columns carry it.
+    #[test]
+    fn pipelined_analysis_matches_analyse() {
+        for (u2, memory) in [("dre", "integral"), ("are", "min"), ("dre_printed", "max")] {
+            let controller = SmoothParams { u2: u2.into(), memory: memory.into(), ..SmoothParams::default() };
+            let mut sm = Smooth {
+                sim: SimSettings { dt: 1e-3, duration: 7.3 },
+                start: Start::new(Some(vec![0.3, -0.2, 1.0, 0.5]), VehicleView::default()).expect("start"),
+                controller,
+                title: None,
+                run: Run::default(),
+                law_run: LawRun::default(),
+                analysis: SmoothAnalysis::default(),
+                law: None,
+            };
+            sm.simulate().expect("simulates");
+            let want = analyse(sm.law().expect("law"), sm.law_run());
+            assert_eq!(sm.analysis(), &want, "{u2}/{memory}");
+            assert!(want.j1[0] > 0.0 && want.k > 0.0);
+            let run = sm.run();
+            for (name, v) in [("g", &want.g), ("model_difference", &want.model_difference), ("J1", &want.j1)] {
+                assert_eq!(&run.signal(name).expect(name).values, v, "{u2}/{memory}: {name}");
+            }
+            let names: Vec<&str> = run.signals.iter().map(|s| s.name.as_str()).collect();
+            assert_eq!(names, ["x1", "x2", "x3", "x4", "u1", "u2", "g", "model_difference", "norm", "J1", "J2"]);
+        }
     }
 }

@@ -16,7 +16,7 @@
 
 use crate::scene::SceneConfig;
 use crate::sim::control::chained::aperiodic::{DynamicU1, DynamicU1Params, TianLi, TianLiParams};
-use crate::sim::control::chained::metrics::{measure, ControllerMetrics};
+use crate::sim::control::chained::metrics::{measure_with_norms, ControllerMetrics};
 use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
 use crate::sim::control::chained::pomet::{Pomet, RhoExp, RhoExpParams};
 use crate::sim::control::chained::sigma::{SigmaParams, SigmaProcess};
@@ -153,8 +153,8 @@ fn finish(
     native: &[f64],
     mut r: LawRun,
 ) -> (Outcome, Vec<(String, String, Vec<f64>)>) {
-    let metrics = measure(&r, id, &law.label(), law.pure_feedback());
     let norms = r.norms();
+    let metrics = measure_with_norms(&r, &norms, id, &law.label(), law.pure_feedback());
     let coords = law.coords();
     let n = r.x.dim();
     let mut native_cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(r.t.len())).collect();
@@ -345,43 +345,41 @@ impl Scenario for Comparison {
         // The laws are independent: simulate them on all cores.
         let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
         let mut results: Vec<Option<LawResult>> = (0..jobs.len()).map(|_| None).collect();
-        std::thread::scope(|s| {
-            // Longest first onto the least-loaded worker (ρ-exp, with its λ solve, costs the most).
-            // Relative costs measured on the comparison scene (bench breakdown, 30 s at 1 ms).
-            let cost = |id: &str| -> f64 {
-                match id {
-                    "rho_exp" => 3.5,
-                    "smooth" => 1.3,
-                    "periodic" => 1.1,
-                    "sigma" | "dynamic_u1" => 0.8,
-                    _ => 1.0,
-                }
-            };
-            let mut chunks: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
-            chunks.sort_by(|a, b| cost(&b.0 .0).total_cmp(&cost(&a.0 .0)));
-            let mut per: Vec<Vec<_>> = (0..workers).map(|_| Vec::new()).collect();
-            let mut load = vec![0.0f64; workers];
-            for c in chunks {
-                let w = (0..workers).min_by(|&a, &b| load[a].total_cmp(&load[b])).unwrap_or(0);
-                load[w] += cost(&c.0 .0);
-                per[w].push(c);
+        // Longest first, each worker taking the next job when it is free (ρ-exp, with its λ
+        // solve, costs the most). Relative costs measured on the comparison scene (bench
+        // breakdown, 30 s at 1 ms).
+        let cost = |id: &str| -> f64 {
+            match id {
+                "rho_exp" => 2.0,
+                "smooth" => 1.2,
+                "periodic" | "tian_li" => 0.9,
+                "pomet" => 0.7,
+                "sigma" | "dynamic_u1" => 0.5,
+                _ => 1.0,
             }
-            for group in per {
-                s.spawn(move || {
-                    for ((id, law, native), slot) in group {
-                        let r = simulate_law(law.as_mut(), native, dt, duration)
-                            .map(|r| finish(id, law.as_ref(), native, r))
-                            .map_err(|e| match e {
-                                SimError::InvalidParameter { name, expected, got } => {
-                                    SimError::InvalidParameter { name, expected: format!("{expected} ({id})"), got }
-                                }
-                                SimError::Diverged { t, what } => {
-                                    SimError::Diverged { t, what: format!("{id}: {what}") }
-                                }
-                                other => other,
-                            });
-                        *slot = Some(r);
-                    }
+        };
+        let mut queue: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
+        queue.sort_by(|a, b| cost(&b.0 .0).total_cmp(&cost(&a.0 .0)));
+        let queue: Vec<std::sync::Mutex<Option<_>>> =
+            queue.into_iter().map(|j| std::sync::Mutex::new(Some(j))).collect();
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        std::thread::scope(|s| {
+            for _ in 0..workers {
+                let (queue, next) = (&queue, &next);
+                s.spawn(move || loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(cell) = queue.get(k) else { break };
+                    let Some(((id, law, native), slot)) = cell.lock().ok().and_then(|mut g| g.take()) else { continue };
+                    let r = simulate_law(law.as_mut(), native, dt, duration)
+                        .map(|r| finish(id, law.as_ref(), native, r))
+                        .map_err(|e| match e {
+                            SimError::InvalidParameter { name, expected, got } => {
+                                SimError::InvalidParameter { name, expected: format!("{expected} ({id})"), got }
+                            }
+                            SimError::Diverged { t, what } => SimError::Diverged { t, what: format!("{id}: {what}") },
+                            other => other,
+                        });
+                    *slot = Some(r);
                 });
             }
         });

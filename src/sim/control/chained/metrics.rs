@@ -88,9 +88,19 @@ pub fn sign_changes(t: &[f64], u: &[f64], from: f64) -> usize {
 
 /// The metrics of one run of a law.
 pub fn measure(run: &LawRun, id: &str, label: &str, pure_feedback: bool) -> ControllerMetrics {
-    let norms = run.norms();
-    let s2 = settling_time(&run.t, &norms, 0.02);
-    let s5 = settling_time(&run.t, &norms, 0.05);
+    measure_with_norms(run, &run.norms(), id, label, pure_feedback)
+}
+
+/// [`measure`] with ‖x(t_k)‖ per sample given.
+pub fn measure_with_norms(
+    run: &LawRun,
+    norms: &[f64],
+    id: &str,
+    label: &str,
+    pure_feedback: bool,
+) -> ControllerMetrics {
+    let s2 = settling_time(&run.t, norms, 0.02);
+    let s5 = settling_time(&run.t, norms, 0.05);
     let peak = |u: &[f64]| u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let from = s5.unwrap_or_else(|| run.t.last().copied().unwrap_or(0.0) / 2.0);
     ControllerMetrics {

@@ -23,22 +23,62 @@ use crate::sim::SimError;
 
 /// sin t and cos t of the last time asked for. RK4 evaluates a law twice at each half step and
 /// once more at the step's end (where the next step starts), so the time-periodic laws reuse
-/// about half of their trigonometry.
+/// about half of their trigonometry. The other half advances by the same increment δ (RK4's
+/// half step) each time: sin/cos(t + δ) then come from the angle-addition formulas with sin δ,
+/// cos δ kept, two multiply-adds each instead of a `sin_cos` (~30 ns); re-anchored with an exact
+/// `sin_cos` every [`TrigCache::REANCHOR`] uses, so the rotation drifts by at most ~64 ulp
+/// (≤ 1e-13 over a 30 s run at dt = 1 ms, tested), far below the RK4 error of any step the
+/// scenes accept.
 #[derive(Debug, Clone, Default)]
-pub struct TrigCache(std::cell::Cell<Option<(f64, f64, f64)>>);
+pub struct TrigCache(std::cell::Cell<TrigState>);
+
+/// What [`TrigCache`] keeps: the last (t, sin t, cos t) and the last increment with its sine,
+/// cosine and number of uses since an exact evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct TrigState {
+    t: f64,
+    s: f64,
+    c: f64,
+    d: f64,
+    sd: f64,
+    cd: f64,
+    uses: u32,
+}
+
+impl Default for TrigState {
+    fn default() -> Self {
+        TrigState { t: f64::NAN, s: 0.0, c: 1.0, d: f64::NAN, sd: 0.0, cd: 1.0, uses: 0 }
+    }
+}
 
 impl TrigCache {
+    /// Rotations between two exact evaluations.
+    pub const REANCHOR: u32 = 64;
+
     /// (sin t, cos t).
     #[inline]
     pub fn sin_cos(&self, t: f64) -> (f64, f64) {
-        if let Some((ct, s, c)) = self.0.get() {
-            if ct == t {
-                return (s, c);
-            }
+        let mut st = self.0.get();
+        if st.t == t {
+            return (st.s, st.c);
         }
-        let (s, c) = t.sin_cos();
-        self.0.set(Some((t, s, c)));
-        (s, c)
+        let d = t - st.t;
+        // d is exact (Sterbenz). The half steps of RK4 on the grid t_k = k dt differ from the kept
+        // δ by rounding (a few ulp of t): sin/cos(δ + e) to first order in e = d − δ, whose e²/2
+        // error is ~1e-25 at |e| ≤ 1e-6 |δ|.
+        let e = d - st.d;
+        if st.uses < Self::REANCHOR && e.abs() <= 1e-6 * d.abs() {
+            let (sd, cd) = (st.sd + st.cd * e, st.cd - st.sd * e);
+            // sin(t0 + d) = s cos d + c sin d, cos(t0 + d) = c cos d − s sin d.
+            let (s, c) = (st.s * cd + st.c * sd, st.c * cd - st.s * sd);
+            st = TrigState { t, s, c, uses: st.uses + 1, ..st };
+        } else {
+            let (s, c) = t.sin_cos();
+            let (sd, cd) = if d.is_finite() { d.sin_cos() } else { (0.0, 1.0) };
+            st = TrigState { t, s, c, d, sd, cd, uses: 0 };
+        }
+        self.0.set(st);
+        (st.s, st.c)
     }
 }
 
@@ -178,6 +218,11 @@ impl States {
         (0..self.count).map(move |k| &self.data[k * self.dim..(k + 1) * self.dim])
     }
 
+    /// All samples, one after the other (`dim` values each).
+    pub fn as_flat(&self) -> &[f64] {
+        &self.data
+    }
+
     /// The first sample.
     pub fn first(&self) -> Option<&[f64]> {
         (self.count > 0).then(|| &self[0])
@@ -230,6 +275,18 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
     x0_native: &[f64],
     dt: f64,
     duration: f64,
+) -> Result<LawRun, SimError> {
+    simulate_law_observed(law, x0_native, dt, duration, |_, _| {})
+}
+
+/// [`simulate_law`], calling `observe(law, run so far)` after each sample is recorded (the first
+/// right after the law's `start`): e.g. to hand the samples to another thread in pieces.
+pub fn simulate_law_observed<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun)>(
+    law: &mut L,
+    x0_native: &[f64],
+    dt: f64,
+    duration: f64,
+    mut observe: F,
 ) -> Result<LawRun, SimError> {
     let n = x0_native.len();
     let m = law.internal_states();
@@ -291,6 +348,7 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
         Ok(())
     };
     record(&*law, 0.0, &s, &mut k1, &mut out)?;
+    observe(&*law, &out);
     let mut next_break = 0;
     for k in 0..steps {
         let t0 = k as f64 * dt;
@@ -310,6 +368,7 @@ pub fn simulate_law<L: ChainedLaw + ?Sized>(
         rk.step(&*law, coords, n, t, &mut s, t1 - t, &k1);
         law.after_step(t1, &s[..n], &s[n..]);
         record(&*law, t1, &s, &mut k1, &mut out)?;
+        observe(&*law, &out);
     }
     Ok(out)
 }
@@ -376,5 +435,42 @@ impl Fsal {
         for i in 0..len {
             s[i] += h / 6.0 * (k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::TrigCache;
+
+    /// The rotation recurrence stays within 1e-13 of the exact sine and cosine over the times
+    /// RK4 asks for in 30 s at dt = 1 ms, including irregular (breakpoint) times.
+    #[test]
+    fn trig_cache_matches_sin_cos() {
+        let cache = TrigCache::default();
+        let dt = 1e-3;
+        let mut worst: f64 = 0.0;
+        let mut check = |t: f64| {
+            let (s, c) = cache.sin_cos(t);
+            let (se, ce) = t.sin_cos();
+            worst = worst.max((s - se).abs()).max((c - ce).abs());
+        };
+        for k in 0..30_000 {
+            let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+            let mut t = t0;
+            if k % 997 == 0 {
+                // A breakpoint inside the step: an irregular increment.
+                let b = t0 + 0.37 * dt;
+                check(t + 0.5 * (b - t));
+                check(b);
+                t = b;
+            }
+            let h = t1 - t;
+            check(t);
+            check(t + 0.5 * h);
+            check(t + 0.5 * h);
+            check(t + h);
+        }
+        assert!(worst <= 1e-13, "worst {worst:e}");
+        assert!(worst > 0.0, "the recurrence was never used");
     }
 }

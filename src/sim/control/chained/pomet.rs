@@ -21,8 +21,10 @@
 //! negative), so (4.5.3) can have several roots. We take the **smallest** root: `Δ_λ x` is the
 //! first point of the dilation orbit of x, coming out of the origin, on the level set V = C.
 //! That choice keeps the homogeneity (`λ(Δ_μ x) = λ(x)/μ`), and it is the root reached
-//! continuously from λ = 0. The solve is allocation-free. Usually Newton from λ_hi converges in
-//! about four steps to a root r that a cheap certificate proves to be the smallest one
+//! continuously from λ = 0. The solve is allocation-free. Usually Newton converges in two
+//! or three steps from the previous RK4 stage's λ (about four from λ_hi = (C/x3²)^{1/4}, the
+//! start when there is none or when the warm start fails) to a root r that a cheap certificate
+//! proves to be the smallest one
 //! ([`solve_lambda_sc`]: a bracket of relative width 8e-14 around r, and g < C below it by
 //! interval bounds of g and g′ on pieces). When that fails, the general solve: a lower bound λ_lo, the
 //! root of `S(λ) = Σ |a_k| λ^k = C` over the five coefficients `a_k` of g (below it `g ≤ S < C`;
@@ -146,12 +148,24 @@ pub struct RhoExp {
     /// Tuning.
     pub params: RhoExpParams,
     trig: super::TrigCache,
+    /// The last λ solved: Newton's starting point for the next solve ([`solve_lambda_from`]).
+    warm: WarmStart,
 }
 
 impl RhoExp {
     /// A ρ-exponential stabiliser with the given tuning.
     pub fn new(params: RhoExpParams) -> Self {
-        RhoExp { params, trig: Default::default() }
+        RhoExp { params, trig: Default::default(), warm: Default::default() }
+    }
+}
+
+/// The last root of (4.5.3) found, as a starting point (a cache: it carries no state of the law).
+#[derive(Debug, Clone, Default)]
+struct WarmStart(std::cell::Cell<f64>);
+
+impl PartialEq for WarmStart {
+    fn eq(&self, _: &Self) -> bool {
+        true
     }
 }
 
@@ -176,8 +190,23 @@ pub fn solve_lambda(c: f64, t: f64, x: &[f64]) -> Option<f64> {
 /// smallest root to `FAST_EPS` (`fast_lambda`); otherwise (rare: near-tangent levels, Newton
 /// wandering) the general solve of the module doc runs. Both paths are functions of (t, x) only.
 pub fn solve_lambda_sc(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
+    solve_lambda_from(c, sn, cs, x, f64::NAN)
+}
+
+/// [`solve_lambda_sc`] with Newton started at `start` (a nearby root, e.g. the previous RK4
+/// stage's) when it is finite and positive; otherwise, and when that start does not end on a
+/// certified smallest root, from λ_hi. The start only changes how many steps Newton takes: the
+/// root returned is certified the smallest one either way (to the relative width `FAST_EPS`), so
+/// the result is a function of (t, x) to that width.
+pub fn solve_lambda_from(c: f64, sn: f64, cs: f64, x: &[f64], start: f64) -> Option<f64> {
     if x[2] != 0.0 {
-        if let Some(l) = fast_lambda(c, sn, cs, x[0], x[1], x[2]) {
+        if start.is_finite() && start > 0.0 {
+            if let Some(l) = fast_lambda(c, sn, cs, x[0], x[1], x[2], start) {
+                return Some(l);
+            }
+        }
+        let hi = (c / (x[2] * x[2])).sqrt().sqrt();
+        if let Some(l) = fast_lambda(c, sn, cs, x[0], x[1], x[2], hi) {
             return Some(l);
         }
     }
@@ -187,8 +216,12 @@ pub fn solve_lambda_sc(c: f64, sn: f64, cs: f64, x: &[f64]) -> Option<f64> {
 /// Half-width (relative) of the bracket [`fast_lambda`] certifies around its root.
 const FAST_EPS: f64 = 4e-14;
 
-/// The fast path of [`solve_lambda_sc`] (x3 ≠ 0): Newton from λ_hi to a limit r, then a
+/// The fast path of [`solve_lambda_sc`] (x3 ≠ 0): Newton from `start` to a limit r, then a
 /// certificate that r is the smallest root; `None` when Newton or the certificate fails.
+///
+/// Newton stops once a step is below 1e-7 of λ and the bracket (i) holds at the new iterate
+/// (quadratic convergence leaves it ~1e-14 from the root: one step fewer than stepping until
+/// the step itself is ~1e-12), or after a step below 1e-12 of λ.
 ///
 /// The certificate: (i) `g(r(1−ε)) < C ≤ g(r(1+ε))`, ε = [`FAST_EPS`], so a root lies within
 /// ε r of r; (ii) `g < C` on `(0, r(1−ε)]`, walked down in pieces [u, v] from `v = r(1−ε)`: a
@@ -196,7 +229,7 @@ const FAST_EPS: f64 = 4e-14;
 /// positive, since then g rises to g(v) < C, or if an upper bound of g on it (positive terms at
 /// v, negative at u) is below C; either way g(u) < C for the next piece down.
 #[inline]
-fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64) -> Option<f64> {
+fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64, start: f64) -> Option<f64> {
     let (p, q) = (cs + sn, sn - cs);
     let x3s = x3 * x3;
     let r2 = x1 * x1 + x2 * x2;
@@ -204,7 +237,10 @@ fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64) -> Option<f6
     let a4 = x3s * (0.25 * p * p + 1.0);
     let s5 = -x2 * x3s * q;
     let a8 = 0.25 * x3s * x3s * q * q;
-    let mut l = (c / x3s).sqrt().sqrt();
+    let x = [x1, x2, x3];
+    let bracket =
+        |l: f64| v_dilated(l * (1.0 - FAST_EPS), &x, p, q) < c && v_dilated(l * (1.0 + FAST_EPS), &x, p, q) >= c;
+    let mut l = start;
     let mut converged = false;
     for _ in 0..12 {
         let l2 = l * l;
@@ -218,23 +254,20 @@ fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64) -> Option<f6
             return None;
         }
         l = next;
-        if step.abs() <= 1e-12 * l {
+        if step.abs() <= 1e-12 * l || (step.abs() <= 1e-7 * l && bracket(l)) {
             converged = true;
             break;
         }
     }
-    if !converged {
+    if !converged || !bracket(l) {
         return None;
     }
-    let x = [x1, x2, x3];
-    let (lo, hi) = (l * (1.0 - FAST_EPS), l * (1.0 + FAST_EPS));
-    if !(v_dilated(lo, &x, p, q) < c && v_dilated(hi, &x, p, q) >= c) {
-        return None;
-    }
-    // (ii) Pieces [u, v] = [v (1 − w), v] from v = lo down: the relative width w doubles after a
+    let lo = l * (1.0 - FAST_EPS);
+    // (ii) Pieces [u, v] = [v (1 − w), v] from v = lo down: the relative width w starts at 1/4
+    // (on the comparison scene fewer pieces in all than starting at 1/32 or 1/2), doubles after a
     // piece that passes and shrinks fourfold after one that fails; w ≥ 1/2 reaches down to 0.
     let coef = Coef { r2, s3, a4, s5, a8 };
-    let (mut v, mut w) = (lo, 1.0 / 32.0);
+    let (mut v, mut w) = (lo, 0.25);
     for _ in 0..48 {
         let u = if w >= 0.5 { 0.0 } else { v * (1.0 - w) };
         let (dmin, gmax) = coef.piece_bounds(u, v);
@@ -460,13 +493,17 @@ impl ChainedLaw for RhoExp {
     fn start(&mut self, x0: &[f64], _horizon: f64, _internal0: &mut [f64]) -> Result<(), SimError> {
         check_order("the ρ-exponential stabiliser (4.5.2)", x0)?;
         check_finite_state(x0)?;
+        self.warm.0.set(f64::NAN);
         validate_prefixed("rho_exp", &mut self.params.clone())
     }
     fn control(&self, t: f64, _t_seg: f64, x: &[f64], _internal: &[f64], _dinternal: &mut [f64]) -> [f64; 2] {
         let (sn, cs) = self.trig.sin_cos(t);
-        match solve_lambda_sc(self.params.c, sn, cs, x) {
+        match solve_lambda_from(self.params.c, sn, cs, x, self.warm.0.get()) {
             // (4.5.2)
-            Some(l) => [-x[0] + l * x[2] * cs, -x[1] + l * l * l * x[2] * x[2] * sn],
+            Some(l) => {
+                self.warm.0.set(l);
+                [-x[0] + l * x[2] * cs, -x[1] + l * l * l * x[2] * x[2] * sn]
+            }
             // x = 0 (or a state so small that λ overflows): the time-varying terms vanish.
             None => [-x[0], -x[1]],
         }

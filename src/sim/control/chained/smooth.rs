@@ -97,6 +97,31 @@ pub enum Memory {
 }
 
 impl Memory {
+    /// g at time t from I = ∫‖z‖, the current ‖z‖ and the running min / max `running` of ‖z‖ at
+    /// past step ends; 0 when ‖z(t0)‖ = `z0_norm` = 0.
+    fn g(self, z0_norm: f64, t: f64, integral: f64, nz: f64, running: f64) -> f64 {
+        if z0_norm == 0.0 {
+            return 0.0;
+        }
+        match self {
+            Memory::Integral => {
+                let ti = t * integral;
+                C_UPPER * ti / (1.0 + ti)
+            }
+            Memory::Min => C_UPPER * (t * running.min(nz + z0_norm)).tanh(),
+            Memory::Max => C_UPPER * (t * running.max(nz)).tanh(),
+        }
+    }
+
+    /// The running min / max after a step that ends with ‖z‖ = `nz`.
+    fn next_running(self, z0_norm: f64, running: f64, nz: f64) -> f64 {
+        match self {
+            Memory::Min => running.min(nz + z0_norm),
+            Memory::Max => running.max(nz),
+            Memory::Integral => running,
+        }
+    }
+
     /// Parses the scene spelling.
     pub fn parse(s: &str) -> Result<Self, SimError> {
         match s {
@@ -183,7 +208,7 @@ pub struct SmoothLaw {
     q: DMatrix<f64>,
     f0: DMatrix<f64>,
     are: Option<AreSolution>,
-    dre: Option<DreTable>,
+    dre: Option<std::sync::Arc<DreTable>>,
     /// Last row of P (ARE) divided by R2.
     k_are: Vec<f64>,
     z0_norm: f64,
@@ -241,6 +266,11 @@ pub fn exp_grid(rate: f64, step: f64, count: usize) -> Vec<f64> {
         b += 1;
     }
     out
+}
+
+/// The coefficient of A in F_t(z, t) (4.2.7), g − α x1 e^{βt} + cβ/(α − β), with e^{βt} = `eb`.
+fn f_t_coefficient(alpha: f64, beta: f64, x1: f64, g: f64, eb: f64) -> f64 {
+    g - alpha * x1 * eb + C_UPPER * beta / (alpha - beta)
 }
 
 /// [`phi`] with e^{−(α−β)t} given.
@@ -301,7 +331,7 @@ impl SmoothLaw {
 
     /// The DRE table (after `start`, DRE variants only).
     pub fn dre(&self) -> Option<&DreTable> {
-        self.dre.as_ref()
+        self.dre.as_deref()
     }
 
     /// True when z(t0) = 0 (the (4.2.2) branch where ξ ≡ 0).
@@ -317,26 +347,12 @@ impl SmoothLaw {
 
     /// [`SmoothLaw::g`] with the running min / max given.
     fn g_with(&self, t: f64, integral: f64, nz: f64, running: f64) -> f64 {
-        if self.z0_norm == 0.0 {
-            return 0.0;
-        }
-        match self.memory {
-            Memory::Integral => {
-                let ti = t * integral;
-                C_UPPER * ti / (1.0 + ti)
-            }
-            Memory::Min => C_UPPER * (t * running.min(nz + self.z0_norm)).tanh(),
-            Memory::Max => C_UPPER * (t * running.max(nz)).tanh(),
-        }
+        self.memory.g(self.z0_norm, t, integral, nz, running)
     }
 
     /// The running min / max after a step that ends with ‖z‖ = `nz`.
     fn next_running(&self, running: f64, nz: f64) -> f64 {
-        match self.memory {
-            Memory::Min => running.min(nz + self.z0_norm),
-            Memory::Max => running.max(nz),
-            Memory::Integral => running,
-        }
+        self.memory.next_running(self.z0_norm, running, nz)
     }
 
     /// φ(t) of this law's F̂ (0 for the ARE variant).
@@ -351,8 +367,7 @@ impl SmoothLaw {
 
     /// [`SmoothLaw::f_t`] with e^{βt} given.
     fn f_t_with(&self, x1: f64, g: f64, eb: f64) -> f64 {
-        let (a, b) = (self.params.alpha, self.params.beta);
-        g - a * x1 * eb + C_UPPER * b / (a - b)
+        f_t_coefficient(self.params.alpha, self.params.beta, x1, g, eb)
     }
 
     /// P̂(t) (the DRE table, or the constant ARE solution).
@@ -482,7 +497,7 @@ impl ChainedLaw for SmoothLaw {
                 (0..count).map(|i| phi_with_decay(variant, alpha, beta, x1_0, i as f64 * step, decay[i])).collect()
             };
             let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn, phi_grid: Some(&phi_grid) };
-            Some(DreTable::solve(&prob, &terminal.p, t_h, DRE_TABLE_STEP)?)
+            Some(std::sync::Arc::new(DreTable::solve(&prob, &terminal.p, t_h, DRE_TABLE_STEP)?))
         };
         self.f0 = f0;
         self.are = Some(are);
@@ -508,10 +523,14 @@ impl ChainedLaw for SmoothLaw {
         let ct = c.t.get();
         if ct != t {
             let (sd, sf, uses) = self.step_exp.get();
+            // d is exact (Sterbenz); RK4's half steps on the grid t_k = k dt differ from the kept
+            // δ by a few ulp of t: e^{β(δ + ε)} = e^{βδ} (1 + βε) to first order, whose error
+            // (βε)²/2 is ~1e-25 at |ε| ≤ 1e-6 |δ|.
             let d = t - ct;
-            let e = if uses < 64 && (d - sd).abs() <= 1e-12 * d.abs().max(1e-300) && ct.is_finite() {
+            let eps = d - sd;
+            let e = if uses < 64 && eps.abs() <= 1e-6 * d.abs() && ct.is_finite() {
                 self.step_exp.set((sd, sf, uses + 1));
-                c.e.get() * sf
+                c.e.get() * (sf * (1.0 + beta * eps))
             } else {
                 if d.is_finite() && d > 0.0 {
                     self.step_exp.set((d, (beta * d).exp(), 0));
@@ -591,130 +610,240 @@ impl SmoothAnalysis {
 
 /// Computes g, the model difference and the inverse-optimal cost of Theorem 4 for a run of `law`.
 pub fn analyse(law: &SmoothLaw, run: &super::LawRun) -> SmoothAnalysis {
-    let len = run.t.len();
-    let (alpha, beta, r2) = (law.params.alpha, law.params.beta, law.params.r2);
-    let mut g = Vec::with_capacity(len);
-    let mut diff = Vec::with_capacity(len);
-    let m = run.x.dim().saturating_sub(1);
-    let zero_z = law.z0_norm == 0.0;
-    let is_are = law.variant == U2Variant::Are;
-    // e^{βt} and e^{−(α−β)t} per sample: on the uniform grid t_k = k dt that `simulate_law`
-    // records, from two short tables each ([`exp_grid`]); otherwise one exponential per sample.
     let dt = run.t.get(1).copied().unwrap_or(0.0);
-    let uniform = dt > 0.0 && run.t.iter().enumerate().all(|(k, &t)| t == k as f64 * dt);
-    let (ebs, decays) = if uniform {
-        let d = if is_are { Vec::new() } else { exp_grid(-(alpha - beta), dt, len) };
-        (exp_grid(beta, dt, len), d)
-    } else {
-        let d = if is_are { Vec::new() } else { run.t.iter().map(|t| (-(alpha - beta) * t).exp()).collect() };
-        (run.t.iter().map(|t| (beta * t).exp()).collect::<Vec<f64>>(), d)
-    };
-    // The running min/max of the memory at each sample, replayed from the samples.
-    let mut running = match law.memory {
-        Memory::Min => 2.0 * law.z0_norm,
-        _ => law.z0_norm,
-    };
-    let mm = m * m;
-    let mut pbuf = vec![0.0; mm];
-    let p_are: Vec<f64> = law.are.as_ref().map_or(vec![0.0; mm], |a| (0..mm).map(|k| a.p[(k / m, k % m)]).collect());
-    if law.dre.is_none() {
-        pbuf.copy_from_slice(&p_are);
+    let mut s = AnalysisStream::new(law, dt, run.t.len());
+    s.push(&run.t, run.x.as_flat(), run.internal.as_flat(), &run.u1, &run.u2);
+    s.finish()
+}
+
+/// [`analyse`] sample by sample: push a run's samples in order, in as many pieces as convenient
+/// (another thread can analyse the samples a simulation has recorded while it goes on), then
+/// [`AnalysisStream::finish`]. Holds what it needs of the law (the DRE table shared).
+#[derive(Debug, Clone)]
+pub struct AnalysisStream {
+    alpha: f64,
+    beta: f64,
+    r2: f64,
+    variant: U2Variant,
+    memory: Memory,
+    z0_norm: f64,
+    x1_0: f64,
+    m: usize,
+    dre: Option<std::sync::Arc<DreTable>>,
+    /// P (ARE) and Q2, row-major.
+    p_are: Vec<f64>,
+    qflat: Vec<f64>,
+    /// e^{βt_k} and e^{−(α−β)t_k} on the grid t_k = k dt (from [`exp_grid`]); a sample off the
+    /// grid (or past it) takes its own exponentials.
+    dt: f64,
+    ebs_grid: Vec<f64>,
+    decays_grid: Vec<f64>,
+    running: f64,
+    t: Vec<f64>,
+    x1: Vec<f64>,
+    u1: Vec<f64>,
+    ebs: Vec<f64>,
+    g: Vec<f64>,
+    diff: Vec<f64>,
+    i2: Vec<f64>,
+    v2: (f64, f64),
+    /// Samples whose ġ is known (all but the last pushed) have been settled into: the lower
+    /// bound of k, and the prefix trapezoid sums of Theorem 4's integrands. The J1 integrand is
+    /// affine in k, `a + k b`, so its two parts are summed apart until k is known.
+    settled: usize,
+    /// 4α²β × (the largest of the two expressions in ġ, g of Theorem 4 so far).
+    k_num: f64,
+    prefix_a: Vec<f64>,
+    prefix_b: Vec<f64>,
+    prefix_2: Vec<f64>,
+    last_ab: (f64, f64),
+}
+
+impl AnalysisStream {
+    /// For a run of `law` (after its `start`) expected to hold `len` samples on the grid
+    /// t_k = k `dt` (other times are accepted, at the cost of two exponentials a sample).
+    pub fn new(law: &SmoothLaw, dt: f64, len: usize) -> Self {
+        let m = law.m;
+        let mm = m * m;
+        let (alpha, beta) = (law.params.alpha, law.params.beta);
+        let is_are = law.variant == U2Variant::Are;
+        let grid = dt > 0.0 && dt.is_finite();
+        let ebs_grid = if grid { exp_grid(beta, dt, len) } else { Vec::new() };
+        let decays_grid = if grid && !is_are { exp_grid(-(alpha - beta), dt, len) } else { Vec::new() };
+        AnalysisStream {
+            alpha,
+            beta,
+            r2: law.params.r2,
+            variant: law.variant,
+            memory: law.memory,
+            z0_norm: law.z0_norm,
+            x1_0: law.x1_0,
+            m,
+            dre: law.dre.clone(),
+            p_are: law.are.as_ref().map_or(vec![0.0; mm], |a| (0..mm).map(|k| a.p[(k / m, k % m)]).collect()),
+            qflat: (0..mm).map(|k| law.q[(k / m, k % m)]).collect(),
+            dt,
+            ebs_grid,
+            decays_grid,
+            // The running min/max of the memory at each sample, replayed from the samples.
+            running: match law.memory {
+                Memory::Min => 2.0 * law.z0_norm,
+                _ => law.z0_norm,
+            },
+            t: Vec::with_capacity(len),
+            x1: Vec::with_capacity(len),
+            u1: Vec::with_capacity(len),
+            ebs: Vec::with_capacity(len),
+            g: Vec::with_capacity(len),
+            diff: Vec::with_capacity(len),
+            i2: Vec::with_capacity(len),
+            v2: (0.0, 0.0),
+            settled: 0,
+            k_num: f64::NEG_INFINITY,
+            prefix_a: Vec::with_capacity(len),
+            prefix_b: Vec::with_capacity(len),
+            prefix_2: Vec::with_capacity(len),
+            last_ab: (0.0, 0.0),
+        }
     }
-    let qflat: Vec<f64> = (0..mm).map(|k| law.q[(k / m, k % m)]).collect();
-    let mut xi = [0.0; MAX_ORDER];
-    let mut i2 = Vec::with_capacity(len);
-    let mut v2 = (0.0, 0.0);
-    for k in 0..len {
-        let (t, x) = (run.t[k], &run.x[k]);
-        let eb = ebs[k];
-        let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        let gk = law.g_with(t, run.internal[k].first().copied().unwrap_or(0.0), nz, running);
-        // (`after_step` ran before each sample was recorded in the simulation.)
-        running = law.next_running(running, nz);
-        g.push(gk);
-        if zero_z {
-            diff.push(0.0);
-            continue;
+
+    /// The number of samples it was set up for.
+    pub fn capacity(&self) -> usize {
+        self.t.capacity()
+    }
+
+    /// Settles sample k (its neighbours k ± 1 pushed, or k the last): ġ by central differences
+    /// (one-sided at the ends), the bound of k of Theorem 4 (above c²/α and the two expressions
+    /// in ġ, g), and the trapezoid sums up to k.
+    fn settle(&mut self, k: usize) {
+        let (alpha, beta) = (self.alpha, self.beta);
+        let len = self.t.len();
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(len - 1));
+        let (g, t) = (&self.g, &self.t);
+        let gd = if b > a { (g[b] - g[a]) / (t[b] - t[a]) } else { 0.0 };
+        let gg = g[k];
+        // The two expressions over 4α²β and 2α²β: their numerators, compared as 2 b3 ≥ b2.
+        let n2 = gd * gd + gg * gg * beta * (4.0 * alpha + beta) - 2.0 * gg * gd * (beta + 2.0 * alpha);
+        let n3 = gd * gd + gg * gg * beta * (2.0 * alpha + beta) - 2.0 * gg * gd * (beta + alpha);
+        self.k_num = self.k_num.max(n2).max(2.0 * n3);
+        // Q1(t) of Theorem 4: the J1 integrand is a + k b with y = e^{−βt}.
+        let y = 1.0 / self.ebs[k];
+        let (x1, u1) = (self.x1[k], self.u1[k]);
+        let q12 = gd - (alpha + beta) * gg;
+        let ia = alpha * alpha * x1 * x1 + 2.0 * q12 * x1 * y + gg * gg * y * y + u1 * u1;
+        let ib = 2.0 * beta * y * y;
+        if k == 0 {
+            self.prefix_a.push(0.0);
+            self.prefix_b.push(0.0);
+            self.prefix_2.push(0.0);
+        } else {
+            let h = 0.5 * (t[k] - t[k - 1]);
+            let (pa, pb, p2) = (self.prefix_a[k - 1], self.prefix_b[k - 1], self.prefix_2[k - 1]);
+            self.prefix_a.push(pa + (self.last_ab.0 + ia) * h);
+            self.prefix_b.push(pb + (self.last_ab.1 + ib) * h);
+            self.prefix_2.push(p2 + (self.i2[k - 1] + self.i2[k]) * h);
         }
-        // F_t of (4.2.7) minus F̂_t.
-        let decay = if is_are { 0.0 } else { decays[k] };
-        let d = law.f_t_with(x[0], gk, eb) - phi_with_decay(law.variant, alpha, beta, law.x1_0, t, decay);
-        diff.push(d.abs());
-        // ξ of (4.2.2).
-        let mut sc = 1.0;
-        for i in (0..m).rev() {
-            xi[i] = x[1 + i] * sc;
-            sc *= eb;
+        self.last_ab = (ia, ib);
+        self.settled = k + 1;
+    }
+
+    /// The next samples: times, states (n each, (4.1.1) order), internal states (the law's one
+    /// each, I = ∫‖z‖), inputs.
+    pub fn push(&mut self, t: &[f64], x: &[f64], internal: &[f64], u1: &[f64], u2: &[f64]) {
+        let count = t.len();
+        if count == 0 {
+            return;
         }
-        if let Some(dre) = &law.dre {
-            dre.p_into(t, &mut pbuf);
+        let n = x.len() / count;
+        let q = internal.len() / count;
+        let (alpha, beta, r2, m) = (self.alpha, self.beta, self.r2, self.m);
+        let mm = m * m;
+        let zero_z = self.z0_norm == 0.0;
+        let is_are = self.variant == U2Variant::Are;
+        let mut pbuf = [0.0; MAX_ORDER * MAX_ORDER];
+        if self.dre.is_none() {
+            pbuf[..mm].copy_from_slice(&self.p_are);
         }
-        // ξᵀ Q̂2 ξ = ξᵀ Q2 ξ − 2 δ ξᵀ P̂ A ξ, (A ξ)_i = ξ_{i+1}.
-        let mut xqx = 0.0;
-        let mut xpax = 0.0;
-        let mut xpx = 0.0;
-        for i in 0..m {
-            for j in 0..m {
-                xqx += xi[i] * qflat[i * m + j] * xi[j];
-                xpx += xi[i] * pbuf[i * m + j] * xi[j];
-                if j + 1 < m {
-                    xpax += xi[i] * pbuf[i * m + j] * xi[j + 1];
+        let mut xi = [0.0; MAX_ORDER];
+        for j in 0..count {
+            let k = self.t.len();
+            let (tk, x) = (t[j], &x[j * n..(j + 1) * n]);
+            let on_grid = k < self.ebs_grid.len() && tk == k as f64 * self.dt;
+            let eb = if on_grid { self.ebs_grid[k] } else { (beta * tk).exp() };
+            let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+            let integral = internal.get(j * q).copied().unwrap_or(0.0);
+            let gk = self.memory.g(self.z0_norm, tk, integral, nz, self.running);
+            // (`after_step` ran before each sample was recorded in the simulation.)
+            self.running = self.memory.next_running(self.z0_norm, self.running, nz);
+            self.t.push(tk);
+            self.x1.push(x[0]);
+            self.u1.push(u1[j]);
+            self.ebs.push(eb);
+            self.g.push(gk);
+            if zero_z {
+                self.diff.push(0.0);
+                continue;
+            }
+            // F_t of (4.2.7) minus F̂_t.
+            let decay = match (is_are, on_grid && !self.decays_grid.is_empty()) {
+                (true, _) => 0.0,
+                (false, true) => self.decays_grid[k],
+                (false, false) => (-(alpha - beta) * tk).exp(),
+            };
+            let d = f_t_coefficient(alpha, beta, x[0], gk, eb)
+                - phi_with_decay(self.variant, alpha, beta, self.x1_0, tk, decay);
+            self.diff.push(d.abs());
+            // ξ of (4.2.2).
+            let mut sc = 1.0;
+            for i in (0..m).rev() {
+                xi[i] = x[1 + i] * sc;
+                sc *= eb;
+            }
+            if let Some(dre) = &self.dre {
+                dre.p_into(tk, &mut pbuf[..mm]);
+            }
+            // ξᵀ Q̂2 ξ = ξᵀ Q2 ξ − 2 δ ξᵀ P̂ A ξ, (A ξ)_i = ξ_{i+1}.
+            let (mut xqx, mut xpax, mut xpx) = (0.0, 0.0, 0.0);
+            for i in 0..m {
+                for jj in 0..m {
+                    xqx += xi[i] * self.qflat[i * m + jj] * xi[jj];
+                    xpx += xi[i] * pbuf[i * m + jj] * xi[jj];
+                    if jj + 1 < m {
+                        xpax += xi[i] * pbuf[i * m + jj] * xi[jj + 1];
+                    }
                 }
             }
+            self.i2.push(xqx - 2.0 * d * xpax + r2 * u2[j] * u2[j]);
+            if k == 0 {
+                self.v2.0 = xpx;
+            }
+            self.v2.1 = xpx;
+            if k >= 1 {
+                self.settle(k - 1);
+            }
         }
-        i2.push(xqx - 2.0 * d * xpax + r2 * run.u2[k] * run.u2[k]);
-        if k == 0 {
-            v2.0 = xpx;
+    }
+
+    /// The analysis of the samples pushed.
+    pub fn finish(mut self) -> SmoothAnalysis {
+        let len = self.t.len();
+        if len < 2 || self.z0_norm == 0.0 {
+            return SmoothAnalysis { g: self.g, model_difference: self.diff, ..Default::default() };
         }
-        if k == len - 1 {
-            v2.1 = xpx;
-        }
+        self.settle(len - 1);
+        let (alpha, beta) = (self.alpha, self.beta);
+        let kk = (C_UPPER * C_UPPER / alpha).max(self.k_num / (4.0 * alpha * alpha * beta)) * (1.0 + 1e-9);
+        // Cost-to-go J(t_k) = ∫_{t_k}^T: the whole trapezoid sum minus the sum up to t_k.
+        let (ta, tb, t2) = (self.prefix_a[len - 1], self.prefix_b[len - 1], self.prefix_2[len - 1]);
+        let j1 = (0..len).map(|k| (ta - self.prefix_a[k]) + kk * (tb - self.prefix_b[k])).collect();
+        let j2 = self.prefix_2.iter().map(|p| t2 - p).collect();
+        let (x1, g, ebs) = (&self.x1, &self.g, &self.ebs);
+        let v1 = |k: usize| {
+            let y = 1.0 / ebs[k];
+            alpha * x1[k] * x1[k] - 2.0 * g[k] * x1[k] * y + kk * y * y
+        };
+        SmoothAnalysis { j1, j2, v1: (v1(0), v1(len - 1)), v2: self.v2, k: kk, g: self.g, model_difference: self.diff }
     }
-    if len < 2 || zero_z {
-        return SmoothAnalysis { g, model_difference: diff, ..Default::default() };
-    }
-    // ġ by central differences (one-sided at the ends).
-    let gdot = |k: usize| {
-        let (a, b) = (k.saturating_sub(1), (k + 1).min(len - 1));
-        (g[b] - g[a]) / (run.t[b] - run.t[a])
-    };
-    // k of Theorem 4: above c²/α and the two expressions in ġ, g over the whole run.
-    let mut kb = C_UPPER * C_UPPER / alpha;
-    for i in 0..len {
-        let (gg, gd) = (g[i], gdot(i));
-        let b2 = (gd * gd + gg * gg * beta * (4.0 * alpha + beta) - 2.0 * gg * gd * (beta + 2.0 * alpha))
-            / (4.0 * alpha * alpha * beta);
-        let b3 = (gd * gd + gg * gg * beta * (2.0 * alpha + beta) - 2.0 * gg * gd * (beta + alpha))
-            / (2.0 * alpha * alpha * beta);
-        kb = kb.max(b2).max(b3);
-    }
-    let kk = kb * (1.0 + 1e-9);
-    let i1 = |k: usize| {
-        let y = 1.0 / ebs[k];
-        let (x1, gg, gd) = (run.x[k][0], g[k], gdot(k));
-        // Q1(t) of Theorem 4.
-        let q12 = gd - (alpha + beta) * gg;
-        let q22 = 2.0 * kk * beta + gg * gg;
-        let u1 = run.u1[k];
-        alpha * alpha * x1 * x1 + 2.0 * q12 * x1 * y + q22 * y * y + u1 * u1
-    };
-    // Cost-to-go by the trapezoid rule, from the end.
-    let mut j1 = vec![0.0; len];
-    let mut j2 = vec![0.0; len];
-    let mut f1_next = i1(len - 1);
-    for k in (0..len - 1).rev() {
-        let f1 = i1(k);
-        let h = run.t[k + 1] - run.t[k];
-        j1[k] = j1[k + 1] + 0.5 * (f1 + f1_next) * h;
-        j2[k] = j2[k + 1] + 0.5 * (i2[k] + i2[k + 1]) * h;
-        f1_next = f1;
-    }
-    let v1 = |k: usize| {
-        let y = 1.0 / ebs[k];
-        let x1 = run.x[k][0];
-        alpha * x1 * x1 - 2.0 * g[k] * x1 * y + kk * y * y
-    };
-    SmoothAnalysis { j1, j2, v1: (v1(0), v1(len - 1)), v2, k: kk, g, model_difference: diff }
 }
 
 #[cfg(test)]
