@@ -194,9 +194,9 @@ fn dragging_a_hill_moves_it_and_replans() {
 fn hills_can_be_added_and_removed() {
     let mut s = load("ch6_auv_multi_obstacle.toml");
     let labels: Vec<String> = s.scenario.actions().into_iter().map(|a| a.label).collect();
-    assert_eq!(labels, ["add hill", "remove 1", "remove 2", "remove 3", "remove 4"]);
+    assert_eq!(labels, ["add hill", "add sphere", "remove 1", "remove 2", "remove 3", "remove 4"]);
     // Remove hill 1 (known a priori): four obstacles become three, nothing is known at the start.
-    assert!(s.scenario.act(1));
+    assert!(s.scenario.act(2));
     s.scenario.simulate().unwrap();
     assert_eq!(s.scenario.handles().len(), 3);
     let r = s.scenario.results();
@@ -209,6 +209,29 @@ fn hills_can_be_added_and_removed() {
     assert!((h[3].position - DVec3::new(50.0, -50.0, -50.0)).length() < 1e-9, "{:?}", h[3].position);
     assert_eq!(s.scenario.results()["collisions"], 0);
     assert!(!s.scenario.act(99));
+}
+
+#[test]
+fn a_sphere_can_be_added_and_is_avoided() {
+    // Table 6.1's scene with its hill removed ("remove 1") and a sphere added on the straight
+    // path midway (the panel's "add sphere"): sensing it forces a replan round it.
+    let mut s = load("ch6_auv_single_obstacle.toml");
+    assert!(s.scenario.act(2));
+    assert!(s.scenario.act(1));
+    let labels: Vec<String> = s.scenario.actions().into_iter().map(|a| a.label).collect();
+    assert_eq!(labels, ["add hill", "add sphere", "remove 1"]);
+    s.scenario.simulate().unwrap();
+    let h = s.scenario.handles();
+    assert_eq!(h.len(), 1);
+    // Midway between (10, 10, 10) and (90, 90, 90); z down is shown up (x, −y, −z).
+    assert!((h[0].position - DVec3::new(50.0, -50.0, -50.0)).length() < 1e-9, "{:?}", h[0].position);
+    let r = s.scenario.results();
+    assert_eq!(r["collisions"], 0, "{}", r["collisions"]);
+    assert!(r["min_clearance"].as_f64().unwrap() > 0.0, "{}", r["min_clearance"]);
+    let plans = r["plans"].as_array().unwrap();
+    assert_eq!(plans.len(), 2, "{}", r["plans"]);
+    assert!(plans[1]["reason"].as_str().unwrap().starts_with("sphere 1 sensed"), "{}", plans[1]["reason"]);
+    assert!(!s.scenario.act(3));
 }
 
 #[test]

@@ -668,21 +668,35 @@ impl Scenario for Auv {
     /// "add hill" (a default-sized hill midway between start and goal), and "remove k" for each
     /// obstacle.
     fn actions(&self) -> Vec<Action> {
-        let mut v = vec![Action { id: 0, label: "add hill".into() }];
+        let mut v = vec![Action { id: 0, label: "add hill".into() }, Action { id: 1, label: "add sphere".into() }];
         for k in 0..self.obstacles.len() {
-            v.push(Action { id: k + 1, label: format!("remove {}", k + 1) });
+            v.push(Action { id: k + 2, label: format!("remove {}", k + 1) });
         }
         v
     }
 
     fn act(&mut self, id: usize) -> bool {
-        if id == 0 {
-            let (a, b) = (self.start.pose, self.goal.pose);
-            let zp = (0.5 * self.depth).clamp(0.0, self.depth);
-            self.obstacles.push(ObstacleSpec::Hill(Hill::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), zp, 2.0, 2.0)));
-            return true;
+        // New obstacles appear midway between start and goal, where the straight path runs (the
+        // panel's sliders and the view's handle then move them).
+        let (a, b) = (self.start.pose, self.goal.pose);
+        let (xm, ym) = (0.5 * (a.x + b.x), 0.5 * (a.y + b.y));
+        match id {
+            0 => {
+                let zp = (0.5 * self.depth).clamp(0.0, self.depth);
+                self.obstacles.push(ObstacleSpec::Hill(Hill::new(xm, ym, zp, 2.0, 2.0)));
+                return true;
+            }
+            1 => {
+                // Radius 5 m (the scene default), centred at the path's mid depth but kept 1 m
+                // off the surface and the seabed.
+                let r = 5.0f64.min(0.25 * self.depth);
+                let zm = (0.5 * (a.z + b.z)).clamp(r + 1.0, (self.depth - r - 1.0).max(r + 1.0));
+                self.obstacles.push(ObstacleSpec::Sphere(Sphere { center: [xm, ym, zm], radius: r, velocity: [0.0; 3] }));
+                return true;
+            }
+            _ => {}
         }
-        let k = id - 1;
+        let k = id - 2;
         if k >= self.obstacles.len() {
             return false;
         }
