@@ -691,7 +691,11 @@ impl Scenario for Auv {
                 // off the surface and the seabed.
                 let r = 5.0f64.min(0.25 * self.depth);
                 let zm = (0.5 * (a.z + b.z)).clamp(r + 1.0, (self.depth - r - 1.0).max(r + 1.0));
-                self.obstacles.push(ObstacleSpec::Sphere(Sphere { center: [xm, ym, zm], radius: r, velocity: [0.0; 3] }));
+                self.obstacles.push(ObstacleSpec::Sphere(Sphere {
+                    center: [xm, ym, zm],
+                    radius: r,
+                    velocity: [0.0; 3],
+                }));
                 return true;
             }
             _ => {}

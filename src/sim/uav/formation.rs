@@ -193,6 +193,9 @@ impl Default for FormationParams {
     }
 }
 
+/// How many UAVs of a team get a "senses the leader" switch in the panel.
+pub const LEADER_FLAGS: usize = 16;
+
 impl Tunable for FormationParams {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
         let mut shape = match self.shape {
@@ -234,6 +237,29 @@ impl Tunable for FormationParams {
             ParamMeta::positive("sensing_range", "mi", 0.0, 1e4, "sensing range (range mode)"),
             &mut self.sensing_range,
         );
+        // s_i0 of (7.3.7): which UAVs sense the virtual leader, one switch per UAV (the first
+        // `LEADER_FLAGS` of a large team; the rest keep their scene setting).
+        for i in 0..self.starts.len().min(LEADER_FLAGS) {
+            let was = self.leader_sensed_by.contains(&i);
+            let mut on = was;
+            v.flag(
+                ParamMeta::new(
+                    &format!("leader_sensed_by.{i}"),
+                    "",
+                    0.0,
+                    0.0,
+                    "s_i0 = 1 of (7.3.7): senses the virtual leader",
+                )
+                .labelled(&format!("UAV {} senses the leader", i + 1)),
+                &mut on,
+            );
+            if on && !was {
+                self.leader_sensed_by.push(i);
+                self.leader_sensed_by.sort_unstable();
+            } else if was && !on {
+                self.leader_sensed_by.retain(|&j| j != i);
+            }
+        }
         // K_c of (7.3.6): the first column is tuned, the second follows (rows sum to 1). Only a
         // changed entry rewrites its row, so a range check never hides a non-stochastic K_c.
         for (r, name) in ["kc_11", "kc_21"].into_iter().enumerate() {
@@ -997,6 +1023,38 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The panel's switches for s_i0 of (7.3.7): one per UAV, toggling one edits
+    /// `leader_sensed_by` and nothing else.
+    #[test]
+    fn leader_switches_edit_leader_sensed_by() {
+        use crate::sim::params::{ParamMeta, ParamVisitor};
+        struct Toggle(Vec<String>, Vec<(String, bool)>);
+        impl ParamVisitor for Toggle {
+            fn real(&mut self, _: ParamMeta<'_>, _: &mut f64) {}
+            fn integer(&mut self, _: ParamMeta<'_>, _: &mut usize) {}
+            fn choice(&mut self, _: ParamMeta<'_>, _: &[&str], _: &mut String) {}
+            fn flag(&mut self, meta: ParamMeta<'_>, value: &mut bool) {
+                if let Some(name) = meta.name.strip_prefix("leader_sensed_by.") {
+                    self.0.push(format!("{name}={value}"));
+                    if let Some((_, to)) = self.1.iter().find(|(n, _)| n == name) {
+                        *value = *to;
+                    }
+                }
+            }
+        }
+        let mut p = FormationParams::default();
+        assert_eq!(p.leader_sensed_by, vec![0]);
+        let mut t = Toggle(Vec::new(), vec![("3".into(), true), ("0".into(), false)]);
+        p.visit(&mut t);
+        assert_eq!(t.0, ["0=true", "1=false", "2=false", "3=false", "4=false", "5=false"]);
+        assert_eq!(p.leader_sensed_by, vec![3]);
+        assert_eq!(p, FormationParams { leader_sensed_by: vec![3], ..FormationParams::default() });
+        // Nobody senses the leader: allowed (the team then only keeps its shape).
+        p.visit(&mut Toggle(Vec::new(), vec![("3".into(), false)]));
+        assert!(p.leader_sensed_by.is_empty());
+        assert!(p.validate().is_ok());
+    }
 
     #[test]
     fn lagrange_interpolates_7_3_8() {
