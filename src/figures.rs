@@ -1033,7 +1033,7 @@ fn figure_ui(fig: &FigureData, textures: &[Option<egui::TextureHandle>], ui: &mu
 
 /// Grid steps for an axis showing `input.bounds`: a labelled step of 1, 2 or 5 × 10^k giving
 /// about six labels, a fine step a fifth of it, and a coarse one five times it.
-fn nice_steps(input: egui_plot::GridInput) -> [f64; 3] {
+pub(crate) fn nice_steps(input: egui_plot::GridInput) -> [f64; 3] {
     let span = (input.bounds.1 - input.bounds.0).abs();
     // Round after taking the larger, so that the labelled step is always 1, 2 or 5 × 10^k (egui's
     // minimum spacing alone gave steps like 0.316).

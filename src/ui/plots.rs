@@ -38,6 +38,9 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
             .allow_scroll(false);
         if spec.xy.is_empty() {
             let t_end = run.t.last().copied().unwrap_or(0.0);
+            // Labelled steps of 1, 2 or 5 × 10^k, as the figures have (egui's default spacer left
+            // only the 0 label on a 900 s axis).
+            let plot = plot.x_grid_spacer(egui_plot::uniform_grid_spacer(crate::figures::nice_steps));
             plot.x_axis_label("t [s]").include_x(0.0).include_x(t_end).show(ui, |pui| {
                 for (k, name) in spec.signals.iter().enumerate() {
                     match run.signal(name) {
