@@ -110,30 +110,7 @@ fn print_figures() {
         });
         println!("  breakdown: ch4 analyse (g, model difference, cost): {ms:.3} ms");
     }
-    {
-        // Chapter 6 (issue 4): one replan (optimal point, contour search, depth strip) with 4 hills,
-        // from the Table 6.1 plan's state at 11 s (target <= 20 µs).
-        use nhsim::sim::plan::auv_poly::{plan, AuvPlanParams, Boundary};
-        use nhsim::sim::world::{Hill, World};
-        let pr = AuvPlanParams::default();
-        let (start0, goal) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
-        let empty = World { depth: 100.0, hills: vec![], spheres: vec![] };
-        let start = plan(&start0, &goal, &empty, &pr).expect("plans").boundary_at(11.0).expect("state at 11 s");
-        let w = World {
-            depth: 100.0,
-            hills: vec![
-                Hill::new(50.0, 50.0, 36.0, 4.0, 2.0),
-                Hill::new(20.0, 80.0, 64.0, 3.0, 2.0),
-                Hill::new(75.0, 30.0, 75.0, 4.0, 2.0),
-                Hill::new(30.0, 70.0, 51.0, 4.0, 2.0),
-            ],
-            spheres: vec![],
-        };
-        let ms = median_ms(201, || {
-            black_box(plan(&start, &goal, &w, &pr).expect("replans"));
-        });
-        println!("FIGURE AUV replan with 4 hills: {:.1} µs median (target <= 20 µs)", ms * 1e3);
-    }
+    // The chapter-6 replan figure is printed by benches/auv_plan.rs.
     for path in list_scenes(&scenes_dir()) {
         let mut s = load_file(&path, &[]).expect("scene loads");
         // A parameter change as the panel makes it: nudge the first scenario parameter, re-simulate.

@@ -646,10 +646,7 @@ impl Renderer {
         let ground_depth =
             mk(spec("nhsim ground (depth)", &mesh_m, "vs_ground", "fs_ground", mb, None, true, C::Greater, false));
         let line = mk(spec("nhsim line", &line_m, "vs_line", "fs_line", pb, None, false, C::GreaterEqual, true));
-        let hair_attrs = [
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: 0 },
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: 1 },
-        ];
+        let hair_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
         let hair_buffers = [Some(wgpu::VertexBufferLayout {
             array_stride: 32,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -659,11 +656,7 @@ impl Renderer {
             topology: wgpu::PrimitiveTopology::LineList,
             ..spec("nhsim hairline", &line_m, "vs_hair", "fs_hair", &hair_buffers, None, false, C::GreaterEqual, false)
         });
-        let batch_attrs = [
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: 0 },
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 16, shader_location: 1 },
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 32, shader_location: 2 },
-        ];
+        let batch_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
         let batch_buffers = [Some(wgpu::VertexBufferLayout {
             array_stride: 48,
             step_mode: wgpu::VertexStepMode::Vertex,

@@ -141,6 +141,22 @@ impl ParamVisitor for RangeCheck {
     }
 }
 
+/// Offers the enum `value` through [`ParamVisitor::choice`] as one of `options` (its scene
+/// spelling, the variant), and sets the variant chosen; a spelling not in `options` leaves it.
+pub fn choose<T: Copy + PartialEq>(
+    v: &mut dyn ParamVisitor,
+    meta: ParamMeta<'_>,
+    options: &[(&str, T)],
+    value: &mut T,
+) {
+    let names: Vec<&str> = options.iter().map(|o| o.0).collect();
+    let mut name = options.iter().find(|o| o.1 == *value).map_or("", |o| o.0).to_string();
+    v.choice(meta, &names, &mut name);
+    if let Some(o) = options.iter().find(|o| o.0 == name) {
+        *value = o.1;
+    }
+}
+
 /// Checks every field of `p` against its range; the violations, empty when all are valid.
 pub fn check_ranges(p: &mut dyn Tunable) -> Vec<(String, String, String)> {
     let mut c = RangeCheck::default();
@@ -151,6 +167,35 @@ pub fn check_ranges(p: &mut dyn Tunable) -> Vec<(String, String, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `choose` shows the variant's spelling and the options, and sets the variant picked; a
+    /// spelling it does not know leaves the value.
+    #[test]
+    fn choose_maps_spellings_to_variants() {
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        enum E {
+            A,
+            B,
+        }
+        struct Pick(&'static str, Vec<String>);
+        impl ParamVisitor for Pick {
+            fn real(&mut self, _: ParamMeta<'_>, _: &mut f64) {}
+            fn integer(&mut self, _: ParamMeta<'_>, _: &mut usize) {}
+            fn flag(&mut self, _: ParamMeta<'_>, _: &mut bool) {}
+            fn choice(&mut self, _: ParamMeta<'_>, options: &[&str], value: &mut String) {
+                self.1 = options.iter().map(|o| o.to_string()).chain([value.clone()]).collect();
+                *value = self.0.to_string();
+            }
+        }
+        let opts = [("a", E::A), ("b", E::B)];
+        let mut e = E::A;
+        let mut pick = Pick("b", Vec::new());
+        choose(&mut pick, ParamMeta::new("e", "", 0.0, 0.0, ""), &opts, &mut e);
+        assert_eq!(e, E::B);
+        assert_eq!(pick.1, ["a", "b", "a"]);
+        choose(&mut Pick("c", Vec::new()), ParamMeta::new("e", "", 0.0, 0.0, ""), &opts, &mut e);
+        assert_eq!(e, E::B);
+    }
 
     struct P {
         eps: f64,

@@ -33,7 +33,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::sim::math::ode::Rk4;
-use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_poly::{kinematics, plan, AuvControls, AuvPlanParams, AuvPose, Boundary, Plan, PlanKind};
 use crate::sim::world::{Hill, ObstacleId, World};
 use crate::sim::SimError;
@@ -97,13 +97,12 @@ impl Tunable for AuvMissionParams {
         v.real(ParamMeta::positive("sample_period", "s", 0.0, 1e4, "sampling period T_s"), &mut self.sample_period);
         v.real(ParamMeta::new("sensing_range", "m", 0.0, 1e4, "sensing range R_s"), &mut self.sensing_range);
         v.real(ParamMeta::positive("dt", "s", 0.0, 10.0, "integration step"), &mut self.dt);
-        let mut sensing = self.sensing.as_str().to_string();
-        v.choice(
+        choose(
+            v,
             ParamMeta::new("sensing", "", 0.0, 0.0, "distance that decides sensed"),
-            &["surface", "peak"],
-            &mut sensing,
+            &[("surface", SensingReading::Surface), ("peak", SensingReading::Peak)],
+            &mut self.sensing,
         );
-        self.sensing = if sensing == "peak" { SensingReading::Peak } else { SensingReading::Surface };
         v.begin_group("plan");
         self.plan.visit(v);
         v.end_group();

@@ -87,7 +87,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::math::poly::Poly;
-use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
 
@@ -558,15 +558,12 @@ impl Tunable for AuvPlanParams {
             &mut self.samples,
         );
         v.real(ParamMeta::new("margin", "m", 0.0, 100.0, "safety margin on s and sphere radii"), &mut self.margin);
-        let mut pitch = self.pitch.as_str().to_string();
-        v.choice(
+        choose(
+            v,
             ParamMeta::new("pitch", "", 0.0, 0.0, "sign of θ in ż = ±v sin θ"),
-            &["nose_down", "nose_up"],
-            &mut pitch,
+            &[("nose_down", PitchSign::NoseDown), ("nose_up", PitchSign::NoseUp)],
+            &mut self.pitch,
         );
-        if let Ok(p) = pitch.parse() {
-            self.pitch = p;
-        }
         v.flag(
             ParamMeta::new("printed_sign", "", 0.0, 0.0, "use the printed (wrong) sign of (6.2.9)"),
             &mut self.printed_sign,

@@ -629,23 +629,21 @@ impl Scenario for Smooth {
                 }
             }
             drop(tx);
-            // Meanwhile: the state and input columns.
-            let cols = r.as_ref().ok().map(|r| {
-                let mut c = run_columns("", r, Vec::new());
-                c.push(("norm".to_string(), "norm".to_string(), r.norms()));
-                c
-            });
+            // Meanwhile: the state and input columns, and ‖x‖.
+            let cols = r.as_ref().ok().map(|r| (run_columns("", r, Vec::new()), r.norms()));
             let a = worker.join().ok().flatten();
             (r, a, cols)
         });
         let r = r?;
         let a = a.unwrap_or_else(|| analyse(&law, &r));
-        let mut cols = cols.unwrap_or_default();
-        let at = cols.len() - 1;
-        cols.insert(at, ("g".to_string(), "memory".to_string(), a.g.clone()));
-        cols.insert(at + 1, ("model_difference".to_string(), "model".to_string(), a.model_difference.clone()));
-        cols.push(("J1".to_string(), "cost".to_string(), a.j1.clone()));
-        cols.push(("J2".to_string(), "cost".to_string(), a.j2.clone()));
+        let (mut cols, norms) = cols.unwrap_or_else(|| (run_columns("", &r, Vec::new()), r.norms()));
+        cols.extend([
+            ("g".to_string(), "memory".to_string(), a.g.clone()),
+            ("model_difference".to_string(), "model".to_string(), a.model_difference.clone()),
+            ("norm".to_string(), "norm".to_string(), norms),
+            ("J1".to_string(), "cost".to_string(), a.j1.clone()),
+            ("J2".to_string(), "cost".to_string(), a.j2.clone()),
+        ]);
         let run = Run::from_columns(r.t.clone(), cols).into_finite()?;
         self.run = run;
         self.law_run = r;

@@ -360,16 +360,13 @@ impl Scenario for Comparison {
         };
         let mut queue: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
         queue.sort_by(|a, b| cost(&b.0 .0).total_cmp(&cost(&a.0 .0)));
-        let queue: Vec<std::sync::Mutex<Option<_>>> =
-            queue.into_iter().map(|j| std::sync::Mutex::new(Some(j))).collect();
-        let next = std::sync::atomic::AtomicUsize::new(0);
+        let queue = std::sync::Mutex::new(queue.into_iter());
         std::thread::scope(|s| {
             for _ in 0..workers {
-                let (queue, next) = (&queue, &next);
+                let queue = &queue;
                 s.spawn(move || loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(cell) = queue.get(k) else { break };
-                    let Some(((id, law, native), slot)) = cell.lock().ok().and_then(|mut g| g.take()) else { continue };
+                    let next = queue.lock().ok().and_then(|mut q| q.next());
+                    let Some(((id, law, native), slot)) = next else { break };
                     let r = simulate_law(law.as_mut(), native, dt, duration)
                         .map(|r| finish(id, law.as_ref(), native, r))
                         .map_err(|e| match e {

@@ -31,7 +31,7 @@ use super::grid::SpatialGrid;
 use super::mission::UavTrack;
 use super::planner::MovingDisc;
 use super::{Rng, Vec2};
-use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::SimError;
 
@@ -198,41 +198,29 @@ pub const LEADER_FLAGS: usize = 16;
 
 impl Tunable for FormationParams {
     fn visit(&mut self, v: &mut dyn ParamVisitor) {
-        let mut shape = match self.shape {
-            Shape::TwoColumn => "two_column",
-            Shape::Triangle => "triangle",
-            Shape::Custom => "custom",
-        }
-        .to_string();
-        v.choice(
+        choose(
+            v,
             ParamMeta::new("shape", "", 0.0, 0.0, "formation shape"),
-            &["two_column", "triangle", "custom"],
-            &mut shape,
+            &[("two_column", Shape::TwoColumn), ("triangle", Shape::Triangle), ("custom", Shape::Custom)],
+            &mut self.shape,
         );
-        self.shape = match shape.as_str() {
-            "two_column" => Shape::TwoColumn,
-            "custom" => Shape::Custom,
-            _ => Shape::Triangle,
-        };
         v.real(ParamMeta::positive("spacing", "mi", 0.0, 1000.0, "spacing of the built-in shapes"), &mut self.spacing);
-        let mut traj = match self.trajectory {
-            TrajectoryKind::Circle => "circle",
-            TrajectoryKind::Waypoints => "waypoints",
-        }
-        .to_string();
-        v.choice(ParamMeta::new("trajectory", "", 0.0, 0.0, "desired trajectory"), &["circle", "waypoints"], &mut traj);
-        self.trajectory = if traj == "circle" { TrajectoryKind::Circle } else { TrajectoryKind::Waypoints };
+        choose(
+            v,
+            ParamMeta::new("trajectory", "", 0.0, 0.0, "desired trajectory"),
+            &[("circle", TrajectoryKind::Circle), ("waypoints", TrajectoryKind::Waypoints)],
+            &mut self.trajectory,
+        );
         v.real(ParamMeta::positive("circle_radius", "mi", 0.0, 1e4, "circle radius R"), &mut self.circle_radius);
         v.real(ParamMeta::new("circle_rate", "rad/s", -10.0, 10.0, "circling rate ω"), &mut self.circle_rate);
         v.real(ParamMeta::new("cruise_speed", "mi/s", 0.0, 100.0, "cruise speed V_s"), &mut self.cruise_speed);
         v.real(ParamMeta::positive("offset_l", "mi", 0.0, 100.0, "offset L of (7.3.1)"), &mut self.offset_l);
-        let mut sensing = match self.sensing {
-            SensingMode::Switching => "switching",
-            SensingMode::Range => "range",
-        }
-        .to_string();
-        v.choice(ParamMeta::new("sensing", "", 0.0, 0.0, "how s_ij is set"), &["switching", "range"], &mut sensing);
-        self.sensing = if sensing == "range" { SensingMode::Range } else { SensingMode::Switching };
+        choose(
+            v,
+            ParamMeta::new("sensing", "", 0.0, 0.0, "how s_ij is set"),
+            &[("switching", SensingMode::Switching), ("range", SensingMode::Range)],
+            &mut self.sensing,
+        );
         v.real(
             ParamMeta::positive("sensing_range", "mi", 0.0, 1e4, "sensing range (range mode)"),
             &mut self.sensing_range,

@@ -19,7 +19,7 @@ use super::coverage::{
 };
 use super::planner::{fly_leg, AvoidParams, MovingDisc, UavState};
 use super::{dist, wrap_angle, Vec2};
-use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::SimError;
 
@@ -128,17 +128,12 @@ impl Tunable for SearchParams {
             ParamMeta::positive("coverage_cell", "mi", 0.0, 10.0, "coverage measurement grid"),
             &mut self.coverage_cell,
         );
-        let mut rule = match self.waypoint_rule {
-            WaypointRule::Move => "move",
-            WaypointRule::Drop => "drop",
-        }
-        .to_string();
-        v.choice(
+        choose(
+            v,
             ParamMeta::new("waypoint_rule", "", 0.0, 0.0, "cover centres inside polygons"),
-            &["move", "drop"],
-            &mut rule,
+            &[("move", WaypointRule::Move), ("drop", WaypointRule::Drop)],
+            &mut self.waypoint_rule,
         );
-        self.waypoint_rule = if rule == "drop" { WaypointRule::Drop } else { WaypointRule::Move };
         v.begin_group("avoid");
         self.avoid.visit(v);
         v.end_group();
@@ -158,9 +153,13 @@ impl Tunable for AvoidParams {
             ParamMeta::new("max_extensions", "", 0.0, 1e5, "most T_s extensions (Theorem 12)"),
             &mut self.max_extensions,
         );
-        let mut f = self.frame.as_str().to_string();
-        v.choice(ParamMeta::new("frame", "", 0.0, 0.0, "axes of y = f(x) (7.2.1)"), &["chord", "world"], &mut f);
-        self.frame = if f == "world" { super::planner::PlanFrame::World } else { super::planner::PlanFrame::Chord };
+        use super::planner::PlanFrame;
+        choose(
+            v,
+            ParamMeta::new("frame", "", 0.0, 0.0, "axes of y = f(x) (7.2.1)"),
+            &[("chord", PlanFrame::Chord), ("world", PlanFrame::World)],
+            &mut self.frame,
+        );
     }
 }
 

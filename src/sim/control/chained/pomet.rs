@@ -221,7 +221,7 @@ const FAST_EPS: f64 = 4e-14;
 ///
 /// Newton stops once a step is below 1e-7 of λ and the bracket (i) holds at the new iterate
 /// (quadratic convergence leaves it ~1e-14 from the root: one step fewer than stepping until
-/// the step itself is ~1e-12), or after a step below 1e-12 of λ.
+/// the step itself is ~1e-12); a step below 1e-12 of λ with the bracket failing gives up.
 ///
 /// The certificate: (i) `g(r(1−ε)) < C ≤ g(r(1+ε))`, ε = [`FAST_EPS`], so a root lies within
 /// ε r of r; (ii) `g < C` on `(0, r(1−ε)]`, walked down in pieces [u, v] from `v = r(1−ε)`: a
@@ -254,12 +254,16 @@ fn fast_lambda(c: f64, sn: f64, cs: f64, x1: f64, x2: f64, x3: f64, start: f64) 
             return None;
         }
         l = next;
-        if step.abs() <= 1e-12 * l || (step.abs() <= 1e-7 * l && bracket(l)) {
+        if step.abs() <= 1e-7 * l && bracket(l) {
             converged = true;
             break;
         }
+        if step.abs() <= 1e-12 * l {
+            // Converged without the bracket: not a certifiable root.
+            return None;
+        }
     }
-    if !converged || !bracket(l) {
+    if !converged {
         return None;
     }
     let lo = l * (1.0 - FAST_EPS);

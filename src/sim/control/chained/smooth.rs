@@ -647,15 +647,16 @@ pub struct AnalysisStream {
     diff: Vec<f64>,
     i2: Vec<f64>,
     v2: (f64, f64),
-    /// Samples whose ġ is known (all but the last pushed) have been settled into: the lower
-    /// bound of k, and the prefix trapezoid sums of Theorem 4's integrands. The J1 integrand is
-    /// affine in k, `a + k b`, so its two parts are summed apart until k is known.
-    settled: usize,
+    // Every sample but the last pushed (its ġ known) has been settled into the lower bound of k
+    // and the prefix trapezoid sums of Theorem 4's integrands. The J1 integrand is affine in k,
+    // `a + k b`, so its two parts are summed apart until k is known.
     /// 4α²β × (the largest of the two expressions in ġ, g of Theorem 4 so far).
     k_num: f64,
+    /// Trapezoid sums of a, b and the J2 integrand from t_0 to each settled sample.
     prefix_a: Vec<f64>,
     prefix_b: Vec<f64>,
     prefix_2: Vec<f64>,
+    /// (a, b) at the last settled sample.
     last_ab: (f64, f64),
 }
 
@@ -698,7 +699,6 @@ impl AnalysisStream {
             diff: Vec::with_capacity(len),
             i2: Vec::with_capacity(len),
             v2: (0.0, 0.0),
-            settled: 0,
             k_num: f64::NEG_INFINITY,
             prefix_a: Vec::with_capacity(len),
             prefix_b: Vec::with_capacity(len),
@@ -744,7 +744,6 @@ impl AnalysisStream {
             self.prefix_2.push(p2 + (self.i2[k - 1] + self.i2[k]) * h);
         }
         self.last_ab = (ia, ib);
-        self.settled = k + 1;
     }
 
     /// The next samples: times, states (n each, (4.1.1) order), internal states (the law's one
