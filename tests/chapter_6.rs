@@ -60,6 +60,44 @@ fn table_6_1_initial_plan_is_reproduced_and_the_hill_forces_one_replan() {
     assert!(f(&r["final_error"]) < 1e-6);
 }
 
+/// The (b4, c4) plane of Fig. 6.4 follows the plan at the time cursor: before the replan the
+/// optimum "*" alone (no hill known); after it, hill 1's forbidden region with the rejected
+/// optimum "x" inside it and the chosen "+" just outside its boundary, and the contour ellipses.
+#[test]
+fn the_decision_plane_of_fig_6_4_shows_each_plan() {
+    use nhsim::sim::scenario::Marker;
+    let s = load("ch6_auv_single_obstacle.toml");
+    let plots = s.scenario.plots();
+    let plane = plots.iter().find(|p| !p.diagrams.is_empty()).expect("a Fig. 6.4 plot");
+    assert_eq!(plane.diagrams.len(), 2);
+    let first = plane.diagram_at(0.0).unwrap();
+    let marks: Vec<Marker> = first.points.iter().map(|p| p.marker).collect();
+    assert_eq!(marks, [Marker::Star]);
+    assert!(!first.lines.iter().any(|l| l.name.contains("hill")));
+    let t1 = f(&s.scenario.results()["plans"][1]["t"]);
+    let d = plane.diagram_at(t1 + 0.5).unwrap();
+    assert_eq!(d.from, t1);
+    assert!(d.caption.contains("plan 2 of 2"), "{}", d.caption);
+    let at = |m: Marker| d.points.iter().find(|p| p.marker == m).unwrap_or_else(|| panic!("{m:?}")).at;
+    let (x, plus) = (at(Marker::Cross), at(Marker::Plus));
+    let boundary: Vec<[f64; 2]> =
+        d.lines.iter().filter(|l| l.name.starts_with("hill 1")).flat_map(|l| l.points.clone()).collect();
+    assert!(boundary.len() > 50, "{}", boundary.len());
+    let c_at = |b: f64| {
+        let w = boundary.windows(2).find(|w| w[0][0] <= b && b <= w[1][0]).expect("b4 under the boundary");
+        let s = (b - w[0][0]) / (w[1][0] - w[0][0]);
+        w[0][1] + s * (w[1][1] - w[0][1])
+    };
+    assert!(x[1] > c_at(x[0]), "the optimum is not in the forbidden region");
+    let (c, span) = (c_at(plus[0]), d.y_range.1 - d.y_range.0);
+    assert!(plus[1] < c + 1e-3 * span && plus[1] > c - 0.03 * span, "+ at {plus:?}, boundary {c}");
+    assert!(d.lines.iter().filter(|l| l.name.contains("contours")).count() >= 3);
+    for l in &d.lines {
+        assert!(l.points.iter().flatten().all(|v| v.is_finite()), "{}", l.name);
+    }
+    assert!(d.x_label.starts_with("b4") && d.y_label.starts_with("c4"));
+}
+
 #[test]
 fn published_missions_stay_outside_every_hill_and_in_the_water_checked_with_parry() {
     for name in ["ch6_auv_single_obstacle.toml", "ch6_auv_multi_obstacle.toml"] {

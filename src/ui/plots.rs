@@ -1,9 +1,9 @@
 //! The plots panel: one egui_plot line plot per [`PlotSpec`], with the time cursor.
 
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points, VLine};
+use egui_plot::{Legend, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
 
 use crate::sim::run::Run;
-use crate::sim::scenario::PlotSpec;
+use crate::sim::scenario::{Diagram, Marker, PlotSpec};
 
 /// Most points drawn per line; longer signals are thinned evenly (the plot is a few hundred
 /// pixels wide, so nothing visible is lost).
@@ -29,6 +29,8 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
     for (i, spec) in plots.iter().enumerate() {
         ui.label(egui::RichText::new(super::body_text(ui, &spec.title)).strong());
         let mut missing: Vec<&str> = Vec::new();
+        // A diagram is a plane, not a trace: give it room.
+        let height = if spec.diagrams.is_empty() { height } else { height.max(PLOT_HEIGHT.1) };
         let plot = Plot::new(("plot", i, &spec.title))
             .height(height)
             .legend(
@@ -36,7 +38,9 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
             )
             .y_axis_label(super::body_text(ui, &spec.y_label))
             .allow_scroll(false);
-        if spec.xy.is_empty() {
+        if let Some(d) = spec.diagram_at(t_cursor) {
+            diagram_ui(d, plot, ui);
+        } else if spec.xy.is_empty() {
             let t_end = run.t.last().copied().unwrap_or(0.0);
             // Labelled steps of 1, 2 or 5 × 10^k, as the figures have (egui's default spacer left
             // only the 0 label on a 900 s axis).
@@ -79,6 +83,42 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
     }
 }
 
+/// Draws a scenario-computed diagram (e.g. Fig. 6.4's plane): its caption, then its curves
+/// (shaded where asked) and its marked points in its own view.
+fn diagram_ui(d: &Diagram, plot: Plot<'_>, ui: &mut egui::Ui) {
+    ui.weak(super::body_text(ui, &d.caption));
+    let plot = plot
+        .x_axis_label(super::body_text(ui, &d.x_label))
+        .y_axis_label(super::body_text(ui, &d.y_label))
+        .include_x(d.x_range.0)
+        .include_x(d.x_range.1)
+        .include_y(d.y_range.0)
+        .include_y(d.y_range.1);
+    plot.show(ui, |pui| {
+        for l in &d.lines {
+            let mut line = Line::new(l.name.clone(), PlotPoints::new(l.points.clone())).color(color32(l.color));
+            if l.dashed {
+                line = line.style(egui_plot::LineStyle::dashed_dense());
+            }
+            if let Some(y) = l.fill_to {
+                line = line.fill(y as f32).fill_alpha(0.25);
+            }
+            pui.line(line);
+        }
+        for p in &d.points {
+            let shape = match p.marker {
+                Marker::Star => MarkerShape::Asterisk,
+                Marker::Cross => MarkerShape::Cross,
+                Marker::Plus => MarkerShape::Plus,
+                Marker::Circle => MarkerShape::Circle,
+            };
+            pui.points(
+                Points::new(p.name.clone(), vec![p.at]).shape(shape).radius(7.0).filled(false).color(color32(p.color)),
+            );
+        }
+    });
+}
+
 /// Pairs `xs[i], ys[i]`, keeping at most `MAX_POINTS` evenly spaced ones (always the last),
 /// and skipping non-finite values.
 pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
@@ -95,14 +135,18 @@ pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
 /// Gives line `k` of `spec` its scenario colour, when the scenario names one.
 fn colored<'a>(line: Line<'a>, spec: &PlotSpec, k: usize) -> Line<'a> {
     match spec.colors.get(k) {
-        // Scene colours are sRGB components in [0, 1], as the renderer takes them.
-        Some(c) => line.color(egui::Color32::from_rgb(
-            (c[0].clamp(0.0, 1.0) * 255.0).round() as u8,
-            (c[1].clamp(0.0, 1.0) * 255.0).round() as u8,
-            (c[2].clamp(0.0, 1.0) * 255.0).round() as u8,
-        )),
+        Some(c) => line.color(color32(*c)),
         None => line,
     }
+}
+
+/// A scene colour (sRGB components in [0, 1], as the renderer takes them) for egui.
+fn color32(c: crate::sim::draw::Rgba) -> egui::Color32 {
+    egui::Color32::from_rgb(
+        (c[0].clamp(0.0, 1.0) * 255.0).round() as u8,
+        (c[1].clamp(0.0, 1.0) * 255.0).round() as u8,
+        (c[2].clamp(0.0, 1.0) * 255.0).round() as u8,
+    )
 }
 
 #[cfg(test)]

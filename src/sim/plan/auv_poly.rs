@@ -1234,6 +1234,30 @@ pub fn depth_strip(fam: &Family, depth: f64, samples: usize) -> Result<DepthStri
     depth_strip_fast(fam, &Fast::new(fam), depth, samples)
 }
 
+/// The boundary of the region of the (b4, c4) plane where members of `fam` meet `hill` (Fig. 6.4),
+/// at each of `b4s`, on the planner's samples of (6.2.9) (same rows, margin and sign reading as
+/// [`plan`] uses): the member (b4, c4) is rejected by the hill exactly when c4 ≥ B(b4), because at
+/// every sample inside (t0, tf) f3 = (t − t0)²(t − tf)² > 0, so (6.2.9) reads
+/// c4 < ((y − yp)²/n² + (x − xp)²/m² + zp − f4 − margin)/f3 with y = f2 + b4 f1: B is the lower
+/// envelope of one parabola in b4 per sample ("the parabola boundary" of the text). `+∞` where no
+/// sample lies over the hill's seabed ellipse (the hill constrains nothing).
+pub fn hill_forbidden_boundary(fam: &Family, hill: &Hill, depth: f64, params: &AuvPlanParams, b4s: &[f64]) -> Vec<f64> {
+    let fast = Fast::new(fam);
+    let world = World { depth, hills: vec![*hill], spheres: Vec::new() };
+    let rows = Constraints::new(&fast, &world, params).hills;
+    b4s.iter()
+        .map(|&b4| {
+            rows.iter()
+                .filter(|r| r.f3 > 0.0)
+                .map(|r| {
+                    let y = r.yr + b4 * r.f1;
+                    (y * y * r.inv_n2 + r.a) / r.f3
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
 fn depth_strip_fast(fam: &Family, fast: &Fast, depth: f64, samples: usize) -> Result<DepthStrip, SimError> {
     let (t0, tf) = (fam.start.t, fam.goal.t);
     let dz = fam.f4.derivative();
@@ -1727,6 +1751,41 @@ mod tests {
                 assert!(zmin >= 0.0 && zmax <= w.depth);
             }
         }
+    }
+
+    /// Fig. 6.4's parabola boundary says what the planner's sampled (6.2.9) says: at the 11 s
+    /// replan of Table 6.1, points just above B(b4) are rejected by the hill and points just below
+    /// pass; the optimum lies in the forbidden region (so the plan is not optimal) and the chosen
+    /// point lies outside it.
+    #[test]
+    fn hill_boundary_separates_rejected_from_free_points() {
+        let w = table_6_1_world();
+        let params = AuvPlanParams::default();
+        let empty = World { hills: vec![], ..w.clone() };
+        let p0 = plan(&Boundary::table_6_1_start(), &Boundary::table_6_1_goal(), &empty, &params).unwrap();
+        let start = p0.boundary_at(11.0).unwrap();
+        let p = plan(&start, &Boundary::table_6_1_goal(), &w, &params).unwrap();
+        let fam = &p.family;
+        let fast = Fast::new(fam);
+        let cons = Constraints::new(&fast, &w, &params);
+        let (bo, co) = p.pi.optimum();
+        let span = 4.0 * (p.b4 - bo).abs().max(1e-7);
+        let b4s: Vec<f64> = (0..=40).map(|i| bo - span + 2.0 * span * i as f64 / 40.0).collect();
+        let bound = hill_forbidden_boundary(fam, &w.hills[0], w.depth, &params, &b4s);
+        let mut checked = 0;
+        for (&b4, &c) in b4s.iter().zip(&bound) {
+            if !c.is_finite() {
+                continue;
+            }
+            let eps = 1e-9 * c.abs().max(1e-6);
+            assert!(cons.first_hit(b4, c + eps, &mut (false, usize::MAX)).is_some(), "b4 = {b4:e}: above");
+            assert!(cons.first_hit(b4, c - eps, &mut (false, usize::MAX)).is_none(), "b4 = {b4:e}: below");
+            checked += 1;
+        }
+        assert!(checked > 20, "{checked}");
+        let at = |b4: f64| hill_forbidden_boundary(fam, &w.hills[0], w.depth, &params, &[b4])[0];
+        assert!(co >= at(bo), "the optimum is free, yet the plan is {}", p.kind.as_str());
+        assert!(p.c4 < at(p.b4), "the chosen point is forbidden");
     }
 
     #[test]

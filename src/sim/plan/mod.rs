@@ -1,4 +1,5 @@
 //! Planners (chapter 6 onward).
 
 pub mod auv_mission;
+pub mod auv_plane;
 pub mod auv_poly;

@@ -20,9 +20,10 @@ use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, 
 use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult};
+use crate::sim::plan::auv_plane::decision_plane;
 use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign};
 use crate::sim::run::Run;
-use crate::sim::scenario::{Action, Handle, PlotSpec, Quantity, Scenario};
+use crate::sim::scenario::{Action, Diagram, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
 
@@ -127,6 +128,7 @@ impl SceneConfig for AuvScene {
             run: Run::default(),
             result: None,
             samples: Vec::new(),
+            planes: Vec::new(),
         };
         if let Some(tr) = &s.tracking {
             tr.gains.validate()?;
@@ -160,6 +162,8 @@ pub struct Auv {
     result: Option<MissionResult>,
     /// The tracker's samples (one per step, at its start) when tracking.
     samples: Vec<TrackingSample>,
+    /// The (b4, c4) plane of Fig. 6.4, one per plan of the run.
+    planes: Vec<Diagram>,
 }
 
 /// Colours of the scene.
@@ -179,6 +183,16 @@ const AUV_DRAWN_LENGTH: f64 = 10.0;
 const HILL_MESH: (usize, usize) = (14, 48);
 
 impl Auv {
+    /// The (b4, c4) plane of Fig. 6.4 for the plan followed at the time cursor.
+    fn plane_plot(&self) -> PlotSpec {
+        PlotSpec::diagrams("Decision plane (b4, c4) of the plan followed (Fig. 6.4)", "c4", self.planes.clone())
+    }
+
+    /// The Fig. 6.4 planes of the last run, one per plan.
+    pub fn planes(&self) -> &[Diagram] {
+        &self.planes
+    }
+
     /// The mission the scene describes (obstacle order: hills first, then spheres, each in file
     /// order; `a_priori` indices are mapped accordingly).
     pub fn mission(&self) -> Result<AuvMission, SimError> {
@@ -421,6 +435,26 @@ impl Scenario for Auv {
             ));
         }
         let run = Run::from_columns(p.t.clone(), cols).into_finite()?;
+        self.planes = r
+            .plans
+            .iter()
+            .enumerate()
+            .map(|(i, rec)| {
+                // The hills the plan knew: those sensed (or known a priori) by its time.
+                let hills: Vec<(String, Hill)> = r
+                    .sensed
+                    .iter()
+                    .filter(|s| s.t <= rec.t)
+                    .filter_map(|s| match s.obstacle {
+                        ObstacleId::Hill(k) => mission.world.hills.get(k).map(|h| (format!("hill {}", k + 1), *h)),
+                        ObstacleId::Sphere(_) => None,
+                    })
+                    .collect();
+                let caption =
+                    format!("plan {} of {}, made at t = {:.2} s: {}", i + 1, r.plans.len(), rec.t, rec.kind.as_str());
+                decision_plane(rec.t, caption, &rec.plan, &hills, mission.world.depth, &self.mission.plan)
+            })
+            .collect();
         self.run = run;
         self.result = Some(r);
         self.samples = samples;
@@ -552,6 +586,7 @@ impl Scenario for Auv {
                 PlotSpec::time("Rudder δr, planes δs = −δb (Fig. 6.11 i–k)", "rad", &["delta_r", "delta_s", "delta_b"]),
                 PlotSpec::time("Surge, sway, heave", "m/s", &["v", "sway", "heave"]),
                 PlotSpec::time("Body rates p, q, r", "rad/s", &["wx", "wy", "wz"]),
+                self.plane_plot(),
             ];
         }
         vec![
@@ -561,6 +596,7 @@ impl Scenario for Auv {
             PlotSpec::time("Depth z", "m", &["z"]),
             PlotSpec::time("s (6.1.3) per hill: > 0 outside (Fig. 6.9)", "m", &hills),
             PlotSpec::time("Clearance to the nearest obstacle", "m", &["clearance"]),
+            self.plane_plot(),
         ]
     }
 

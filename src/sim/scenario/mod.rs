@@ -31,6 +31,72 @@ pub struct PlotSpec {
     /// Line colours, one per signal (or per x–y pair), matching the vehicles in the view; empty
     /// for the plot's default palette.
     pub colors: Vec<crate::sim::draw::Rgba>,
+    /// When set, a diagram the scenario computes (not drawn from the run's signals), one per time
+    /// window: the app shows the last whose `from` is at or before the time cursor.
+    pub diagrams: Vec<Diagram>,
+}
+
+/// A plot of curves and marked points that a scenario computes itself, such as the (b4, c4)
+/// plane of Fig. 6.4 for one plan.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Diagram {
+    /// Shown from this time on (until the next diagram's), s.
+    pub from: f64,
+    /// One line under the plot's title saying what this diagram is.
+    pub caption: String,
+    /// Label of the horizontal axis.
+    pub x_label: String,
+    /// Label of the vertical axis (in place of the plot's).
+    pub y_label: String,
+    /// The view: x range and y range.
+    pub x_range: (f64, f64),
+    /// The view's y range.
+    pub y_range: (f64, f64),
+    /// Curves, drawn in order.
+    pub lines: Vec<DiagramLine>,
+    /// Marked points, drawn over the curves.
+    pub points: Vec<DiagramPoint>,
+}
+
+/// One curve of a [`Diagram`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramLine {
+    /// Legend entry (lines sharing a name share the entry).
+    pub name: String,
+    /// The polyline.
+    pub points: Vec<[f64; 2]>,
+    /// Colour, sRGB components in [0, 1].
+    pub color: crate::sim::draw::Rgba,
+    /// Dashed instead of solid.
+    pub dashed: bool,
+    /// Shade between the curve and the horizontal line y = this value.
+    pub fill_to: Option<f64>,
+}
+
+/// The shape of a [`DiagramPoint`], as Fig. 6.4 marks its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// "*".
+    Star,
+    /// "x".
+    Cross,
+    /// "+".
+    Plus,
+    /// "o".
+    Circle,
+}
+
+/// One marked point of a [`Diagram`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramPoint {
+    /// Legend entry.
+    pub name: String,
+    /// Where.
+    pub at: [f64; 2],
+    /// The mark.
+    pub marker: Marker,
+    /// Colour, sRGB components in [0, 1].
+    pub color: crate::sim::draw::Rgba,
 }
 
 impl PlotSpec {
@@ -49,6 +115,7 @@ impl PlotSpec {
             signals: prefixes.iter().map(|p| format!("{p}.{signal}")).collect(),
             xy: Vec::new(),
             colors: colors.to_vec(),
+            diagrams: Vec::new(),
         }
     }
 
@@ -60,7 +127,25 @@ impl PlotSpec {
             signals: signals.iter().map(|s| s.to_string()).collect(),
             xy: Vec::new(),
             colors: Vec::new(),
+            diagrams: Vec::new(),
         }
+    }
+
+    /// A plot of `diagrams` (one per time window, in time order).
+    pub fn diagrams(title: &str, y_label: &str, diagrams: Vec<Diagram>) -> Self {
+        PlotSpec {
+            title: title.to_string(),
+            y_label: y_label.to_string(),
+            signals: Vec::new(),
+            xy: Vec::new(),
+            colors: Vec::new(),
+            diagrams,
+        }
+    }
+
+    /// The diagram shown at time `t`: the last whose `from` ≤ t (the first before any).
+    pub fn diagram_at(&self, t: f64) -> Option<&Diagram> {
+        self.diagrams.iter().rev().find(|d| d.from <= t).or(self.diagrams.first())
     }
 }
 
