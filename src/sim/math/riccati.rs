@@ -294,38 +294,47 @@ impl DreTable {
     /// Row `i` of P(t) into `out` (length m).
     #[inline]
     pub fn row_at(&self, t: f64, i: usize, out: &mut [f64]) {
-        let (k, s) = self.locate(t);
         let m = self.m;
-        let mm = m * m;
-        // Hermite basis once per call, then two slices of the table.
+        let (b, a) = self.basis(t);
+        self.combine(b, a + i * m, m, out);
+    }
+
+    /// Row `i` of P(t) for m = `M` ([`DreTable::row_at`] with the loop unrolled).
+    #[inline(always)]
+    pub fn row_at_fixed<const M: usize>(&self, t: f64, i: usize) -> [f64; M] {
+        debug_assert_eq!(M, self.m);
+        let (b, a) = self.basis(t);
+        let mut out = [0.0; M];
+        self.combine(b, a + i * M, M, &mut out);
+        out
+    }
+
+    /// The Hermite basis at t and the offset of its interval's first node in the table.
+    #[inline(always)]
+    fn basis(&self, t: f64) -> ([f64; 4], usize) {
+        let (k, s) = self.locate(t);
         let s2 = s * s;
         let s3 = s2 * s;
-        let (b0, b1, b2, b3) =
-            (2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * self.h, -2.0 * s3 + 3.0 * s2, (s3 - s2) * self.h);
-        let a = k * mm + i * m;
-        let b = a + mm;
-        let (p0, p1) = (&self.p[a..a + m], &self.p[b..b + m]);
-        let (d0, d1) = (&self.dp[a..a + m], &self.dp[b..b + m]);
-        for (j, o) in out[..m].iter_mut().enumerate() {
-            *o = b0 * p0[j] + b1 * d0[j] + b2 * p1[j] + b3 * d1[j];
+        let b = [2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * self.h, -2.0 * s3 + 3.0 * s2, (s3 - s2) * self.h];
+        (b, k * self.m * self.m)
+    }
+
+    /// `len` entries from offset `a` of the table, interpolated with basis `b`, into `out`.
+    #[inline(always)]
+    fn combine(&self, b: [f64; 4], a: usize, len: usize, out: &mut [f64]) {
+        let mm = self.m * self.m;
+        let (p0, p1) = (&self.p[a..a + len], &self.p[a + mm..a + mm + len]);
+        let (d0, d1) = (&self.dp[a..a + len], &self.dp[a + mm..a + mm + len]);
+        for (j, o) in out[..len].iter_mut().enumerate() {
+            *o = b[0] * p0[j] + b[1] * d0[j] + b[2] * p1[j] + b[3] * d1[j];
         }
     }
 
     /// The whole P(t), row-major, into `out` (length m²).
     pub fn p_into(&self, t: f64, out: &mut [f64]) {
         // As `row_at` for every row, with the node and the Hermite basis found once.
-        let (k, s) = self.locate(t);
-        let mm = self.m * self.m;
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let (b0, b1, b2, b3) =
-            (2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * self.h, -2.0 * s3 + 3.0 * s2, (s3 - s2) * self.h);
-        let a = k * mm;
-        let (p0, p1) = (&self.p[a..a + mm], &self.p[a + mm..a + 2 * mm]);
-        let (d0, d1) = (&self.dp[a..a + mm], &self.dp[a + mm..a + 2 * mm]);
-        for (j, o) in out[..mm].iter_mut().enumerate() {
-            *o = b0 * p0[j] + b1 * d0[j] + b2 * p1[j] + b3 * d1[j];
-        }
+        let (b, a) = self.basis(t);
+        self.combine(b, a, self.m * self.m, out);
     }
 
     /// The whole P(t) as a matrix.

@@ -555,6 +555,65 @@ impl Samples {
     }
 }
 
+/// The chapter-4 scene's run columns `x1..xn, u1, u2, g, model_difference, norm` (then `J1`,
+/// `J2`), appended piece by piece as the samples and their analysis arrive, each with the index
+/// of its first non-finite value (what [`Run::into_finite`] would find, without a second pass).
+struct SmoothColumns {
+    t: Vec<f64>,
+    /// (name, group, values, first non-finite index).
+    cols: Vec<(String, &'static str, Vec<f64>, Option<usize>)>,
+}
+
+impl SmoothColumns {
+    fn new(n: usize, len: usize) -> Self {
+        let mut cols: Vec<(String, &'static str, Vec<f64>, Option<usize>)> =
+            (1..=n).map(|i| (format!("x{i}"), "state", Vec::with_capacity(len), None)).collect();
+        for (name, group) in [("u1", "input"), ("u2", "input"), ("g", "memory"), ("model_difference", "model")] {
+            cols.push((name.to_string(), group, Vec::with_capacity(len), None));
+        }
+        cols.push(("norm".to_string(), "norm", Vec::with_capacity(len), None));
+        SmoothColumns { t: Vec::with_capacity(len), cols }
+    }
+
+    /// Appends to column `c` (recording its first non-finite value).
+    fn append(&mut self, c: usize, values: impl Iterator<Item = f64>) {
+        let (_, _, col, bad) = &mut self.cols[c];
+        for v in values {
+            if bad.is_none() && !v.is_finite() {
+                *bad = Some(col.len());
+            }
+            col.push(v);
+        }
+    }
+
+    /// The samples `t, x (n each), u1, u2` and their `g`, model difference.
+    fn extend(&mut self, t: &[f64], x: &[f64], u1: &[f64], u2: &[f64], g: &[f64], diff: &[f64]) {
+        let n = self.cols.len() - 5;
+        self.t.extend_from_slice(t);
+        for i in 0..n {
+            self.append(i, x.iter().skip(i).step_by(n).copied());
+        }
+        self.append(n, u1.iter().copied());
+        self.append(n + 1, u2.iter().copied());
+        self.append(n + 2, g.iter().copied());
+        self.append(n + 3, diff.iter().copied());
+        self.append(n + 4, x.chunks_exact(n).map(|x| x.iter().map(|v| v * v).sum::<f64>().sqrt()));
+    }
+
+    /// The run with the cost-to-go columns J1, J2 appended, or the first non-finite value's error.
+    fn finish(mut self, j1: Vec<f64>, j2: Vec<f64>) -> Result<Run, SimError> {
+        for (name, v) in [("J1", j1), ("J2", j2)] {
+            let bad = v.iter().position(|x| !x.is_finite());
+            self.cols.push((name.to_string(), "cost", v, bad));
+        }
+        if let Some((name, _, _, Some(i))) = self.cols.iter().find(|c| c.3.is_some()) {
+            return Err(SimError::Diverged { t: self.t[*i], what: name.clone() });
+        }
+        let cols = self.cols.into_iter().map(|(name, group, v, _)| (name, group.to_string(), v)).collect();
+        Ok(Run::from_columns(self.t, cols))
+    }
+}
+
 /// Records a chained run as `t, x1..xn, u1, u2` followed by `extra` columns.
 pub fn run_columns(
     prefix: &str,
@@ -596,24 +655,34 @@ impl Scenario for Smooth {
         // machine 5.9 ms instead of 6.8 for the scene; the simulation thread itself slows by
         // ~10 % while the other vCPU works).
         const CHUNK: usize = 1024;
-        let (r, a, cols) = std::thread::scope(|s| {
+        let n = self.start.initial_state.len();
+        let expected = ((duration / dt).round() as usize).max(1) + 1;
+        let (r, done) = std::thread::scope(|s| {
             let (tx, rx) = std::sync::mpsc::channel::<Piece>();
+            // The analysis thread also builds the run's columns as the pieces arrive.
             let worker = s.spawn(move || {
                 let mut stream: Option<AnalysisStream> = None;
+                let mut cols = SmoothColumns::new(n, expected);
                 for piece in rx {
                     match piece {
                         Piece::Start(st) => stream = Some(*st),
                         Piece::Samples(p) => {
                             if let Some(st) = stream.as_mut() {
+                                let from = st.g().len();
                                 st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
+                                let (g, diff) = (&st.g()[from..], &st.model_difference()[from..]);
+                                cols.extend(&p.t, &p.x, &p.u1, &p.u2, g, diff);
                             }
                         }
                     }
                 }
-                stream.map(AnalysisStream::finish)
+                stream.map(|st| {
+                    let a = st.finish();
+                    let run = cols.finish(a.j1.clone(), a.j2.clone());
+                    (a, run)
+                })
             });
             let mut sent = 0;
-            let expected = ((duration / dt).round() as usize).max(1) + 1;
             let r = simulate_law_observed(&mut law, &self.start.initial_state, dt, duration, |law, run| {
                 if run.t.len() == 1 {
                     let _ = tx.send(Piece::Start(Box::new(AnalysisStream::new(law, dt, expected))));
@@ -629,23 +698,21 @@ impl Scenario for Smooth {
                 }
             }
             drop(tx);
-            // Meanwhile: the state and input columns, and ‖x‖.
-            let cols = r.as_ref().ok().map(|r| (run_columns("", r, Vec::new()), r.norms()));
-            let a = worker.join().ok().flatten();
-            (r, a, cols)
+            (r, worker.join().ok().flatten())
         });
         let r = r?;
-        let a = a.unwrap_or_else(|| analyse(&law, &r));
-        let (mut cols, norms) = cols.unwrap_or_else(|| (run_columns("", &r, Vec::new()), r.norms()));
-        cols.extend([
-            ("g".to_string(), "memory".to_string(), a.g.clone()),
-            ("model_difference".to_string(), "model".to_string(), a.model_difference.clone()),
-            ("norm".to_string(), "norm".to_string(), norms),
-            ("J1".to_string(), "cost".to_string(), a.j1.clone()),
-            ("J2".to_string(), "cost".to_string(), a.j2.clone()),
-        ]);
-        let run = Run::from_columns(r.t.clone(), cols).into_finite()?;
-        self.run = run;
+        let (a, run) = match done {
+            Some(d) => d,
+            // (The analysis thread could not run: the same on this one.)
+            None => {
+                let a = analyse(&law, &r);
+                let mut cols = SmoothColumns::new(n, r.t.len());
+                cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
+                let run = cols.finish(a.j1.clone(), a.j2.clone());
+                (a, run)
+            }
+        };
+        self.run = run?;
         self.law_run = r;
         self.analysis = a;
         self.law = Some(law);

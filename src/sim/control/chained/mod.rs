@@ -286,6 +286,49 @@ pub fn simulate_law_observed<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun)>(
     x0_native: &[f64],
     dt: f64,
     duration: f64,
+    observe: F,
+) -> Result<LawRun, SimError> {
+    // The plant and the law's internal states on the stack, of a size known to the compiler:
+    // RK4's loops over them unroll (the arithmetic is the same for every size).
+    match x0_native.len() + law.internal_states() {
+        3 => drive::<L, F, [f64; 3]>(law, x0_native, dt, duration, observe),
+        4 => drive::<L, F, [f64; 4]>(law, x0_native, dt, duration, observe),
+        5 => drive::<L, F, [f64; 5]>(law, x0_native, dt, duration, observe),
+        6 => drive::<L, F, [f64; 6]>(law, x0_native, dt, duration, observe),
+        7 => drive::<L, F, [f64; 7]>(law, x0_native, dt, duration, observe),
+        8 => drive::<L, F, [f64; 8]>(law, x0_native, dt, duration, observe),
+        9 => drive::<L, F, [f64; 9]>(law, x0_native, dt, duration, observe),
+        10 => drive::<L, F, [f64; 10]>(law, x0_native, dt, duration, observe),
+        _ => drive::<L, F, Vec<f64>>(law, x0_native, dt, duration, observe),
+    }
+}
+
+/// The integrator's state vectors: fixed-size arrays (their loops unroll) or, for sizes outside
+/// the dispatched range, a `Vec`.
+trait StateBuf: AsRef<[f64]> + AsMut<[f64]> {
+    /// Zeros, `len` of them (an array's own length).
+    fn zeros(len: usize) -> Self;
+}
+
+impl<const S: usize> StateBuf for [f64; S] {
+    fn zeros(len: usize) -> Self {
+        debug_assert_eq!(len, S);
+        [0.0; S]
+    }
+}
+
+impl StateBuf for Vec<f64> {
+    fn zeros(len: usize) -> Self {
+        vec![0.0; len]
+    }
+}
+
+/// [`simulate_law_observed`] on state vectors of type `B`.
+fn drive<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun), B: StateBuf>(
+    law: &mut L,
+    x0_native: &[f64],
+    dt: f64,
+    duration: f64,
     mut observe: F,
 ) -> Result<LawRun, SimError> {
     let n = x0_native.len();
@@ -298,10 +341,10 @@ pub fn simulate_law_observed<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun)>(
     breaks.retain(|b| b.is_finite() && *b > 0.0 && *b < duration);
     breaks.sort_by(f64::total_cmp);
 
-    let mut s = Vec::with_capacity(n + m);
-    s.extend_from_slice(x0_native);
-    s.extend_from_slice(&internal0);
-    let mut rk = Fsal::new(n + m);
+    let mut s = B::zeros(n + m);
+    s.as_mut()[..n].copy_from_slice(x0_native);
+    s.as_mut()[n..].copy_from_slice(&internal0);
+    let mut rk = Fsal { k2: B::zeros(n + m), k3: B::zeros(n + m), k4: B::zeros(n + m), tmp: B::zeros(n + m) };
     let mut out = LawRun {
         t: Vec::with_capacity(steps + 1),
         x: States::with_capacity(n, steps + 1),
@@ -313,7 +356,7 @@ pub fn simulate_law_observed<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun)>(
     let mut chained_buf = vec![0.0; n];
     // The derivative at the current sample doubles as the next step's first RK4 stage (the law
     // is evaluated there once, for the recorded inputs and for the step).
-    let mut k1 = vec![0.0; n + m];
+    let mut k1 = B::zeros(n + m);
     let mut record = |law: &L, t: f64, s: &[f64], k1: &mut [f64], out: &mut LawRun| -> Result<(), SimError> {
         let u = eval(law, coords, n, t, t, s, k1);
         if let Some(i) = s.iter().position(|v| !v.is_finite()) {
@@ -347,7 +390,7 @@ pub fn simulate_law_observed<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun)>(
         out.internal.push(&s[n..]);
         Ok(())
     };
-    record(&*law, 0.0, &s, &mut k1, &mut out)?;
+    record(&*law, 0.0, s.as_ref(), k1.as_mut(), &mut out)?;
     observe(&*law, &out);
     let mut next_break = 0;
     for k in 0..steps {
@@ -363,18 +406,19 @@ pub fn simulate_law_observed<L: ChainedLaw + ?Sized, F: FnMut(&L, &LawRun)>(
             t = b;
             next_break += 1;
             // The segment after a breakpoint starts on the new branch: fresh first stage.
-            eval(&*law, coords, n, t, t, &s, &mut k1);
+            eval(&*law, coords, n, t, t, s.as_ref(), k1.as_mut());
         }
         rk.step(&*law, coords, n, t, &mut s, t1 - t, &k1);
-        law.after_step(t1, &s[..n], &s[n..]);
-        record(&*law, t1, &s, &mut k1, &mut out)?;
+        let (x, q) = s.as_ref().split_at(n);
+        law.after_step(t1, x, q);
+        record(&*law, t1, s.as_ref(), k1.as_mut(), &mut out)?;
         observe(&*law, &out);
     }
     Ok(out)
 }
 
 /// The plant-and-law derivative at (t, s) into `ds`, the law's branch picked at `t_seg`.
-#[inline]
+#[inline(always)]
 fn eval<L: ChainedLaw + ?Sized>(
     law: &L,
     coords: Coords,
@@ -393,54 +437,74 @@ fn eval<L: ChainedLaw + ?Sized>(
 
 /// Classical RK4 whose first stage is handed in (first same as last: the derivative at a
 /// recorded sample is computed once).
-struct Fsal {
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
-    tmp: Vec<f64>,
+struct Fsal<B> {
+    k2: B,
+    k3: B,
+    k4: B,
+    tmp: B,
 }
 
-impl Fsal {
-    fn new(n: usize) -> Self {
-        Fsal { k2: vec![0.0; n], k3: vec![0.0; n], k4: vec![0.0; n], tmp: vec![0.0; n] }
-    }
-
+impl<B: StateBuf> Fsal<B> {
     #[allow(clippy::too_many_arguments)]
-    fn step<L: ChainedLaw + ?Sized>(
-        &mut self,
-        law: &L,
-        coords: Coords,
-        n: usize,
-        t: f64,
-        s: &mut [f64],
-        h: f64,
-        k1: &[f64],
-    ) {
+    #[inline(always)]
+    fn step<L: ChainedLaw + ?Sized>(&mut self, law: &L, coords: Coords, n: usize, t: f64, s: &mut B, h: f64, k1: &B) {
         if h <= 0.0 {
             return;
         }
+        let (s, k1) = (s.as_mut(), k1.as_ref());
+        let (k2, k3, k4, tmp) = (self.k2.as_mut(), self.k3.as_mut(), self.k4.as_mut(), self.tmp.as_mut());
         let len = s.len();
         for i in 0..len {
-            self.tmp[i] = s[i] + 0.5 * h * k1[i];
+            tmp[i] = s[i] + 0.5 * h * k1[i];
         }
-        eval(law, coords, n, t + 0.5 * h, t, &self.tmp, &mut self.k2);
+        eval(law, coords, n, t + 0.5 * h, t, tmp, k2);
         for i in 0..len {
-            self.tmp[i] = s[i] + 0.5 * h * self.k2[i];
+            tmp[i] = s[i] + 0.5 * h * k2[i];
         }
-        eval(law, coords, n, t + 0.5 * h, t, &self.tmp, &mut self.k3);
+        eval(law, coords, n, t + 0.5 * h, t, tmp, k3);
         for i in 0..len {
-            self.tmp[i] = s[i] + h * self.k3[i];
+            tmp[i] = s[i] + h * k3[i];
         }
-        eval(law, coords, n, t + h, t, &self.tmp, &mut self.k4);
+        eval(law, coords, n, t + h, t, tmp, k4);
         for i in 0..len {
-            s[i] += h / 6.0 * (k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+            s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::TrigCache;
+    use super::{drive, LawRun, TrigCache};
+
+    /// The fixed-size integrator and the `Vec` one (orders outside the dispatched range) give the
+    /// same run, bit for bit, with and without internal states.
+    #[test]
+    fn fixed_size_and_vec_states_integrate_alike() {
+        fn none<L: ?Sized>(_: &L, _: &LawRun) {}
+        let x0 = [0.3, -0.2, 1.0];
+        let mut a = super::pomet::Pomet::default();
+        let fixed = drive::<_, _, [f64; 3]>(&mut a, &x0, 1e-3, 3.0, none).unwrap();
+        let mut b = super::pomet::Pomet::default();
+        let dynamic = drive::<_, _, Vec<f64>>(&mut b, &x0, 1e-3, 3.0, none).unwrap();
+        assert_eq!(fixed, dynamic);
+        let params = super::smooth::SmoothParams::default;
+        let mut a = super::smooth::SmoothLaw::new(params()).unwrap();
+        let fixed = drive::<_, _, [f64; 4]>(&mut a, &x0, 1e-3, 3.0, none).unwrap();
+        let mut b = super::smooth::SmoothLaw::new(params()).unwrap();
+        let dynamic = drive::<_, _, Vec<f64>>(&mut b, &x0, 1e-3, 3.0, none).unwrap();
+        assert_eq!(fixed, dynamic);
+        assert_eq!(fixed.t.len(), 3001);
+        // The σ-process switches at t_s: a split step.
+        let mut a = super::sigma::SigmaProcess::default();
+        let fixed = drive::<_, _, [f64; 3]>(&mut a, &x0, 1e-3, 3.0, none).unwrap();
+        let mut b = super::sigma::SigmaProcess::default();
+        let dynamic = drive::<_, _, Vec<f64>>(&mut b, &x0, 1e-3, 3.0, none).unwrap();
+        assert_eq!(fixed, dynamic);
+        // Through the public entry point, an order past the arrays (n = 12) runs on `Vec`s.
+        let x0: Vec<f64> = (0..12).map(|i| 0.1 * i as f64).collect();
+        let r = super::simulate_law(&mut super::sigma::SigmaProcess::default(), &x0, 1e-3, 0.5).unwrap();
+        assert_eq!(r.x.dim(), 12);
+    }
 
     /// The rotation recurrence stays within 1e-13 of the exact sine and cosine over the times
     /// RK4 asks for in 30 s at dt = 1 ms, including irregular (breakpoint) times.

@@ -403,6 +403,64 @@ impl SmoothLaw {
         }
     }
 
+    /// [`ChainedLaw::control`] for m = n − 1 = `M` (after `start`, which checks 3 ≤ n ≤ 9).
+    #[inline(always)]
+    fn control_m<const M: usize>(&self, t: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2] {
+        let z: &[f64; M] = x[1..=M].try_into().expect("state of order M + 1");
+        let nz = z.iter().map(|v| v * v).sum::<f64>().sqrt();
+        dinternal[0] = nz;
+        let (alpha, beta) = (self.params.alpha, self.params.beta);
+        if self.z0_norm == 0.0 {
+            return [-alpha * x[0], 0.0];
+        }
+        let g = self.g(t, internal[0], nz);
+        let c = &self.cache;
+        let ct = c.t.get();
+        if ct != t {
+            let (sd, sf, uses) = self.step_exp.get();
+            // d is exact (Sterbenz); RK4's half steps on the grid t_k = k dt differ from the kept
+            // δ by a few ulp of t: e^{β(δ + ε)} = e^{βδ} (1 + βε) to first order, whose error
+            // (βε)²/2 is ~1e-25 at |ε| ≤ 1e-6 |δ|.
+            let d = t - ct;
+            let eps = d - sd;
+            let e = if uses < 64 && eps.abs() <= 1e-6 * d.abs() && ct.is_finite() {
+                self.step_exp.set((sd, sf, uses + 1));
+                c.e.get() * (sf * (1.0 + beta * eps))
+            } else {
+                if d.is_finite() && d > 0.0 {
+                    self.step_exp.set((d, (beta * d).exp(), 0));
+                }
+                (beta * t).exp()
+            };
+            match &self.dre {
+                Some(d) => {
+                    let row = d.row_at_fixed::<M>(t, M - 1);
+                    for (r, cell) in row.iter().zip(&c.row) {
+                        cell.set(r * self.inv_r2);
+                    }
+                }
+                None => {
+                    for (r, cell) in self.k_are.iter().zip(&c.row) {
+                        cell.set(*r);
+                    }
+                }
+            }
+            c.t.set(t);
+            c.e.set(e);
+            c.e_inv.set(1.0 / e);
+        }
+        let e = c.e.get();
+        let u1 = -alpha * x[0] + g * c.e_inv.get();
+        // u2 = −R2⁻¹ Bᵀ P ξ with ξ_i = z_i e^{(n−1−i)βt} (4.2.2), built from the last entry up.
+        let mut s = 1.0;
+        let mut u2 = 0.0;
+        for i in (0..M).rev() {
+            u2 -= c.row[i].get() * z[i] * s;
+            s *= e;
+        }
+        [u1, u2]
+    }
+
     /// Q2 (after `start`).
     pub fn q2(&self) -> &DMatrix<f64> {
         &self.q
@@ -510,66 +568,25 @@ impl ChainedLaw for SmoothLaw {
 
     #[inline]
     fn control(&self, t: f64, _t_seg: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2] {
-        let z = &x[1..];
-        let nz = z.iter().map(|v| v * v).sum::<f64>().sqrt();
-        dinternal[0] = nz;
-        let (alpha, beta) = (self.params.alpha, self.params.beta);
-        if self.z0_norm == 0.0 {
-            return [-alpha * x[0], 0.0];
+        // One copy of the law per order: with m = n − 1 a constant, the loops over z unroll (the
+        // arithmetic, and so the run, is the same for every m).
+        match self.m {
+            2 => self.control_m::<2>(t, x, internal, dinternal),
+            3 => self.control_m::<3>(t, x, internal, dinternal),
+            4 => self.control_m::<4>(t, x, internal, dinternal),
+            5 => self.control_m::<5>(t, x, internal, dinternal),
+            6 => self.control_m::<6>(t, x, internal, dinternal),
+            7 => self.control_m::<7>(t, x, internal, dinternal),
+            _ => self.control_m::<8>(t, x, internal, dinternal),
         }
-        let g = self.g(t, internal[0], nz);
-        let m = self.m;
-        let c = &self.cache;
-        let ct = c.t.get();
-        if ct != t {
-            let (sd, sf, uses) = self.step_exp.get();
-            // d is exact (Sterbenz); RK4's half steps on the grid t_k = k dt differ from the kept
-            // δ by a few ulp of t: e^{β(δ + ε)} = e^{βδ} (1 + βε) to first order, whose error
-            // (βε)²/2 is ~1e-25 at |ε| ≤ 1e-6 |δ|.
-            let d = t - ct;
-            let eps = d - sd;
-            let e = if uses < 64 && eps.abs() <= 1e-6 * d.abs() && ct.is_finite() {
-                self.step_exp.set((sd, sf, uses + 1));
-                c.e.get() * (sf * (1.0 + beta * eps))
-            } else {
-                if d.is_finite() && d > 0.0 {
-                    self.step_exp.set((d, (beta * d).exp(), 0));
-                }
-                (beta * t).exp()
-            };
-            let mut row = [0.0; MAX_ORDER];
-            match &self.dre {
-                Some(d) => {
-                    d.row_at(t, m - 1, &mut row[..m]);
-                    for (r, cell) in row.iter().zip(&c.row).take(m) {
-                        cell.set(r * self.inv_r2);
-                    }
-                }
-                None => {
-                    for (r, cell) in self.k_are.iter().zip(&c.row) {
-                        cell.set(*r);
-                    }
-                }
-            }
-            c.t.set(t);
-            c.e.set(e);
-            c.e_inv.set(1.0 / e);
-        }
-        let e = c.e.get();
-        let u1 = -alpha * x[0] + g * c.e_inv.get();
-        // u2 = −R2⁻¹ Bᵀ P ξ with ξ_i = z_i e^{(n−1−i)βt} (4.2.2), built from the last entry up.
-        let mut s = 1.0;
-        let mut u2 = 0.0;
-        for i in (0..m).rev() {
-            u2 -= c.row[i].get() * z[i] * s;
-            s *= e;
-        }
-        [u1, u2]
     }
 
     fn after_step(&mut self, _t: f64, x: &[f64], _internal: &[f64]) {
-        let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        self.running = self.next_running(self.running, nz);
+        // Only the min / max memories keep a running value (the integral one is a state).
+        if self.memory != Memory::Integral {
+            let nz = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+            self.running = self.next_running(self.running, nz);
+        }
     }
 }
 
@@ -744,6 +761,16 @@ impl AnalysisStream {
             self.prefix_2.push(p2 + (self.i2[k - 1] + self.i2[k]) * h);
         }
         self.last_ab = (ia, ib);
+    }
+
+    /// g per sample pushed so far.
+    pub fn g(&self) -> &[f64] {
+        &self.g
+    }
+
+    /// The model difference per sample pushed so far.
+    pub fn model_difference(&self) -> &[f64] {
+        &self.diff
     }
 
     /// The next samples: times, states (n each, (4.1.1) order), internal states (the law's one
