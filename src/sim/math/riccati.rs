@@ -8,8 +8,9 @@
 //!   be Hurwitz.
 //! - **DRE** Ṗ + P F(t) + F(t)ᵀ P + Q − P G P = 0 is unstable forward in time, so it is integrated
 //!   backward from a horizon where F(t) has (nearly) reached F0, starting at the ARE solution, and
-//!   tabulated. Each step is RK4 extrapolated (one step against two half steps, Richardson), so
-//!   the local error is O(h⁶); [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
+//!   tabulated. Each step is Butcher's seven-stage sixth-order Runge–Kutta method ([`RK6_A`]), so
+//!   the local error is O(h⁷) for seven evaluations of the right-hand side (RK4 extrapolated
+//!   against two half steps, used before, had O(h⁶) for eleven); [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
 //!   equation itself at the nodes. [`DreTable::residual`] checks the table against the equation
 //!   with an independent eighth-order finite difference of the tabulated P.
 //!
@@ -247,13 +248,13 @@ impl DreTable {
         let mut p = vec![0.0; (nodes + 1) * mm];
         let mut dp = vec![0.0; (nodes + 1) * mm];
         let flat = FlatDre::new(problem);
-        // Every stage time of the extrapolated step lies on the quarter grid t = i h/4: tabulate φ
-        // there once (φ typically costs an exponential).
+        // Every stage time of a step lies on the grid t = i h/6 (the nodes c of [`RK6_C6`]): tabulate
+        // φ there once (φ typically costs an exponential).
         let phis: Vec<f64> = match problem.phi_grid {
-            Some(grid) => grid(0.25 * h, 4 * nodes + 1),
-            None => (0..=4 * nodes).map(|i| (flat.phi)(i as f64 * 0.25 * h)).collect(),
+            Some(grid) => grid(h / 6.0, 6 * nodes + 1),
+            None => (0..=6 * nodes).map(|i| (flat.phi)(i as f64 * h / 6.0)).collect(),
         };
-        debug_assert_eq!(phis.len(), 4 * nodes + 1);
+        debug_assert_eq!(phis.len(), 6 * nodes + 1);
         let terminal: Vec<f64> = (0..mm).map(|k| terminal[(k / m, k % m)]).collect();
         macro_rules! fixed {
             ($($k:literal)*) => {
@@ -374,7 +375,26 @@ impl DreTable {
     }
 }
 
-/// Backward extrapolated RK4 for any G (the general right-hand side), P and Ṗ into `p`, `dp`.
+/// Butcher's seven-stage Runge–Kutta method of order six (J. C. Butcher, "On Runge–Kutta
+/// processes of high order", J. Austral. Math. Soc. 4 (1964) 179–194): the stage coefficients
+/// a_sr (row s, r < s).
+const RK6_A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0, 0.0],
+    [-1.0 / 16.0, 9.0 / 8.0, -3.0 / 16.0, -3.0 / 8.0, 0.0, 0.0],
+    [0.0, 9.0 / 8.0, -3.0 / 8.0, -3.0 / 4.0, 1.0 / 2.0, 0.0],
+    [9.0 / 44.0, -9.0 / 11.0, 63.0 / 44.0, 18.0 / 11.0, 0.0, -16.0 / 11.0],
+];
+
+/// The weights b_s of [`RK6_A`].
+const RK6_B: [f64; 7] = [11.0 / 120.0, 0.0, 27.0 / 40.0, 27.0 / 40.0, -4.0 / 15.0, -4.0 / 15.0, 11.0 / 120.0];
+
+/// The nodes c_s = Σ_r a_sr of [`RK6_A`] in sixths of the step: 0, 1/3, 2/3, 1/3, 1/2, 1/2, 1.
+const RK6_C6: [usize; 7] = [0, 2, 4, 2, 3, 3, 6];
+
+/// Backward [`RK6_A`] steps for any G (the general right-hand side), P and Ṗ into `p`, `dp`.
 #[allow(clippy::too_many_arguments)]
 fn integrate_general(
     flat: &FlatDre<'_, '_>,
@@ -388,36 +408,39 @@ fn integrate_general(
     let mm = flat.m * flat.m;
     let mut cur = terminal.to_vec();
     let (mut fs, mut gs) = (vec![0.0; mm], vec![0.0; mm]);
-    let quarter = 4.0 / h;
-    let mut rhs = |t: f64, p: &[f64], out: &mut [f64]| {
-        // t ≥ 0: adding ½ and truncating rounds (f64::round is a libm call on baseline x86-64).
-        let i = ((t * quarter + 0.5) as usize).min(phis.len() - 1);
-        flat.rhs(phis[i], p, out, &mut fs, &mut gs)
-    };
-    let mut rk = crate::sim::math::ode::Rk4::new(mm);
-    let (mut full, mut twice) = (vec![0.0; mm], vec![0.0; mm]);
+    let mut k = vec![vec![0.0; mm]; 7];
+    let mut y = vec![0.0; mm];
     p[nodes * mm..].copy_from_slice(&cur);
+    let hb = -h;
     for j in (0..nodes).rev() {
-        let t = (j + 1) as f64 * h;
-        // Backward by h: one RK4 step and two half steps, extrapolated (Richardson): the
-        // local error drops from O(h⁵) to O(h⁶), so a 5× coarser table meets the same residual.
-        full.copy_from_slice(&cur);
-        rk.step(&mut rhs, t, &mut full, -h);
-        twice.copy_from_slice(&cur);
-        rk.step(&mut rhs, t, &mut twice, -0.5 * h);
-        rk.step(&mut rhs, t - 0.5 * h, &mut twice, -0.5 * h);
-        for k in 0..mm {
-            cur[k] = twice[k] + (twice[k] - full[k]) / 15.0;
+        // Stage times on the sixth grid: node j + 1 is index 6 (j + 1); backward by c h is −6c.
+        let i0 = 6 * (j + 1);
+        for s in 0..7 {
+            y.copy_from_slice(&cur);
+            for (r, a) in RK6_A[s].iter().enumerate().take(s) {
+                if *a != 0.0 {
+                    for e in 0..mm {
+                        y[e] += hb * a * k[r][e];
+                    }
+                }
+            }
+            let (ks, _) = k.split_at_mut(s + 1);
+            flat.rhs(phis[i0 - RK6_C6[s]], &y, &mut ks[s], &mut fs, &mut gs);
+        }
+        dp[(j + 1) * mm..(j + 2) * mm].copy_from_slice(&k[0]);
+        for (s, b) in RK6_B.iter().enumerate() {
+            if *b != 0.0 {
+                for e in 0..mm {
+                    cur[e] += hb * b * k[s][e];
+                }
+            }
         }
         if !cur.iter().all(|v| v.is_finite()) {
             return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
         }
         p[j * mm..(j + 1) * mm].copy_from_slice(&cur);
     }
-    for j in 0..=nodes {
-        let (pj, dpj) = (&p[j * mm..(j + 1) * mm], &mut dp[j * mm..(j + 1) * mm]);
-        rhs(j as f64 * h, pj, dpj);
-    }
+    flat.rhs(phis[0], &cur, &mut dp[..mm], &mut fs, &mut gs);
     Ok(())
 }
 
@@ -453,33 +476,8 @@ fn rhs_rank_one<const M: usize>(
     out
 }
 
-/// `x + c k`, entrywise.
-#[inline(always)]
-fn axpy<const M: usize>(x: &[[f64; M]; M], c: f64, k: &[[f64; M]; M]) -> [[f64; M]; M] {
-    let mut o = *x;
-    for i in 0..M {
-        for j in 0..M {
-            o[i][j] += c * k[i][j];
-        }
-    }
-    o
-}
-
-/// The RK4 combination `x + dt/6 (k1 + 2 k2 + 2 k3 + k4)`, as [`crate::sim::math::ode::Rk4::step`] forms it.
-#[inline(always)]
-fn rk4_combine<const M: usize>(x: &[[f64; M]; M], dt: f64, k: [&[[f64; M]; M]; 4]) -> [[f64; M]; M] {
-    let mut o = *x;
-    for i in 0..M {
-        for j in 0..M {
-            o[i][j] += dt / 6.0 * (k[0][i][j] + 2.0 * k[1][i][j] + 2.0 * k[2][i][j] + k[3][i][j]);
-        }
-    }
-    o
-}
-
-/// Backward extrapolated RK4 for G = γ e_m e_mᵀ and m = M, on fixed-size arrays. The full step
-/// and the first half step start from the same (t, P): their first stage is evaluated once, and
-/// it is also Ṗ at that node. Same arithmetic as [`integrate_general`], stage for stage.
+/// Backward [`RK6_A`] steps for G = γ e_m e_mᵀ and m = M, on fixed-size arrays (the same
+/// arithmetic as [`integrate_general`], stage for stage; the first stage at a node is Ṗ there).
 #[allow(clippy::too_many_arguments)]
 fn integrate_rank_one<const M: usize>(
     flat: &FlatDre<'_, '_>,
@@ -508,42 +506,47 @@ fn integrate_rank_one<const M: usize>(
     let rhs = |i: usize, p: &[[f64; M]; M]| rhs_rank_one::<M>(&f0, &a, &q, gamma, phis[i], p);
     let mut cur = to_fixed(terminal);
     store(&cur, &mut p[nodes * mm..]);
-    // Stage times on the quarter grid: node j + 1 is index 4 (j + 1); backward by h/4 is −1.
-    let mut k1 = rhs(4 * nodes, &cur);
-    let (hf, hh) = (-h, -0.5 * h);
+    let hb = -h;
+    let (a, b, c) = (&RK6_A, &RK6_B, &RK6_C6);
+    let mut k1 = rhs(6 * nodes, &cur);
     for j in (0..nodes).rev() {
-        let i0 = 4 * (j + 1);
+        let i0 = 6 * (j + 1);
         store(&k1, &mut dp[(j + 1) * mm..(j + 2) * mm]);
-        // Full step −h: stages at i0, i0 − 2, i0 − 2, i0 − 4.
-        let k2 = rhs(i0 - 2, &axpy(&cur, 0.5 * hf, &k1));
-        let k3 = rhs(i0 - 2, &axpy(&cur, 0.5 * hf, &k2));
-        let k4 = rhs(i0 - 4, &axpy(&cur, hf, &k3));
-        let full = rk4_combine(&cur, hf, [&k1, &k2, &k3, &k4]);
-        // Two half steps −h/2: stages at i0, i0 − 1, i0 − 1, i0 − 2, then i0 − 2, …, i0 − 4.
-        let k2 = rhs(i0 - 1, &axpy(&cur, 0.5 * hh, &k1));
-        let k3 = rhs(i0 - 1, &axpy(&cur, 0.5 * hh, &k2));
-        let k4 = rhs(i0 - 2, &axpy(&cur, hh, &k3));
-        let mid = rk4_combine(&cur, hh, [&k1, &k2, &k3, &k4]);
-        let m1 = rhs(i0 - 2, &mid);
-        let m2 = rhs(i0 - 3, &axpy(&mid, 0.5 * hh, &m1));
-        let m3 = rhs(i0 - 3, &axpy(&mid, 0.5 * hh, &m2));
-        let m4 = rhs(i0 - 4, &axpy(&mid, hh, &m3));
-        let twice = rk4_combine(&mid, hh, [&m1, &m2, &m3, &m4]);
-        let mut finite = true;
-        for r in 0..M {
-            for c in 0..M {
-                cur[r][c] = twice[r][c] + (twice[r][c] - full[r][c]) / 15.0;
-                finite &= cur[r][c].is_finite();
-            }
-        }
-        if !finite {
+        // The stages written out (the zero coefficients a31, a61, a75 and b2 skipped), each sum
+        // in the order `integrate_general` forms it.
+        let k2 = rhs(i0 - c[1], &lin(&cur, hb, [(a[1][0], &k1)]));
+        let k3 = rhs(i0 - c[2], &lin(&cur, hb, [(a[2][1], &k2)]));
+        let k4 = rhs(i0 - c[3], &lin(&cur, hb, [(a[3][0], &k1), (a[3][1], &k2), (a[3][2], &k3)]));
+        let y5 = lin(&cur, hb, [(a[4][0], &k1), (a[4][1], &k2), (a[4][2], &k3), (a[4][3], &k4)]);
+        let k5 = rhs(i0 - c[4], &y5);
+        let y6 = lin(&cur, hb, [(a[5][1], &k2), (a[5][2], &k3), (a[5][3], &k4), (a[5][4], &k5)]);
+        let k6 = rhs(i0 - c[5], &y6);
+        let y7 = lin(&cur, hb, [(a[6][0], &k1), (a[6][1], &k2), (a[6][2], &k3), (a[6][3], &k4), (a[6][5], &k6)]);
+        let k7 = rhs(i0 - c[6], &y7);
+        cur = lin(&cur, hb, [(b[0], &k1), (b[2], &k3), (b[3], &k4), (b[4], &k5), (b[5], &k6), (b[6], &k7)]);
+        if !cur.iter().flatten().all(|v| v.is_finite()) {
             return Err(SimError::Diverged { t: j as f64 * h, what: "differential Riccati equation".into() });
         }
         store(&cur, &mut p[j * mm..(j + 1) * mm]);
-        k1 = rhs(4 * j, &cur);
+        k1 = rhs(6 * j, &cur);
     }
     store(&k1, &mut dp[..mm]);
     Ok(())
+}
+
+/// `x + Σ (h a_r) k_r`, entrywise, the terms added in order.
+#[inline(always)]
+fn lin<const M: usize, const N: usize>(x: &[[f64; M]; M], h: f64, terms: [(f64, &[[f64; M]; M]); N]) -> [[f64; M]; M] {
+    let mut o = *x;
+    for (a, k) in terms {
+        let c = h * a;
+        for i in 0..M {
+            for j in 0..M {
+                o[i][j] += c * k[i][j];
+            }
+        }
+    }
+    o
 }
 
 /// Cubic Hermite interpolation on [0, 1] scaled by step h.
@@ -612,6 +615,39 @@ mod tests {
         let table = DreTable::solve(&prob, &are.p, 10.0, 0.01).unwrap();
         assert!((table.p_at(3.3) - &are.p).norm() < 1e-12);
         assert!(table.residual() < 1e-10);
+    }
+
+    /// The scalar DRE Ṗ = gP² − 2fP − q = g(P − P₊)(P − P₋) has the closed form
+    /// (P − P₊)/(P − P₋) = C e^{g(P₊ − P₋)t}: the tables converge to it at order six, through
+    /// the fixed-size path (G = γ e_m e_mᵀ) and the general one (G = I on a diagonal pair).
+    #[test]
+    fn dre_integration_is_sixth_order() {
+        let (f, g, q, horizon, p_t) = (1.0f64, 1.0, 1.0, 1.0, 0.5);
+        let d = (f * f + g * q).sqrt();
+        let (pp, pm) = ((f + d) / g, (f - d) / g);
+        let exact = |t: f64| {
+            let w = (p_t - pp) / (p_t - pm) * (g * (pp - pm) * (t - horizon)).exp();
+            (pp - w * pm) / (1.0 - w)
+        };
+        let zero = |_t: f64| 0.0;
+        for m in [1usize, 2] {
+            let fm = DMatrix::identity(m, m) * f;
+            let gm = DMatrix::identity(m, m) * g;
+            let qm = DMatrix::identity(m, m) * q;
+            let prob = DreProblem { f0: &fm, a: &fm, g: &gm, q: &qm, phi: &zero, phi_grid: None };
+            let terminal = DMatrix::identity(m, m) * p_t;
+            let worst = |h: f64| {
+                let table = DreTable::solve(&prob, &terminal, horizon, h).unwrap();
+                (0..=10)
+                    .map(|i| (table.entry_at(0.1 * i as f64, 0, 0) - exact(0.1 * i as f64)).abs())
+                    .fold(0.0, f64::max)
+            };
+            let (coarse, fine) = (worst(0.1), worst(0.05));
+            let order = (coarse / fine).log2();
+            eprintln!("m = {m}: error {coarse:.2e} at h = 0.1, {fine:.2e} at h = 0.05: order {order:.2}");
+            assert!((5.5..6.8).contains(&order), "m = {m}: order {order}");
+            assert!(fine < 1e-9, "{fine:e}");
+        }
     }
 
     #[test]

@@ -38,8 +38,12 @@ pub const C_UPPER: f64 = 1.0;
 pub const G_LOWER: f64 = 0.0;
 /// Largest order n supported (the scaling e^{(n−2)βt} grows fast; the matrices stay small).
 pub const MAX_ORDER: usize = 9;
-/// Node spacing of the DRE table (s).
-pub const DRE_TABLE_STEP: f64 = 0.01;
+/// Node spacing of the DRE table (s): 1/64 s, so that the nodes k/64 are exact in floating point
+/// and tables integrated back from different horizons (multiples of it) share their nodes. With
+/// the sixth-order steps the table meets the equation to ~2e-10 (its residual), as the earlier
+/// extrapolated-RK4 table did at 0.01 s, for 36 % fewer nodes; the cubic Hermite interpolation
+/// between nodes moves the reference run's states by ~2e-8 (tested).
+pub const DRE_TABLE_STEP: f64 = 1.0 / 64.0;
 
 /// The u2 variants, as scene files spell them.
 pub const U2_VARIANTS: [&str; 3] = ["are", "dre", "dre_printed"];
@@ -224,6 +228,8 @@ pub struct SmoothLaw {
     /// exponential, so that e^{β(t+δ)} = e^{βt} e^{βδ} costs a multiplication; recomputed exactly
     /// every 64 uses (the product drifts by at most ~64 ulp).
     step_exp: std::cell::Cell<(f64, f64, u32)>,
+    /// The DRE table's node spacing ([`DRE_TABLE_STEP`]; finer in tests).
+    dre_step: f64,
 }
 
 /// The last (t, e^{βt}, e^{−βt}, R2⁻¹ × last row of P̂(t)) the law was asked at: RK4 asks twice
@@ -316,6 +322,7 @@ impl SmoothLaw {
             cache: StageCache::default(),
             step_exp: std::cell::Cell::new((f64::NAN, 0.0, 0)),
             inv_r2: 1.0,
+            dre_step: DRE_TABLE_STEP,
         })
     }
 
@@ -547,15 +554,17 @@ impl ChainedLaw for SmoothLaw {
             while t_h < 5000.0 && phi_fn(t_h).abs() > 1e-4 {
                 t_h += 5.0;
             }
+            // On the table's node grid.
+            let t_h = (t_h / self.dre_step).ceil() * self.dre_step;
             let frozen = &f0 + &a * phi_fn(t_h);
             let terminal = solve_are(&frozen, &g, &self.q)?;
-            // φ on the DRE's quarter grid with two short tables of exponentials instead of one each.
+            // φ on the DRE's grid of sixth steps with two short tables of exponentials instead of one each.
             let phi_grid = move |step: f64, count: usize| {
                 let decay = exp_grid(-(alpha - beta), step, count);
                 (0..count).map(|i| phi_with_decay(variant, alpha, beta, x1_0, i as f64 * step, decay[i])).collect()
             };
             let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn, phi_grid: Some(&phi_grid) };
-            Some(std::sync::Arc::new(DreTable::solve(&prob, &terminal.p, t_h, DRE_TABLE_STEP)?))
+            Some(std::sync::Arc::new(DreTable::solve(&prob, &terminal.p, t_h, self.dre_step)?))
         };
         self.f0 = f0;
         self.are = Some(are);
@@ -909,6 +918,25 @@ mod tests {
             let d = l.dre().unwrap();
             assert!(d.residual() <= 1e-9, "{v}: {}", d.residual());
             assert!(d.terminal_residual <= 1e-9);
+        }
+    }
+
+    /// The run with the law's DRE table (1/64 s nodes, cubic Hermite between them) against one
+    /// with a table 16× finer: the states agree to 5e-8 over the reference run, for both DRE
+    /// variants (measured 2.0e-8; it is the interpolation, ~h⁴: 3.3e-9 with 0.01 s nodes).
+    #[test]
+    fn dre_table_spacing_does_not_change_the_run() {
+        for v in ["dre", "dre_printed"] {
+            let x0 = [0.3, -0.2, 1.0];
+            let mut coarse = law(v);
+            let a = crate::sim::control::chained::simulate_law(&mut coarse, &x0, 1e-3, 20.0).unwrap();
+            let mut fine = law(v);
+            fine.dre_step = DRE_TABLE_STEP / 16.0;
+            let b = crate::sim::control::chained::simulate_law(&mut fine, &x0, 1e-3, 20.0).unwrap();
+            let worst = a.x.as_flat().iter().zip(b.x.as_flat()).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            eprintln!("{v}: largest state difference {worst:.2e}");
+            assert!(worst < 5e-8, "{v}: {worst:e}");
+            assert!(fine.dre().unwrap().residual() < coarse.dre().unwrap().residual());
         }
     }
 
