@@ -38,6 +38,7 @@ impl Default for Chained {
 }
 
 /// Chained form (1.3.1): writes ẋ into `dx` (over the common length of `x` and `dx`).
+#[inline]
 pub fn rhs(x: &[f64], u1: f64, u2: f64, dx: &mut [f64]) {
     let n = x.len().min(dx.len());
     if n > 0 {
@@ -54,6 +55,7 @@ pub fn rhs(x: &[f64], u1: f64, u2: f64, dx: &mut [f64]) {
 }
 
 /// Reordered form (4.1.1): writes ż into `dz` (over the common length of `z` and `dz`).
+#[inline]
 pub fn rhs_reordered(z: &[f64], u1: f64, u2: f64, dz: &mut [f64]) {
     let n = z.len().min(dz.len());
     if n == 0 {

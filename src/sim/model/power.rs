@@ -81,6 +81,7 @@ pub fn chained_from_power_into(xi: &[f64], x: &mut [f64]) {
 }
 
 /// Power form (1.3.2): writes ξ̇ into `dxi` (over the common length of `xi` and `dxi`).
+#[inline]
 pub fn rhs(xi: &[f64], u1: f64, u2: f64, dxi: &mut [f64]) {
     let n = xi.len().min(dxi.len());
     if n == 0 {

@@ -120,6 +120,7 @@ impl Coords {
     }
 
     /// The plant's right-hand side in these coordinates.
+    #[inline]
     pub fn rhs(self, x: &[f64], u1: f64, u2: f64, dx: &mut [f64]) {
         match self {
             Coords::Reordered => chained::rhs_reordered(x, u1, u2, dx),
