@@ -524,6 +524,9 @@ pub struct Formation {
     phi: Vec<Vec2>,
     k: [Vec<[f64; 3]>; 4],
     stage_q: Vec<[f64; 3]>,
+    /// [sin θ_i, cos θ_i] at the step's start, and at the current RK4 stage.
+    sc0: Vec<[f64; 2]>,
+    sc_stage: Vec<[f64; 2]>,
     /// (v, ω) applied at the start of the last step.
     vw: Vec<[f64; 2]>,
 }
@@ -565,11 +568,13 @@ impl Formation {
             phi: vec![[0.0; 2]; n],
             k: [z.clone(), z.clone(), z.clone(), z.clone()],
             stage_q: z,
+            sc0: p.starts.iter().map(|q| sin_cos2(q[2])).collect(),
+            sc_stage: vec![[0.0; 2]; n],
             vw: vec![[0.0; 2]; n],
         };
         f.sample_graph();
-        let (q, xd) = (f.q.clone(), f.xd);
-        f.eval(&q, xd, 0.0, 0);
+        let (q, sc, xd) = (f.q.clone(), f.sc0.clone(), f.xd);
+        f.eval(&q, &sc, xd, 0.0, 0);
         Ok(f)
     }
 
@@ -710,7 +715,7 @@ impl Formation {
         // Repulsion candidates on φ: within l plus the farthest two UAVs can close in one step.
         let l = self.p.offset_l;
         self.pts.clear();
-        self.pts.extend(self.q.iter().map(|q| [q[0] + l * q[2].cos(), q[1] + l * q[2].sin()]));
+        self.pts.extend(self.q.iter().zip(&self.sc0).map(|(q, &[s, c])| [q[0] + l * c, q[1] + l * s]));
         let vmax = self.vw.iter().map(|w| w[0].abs() + w[1].abs() * l).fold(0.0, f64::max);
         // Capped at 2l: a transient fast enough to exceed it is not resolved by dt anyway, and an
         // unbounded reach would turn the grid query into an all-pairs scan.
@@ -724,16 +729,16 @@ impl Formation {
         }
     }
 
-    /// Writes q̇ of every UAV into `self.k[stage]` and returns ẋ^d, at stage state `(q, xd, t)`.
-    /// At stage 0 it also stores the applied (v, ω).
-    fn eval(&mut self, q: &[[f64; 3]], xd: f64, t: f64, stage: usize) -> f64 {
+    /// Writes q̇ of every UAV into `self.k[stage]` and returns ẋ^d, at stage state `(q, xd, t)`
+    /// with `sc[i]` = [sin θ_i, cos θ_i]. At stage 0 it also stores the applied (v, ω).
+    fn eval(&mut self, q: &[[f64; 3]], sc: &[[f64; 2]], xd: f64, t: f64, stage: usize) -> f64 {
         let p = &self.p;
         let l = p.offset_l;
         let fr = self.frame(t, xd);
         let xdr = self.xd_rate(xd);
         let n = q.len();
         for i in 0..n {
-            let (s, c) = q[i][2].sin_cos();
+            let [s, c] = sc[i];
             // (7.3.1): φ_i = (x_i + L cos θ_i, y_i + L sin θ_i).
             self.phi[i] = [q[i][0] + l * c, q[i][1] + l * s];
             let d = self.offsets[i];
@@ -795,7 +800,7 @@ impl Formation {
                 fr.od[1] + d[0] * fr.e1d[1] + d[1] * fr.e2d[1] - self.zeta[i][1] + u[1],
             ];
             // Inverse of (7.3.1)'s matrix: v = cos θ γ1 + sin θ γ2, ω = (−sin θ γ1 + cos θ γ2)/L.
-            let (s, c) = q[i][2].sin_cos();
+            let [s, c] = sc[i];
             let mut v = c * g[0] + s * g[1];
             let mut w = (-s * g[0] + c * g[1]) / l;
             if p.limits {
@@ -814,20 +819,31 @@ impl Formation {
     /// One step of dt: sample the sensing graph, then RK4 on (7.1.1) under the law and on x^d.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
+        let mut sc0 = std::mem::take(&mut self.sc0);
+        sc0.clear();
+        sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
+        self.sc0 = sc0;
         self.sample_graph();
         let n = self.q.len();
         let q0 = std::mem::take(&mut self.q);
+        let sc0 = std::mem::take(&mut self.sc0);
         let (t, x0) = (self.t, self.xd);
         let mut xk = [0.0; 4];
         let mut sq = std::mem::take(&mut self.stage_q);
-        xk[0] = self.eval(&q0, x0, t, 0);
+        let mut sc = std::mem::take(&mut self.sc_stage);
+        xk[0] = self.eval(&q0, &sc0, x0, t, 0);
         for (stage, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
             for i in 0..n {
                 let kp = self.k[stage - 1][i];
-                sq[i] = [q0[i][0] + h * kp[0], q0[i][1] + h * kp[1], q0[i][2] + h * kp[2]];
+                let dth = h * kp[2];
+                sq[i] = [q0[i][0] + h * kp[0], q0[i][1] + h * kp[1], q0[i][2] + dth];
+                // sin, cos of θ_i + hθ̇ by the angle-addition formulas from the step's start.
+                sc[i] = rotate(sc0[i], q0[i][2], dth);
             }
-            xk[stage] = self.eval(&sq, x0 + h * xk[stage - 1], t + h, stage);
+            xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage);
         }
+        self.sc0 = sc0;
+        self.sc_stage = sc;
         let mut q1 = q0;
         for (i, qi) in q1.iter_mut().enumerate() {
             for c in 0..3 {
@@ -848,6 +864,26 @@ impl Formation {
         self.t = t + dt;
         Ok(())
     }
+}
+
+/// [sin a, cos a].
+fn sin_cos2(a: f64) -> [f64; 2] {
+    let (s, c) = a.sin_cos();
+    [s, c]
+}
+
+/// [sin(a + d), cos(a + d)] from `sc` = [sin a, cos a]: for |d| ≤ 0.1 (an RK4 stage's turn) with
+/// Taylor polynomials of sin d and cos d (the first omitted terms, d¹³/13! and d¹⁴/14!, are below
+/// 1e-22), otherwise with a library call.
+fn rotate(sc: [f64; 2], a: f64, d: f64) -> [f64; 2] {
+    if d.abs() > 0.1 {
+        return sin_cos2(a + d);
+    }
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
+    let cd = 1.0
+        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    [sc[0] * cd + sc[1] * sd, sc[1] * cd - sc[0] * sd]
 }
 
 /// {initial, final, max} of max_i ‖ζ_i‖ over a run, miles.
@@ -1011,6 +1047,24 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stage rotation agrees with the library's sin and cos to a few ulp (headings within 4 rad:
+    /// farther out the rounding of a + d itself, ~ulp(a), dominates), and falls back to
+    /// the library beyond |d| = 0.1.
+    #[test]
+    fn stage_rotation_matches_sin_cos() {
+        let mut rng = crate::sim::uav::Rng::new(11);
+        let mut worst: f64 = 0.0;
+        for _ in 0..100_000 {
+            let a = rng.uniform(-4.0, 4.0);
+            let d = rng.uniform(-0.1, 0.1);
+            let got = rotate(sin_cos2(a), a, d);
+            let want = sin_cos2(a + d);
+            worst = worst.max((got[0] - want[0]).abs()).max((got[1] - want[1]).abs());
+        }
+        assert!(worst < 1e-15, "{worst:e}");
+        assert_eq!(rotate(sin_cos2(1.0), 1.0, 0.5), sin_cos2(1.5));
+    }
 
     /// The panel's switches for s_i0 of (7.3.7): one per UAV, toggling one edits
     /// `leader_sensed_by` and nothing else.

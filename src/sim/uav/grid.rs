@@ -17,7 +17,13 @@ pub struct SpatialGrid {
     /// Cell of each point.
     cell_of: Vec<u32>,
     points: Vec<Vec2>,
+    /// Fewer than [`SCAN_BELOW`] points: queries scan them all (no buckets).
+    scan: bool,
 }
+
+/// Below this many points a query scans them all, in index order: cheaper than bucketing them
+/// (a six-UAV team rebuilt twice a step), and the same points are found.
+const SCAN_BELOW: usize = 32;
 
 /// Most cells per axis; larger extents grow the cell instead (keeps memory bounded).
 const MAX_CELLS_PER_AXIS: usize = 4096;
@@ -37,6 +43,10 @@ impl SpatialGrid {
     pub fn rebuild(&mut self, points: &[Vec2], min_cell: f64) {
         self.points.clear();
         self.points.extend_from_slice(points);
+        self.scan = points.len() < SCAN_BELOW;
+        if self.scan {
+            return;
+        }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in points.iter().filter(|p| p[0].is_finite() && p[1].is_finite()) {
             for k in 0..2 {
@@ -97,10 +107,24 @@ impl SpatialGrid {
 
     /// Calls `f(j, distance)` for every stored point j ≠ `skip` within `radius` of `p` (inclusive).
     pub fn for_each_within(&self, p: Vec2, radius: f64, skip: usize, mut f: impl FnMut(usize, f64)) {
-        if self.nx == 0 || radius.is_nan() || radius < 0.0 || !p[0].is_finite() || !p[1].is_finite() {
+        if radius.is_nan() || radius < 0.0 || !p[0].is_finite() || !p[1].is_finite() {
             return;
         }
         let r2 = radius * radius;
+        if self.scan {
+            // (A non-finite point fails d2 <= r2.)
+            for (k, q) in self.points.iter().enumerate() {
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                let d2 = dx * dx + dy * dy;
+                if k != skip && d2 <= r2 {
+                    f(k, d2.sqrt());
+                }
+            }
+            return;
+        }
+        if self.nx == 0 {
+            return;
+        }
         let cl = |v: f64, n: usize| -> Option<usize> {
             if v < 0.0 {
                 Some(0)
