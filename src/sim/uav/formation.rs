@@ -602,7 +602,7 @@ impl Formation {
             let d = self.offsets[i];
             let phi = [q[0] + l * q[2].cos(), q[1] + l * q[2].sin()];
             let want = [fr.o[0] + d[0] * fr.e1[0] + d[1] * fr.e2[0], fr.o[1] + d[0] * fr.e1[1] + d[1] * fr.e2[1]];
-            m = m.max((phi[0] - want[0]).hypot(phi[1] - want[1]));
+            m = m.max(super::norm([phi[0] - want[0], phi[1] - want[1]]));
         }
         m
     }
@@ -772,7 +772,7 @@ impl Formation {
             };
             for &k in self.rep.row(i) {
                 let dv = [self.phi[i][0] - self.phi[k as usize][0], self.phi[i][1] - self.phi[k as usize][1]];
-                let d = dv[0].hypot(dv[1]);
+                let d = super::norm(dv);
                 if d < p.elastic_range && d > 1e-12 {
                     let r = rho(d, contact_uav) / d;
                     u[0] += r * dv[0];
@@ -786,7 +786,7 @@ impl Formation {
             for o in p.obstacles.iter().copied().chain(moving) {
                 // (7.3.9): E_ik = φ_i − o_k, ρ2 with contact r_i + L + R_k (see the readings).
                 let ev = [self.phi[i][0] - o[0], self.phi[i][1] - o[1]];
-                let d = ev[0].hypot(ev[1]);
+                let d = super::norm(ev);
                 if d < p.elastic_range && d > 1e-12 {
                     let r = rho(d, p.uav_radius + l + o[2]) / d;
                     u[0] += r * ev[0];
@@ -1003,7 +1003,7 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
         let mut clear = f64::INFINITY;
         for o in p.obstacles.iter().copied().chain(moving) {
             for q in &pts {
-                clear = clear.min((q[0] - o[0]).hypot(q[1] - o[1]) - o[2] - p.uav_radius);
+                clear = clear.min(super::norm([q[0] - o[0], q[1] - o[1]]) - o[2] - p.uav_radius);
             }
         }
         m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);

@@ -42,8 +42,11 @@ pub(crate) fn sub(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] - b[0], a[1] - b[1]]
 }
 
+/// ‖a‖ as √(a₀² + a₁²): map coordinates are miles (bounded by the validated map), far from the
+/// overflow `hypot` guards against, and the plain form is several times faster in the hot loops.
+#[inline]
 pub(crate) fn norm(a: Vec2) -> f64 {
-    a[0].hypot(a[1])
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
 pub(crate) fn dist(a: Vec2, b: Vec2) -> f64 {

@@ -445,7 +445,8 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
             forbidden.push(((-s - c) / w, (s - c) / w));
         }
     }
-    forbidden.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // (Ties in the start may come in any order: the merged intervals are the same.)
+    forbidden.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let mut merged: Vec<(f64, f64)> = Vec::new();
     for iv in forbidden {
         match merged.last_mut() {
@@ -730,7 +731,7 @@ mod tests {
         for (t, q) in run.t.iter().zip(&run.q) {
             for d in discs {
                 let c = d.at(*t);
-                m = m.min((q[0] - c[0]).hypot(q[1] - c[1]) - d.radius);
+                m = m.min(super::norm([q[0] - c[0], q[1] - c[1]]) - d.radius);
             }
         }
         m
