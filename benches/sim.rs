@@ -1,6 +1,8 @@
 //! Simulation speed: `nhsim run` of the parking scene (target ≤ 5 ms for 10 s at dt = 1 ms) and
-//! re-simulation after a parameter change for every scene (target ≤ 16 ms, one frame); chapter 4:
-//! `ch4_smooth` 20 s at dt = 1 ms (≤ 5 ms) and `ch4_compare` (≤ 30 ms).
+//! re-simulation after a parameter change for every scene (target ≤ 16 ms, one frame, from the
+//! foundation issue; for `ch4_compare` the chapter-4 issue sets its own: ≤ 30 ms, "fast enough that
+//! dragging a slider re-simulates within a frame"); chapter 4: `ch4_smooth` 20 s at dt = 1 ms
+//! (≤ 5 ms) and `ch4_compare` (≤ 30 ms).
 //!
 //! Prints the medians the foundation issue names, then runs the criterion groups.
 
@@ -120,10 +122,9 @@ fn print_figures() {
             s.scenario.params().visit(&mut Nudge { sign: if k % 2 == 0 { 1.0 } else { -1.0 }, done: false });
             s.scenario.simulate().expect("simulates");
         });
-        println!(
-            "FIGURE re-simulate {}: {ms:.3} ms median (target <= 16 ms)",
-            path.file_stem().unwrap_or_default().to_string_lossy()
-        );
+        let name = path.file_stem().unwrap_or_default().to_string_lossy().to_string();
+        let target = if name == "ch4_compare" { 30 } else { 16 };
+        println!("FIGURE re-simulate {name}: {ms:.3} ms median (target <= {target} ms)");
     }
 }
 
