@@ -731,7 +731,7 @@ mod tests {
         for (t, q) in run.t.iter().zip(&run.q) {
             for d in discs {
                 let c = d.at(*t);
-                m = m.min(super::norm([q[0] - c[0], q[1] - c[1]]) - d.radius);
+                m = m.min(crate::sim::uav::norm([q[0] - c[0], q[1] - c[1]]) - d.radius);
             }
         }
         m
