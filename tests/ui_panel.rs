@@ -10,7 +10,7 @@ use nhsim::scene::LoadedScene;
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
 use nhsim::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use nhsim::sim::run::Run;
-use nhsim::sim::scenario::{PlotSpec, Quantity, Scenario};
+use nhsim::sim::scenario::{Diagram, DiagramLine, DiagramPoint, Marker, PlotSpec, Quantity, Scenario};
 use nhsim::sim::SimError;
 use nhsim::ui::{app_ui, params_ui, AppState};
 
@@ -131,7 +131,34 @@ impl Scenario for Circle {
                 signals: vec![],
                 xy: vec![("x".into(), "y".into())],
                 colors: vec![],
+                diagrams: vec![],
             },
+            // A scenario-computed diagram (as Fig. 6.4's plane is drawn): a shaded curve and marks.
+            PlotSpec::diagrams(
+                "Plane",
+                "c",
+                vec![Diagram {
+                    from: 0.0,
+                    caption: "a test diagram".into(),
+                    x_label: "b".into(),
+                    y_label: "c".into(),
+                    x_range: (-1.0, 1.0),
+                    y_range: (-1.0, 1.0),
+                    lines: vec![DiagramLine {
+                        name: "boundary".into(),
+                        points: (0..=20).map(|i| [-1.0 + 0.1 * i as f64, (-1.0 + 0.1 * i as f64).powi(2)]).collect(),
+                        color: [0.9, 0.5, 0.1, 1.0],
+                        dashed: true,
+                        fill_to: Some(1.0),
+                    }],
+                    points: vec![DiagramPoint {
+                        name: "x".into(),
+                        at: [0.0, 0.5],
+                        marker: Marker::Cross,
+                        color: [0.8, 0.2, 0.2, 1.0],
+                    }],
+                }],
+            ),
         ]
     }
     fn quantities(&self) -> Vec<Quantity> {
