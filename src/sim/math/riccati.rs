@@ -8,7 +8,7 @@
 //!   be Hurwitz.
 //! - **DRE** Ṗ + P F(t) + F(t)ᵀ P + Q − P G P = 0 is unstable forward in time, so it is integrated
 //!   backward from a horizon where F(t) has (nearly) reached F0, starting at the ARE solution, and
-//!   tabulated. Each step is Butcher's seven-stage sixth-order Runge–Kutta method ([`RK6_A`]), so
+//!   tabulated. Each step is Butcher's seven-stage sixth-order Runge–Kutta method (its tableau in `RK6_A`), so
 //!   the local error is O(h⁷) for seven evaluations of the right-hand side (RK4 extrapolated
 //!   against two half steps, used before, had O(h⁶) for eleven); [`DreTable::p_at`] interpolates with cubic Hermite polynomials using Ṗ from the
 //!   equation itself at the nodes. [`DreTable::residual`] checks the table against the equation
