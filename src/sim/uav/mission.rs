@@ -407,13 +407,21 @@ impl CoverageGrid {
                 continue;
             }
             let h = (r2 - dy * dy).sqrt();
-            // Cells whose centre x lies in [p.x − h, p.x + h].
-            let i0 = ((p[0] - h - self.rect.x0) / cx - 0.5).ceil().max(0.0) as usize;
-            let i1f = ((p[0] + h - self.rect.x0) / cx - 0.5).floor();
-            if i1f < 0.0 {
+            // Cells whose centre x lies in [p.x − h, p.x + h]: i0 = max(⌈a⌉, 0), i1 = ⌊b⌋ (none when
+            // b < 0), with ⌈·⌉ and ⌊·⌋ of non-negative values by truncation (`ceil`/`floor` are
+            // library calls on baseline x86-64, once per row of every mark).
+            let a = (p[0] - h - self.rect.x0) / cx - 0.5;
+            let b = (p[0] + h - self.rect.x0) / cx - 0.5;
+            if !(b >= 0.0) {
                 continue;
             }
-            let i1 = (i1f as usize).min(self.nx - 1);
+            let i0 = if a > 0.0 {
+                let t = a as usize;
+                t + usize::from((t as f64) < a)
+            } else {
+                0
+            };
+            let i1 = (b as usize).min(self.nx - 1);
             if i0 <= i1 {
                 self.hit[j * self.nx + i0..=j * self.nx + i1].fill(true);
             }

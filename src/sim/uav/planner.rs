@@ -414,6 +414,9 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
     // whose x stays farther than ρ from [x0, xf] over the leg gives no constraint at any sample:
     // skipped before sampling (the same intervals, far fewer evaluations among many discs).
     let (x_lo, x_hi) = (plan.x0.min(plan.xf), plan.x0.max(plan.xf));
+    // The plan at the sample times (τ, x(τ), the a4-free y and the a4 weight w there), the same
+    // for every disc: evaluated once, when the first disc needs them.
+    let mut samples: Vec<(f64, f64, f64, f64)> = Vec::new();
     for d in discs {
         let rho = p.uav_radius + d.radius + p.margin;
         let c0 = plan.to_plan([d.x, d.y]);
@@ -422,9 +425,17 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
         if xa.max(xb) <= x_lo - rho || xa.min(xb) >= x_hi + rho {
             continue;
         }
-        for j in 0..=n {
-            let tau = big_t * j as f64 / n as f64;
-            let x = plan.x_at(plan.t0 + tau);
+        if samples.is_empty() {
+            samples.extend((0..=n).map(|j| {
+                let tau = big_t * j as f64 / n as f64;
+                let x = plan.x_at(plan.t0 + tau);
+                (tau, x, cubic(&plan.c, x - plan.x0).0, plan.w(x).0)
+            }));
+        }
+        // One disc's intervals at consecutive samples mostly overlap: kept as a running union
+        // (the merged result below is the same), so that far fewer are sorted.
+        let mut run: Option<(f64, f64)> = None;
+        for (j, &(tau, x, y_free, w)) in samples.iter().enumerate() {
             let xo = c0[0] + vo[0] * tau;
             let yo = c0[1] + vo[1] * tau;
             let dx = x - xo;
@@ -433,8 +444,7 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
                 continue;
             }
             let s = s2.sqrt();
-            let c = cubic(&plan.c, x - plan.x0).0 - yo;
-            let w = plan.w(x).0;
+            let c = y_free - yo;
             // w is 0 only at the end points (to rounding): then a4 has no effect (Theorem 12).
             if w <= 1e-12 * (plan.xf - plan.x0).powi(4) {
                 if c.abs() < s {
@@ -442,8 +452,17 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
                 }
                 continue;
             }
-            forbidden.push(((-s - c) / w, (s - c) / w));
+            let iv = ((-s - c) / w, (s - c) / w);
+            run = match run {
+                Some(r) if iv.0 <= r.1 && iv.1 >= r.0 => Some((r.0.min(iv.0), r.1.max(iv.1))),
+                Some(r) => {
+                    forbidden.push(r);
+                    Some(iv)
+                }
+                None => Some(iv),
+            };
         }
+        forbidden.extend(run);
     }
     // (Ties in the start may come in any order: the merged intervals are the same.)
     forbidden.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
