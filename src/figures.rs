@@ -37,6 +37,10 @@ use crate::sim::draw::DrawList;
 /// the horizon (see [`Series::map`]).
 pub const MAP_SIGNAL: &str = "@map";
 
+/// The signal of a decision-plane series: `@plane:K` draws the scenario's diagram K (for the
+/// chapter-6 missions, the (b4, c4) plane of plan K, Fig. 6.4; see [`Series::plane`]).
+pub const PLANE_SIGNAL: &str = "@plane";
+
 /// Default figure width in pixels.
 pub const DEFAULT_WIDTH: u32 = 1600;
 /// Default figure height in pixels.
@@ -97,6 +101,21 @@ impl Series {
 
     fn is_map(&self) -> bool {
         self.signal.starts_with(MAP_SIGNAL)
+    }
+
+    /// A decision-plane series: the scene's diagram `k` (plan k + 1 of a chapter-6 mission).
+    pub fn plane(scene: &str, overrides: &[&str], k: usize) -> Self {
+        Series::new(scene, overrides, &format!("{PLANE_SIGNAL}:{k}"), "")
+    }
+
+    /// For a decision-plane series, the diagram's index; `None` otherwise (and for a malformed
+    /// suffix, which [`resolve`] reports).
+    pub fn plane_index(&self) -> Option<usize> {
+        self.signal.strip_prefix(PLANE_SIGNAL)?.strip_prefix(':')?.parse().ok()
+    }
+
+    fn is_plane(&self) -> bool {
+        self.signal.starts_with(PLANE_SIGNAL)
     }
 
     /// A series from string slices.
@@ -265,6 +284,18 @@ pub fn chapter_6_figures() -> Vec<FigureSpec> {
         panels: vec![panel(caption, y, lines(single, names))],
     };
     vec![
+        FigureSpec {
+            file: "fig6_4.png".into(),
+            title: "Fig. 6.4 Solution of (b4, c4) (Table 6.1)".into(),
+            panels: vec![
+                panel("the first plan: the optimum, no hill known yet", "", vec![Series::plane(single, &[], 0)]),
+                panel(
+                    "the replan once the hill is sensed: the optimum collides, the first free contour point",
+                    "",
+                    vec![Series::plane(single, &[], 1)],
+                ),
+            ],
+        },
         FigureSpec {
             file: "fig6_5.png".into(),
             title: "Fig. 6.5 The optimal collision-free trajectory (Table 6.1)".into(),
@@ -495,6 +526,8 @@ pub struct PanelData {
     pub t_end: f64,
     /// For a map panel: the draw list and the box the camera frames (`lines` is empty).
     pub map: Option<MapData>,
+    /// For a decision-plane panel: the diagram (`lines` is empty).
+    pub diagram: Option<crate::sim::scenario::Diagram>,
 }
 
 /// What a map panel shows.
@@ -547,11 +580,11 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
             }
             let mut lines = Vec::with_capacity(p.series.len());
             let mut t_end: f64 = 0.0;
-            let mut map = None;
-            if p.series.iter().any(Series::is_map) && p.series.len() != 1 {
+            let (mut map, mut diagram) = (None, None);
+            if p.series.iter().any(|s| s.is_map() || s.is_plane()) && p.series.len() != 1 {
                 return Err(FigureError::InvalidSpec {
                     figure: spec.file.clone(),
-                    message: format!("panel {caption}: a map series must be the panel's only series"),
+                    message: format!("panel {caption}: a map or plane series must be the panel's only series"),
                 });
             }
             for s in &p.series {
@@ -589,6 +622,22 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
                     map = Some(MapData { list, lo, hi });
                     continue;
                 }
+                if s.is_plane() {
+                    let sc = &loaded[&key].scenario;
+                    let found =
+                        s.plane_index().and_then(|k| sc.plots().into_iter().find_map(|p| p.diagrams.get(k).cloned()));
+                    let Some(d) = found else {
+                        return Err(FigureError::InvalidSpec {
+                            figure: spec.file.clone(),
+                            message: format!(
+                                "panel {caption}: plane series `{}`: expected {PLANE_SIGNAL}:K with K the index of one of {}'s diagrams",
+                                s.signal, s.scene
+                            ),
+                        });
+                    };
+                    diagram = Some(d);
+                    continue;
+                }
                 let run = loaded[&key].scenario.run();
                 let Some(signal) = run.signal(&s.signal) else {
                     let available: Vec<&str> = run.signals.iter().map(|s| s.name.as_str()).collect();
@@ -607,7 +656,7 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
                 t_end = t_end.max(run.t.last().copied().unwrap_or(0.0));
                 lines.push(LineData { legend: s.legend.clone(), points: thin(&run.t, &signal.values) });
             }
-            panels.push(PanelData { caption, y_label: p.y_label.clone(), lines, t_end, map });
+            panels.push(PanelData { caption, y_label: p.y_label.clone(), lines, t_end, map, diagram });
         }
         out.push(FigureData { file: spec.file.clone(), title: spec.title.clone(), panels });
     }
@@ -999,10 +1048,6 @@ fn figure_ui(fig: &FigureData, textures: &[Option<egui::TextureHandle>], ui: &mu
                             .background_alpha(0.85)
                             .follow_insertion_order(true),
                     )
-                    .x_axis_label("t (s)")
-                    .y_axis_label(crate::ui::displayable(&ctx, &panel.y_label, &body))
-                    .include_x(0.0)
-                    .include_x(panel.t_end)
                     .allow_drag(false)
                     .allow_zoom(false)
                     .allow_scroll(false)
@@ -1016,13 +1061,34 @@ fn figure_ui(fig: &FigureData, textures: &[Option<egui::TextureHandle>], ui: &mu
                     .y_grid_spacer(egui_plot::uniform_grid_spacer(nice_steps))
                     .x_axis_formatter(|mark, _| tick_label(mark.value, mark.step_size))
                     .y_axis_formatter(|mark, _| tick_label(mark.value, mark.step_size));
-                plot.show(ui, |pui| {
-                    for (i, line) in panel.lines.iter().enumerate() {
-                        let legend = crate::ui::displayable(&ctx, &line.legend, &body);
-                        let points = PlotPoints::new(line.points.clone());
-                        pui.line(Line::new(legend, points).color(PALETTE[i % PALETTE.len()]).width(2.0));
+                match &panel.diagram {
+                    Some(d) => {
+                        let plot = plot
+                            .x_axis_label(crate::ui::displayable(&ctx, &d.x_label, &body))
+                            .y_axis_label(crate::ui::displayable(&ctx, &d.y_label, &body))
+                            .include_x(d.x_range.0)
+                            .include_x(d.x_range.1)
+                            .include_y(d.y_range.0)
+                            .include_y(d.y_range.1);
+                        plot.show(ui, |pui| {
+                            crate::ui::plots::diagram_items(d, pui, |s| crate::ui::displayable(&ctx, s, &body))
+                        });
                     }
-                });
+                    None => {
+                        let plot = plot
+                            .x_axis_label("t (s)")
+                            .y_axis_label(crate::ui::displayable(&ctx, &panel.y_label, &body))
+                            .include_x(0.0)
+                            .include_x(panel.t_end);
+                        plot.show(ui, |pui| {
+                            for (i, line) in panel.lines.iter().enumerate() {
+                                let legend = crate::ui::displayable(&ctx, &line.legend, &body);
+                                let points = PlotPoints::new(line.points.clone());
+                                pui.line(Line::new(legend, points).color(PALETTE[i % PALETTE.len()]).width(2.0));
+                            }
+                        });
+                    }
+                }
                 ui.vertical_centered(|ui| {
                     ui.label(crate::ui::displayable(&ctx, &panel.caption, &body));
                 });
@@ -1178,6 +1244,7 @@ mod tests {
                 "fig4_2.png",
                 "fig5_2.png",
                 "fig5_3.png",
+                "fig6_4.png",
                 "fig6_5.png",
                 "fig6_6.png",
                 "fig6_7.png",
@@ -1197,6 +1264,8 @@ mod tests {
         assert_eq!(by_file("fig6_5.png").panels[0].series[0].map_time(), Some(1.0));
         assert_eq!(Series::new("a", &[], "@map:2", "").map_time(), None);
         assert_eq!(Series::new("a", &[], "x1", "").map_time(), None);
+        assert_eq!(by_file("fig6_4.png").panels[1].series[0].plane_index(), Some(1));
+        assert_eq!(Series::new("a", &[], "@plane:x", "").plane_index(), None);
         assert_eq!(figs[0].panels.len(), 5);
         assert_eq!(figs[0].panels[0].series[0].overrides, ["controller.u2=\"are\""]);
         assert_eq!(figs[1].panels[2].series.len(), 6);

@@ -141,9 +141,31 @@ fn figures_cli_writes_the_default_figures() {
     let out = tmp("cli-default");
     let o = nhsim(&["figures", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png"] {
+    for f in ["fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png", "fig6_4.png"] {
         let img = image::open(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert_eq!((img.width(), img.height()), (1600, 1000), "{f}");
     }
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// Fig. 6.4 is drawn from the single-obstacle mission's decision planes: the first plan's optimum
+/// "*", then the replan's rejected optimum "x" and chosen "+"; a plane that does not exist is bad
+/// input naming the figure and the scene.
+#[test]
+fn fig_6_4_is_the_missions_decision_planes() {
+    use nhsim::sim::scenario::Marker;
+    let spec = nhsim::figures::default_figures().into_iter().find(|f| f.file == "fig6_4.png").expect("fig6_4");
+    let data = resolve(std::slice::from_ref(&spec), &scenes_dir()).expect("resolves");
+    let marks = |k: usize| -> Vec<Marker> {
+        data[0].panels[k].diagram.as_ref().expect("a diagram").points.iter().map(|p| p.marker).collect()
+    };
+    assert_eq!(marks(0), [Marker::Star]);
+    assert_eq!(marks(1), [Marker::Cross, Marker::Plus]);
+    assert!(data[0].panels.iter().all(|p| p.lines.is_empty() && p.map.is_none()));
+    let mut bad = spec.clone();
+    bad.panels[1].series[0].signal = "@plane:7".into();
+    let err = resolve(&[bad], &scenes_dir()).unwrap_err();
+    assert!(err.is_bad_input(), "{err:?}");
+    let msg = err.to_string();
+    assert!(msg.contains("fig6_4.png") && msg.contains("ch6_auv_single_obstacle.toml"), "{msg}");
 }

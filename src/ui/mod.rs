@@ -9,7 +9,7 @@ mod layout;
 pub mod paint;
 mod params;
 mod picker;
-mod plots;
+pub(crate) mod plots;
 mod quantities;
 mod table;
 mod transport;

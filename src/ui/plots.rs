@@ -94,29 +94,33 @@ fn diagram_ui(d: &Diagram, plot: Plot<'_>, ui: &mut egui::Ui) {
         .include_x(d.x_range.1)
         .include_y(d.y_range.0)
         .include_y(d.y_range.1);
-    plot.show(ui, |pui| {
-        for l in &d.lines {
-            let mut line = Line::new(l.name.clone(), PlotPoints::new(l.points.clone())).color(color32(l.color));
-            if l.dashed {
-                line = line.style(egui_plot::LineStyle::dashed_dense());
-            }
-            if let Some(y) = l.fill_to {
-                line = line.fill(y as f32).fill_alpha(0.25);
-            }
-            pui.line(line);
+    plot.show(ui, |pui| diagram_items(d, pui, |s| s.to_string()));
+}
+
+/// Adds `d`'s curves (shaded where asked) and marked points to a plot, legends through `text`
+/// (the figures swap characters their font lacks). Shared by the app and `nhsim figures`.
+pub(crate) fn diagram_items(d: &Diagram, pui: &mut egui_plot::PlotUi<'_>, text: impl Fn(&str) -> String) {
+    for l in &d.lines {
+        let mut line = Line::new(text(&l.name), PlotPoints::new(l.points.clone())).color(color32(l.color));
+        if l.dashed {
+            line = line.style(egui_plot::LineStyle::dashed_dense());
         }
-        for p in &d.points {
-            let shape = match p.marker {
-                Marker::Star => MarkerShape::Asterisk,
-                Marker::Cross => MarkerShape::Cross,
-                Marker::Plus => MarkerShape::Plus,
-                Marker::Circle => MarkerShape::Circle,
-            };
-            pui.points(
-                Points::new(p.name.clone(), vec![p.at]).shape(shape).radius(7.0).filled(false).color(color32(p.color)),
-            );
+        if let Some(y) = l.fill_to {
+            line = line.fill(y as f32).fill_alpha(0.25);
         }
-    });
+        pui.line(line);
+    }
+    for p in &d.points {
+        let shape = match p.marker {
+            Marker::Star => MarkerShape::Asterisk,
+            Marker::Cross => MarkerShape::Cross,
+            Marker::Plus => MarkerShape::Plus,
+            Marker::Circle => MarkerShape::Circle,
+        };
+        pui.points(
+            Points::new(text(&p.name), vec![p.at]).shape(shape).radius(7.0).filled(false).color(color32(p.color)),
+        );
+    }
 }
 
 /// Pairs `xs[i], ys[i]`, keeping at most `MAX_POINTS` evenly spaced ones (always the last),

@@ -412,7 +412,7 @@ impl CoverageGrid {
             // library calls on baseline x86-64, once per row of every mark).
             let a = (p[0] - h - self.rect.x0) / cx - 0.5;
             let b = (p[0] + h - self.rect.x0) / cx - 0.5;
-            if !(b >= 0.0) {
+            if b.is_nan() || b < 0.0 {
                 continue;
             }
             let i0 = if a > 0.0 {
