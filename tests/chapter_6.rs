@@ -269,6 +269,24 @@ fn a_sphere_can_be_added_and_is_avoided() {
     let plans = r["plans"].as_array().unwrap();
     assert_eq!(plans.len(), 2, "{}", r["plans"]);
     assert!(plans[1]["reason"].as_str().unwrap().starts_with("sphere 1 sensed"), "{}", plans[1]["reason"]);
+    // Its Fig. 6.4 plane shades the sphere's region; the replan (from where the sphere was sensed)
+    // is optimal, so its "*" lies outside that region.
+    assert_eq!(plans[1]["kind"], "optimal");
+    let plots = s.scenario.plots();
+    let d = plots.iter().find_map(|p| p.diagrams.get(1)).expect("the replan's plane");
+    let star = d.points.iter().find(|p| p.marker == nhsim::sim::scenario::Marker::Star).expect("*").at;
+    let sphere: Vec<&Vec<[f64; 2]>> =
+        d.regions.iter().filter(|r| r.name.starts_with("sphere 1")).map(|r| &r.points).collect();
+    assert!(sphere.len() > 10, "{} pieces", sphere.len());
+    // Inside a convex polygon: on the same side of every edge.
+    let inside = |poly: &[[f64; 2]], p: [f64; 2]| {
+        let side = |k: usize| {
+            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+            (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+        };
+        (0..poly.len()).all(|k| side(k) >= 0.0) || (0..poly.len()).all(|k| side(k) <= 0.0)
+    };
+    assert!(!sphere.iter().any(|poly| inside(poly, star)), "the optimum {star:?} is drawn inside the sphere");
     assert!(!s.scenario.act(3));
 }
 

@@ -10,7 +10,7 @@ use nhsim::scene::LoadedScene;
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
 use nhsim::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use nhsim::sim::run::Run;
-use nhsim::sim::scenario::{Diagram, DiagramLine, DiagramPoint, Marker, PlotSpec, Quantity, Scenario};
+use nhsim::sim::scenario::{Diagram, DiagramLine, DiagramPoint, DiagramRegion, Marker, PlotSpec, Quantity, Scenario};
 use nhsim::sim::SimError;
 use nhsim::ui::{app_ui, params_ui, AppState};
 
@@ -144,6 +144,11 @@ impl Scenario for Circle {
                     y_label: "c".into(),
                     x_range: (-1.0, 1.0),
                     y_range: (-1.0, 1.0),
+                    regions: vec![DiagramRegion {
+                        name: "region".into(),
+                        points: vec![[-0.5, -0.5], [0.5, -0.5], [0.5, 0.0], [-0.5, 0.0]],
+                        color: [0.2, 0.4, 0.9, 1.0],
+                    }],
                     lines: vec![DiagramLine {
                         name: "boundary".into(),
                         points: (0..=20).map(|i| [-1.0 + 0.1 * i as f64, (-1.0 + 0.1 * i as f64).powi(2)]).collect(),

@@ -100,6 +100,14 @@ fn diagram_ui(d: &Diagram, plot: Plot<'_>, ui: &mut egui::Ui) {
 /// Adds `d`'s curves (shaded where asked) and marked points to a plot, legends through `text`
 /// (the figures swap characters their font lacks). Shared by the app and `nhsim figures`.
 pub(crate) fn diagram_items(d: &Diagram, pui: &mut egui_plot::PlotUi<'_>, text: impl Fn(&str) -> String) {
+    for r in &d.regions {
+        let fill = color32(r.color).gamma_multiply(0.3);
+        pui.polygon(
+            egui_plot::Polygon::new(text(&r.name), PlotPoints::new(r.points.clone()))
+                .fill_color(fill)
+                .stroke(egui::Stroke::new(0.0, fill)),
+        );
+    }
     for l in &d.lines {
         let mut line = Line::new(text(&l.name), PlotPoints::new(l.points.clone())).color(color32(l.color));
         if l.dashed {

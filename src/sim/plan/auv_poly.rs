@@ -1258,6 +1258,48 @@ pub fn hill_forbidden_boundary(fam: &Family, hill: &Hill, depth: f64, params: &A
         .collect()
 }
 
+/// Where members of `fam` meet `sphere` in the (b4, c4) plane, at each of `b4s`: the c4 intervals
+/// (closed, merged, increasing) that the planner's samples of the sphere criterion reject. At a
+/// sample inside (t0, tf), (x − xc)² + (y − yc)² + (z − zc)² ≤ ρ² with y = f2 + b4 f1,
+/// z = f4 + c4 f3, f3 > 0 and ρ = radius + margin is the interval
+/// |zr + c4 f3| ≤ √(ρ² − (x − xc)² − (y − yc)²) of c4 (empty when the root's argument is < 0).
+pub fn sphere_forbidden_intervals(
+    fam: &Family,
+    sphere: &Sphere,
+    depth: f64,
+    params: &AuvPlanParams,
+    b4s: &[f64],
+) -> Vec<Vec<(f64, f64)>> {
+    let fast = Fast::new(fam);
+    let world = World { depth, hills: Vec::new(), spheres: vec![*sphere] };
+    let rows = Constraints::new(&fast, &world, params).spheres;
+    b4s.iter()
+        .map(|&b4| {
+            let mut iv: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.f3 > 0.0)
+                .filter_map(|r| {
+                    let y = r.yr + b4 * r.f1;
+                    let q = r.r2 - r.xr2 - y * y;
+                    (q >= 0.0).then(|| {
+                        let h = q.sqrt();
+                        ((-r.zr - h) / r.f3, (-r.zr + h) / r.f3)
+                    })
+                })
+                .collect();
+            iv.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            let mut merged: Vec<(f64, f64)> = Vec::new();
+            for i in iv {
+                match merged.last_mut() {
+                    Some(last) if i.0 <= last.1 => last.1 = last.1.max(i.1),
+                    _ => merged.push(i),
+                }
+            }
+            merged
+        })
+        .collect()
+}
+
 fn depth_strip_fast(fam: &Family, fast: &Fast, depth: f64, samples: usize) -> Result<DepthStrip, SimError> {
     let (t0, tf) = (fam.start.t, fam.goal.t);
     let dz = fam.f4.derivative();
@@ -1786,6 +1828,35 @@ mod tests {
         let at = |b4: f64| hill_forbidden_boundary(fam, &w.hills[0], w.depth, &params, &[b4])[0];
         assert!(co >= at(bo), "the optimum is free, yet the plan is {}", p.kind.as_str());
         assert!(p.c4 < at(p.b4), "the chosen point is forbidden");
+    }
+
+    /// A sphere's region in the (b4, c4) plane says what the planner's sampled sphere rows say:
+    /// inside each interval rejected, just outside free (a sphere on the straight path of
+    /// Table 6.1, whose optimum it therefore blocks).
+    #[test]
+    fn sphere_intervals_separate_rejected_from_free_points() {
+        let sphere = Sphere { center: [50.0, 50.0, 50.0], radius: 5.0, velocity: [0.0; 3] };
+        let w = World { depth: 100.0, hills: vec![], spheres: vec![sphere] };
+        let params = AuvPlanParams::default();
+        let fam = Family::new(&Boundary::table_6_1_start(), &Boundary::table_6_1_goal(), PitchSign::NoseDown).unwrap();
+        let cons = Constraints::new(&Fast::new(&fam), &w, &params);
+        let (bo, co) = fam.pi_coefficients().optimum();
+        let b4s: Vec<f64> = (0..=40).map(|i| bo * (0.5 + i as f64 / 40.0)).collect();
+        let ivs = sphere_forbidden_intervals(&fam, &sphere, w.depth, &params, &b4s);
+        let mut checked = 0;
+        for (&b4, iv) in b4s.iter().zip(&ivs) {
+            for &(lo, hi) in iv {
+                let eps = 1e-9 * lo.abs().max(hi.abs()).max(1e-6);
+                let mid = 0.5 * (lo + hi);
+                assert!(cons.first_hit(b4, mid, &mut (false, usize::MAX)).is_some(), "b4 = {b4:e}: inside");
+                assert!(cons.first_hit(b4, hi + eps, &mut (false, usize::MAX)).is_none(), "b4 = {b4:e}: above");
+                assert!(cons.first_hit(b4, lo - eps, &mut (false, usize::MAX)).is_none(), "b4 = {b4:e}: below");
+                checked += 1;
+            }
+        }
+        assert!(checked > 20, "{checked}");
+        let at = sphere_forbidden_intervals(&fam, &sphere, w.depth, &params, &[bo]);
+        assert!(at[0].iter().any(|&(lo, hi)| lo <= co && co <= hi), "the optimum passes through the sphere");
     }
 
     #[test]

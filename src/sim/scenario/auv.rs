@@ -20,7 +20,7 @@ use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, 
 use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult};
-use crate::sim::plan::auv_plane::decision_plane;
+use crate::sim::plan::auv_plane::{decision_plane, KnownObstacles};
 use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign};
 use crate::sim::run::Run;
 use crate::sim::scenario::{Action, Diagram, Handle, PlotSpec, Quantity, Scenario};
@@ -440,19 +440,21 @@ impl Scenario for Auv {
             .iter()
             .enumerate()
             .map(|(i, rec)| {
-                // The hills the plan knew: those sensed (or known a priori) by its time.
-                let hills: Vec<(String, Hill)> = r
-                    .sensed
-                    .iter()
-                    .filter(|s| s.t <= rec.t)
-                    .filter_map(|s| match s.obstacle {
-                        ObstacleId::Hill(k) => mission.world.hills.get(k).map(|h| (format!("hill {}", k + 1), *h)),
-                        ObstacleId::Sphere(_) => None,
-                    })
-                    .collect();
+                // The obstacles the plan knew: those sensed (or known a priori) by its time.
+                let mut known = KnownObstacles::default();
+                for o in r.sensed.iter().filter(|s| s.t <= rec.t).map(|s| s.obstacle) {
+                    match o {
+                        ObstacleId::Hill(k) => {
+                            known.hills.extend(mission.world.hills.get(k).map(|h| (format!("hill {}", k + 1), *h)))
+                        }
+                        ObstacleId::Sphere(k) => known
+                            .spheres
+                            .extend(mission.world.spheres.get(k).map(|b| (format!("sphere {}", k + 1), *b))),
+                    }
+                }
                 let caption =
                     format!("plan {} of {}, made at t = {:.2} s: {}", i + 1, r.plans.len(), rec.t, rec.kind.as_str());
-                decision_plane(rec.t, caption, &rec.plan, &hills, mission.world.depth, &self.mission.plan)
+                decision_plane(rec.t, caption, &rec.plan, &known, mission.world.depth, &self.mission.plan)
             })
             .collect();
         self.run = run;

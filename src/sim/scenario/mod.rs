@@ -52,6 +52,8 @@ pub struct Diagram {
     pub x_range: (f64, f64),
     /// The view's y range.
     pub y_range: (f64, f64),
+    /// Shaded convex regions, drawn first.
+    pub regions: Vec<DiagramRegion>,
     /// Curves, drawn in order.
     pub lines: Vec<DiagramLine>,
     /// Marked points, drawn over the curves.
@@ -71,6 +73,17 @@ pub struct DiagramLine {
     pub dashed: bool,
     /// Shade between the curve and the horizontal line y = this value.
     pub fill_to: Option<f64>,
+}
+
+/// One shaded convex polygon of a [`Diagram`] (a region is drawn as many of them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramRegion {
+    /// Legend entry (regions sharing a name share the entry).
+    pub name: String,
+    /// The polygon's corners, convex, in order.
+    pub points: Vec<[f64; 2]>,
+    /// Colour, sRGB components in [0, 1].
+    pub color: crate::sim::draw::Rgba,
 }
 
 /// The shape of a [`DiagramPoint`], as Fig. 6.4 marks its points.
