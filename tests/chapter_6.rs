@@ -269,6 +269,10 @@ fn a_sphere_can_be_added_and_is_avoided() {
     let plans = r["plans"].as_array().unwrap();
     assert_eq!(plans.len(), 2, "{}", r["plans"]);
     assert!(plans[1]["reason"].as_str().unwrap().starts_with("sphere 1 sensed"), "{}", plans[1]["reason"]);
+    // No hill is left: no (empty) plot of s per hill; the clearance plot stays.
+    let titles: Vec<String> = s.scenario.plots().into_iter().map(|p| p.title).collect();
+    assert!(!titles.iter().any(|t| t.contains("per hill")), "{titles:?}");
+    assert!(titles.iter().any(|t| t.contains("Clearance")), "{titles:?}");
     // Its Fig. 6.4 plane shades the sphere's region; the replan (from where the sphere was sensed)
     // is optimal, so its "*" lies outside that region.
     assert_eq!(plans[1]["kind"], "optimal");

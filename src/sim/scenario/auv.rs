@@ -591,15 +591,21 @@ impl Scenario for Auv {
                 self.plane_plot(),
             ];
         }
-        vec![
+        let mut plots = vec![
             PlotSpec::time("Linear velocity v (Fig. 6.6)", "m/s", &["v"]),
             PlotSpec::time("Angular velocities (Fig. 6.7)", "rad/s", &["wx", "wy", "wz"]),
             PlotSpec::time("Orientation (Fig. 6.8)", "rad", &["phi", "theta", "psi"]),
             PlotSpec::time("Depth z", "m", &["z"]),
-            PlotSpec::time("s (6.1.3) per hill: > 0 outside (Fig. 6.9)", "m", &hills),
-            PlotSpec::time("Clearance to the nearest obstacle", "m", &["clearance"]),
-            self.plane_plot(),
-        ]
+        ];
+        // (Without hills, or without any obstacle, these would be empty frames.)
+        if !hills.is_empty() {
+            plots.push(PlotSpec::time("s (6.1.3) per hill: > 0 outside (Fig. 6.9)", "m", &hills));
+        }
+        if !self.obstacles.is_empty() {
+            plots.push(PlotSpec::time("Clearance to the nearest obstacle", "m", &["clearance"]));
+        }
+        plots.push(self.plane_plot());
+        plots
     }
 
     fn quantities(&self) -> Vec<Quantity> {
