@@ -7,3 +7,4 @@ pub mod ode;
 pub mod poly;
 pub mod riccati;
 pub mod rng;
+pub mod trig;

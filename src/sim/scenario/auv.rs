@@ -371,6 +371,11 @@ impl Scenario for Auv {
                     NpsAuv::state([q.x, q.y, q.z, q.phi, plan_pitch(q.theta, pitch), q.psi], v.speed)
                 });
                 let mut f = TrackerFollower::new(auv, tr.gains, pitch, initial);
+                // One sample a step: room for all of them (growing by doubling copied ~2× the
+                // ~10 MB of samples of a 40 s run at 1 ms). At most 2^20 ahead, and only if the
+                // memory is there: a tiny dt is left to fail as it would have.
+                let steps = (self.mission.duration / self.mission.dt).round().min((1u64 << 20) as f64) as usize;
+                let _ = f.samples.try_reserve(steps + 1);
                 let r = run_mission_with(&mission, &self.mission, &mut f)?;
                 (r, std::mem::take(&mut f.samples))
             }

@@ -1,0 +1,46 @@
+//! Sine and cosine along an integrator's stages: an RK4 stage moves an angle by a small turn d,
+//! and sin(a + d), cos(a + d) follow from sin a, cos a by the angle-addition formulas with Taylor
+//! polynomials of sin d, cos d, one library call per step instead of one per stage.
+
+/// [sin a, cos a].
+pub fn sin_cos2(a: f64) -> [f64; 2] {
+    let (s, c) = a.sin_cos();
+    [s, c]
+}
+
+/// [sin(a + d), cos(a + d)] from `sc` = [sin a, cos a]: for |d| ≤ 0.1 (an RK4 stage's turn) with
+/// Taylor polynomials of sin d and cos d (the first omitted terms, d¹³/13! and d¹⁴/14!, are below
+/// 1e-22), otherwise with a library call.
+pub fn rotate(sc: [f64; 2], a: f64, d: f64) -> [f64; 2] {
+    if d.abs() > 0.1 {
+        return sin_cos2(a + d);
+    }
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
+    let cd = 1.0
+        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    [sc[0] * cd + sc[1] * sd, sc[1] * cd - sc[0] * sd]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stage rotation agrees with the library's sin and cos to a few ulp (headings within 4 rad:
+    /// farther out the rounding of a + d itself, ~ulp(a), dominates), and falls back to
+    /// the library beyond |d| = 0.1.
+    #[test]
+    fn stage_rotation_matches_sin_cos() {
+        let mut rng = crate::sim::math::rng::Rng::new(11);
+        let mut worst: f64 = 0.0;
+        for _ in 0..100_000 {
+            let a = rng.uniform(-4.0, 4.0);
+            let d = rng.uniform(-0.1, 0.1);
+            let got = rotate(sin_cos2(a), a, d);
+            let want = sin_cos2(a + d);
+            worst = worst.max((got[0] - want[0]).abs()).max((got[1] - want[1]).abs());
+        }
+        assert!(worst < 1e-15, "{worst:e}");
+        assert_eq!(rotate(sin_cos2(1.0), 1.0, 0.5), sin_cos2(1.5));
+    }
+}
