@@ -131,13 +131,13 @@ impl Scenario for Circle {
                 signals: vec![],
                 xy: vec![("x".into(), "y".into())],
                 colors: vec![],
-                diagrams: vec![],
+                diagrams: Default::default(),
             },
             // A scenario-computed diagram (as Fig. 6.4's plane is drawn): a shaded curve and marks.
             PlotSpec::diagrams(
                 "Plane",
                 "c",
-                vec![Diagram {
+                std::sync::Arc::from(vec![Diagram {
                     from: 0.0,
                     caption: "a test diagram".into(),
                     x_label: "b".into(),
@@ -162,7 +162,7 @@ impl Scenario for Circle {
                         marker: Marker::Cross,
                         color: [0.8, 0.2, 0.2, 1.0],
                     }],
-                }],
+                }]),
             ),
         ]
     }

@@ -1,6 +1,7 @@
 //! Numerical building blocks: integrators, symbolic expressions, Lie brackets, linear algebra.
 
 pub mod expr;
+pub mod interval;
 pub mod lie;
 pub mod linalg;
 pub mod ode;

@@ -235,8 +235,9 @@ impl<'p, 'a> FlatDre<'p, 'a> {
 }
 
 impl DreTable {
-    /// Integrates the DRE backward from `horizon` (where P = `terminal`) to 0 with RK4 steps
-    /// of about `h`, tabulating P and Ṗ at every node.
+    /// Integrates the DRE backward from `horizon` (where P = `terminal`) to 0 with steps of
+    /// about `h` of Butcher's sixth-order Runge–Kutta method (module docs), tabulating P and Ṗ at
+    /// every node.
     pub fn solve(problem: &DreProblem<'_>, terminal: &DMatrix<f64>, horizon: f64, h: f64) -> Result<Self, SimError> {
         let m = problem.f0.nrows();
         if horizon.is_nan() || h.is_nan() || horizon <= 0.0 || h <= 0.0 {

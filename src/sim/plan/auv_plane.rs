@@ -30,8 +30,8 @@ const VIEW: f64 = 2.2;
 /// How much an optimal plan's view may widen to show the nearest obstacle.
 const WIDEN: f64 = 10.0;
 
-/// Colours of the hills' regions, in the order of `hills`.
-const HILL_COLORS: [Rgba; 4] = [palette::ORANGE, palette::RED, palette::PURPLE, palette::GREEN];
+/// Colours of the obstacles' regions: hills in order, then spheres.
+const REGION_COLORS: [Rgba; 4] = [palette::ORANGE, palette::RED, palette::PURPLE, palette::GREEN];
 
 /// The obstacles a plan knew, by name: what [`decision_plane`] draws.
 #[derive(Debug, Clone, Default)]
@@ -58,8 +58,9 @@ pub fn decision_plane(
     let j_min = pi.min_value();
     // The reference level: through the chosen point, or (an optimal plan) a small fraction of J*.
     let through = pi.value(plan.b4, plan.c4) - j_min;
-    let mut level = if through > 1e-9 * j_min.abs().max(1.0) { through } else { 0.02 * j_min.abs().max(1e-12) };
-    if through <= 1e-9 * j_min.abs().max(1.0) {
+    let at_optimum = through <= 1e-9 * j_min.abs().max(1.0);
+    let mut level = if at_optimum { 0.02 * j_min.abs().max(1e-12) } else { through };
+    if at_optimum {
         // An optimal plan: widen the view (up to 10×) until it shows the nearest known obstacle's
         // region, which is what kept the plan from being different.
         if let Some(l) = nearest_obstacle_level(plan, known, depth, params, WIDEN * WIDEN * level) {
@@ -78,7 +79,7 @@ pub fn decision_plane(
     let b4s: Vec<f64> = (0..COLUMNS).map(|i| b_lo + (b_hi - b_lo) * i as f64 / (COLUMNS - 1) as f64).collect();
     for (k, (name, hill)) in hills.iter().enumerate() {
         let bound = hill_forbidden_boundary(&plan.family, hill, depth, params, &b4s);
-        let color = HILL_COLORS[k % HILL_COLORS.len()];
+        let color = REGION_COLORS[k % REGION_COLORS.len()];
         let mut run: Vec<[f64; 2]> = Vec::new();
         let mut flush = |run: &mut Vec<[f64; 2]>| {
             if run.len() >= 2 {
@@ -106,7 +107,7 @@ pub fn decision_plane(
     let mut regions = Vec::new();
     for (k, (name, sphere)) in known.spheres.iter().enumerate() {
         let ivs = sphere_forbidden_intervals(&plan.family, sphere, depth, params, &b4s);
-        let color = HILL_COLORS[(hills.len() + k) % HILL_COLORS.len()];
+        let color = REGION_COLORS[(hills.len() + k) % REGION_COLORS.len()];
         let clip = |(lo, hi): (f64, f64)| {
             let (lo, hi) = (lo.max(c_lo), hi.min(c_hi));
             (lo < hi).then_some((lo, hi))

@@ -86,6 +86,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::math::interval::merge_intervals;
 use crate::sim::math::poly::Poly;
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
@@ -1275,7 +1276,7 @@ pub fn sphere_forbidden_intervals(
     let rows = Constraints::new(&fast, &world, params).spheres;
     b4s.iter()
         .map(|&b4| {
-            let mut iv: Vec<(f64, f64)> = rows
+            let iv: Vec<(f64, f64)> = rows
                 .iter()
                 .filter(|r| r.f3 > 0.0)
                 .filter_map(|r| {
@@ -1287,15 +1288,7 @@ pub fn sphere_forbidden_intervals(
                     })
                 })
                 .collect();
-            iv.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            let mut merged: Vec<(f64, f64)> = Vec::new();
-            for i in iv {
-                match merged.last_mut() {
-                    Some(last) if i.0 <= last.1 => last.1 = last.1.max(i.1),
-                    _ => merged.push(i),
-                }
-            }
-            merged
+            merge_intervals(iv)
         })
         .collect()
 }

@@ -128,7 +128,7 @@ impl SceneConfig for AuvScene {
             run: Run::default(),
             result: None,
             samples: Vec::new(),
-            planes: Vec::new(),
+            planes: Default::default(),
         };
         if let Some(tr) = &s.tracking {
             tr.gains.validate()?;
@@ -163,7 +163,7 @@ pub struct Auv {
     /// The tracker's samples (one per step, at its start) when tracking.
     samples: Vec<TrackingSample>,
     /// The (b4, c4) plane of Fig. 6.4, one per plan of the run.
-    planes: Vec<Diagram>,
+    planes: std::sync::Arc<[Diagram]>,
 }
 
 /// Colours of the scene.
@@ -185,7 +185,11 @@ const HILL_MESH: (usize, usize) = (14, 48);
 impl Auv {
     /// The (b4, c4) plane of Fig. 6.4 for the plan followed at the time cursor.
     fn plane_plot(&self) -> PlotSpec {
-        PlotSpec::diagrams("Decision plane (b4, c4) of the plan followed (Fig. 6.4)", "c4", self.planes.clone())
+        PlotSpec::diagrams(
+            "Decision plane (b4, c4) of the plan followed (Fig. 6.4)",
+            "c4",
+            std::sync::Arc::clone(&self.planes),
+        )
     }
 
     /// The Fig. 6.4 planes of the last run, one per plan.

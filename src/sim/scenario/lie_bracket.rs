@@ -413,7 +413,7 @@ impl Scenario for LieBracket {
                 signals: Vec::new(),
                 xy: vec![("unicycle.x".into(), "unicycle.y".into()), ("car.x".into(), "car.y".into())],
                 colors: vec![palette::BLUE, palette::ORANGE],
-                diagrams: Vec::new(),
+                diagrams: Default::default(),
             },
         ]
     }

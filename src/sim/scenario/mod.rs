@@ -32,8 +32,9 @@ pub struct PlotSpec {
     /// for the plot's default palette.
     pub colors: Vec<crate::sim::draw::Rgba>,
     /// When set, a diagram the scenario computes (not drawn from the run's signals), one per time
-    /// window: the app shows the last whose `from` is at or before the time cursor.
-    pub diagrams: Vec<Diagram>,
+    /// window: the app shows the last whose `from` is at or before the time cursor. Shared, so
+    /// that the plots asked for every frame do not copy them.
+    pub diagrams: std::sync::Arc<[Diagram]>,
 }
 
 /// A plot of curves and marked points that a scenario computes itself, such as the (b4, c4)
@@ -128,7 +129,7 @@ impl PlotSpec {
             signals: prefixes.iter().map(|p| format!("{p}.{signal}")).collect(),
             xy: Vec::new(),
             colors: colors.to_vec(),
-            diagrams: Vec::new(),
+            diagrams: std::sync::Arc::default(),
         }
     }
 
@@ -140,20 +141,13 @@ impl PlotSpec {
             signals: signals.iter().map(|s| s.to_string()).collect(),
             xy: Vec::new(),
             colors: Vec::new(),
-            diagrams: Vec::new(),
+            diagrams: std::sync::Arc::default(),
         }
     }
 
     /// A plot of `diagrams` (one per time window, in time order).
-    pub fn diagrams(title: &str, y_label: &str, diagrams: Vec<Diagram>) -> Self {
-        PlotSpec {
-            title: title.to_string(),
-            y_label: y_label.to_string(),
-            signals: Vec::new(),
-            xy: Vec::new(),
-            colors: Vec::new(),
-            diagrams,
-        }
+    pub fn diagrams(title: &str, y_label: &str, diagrams: std::sync::Arc<[Diagram]>) -> Self {
+        PlotSpec { diagrams, ..PlotSpec::time(title, y_label, &[]) }
     }
 
     /// The diagram shown at time `t`: the last whose `from` ≤ t (the first before any).

@@ -820,10 +820,8 @@ impl Formation {
     /// One step of dt: sample the sensing graph, then RK4 on (7.1.1) under the law and on x^d.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
-        let mut sc0 = std::mem::take(&mut self.sc0);
-        sc0.clear();
-        sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
-        self.sc0 = sc0;
+        self.sc0.clear();
+        self.sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
         self.sample_graph();
         let n = self.q.len();
         let q0 = std::mem::take(&mut self.q);

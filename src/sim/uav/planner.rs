@@ -26,6 +26,7 @@
 //! the leg (the path would reverse, and ω of (7.2.3) is singular where ẋ = ẏ = 0).
 
 use super::{finite, wrap_angle, Vec2};
+use crate::sim::math::interval::merge_intervals;
 use crate::sim::model::SINGULAR_COS;
 use crate::sim::SimError;
 
@@ -464,15 +465,7 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
         }
         forbidden.extend(run);
     }
-    // (Ties in the start may come in any order: the merged intervals are the same.)
-    forbidden.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-    let mut merged: Vec<(f64, f64)> = Vec::new();
-    for iv in forbidden {
-        match merged.last_mut() {
-            Some(last) if iv.0 <= last.1 => last.1 = last.1.max(iv.1),
-            _ => merged.push(iv),
-        }
-    }
+    let merged = merge_intervals(forbidden);
     let mut a4 = preferred;
     for iv in &merged {
         if a4 > iv.0 && a4 < iv.1 {
