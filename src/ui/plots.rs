@@ -25,12 +25,15 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
     }
     let n = plots.len() as f32;
     let per_title = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y * 2.0;
-    let height = (ui.available_height() / n - per_title).clamp(PLOT_HEIGHT.0, PLOT_HEIGHT.1);
+    // A diagram is a plane, not a trace: it gets two shares of the height (less its caption
+    // line), so that the panel still fits without scrolling (a `record --ui` frame cannot scroll).
+    let shares = |s: &PlotSpec| if s.diagrams.is_empty() { 1.0 } else { 2.0 };
+    let total: f32 = plots.iter().map(shares).sum();
+    let unit = ((ui.available_height() - n * per_title) / total).clamp(PLOT_HEIGHT.0, PLOT_HEIGHT.1);
     for (i, spec) in plots.iter().enumerate() {
         ui.label(egui::RichText::new(super::body_text(ui, &spec.title)).strong());
         let mut missing: Vec<&str> = Vec::new();
-        // A diagram is a plane, not a trace: give it room.
-        let height = if spec.diagrams.is_empty() { height } else { height.max(PLOT_HEIGHT.1) };
+        let height = if spec.diagrams.is_empty() { unit } else { 2.0 * unit - per_title };
         let plot = Plot::new(("plot", i, &spec.title))
             .height(height)
             .legend(
