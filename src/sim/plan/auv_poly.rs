@@ -51,7 +51,7 @@
 //! (at most 36 times); a centre inside the margin refutes the candidate, and so does a segment
 //! that cannot be decided. The depth `0 ≤ z ≤ d` is checked exactly: `z` is a quartic, its
 //! extremes lie at the ends (the boundary depths) or at the roots of ż (a cubic, bracketed between
-//! the roots of z̈ and bisected). The proofs are exact up to floating-point rounding of the values
+//! the roots of z̈ and solved by Newton's method kept inside the bracket). The proofs are exact up to floating-point rounding of the values
 //! (the bounds carry a 1e-9 relative safety factor). Moving obstacles are taken at each time.
 //!
 //! # Speed
@@ -59,8 +59,12 @@
 //! Contours below a lower bound of `J − J*` over the points that satisfy every sampled row are
 //! skipped: in `B = √p1 (b4 − b4*)`, `C = √p3 (c4 − c4*)` the contours are circles `B² + C² = iδ`
 //! and each row is `C < a2 (B − B0)² + C0`; the bound is the larger of the best single-row distance
-//! (a depressed cubic) and a grid bound of the lower envelope of the rows (`envelope_lower_bound`).
-//! Skipping changes no result: the skipped contours hold no point that passes the rows.
+//! (a depressed cubic) and a grid bound of the lower envelope of the rows, refined where it is
+//! weakest until no contour level is left between it and the true minimum's estimate
+//! (`envelope_lower_bound`). Skipping changes no result: the skipped contours hold no point that
+//! passes the rows. A candidate that passes the rows but fails the certification leaves its
+//! obstacle and time as a hint: the next candidate is first evaluated there, and refuted at once
+//! when it is inside the margin there (`certify_world_hinted`).
 //!
 //! # Depth strip (6.2.10) and contour expansion (6.2.15)–(6.2.16)
 //!
@@ -610,8 +614,10 @@ fn coeffs4(p: &Poly) -> [f64; 4] {
 }
 
 /// The real roots of the cubic `c0 + c1 v + c2 v² + c3 v³` in `[lo, hi]`, ascending: the cubic is
-/// split into monotone pieces at the roots of its derivative (a quadratic, closed form) and each
-/// sign change is bisected to `1e-15` of the interval's scale. Returns how many were written into `out`.
+/// split into monotone pieces at the roots of its derivative (a quadratic, closed form) and the
+/// root in each piece with a sign change is found to `1e-15` of the interval's scale by Newton's
+/// method kept inside the bracket (bisection where a step would leave it). Returns how many were
+/// written into `out`.
 fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
     let f = |v: f64| c[0] + v * (c[1] + v * (c[2] + v * c[3]));
     // Breakpoints: lo, roots of c1 + 2c2 v + 3c3 v² inside (lo, hi), hi.
@@ -639,8 +645,8 @@ fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
         }
     }
     br[nb] = hi;
-    // About 50 halvings: to a few ulps of the interval's scale (not to adjacent floats, which near
-    // zero would take a thousand).
+    // To a few ulps of the interval's scale (not to adjacent floats, which near zero would take a
+    // thousand halvings).
     let tol = 1e-15 * (hi - lo).abs().max(lo.abs()).max(hi.abs());
     let mut n = 0;
     for k in 0..nb {
@@ -660,16 +666,37 @@ fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
             }
             continue;
         }
+        // Newton's method kept inside the bracket: a step that would leave it, or that does not
+        // at least halve the step before last (slow convergence), is replaced by bisection.
         let sa = fa.signum();
-        while b - a > tol {
-            let m = 0.5 * (a + b);
-            if m <= a || m >= b {
+        let df = |v: f64| c[1] + v * (2.0 * c[2] + v * 3.0 * c[3]);
+        let (mut x, mut dx, mut dx_old) = (0.5 * (a + b), 0.5 * (b - a), b - a);
+        for _ in 0..200 {
+            let fx = f(x);
+            // At the rounding level of the sum the sign of f says nothing more: x is the root to
+            // within the cubic's conditioning, as close as any bisection could get it.
+            let noise = 8.0 * f64::EPSILON * (c[0].abs() + x.abs() * (c[1].abs() + x.abs() * (c[2].abs() + x.abs() * c[3].abs())));
+            if fx.abs() <= noise {
+                (a, b) = (x, x);
                 break;
             }
-            if f(m).signum() == sa {
-                a = m;
+            if fx.signum() == sa {
+                a = x;
             } else {
-                b = m;
+                b = x;
+            }
+            let d = df(x);
+            let newton = x - fx / d;
+            if newton > a && newton < b && (2.0 * fx).abs() <= (dx_old * d).abs() {
+                (dx_old, dx) = (dx, fx / d);
+                x = newton;
+            } else {
+                (dx_old, dx) = (dx, 0.5 * (b - a));
+                x = a + dx;
+            }
+            if dx.abs() <= 0.5 * tol || x <= a || x >= b {
+                (a, b) = (x.clamp(a, b), x.clamp(a, b));
+                break;
             }
         }
         if n < 3 {
@@ -775,7 +802,7 @@ impl Fast {
     }
 
     /// The exact depth range of `z = f4 + c4 f3` over `[from, tf]`: the ends and the roots of ż
-    /// (a cubic, bracketed and bisected to the last bit). `z_from`/`z_tf` are the end depths
+    /// (a cubic, bracketed and solved to the rounding level). `z_from`/`z_tf` are the end depths
     /// (the boundary data at the family's ends, exact).
     fn depth_range(&self, c4: f64, from: f64, z_from: f64, z_tf: f64) -> (f64, f64) {
         let z = self.z_coeffs(c4);
@@ -840,30 +867,39 @@ fn certify(from: f64, to: f64, mut eval: impl FnMut(f64, f64) -> Option<(f64, f6
     if to <= from {
         return Verdict::Clear;
     }
-    let mut stack = [(0.0f64, 0.0f64, 0u32); INITIAL_SEGMENTS + 2 * MAX_BISECTIONS as usize + 2];
     let w = (to - from) / INITIAL_SEGMENTS as f64;
-    let mut n = 0;
-    for k in (0..INITIAL_SEGMENTS).rev() {
-        stack[n] = (from + w * k as f64, if k + 1 == INITIAL_SEGMENTS { to } else { from + w * (k + 1) as f64 }, 0);
-        n += 1;
-    }
-    while n > 0 {
-        n -= 1;
-        let (a, b, depth) = stack[n];
-        let (tc, r) = (0.5 * (a + b), 0.5 * (b - a));
-        let Some((g, gd, m2)) = eval(tc, r) else { continue };
-        if g.is_nan() || g <= 0.0 {
-            return Verdict::Hit(tc);
+    // Depth first, left first. The right halves still to do are kept as (end, depth): each one
+    // starts where the segment finished before it ends, so its start need not be stored.
+    let mut stack = [(0.0f64, 0u32); MAX_BISECTIONS as usize + 1];
+    for k in 0..INITIAL_SEGMENTS {
+        let (mut a, mut b, mut depth) =
+            (from + w * k as f64, if k + 1 == INITIAL_SEGMENTS { to } else { from + w * (k + 1) as f64 }, 0u32);
+        let mut n = 0;
+        loop {
+            let (tc, r) = (0.5 * (a + b), 0.5 * (b - a));
+            let finished = match eval(tc, r) {
+                None => true,
+                Some((g, _, _)) if g.is_nan() || g <= 0.0 => return Verdict::Hit(tc),
+                Some((g, gd, m2)) if g - gd.abs() * r - 0.5 * m2 * r * r > 0.0 => true,
+                Some(_) => {
+                    if depth >= MAX_BISECTIONS || tc <= a || tc >= b {
+                        return Verdict::Undecided(tc);
+                    }
+                    stack[n] = (b, depth + 1);
+                    n += 1;
+                    (b, depth) = (tc, depth + 1);
+                    false
+                }
+            };
+            if finished {
+                if n == 0 {
+                    break;
+                }
+                n -= 1;
+                a = b;
+                (b, depth) = stack[n];
+            }
         }
-        if g - gd.abs() * r - 0.5 * m2 * r * r > 0.0 {
-            continue;
-        }
-        if depth >= MAX_BISECTIONS || tc <= a || tc >= b {
-            return Verdict::Undecided(tc);
-        }
-        stack[n] = (tc, b, depth + 1);
-        stack[n + 1] = (a, tc, depth + 1);
-        n += 2;
     }
     Verdict::Clear
 }
@@ -874,6 +910,19 @@ fn certify(from: f64, to: f64, mut eval: impl FnMut(f64, f64) -> Option<(f64, f6
 /// inside the hill). Moving hills are taken at each time; the x-range uses the widest ellipse
 /// over the interval.
 fn certify_hill(f: &Fast, c: &Candidate, h0: &Hill, depth: f64, margin: f64, from: f64, to: f64) -> Verdict {
+    certify(from, to, hill_eval(f, c, h0, depth, margin, from, to))
+}
+
+/// The `eval` of [`certify`] for [`certify_hill`] over `[from, to]`.
+fn hill_eval<'a>(
+    f: &'a Fast,
+    c: &'a Candidate,
+    h0: &'a Hill,
+    depth: f64,
+    margin: f64,
+    from: f64,
+    to: f64,
+) -> impl Fn(f64, f64) -> Option<(f64, f64, f64)> + 'a {
     let (v, inv_m2, inv_n2) = (h0.velocity, 1.0 / (h0.m * h0.m), 1.0 / (h0.n * h0.n));
     let zp_min = h0.at(from).zp.min(h0.at(to).zp);
     let ax = h0.m * (depth - zp_min).max(0.0).sqrt();
@@ -883,12 +932,13 @@ fn certify_hill(f: &Fast, c: &Candidate, h0: &Hill, depth: f64, margin: f64, fro
     let yd = c.yd * f.xd_max + v[1].abs();
     let ydd = c.ydd * f.xd_max * f.xd_max + c.yd * f.xdd_max;
     let zdd = c.zdd;
-    certify(from, to, |t, r| {
-        let p = f.at(t);
-        let hx = p.x - (h0.xp + v[0] * t);
+    move |t, r| {
+        // x alone first: most segments lie outside the hill's x-range.
+        let hx = cubic_d(&f.x, t).0 - (h0.xp + v[0] * t);
         if hx.abs() - xd * r > ax {
             return None;
         }
+        let p = f.at(t);
         let hxd = p.xd - v[0];
         let y = p.f2 + c.b4 * p.f1 - (h0.yp + v[1] * t);
         let ydt = (p.f2d + c.b4 * p.f1d) * p.xd - v[1];
@@ -906,23 +956,33 @@ fn certify_hill(f: &Fast, c: &Candidate, h0: &Hill, depth: f64, margin: f64, fro
             return Some((f64::MIN_POSITIVE, 0.0, f64::INFINITY));
         }
         Some((s - margin, sd, m2))
-    })
+    }
 }
 
 /// Certifies `|p(t) − c(t)| > r + margin` for sphere `s0` along the candidate over `[from, to]`.
 fn certify_sphere(f: &Fast, c: &Candidate, s0: &Sphere, margin: f64, from: f64, to: f64) -> Verdict {
+    certify(from, to, sphere_eval(f, c, s0, margin))
+}
+
+/// The `eval` of [`certify`] for [`certify_sphere`].
+fn sphere_eval<'a>(
+    f: &'a Fast,
+    c: &'a Candidate,
+    s0: &'a Sphere,
+    margin: f64,
+) -> impl Fn(f64, f64) -> Option<(f64, f64, f64)> + 'a {
     let (v, rr) = (s0.velocity, s0.radius + margin);
     let xd = f.xd_max + v[0].abs();
     let yd = c.yd * f.xd_max + v[1].abs();
     let zd = c.zd + v[2].abs();
     let (xdd, ydd, zdd) = (f.xdd_max, c.ydd * f.xd_max * f.xd_max + c.yd * f.xdd_max, c.zdd);
-    certify(from, to, |t, r| {
-        let p = f.at(t);
+    move |t, r| {
         let cen = s0.at(t).center;
-        let dx = p.x - cen[0];
+        let dx = cubic_d(&f.x, t).0 - cen[0];
         if dx.abs() - xd * r > rr {
             return None;
         }
+        let p = f.at(t);
         let dy = p.f2 + c.b4 * p.f1 - cen[1];
         let dz = p.f4 + c.c4 * p.f3 - cen[2];
         let (vx, vy, vz) = (p.xd - v[0], (p.f2d + c.b4 * p.f1d) * p.xd - v[1], p.f4d + c.c4 * p.f3d - v[2]);
@@ -937,7 +997,7 @@ fn certify_sphere(f: &Fast, c: &Candidate, s0: &Sphere, margin: f64, from: f64, 
                 + (dy.abs() + yd * r) * ydd
                 + (dz.abs() + zd * r) * zdd);
         Some((g, gd, m2))
-    })
+    }
 }
 
 /// Certifies every obstacle of `world` (the hills only when `hills`) along the candidate over
@@ -951,24 +1011,70 @@ fn certify_world(
     from: f64,
     hills: bool,
 ) -> Option<(ObstacleId, Verdict)> {
-    let c = Candidate::new(f, b4, c4);
-    for (k, h) in world.hills.iter().enumerate().filter(|_| hills) {
-        let v = certify_hill(f, &c, h, world.depth, margin, from, f.tf);
-        if v != Verdict::Clear {
-            return Some((ObstacleId::Hill(k), v));
-        }
-    }
-    for (k, s) in world.spheres.iter().enumerate() {
-        let v = certify_sphere(f, &c, s, margin, from, f.tf);
-        if v != Verdict::Clear {
-            return Some((ObstacleId::Sphere(k), v));
-        }
-    }
-    None
+    certify_world_hinted(f, b4, c4, world, margin, from, hills, &mut None)
 }
 
-/// Grid intervals of [`envelope_lower_bound`].
-const ENVELOPE_INTERVALS: usize = 48;
+/// [`certify_world`], trying first the obstacle and time at which the last candidate failed
+/// (`hint`, updated on every failure). A candidate whose certification value `g` is ≤ 0 there is
+/// refuted at once: the segment that holds that time can never be proved clear (its Taylor bound
+/// is at most `g` there, and its x-range test cannot skip it because the point is inside the
+/// range), so the full certification would not return clear either. Only which failure is
+/// reported can differ; the contour search discards it.
+#[allow(clippy::too_many_arguments)]
+fn certify_world_hinted(
+    f: &Fast,
+    b4: f64,
+    c4: f64,
+    world: &World,
+    margin: f64,
+    from: f64,
+    hills: bool,
+    hint: &mut Option<(ObstacleId, f64)>,
+) -> Option<(ObstacleId, Verdict)> {
+    let c = Candidate::new(f, b4, c4);
+    let refuted = |g: Option<(f64, f64, f64)>| matches!(g, Some((g, _, _)) if g.is_nan() || g <= 0.0);
+    match *hint {
+        Some((ObstacleId::Hill(k), t)) if hills && k < world.hills.len() && t >= from && t <= f.tf => {
+            if refuted(hill_eval(f, &c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0)) {
+                return Some((ObstacleId::Hill(k), Verdict::Hit(t)));
+            }
+        }
+        Some((ObstacleId::Sphere(k), t)) if k < world.spheres.len() && t >= from && t <= f.tf => {
+            if refuted(sphere_eval(f, &c, &world.spheres[k], margin)(t, 0.0)) {
+                return Some((ObstacleId::Sphere(k), Verdict::Hit(t)));
+            }
+        }
+        _ => {}
+    }
+    let failure = |id: ObstacleId, v: Verdict| match v {
+        Verdict::Clear => None,
+        Verdict::Hit(t) | Verdict::Undecided(t) => Some((id, t, v)),
+    };
+    let found = world
+        .hills
+        .iter()
+        .enumerate()
+        .filter(|_| hills)
+        .find_map(|(k, h)| failure(ObstacleId::Hill(k), certify_hill(f, &c, h, world.depth, margin, from, f.tf)))
+        .or_else(|| {
+            world
+                .spheres
+                .iter()
+                .enumerate()
+                .find_map(|(k, s)| failure(ObstacleId::Sphere(k), certify_sphere(f, &c, s, margin, from, f.tf)))
+        });
+    found.map(|(id, t, v)| {
+        *hint = Some((id, t));
+        (id, v)
+    })
+}
+
+/// Grid intervals of [`envelope_lower_bound`] (and of each refinement): few, because the
+/// refinements, over the few rows that matter on an interval, are cheap.
+const ENVELOPE_INTERVALS: usize = 8;
+
+/// Most refinements of [`envelope_lower_bound`]'s weakest interval.
+const ENVELOPE_REFINEMENTS: usize = 32;
 
 /// A row of (6.2.9) in the normalised plane of [`row_lower_bound`]: `C < a2 (B − B0)² + C0`.
 #[derive(Debug, Clone, Copy)]
@@ -997,34 +1103,95 @@ impl Parabola {
     }
 }
 
+/// One interval `[b1, b2]` of [`envelope_lower_bound`]'s grid: `upper ≥ U` on it and `lb`, the
+/// bound of `J − J*` it gives.
+#[derive(Debug, Clone, Copy)]
+struct EnvelopeInterval {
+    b1: f64,
+    b2: f64,
+    upper: f64,
+    lb: f64,
+}
+
+/// Splits `[b1, b2]` into [`ENVELOPE_INTERVALS`] intervals over `rows` and pushes them onto
+/// `out`; returns the smallest exact `B² + min(0, U(B))²` seen at the grid points (an estimate of
+/// the minimum from above, exact when `rows` holds every row that is lowest somewhere on `[b1, b2]`).
+fn envelope_split(rows: &[Parabola], b1: f64, b2: f64, out: &mut Vec<EnvelopeInterval>) -> f64 {
+    const N: usize = ENVELOPE_INTERVALS;
+    let h = (b2 - b1) / N as f64;
+    let grid: [f64; N + 1] = std::array::from_fn(|k| if k == N { b2 } else { b1 + h * k as f64 });
+    // Row by row over the whole grid (no loop-carried dependence, so it vectorises): `upper[k]`
+    // is the min over rows of the larger end value on interval k, `at[k]` the min at grid point k.
+    let (mut upper, mut at, mut v) = ([f64::INFINITY; N], [f64::INFINITY; N + 1], [0.0; N + 1]);
+    for p in rows {
+        for (vk, &b) in v.iter_mut().zip(&grid) {
+            *vk = p.eval(b);
+        }
+        for (k, u) in upper.iter_mut().enumerate() {
+            *u = u.min(v[k].max(v[k + 1]));
+        }
+        for (a, &vk) in at.iter_mut().zip(&v) {
+            *a = a.min(vk);
+        }
+    }
+    for k in 0..N {
+        let (lo, hi) = (grid[k], grid[k + 1]);
+        let bmin = if lo <= 0.0 && hi >= 0.0 { 0.0 } else { lo.abs().min(hi.abs()) };
+        let c = upper[k].min(0.0);
+        out.push(EnvelopeInterval { b1: lo, b2: hi, upper: upper[k], lb: bmin * bmin + c * c });
+    }
+    grid.iter().zip(&at).map(|(&b, &u)| b * b + u.min(0.0).powi(2)).fold(f64::INFINITY, f64::min)
+}
+
 /// A lower bound of `J − J*` over the points that satisfy every sampled row at once: they lie in
 /// `C ≤ U(B) = min_r (a2 (B − B0)² + C0)_r`, so `J − J* ≥ min_B B² + min(0, U(B))²`. On a grid of
 /// `B` over `[−B_max, B_max]` each interval `[B1, B2]` has `U ≤ min_r max(P_r(B1), P_r(B2))` (each
 /// parabola is convex), which bounds the minimum over the interval from below; beyond `B_max`,
 /// `J − J* ≥ B_max²`. Rows with `C0 ≥ 0` never push `U` below 0 and are left out.
-fn envelope_lower_bound(rows: &[Parabola], b_max: f64) -> f64 {
+///
+/// The interval with the weakest bound is then split again ([`ENVELOPE_REFINEMENTS`] times at
+/// most, until the bound is within 0.1 % of the smallest value seen at a grid point, which the
+/// true minimum cannot exceed, or until `enough(bound, seen)` says a tighter bound is of no use),
+/// over the rows that can be lowest somewhere on it: a row whose
+/// minimum on the interval is above the interval's `upper` is never the lowest there, and dropping
+/// rows only raises `upper`, so every bound stays valid.
+fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64) -> bool) -> f64 {
     if rows.is_empty() || b_max.is_nan() || b_max <= 0.0 || !b_max.is_finite() {
         return 0.0;
     }
-    let h = 2.0 * b_max / ENVELOPE_INTERVALS as f64;
-    let mut best = b_max * b_max;
-    let mut prev_b = -b_max;
-    // U at the grid points, evaluated row by row (max of the two ends per row, min over rows).
-    let mut u_prev: Vec<f64> = rows.iter().map(|p| p.eval(prev_b)).collect();
-    for k in 1..=ENVELOPE_INTERVALS {
-        let b = -b_max + h * k as f64;
-        let mut upper = f64::INFINITY;
-        for (p, up) in rows.iter().zip(u_prev.iter_mut()) {
-            let v = p.eval(b);
-            upper = upper.min(v.max(*up));
-            *up = v;
+    let mut ivs = Vec::with_capacity(ENVELOPE_INTERVALS * (ENVELOPE_REFINEMENTS + 1));
+    let mut seen = envelope_split(rows, -b_max, b_max, &mut ivs);
+    let mut active: Vec<Parabola> = Vec::with_capacity(rows.len());
+    let weakest = |ivs: &[EnvelopeInterval]| {
+        ivs.iter().enumerate().min_by(|a, b| a.1.lb.total_cmp(&b.1.lb)).map(|(i, iv)| (i, *iv))
+    };
+    for _ in 0..ENVELOPE_REFINEMENTS {
+        let Some((i, iv)) = weakest(&ivs) else { break };
+        if iv.lb >= b_max * b_max || iv.lb >= seen * (1.0 - 1e-3) || enough(iv.lb, seen) || !(iv.b2 > iv.b1) {
+            break;
         }
-        let bmin = if prev_b <= 0.0 && b >= 0.0 { 0.0 } else { prev_b.abs().min(b.abs()) };
-        let c = upper.min(0.0);
-        best = best.min(bmin * bmin + c * c);
-        prev_b = b;
+        ivs.swap_remove(i);
+        active.clear();
+        active.extend(rows.iter().filter(|p| p.eval(p.b0.clamp(iv.b1, iv.b2)) <= iv.upper));
+        seen = seen.min(envelope_split(&active, iv.b1, iv.b2, &mut ivs));
     }
-    best
+    weakest(&ivs).map_or(0.0, |(_, iv)| iv.lb).min(b_max * b_max)
+}
+
+/// The smallest contour level `iδ` (with the step doubling every [`AuvPlanParams::doubling_rings`]
+/// contours, as [`plan`] steps them) that is `≥ x`, up to rounding: a block `k` of `D` contours has
+/// the step `δ 2^k` and starts at `δ D (2^k − 1)`.
+fn next_contour_level(x: f64, p: &AuvPlanParams) -> f64 {
+    let (delta, d) = (p.delta, p.doubling_rings as f64);
+    if !(x > 0.0) {
+        return 0.0;
+    }
+    if p.doubling_rings == 0 {
+        return (x / delta).ceil() * delta;
+    }
+    let k = (x / (delta * d) + 1.0).log2().floor().clamp(0.0, 1000.0);
+    let (start, step) = (delta * d * (k.exp2() - 1.0), delta * k.exp2());
+    start + ((x - start) / step).ceil().max(0.0) * step
 }
 
 /// A lower bound of `J − J*` over the points `(b4, c4)` that satisfy one sampled row of (6.2.9)
@@ -1094,7 +1261,55 @@ struct SphereRow {
 #[derive(Debug, Clone)]
 struct Constraints {
     hills: Vec<HillRow>,
+    /// The numbers of `hills` that [`Constraints::hill_ok`] uses, column by column (the scan over
+    /// every row vectorises).
+    columns: HillColumns,
     spheres: Vec<SphereRow>,
+}
+
+/// [`HillRow`]s' `f1, yr, f3, a, inv_n2` as columns.
+#[derive(Debug, Clone, Default)]
+struct HillColumns {
+    f1: Vec<f64>,
+    yr: Vec<f64>,
+    f3: Vec<f64>,
+    a: Vec<f64>,
+    inv_n2: Vec<f64>,
+}
+
+impl HillColumns {
+    fn new(rows: &[HillRow]) -> HillColumns {
+        let col = |g: fn(&HillRow) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
+        HillColumns { f1: col(|r| r.f1), yr: col(|r| r.yr), f3: col(|r| r.f3), a: col(|r| r.a), inv_n2: col(|r| r.inv_n2) }
+    }
+
+    /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false), from `from` on:
+    /// each block of rows is tested without a branch per row, and only a block with a rejecting
+    /// row is searched.
+    fn first_rejecting(&self, b4: f64, c4: f64, from: usize) -> Option<usize> {
+        const BLOCK: usize = 16;
+        let n = self.f1.len();
+        let rejects = |i: usize| {
+            let y = self.yr[i] + b4 * self.f1[i];
+            !(y * y * self.inv_n2[i] + self.a[i] - c4 * self.f3[i] > 0.0)
+        };
+        let mut start = from.min(n);
+        while start < n {
+            let end = (start + BLOCK).min(n);
+            let (f1, yr, f3, a, inv) =
+                (&self.f1[start..end], &self.yr[start..end], &self.f3[start..end], &self.a[start..end], &self.inv_n2[start..end]);
+            let mut any = false;
+            for k in 0..f1.len() {
+                let y = yr[k] + b4 * f1[k];
+                any |= !(y * y * inv[k] + a[k] - c4 * f3[k] > 0.0);
+            }
+            if any {
+                return (start..end).find(|&i| rejects(i));
+            }
+            start = end;
+        }
+        None
+    }
 }
 
 /// Why a candidate fails: which obstacle ("hill i" / "sphere i") at which time.
@@ -1110,6 +1325,26 @@ impl fmt::Display for Hit {
         // Named as everywhere else: counted from 1 (`ObstacleId`'s display).
         let id = if self.sphere { ObstacleId::Sphere(self.obstacle) } else { ObstacleId::Hill(self.obstacle) };
         write!(f, "{id} at t = {:.2} s", self.t)
+    }
+}
+
+/// Why a candidate is not collision-free.
+#[derive(Debug, Clone, Copy)]
+enum Failure {
+    /// A sampled row of (6.2.9) or of a sphere rejects it.
+    Sample(Hit),
+    /// The certification found it inside an obstacle, or could not decide.
+    Certification(ObstacleId, Verdict),
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Failure::Sample(hit) => write!(f, "{hit}"),
+            Failure::Certification(id, Verdict::Hit(t)) => write!(f, "{id} at t = {t:.2} s"),
+            Failure::Certification(id, Verdict::Undecided(t)) => write!(f, "{id} near t = {t:.2} s (not certified)"),
+            Failure::Certification(id, Verdict::Clear) => write!(f, "{id}"),
+        }
     }
 }
 
@@ -1162,7 +1397,7 @@ impl Constraints {
                 });
             }
         }
-        Constraints { hills, spheres }
+        Constraints { columns: HillColumns::new(&hills), hills, spheres }
     }
 
     fn hill_ok(r: &HillRow, b4: f64, c4: f64) -> bool {
@@ -1177,8 +1412,8 @@ impl Constraints {
     }
 
     /// True when some hill row rejects `(b4, c4)`: tries the rows `hint` and `last` first (the ones
-    /// that rejected the same angle on the previous contour and the previous candidate), then every
-    /// 8th row (a collision spans a run of consecutive samples), then all; records the rejecting row.
+    /// that rejected the same angle on the previous contour and the previous candidate), then all;
+    /// records the rejecting row.
     fn hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
         let rows = &self.hills;
         for i in [*hint, *last] {
@@ -1188,11 +1423,7 @@ impl Constraints {
                 return true;
             }
         }
-        let found = (0..rows.len())
-            .step_by(8)
-            .find(|&i| !Self::hill_ok(&rows[i], b4, c4))
-            .or_else(|| rows.iter().position(|r| !Self::hill_ok(r, b4, c4)));
-        match found {
+        match self.columns.first_rejecting(b4, c4, 0) {
             Some(i) => {
                 *hint = i;
                 *last = i;
@@ -1200,6 +1431,17 @@ impl Constraints {
             }
             None => false,
         }
+    }
+
+    /// The first violated sphere sample, trying the one that failed last time first (`cache`).
+    fn first_sphere_hit(&self, b4: f64, c4: f64, cache: &mut (bool, usize)) -> Option<Hit> {
+        let (sph, idx) = *cache;
+        let i = Some(idx)
+            .filter(|&i| sph && i < self.spheres.len() && !Self::sphere_ok(&self.spheres[i], b4, c4))
+            .or_else(|| self.spheres.iter().position(|r| !Self::sphere_ok(r, b4, c4)))?;
+        *cache = (true, i);
+        let r = &self.spheres[i];
+        Some(Hit { sphere: true, obstacle: r.obstacle, t: r.t })
     }
 
     /// The first violated sample, trying the one that failed last time first (`cache`).
@@ -1213,7 +1455,7 @@ impl Constraints {
             let r = &self.spheres[idx];
             return Some(Hit { sphere: true, obstacle: r.obstacle, t: r.t });
         }
-        if let Some(i) = self.hills.iter().position(|r| !Self::hill_ok(r, b4, c4)) {
+        if let Some(i) = self.columns.first_rejecting(b4, c4, 0) {
             *cache = (false, i);
             let r = &self.hills[i];
             return Some(Hit { sphere: false, obstacle: r.obstacle, t: r.t });
@@ -1368,6 +1610,21 @@ impl Plan {
         roll_gain: f64,
     ) -> Plan {
         let pi = family.pi_coefficients();
+        Plan::from_family_with_pi(family, pi, b4, c4, kind, reason, strip, roll_gain)
+    }
+
+    /// [`Plan::from_family`] with the family's performance index already computed.
+    #[allow(clippy::too_many_arguments)]
+    fn from_family_with_pi(
+        family: Family,
+        pi: PiCoefficients,
+        b4: f64,
+        c4: f64,
+        kind: PlanKind,
+        reason: String,
+        strip: DepthStrip,
+        roll_gain: f64,
+    ) -> Plan {
         Plan {
             y: with_derivatives(family.y_of_x(b4)),
             z: with_derivatives(family.z_of_t(c4)),
@@ -1553,16 +1810,18 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     let (t0, z0, zf, depth) = (fam.start.t, fam.start.pose.z, fam.goal.pose.z, world.depth);
     // A candidate is collision-free when no sampled row rejects it and the certification proves it.
     let mut cache = (false, usize::MAX);
-    let free = |b4: f64, c4: f64, cache: &mut (bool, usize)| -> Result<(), String> {
-        if let Some(hit) = cons.first_hit(b4, c4, cache) {
-            return Err(hit.to_string());
+    let mut refute = None;
+    // `hill_rows_pass`: the hill rows are known to pass (the contour search checked them).
+    // (Why a candidate fails is only put into words for the optimum.)
+    let mut free = |b4: f64, c4: f64, hill_rows_pass: bool| -> Result<(), Failure> {
+        let hit = if hill_rows_pass { cons.first_sphere_hit(b4, c4, &mut cache) } else { cons.first_hit(b4, c4, &mut cache) };
+        if let Some(hit) = hit {
+            return Err(Failure::Sample(hit));
         }
         // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
-        match certify_world(&fast, b4, c4, world, params.margin, t0, !params.printed_sign) {
+        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, !params.printed_sign, &mut refute) {
             None => Ok(()),
-            Some((id, Verdict::Hit(t))) => Err(format!("{id} at t = {t:.2} s")),
-            Some((id, Verdict::Undecided(t))) => Err(format!("{id} near t = {t:.2} s (not certified)")),
-            Some((id, Verdict::Clear)) => Err(format!("{id}")),
+            Some((id, v)) => Err(Failure::Certification(id, v)),
         }
     };
     let in_water = |c4: f64| {
@@ -1572,11 +1831,11 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
         }
     };
     let (b_opt, c_opt) = pi.optimum();
-    let first = free(b_opt, c_opt, &mut cache);
+    let first = free(b_opt, c_opt, false);
     let why_not_optimal = match &first {
         Ok(()) if in_water(c_opt) => {
             let reason = "the optimum (6.2.13) is collision-free and inside the depth strip (6.2.10)".to_string();
-            return Ok(Plan::from_family(fam, b_opt, c_opt, PlanKind::Optimal, reason, strip, params.roll_gain));
+            return Ok(Plan::from_family_with_pi(fam, pi, b_opt, c_opt, PlanKind::Optimal, reason, strip, params.roll_gain));
         }
         Ok(()) => format!("the optimum leaves the depth strip [{:.6e}, {:.6e}]", strip.lo, strip.hi),
         Err(hit) => format!("the optimum collides with {hit}"),
@@ -1598,7 +1857,9 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             .map(|r| Parabola::of_row(r, b_opt, c_opt, sp1, sp3))
             .filter(|p| p.c0 < 0.0 && p.a2.is_finite() && p.b0.is_finite())
             .collect();
-        single.max(envelope_lower_bound(&rows, 3.0 * single.sqrt()))
+        // Refining pays only while a contour level lies between the bound and the value seen.
+        let enough = |lb: f64, seen: f64| next_contour_level(lb, params) >= seen;
+        single.max(envelope_lower_bound(&rows, 3.0 * single.sqrt(), enough))
     };
     skip_below *= 1.0 - 1e-6; // rounding in the bound
     let step = std::f64::consts::TAU / params.angle_steps as f64;
@@ -1632,7 +1893,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             if cons.hill_rejects(b4, c4, &mut hints[j], &mut last) {
                 continue;
             }
-            if free(b4, c4, &mut cache).is_err() {
+            if free(b4, c4, true).is_err() {
                 continue;
             }
             if !in_water(c4) {
@@ -1649,7 +1910,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
                 if free_outside_strip { "collision-free point inside the depth strip" } else { "collision-free" },
                 j as f64 * step.to_degrees()
             );
-            return Ok(Plan::from_family(fam, b4, c4, kind, reason, strip, params.roll_gain));
+            return Ok(Plan::from_family_with_pi(fam, pi, b4, c4, kind, reason, strip, params.roll_gain));
         }
     }
     Err(SimError::NoSolution(format!(
