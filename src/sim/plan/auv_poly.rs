@@ -1033,18 +1033,18 @@ fn certify_world_hinted(
 ) -> Option<(ObstacleId, Verdict)> {
     let c = Candidate::new(f, b4, c4);
     let refuted = |g: Option<(f64, f64, f64)>| matches!(g, Some((g, _, _)) if g.is_nan() || g <= 0.0);
-    match *hint {
-        Some((ObstacleId::Hill(k), t)) if hills && k < world.hills.len() && t >= from && t <= f.tf => {
-            if refuted(hill_eval(f, &c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0)) {
-                return Some((ObstacleId::Hill(k), Verdict::Hit(t)));
-            }
+    let in_time = |t: f64| t >= from && t <= f.tf;
+    let hinted = match *hint {
+        Some((id @ ObstacleId::Hill(k), t)) if hills && k < world.hills.len() && in_time(t) => {
+            refuted(hill_eval(f, &c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0)).then_some((id, t))
         }
-        Some((ObstacleId::Sphere(k), t)) if k < world.spheres.len() && t >= from && t <= f.tf => {
-            if refuted(sphere_eval(f, &c, &world.spheres[k], margin)(t, 0.0)) {
-                return Some((ObstacleId::Sphere(k), Verdict::Hit(t)));
-            }
+        Some((id @ ObstacleId::Sphere(k), t)) if k < world.spheres.len() && in_time(t) => {
+            refuted(sphere_eval(f, &c, &world.spheres[k], margin)(t, 0.0)).then_some((id, t))
         }
-        _ => {}
+        _ => None,
+    };
+    if let Some((id, t)) = hinted {
+        return Some((id, Verdict::Hit(t)));
     }
     let failure = |id: ObstacleId, v: Verdict| match v {
         Verdict::Clear => None,
@@ -1167,7 +1167,7 @@ fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64)
     };
     for _ in 0..ENVELOPE_REFINEMENTS {
         let Some((i, iv)) = weakest(&ivs) else { break };
-        if iv.lb >= b_max * b_max || iv.lb >= seen * (1.0 - 1e-3) || enough(iv.lb, seen) || !(iv.b2 > iv.b1) {
+        if iv.lb >= b_max * b_max || iv.lb >= seen * (1.0 - 1e-3) || enough(iv.lb, seen) || iv.b2 <= iv.b1 || iv.b2.is_nan() {
             break;
         }
         ivs.swap_remove(i);
@@ -1183,7 +1183,7 @@ fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64)
 /// the step `δ 2^k` and starts at `δ D (2^k − 1)`.
 fn next_contour_level(x: f64, p: &AuvPlanParams) -> f64 {
     let (delta, d) = (p.delta, p.doubling_rings as f64);
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return 0.0;
     }
     if p.doubling_rings == 0 {
@@ -1291,7 +1291,8 @@ impl HillColumns {
         let n = self.f1.len();
         let rejects = |i: usize| {
             let y = self.yr[i] + b4 * self.f1[i];
-            !(y * y * self.inv_n2[i] + self.a[i] - c4 * self.f3[i] > 0.0)
+            let ok = y * y * self.inv_n2[i] + self.a[i] - c4 * self.f3[i] > 0.0;
+            !ok
         };
         let mut start = from.min(n);
         while start < n {
@@ -1301,7 +1302,8 @@ impl HillColumns {
             let mut any = false;
             for k in 0..f1.len() {
                 let y = yr[k] + b4 * f1[k];
-                any |= !(y * y * inv[k] + a[k] - c4 * f3[k] > 0.0);
+                let ok = y * y * inv[k] + a[k] - c4 * f3[k] > 0.0; // false for NaN, as in `hill_ok`
+                any |= !ok;
             }
             if any {
                 return (start..end).find(|&i| rejects(i));
