@@ -58,11 +58,12 @@
 //!
 //! Contours below a lower bound of `J − J*` over the points that satisfy every sampled row are
 //! skipped: in `B = √p1 (b4 − b4*)`, `C = √p3 (c4 − c4*)` the contours are circles `B² + C² = iδ`
-//! and each row is `C < a2 (B − B0)² + C0`; the bound is the larger of the best single-row distance
-//! (a depressed cubic) and a grid bound of the lower envelope of the rows, refined where it is
-//! weakest until no contour level is left between it and the true minimum's estimate
-//! (`envelope_lower_bound`). Skipping changes no result: the skipped contours hold no point that
-//! passes the rows. A candidate that passes the rows but fails the certification leaves its
+//! and each row is `C < a2 (B − B0)² + C0`; the bound is a grid bound of the lower envelope of the
+//! rows, refined where it is weakest until no contour level is left between it and the true
+//! minimum's estimate (`envelope_lower_bound`). On the contours that are searched, only the angles
+//! whose `B` falls where the envelope's bound is below the contour's level are tried
+//! (`Envelope::candidate_angles`). Skipping changes no result: the skipped contours and angles
+//! hold no point that passes the rows. A candidate that passes the rows but fails the certification leaves its
 //! obstacle and time as a hint: the next candidate is first evaluated there, and refuted at once
 //! when it is inside the margin there (`certify_world_hinted`).
 //!
@@ -675,7 +676,9 @@ fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
             let fx = f(x);
             // At the rounding level of the sum the sign of f says nothing more: x is the root to
             // within the cubic's conditioning, as close as any bisection could get it.
-            let noise = 8.0 * f64::EPSILON * (c[0].abs() + x.abs() * (c[1].abs() + x.abs() * (c[2].abs() + x.abs() * c[3].abs())));
+            let noise = 8.0
+                * f64::EPSILON
+                * (c[0].abs() + x.abs() * (c[1].abs() + x.abs() * (c[2].abs() + x.abs() * c[3].abs())));
             if fx.abs() <= noise {
                 (a, b) = (x, x);
                 break;
@@ -1011,15 +1014,33 @@ fn certify_world(
     from: f64,
     hills: bool,
 ) -> Option<(ObstacleId, Verdict)> {
-    certify_world_hinted(f, b4, c4, world, margin, from, hills, &mut None)
+    certify_world_hinted(f, b4, c4, world, margin, from, hills, &mut Refutations::default())
 }
 
-/// [`certify_world`], trying first the obstacle and time at which the last candidate failed
-/// (`hint`, updated on every failure). A candidate whose certification value `g` is ≤ 0 there is
-/// refuted at once: the segment that holds that time can never be proved clear (its Taylor bound
-/// is at most `g` there, and its x-range test cannot skip it because the point is inside the
-/// range), so the full certification would not return clear either. Only which failure is
-/// reported can differ; the contour search discards it.
+/// How many recent certification failures [`certify_world_hinted`] keeps.
+const REFUTATION_HINTS: usize = 4;
+
+/// The obstacles and times at which the last few candidates failed the certification, most recent
+/// first.
+#[derive(Debug, Clone, Copy, Default)]
+struct Refutations {
+    items: [Option<(ObstacleId, f64)>; REFUTATION_HINTS],
+}
+
+impl Refutations {
+    fn push(&mut self, id: ObstacleId, t: f64) {
+        self.items.rotate_right(1);
+        self.items[0] = Some((id, t));
+    }
+}
+
+/// [`certify_world`], trying first the obstacles and times at which recent candidates failed
+/// (`hints`, updated on every failure). A candidate whose certification value `g` is ≤ 0 at one of
+/// them is refuted at once: the segment that holds that time can never be proved clear (its
+/// Taylor bound is at most `g` there, and its x-range test cannot skip it because the point is
+/// inside the range), so the full certification would not return clear either. Otherwise the
+/// hinted obstacles are certified first, then the others. Only which failure is reported can
+/// differ from [`certify_world`]'s; the contour search discards it.
 #[allow(clippy::too_many_arguments)]
 fn certify_world_hinted(
     f: &Fast,
@@ -1029,42 +1050,49 @@ fn certify_world_hinted(
     margin: f64,
     from: f64,
     hills: bool,
-    hint: &mut Option<(ObstacleId, f64)>,
+    hints: &mut Refutations,
 ) -> Option<(ObstacleId, Verdict)> {
     let c = Candidate::new(f, b4, c4);
+    let known = |id: ObstacleId| match id {
+        ObstacleId::Hill(k) => hills && k < world.hills.len(),
+        ObstacleId::Sphere(k) => k < world.spheres.len(),
+    };
     let refuted = |g: Option<(f64, f64, f64)>| matches!(g, Some((g, _, _)) if g.is_nan() || g <= 0.0);
-    let in_time = |t: f64| t >= from && t <= f.tf;
-    let hinted = match *hint {
-        Some((id @ ObstacleId::Hill(k), t)) if hills && k < world.hills.len() && in_time(t) => {
-            refuted(hill_eval(f, &c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0)).then_some((id, t))
+    for (id, t) in hints.items.iter().flatten().copied() {
+        let g = match id {
+            _ if !known(id) || t < from || t > f.tf => continue,
+            ObstacleId::Hill(k) => hill_eval(f, &c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0),
+            ObstacleId::Sphere(k) => sphere_eval(f, &c, &world.spheres[k], margin)(t, 0.0),
+        };
+        if refuted(g) {
+            return Some((id, Verdict::Hit(t)));
         }
-        Some((id @ ObstacleId::Sphere(k), t)) if k < world.spheres.len() && in_time(t) => {
-            refuted(sphere_eval(f, &c, &world.spheres[k], margin)(t, 0.0)).then_some((id, t))
-        }
-        _ => None,
-    };
-    if let Some((id, t)) = hinted {
-        return Some((id, Verdict::Hit(t)));
     }
-    let failure = |id: ObstacleId, v: Verdict| match v {
-        Verdict::Clear => None,
-        Verdict::Hit(t) | Verdict::Undecided(t) => Some((id, t, v)),
+    let check = |id: ObstacleId| {
+        let v = match id {
+            ObstacleId::Hill(k) => certify_hill(f, &c, &world.hills[k], world.depth, margin, from, f.tf),
+            ObstacleId::Sphere(k) => certify_sphere(f, &c, &world.spheres[k], margin, from, f.tf),
+        };
+        match v {
+            Verdict::Clear => None,
+            Verdict::Hit(t) | Verdict::Undecided(t) => Some((id, t, v)),
+        }
     };
-    let found = world
-        .hills
+    let hinted = |id: ObstacleId| hints.items.iter().flatten().any(|h| h.0 == id);
+    let mut first: [Option<ObstacleId>; REFUTATION_HINTS] = [None; REFUTATION_HINTS];
+    for (slot, (id, _)) in first.iter_mut().zip(hints.items.iter().flatten()) {
+        *slot = Some(*id);
+    }
+    let hill_ids = (0..world.hills.len()).filter(|_| hills).map(ObstacleId::Hill);
+    let sphere_ids = (0..world.spheres.len()).map(ObstacleId::Sphere);
+    let found = first
         .iter()
         .enumerate()
-        .filter(|_| hills)
-        .find_map(|(k, h)| failure(ObstacleId::Hill(k), certify_hill(f, &c, h, world.depth, margin, from, f.tf)))
-        .or_else(|| {
-            world
-                .spheres
-                .iter()
-                .enumerate()
-                .find_map(|(k, s)| failure(ObstacleId::Sphere(k), certify_sphere(f, &c, s, margin, from, f.tf)))
-        });
+        .filter_map(|(i, id)| id.filter(|&id| known(id) && !first[..i].contains(&Some(id))))
+        .chain(hill_ids.chain(sphere_ids).filter(|&id| !hinted(id)))
+        .find_map(check);
     found.map(|(id, t, v)| {
-        *hint = Some((id, t));
+        hints.push(id, t);
         (id, v)
     })
 }
@@ -1076,7 +1104,8 @@ const ENVELOPE_INTERVALS: usize = 8;
 /// Most refinements of [`envelope_lower_bound`]'s weakest interval.
 const ENVELOPE_REFINEMENTS: usize = 32;
 
-/// A row of (6.2.9) in the normalised plane of [`row_lower_bound`]: `C < a2 (B − B0)² + C0`.
+/// A row of (6.2.9) in the plane `B = √p1 (b4 − b4*)`, `C = √p3 (c4 − c4*)`, where Theorem 9's
+/// contours are the circles `B² + C² = J − J*`: `C < a2 (B − B0)² + C0`.
 #[derive(Debug, Clone, Copy)]
 struct Parabola {
     a2: f64,
@@ -1104,26 +1133,28 @@ impl Parabola {
 }
 
 /// One interval `[b1, b2]` of [`envelope_lower_bound`]'s grid: `upper ≥ U` on it and `lb`, the
-/// bound of `J − J*` it gives.
+/// bound of `J − J*` it gives; `rows` is the range of the row pool its split used.
 #[derive(Debug, Clone, Copy)]
 struct EnvelopeInterval {
     b1: f64,
     b2: f64,
     upper: f64,
     lb: f64,
+    rows: (usize, usize),
 }
 
-/// Splits `[b1, b2]` into [`ENVELOPE_INTERVALS`] intervals over `rows` and pushes them onto
-/// `out`; returns the smallest exact `B² + min(0, U(B))²` seen at the grid points (an estimate of
-/// the minimum from above, exact when `rows` holds every row that is lowest somewhere on `[b1, b2]`).
-fn envelope_split(rows: &[Parabola], b1: f64, b2: f64, out: &mut Vec<EnvelopeInterval>) -> f64 {
+/// Splits `[b1, b2]` into [`ENVELOPE_INTERVALS`] intervals over `pool[rows.0..rows.1]` and pushes
+/// them onto `out`; returns the smallest exact `B² + min(0, U(B))²` seen at the grid points (an
+/// estimate of the minimum from above, exact when those rows hold every row that is lowest
+/// somewhere on `[b1, b2]`).
+fn envelope_split(pool: &[Parabola], rows: (usize, usize), b1: f64, b2: f64, out: &mut Vec<EnvelopeInterval>) -> f64 {
     const N: usize = ENVELOPE_INTERVALS;
     let h = (b2 - b1) / N as f64;
     let grid: [f64; N + 1] = std::array::from_fn(|k| if k == N { b2 } else { b1 + h * k as f64 });
     // Row by row over the whole grid (no loop-carried dependence, so it vectorises): `upper[k]`
     // is the min over rows of the larger end value on interval k, `at[k]` the min at grid point k.
     let (mut upper, mut at, mut v) = ([f64::INFINITY; N], [f64::INFINITY; N + 1], [0.0; N + 1]);
-    for p in rows {
+    for p in &pool[rows.0..rows.1] {
         for (vk, &b) in v.iter_mut().zip(&grid) {
             *vk = p.eval(b);
         }
@@ -1138,9 +1169,85 @@ fn envelope_split(rows: &[Parabola], b1: f64, b2: f64, out: &mut Vec<EnvelopeInt
         let (lo, hi) = (grid[k], grid[k + 1]);
         let bmin = if lo <= 0.0 && hi >= 0.0 { 0.0 } else { lo.abs().min(hi.abs()) };
         let c = upper[k].min(0.0);
-        out.push(EnvelopeInterval { b1: lo, b2: hi, upper: upper[k], lb: bmin * bmin + c * c });
+        out.push(EnvelopeInterval { b1: lo, b2: hi, upper: upper[k], lb: bmin * bmin + c * c, rows });
     }
     grid.iter().zip(&at).map(|(&b, &u)| b * b + u.min(0.0).powi(2)).fold(f64::INFINITY, f64::min)
+}
+
+/// The lower bound of [`envelope_lower_bound`], interval by interval: for every point `(B, C)`
+/// that satisfies the rows, `B² + C² ≥ lb` of the interval that holds `B` (`|B| ≤ b_max`). The
+/// intervals are sorted and tile `[−b_max, b_max]`.
+#[derive(Debug, Clone, Default)]
+struct Envelope {
+    ivs: Vec<EnvelopeInterval>,
+    b_max: f64,
+}
+
+impl Envelope {
+    /// The bound over all `B`: the weakest interval's, and `b_max²` beyond `±b_max`.
+    fn bound(&self) -> f64 {
+        self.ivs.iter().map(|iv| iv.lb).fold(self.b_max * self.b_max, f64::min)
+    }
+
+    /// The angle indices `j` (of `n` angles `α = j·step`) at which the contour `B² + C² = level`,
+    /// `(B, C) = √level (cos α, sin α)`, can meet a point that satisfies the rows, as ascending
+    /// disjoint ranges `[j0, j1)`: the angles whose `B` lies in an interval with `lb` at most
+    /// `level (1 + 1e-6)` (the same rounding allowance as the contours skipped whole), or beyond
+    /// `±b_max`, widened by one angle each way.
+    fn candidate_angles(&self, level: f64, step: f64, n: usize, out: &mut Vec<(usize, usize)>) {
+        out.clear();
+        let r = level.sqrt();
+        let open = level * (1.0 + 1e-6);
+        let mut arc = |b_lo: f64, b_hi: f64| {
+            if b_lo > r || b_hi < -r || b_hi < b_lo {
+                return;
+            }
+            // B = r cos α is decreasing on [0, π]: B ∈ [b_lo, b_hi] for α ∈ [a0, a1] and 2π − α.
+            let (a0, a1) = ((b_hi / r).min(1.0).acos(), (b_lo / r).max(-1.0).acos());
+            for (lo, hi) in [(a0, a1), (std::f64::consts::TAU - a1, std::f64::consts::TAU - a0)] {
+                let j0 = ((lo / step).floor() - 1.0).max(0.0) as usize;
+                let j1 = (((hi / step).ceil() + 2.0).max(0.0) as usize).min(n);
+                if j0 < j1 {
+                    out.push((j0, j1));
+                }
+            }
+        };
+        if r > self.b_max {
+            arc(f64::NEG_INFINITY, -self.b_max);
+            arc(self.b_max, f64::INFINITY);
+        }
+        // The intervals are sorted and touch: runs of open ones make one arc each.
+        let mut run: Option<(f64, f64)> = None;
+        for iv in &self.ivs {
+            if iv.lb > open {
+                continue;
+            }
+            run = match run {
+                Some((lo, hi)) if iv.b1 <= hi => Some((lo, hi.max(iv.b2))),
+                Some((lo, hi)) => {
+                    let pad = 1e-9 * (lo.abs() + hi.abs() + r);
+                    arc(lo - pad, hi + pad);
+                    Some((iv.b1, iv.b2))
+                }
+                None => Some((iv.b1, iv.b2)),
+            };
+        }
+        if let Some((lo, hi)) = run {
+            let pad = 1e-9 * (lo.abs() + hi.abs() + r);
+            arc(lo - pad, hi + pad);
+        }
+        out.sort_unstable_by_key(|&(j0, _)| j0);
+        let mut merged = 0;
+        for k in 0..out.len() {
+            if merged > 0 && out[k].0 <= out[merged - 1].1 {
+                out[merged - 1].1 = out[merged - 1].1.max(out[k].1);
+            } else {
+                out[merged] = out[k];
+                merged += 1;
+            }
+        }
+        out.truncate(merged);
+    }
 }
 
 /// A lower bound of `J − J*` over the points that satisfy every sampled row at once: they lie in
@@ -1152,30 +1259,42 @@ fn envelope_split(rows: &[Parabola], b1: f64, b2: f64, out: &mut Vec<EnvelopeInt
 /// The interval with the weakest bound is then split again ([`ENVELOPE_REFINEMENTS`] times at
 /// most, until the bound is within 0.1 % of the smallest value seen at a grid point, which the
 /// true minimum cannot exceed, or until `enough(bound, seen)` says a tighter bound is of no use),
-/// over the rows that can be lowest somewhere on it: a row whose
-/// minimum on the interval is above the interval's `upper` is never the lowest there, and dropping
-/// rows only raises `upper`, so every bound stays valid.
-fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64) -> bool) -> f64 {
+/// over the rows that can be lowest somewhere on it: a row whose minimum on the interval is above
+/// the interval's `upper` is never the lowest there, and dropping rows only raises `upper`, so
+/// every bound stays valid. The rows kept for an interval are all its parts need.
+fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64) -> bool) -> Envelope {
     if rows.is_empty() || b_max.is_nan() || b_max <= 0.0 || !b_max.is_finite() {
-        return 0.0;
+        return Envelope { ivs: Vec::new(), b_max: 0.0 };
     }
     let mut ivs = Vec::with_capacity(ENVELOPE_INTERVALS * (ENVELOPE_REFINEMENTS + 1));
-    let mut seen = envelope_split(rows, -b_max, b_max, &mut ivs);
-    let mut active: Vec<Parabola> = Vec::with_capacity(rows.len());
+    let mut pool: Vec<Parabola> = Vec::with_capacity(2 * rows.len());
+    pool.extend_from_slice(rows);
+    let mut seen = envelope_split(&pool, (0, rows.len()), -b_max, b_max, &mut ivs);
     let weakest = |ivs: &[EnvelopeInterval]| {
         ivs.iter().enumerate().min_by(|a, b| a.1.lb.total_cmp(&b.1.lb)).map(|(i, iv)| (i, *iv))
     };
     for _ in 0..ENVELOPE_REFINEMENTS {
         let Some((i, iv)) = weakest(&ivs) else { break };
-        if iv.lb >= b_max * b_max || iv.lb >= seen * (1.0 - 1e-3) || enough(iv.lb, seen) || iv.b2 <= iv.b1 || iv.b2.is_nan() {
+        if iv.lb >= b_max * b_max
+            || iv.lb >= seen * (1.0 - 1e-3)
+            || enough(iv.lb, seen)
+            || iv.b2 <= iv.b1
+            || iv.b2.is_nan()
+        {
             break;
         }
         ivs.swap_remove(i);
-        active.clear();
-        active.extend(rows.iter().filter(|p| p.eval(p.b0.clamp(iv.b1, iv.b2)) <= iv.upper));
-        seen = seen.min(envelope_split(&active, iv.b1, iv.b2, &mut ivs));
+        let start = pool.len();
+        for k in iv.rows.0..iv.rows.1 {
+            let p = pool[k];
+            if p.eval(p.b0.clamp(iv.b1, iv.b2)) <= iv.upper {
+                pool.push(p);
+            }
+        }
+        seen = seen.min(envelope_split(&pool, (start, pool.len()), iv.b1, iv.b2, &mut ivs));
     }
-    weakest(&ivs).map_or(0.0, |(_, iv)| iv.lb).min(b_max * b_max)
+    ivs.sort_unstable_by(|a, b| a.b1.total_cmp(&b.b1));
+    Envelope { ivs, b_max }
 }
 
 /// The smallest contour level `iδ` (with the step doubling every [`AuvPlanParams::doubling_rings`]
@@ -1192,44 +1311,6 @@ fn next_contour_level(x: f64, p: &AuvPlanParams) -> f64 {
     let k = (x / (delta * d) + 1.0).log2().floor().clamp(0.0, 1000.0);
     let (start, step) = (delta * d * (k.exp2() - 1.0), delta * k.exp2());
     start + ((x - start) / step).ceil().max(0.0) * step
-}
-
-/// A lower bound of `J − J*` over the points `(b4, c4)` that satisfy one sampled row of (6.2.9)
-/// (Theorem 9's contours are circles in `B = √p1 (b4 − b4*)`, `C = √p3 (c4 − c4*)`): the row reads
-/// `C < a2 (B − B0)² + C0`; when the optimum violates it, the squared distance from the origin to
-/// that region is the minimum of `B² + min(0, a2 (B − B0)² + C0)²`, attained at a root of a
-/// depressed cubic or at the two zeros of the parabola. Every row's value is a lower bound of the
-/// minimum over the points that satisfy all rows, so contours below the largest one hold no
-/// collision-free point and are skipped.
-fn row_lower_bound(r: &HillRow, b_opt: f64, c_opt: f64, sp1: f64, sp3: f64) -> f64 {
-    // C_max(B) = λ ((Y0 + k B)²/n² + a − c* f3), λ = √p3/f3, Y0 = yr + b* f1, k = f1/√p1.
-    let lam = sp3 / r.f3;
-    let y0 = r.yr + b_opt * r.f1;
-    let k = r.f1 / sp1;
-    let a2 = lam * k * k * r.inv_n2;
-    let c0 = lam * (r.a - c_opt * r.f3);
-    if a2.is_nan() || a2 <= 0.0 || c0.is_nan() || c0 >= 0.0 || !lam.is_finite() {
-        return if c0 < 0.0 && a2 == 0.0 { c0 * c0 } else { 0.0 };
-    }
-    let b0 = -y0 / k;
-    if a2 * b0 * b0 + c0 >= 0.0 {
-        return 0.0; // the optimum satisfies this row
-    }
-    // u = B − B0 = w v with w = √(−C0/a2): C_max = −C0 (v² − 1), v ∈ [−1, 1] where C_max ≤ 0.
-    let w = (-c0 / a2).sqrt();
-    let dist2 = |v: f64| {
-        let bb = w * v + b0;
-        let cc = -c0 * (v * v - 1.0);
-        bb * bb + cc * cc
-    };
-    let mut best = dist2(-1.0).min(dist2(1.0));
-    // d/dv: w (w v + B0) + 2 C0² v (v² − 1) = 0, i.e. 2C0² v³ + (w² − 2C0²) v + w B0 = 0.
-    let mut roots = [0.0; 3];
-    let n = cubic_roots_in([w * b0, w * w - 2.0 * c0 * c0, 0.0, 2.0 * c0 * c0], -1.0, 1.0, &mut roots);
-    for &v in &roots[..n] {
-        best = best.min(dist2(v));
-    }
-    best
 }
 
 /// One sample of (6.2.9) for one hill: `(yr + b4 f1)²/n² + a − c4 f3 > 0`.
@@ -1280,7 +1361,13 @@ struct HillColumns {
 impl HillColumns {
     fn new(rows: &[HillRow]) -> HillColumns {
         let col = |g: fn(&HillRow) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
-        HillColumns { f1: col(|r| r.f1), yr: col(|r| r.yr), f3: col(|r| r.f3), a: col(|r| r.a), inv_n2: col(|r| r.inv_n2) }
+        HillColumns {
+            f1: col(|r| r.f1),
+            yr: col(|r| r.yr),
+            f3: col(|r| r.f3),
+            a: col(|r| r.a),
+            inv_n2: col(|r| r.inv_n2),
+        }
     }
 
     /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false), from `from` on:
@@ -1297,8 +1384,13 @@ impl HillColumns {
         let mut start = from.min(n);
         while start < n {
             let end = (start + BLOCK).min(n);
-            let (f1, yr, f3, a, inv) =
-                (&self.f1[start..end], &self.yr[start..end], &self.f3[start..end], &self.a[start..end], &self.inv_n2[start..end]);
+            let (f1, yr, f3, a, inv) = (
+                &self.f1[start..end],
+                &self.yr[start..end],
+                &self.f3[start..end],
+                &self.a[start..end],
+                &self.inv_n2[start..end],
+            );
             let mut any = false;
             for k in 0..f1.len() {
                 let y = yr[k] + b4 * f1[k];
@@ -1778,6 +1870,19 @@ impl fmt::Display for Collision {
 /// Errors: invalid parameters or world, Assumption 3 ([`Family::new`]), a boundary point inside an
 /// obstacle (Assumption 2), an empty depth strip, and no feasible point within `max_rings` contours.
 pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanParams) -> Result<Plan, SimError> {
+    search(start, goal, world, params, true)
+}
+
+/// [`plan`]; `pruned` off tries every angle of every contour in order, with no bound and no
+/// refutation hints (the reference the pruned search is tested against: the same plans, bit for bit).
+fn search(
+    start: &Boundary,
+    goal: &Boundary,
+    world: &World,
+    params: &AuvPlanParams,
+    pruned: bool,
+) -> Result<Plan, SimError> {
+    let fast_search = pruned;
     params.validate()?;
     world.validate()?;
     let fam = Family::new(start, goal, params.pitch)?;
@@ -1812,15 +1917,19 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     let (t0, z0, zf, depth) = (fam.start.t, fam.start.pose.z, fam.goal.pose.z, world.depth);
     // A candidate is collision-free when no sampled row rejects it and the certification proves it.
     let mut cache = (false, usize::MAX);
-    let mut refute = None;
+    let mut refute = Refutations::default();
     // `hill_rows_pass`: the hill rows are known to pass (the contour search checked them).
     // (Why a candidate fails is only put into words for the optimum.)
     let mut free = |b4: f64, c4: f64, hill_rows_pass: bool| -> Result<(), Failure> {
-        let hit = if hill_rows_pass { cons.first_sphere_hit(b4, c4, &mut cache) } else { cons.first_hit(b4, c4, &mut cache) };
+        let hit =
+            if hill_rows_pass { cons.first_sphere_hit(b4, c4, &mut cache) } else { cons.first_hit(b4, c4, &mut cache) };
         if let Some(hit) = hit {
             return Err(Failure::Sample(hit));
         }
         // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
+        if !fast_search {
+            refute = Refutations::default();
+        }
         match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, !params.printed_sign, &mut refute) {
             None => Ok(()),
             Some((id, v)) => Err(Failure::Certification(id, v)),
@@ -1837,7 +1946,16 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     let why_not_optimal = match &first {
         Ok(()) if in_water(c_opt) => {
             let reason = "the optimum (6.2.13) is collision-free and inside the depth strip (6.2.10)".to_string();
-            return Ok(Plan::from_family_with_pi(fam, pi, b_opt, c_opt, PlanKind::Optimal, reason, strip, params.roll_gain));
+            return Ok(Plan::from_family_with_pi(
+                fam,
+                pi,
+                b_opt,
+                c_opt,
+                PlanKind::Optimal,
+                reason,
+                strip,
+                params.roll_gain,
+            ));
         }
         Ok(()) => format!("the optimum leaves the depth strip [{:.6e}, {:.6e}]", strip.lo, strip.hi),
         Err(hit) => format!("the optimum collides with {hit}"),
@@ -1849,19 +1967,26 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
         let d = (strip.lo - c_opt).max(c_opt - strip.hi).max(0.0);
         pi.p3 * d * d
     };
-    let mut skip_below = if first.is_ok() {
+    let mut envelope = Envelope::default();
+    let mut skip_below = if !fast_search {
+        f64::NEG_INFINITY
+    } else if first.is_ok() {
         strip_bound
     } else {
-        let single = cons.hills.iter().map(|r| row_lower_bound(r, b_opt, c_opt, sp1, sp3)).fold(0.0, f64::max);
         let rows: Vec<Parabola> = cons
             .hills
             .iter()
             .map(|r| Parabola::of_row(r, b_opt, c_opt, sp1, sp3))
             .filter(|p| p.c0 < 0.0 && p.a2.is_finite() && p.b0.is_finite())
             .collect();
+        // The minimum of B² + min(0, U(B))² is at most its value U(0)² at B = 0 (U(0) ≤ 0 when
+        // the rows reject the optimum), so it lies within |B| ≤ |U(0)|.
+        let u0 = rows.iter().map(|p| p.eval(0.0)).fold(f64::INFINITY, f64::min);
+        let b_max = if u0 < 0.0 { 1.25 * -u0 } else { 0.0 };
         // Refining pays only while a contour level lies between the bound and the value seen.
         let enough = |lb: f64, seen: f64| next_contour_level(lb, params) >= seen;
-        single.max(envelope_lower_bound(&rows, 3.0 * single.sqrt(), enough))
+        envelope = envelope_lower_bound(&rows, b_max, enough);
+        envelope.bound()
     };
     skip_below *= 1.0 - 1e-6; // rounding in the bound
     let step = std::f64::consts::TAU / params.angle_steps as f64;
@@ -1879,6 +2004,7 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
     let mut id = 0.0;
     let mut skipped = 0usize;
     let (mut hints, mut last) = (vec![usize::MAX; angles.len()], usize::MAX);
+    let mut ranges = Vec::new();
     for i in 1..=params.max_rings {
         let doublings = (i - 1).checked_div(params.doubling_rings).map_or(0, |d| d.min(1000));
         id += params.delta * 2f64.powi(doublings as i32);
@@ -1887,7 +2013,16 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             continue;
         }
         let (rb, rc) = ((id / pi.p1).sqrt(), (id / pi.p3).sqrt());
-        for (j, &(sa, ca)) in angles.iter().enumerate() {
+        // Only the angles where the contour can meet a point that passes the rows (all of them
+        // when the optimum passes the rows and no envelope was needed).
+        if envelope.ivs.is_empty() {
+            ranges.clear();
+            ranges.push((0, angles.len()));
+        } else {
+            envelope.candidate_angles(id, step, angles.len(), &mut ranges);
+        }
+        for j in ranges.iter().flat_map(|&(j0, j1)| j0..j1) {
+            let (sa, ca) = angles[j];
             let (b4, c4) = (b_opt + rb * ca, c_opt + rc * sa);
             if free_outside_strip && !strip.contains(c4) {
                 continue;
@@ -1901,7 +2036,9 @@ pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanPa
             if !in_water(c4) {
                 if !free_outside_strip {
                     free_outside_strip = true;
-                    skip_below = skip_below.max(strip_bound * (1.0 - 1e-6));
+                    if fast_search {
+                        skip_below = skip_below.max(strip_bound * (1.0 - 1e-6));
+                    }
                 }
                 continue;
             }
@@ -2173,6 +2310,62 @@ mod tests {
         fn into_start(self) -> Boundary {
             Boundary { pose: AuvPose { theta: std::f64::consts::FRAC_PI_6, ..self }, ..Boundary::table_6_1_start() }
         }
+    }
+
+    /// The pruned search (contours and angles skipped by the envelope bound, refutation hints)
+    /// returns the plans of the plain search that tries every angle of every contour in order,
+    /// bit for bit, on random layouts of hills and spheres, from Table 6.1's start and from states
+    /// along its plan (replans).
+    #[test]
+    fn pruned_search_finds_the_plans_of_the_plain_search() {
+        let (s0, g) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
+        let pr = AuvPlanParams::default();
+        let empty = World { depth: 100.0, hills: vec![], spheres: vec![] };
+        let straight = plan(&s0, &g, &empty, &pr).unwrap();
+        let mut rng = crate::sim::math::rng::Rng::new(0x5EED_0F_C0A5);
+        let (mut compared, mut searched, mut failed) = (0, 0, 0);
+        while compared < 300 {
+            let start =
+                if rng.uniform(0.0, 1.0) < 0.5 { s0 } else { straight.boundary_at(rng.uniform(0.0, 25.0)).unwrap() };
+            let hills: Vec<Hill> = (0..1 + (rng.uniform(0.0, 4.0) as usize).min(3))
+                .map(|_| {
+                    // Near the straight path, so that most layouts block the optimum.
+                    let x = rng.uniform(20.0, 85.0);
+                    let y = x + rng.uniform(-20.0, 20.0);
+                    Hill::new(x, y, rng.uniform(20.0, 90.0), rng.uniform(1.0, 5.0), rng.uniform(1.0, 4.0))
+                })
+                .collect();
+            let spheres: Vec<Sphere> = (0..(rng.uniform(0.0, 2.0) as usize))
+                .map(|_| Sphere {
+                    center: [rng.uniform(30.0, 80.0), rng.uniform(30.0, 80.0), rng.uniform(20.0, 80.0)],
+                    radius: rng.uniform(2.0, 8.0),
+                    velocity: [0.0; 3],
+                })
+                .collect();
+            let w = World { depth: 100.0, hills, spheres };
+            let (a, b) = (search(&start, &g, &w, &pr, true), search(&start, &g, &w, &pr, false));
+            match (&a, &b) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(
+                        (a.b4.to_bits(), a.c4.to_bits(), a.kind),
+                        (b.b4.to_bits(), b.c4.to_bits(), b.kind),
+                        "{w:?}\n{}\n{}",
+                        a.reason,
+                        b.reason
+                    );
+                    searched += usize::from(a.kind != PlanKind::Optimal);
+                }
+                (Err(_), Err(_)) => failed += 1,
+                _ => panic!(
+                    "{w:?}: pruned {:?} vs plain {:?}",
+                    a.as_ref().map(|p| &p.reason),
+                    b.as_ref().map(|p| &p.reason)
+                ),
+            }
+            compared += 1;
+        }
+        eprintln!("{compared} layouts: {searched} searched contours, {failed} failed both ways");
+        assert!(searched >= 100, "only {searched} layouts needed the contour search");
     }
 
     #[test]
