@@ -2322,7 +2322,7 @@ mod tests {
         let pr = AuvPlanParams::default();
         let empty = World { depth: 100.0, hills: vec![], spheres: vec![] };
         let straight = plan(&s0, &g, &empty, &pr).unwrap();
-        let mut rng = crate::sim::math::rng::Rng::new(0x5EED_0F_C0A5);
+        let mut rng = crate::sim::math::rng::Rng::new(0x005E_ED0F_C0A5);
         let (mut compared, mut searched, mut failed) = (0, 0, 0);
         while compared < 300 {
             let start =
