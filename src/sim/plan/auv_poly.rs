@@ -738,10 +738,10 @@ struct Fast {
     f4dd_max: f64,
 }
 
-/// The family's functions at one time: `x, ẋ`, `f1, f1', f2, f2'` (d/dx) at `x(t)`, `f3, ḟ3, f4, ḟ4`.
+/// The family's functions at one time: `ẋ`, `f1, f1', f2, f2'` (d/dx) at `x(t)`, `f3, ḟ3, f4, ḟ4`
+/// (the certification evaluates `x` itself first).
 #[derive(Debug, Clone, Copy)]
 struct At {
-    x: f64,
     xd: f64,
     f1: f64,
     f1d: f64,
@@ -793,7 +793,7 @@ impl Fast {
         let g = ua * ub;
         let (va, vb) = (t - self.t0, t - self.tf);
         let h = va * vb;
-        At { x, xd, f1: g * g, f1d: 2.0 * g * (ua + ub), f2, f2d, f3: h * h, f3d: 2.0 * h * (va + vb), f4, f4d }
+        At { xd, f1: g * g, f1d: 2.0 * g * (ua + ub), f2, f2d, f3: h * h, f3d: 2.0 * h * (va + vb), f4, f4d }
     }
 
     /// `z(t) = f4 + c4 f3` as a quartic in absolute t.
@@ -1092,9 +1092,39 @@ fn certify_world_hinted(
         .chain(hill_ids.chain(sphere_ids).filter(|&id| !hinted(id)))
         .find_map(check);
     found.map(|(id, t, v)| {
-        hints.push(id, t);
+        hints.push(id, deepest_violation(f, &c, world, margin, from, id, t));
         (id, v)
     })
+}
+
+/// Where near `t` the candidate is deepest inside obstacle `id` (the smallest certification value
+/// `g`), walking from `t` in steps of `(tf − t0)/1024` while `g` falls (at most 16 steps): a
+/// refutation hint there outlasts one at the edge of the violation, where the left-first
+/// certification meets it.
+fn deepest_violation(f: &Fast, c: &Candidate, world: &World, margin: f64, from: f64, id: ObstacleId, t: f64) -> f64 {
+    let g = |t: f64| -> f64 {
+        let v = match id {
+            ObstacleId::Hill(k) => hill_eval(f, c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0),
+            ObstacleId::Sphere(k) => sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0),
+        };
+        v.map_or(f64::INFINITY, |v| v.0)
+    };
+    let h = (f.tf - f.t0) / 1024.0;
+    let (mut best, mut g_best) = (t, g(t));
+    if !g_best.is_finite() {
+        return t;
+    }
+    for dir in [1.0, -1.0] {
+        for _ in 0..16 {
+            let next = (best + dir * h).clamp(from, f.tf);
+            let g_next = g(next);
+            if g_next.is_nan() || g_next >= g_best {
+                break;
+            }
+            (best, g_best) = (next, g_next);
+        }
+    }
+    best
 }
 
 /// Grid intervals of [`envelope_lower_bound`] (and of each refinement): few, because the
@@ -1452,10 +1482,44 @@ impl Constraints {
             .iter()
             .map(|h| (h.m * h.m, 1.0 / (h.n * h.n), h.seabed_ellipse(world.depth).semi_axes[0]))
             .collect();
-        for j in 1..p.samples {
-            let t = t0 + (tf - t0) * j as f64 / p.samples as f64;
-            let a = f.at(t);
-            let (x, f1, f2, f3, f4) = (a.x, a.f1, a.f2, a.f3, a.f4);
+        // The family at the samples, a block at a time (the same arithmetic as `Fast::at`, without
+        // branches, so that it vectorises), then the rows.
+        const BLOCK: usize = 32;
+        let (mut ts, mut xs, mut f1s, mut f2s, mut f3s, mut f4s) =
+            ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+        let cubic = |c: &[f64; 4], v: f64| c[0] + v * (c[1] + v * (c[2] + v * c[3]));
+        for first in (1..p.samples).step_by(BLOCK) {
+            let len = BLOCK.min(p.samples - first);
+            for i in 0..len {
+                let t = t0 + (tf - t0) * (first + i) as f64 / p.samples as f64;
+                let x = cubic(&f.x, t);
+                let (g, h) = ((x - f.x0) * (x - f.xf), (t - t0) * (t - tf));
+                (ts[i], xs[i], f1s[i], f2s[i], f3s[i], f4s[i]) = (t, x, g * g, cubic(&f.f2, x), h * h, cubic(&f.f4, t));
+            }
+            for i in 0..len {
+                Self::sample_rows(
+                    world,
+                    p,
+                    &eh,
+                    (ts[i], xs[i], f1s[i], f2s[i], f3s[i], f4s[i]),
+                    &mut hills,
+                    &mut spheres,
+                );
+            }
+        }
+        Constraints { columns: HillColumns::new(&hills), hills, spheres }
+    }
+
+    /// The rows of one sample `(t, x, f1, f2, f3, f4)`.
+    fn sample_rows(
+        world: &World,
+        p: &AuvPlanParams,
+        eh: &[(f64, f64, f64)],
+        (t, x, f1, f2, f3, f4): (f64, f64, f64, f64, f64, f64),
+        hills: &mut Vec<HillRow>,
+        spheres: &mut Vec<SphereRow>,
+    ) {
+        {
             for (k, h0) in world.hills.iter().enumerate() {
                 let (m2, inv_n2, mut ax) = eh[k];
                 let (xp, yp, zp) = if h0.velocity == [0.0; 3] {
@@ -1491,7 +1555,6 @@ impl Constraints {
                 });
             }
         }
-        Constraints { columns: HillColumns::new(&hills), hills, spheres }
     }
 
     fn hill_ok(r: &HillRow, b4: f64, c4: f64) -> bool {
