@@ -584,8 +584,14 @@ const BOUND_SAFETY: f64 = 1.0 + 1e-9;
 /// Deepest bisection of the certification before a segment counts as not certified.
 const MAX_BISECTIONS: u32 = 36;
 
-/// Initial segments of the certification over `[t0, tf]`.
-const INITIAL_SEGMENTS: usize = 16;
+/// Initial segments of the certification over `[t0, tf]` when it reports where a plan collides
+/// ([`Plan::collision`]): the first centre found inside an obstacle is reported, and finer
+/// segments find one nearer where the path enters it.
+const REPORT_SEGMENTS: usize = 16;
+
+/// Initial segments of the planner's certification of its candidates: fewer evaluations for a
+/// path that is clear (the segments are halved where needed either way).
+const SEARCH_SEGMENTS: usize = 4;
 
 /// Largest `|a|` over `[lo, hi]` of the quadratic `c0 + c1 v + c2 v²`: at the ends or the vertex.
 fn max_abs_quadratic(c: [f64; 3], lo: f64, hi: f64) -> f64 {
@@ -866,17 +872,17 @@ enum Verdict {
 /// `g − |ġ| r − M2 r²/2 > 0` (Taylor's theorem with the Lagrange remainder: the smallest value of
 /// `g(tc) + ġ(tc) u + g̈(ξ) u²/2` over `|u| ≤ r`); a centre with `g ≤ 0` is a hit; otherwise the
 /// segment is halved. Segments are searched left first, so a hit is (close to) the earliest.
-fn certify(from: f64, to: f64, mut eval: impl FnMut(f64, f64) -> Option<(f64, f64, f64)>) -> Verdict {
+fn certify(from: f64, to: f64, segments: usize, mut eval: impl FnMut(f64, f64) -> Option<(f64, f64, f64)>) -> Verdict {
     if to <= from {
         return Verdict::Clear;
     }
-    let w = (to - from) / INITIAL_SEGMENTS as f64;
+    let w = (to - from) / segments as f64;
     // Depth first, left first. The right halves still to do are kept as (end, depth): each one
     // starts where the segment finished before it ends, so its start need not be stored.
     let mut stack = [(0.0f64, 0u32); MAX_BISECTIONS as usize + 1];
-    for k in 0..INITIAL_SEGMENTS {
+    for k in 0..segments {
         let (mut a, mut b, mut depth) =
-            (from + w * k as f64, if k + 1 == INITIAL_SEGMENTS { to } else { from + w * (k + 1) as f64 }, 0u32);
+            (from + w * k as f64, if k + 1 == segments { to } else { from + w * (k + 1) as f64 }, 0u32);
         let mut n = 0;
         loop {
             let (tc, r) = (0.5 * (a + b), 0.5 * (b - a));
@@ -912,8 +918,18 @@ fn certify(from: f64, to: f64, mut eval: impl FnMut(f64, f64) -> Option<(f64, f6
 /// `(x − xp)²/m² > d − zp`, so `s > d − z ≥ 0`: the path, which stays in the water, cannot be
 /// inside the hill). Moving hills are taken at each time; the x-range uses the widest ellipse
 /// over the interval.
-fn certify_hill(f: &Fast, c: &Candidate, h0: &Hill, depth: f64, margin: f64, from: f64, to: f64) -> Verdict {
-    certify(from, to, hill_eval(f, c, h0, depth, margin, from, to))
+#[allow(clippy::too_many_arguments)]
+fn certify_hill(
+    f: &Fast,
+    c: &Candidate,
+    h0: &Hill,
+    depth: f64,
+    margin: f64,
+    from: f64,
+    to: f64,
+    segments: usize,
+) -> Verdict {
+    certify(from, to, segments, hill_eval(f, c, h0, depth, margin, from, to))
 }
 
 /// The `eval` of [`certify`] for [`certify_hill`] over `[from, to]`.
@@ -963,8 +979,8 @@ fn hill_eval<'a>(
 }
 
 /// Certifies `|p(t) − c(t)| > r + margin` for sphere `s0` along the candidate over `[from, to]`.
-fn certify_sphere(f: &Fast, c: &Candidate, s0: &Sphere, margin: f64, from: f64, to: f64) -> Verdict {
-    certify(from, to, sphere_eval(f, c, s0, margin))
+fn certify_sphere(f: &Fast, c: &Candidate, s0: &Sphere, margin: f64, from: f64, to: f64, segments: usize) -> Verdict {
+    certify(from, to, segments, sphere_eval(f, c, s0, margin))
 }
 
 /// The `eval` of [`certify`] for [`certify_sphere`].
@@ -1014,7 +1030,7 @@ fn certify_world(
     from: f64,
     hills: bool,
 ) -> Option<(ObstacleId, Verdict)> {
-    certify_world_hinted(f, b4, c4, world, margin, from, hills, &mut Refutations::default())
+    certify_world_hinted(f, b4, c4, world, margin, from, hills, REPORT_SEGMENTS, &mut Refutations::default())
 }
 
 /// How many recent certification failures [`certify_world_hinted`] keeps.
@@ -1050,6 +1066,7 @@ fn certify_world_hinted(
     margin: f64,
     from: f64,
     hills: bool,
+    segments: usize,
     hints: &mut Refutations,
 ) -> Option<(ObstacleId, Verdict)> {
     let c = Candidate::new(f, b4, c4);
@@ -1070,8 +1087,8 @@ fn certify_world_hinted(
     }
     let check = |id: ObstacleId| {
         let v = match id {
-            ObstacleId::Hill(k) => certify_hill(f, &c, &world.hills[k], world.depth, margin, from, f.tf),
-            ObstacleId::Sphere(k) => certify_sphere(f, &c, &world.spheres[k], margin, from, f.tf),
+            ObstacleId::Hill(k) => certify_hill(f, &c, &world.hills[k], world.depth, margin, from, f.tf, segments),
+            ObstacleId::Sphere(k) => certify_sphere(f, &c, &world.spheres[k], margin, from, f.tf, segments),
         };
         match v {
             Verdict::Clear => None,
@@ -1450,6 +1467,37 @@ impl fmt::Display for Hit {
         let id = if self.sphere { ObstacleId::Sphere(self.obstacle) } else { ObstacleId::Hill(self.obstacle) };
         write!(f, "{id} at t = {:.2} s", self.t)
     }
+}
+
+/// A table of [`contour_angles`].
+type AngleTable = std::rc::Rc<[(f64, f64)]>;
+
+/// `(sin α, cos α)` of the contour angles `α = 2πj/n`, `j = 0..n`: by rotation, re-synchronised
+/// every 32 angles (error ~1e-15). The last table is kept per thread (replans reuse it).
+fn contour_angles(n: usize) -> AngleTable {
+    thread_local! {
+        static LAST: std::cell::RefCell<Option<AngleTable>> = const { std::cell::RefCell::new(None) };
+    }
+    LAST.with(|last| {
+        let mut last = last.borrow_mut();
+        if let Some(table) = last.as_ref().filter(|t| t.len() == n) {
+            return table.clone();
+        }
+        let step = std::f64::consts::TAU / n as f64;
+        let (ss, cs) = step.sin_cos();
+        let mut angles: Vec<(f64, f64)> = Vec::with_capacity(n);
+        let (mut sa, mut ca) = (0.0f64, 1.0f64);
+        for j in 0..n {
+            if j % 32 == 0 {
+                (sa, ca) = (j as f64 * step).sin_cos();
+            }
+            angles.push((sa, ca));
+            (sa, ca) = (sa * cs + ca * ss, ca * cs - sa * ss);
+        }
+        let table: AngleTable = angles.into();
+        *last = Some(table.clone());
+        table
+    })
 }
 
 /// Why a candidate is not collision-free.
@@ -1993,7 +2041,8 @@ fn search(
         if !fast_search {
             refute = Refutations::default();
         }
-        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, !params.printed_sign, &mut refute) {
+        let hills = !params.printed_sign;
+        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, hills, SEARCH_SEGMENTS, &mut refute) {
             None => Ok(()),
             Some((id, v)) => Err(Failure::Certification(id, v)),
         }
@@ -2053,17 +2102,7 @@ fn search(
     };
     skip_below *= 1.0 - 1e-6; // rounding in the bound
     let step = std::f64::consts::TAU / params.angle_steps as f64;
-    // (sin, cos) of α = j·step by rotation, re-synchronised every 32 angles (error ~1e-15).
-    let (ss, cs) = step.sin_cos();
-    let mut angles: Vec<(f64, f64)> = Vec::with_capacity(params.angle_steps);
-    let (mut sa, mut ca) = (0.0f64, 1.0f64);
-    for j in 0..params.angle_steps {
-        if j % 32 == 0 {
-            (sa, ca) = (j as f64 * step).sin_cos();
-        }
-        angles.push((sa, ca));
-        (sa, ca) = (sa * cs + ca * ss, ca * cs - sa * ss);
-    }
+    let angles = contour_angles(params.angle_steps);
     let mut id = 0.0;
     let mut skipped = 0usize;
     let (mut hints, mut last) = (vec![usize::MAX; angles.len()], usize::MAX);
