@@ -1074,16 +1074,8 @@ fn certify_world_hinted(
         ObstacleId::Hill(k) => hills && k < world.hills.len(),
         ObstacleId::Sphere(k) => k < world.spheres.len(),
     };
-    let refuted = |g: Option<(f64, f64, f64)>| matches!(g, Some((g, _, _)) if g.is_nan() || g <= 0.0);
-    for (id, t) in hints.items.iter().flatten().copied() {
-        let g = match id {
-            _ if !known(id) || t < from || t > f.tf => continue,
-            ObstacleId::Hill(k) => hill_eval(f, &c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0),
-            ObstacleId::Sphere(k) => sphere_eval(f, &c, &world.spheres[k], margin)(t, 0.0),
-        };
-        if refuted(g) {
-            return Some((id, Verdict::Hit(t)));
-        }
+    if let Some((id, t)) = refutation(f, &c, world, margin, from, hills, hints) {
+        return Some((id, Verdict::Hit(t)));
     }
     let check = |id: ObstacleId| {
         let v = match id {
@@ -1111,6 +1103,30 @@ fn certify_world_hinted(
     found.map(|(id, t, v)| {
         hints.push(id, deepest_violation(f, &c, world, margin, from, id, t));
         (id, v)
+    })
+}
+
+/// The first of `hints` at which candidate `c` is inside its obstacle's margin (`g ≤ 0`): a proof
+/// that [`certify_world_hinted`] would not clear it (see there).
+fn refutation(
+    f: &Fast,
+    c: &Candidate,
+    world: &World,
+    margin: f64,
+    from: f64,
+    hills: bool,
+    hints: &Refutations,
+) -> Option<(ObstacleId, f64)> {
+    hints.items.iter().flatten().copied().find(|&(id, t)| {
+        let g = match id {
+            _ if t < from || t > f.tf => return false,
+            ObstacleId::Hill(k) if hills && k < world.hills.len() => {
+                hill_eval(f, c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0)
+            }
+            ObstacleId::Sphere(k) if k < world.spheres.len() => sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0),
+            _ => return false,
+        };
+        matches!(g, Some((g, _, _)) if g.is_nan() || g <= 0.0)
     })
 }
 
@@ -1616,10 +1632,9 @@ impl Constraints {
         r.xr2 + y * y + z * z > r.r2
     }
 
-    /// True when some hill row rejects `(b4, c4)`: tries the rows `hint` and `last` first (the ones
-    /// that rejected the same angle on the previous contour and the previous candidate), then all;
-    /// records the rejecting row.
-    fn hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
+    /// True when row `hint` or `last` rejects `(b4, c4)` (the ones that rejected the same angle on
+    /// the previous contour and the previous candidate); records the rejecting row.
+    fn hinted_hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
         let rows = &self.hills;
         for i in [*hint, *last] {
             if i < rows.len() && !Self::hill_ok(&rows[i], b4, c4) {
@@ -1628,6 +1643,11 @@ impl Constraints {
                 return true;
             }
         }
+        false
+    }
+
+    /// True when some hill row rejects `(b4, c4)`; records the first such row in `hint`, `last`.
+    fn scanned_hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
         match self.columns.first_rejecting(b4, c4, 0) {
             Some(i) => {
                 *hint = i;
@@ -2031,7 +2051,7 @@ fn search(
     let mut refute = Refutations::default();
     // `hill_rows_pass`: the hill rows are known to pass (the contour search checked them).
     // (Why a candidate fails is only put into words for the optimum.)
-    let mut free = |b4: f64, c4: f64, hill_rows_pass: bool| -> Result<(), Failure> {
+    let mut free = |b4: f64, c4: f64, hill_rows_pass: bool, refute: &mut Refutations| -> Result<(), Failure> {
         let hit =
             if hill_rows_pass { cons.first_sphere_hit(b4, c4, &mut cache) } else { cons.first_hit(b4, c4, &mut cache) };
         if let Some(hit) = hit {
@@ -2039,10 +2059,10 @@ fn search(
         }
         // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
         if !fast_search {
-            refute = Refutations::default();
+            *refute = Refutations::default();
         }
         let hills = !params.printed_sign;
-        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, hills, SEARCH_SEGMENTS, &mut refute) {
+        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, hills, SEARCH_SEGMENTS, refute) {
             None => Ok(()),
             Some((id, v)) => Err(Failure::Certification(id, v)),
         }
@@ -2054,7 +2074,7 @@ fn search(
         }
     };
     let (b_opt, c_opt) = pi.optimum();
-    let first = free(b_opt, c_opt, false);
+    let first = free(b_opt, c_opt, false, &mut refute);
     let why_not_optimal = match &first {
         Ok(()) if in_water(c_opt) => {
             let reason = "the optimum (6.2.13) is collision-free and inside the depth strip (6.2.10)".to_string();
@@ -2129,10 +2149,21 @@ fn search(
             if free_outside_strip && !strip.contains(c4) {
                 continue;
             }
-            if cons.hill_rejects(b4, c4, &mut hints[j], &mut last) {
+            // Cheapest first: two rows, then the points where recent candidates failed the
+            // certification (a sound rejection: see `certify_world_hinted`), then every row.
+            if cons.hinted_hill_rejects(b4, c4, &mut hints[j], &mut last) {
                 continue;
             }
-            if free(b4, c4, true).is_err() {
+            let hills = !params.printed_sign;
+            if fast_search
+                && refutation(&fast, &Candidate::new(&fast, b4, c4), world, params.margin, t0, hills, &refute).is_some()
+            {
+                continue;
+            }
+            if cons.scanned_hill_rejects(b4, c4, &mut hints[j], &mut last) {
+                continue;
+            }
+            if free(b4, c4, true, &mut refute).is_err() {
                 continue;
             }
             if !in_water(c4) {
