@@ -7,69 +7,128 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
+/// Coefficients kept inline (no allocation) up to this many; longer polynomials use the heap.
+/// The planners' polynomials (chapter 6's family and its squared products, degree ≤ 11) fit.
+const INLINE: usize = 12;
+
+/// The coefficient storage of a [`Poly`].
+#[derive(Clone)]
+enum Coeffs {
+    Inline { len: u8, c: [f64; INLINE] },
+    Heap(Vec<f64>),
+}
+
 /// A real polynomial `c0 + c1 t + c2 t^2 + …`, stored by ascending powers.
 ///
 /// The zero polynomial has no coefficients. Trailing zero coefficients are kept as given (they do
 /// not change any value); [`Poly::degree`] ignores them.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Clone)]
 pub struct Poly {
-    coeffs: Vec<f64>,
+    coeffs: Coeffs,
+}
+
+impl Default for Poly {
+    fn default() -> Self {
+        Poly::zero()
+    }
+}
+
+impl PartialEq for Poly {
+    fn eq(&self, other: &Poly) -> bool {
+        self.coeffs() == other.coeffs()
+    }
+}
+
+impl std::fmt::Debug for Poly {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Poly").field("coeffs", &self.coeffs()).finish()
+    }
 }
 
 impl Poly {
+    /// `len` zero coefficients.
+    fn zeros(len: usize) -> Poly {
+        let coeffs = if len <= INLINE {
+            Coeffs::Inline { len: len as u8, c: [0.0; INLINE] }
+        } else {
+            Coeffs::Heap(vec![0.0; len])
+        };
+        Poly { coeffs }
+    }
+
+    /// The polynomial whose coefficient `k` is `f(k)`, `k = 0..len`.
+    fn from_fn(len: usize, f: impl FnMut(usize) -> f64) -> Poly {
+        let mut p = Poly::zeros(len);
+        for (k, v) in (0..len).map(f).enumerate() {
+            p.coeffs_mut()[k] = v;
+        }
+        p
+    }
+
+    fn coeffs_mut(&mut self) -> &mut [f64] {
+        match &mut self.coeffs {
+            Coeffs::Inline { len, c } => &mut c[..*len as usize],
+            Coeffs::Heap(v) => v,
+        }
+    }
+
     /// The polynomial with the given coefficients, lowest power first.
     pub fn new(coeffs: Vec<f64>) -> Self {
-        Poly { coeffs }
+        if coeffs.len() <= INLINE {
+            Poly::from_fn(coeffs.len(), |k| coeffs[k])
+        } else {
+            Poly { coeffs: Coeffs::Heap(coeffs) }
+        }
     }
 
     /// The zero polynomial.
     pub fn zero() -> Self {
-        Poly { coeffs: Vec::new() }
+        Poly::zeros(0)
     }
 
     /// The constant polynomial `c`.
     pub fn constant(c: f64) -> Self {
-        Poly { coeffs: vec![c] }
+        Poly::from_fn(1, |_| c)
     }
 
     /// The affine polynomial `c0 + c1 t`.
     pub fn linear(c0: f64, c1: f64) -> Self {
-        Poly { coeffs: vec![c0, c1] }
+        Poly::from_fn(2, |k| if k == 0 { c0 } else { c1 })
     }
 
     /// The monomial `c t^k`.
     pub fn monomial(c: f64, k: usize) -> Self {
-        let mut coeffs = vec![0.0; k + 1];
-        coeffs[k] = c;
-        Poly { coeffs }
+        Poly::from_fn(k + 1, |j| if j == k { c } else { 0.0 })
     }
 
     /// The coefficients, lowest power first.
     pub fn coeffs(&self) -> &[f64] {
-        &self.coeffs
+        match &self.coeffs {
+            Coeffs::Inline { len, c } => &c[..*len as usize],
+            Coeffs::Heap(v) => v,
+        }
     }
 
     /// The degree, ignoring trailing zero coefficients (0 for constants and for the zero polynomial).
     pub fn degree(&self) -> usize {
-        self.coeffs.iter().rposition(|&c| c != 0.0).unwrap_or(0)
+        self.coeffs().iter().rposition(|&c| c != 0.0).unwrap_or(0)
     }
 
     /// The value at `t` (Horner's scheme).
     pub fn eval(&self, t: f64) -> f64 {
-        self.coeffs.iter().rev().fold(0.0, |acc, &c| acc * t + c)
+        self.coeffs().iter().rev().fold(0.0, |acc, &c| acc * t + c)
     }
 
     /// The derivative `d/dt`.
     pub fn derivative(&self) -> Poly {
-        Poly { coeffs: self.coeffs.iter().enumerate().skip(1).map(|(k, &c)| c * k as f64).collect() }
+        let c = self.coeffs();
+        Poly::from_fn(c.len().saturating_sub(1), |k| c[k + 1] * (k + 1) as f64)
     }
 
     /// The antiderivative that vanishes at `t = 0`: `∫_0^t p(τ) dτ`.
     pub fn antiderivative(&self) -> Poly {
-        let mut coeffs = Vec::with_capacity(self.coeffs.len() + 1);
-        coeffs.push(0.0);
-        coeffs.extend(self.coeffs.iter().enumerate().map(|(k, &c)| c / (k + 1) as f64));
-        Poly { coeffs }
+        let c = self.coeffs();
+        Poly::from_fn(c.len() + 1, |k| if k == 0 { 0.0 } else { c[k - 1] / k as f64 })
     }
 
     /// The definite integral `∫_a^b p(τ) dτ`, in closed form.
@@ -80,35 +139,32 @@ impl Poly {
 
     /// The polynomial multiplied by the scalar `k`.
     pub fn scale(&self, k: f64) -> Poly {
-        Poly { coeffs: self.coeffs.iter().map(|&c| c * k).collect() }
+        let c = self.coeffs();
+        Poly::from_fn(c.len(), |j| c[j] * k)
     }
 
     /// The polynomial plus the constant `c`.
     pub fn add_constant(&self, c: f64) -> Poly {
-        let mut coeffs = self.coeffs.clone();
-        if coeffs.is_empty() {
-            coeffs.push(c);
-        } else {
-            coeffs[0] += c;
+        if self.coeffs().is_empty() {
+            return Poly::constant(c);
         }
-        Poly { coeffs }
+        let mut p = self.clone();
+        p.coeffs_mut()[0] += c;
+        p
     }
 
     /// The composition `p(a t + b)`, expanded by Horner's scheme.
     pub fn compose_affine(&self, a: f64, b: f64) -> Poly {
         let inner = Poly::linear(b, a);
-        self.coeffs.iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
+        self.coeffs().iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
     }
 }
 
 impl Add for &Poly {
     type Output = Poly;
     fn add(self, rhs: &Poly) -> Poly {
-        let len = self.coeffs.len().max(rhs.coeffs.len());
-        let coeffs = (0..len)
-            .map(|k| self.coeffs.get(k).copied().unwrap_or(0.0) + rhs.coeffs.get(k).copied().unwrap_or(0.0))
-            .collect();
-        Poly { coeffs }
+        let (a, b) = (self.coeffs(), rhs.coeffs());
+        Poly::from_fn(a.len().max(b.len()), |k| a.get(k).copied().unwrap_or(0.0) + b.get(k).copied().unwrap_or(0.0))
     }
 }
 
@@ -129,16 +185,18 @@ impl Neg for &Poly {
 impl Mul for &Poly {
     type Output = Poly;
     fn mul(self, rhs: &Poly) -> Poly {
-        if self.coeffs.is_empty() || rhs.coeffs.is_empty() {
+        let (a, b) = (self.coeffs(), rhs.coeffs());
+        if a.is_empty() || b.is_empty() {
             return Poly::zero();
         }
-        let mut coeffs = vec![0.0; self.coeffs.len() + rhs.coeffs.len() - 1];
-        for (i, &a) in self.coeffs.iter().enumerate() {
-            for (j, &b) in rhs.coeffs.iter().enumerate() {
-                coeffs[i + j] += a * b;
+        let mut p = Poly::zeros(a.len() + b.len() - 1);
+        let c = p.coeffs_mut();
+        for (i, &x) in a.iter().enumerate() {
+            for (j, &y) in b.iter().enumerate() {
+                c[i + j] += x * y;
             }
         }
-        Poly { coeffs }
+        p
     }
 }
 
@@ -180,5 +238,24 @@ mod tests {
         let c = Poly::monomial(1.0, 2).compose_affine(2.0, 1.0);
         assert_eq!(c, Poly::new(vec![1.0, 4.0, 4.0]));
         assert_eq!(Poly::zero().add_constant(3.0), Poly::constant(3.0));
+    }
+
+    #[test]
+    fn long_polynomials_spill_to_the_heap_with_the_same_algebra() {
+        // (1 + t)^20 has 21 coefficients: past the inline storage.
+        let one_t = Poly::linear(1.0, 1.0);
+        let mut p = Poly::constant(1.0);
+        for _ in 0..20 {
+            p = &p * &one_t;
+        }
+        assert_eq!(p.coeffs().len(), 21);
+        assert_eq!(p.coeffs()[10], 184_756.0); // C(20, 10)
+        assert_eq!(p.eval(1.0), 1_048_576.0);
+        assert_eq!(p.derivative().eval(0.0), 20.0);
+        assert_eq!(p.antiderivative().derivative(), p);
+        let q = Poly::new(p.coeffs().to_vec());
+        assert_eq!(q, p);
+        assert_eq!((&q - &p).degree(), 0);
+        assert_eq!(p.scale(2.0).coeffs()[20], 2.0);
     }
 }
