@@ -791,8 +791,8 @@ impl Fast {
         }
     }
 
-    fn at(&self, t: f64) -> At {
-        let (x, xd) = cubic_d(&self.x, t);
+    /// The family at `t`, given `(x, ẋ)` there (`cubic_d` of `self.x`).
+    fn at(&self, t: f64, (x, xd): (f64, f64)) -> At {
         let (f2, f2d) = cubic_d(&self.f2, x);
         let (f4, f4d) = cubic_d(&self.f4, t);
         let (ua, ub) = (x - self.x0, x - self.xf);
@@ -932,6 +932,35 @@ fn certify_hill(
     certify(from, to, segments, hill_eval(f, c, h0, depth, margin, from, to))
 }
 
+/// `Y = y − yp` and `s` of (6.1.3) for hill `h0` along the candidate at `t`, from the family there
+/// and `X = x − xp` (the one formula of the certification and its refutations).
+#[inline]
+fn hill_s(p: &At, hx: f64, c: &Candidate, h0: &Hill, t: f64, inv_m2: f64, inv_n2: f64) -> (f64, f64) {
+    let v = h0.velocity;
+    let y = p.f2 + c.b4 * p.f1 - (h0.yp + v[1] * t);
+    let z = p.f4 + c.c4 * p.f3 - (h0.zp + v[2] * t);
+    (y, hx * hx * inv_m2 + y * y * inv_n2 - z)
+}
+
+/// The constants of [`hill_eval`] for hill `h0` over `[from, to]`: `1/m²`, `1/n²` and the half
+/// width of the seabed ellipse's x-range (the widest over the interval).
+fn hill_consts(h0: &Hill, depth: f64, from: f64, to: f64) -> (f64, f64, f64) {
+    let zp_min = h0.at(from).zp.min(h0.at(to).zp);
+    (1.0 / (h0.m * h0.m), 1.0 / (h0.n * h0.n), h0.m * (depth - zp_min).max(0.0).sqrt())
+}
+
+/// The certification value `s − margin` of [`hill_eval`] at the single time `t` (`None` outside the
+/// x-range), without its derivative bounds: what a refutation needs.
+fn hill_margin_at(f: &Fast, c: &Candidate, h0: &Hill, consts: (f64, f64, f64), margin: f64, t: f64) -> Option<f64> {
+    let (inv_m2, inv_n2, ax) = consts;
+    let xs = cubic_d(&f.x, t);
+    let hx = xs.0 - (h0.xp + h0.velocity[0] * t);
+    if hx.abs() > ax {
+        return None;
+    }
+    Some(hill_s(&f.at(t, xs), hx, c, h0, t, inv_m2, inv_n2).1 - margin)
+}
+
 /// The `eval` of [`certify`] for [`certify_hill`] over `[from, to]`.
 fn hill_eval<'a>(
     f: &'a Fast,
@@ -942,9 +971,8 @@ fn hill_eval<'a>(
     from: f64,
     to: f64,
 ) -> impl Fn(f64, f64) -> Option<(f64, f64, f64)> + 'a {
-    let (v, inv_m2, inv_n2) = (h0.velocity, 1.0 / (h0.m * h0.m), 1.0 / (h0.n * h0.n));
-    let zp_min = h0.at(from).zp.min(h0.at(to).zp);
-    let ax = h0.m * (depth - zp_min).max(0.0).sqrt();
+    let v = h0.velocity;
+    let (inv_m2, inv_n2, ax) = hill_consts(h0, depth, from, to);
     // Bounds of |Ẋ|, |Ẍ|, |Ẏ|, |Ÿ|, |Z̈| for X = x − xp(t), Y = y(x(t)) − yp(t), Z = z − zp(t).
     let xd = f.xd_max + v[0].abs();
     let xdd = f.xdd_max;
@@ -953,17 +981,16 @@ fn hill_eval<'a>(
     let zdd = c.zdd;
     move |t, r| {
         // x alone first: most segments lie outside the hill's x-range.
-        let hx = cubic_d(&f.x, t).0 - (h0.xp + v[0] * t);
+        let xs = cubic_d(&f.x, t);
+        let hx = xs.0 - (h0.xp + v[0] * t);
         if hx.abs() - xd * r > ax {
             return None;
         }
-        let p = f.at(t);
+        let p = f.at(t, xs);
+        let (y, s) = hill_s(&p, hx, c, h0, t, inv_m2, inv_n2);
         let hxd = p.xd - v[0];
-        let y = p.f2 + c.b4 * p.f1 - (h0.yp + v[1] * t);
         let ydt = (p.f2d + c.b4 * p.f1d) * p.xd - v[1];
-        let z = p.f4 + c.c4 * p.f3 - (h0.zp + v[2] * t);
         let zdt = p.f4d + c.c4 * p.f3d - v[2];
-        let s = hx * hx * inv_m2 + y * y * inv_n2 - z;
         let sd = 2.0 * hx * hxd * inv_m2 + 2.0 * y * ydt * inv_n2 - zdt;
         // s̈ = 2(Ẋ² + X Ẍ)/m² + 2(Ẏ² + Y Ÿ)/n² − Z̈, with |X| ≤ |X(tc)| + r max|Ẋ| on the segment.
         let m2 = BOUND_SAFETY
@@ -997,11 +1024,12 @@ fn sphere_eval<'a>(
     let (xdd, ydd, zdd) = (f.xdd_max, c.ydd * f.xd_max * f.xd_max + c.yd * f.xdd_max, c.zdd);
     move |t, r| {
         let cen = s0.at(t).center;
-        let dx = cubic_d(&f.x, t).0 - cen[0];
+        let xs = cubic_d(&f.x, t);
+        let dx = xs.0 - cen[0];
         if dx.abs() - xd * r > rr {
             return None;
         }
-        let p = f.at(t);
+        let p = f.at(t, xs);
         let dy = p.f2 + c.b4 * p.f1 - cen[1];
         let dz = p.f4 + c.c4 * p.f3 - cen[2];
         let (vx, vy, vz) = (p.xd - v[0], (p.f2d + c.b4 * p.f1d) * p.xd - v[1], p.f4d + c.c4 * p.f3d - v[2]);
@@ -1037,16 +1065,18 @@ fn certify_world(
 const REFUTATION_HINTS: usize = 4;
 
 /// The obstacles and times at which the last few candidates failed the certification, most recent
-/// first.
+/// first, with their hills' [`hill_consts`].
 #[derive(Debug, Clone, Copy, Default)]
 struct Refutations {
     items: [Option<(ObstacleId, f64)>; REFUTATION_HINTS],
+    consts: [(f64, f64, f64); REFUTATION_HINTS],
 }
 
 impl Refutations {
-    fn push(&mut self, id: ObstacleId, t: f64) {
+    fn push(&mut self, id: ObstacleId, t: f64, consts: (f64, f64, f64)) {
         self.items.rotate_right(1);
-        self.items[0] = Some((id, t));
+        self.consts.rotate_right(1);
+        (self.items[0], self.consts[0]) = (Some((id, t)), consts);
     }
 }
 
@@ -1101,7 +1131,11 @@ fn certify_world_hinted(
         .chain(hill_ids.chain(sphere_ids).filter(|&id| !hinted(id)))
         .find_map(check);
     found.map(|(id, t, v)| {
-        hints.push(id, deepest_violation(f, &c, world, margin, from, id, t));
+        let consts = match id {
+            ObstacleId::Hill(k) => hill_consts(&world.hills[k], world.depth, from, f.tf),
+            ObstacleId::Sphere(_) => (0.0, 0.0, 0.0),
+        };
+        hints.push(id, deepest_violation(f, &c, world, margin, from, id, t), consts);
         (id, v)
     })
 }
@@ -1117,16 +1151,19 @@ fn refutation(
     hills: bool,
     hints: &Refutations,
 ) -> Option<(ObstacleId, f64)> {
-    hints.items.iter().flatten().copied().find(|&(id, t)| {
+    hints.items.iter().zip(&hints.consts).find_map(|(item, &consts)| {
+        let (id, t) = (*item)?;
         let g = match id {
-            _ if t < from || t > f.tf => return false,
+            _ if t < from || t > f.tf => return None,
             ObstacleId::Hill(k) if hills && k < world.hills.len() => {
-                hill_eval(f, c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0)
+                hill_margin_at(f, c, &world.hills[k], consts, margin, t)
             }
-            ObstacleId::Sphere(k) if k < world.spheres.len() => sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0),
-            _ => return false,
+            ObstacleId::Sphere(k) if k < world.spheres.len() => {
+                sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0).map(|g| g.0)
+            }
+            _ => return None,
         };
-        matches!(g, Some((g, _, _)) if g.is_nan() || g <= 0.0)
+        matches!(g, Some(g) if g.is_nan() || g <= 0.0).then_some((id, t))
     })
 }
 
