@@ -1233,7 +1233,8 @@ impl Parabola {
 }
 
 /// One interval `[b1, b2]` of [`envelope_lower_bound`]'s grid: `upper ≥ U` on it and `lb`, the
-/// bound of `J − J*` it gives; `rows` is the range of the row pool its split used.
+/// bound of `J − J*` it gives; `rows` is the range of the row pool its split used, `next` the
+/// interval to its right (`usize::MAX` for the last).
 #[derive(Debug, Clone, Copy)]
 struct EnvelopeInterval {
     b1: f64,
@@ -1241,13 +1242,19 @@ struct EnvelopeInterval {
     upper: f64,
     lb: f64,
     rows: (usize, usize),
+    next: usize,
 }
 
-/// Splits `[b1, b2]` into [`ENVELOPE_INTERVALS`] intervals over `pool[rows.0..rows.1]` and pushes
-/// them onto `out`; returns the smallest exact `B² + min(0, U(B))²` seen at the grid points (an
-/// estimate of the minimum from above, exact when those rows hold every row that is lowest
+/// Splits `[b1, b2]` into [`ENVELOPE_INTERVALS`] intervals over `pool[rows.0..rows.1]`, left to
+/// right (their `next` unset); with the smallest exact `B² + min(0, U(B))²` seen at the grid points
+/// (an estimate of the minimum from above, exact when those rows hold every row that is lowest
 /// somewhere on `[b1, b2]`).
-fn envelope_split(pool: &[Parabola], rows: (usize, usize), b1: f64, b2: f64, out: &mut Vec<EnvelopeInterval>) -> f64 {
+fn envelope_split(
+    pool: &[Parabola],
+    rows: (usize, usize),
+    b1: f64,
+    b2: f64,
+) -> ([EnvelopeInterval; ENVELOPE_INTERVALS], f64) {
     const N: usize = ENVELOPE_INTERVALS;
     let h = (b2 - b1) / N as f64;
     let grid: [f64; N + 1] = std::array::from_fn(|k| if k == N { b2 } else { b1 + h * k as f64 });
@@ -1265,18 +1272,18 @@ fn envelope_split(pool: &[Parabola], rows: (usize, usize), b1: f64, b2: f64, out
             *a = a.min(vk);
         }
     }
-    for k in 0..N {
+    let out = std::array::from_fn(|k| {
         let (lo, hi) = (grid[k], grid[k + 1]);
         let bmin = if lo <= 0.0 && hi >= 0.0 { 0.0 } else { lo.abs().min(hi.abs()) };
         let c = upper[k].min(0.0);
-        out.push(EnvelopeInterval { b1: lo, b2: hi, upper: upper[k], lb: bmin * bmin + c * c, rows });
-    }
-    grid.iter().zip(&at).map(|(&b, &u)| b * b + u.min(0.0).powi(2)).fold(f64::INFINITY, f64::min)
+        EnvelopeInterval { b1: lo, b2: hi, upper: upper[k], lb: bmin * bmin + c * c, rows, next: usize::MAX }
+    });
+    (out, grid.iter().zip(&at).map(|(&b, &u)| b * b + u.min(0.0).powi(2)).fold(f64::INFINITY, f64::min))
 }
 
 /// The lower bound of [`envelope_lower_bound`], interval by interval: for every point `(B, C)`
 /// that satisfies the rows, `B² + C² ≥ lb` of the interval that holds `B` (`|B| ≤ b_max`). The
-/// intervals are sorted and tile `[−b_max, b_max]`.
+/// intervals tile `[−b_max, b_max]`; from `ivs[0]` on, `next` walks them left to right.
 #[derive(Debug, Clone, Default)]
 struct Envelope {
     ivs: Vec<EnvelopeInterval>,
@@ -1316,9 +1323,12 @@ impl Envelope {
             arc(f64::NEG_INFINITY, -self.b_max);
             arc(self.b_max, f64::INFINITY);
         }
-        // The intervals are sorted and touch: runs of open ones make one arc each.
+        // Left to right the intervals touch: runs of open ones make one arc each.
         let mut run: Option<(f64, f64)> = None;
-        for iv in &self.ivs {
+        let mut i = if self.ivs.is_empty() { usize::MAX } else { 0 };
+        while i != usize::MAX {
+            let iv = &self.ivs[i];
+            i = iv.next;
             if iv.lb > open {
                 continue;
             }
@@ -1366,10 +1376,26 @@ fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64)
     if rows.is_empty() || b_max.is_nan() || b_max <= 0.0 || !b_max.is_finite() {
         return Envelope { ivs: Vec::new(), b_max: 0.0 };
     }
-    let mut ivs = Vec::with_capacity(ENVELOPE_INTERVALS * (ENVELOPE_REFINEMENTS + 1));
+    let mut ivs: Vec<EnvelopeInterval> = Vec::with_capacity(ENVELOPE_INTERVALS * (ENVELOPE_REFINEMENTS + 1));
     let mut pool: Vec<Parabola> = Vec::with_capacity(2 * rows.len());
     pool.extend_from_slice(rows);
-    let mut seen = envelope_split(&pool, (0, rows.len()), -b_max, b_max, &mut ivs);
+    // `parts` replace interval `at` (the first keeps its place, so `ivs[0]` stays leftmost), linked
+    // in order, the last to `at`'s old `next`.
+    let link = |ivs: &mut Vec<EnvelopeInterval>, at: usize, mut parts: [EnvelopeInterval; ENVELOPE_INTERVALS]| {
+        let after = ivs.get(at).map_or(usize::MAX, |iv| iv.next);
+        let first_new = ivs.len() + usize::from(at == ivs.len());
+        for (k, part) in parts.iter_mut().enumerate() {
+            part.next = if k + 1 == ENVELOPE_INTERVALS { after } else { first_new + k };
+        }
+        if at == ivs.len() {
+            ivs.extend_from_slice(&parts);
+        } else {
+            ivs[at] = parts[0];
+            ivs.extend_from_slice(&parts[1..]);
+        }
+    };
+    let (parts, mut seen) = envelope_split(&pool, (0, rows.len()), -b_max, b_max);
+    link(&mut ivs, 0, parts);
     let weakest = |ivs: &[EnvelopeInterval]| {
         ivs.iter().enumerate().min_by(|a, b| a.1.lb.total_cmp(&b.1.lb)).map(|(i, iv)| (i, *iv))
     };
@@ -1383,7 +1409,6 @@ fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64)
         {
             break;
         }
-        ivs.swap_remove(i);
         let start = pool.len();
         for k in iv.rows.0..iv.rows.1 {
             let p = pool[k];
@@ -1391,9 +1416,10 @@ fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64)
                 pool.push(p);
             }
         }
-        seen = seen.min(envelope_split(&pool, (start, pool.len()), iv.b1, iv.b2, &mut ivs));
+        let (parts, seen_here) = envelope_split(&pool, (start, pool.len()), iv.b1, iv.b2);
+        link(&mut ivs, i, parts);
+        seen = seen.min(seen_here);
     }
-    ivs.sort_unstable_by(|a, b| a.b1.total_cmp(&b.b1));
     Envelope { ivs, b_max }
 }
 
