@@ -1474,26 +1474,27 @@ struct Constraints {
     spheres: Vec<SphereRow>,
 }
 
-/// [`HillRow`]s' `f1, yr, f3, a, inv_n2` as columns.
+/// [`HillRow`]s' `f1, yr, f3, a, inv_n2` as columns, one after the other in one allocation.
 #[derive(Debug, Clone, Default)]
 struct HillColumns {
-    f1: Vec<f64>,
-    yr: Vec<f64>,
-    f3: Vec<f64>,
-    a: Vec<f64>,
-    inv_n2: Vec<f64>,
+    n: usize,
+    data: Vec<f64>,
 }
 
 impl HillColumns {
     fn new(rows: &[HillRow]) -> HillColumns {
-        let col = |g: fn(&HillRow) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
-        HillColumns {
-            f1: col(|r| r.f1),
-            yr: col(|r| r.yr),
-            f3: col(|r| r.f3),
-            a: col(|r| r.a),
-            inv_n2: col(|r| r.inv_n2),
+        let fields: [fn(&HillRow) -> f64; 5] = [|r| r.f1, |r| r.yr, |r| r.f3, |r| r.a, |r| r.inv_n2];
+        let mut data = Vec::with_capacity(5 * rows.len());
+        for g in fields {
+            data.extend(rows.iter().map(g));
         }
+        HillColumns { n: rows.len(), data }
+    }
+
+    /// The columns `(f1, yr, f3, a, inv_n2)` of rows `start..end`.
+    fn block(&self, start: usize, end: usize) -> (&[f64], &[f64], &[f64], &[f64], &[f64]) {
+        let col = |k: usize| &self.data[k * self.n + start..k * self.n + end];
+        (col(0), col(1), col(2), col(3), col(4))
     }
 
     /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false), from `from` on:
@@ -1501,30 +1502,21 @@ impl HillColumns {
     /// row is searched.
     fn first_rejecting(&self, b4: f64, c4: f64, from: usize) -> Option<usize> {
         const BLOCK: usize = 16;
-        let n = self.f1.len();
-        let rejects = |i: usize| {
-            let y = self.yr[i] + b4 * self.f1[i];
-            let ok = y * y * self.inv_n2[i] + self.a[i] - c4 * self.f3[i] > 0.0;
-            !ok
-        };
+        let n = self.n;
         let mut start = from.min(n);
         while start < n {
             let end = (start + BLOCK).min(n);
-            let (f1, yr, f3, a, inv) = (
-                &self.f1[start..end],
-                &self.yr[start..end],
-                &self.f3[start..end],
-                &self.a[start..end],
-                &self.inv_n2[start..end],
-            );
+            let (f1, yr, f3, a, inv) = self.block(start, end);
+            let ok = |k: usize| {
+                let y = yr[k] + b4 * f1[k];
+                y * y * inv[k] + a[k] - c4 * f3[k] > 0.0 // false for NaN, as in `hill_ok`
+            };
             let mut any = false;
             for k in 0..f1.len() {
-                let y = yr[k] + b4 * f1[k];
-                let ok = y * y * inv[k] + a[k] - c4 * f3[k] > 0.0; // false for NaN, as in `hill_ok`
-                any |= !ok;
+                any |= !ok(k);
             }
             if any {
-                return (start..end).find(|&i| rejects(i));
+                return (0..f1.len()).find(|&k| !ok(k)).map(|k| start + k);
             }
             start = end;
         }
