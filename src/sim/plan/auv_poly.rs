@@ -1474,6 +1474,9 @@ struct Constraints {
     spheres: Vec<SphereRow>,
 }
 
+/// Rows `start..end` of [`HillColumns`]: `(f1, yr, f3, a, inv_n2)`.
+type ColumnBlock<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64], &'a [f64]);
+
 /// [`HillRow`]s' `f1, yr, f3, a, inv_n2` as columns, one after the other in one allocation.
 #[derive(Debug, Clone, Default)]
 struct HillColumns {
@@ -1492,7 +1495,7 @@ impl HillColumns {
     }
 
     /// The columns `(f1, yr, f3, a, inv_n2)` of rows `start..end`.
-    fn block(&self, start: usize, end: usize) -> (&[f64], &[f64], &[f64], &[f64], &[f64]) {
+    fn block(&self, start: usize, end: usize) -> ColumnBlock<'_> {
         let col = |k: usize| &self.data[k * self.n + start..k * self.n + end];
         (col(0), col(1), col(2), col(3), col(4))
     }
