@@ -32,10 +32,11 @@ fn main() {
     };
     let p = plan(&start, &goal, &world, &pr).expect("replans");
     println!("replan: {} b4 = {:.5e} c4 = {:.5e}: {}", p.kind.as_str(), p.b4, p.c4, p.reason);
-    let s = median_s(51, 20, || {
+    // 201 runs of 20 (about 0.1 s): a short run on a shared machine reads high.
+    let s = median_s(201, 20, || {
         black_box(plan(black_box(&start), &goal, &world, &pr).ok());
     });
-    println!("FIGURE auv_replan_us {:.3}", s * 1e6);
+    println!("FIGURE auv_replan_us {:.3} (target <= 20 us)", s * 1e6);
     for samples in [50, 200, 400] {
         let prs = AuvPlanParams { samples, ..pr };
         let q = plan(&start, &goal, &world, &prs).expect("replans");

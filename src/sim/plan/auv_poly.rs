@@ -51,8 +51,8 @@
 //! (at most 36 times); a centre inside the margin refutes the candidate, and so does a segment
 //! that cannot be decided. The depth `0 ≤ z ≤ d` is checked exactly: `z` is a quartic, its
 //! extremes lie at the ends (the boundary depths) or at the roots of ż (a cubic, bracketed between
-//! the roots of z̈ and solved by Newton's method kept inside the bracket). The proofs are exact up to floating-point rounding of the values
-//! (the bounds carry a 1e-9 relative safety factor). Moving obstacles are taken at each time.
+//! the roots of z̈ and solved by Newton's method kept inside the bracket). The proofs are exact up
+//! to floating-point rounding of the values (the bounds carry a 1e-9 relative safety factor). Moving obstacles are taken at each time.
 //!
 //! # Speed
 //!
@@ -63,9 +63,13 @@
 //! minimum's estimate (`envelope_lower_bound`). On the contours that are searched, only the angles
 //! whose `B` falls where the envelope's bound is below the contour's level are tried
 //! (`Envelope::candidate_angles`). Skipping changes no result: the skipped contours and angles
-//! hold no point that passes the rows. A candidate that passes the rows but fails the certification leaves its
-//! obstacle and time as a hint: the next candidate is first evaluated there, and refuted at once
-//! when it is inside the margin there (`certify_world_hinted`).
+//! hold no point that passes the rows (with the same 1e-6 relative allowance for rounding in the
+//! bound). A candidate that fails the certification leaves the deepest point of its violation as
+//! a hint: the next candidates are first evaluated at the last four such points, and refuted at
+//! once when inside the margin there (`certify_world_hinted`, `refutation`), which the full
+//! certification would not clear either. The planner certifies from 4 initial segments
+//! (collision reports use 16). A test checks that this search returns the plans of the plain one
+//! (every angle of every contour, no hints) bit for bit on 300 random layouts.
 //!
 //! # Depth strip (6.2.10) and contour expansion (6.2.15)–(6.2.16)
 //!
