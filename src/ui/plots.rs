@@ -9,8 +9,10 @@ use crate::sim::scenario::{Diagram, Marker, PlotSpec};
 /// pixels wide, so nothing visible is lost).
 const MAX_POINTS: usize = 1500;
 
-/// Smallest and largest height of one plot, in points.
-const PLOT_HEIGHT: (f32, f32) = (120.0, 260.0);
+/// Smallest and largest height of one plot, in points: plots shrink to fit the panel down to the
+/// smallest (a `record --ui` frame cannot scroll; the seven plots of a chapter-6 scene fit a
+/// 1600×1000 frame at about 90 points each); below it the app's panel scrolls.
+const PLOT_HEIGHT: (f32, f32) = (80.0, 260.0);
 
 /// Draws every plot of `plots` from `run`, with a vertical line (time plots) or a marker (x–y
 /// plots) at `t_cursor`. Signals missing from the run are listed under the plot, not drawn.
@@ -167,6 +169,37 @@ fn color32(c: crate::sim::draw::Rgba) -> egui::Color32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plots of a chapter-6 scene (six traces and the decision plane) fit, without scrolling,
+    /// the plots panel of a 1600×1000 `record --ui` frame (about 940 points of height).
+    #[test]
+    fn chapter_6_plots_fit_a_recorded_frame() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/ch6_auv_multi_obstacle.toml");
+        let scene = crate::scene::load_file(&path, &[]).expect("scene loads");
+        let (run, plots) = (scene.scenario.run(), scene.scenario.plots());
+        assert!(plots.len() >= 6 && plots.iter().any(|p| !p.diagrams.is_empty()), "{} plots", plots.len());
+        let ctx = egui::Context::default();
+        let (mut available, mut used) = (0.0, f32::INFINITY);
+        for i in 0..3 {
+            let raw = egui::RawInput {
+                screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(360.0, 940.0))),
+                time: Some(i as f64 / 60.0),
+                ..Default::default()
+            };
+            let mut full = ctx.run_pass(raw, |ctx| {
+                ctx.root_ui(|root| {
+                    egui::CentralPanel::no_frame().show(root, |ui| {
+                        available = ui.available_height();
+                        let top = ui.cursor().top();
+                        plots_ui(run, &plots, 10.0, ui);
+                        used = ui.cursor().top() - top;
+                    });
+                });
+            });
+            full.textures_delta.clear();
+        }
+        assert!(used <= available, "the plots take {used} of {available} points");
+    }
 
     #[test]
     fn thinning_keeps_the_ends_and_drops_nan() {
