@@ -631,22 +631,30 @@ impl Formation {
     }
 
     /// Leader ẋ^d of (7.3.8) with the sign reading; 0 past the last waypoint.
+    #[cfg(test)]
     fn xd_rate(&self, xd: f64) -> f64 {
         match &self.lagrange {
-            Some(lg) => {
-                let last = self.p.waypoints[self.p.waypoints.len() - 1][0];
-                if (xd - last) * self.sigma >= 0.0 {
-                    return 0.0;
-                }
-                let (_, y1, _) = lg.eval(xd);
-                self.sigma * self.p.cruise_speed / (1.0 + y1 * y1).sqrt()
-            }
+            Some(lg) => self.xd_rate_from(xd, lg.eval(xd).1),
             None => 0.0,
         }
     }
 
+    /// [`Formation::xd_rate`] from the slope `y1 = y'(xd)` of (7.3.8) there.
+    fn xd_rate_from(&self, xd: f64, y1: f64) -> f64 {
+        let last = self.p.waypoints[self.p.waypoints.len() - 1][0];
+        if (xd - last) * self.sigma >= 0.0 {
+            return 0.0;
+        }
+        self.sigma * self.p.cruise_speed / (1.0 + y1 * y1).sqrt()
+    }
+
     /// The Frenet frame at time t (circle) or leader abscissa xd (waypoints).
     fn frame(&self, t: f64, xd: f64) -> Frame {
+        self.frame_and_rate(t, xd).0
+    }
+
+    /// [`Formation::frame`] and [`Formation::xd_rate`] together: (7.3.8) is evaluated once.
+    fn frame_and_rate(&self, t: f64, xd: f64) -> (Frame, f64) {
         match &self.lagrange {
             None => {
                 // Section 7.3.3: φ^d = (x_c + R cos ωt, y_c + R sin ωt).
@@ -654,14 +662,15 @@ impl Formation {
                 let (s, co) = (w * t).sin_cos();
                 let e1 = [-s, co];
                 let e2 = [co, s];
-                Frame {
+                let frame = Frame {
                     o: [c[0] + r * co, c[1] + r * s],
                     od: [r * w * e1[0], r * w * e1[1]],
                     e1,
                     e2,
                     e1d: [-w * e2[0], -w * e2[1]],
                     e2d: [w * e1[0], w * e1[1]],
-                }
+                };
+                (frame, 0.0)
             }
             Some(lg) => {
                 // (7.3.8) and its Frenet frame; e1 along the motion, e2 = e1 turned +90°.
@@ -669,16 +678,17 @@ impl Formation {
                 let n = (1.0 + y1 * y1).sqrt();
                 let e1 = [self.sigma / n, self.sigma * y1 / n];
                 let e2 = [-e1[1], e1[0]];
-                let xr = self.xd_rate(xd);
+                let xr = self.xd_rate_from(xd, y1);
                 let kappa = xr * y2 / (1.0 + y1 * y1);
-                Frame {
+                let frame = Frame {
                     o: [xd, y],
                     od: [xr, y1 * xr],
                     e1,
                     e2,
                     e1d: [kappa * e2[0], kappa * e2[1]],
                     e2d: [-kappa * e1[0], -kappa * e1[1]],
-                }
+                };
+                (frame, xr)
             }
         }
     }
@@ -735,8 +745,7 @@ impl Formation {
     fn eval(&mut self, q: &[[f64; 3]], sc: &[[f64; 2]], xd: f64, t: f64, stage: usize) -> f64 {
         let p = &self.p;
         let l = p.offset_l;
-        let fr = self.frame(t, xd);
-        let xdr = self.xd_rate(xd);
+        let (fr, xdr) = self.frame_and_rate(t, xd);
         let n = q.len();
         for i in 0..n {
             let [s, c] = sc[i];
