@@ -1065,8 +1065,8 @@ fn certify_world(
     certify_world_hinted(f, b4, c4, world, margin, from, hills, REPORT_SEGMENTS, &mut Refutations::default())
 }
 
-/// How many recent certification failures [`certify_world_hinted`] keeps.
-const REFUTATION_HINTS: usize = 4;
+/// How many recent certification failure points [`certify_world_hinted`] keeps (two per failure).
+const REFUTATION_HINTS: usize = 6;
 
 /// The obstacles and times at which the last few candidates failed the certification, most recent
 /// first, with their hills' [`hill_consts`].
@@ -1139,7 +1139,13 @@ fn certify_world_hinted(
             ObstacleId::Hill(k) => hill_consts(&world.hills[k], world.depth, from, f.tf),
             ObstacleId::Sphere(_) => (0.0, 0.0, 0.0),
         };
-        hints.push(id, deepest_violation(f, &c, world, margin, from, id, t), consts);
+        // Both where the search met the violation and where it is deepest: a neighbouring
+        // candidate's (narrower or shifted) violation tends to hold one of them.
+        let deepest = deepest_violation(f, &c, world, margin, from, id, t);
+        if deepest != t {
+            hints.push(id, t, consts);
+        }
+        hints.push(id, deepest, consts);
         (id, v)
     })
 }
