@@ -1062,7 +1062,7 @@ fn certify_world(
     from: f64,
     hills: bool,
 ) -> Option<(ObstacleId, Verdict)> {
-    certify_world_hinted(f, b4, c4, world, margin, from, hills, REPORT_SEGMENTS, &mut Refutations::default())
+    certify_world_hinted(f, b4, c4, world, margin, from, hills, REPORT_SEGMENTS, &mut Refutations::default(), false)
 }
 
 /// How many recent certification failure points [`certify_world_hinted`] keeps (two per failure).
@@ -1090,7 +1090,8 @@ impl Refutations {
 /// Taylor bound is at most `g` there, and its x-range test cannot skip it because the point is
 /// inside the range), so the full certification would not return clear either. Otherwise the
 /// hinted obstacles are certified first, then the others. Only which failure is reported can
-/// differ from [`certify_world`]'s; the contour search discards it.
+/// differ from [`certify_world`]'s; the contour search discards it. `try_hints` off skips the
+/// refutation (the caller has tried it).
 #[allow(clippy::too_many_arguments)]
 fn certify_world_hinted(
     f: &Fast,
@@ -1102,13 +1103,14 @@ fn certify_world_hinted(
     hills: bool,
     segments: usize,
     hints: &mut Refutations,
+    try_hints: bool,
 ) -> Option<(ObstacleId, Verdict)> {
     let c = Candidate::new(f, b4, c4);
     let known = |id: ObstacleId| match id {
         ObstacleId::Hill(k) => hills && k < world.hills.len(),
         ObstacleId::Sphere(k) => k < world.spheres.len(),
     };
-    if let Some((id, t)) = refutation(f, &c, world, margin, from, hills, hints) {
+    if let Some((id, t)) = try_hints.then(|| refutation(f, &c, world, margin, from, hills, hints)).flatten() {
         return Some((id, Verdict::Hit(t)));
     }
     let check = |id: ObstacleId| {
@@ -2130,7 +2132,9 @@ fn search(
             *refute = Refutations::default();
         }
         let hills = !params.printed_sign;
-        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, hills, SEARCH_SEGMENTS, refute) {
+        // The contour search has tried the hints already (`hill_rows_pass`).
+        let try_hints = !hill_rows_pass;
+        match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, hills, SEARCH_SEGMENTS, refute, try_hints) {
             None => Ok(()),
             Some((id, v)) => Err(Failure::Certification(id, v)),
         }
