@@ -323,11 +323,16 @@ impl World {
         if !(self.depth.is_finite() && self.depth > 0.0) {
             return Err(SimError::invalid("depth", "a number > 0", self.depth));
         }
+        // The names are put into words only for an error (the planner validates on every replan).
         for (i, h) in self.hills.iter().enumerate() {
-            h.validate(self.depth, &format!("hills.{i}"))?;
+            if h.validate(self.depth, "").is_err() {
+                h.validate(self.depth, &format!("hills.{i}"))?;
+            }
         }
         for (i, s) in self.spheres.iter().enumerate() {
-            s.validate(&format!("spheres.{i}"))?;
+            if s.validate("").is_err() {
+                s.validate(&format!("spheres.{i}"))?;
+            }
         }
         Ok(())
     }

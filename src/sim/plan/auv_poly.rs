@@ -1498,11 +1498,12 @@ struct HillColumns {
 
 impl HillColumns {
     fn new(rows: &[HillRow]) -> HillColumns {
-        let fields: [fn(&HillRow) -> f64; 5] = [|r| r.f1, |r| r.yr, |r| r.f3, |r| r.a, |r| r.inv_n2];
         let mut data = Vec::with_capacity(5 * rows.len());
-        for g in fields {
-            data.extend(rows.iter().map(g));
-        }
+        data.extend(rows.iter().map(|r| r.f1));
+        data.extend(rows.iter().map(|r| r.yr));
+        data.extend(rows.iter().map(|r| r.f3));
+        data.extend(rows.iter().map(|r| r.a));
+        data.extend(rows.iter().map(|r| r.inv_n2));
         HillColumns { n: rows.len(), data }
     }
 
