@@ -81,6 +81,16 @@ impl Poly {
         }
     }
 
+    /// The polynomial with the given coefficients, lowest power first (no allocation when they
+    /// fit inline).
+    pub fn from_slice(coeffs: &[f64]) -> Self {
+        if coeffs.len() <= INLINE {
+            Poly::from_fn(coeffs.len(), |k| coeffs[k])
+        } else {
+            Poly { coeffs: Coeffs::Heap(coeffs.to_vec()) }
+        }
+    }
+
     /// The zero polynomial.
     pub fn zero() -> Self {
         Poly::zeros(0)
@@ -155,8 +165,28 @@ impl Poly {
 
     /// The composition `p(a t + b)`, expanded by Horner's scheme.
     pub fn compose_affine(&self, a: f64, b: f64) -> Poly {
-        let inner = Poly::linear(b, a);
-        self.coeffs().iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
+        let c = self.coeffs();
+        if c.len() > INLINE {
+            let inner = Poly::linear(b, a);
+            return c.iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c));
+        }
+        // The same steps on a buffer: acc ← acc·(b + a t) + c, with the products summed in the
+        // order `Mul` sums them (so the coefficients are the same to the bit).
+        let (mut acc, mut len) = ([0.0f64; INLINE], 0usize);
+        for &ck in c.iter().rev() {
+            if len == 0 {
+                (acc[0], len) = (ck, 1);
+                continue;
+            }
+            let mut next = [0.0f64; INLINE];
+            for i in 0..len {
+                next[i] += acc[i] * b;
+                next[i + 1] += acc[i] * a;
+            }
+            next[0] += ck;
+            (acc, len) = (next, len + 1);
+        }
+        Poly::from_fn(len, |k| acc[k])
     }
 }
 
@@ -238,6 +268,25 @@ mod tests {
         let c = Poly::monomial(1.0, 2).compose_affine(2.0, 1.0);
         assert_eq!(c, Poly::new(vec![1.0, 4.0, 4.0]));
         assert_eq!(Poly::zero().add_constant(3.0), Poly::constant(3.0));
+    }
+
+    /// The buffered Horner of `compose_affine` gives `Mul` and `add_constant`'s coefficients to the
+    /// bit, inline and spilled.
+    #[test]
+    fn composition_matches_horner_by_products_bit_for_bit() {
+        let reference = |p: &Poly, a: f64, b: f64| {
+            let inner = Poly::linear(b, a);
+            p.coeffs().iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
+        };
+        for len in [1, 2, 4, 7, 12, 15] {
+            let p = Poly::new((0..len).map(|k| (k as f64 * 0.7 - 1.3).sin() * 10f64.powi(k as i32 % 5 - 2)).collect());
+            for (a, b) in [(1.0 / 29.0, -11.0 / 29.0), (-2.5, 0.1), (1e-3, 7.0)] {
+                let (got, want) = (p.compose_affine(a, b), reference(&p, a, b));
+                let bits = |q: &Poly| q.coeffs().iter().map(|c| c.to_bits()).collect::<Vec<u64>>();
+                assert_eq!(bits(&got), bits(&want), "len {len}, a = {a}, b = {b}");
+            }
+        }
+        assert_eq!(Poly::zero().compose_affine(2.0, 1.0), Poly::zero());
     }
 
     #[test]

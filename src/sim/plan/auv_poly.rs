@@ -271,7 +271,7 @@ impl Boundary {
 /// `[1 v v² v³] B⁻¹ (p0, d0, p1, d1)` of (6.2.3), built from the Hermite basis.
 fn hermite(a: f64, b: f64, p0: f64, d0: f64, p1: f64, d1: f64) -> Poly {
     let l = b - a;
-    let u = Poly::new(vec![
+    let u = Poly::from_slice(&[
         p0,
         l * d0,
         -3.0 * p0 - 2.0 * l * d0 + 3.0 * p1 - l * d1,
