@@ -279,7 +279,7 @@ mod tests {
             p.coeffs().iter().rev().fold(Poly::zero(), |acc, &c| (&acc * &inner).add_constant(c))
         };
         for len in [1, 2, 4, 7, 12, 15] {
-            let p = Poly::new((0..len).map(|k| (k as f64 * 0.7 - 1.3).sin() * 10f64.powi(k as i32 % 5 - 2)).collect());
+            let p = Poly::new((0..len).map(|k| (k as f64 * 0.7 - 1.3).sin() * 10f64.powi(k % 5 - 2)).collect());
             for (a, b) in [(1.0 / 29.0, -11.0 / 29.0), (-2.5, 0.1), (1e-3, 7.0)] {
                 let (got, want) = (p.compose_affine(a, b), reference(&p, a, b));
                 let bits = |q: &Poly| q.coeffs().iter().map(|c| c.to_bits()).collect::<Vec<u64>>();
