@@ -2188,6 +2188,10 @@ fn search(
         // the rows reject the optimum), so it lies within |B| ≤ |U(0)|.
         let u0 = rows.iter().map(|p| p.eval(0.0)).fold(f64::INFINITY, f64::min);
         let b_max = if u0 < 0.0 { 1.25 * -u0 } else { 0.0 };
+        // A row that is ≥ 0 all over [−b_max, b_max] never takes min(0, U) below 0 there, which
+        // is all the bound uses: left out.
+        let mut rows = rows;
+        rows.retain(|p| p.eval(p.b0.clamp(-b_max, b_max)) < 0.0);
         // Refining pays only while a contour level lies between the bound and the value seen.
         let enough = |lb: f64, seen: f64| next_contour_level(lb, params) >= seen;
         envelope = envelope_lower_bound(&rows, b_max, enough);
