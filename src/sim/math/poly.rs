@@ -75,7 +75,7 @@ impl Poly {
     /// The polynomial with the given coefficients, lowest power first.
     pub fn new(coeffs: Vec<f64>) -> Self {
         if coeffs.len() <= INLINE {
-            Poly::from_fn(coeffs.len(), |k| coeffs[k])
+            Poly::from_slice(&coeffs)
         } else {
             Poly { coeffs: Coeffs::Heap(coeffs) }
         }

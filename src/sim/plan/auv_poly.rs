@@ -1123,19 +1123,13 @@ fn certify_world_hinted(
             Verdict::Hit(t) | Verdict::Undecided(t) => Some((id, t, v)),
         }
     };
-    let hinted = |id: ObstacleId| hints.items.iter().flatten().any(|h| h.0 == id);
-    let mut first: [Option<ObstacleId>; REFUTATION_HINTS] = [None; REFUTATION_HINTS];
-    for (slot, (id, _)) in first.iter_mut().zip(hints.items.iter().flatten()) {
-        *slot = Some(*id);
-    }
+    // The hinted obstacles first (each once, most recent first), then the others in order.
+    let hinted_before = |i: usize, id: ObstacleId| hints.items[..i].iter().flatten().any(|h| h.0 == id);
+    let hinted = hints.items.iter().enumerate().filter_map(|(i, h)| h.map(|(id, _)| (i, id)));
+    let hinted = hinted.filter(|&(i, id)| known(id) && !hinted_before(i, id)).map(|(_, id)| id);
     let hill_ids = (0..world.hills.len()).filter(|_| hills).map(ObstacleId::Hill);
-    let sphere_ids = (0..world.spheres.len()).map(ObstacleId::Sphere);
-    let found = first
-        .iter()
-        .enumerate()
-        .filter_map(|(i, id)| id.filter(|&id| known(id) && !first[..i].contains(&Some(id))))
-        .chain(hill_ids.chain(sphere_ids).filter(|&id| !hinted(id)))
-        .find_map(check);
+    let rest = hill_ids.chain((0..world.spheres.len()).map(ObstacleId::Sphere));
+    let found = hinted.chain(rest.filter(|&id| !hinted_before(REFUTATION_HINTS, id))).find_map(check);
     found.map(|(id, t, v)| {
         let consts = match id {
             ObstacleId::Hill(k) => hill_consts(&world.hills[k], world.depth, from, f.tf),
@@ -1143,7 +1137,7 @@ fn certify_world_hinted(
         };
         // Both where the search met the violation and where it is deepest: a neighbouring
         // candidate's (narrower or shifted) violation tends to hold one of them.
-        let deepest = deepest_violation(f, &c, world, margin, from, id, t);
+        let deepest = deepest_violation(f, &c, world, margin, from, id, t, consts);
         if deepest != t {
             hints.push(id, t, consts);
         }
@@ -1165,32 +1159,53 @@ fn refutation(
 ) -> Option<(ObstacleId, f64)> {
     hints.items.iter().zip(&hints.consts).find_map(|(item, &consts)| {
         let (id, t) = (*item)?;
-        let g = match id {
-            _ if t < from || t > f.tf => return None,
-            ObstacleId::Hill(k) if hills && k < world.hills.len() => {
-                hill_margin_at(f, c, &world.hills[k], consts, margin, t)
-            }
-            ObstacleId::Sphere(k) if k < world.spheres.len() => {
-                sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0).map(|g| g.0)
-            }
-            _ => return None,
+        let known = match id {
+            ObstacleId::Hill(k) => hills && k < world.hills.len(),
+            ObstacleId::Sphere(k) => k < world.spheres.len(),
         };
+        if !known || t < from || t > f.tf {
+            return None;
+        }
+        let g = value_at(f, c, world, margin, id, t, consts);
         matches!(g, Some(g) if g.is_nan() || g <= 0.0).then_some((id, t))
     })
+}
+
+/// The certification value of obstacle `id` along candidate `c` at the single time `t` (`None`
+/// outside the hill's x-range or the sphere's x-reach): `s − margin` ([`hill_margin_at`], with
+/// the hill's [`hill_consts`]) or `|p − c|² − (r + margin)²`.
+#[allow(clippy::too_many_arguments)]
+fn value_at(
+    f: &Fast,
+    c: &Candidate,
+    world: &World,
+    margin: f64,
+    id: ObstacleId,
+    t: f64,
+    consts: (f64, f64, f64),
+) -> Option<f64> {
+    match id {
+        ObstacleId::Hill(k) => hill_margin_at(f, c, &world.hills[k], consts, margin, t),
+        ObstacleId::Sphere(k) => sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0).map(|g| g.0),
+    }
 }
 
 /// Where near `t` the candidate is deepest inside obstacle `id` (the smallest certification value
 /// `g`), walking from `t` in steps of `(tf − t0)/1024` while `g` falls (at most 16 steps): a
 /// refutation hint there outlasts one at the edge of the violation, where the left-first
 /// certification meets it.
-fn deepest_violation(f: &Fast, c: &Candidate, world: &World, margin: f64, from: f64, id: ObstacleId, t: f64) -> f64 {
-    let g = |t: f64| -> f64 {
-        let v = match id {
-            ObstacleId::Hill(k) => hill_eval(f, c, &world.hills[k], world.depth, margin, from, f.tf)(t, 0.0),
-            ObstacleId::Sphere(k) => sphere_eval(f, c, &world.spheres[k], margin)(t, 0.0),
-        };
-        v.map_or(f64::INFINITY, |v| v.0)
-    };
+#[allow(clippy::too_many_arguments)]
+fn deepest_violation(
+    f: &Fast,
+    c: &Candidate,
+    world: &World,
+    margin: f64,
+    from: f64,
+    id: ObstacleId,
+    t: f64,
+    consts: (f64, f64, f64),
+) -> f64 {
+    let g = |t: f64| value_at(f, c, world, margin, id, t, consts).unwrap_or(f64::INFINITY);
     let h = (f.tf - f.t0) / 1024.0;
     let (mut best, mut g_best) = (t, g(t));
     if !g_best.is_finite() {
@@ -1383,14 +1398,15 @@ impl Envelope {
 /// true minimum cannot exceed, or until `enough(bound, seen)` says a tighter bound is of no use),
 /// over the rows that can be lowest somewhere on it: a row whose minimum on the interval is above
 /// the interval's `upper` is never the lowest there, and dropping rows only raises `upper`, so
-/// every bound stays valid. The rows kept for an interval are all its parts need.
-fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64) -> bool) -> Envelope {
+/// every bound stays valid. The rows kept for an interval are all its parts need; they are
+/// appended to `rows`, the pool every interval takes its range of.
+fn envelope_lower_bound(rows: Vec<Parabola>, b_max: f64, enough: impl Fn(f64, f64) -> bool) -> Envelope {
     if rows.is_empty() || b_max.is_nan() || b_max <= 0.0 || !b_max.is_finite() {
         return Envelope { ivs: Vec::new(), b_max: 0.0 };
     }
     let mut ivs: Vec<EnvelopeInterval> = Vec::with_capacity(ENVELOPE_INTERVALS * (ENVELOPE_REFINEMENTS + 1));
-    let mut pool: Vec<Parabola> = Vec::with_capacity(2 * rows.len());
-    pool.extend_from_slice(rows);
+    let n_rows = rows.len();
+    let mut pool = rows;
     // `parts` replace interval `at` (the first keeps its place, so `ivs[0]` stays leftmost), linked
     // in order, the last to `at`'s old `next`.
     let link = |ivs: &mut Vec<EnvelopeInterval>, at: usize, mut parts: [EnvelopeInterval; ENVELOPE_INTERVALS]| {
@@ -1406,7 +1422,7 @@ fn envelope_lower_bound(rows: &[Parabola], b_max: f64, enough: impl Fn(f64, f64)
             ivs.extend_from_slice(&parts[1..]);
         }
     };
-    let (parts, mut seen) = envelope_split(&pool, (0, rows.len()), -b_max, b_max);
+    let (parts, mut seen) = envelope_split(&pool, (0, n_rows), -b_max, b_max);
     link(&mut ivs, 0, parts);
     let weakest = |ivs: &[EnvelopeInterval]| {
         ivs.iter().enumerate().min_by(|a, b| a.1.lb.total_cmp(&b.1.lb)).map(|(i, iv)| (i, *iv))
@@ -1513,13 +1529,12 @@ impl HillColumns {
         (col(0), col(1), col(2), col(3), col(4))
     }
 
-    /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false), from `from` on:
-    /// each block of rows is tested without a branch per row, and only a block with a rejecting
+    /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false): each block of rows is tested without a branch per row, and only a block with a rejecting
     /// row is searched.
-    fn first_rejecting(&self, b4: f64, c4: f64, from: usize) -> Option<usize> {
+    fn first_rejecting(&self, b4: f64, c4: f64) -> Option<usize> {
         const BLOCK: usize = 16;
         let n = self.n;
-        let mut start = from.min(n);
+        let mut start = 0;
         while start < n {
             let end = (start + BLOCK).min(n);
             let (f1, yr, f3, a, inv) = self.block(start, end);
@@ -1654,41 +1669,39 @@ impl Constraints {
         hills: &mut Vec<HillRow>,
         spheres: &mut Vec<SphereRow>,
     ) {
-        {
-            for (k, h0) in world.hills.iter().enumerate() {
-                let (m2, inv_n2, mut ax) = eh[k];
-                let (xp, yp, zp) = if h0.velocity == [0.0; 3] {
-                    (h0.xp, h0.yp, h0.zp)
-                } else {
-                    let h = h0.at(t);
-                    ax = h.seabed_ellipse(world.depth).semi_axes[0];
-                    (h.xp, h.yp, h.zp)
-                };
-                let dx = x - xp;
-                if dx.abs() > ax {
-                    continue; // only over the seabed ellipse (section 6.2.2)
-                }
-                let ux = dx * dx / m2;
-                let ux = if p.printed_sign { -ux } else { ux };
-                hills.push(HillRow { obstacle: k, t, f1, yr: f2 - yp, f3, a: ux + zp - f4 - p.margin, inv_n2 });
+        for (k, h0) in world.hills.iter().enumerate() {
+            let (m2, inv_n2, mut ax) = eh[k];
+            let (xp, yp, zp) = if h0.velocity == [0.0; 3] {
+                (h0.xp, h0.yp, h0.zp)
+            } else {
+                let h = h0.at(t);
+                ax = h.seabed_ellipse(world.depth).semi_axes[0];
+                (h.xp, h.yp, h.zp)
+            };
+            let dx = x - xp;
+            if dx.abs() > ax {
+                continue; // only over the seabed ellipse (section 6.2.2)
             }
-            for (k, s0) in world.spheres.iter().enumerate() {
-                let s = s0.at(t);
-                let r = s.radius + p.margin;
-                if (x - s.center[0]).abs() > r {
-                    continue;
-                }
-                spheres.push(SphereRow {
-                    obstacle: k,
-                    t,
-                    xr2: (x - s.center[0]).powi(2),
-                    f1,
-                    yr: f2 - s.center[1],
-                    f3,
-                    zr: f4 - s.center[2],
-                    r2: r * r,
-                });
+            let ux = dx * dx / m2;
+            let ux = if p.printed_sign { -ux } else { ux };
+            hills.push(HillRow { obstacle: k, t, f1, yr: f2 - yp, f3, a: ux + zp - f4 - p.margin, inv_n2 });
+        }
+        for (k, s0) in world.spheres.iter().enumerate() {
+            let s = s0.at(t);
+            let r = s.radius + p.margin;
+            if (x - s.center[0]).abs() > r {
+                continue;
             }
+            spheres.push(SphereRow {
+                obstacle: k,
+                t,
+                xr2: (x - s.center[0]).powi(2),
+                f1,
+                yr: f2 - s.center[1],
+                f3,
+                zr: f4 - s.center[2],
+                r2: r * r,
+            });
         }
     }
 
@@ -1719,7 +1732,7 @@ impl Constraints {
 
     /// True when some hill row rejects `(b4, c4)`; records the first such row in `hint`, `last`.
     fn scanned_hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
-        match self.columns.first_rejecting(b4, c4, 0) {
+        match self.columns.first_rejecting(b4, c4) {
             Some(i) => {
                 *hint = i;
                 *last = i;
@@ -1751,7 +1764,7 @@ impl Constraints {
             let r = &self.spheres[idx];
             return Some(Hit { sphere: true, obstacle: r.obstacle, t: r.t });
         }
-        if let Some(i) = self.columns.first_rejecting(b4, c4, 0) {
+        if let Some(i) = self.columns.first_rejecting(b4, c4) {
             *cache = (false, i);
             let r = &self.hills[i];
             return Some(Hit { sphere: false, obstacle: r.obstacle, t: r.t });
@@ -2084,7 +2097,6 @@ fn search(
     params: &AuvPlanParams,
     pruned: bool,
 ) -> Result<Plan, SimError> {
-    let fast_search = pruned;
     params.validate()?;
     world.validate()?;
     let fam = Family::new(start, goal, params.pitch)?;
@@ -2118,6 +2130,8 @@ fn search(
     }
     let (t0, z0, zf, depth) = (fam.start.t, fam.start.pose.z, fam.goal.pose.z, world.depth);
     // A candidate is collision-free when no sampled row rejects it and the certification proves it.
+    // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
+    let hills = !params.printed_sign;
     let mut cache = (false, usize::MAX);
     let mut refute = Refutations::default();
     // `hill_rows_pass`: the hill rows are known to pass (the contour search checked them).
@@ -2128,11 +2142,9 @@ fn search(
         if let Some(hit) = hit {
             return Err(Failure::Sample(hit));
         }
-        // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
-        if !fast_search {
+        if !pruned {
             *refute = Refutations::default();
         }
-        let hills = !params.printed_sign;
         // The contour search has tried the hints already (`hill_rows_pass`).
         let try_hints = !hill_rows_pass;
         match certify_world_hinted(&fast, b4, c4, world, params.margin, t0, hills, SEARCH_SEGMENTS, refute, try_hints) {
@@ -2173,12 +2185,12 @@ fn search(
         pi.p3 * d * d
     };
     let mut envelope = Envelope::default();
-    let mut skip_below = if !fast_search {
+    let mut skip_below = if !pruned {
         f64::NEG_INFINITY
     } else if first.is_ok() {
         strip_bound
     } else {
-        let rows: Vec<Parabola> = cons
+        let mut rows: Vec<Parabola> = cons
             .hills
             .iter()
             .map(|r| Parabola::of_row(r, b_opt, c_opt, sp1, sp3))
@@ -2190,11 +2202,10 @@ fn search(
         let b_max = if u0 < 0.0 { 1.25 * -u0 } else { 0.0 };
         // A row that is ≥ 0 all over [−b_max, b_max] never takes min(0, U) below 0 there, which
         // is all the bound uses: left out.
-        let mut rows = rows;
         rows.retain(|p| p.eval(p.b0.clamp(-b_max, b_max)) < 0.0);
         // Refining pays only while a contour level lies between the bound and the value seen.
         let enough = |lb: f64, seen: f64| next_contour_level(lb, params) >= seen;
-        envelope = envelope_lower_bound(&rows, b_max, enough);
+        envelope = envelope_lower_bound(rows, b_max, enough);
         envelope.bound()
     };
     skip_below *= 1.0 - 1e-6; // rounding in the bound
@@ -2231,8 +2242,7 @@ fn search(
             if cons.hinted_hill_rejects(b4, c4, &mut hints[j], &mut last) {
                 continue;
             }
-            let hills = !params.printed_sign;
-            if fast_search
+            if pruned
                 && refutation(&fast, &Candidate::new(&fast, b4, c4), world, params.margin, t0, hills, &refute).is_some()
             {
                 continue;
@@ -2246,7 +2256,7 @@ fn search(
             if !in_water(c4) {
                 if !free_outside_strip {
                     free_outside_strip = true;
-                    if fast_search {
+                    if pruned {
                         skip_below = skip_below.max(strip_bound * (1.0 - 1e-6));
                     }
                 }
