@@ -180,6 +180,28 @@ fn tracking_on_the_nps_auv_ii_comes_onto_the_plan_within_the_actuator_limits() {
     assert!(e < 0.5, "{e}");
 }
 
+/// The tracking scene's step (5 ms, a 200 Hz controller) is converged: the same run at 1 ms
+/// follows the same path to millimetres, with the same final error.
+#[test]
+fn the_tracking_scene_is_converged_in_its_step() {
+    let s = load("ch6_auv_tracking.toml");
+    let fine = load_file(&scene("ch6_auv_tracking.toml"), &["mission.dt=0.001".to_string()]).unwrap();
+    let (run, fine_run) = (s.scenario.run(), fine.scenario.run());
+    assert!((run.t[1] - 0.005).abs() < 1e-12 && (fine_run.t[1] - 0.001).abs() < 1e-12);
+    assert_eq!(fine_run.t.len(), 5 * (run.t.len() - 1) + 1);
+    let mut worst: f64 = 0.0;
+    for name in ["x", "y", "z"] {
+        let (a, b) = (signal(&s, name), signal(&fine, name));
+        for (k, v) in a.iter().enumerate() {
+            assert!((run.t[k] - fine_run.t[5 * k]).abs() < 1e-9);
+            worst = worst.max((v - b[5 * k]).abs());
+        }
+    }
+    assert!(worst < 5e-3 && worst > 0.0, "path moves by {worst} m between dt = 5 ms and 1 ms");
+    let e = |s: &nhsim::scene::LoadedScene| f(&s.scenario.results()["tracking"]["final_position_error"]);
+    assert!((e(&s) - e(&fine)).abs() < 1e-3, "{} vs {}", e(&s), e(&fine));
+}
+
 #[test]
 fn the_view_is_the_underwater_world() {
     let s = load("ch6_auv_single_obstacle.toml");

@@ -54,7 +54,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 use serde::{Deserialize, Serialize};
 
 use crate::sim::model::nps_auv::{
-    Actuators, AuvState, NpsAuv, Saturation, P, PHI, PITCH_GUARD, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
+    Actuators, Attitude, AuvState, NpsAuv, Saturation, P, PHI, PITCH_GUARD, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
 };
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign, Plan};
@@ -371,10 +371,15 @@ pub struct KinematicCommand {
 ///
 /// Errors with [`SimError::Singular`] at `|θ| ≥ π/2 − PITCH_GUARD`.
 pub fn kinematics(q: &[f64; 6], v: f64, w: [f64; 3]) -> Result<[f64; 6], SimError> {
+    kinematics_at(q, v, w, &Attitude::of_angles(q[3], q[4], q[5]))
+}
+
+/// [`kinematics`] with the sines and cosines of `q`'s angles given (`att`).
+fn kinematics_at(q: &[f64; 6], v: f64, w: [f64; 3], att: &Attitude) -> Result<[f64; 6], SimError> {
     check_pitch(q[4])?;
-    let (sf, cf) = q[3].sin_cos();
-    let (st, ct) = q[4].sin_cos();
-    let (sp, cp) = q[5].sin_cos();
+    let [sf, cf] = att.phi;
+    let [st, ct] = att.theta;
+    let [sp, cp] = att.psi;
     let tt = st / ct;
     Ok([
         v * ct * cp,
@@ -403,11 +408,23 @@ pub fn kinematic_control(
     w: [f64; 3],
     r: &ReferenceSample,
 ) -> Result<KinematicCommand, SimError> {
-    let dq = kinematics(q, v, w)?;
+    kinematic_control_at(params, q, v, w, r, &Attitude::of_angles(q[3], q[4], q[5]))
+}
+
+/// [`kinematic_control`] with the sines and cosines of `q`'s angles given (`att`).
+fn kinematic_control_at(
+    params: &TrackingParams,
+    q: &[f64; 6],
+    v: f64,
+    w: [f64; 3],
+    r: &ReferenceSample,
+    att: &Attitude,
+) -> Result<KinematicCommand, SimError> {
+    let dq = kinematics_at(q, v, w, att)?;
     let qd: [D; 6] = std::array::from_fn(|i| D::new(q[i], dq[i]));
-    let (sf, cf) = qd[3].sin_cos();
-    let (st, ct) = qd[4].sin_cos();
-    let (sp, cp) = qd[5].sin_cos();
+    let (sf, cf) = D::sin_cos_of(att.phi, dq[3]);
+    let (st, ct) = D::sin_cos_of(att.theta, dq[4]);
+    let (sp, cp) = D::sin_cos_of(att.psi, dq[5]);
     // x̄_e = Rᵀ(θ̄)(x̄_d − x̄), R of section 6.4.1 (columns are the body axes).
     let dx: [D; 3] = std::array::from_fn(|i| D::new(r.position[i], r.velocity[i]) - qd[i]);
     let rot = [
@@ -418,7 +435,7 @@ pub fn kinematic_control(
     let xe: [D; 3] = std::array::from_fn(|j| rot[0][j] * dx[0] + rot[1][j] * dx[1] + rot[2][j] * dx[2]);
     // θ̄_e = θ̄_d − θ̄.
     let e: [D; 3] = std::array::from_fn(|i| D::new(r.angles[i], r.angle_rates[i]) - qd[3 + i]);
-    let (s_fe, _) = e[0].sin_cos();
+    let (s_fe, c_fe) = e[0].sin_cos();
     let (s_te, c_te) = e[1].sin_cos();
     let (s_pe, c_pe) = e[2].sin_cos();
     let u1d = D::new(r.speed, r.speed_rate);
@@ -438,7 +455,7 @@ pub fn kinematic_control(
     let a: [D; 3] = std::array::from_fn(|i| D::new(r.angle_rates[i], r.angle_accels[i]) + qv[i] + p[i]);
     let u2 = s2_inv(sf, cf, st, ct, a);
     let huber = if norm.v > big_l { big_l * norm.v - 0.5 * big_l * big_l } else { 0.5 * norm.v * norm.v };
-    let lyapunov = c * huber + k1 * (1.0 - e[0].v.cos()) + k2 * (1.0 - c_te.v) + k3 * (1.0 - c_pe.v);
+    let lyapunov = c * huber + k1 * (1.0 - c_fe.v) + k2 * (1.0 - c_te.v) + k3 * (1.0 - c_pe.v);
     Ok(KinematicCommand {
         speed: u1.v,
         speed_rate: u1.d,
@@ -465,8 +482,19 @@ fn wrap(a: f64) -> f64 {
 /// The torques `(τ_v, τ_y, τ_z)` of the backstepping law (6.4.8) with the supplemental terms of
 /// section 6.4.2, for the vehicle state `s` and the kinematic command `kc`.
 pub fn backstepping_torques(auv: &NpsAuv, params: &TrackingParams, s: &AuvState, kc: &KinematicCommand) -> [f64; 3] {
-    let (sf, cf) = s[PHI].sin_cos();
-    let (st, ct) = s[THETA].sin_cos();
+    backstepping_torques_at(auv, params, s, kc, &Attitude::of(s))
+}
+
+/// [`backstepping_torques`] with the sines and cosines of `s`'s angles given (`att`).
+fn backstepping_torques_at(
+    auv: &NpsAuv,
+    params: &TrackingParams,
+    s: &AuvState,
+    kc: &KinematicCommand,
+    att: &Attitude,
+) -> [f64; 3] {
+    let [sf, cf] = att.phi;
+    let [st, ct] = att.theta;
     let ct = ct.max(PITCH_GUARD.sin());
     let (tt, sec) = (st / ct, 1.0 / ct);
     let [_, ix_eff, _, _] = auv.effective_inertia();
@@ -488,6 +516,11 @@ pub fn backstepping_torques(auv: &NpsAuv, params: &TrackingParams, s: &AuvState,
 /// The actuators that realise the torques `tau = (τ_v, τ_y, τ_z)` at state `s`: the partial
 /// linearisation (6.4.7) inverted exactly (module docs), `δb = −δs`, `v²` floored at `speed_floor²`.
 pub fn actuators_for_torques(auv: &NpsAuv, speed_floor: f64, s: &AuvState, tau: [f64; 3]) -> Actuators {
+    actuators_for_torques_at(auv, speed_floor, s, tau, s[THETA].sin())
+}
+
+/// [`actuators_for_torques`] with `sin θ` of `s` given.
+fn actuators_for_torques_at(auv: &NpsAuv, speed_floor: f64, s: &AuvState, tau: [f64; 3], sin_theta: f64) -> Actuators {
     let pr = auv.params();
     let [mu, _, mq, mr] = auv.effective_inertia();
     let (r2, r3, r4, r5) = (auv.r(2), auv.r(3), auv.r(4), auv.r(5));
@@ -497,7 +530,7 @@ pub fn actuators_for_torques(auv: &NpsAuv, speed_floor: f64, s: &AuvState, tau: 
     let stern = (mq * tau[1]
         - (r5 * pr.m_wxwz + pr.iz - pr.ix) * p * r
         - r4 * pr.m_vwy * u * q
-        - pr.z_cb * pr.buoyancy * s[THETA].sin())
+        - pr.z_cb * pr.buoyancy * sin_theta)
         / (r3 * u2 * (pr.m_ds - 2.0 * pr.m_db));
     let rudder = (mr * tau[2] - (r5 * pr.n_wxwy + pr.ix - pr.iy) * p * q - r4 * pr.n_wz * u * r) / (r3 * u2 * pr.n_dr);
     Actuators { thrust, rudder, stern, bow: -stern }
@@ -570,12 +603,17 @@ impl Tracker {
 
     /// The controller's sample at the current time and state (nothing moves).
     pub fn sample(&self, reference: &dyn AuvReference) -> Result<TrackingSample, SimError> {
+        self.sample_at(reference, &Attitude::of(&self.state))
+    }
+
+    /// [`Tracker::sample`] with the sines and cosines of the state's angles given (`att`).
+    fn sample_at(&self, reference: &dyn AuvReference, att: &Attitude) -> Result<TrackingSample, SimError> {
         let s = &self.state;
         let r = reference.sample(self.t)?;
         let q = [s[X], s[Y], s[Z], s[PHI], s[THETA], s[PSI]];
-        let kc = kinematic_control(&self.params, &q, s[U], [s[P], s[Q], s[R]], &r)?;
-        let tau = backstepping_torques(&self.auv, &self.params, s, &kc);
-        let command = actuators_for_torques(&self.auv, self.params.speed_floor, s, tau);
+        let kc = kinematic_control_at(&self.params, &q, s[U], [s[P], s[Q], s[R]], &r, att)?;
+        let tau = backstepping_torques_at(&self.auv, &self.params, s, &kc, att);
+        let command = actuators_for_torques_at(&self.auv, self.params.speed_floor, s, tau, att.theta[0]);
         let (inputs, saturation) = self.auv.saturate(&command);
         let c = [command.thrust, command.rudder, command.stern, command.bow];
         if let Some(i) = c.iter().position(|x| !x.is_finite()) {
@@ -604,9 +642,11 @@ impl Tracker {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(SimError::invalid("dt", "a time step > 0 s", dt));
         }
-        let sample = self.sample(reference)?;
+        // One evaluation of sin and cos of the angles serves the law and the RK4 step.
+        let att = Attitude::of(&self.state);
+        let sample = self.sample_at(reference, &att)?;
         let mut next = self.state;
-        self.auv.step(&mut next, &sample.inputs, dt);
+        self.auv.step_at(&mut next, &att, &sample.inputs, dt);
         let t = self.t + dt;
         if let Some(i) = next.iter().position(|x| !x.is_finite()) {
             return Err(SimError::Diverged { t, what: format!("state {}", STATE_NAMES[i]) });
@@ -874,6 +914,10 @@ impl D {
     fn sin_cos(self) -> (D, D) {
         let (s, c) = self.v.sin_cos();
         (D::new(s, c * self.d), D::new(c, -s * self.d))
+    }
+    /// `(sin, cos)` of an angle with `[sin, cos]` = `sc` and time derivative `rate`.
+    fn sin_cos_of(sc: [f64; 2], rate: f64) -> (D, D) {
+        (D::new(sc[0], sc[1] * rate), D::new(sc[1], -sc[0] * rate))
     }
     fn sqrt(self) -> D {
         let r = self.v.sqrt();

@@ -10,15 +10,18 @@ pub fn sin_cos2(a: f64) -> [f64; 2] {
 
 /// [sin(a + d), cos(a + d)] from `sc` = [sin a, cos a]: for |d| ≤ 0.1 (an RK4 stage's turn) with
 /// Taylor polynomials of sin d and cos d (the first omitted terms, d¹³/13! and d¹⁴/14!, are below
-/// 1e-22), otherwise with a library call.
+/// 1e-22), otherwise with a library call. The polynomials run on precomputed coefficients
+/// (multiplications, no divisions).
+#[inline]
 pub fn rotate(sc: [f64; 2], a: f64, d: f64) -> [f64; 2] {
     if d.abs() > 0.1 {
         return sin_cos2(a + d);
     }
+    const S: [f64; 5] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0];
+    const C: [f64; 6] = [-1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
     let d2 = d * d;
-    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
-    let cd = 1.0
-        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    let sd = d + d * d2 * (S[0] + d2 * (S[1] + d2 * (S[2] + d2 * (S[3] + d2 * S[4]))));
+    let cd = 1.0 + d2 * (C[0] + d2 * (C[1] + d2 * (C[2] + d2 * (C[3] + d2 * (C[4] + d2 * C[5])))));
     [sc[0] * cd + sc[1] * sd, sc[1] * cd - sc[0] * sd]
 }
 

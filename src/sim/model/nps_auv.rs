@@ -40,6 +40,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::math::trig::{rotate, sin_cos2};
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
 
@@ -396,10 +397,16 @@ impl NpsAuv {
     /// so that the value stays finite; [`NpsAuv::check_state`] reports the singularity.
     #[inline]
     pub fn rhs(&self, s: &AuvState, a: &Actuators) -> AuvState {
+        self.rhs_at(s, &Attitude::of(s), a)
+    }
+
+    /// [`NpsAuv::rhs`] with the sines and cosines of the state's angles given (`att`).
+    #[inline]
+    pub fn rhs_at(&self, s: &AuvState, att: &Attitude, a: &Actuators) -> AuvState {
         let c = &self.c;
-        let (sf, cf) = s[PHI].sin_cos();
-        let (st, ct) = s[THETA].sin_cos();
-        let (sp, cp) = s[PSI].sin_cos();
+        let [sf, cf] = att.phi;
+        let [st, ct] = att.theta;
+        let [sp, cp] = att.psi;
         let ct_safe = ct.max(PITCH_GUARD.sin());
         let (u, v, w) = (s[U], s[V], s[W]);
         let (p, q, r) = (s[P], s[Q], s[R]);
@@ -426,10 +433,19 @@ impl NpsAuv {
     /// One classical RK4 step of [`NpsAuv::rhs`] over `dt` with the inputs held, in place.
     #[inline]
     pub fn step(&self, s: &mut AuvState, a: &Actuators, dt: f64) {
-        let k1 = self.rhs(s, a);
-        let k2 = self.rhs(&axpy(s, 0.5 * dt, &k1), a);
-        let k3 = self.rhs(&axpy(s, 0.5 * dt, &k2), a);
-        let k4 = self.rhs(&axpy(s, dt, &k3), a);
+        let att = Attitude::of(s);
+        self.step_at(s, &att, a, dt);
+    }
+
+    /// [`NpsAuv::step`] with the sines and cosines of the state's angles given (`att`). The
+    /// stages' angles move by `h φ̇, h θ̇, h ψ̇`; their sines and cosines follow by
+    /// [`rotate`] (angle addition, Taylor polynomials of the stage's turn), not by library calls.
+    #[inline]
+    pub fn step_at(&self, s: &mut AuvState, att: &Attitude, a: &Actuators, dt: f64) {
+        let k1 = self.rhs_at(s, att, a);
+        let k2 = self.rhs_at(&axpy(s, 0.5 * dt, &k1), &att.turned(s, 0.5 * dt, &k1), a);
+        let k3 = self.rhs_at(&axpy(s, 0.5 * dt, &k2), &att.turned(s, 0.5 * dt, &k2), a);
+        let k4 = self.rhs_at(&axpy(s, dt, &k3), &att.turned(s, dt, &k3), a);
         for i in 0..STATE_DIM {
             s[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
@@ -444,6 +460,41 @@ impl NpsAuv {
     /// Potential of the restoring moments of (6.4.6), `z_CB B cos θ cos φ`, J (0 with the text's z_CB = 0).
     pub fn restoring_potential(&self, s: &AuvState) -> f64 {
         self.params.z_cb * self.params.buoyancy * s[THETA].cos() * s[PHI].cos()
+    }
+}
+
+/// `[sin, cos]` of the Euler angles `(φ, θ, ψ)` of a state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    /// `[sin φ, cos φ]`.
+    pub phi: [f64; 2],
+    /// `[sin θ, cos θ]`.
+    pub theta: [f64; 2],
+    /// `[sin ψ, cos ψ]`.
+    pub psi: [f64; 2],
+}
+
+impl Attitude {
+    /// The sines and cosines of `s`'s angles (three library calls).
+    #[inline]
+    pub fn of(s: &AuvState) -> Attitude {
+        Attitude::of_angles(s[PHI], s[THETA], s[PSI])
+    }
+
+    /// The sines and cosines of `(φ, θ, ψ)`.
+    #[inline]
+    pub fn of_angles(phi: f64, theta: f64, psi: f64) -> Attitude {
+        Attitude { phi: sin_cos2(phi), theta: sin_cos2(theta), psi: sin_cos2(psi) }
+    }
+
+    /// The attitude of the RK4 stage state `s + h k` from this one (of `s`).
+    #[inline(always)]
+    fn turned(&self, s: &AuvState, h: f64, k: &AuvState) -> Attitude {
+        Attitude {
+            phi: rotate(self.phi, s[PHI], h * k[PHI]),
+            theta: rotate(self.theta, s[THETA], h * k[THETA]),
+            psi: rotate(self.psi, s[PSI], h * k[PSI]),
+        }
     }
 }
 

@@ -409,9 +409,11 @@ impl Scenario for Auv {
             // Sample k is the tracker at t_k (its inputs hold over [t_k, t_k+1)); the final row
             // repeats the last sample's inputs, speed and rates (1 dt before the end).
             let at = |k: usize| &samples[k.min(samples.len() - 1)];
-            let desired = |k: usize, i: usize| r.plans[p.plan_index[k]].plan.position(p.t[k])[i];
+            // The plan's position at each row, evaluated once for x_d, y_d, z_d and the error.
+            let desired: Vec<[f64; 3]> =
+                (0..p.t.len()).map(|k| r.plans[p.plan_index[k]].plan.position(p.t[k])).collect();
             for (i, name) in ["x_d", "y_d", "z_d"].iter().enumerate() {
-                cols.push((name.to_string(), "reference".into(), col(&|k| desired(k, i))));
+                cols.push((name.to_string(), "reference".into(), col(&|k| desired[k][i])));
             }
             type Input = fn(&TrackingSample) -> f64;
             let inputs: [(&str, Input); 4] = [
@@ -437,7 +439,7 @@ impl Scenario for Auv {
                 "error".into(),
                 "tracking".into(),
                 col(&|k| {
-                    let d = r.plans[p.plan_index[k]].plan.position(p.t[k]);
+                    let d = desired[k];
                     let q = p.pose[k].position();
                     ((d[0] - q[0]).powi(2) + (d[1] - q[1]).powi(2) + (d[2] - q[2]).powi(2)).sqrt()
                 }),
