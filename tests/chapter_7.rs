@@ -376,3 +376,36 @@ fn the_chapter_7_map_figures_are_written() {
         std::fs::remove_dir_all(&out).unwrap();
     }
 }
+
+/// The largest difference of the UAV positions (x, y) between two runs of one scene, miles.
+fn position_gap(a: &LoadedScene, b: &LoadedScene) -> f64 {
+    let (ra, rb) = (a.scenario.run(), b.scenario.run());
+    assert_eq!(ra.t, rb.t);
+    let mut worst: f64 = 0.0;
+    for s in &ra.signals {
+        if s.name.ends_with(".x") || s.name.ends_with(".y") {
+            let other = &rb.signal(&s.name).unwrap().values;
+            for (x, y) in s.values.iter().zip(other) {
+                worst = worst.max((x - y).abs());
+            }
+        }
+    }
+    worst
+}
+
+/// The formation runs are converged: a UAV far from its slot turns at tens of rad/s (ω = …/L
+/// with L = 0.1 mi), and the sampling period is integrated in substeps of at most `max_turn`.
+/// Ten times finer substeps move no UAV by more than 1e-3 mi; one RK4 step per period (no
+/// substeps, what the runs did before) is off by a mile in the first seconds.
+#[test]
+fn formation_runs_are_converged_in_their_substeps() {
+    for name in ["ch7_uav_moving_obstacle.toml", "ch7_uav_formation_triangle.toml"] {
+        let s = load(name, &[]);
+        let fine = load(name, &["groups.team.max_turn=0.005"]);
+        let gap = position_gap(&s, &fine);
+        assert!(gap < 1e-3, "{name}: {gap} mi");
+        let coarse = load(name, &["groups.team.max_turn=3.14"]);
+        let gap = position_gap(&coarse, &fine);
+        assert!(gap > 0.1, "{name}: one step per period is {gap} mi off");
+    }
+}

@@ -149,6 +149,10 @@ pub struct FormationParams {
     pub v_max: f64,
     /// Largest |ω| when `limits`, rad/s.
     pub omega_max: f64,
+    /// Largest heading change `|ω| h` of a UAV over one RK4 substep, rad (and a tenth of the
+    /// largest heading relaxation `h |φ̇_i| / L`): a sampling period whose law turns a UAV faster
+    /// is integrated in equal substeps (the graph held). See [`Formation::step`].
+    pub max_turn: f64,
 }
 
 impl Default for FormationParams {
@@ -190,6 +194,7 @@ impl Default for FormationParams {
             v_min: 0.0,
             v_max: 1.0,
             omega_max: 1.0,
+            max_turn: 0.05,
         }
     }
 }
@@ -269,6 +274,10 @@ impl Tunable for FormationParams {
         v.real(ParamMeta::new("v_min", "mi/s", -100.0, 100.0, "least speed (limits on)"), &mut self.v_min);
         v.real(ParamMeta::new("v_max", "mi/s", -100.0, 100.0, "largest speed (limits on)"), &mut self.v_max);
         v.real(ParamMeta::positive("omega_max", "rad/s", 0.0, 1e3, "largest |ω| (limits on)"), &mut self.omega_max);
+        v.real(
+            ParamMeta::positive("max_turn", "rad", 0.0, std::f64::consts::PI, "largest turn per RK4 substep"),
+            &mut self.max_turn,
+        );
     }
 }
 
@@ -530,6 +539,10 @@ pub struct Formation {
     sc_stage: Vec<[f64; 2]>,
     /// (v, ω) applied at the start of the last step.
     vw: Vec<[f64; 2]>,
+    /// 1/(1 + |N_i| + s_i0) of (7.3.7) per UAV for the step's sensing graph.
+    inv_count: Vec<f64>,
+    /// Obstacles at the current stage: static ones, then moving ones at the stage's time.
+    obstacles_now: Vec<[f64; 3]>,
 }
 
 impl Formation {
@@ -572,10 +585,12 @@ impl Formation {
             sc0: p.starts.iter().map(|q| sin_cos2(q[2])).collect(),
             sc_stage: vec![[0.0; 2]; n],
             vw: vec![[0.0; 2]; n],
+            inv_count: vec![1.0; n],
+            obstacles_now: Vec::with_capacity(p.obstacles.len() + p.moving_obstacles.len()),
         };
         f.sample_graph();
         let (q, sc, xd) = (f.q.clone(), f.sc0.clone(), f.xd);
-        f.eval(&q, &sc, xd, 0.0, 0);
+        f.eval(&q, &sc, xd, 0.0, 0, true);
         Ok(f)
     }
 
@@ -723,6 +738,10 @@ impl Formation {
                 }
             }
         }
+        for i in 0..n {
+            let count = 1.0 + self.nbr.row(i).len() as f64 + if self.senses_leader[i] { 1.0 } else { 0.0 };
+            self.inv_count[i] = 1.0 / count;
+        }
         // Repulsion candidates on φ: within l plus the farthest two UAVs can close in one step.
         let l = self.p.offset_l;
         self.pts.clear();
@@ -741,8 +760,8 @@ impl Formation {
     }
 
     /// Writes q̇ of every UAV into `self.k[stage]` and returns ẋ^d, at stage state `(q, xd, t)`
-    /// with `sc[i]` = [sin θ_i, cos θ_i]. At stage 0 it also stores the applied (v, ω).
-    fn eval(&mut self, q: &[[f64; 3]], sc: &[[f64; 2]], xd: f64, t: f64, stage: usize) -> f64 {
+    /// with `sc[i]` = [sin θ_i, cos θ_i]. With `applied` it also stores the law as the applied (v, ω).
+    fn eval(&mut self, q: &[[f64; 3]], sc: &[[f64; 2]], xd: f64, t: f64, stage: usize, applied: bool) -> f64 {
         let p = &self.p;
         let l = p.offset_l;
         let (fr, xdr) = self.frame_and_rate(t, xd);
@@ -758,6 +777,13 @@ impl Formation {
         }
         let contact_uav = 2.0 * (p.uav_radius + l);
         let kc = p.kc;
+        let inv_l = 1.0 / l;
+        self.obstacles_now.clear();
+        self.obstacles_now.extend(p.obstacles.iter().copied());
+        self.obstacles_now.extend(p.moving_obstacles.iter().map(|m| {
+            let c = m.at(t);
+            [c[0], c[1], m.radius]
+        }));
         for i in 0..n {
             // (7.3.7): u_i = Σ_j s_ij/(Σ_k s_ik) K_c (s_ij η_j), η_j = ζ_j (C_i = I), η_0 = 0.
             let row = self.nbr.row(i);
@@ -767,8 +793,7 @@ impl Formation {
                 sum[0] += z[0];
                 sum[1] += z[1];
             }
-            let count = 1.0 + row.len() as f64 + if self.senses_leader[i] { 1.0 } else { 0.0 };
-            let avg = [sum[0] / count, sum[1] / count];
+            let avg = [sum[0] * self.inv_count[i], sum[1] * self.inv_count[i]];
             let mut u = [kc[0][0] * avg[0] + kc[0][1] * avg[1], kc[1][0] * avg[0] + kc[1][1] * avg[1]];
             // (7.3.9): u_i′ = u_i + Σ ρ1(‖D_ik‖) D_ik/‖D_ik‖ + Σ ρ2(‖E_ik‖) E_ik/‖E_ik‖, ρ capped.
             let rho = |d: f64, contact: f64| -> f64 {
@@ -789,11 +814,7 @@ impl Formation {
                     u[1] += r * dv[1];
                 }
             }
-            let moving = p.moving_obstacles.iter().map(|m| {
-                let c = m.at(t);
-                [c[0], c[1], m.radius]
-            });
-            for o in p.obstacles.iter().copied().chain(moving) {
+            for o in &self.obstacles_now {
                 // (7.3.9): E_ik = φ_i − o_k, ρ2 with contact r_i + L + R_k (see the readings).
                 let ev = [self.phi[i][0] - o[0], self.phi[i][1] - o[1]];
                 let d = super::norm(ev);
@@ -812,12 +833,12 @@ impl Formation {
             // Inverse of (7.3.1)'s matrix: v = cos θ γ1 + sin θ γ2, ω = (−sin θ γ1 + cos θ γ2)/L.
             let [s, c] = sc[i];
             let mut v = c * g[0] + s * g[1];
-            let mut w = (-s * g[0] + c * g[1]) / l;
+            let mut w = (-s * g[0] + c * g[1]) * inv_l;
             if p.limits {
                 v = v.clamp(p.v_min, p.v_max);
                 w = w.clamp(-p.omega_max, p.omega_max);
             }
-            if stage == 0 {
+            if applied {
                 self.vw[i] = [v, w];
             }
             // (7.1.1).
@@ -826,12 +847,41 @@ impl Formation {
         xdr
     }
 
-    /// One step of dt: sample the sensing graph, then RK4 on (7.1.1) under the law and on x^d.
+    /// One sampling period dt: sample the sensing graph, then integrate (7.1.1) under the law and
+    /// x^d with RK4 over the period, the graph held.
+    ///
+    /// The law's ω = (…)/L turns a UAV far from its slot fast (tens of rad/s at the start of the
+    /// Fig. 7.9–7.11 runs, with L = 0.1), and one RK4 step of dt would not resolve that turn (a
+    /// mile off in the first seconds, tested): what is left of the period is split into equal
+    /// substeps by the bounds of [`FormationParams::max_turn`] at the rates at each substep's
+    /// start (one substep for the whole period once the formation flies).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
         self.sc0.clear();
         self.sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
         self.sample_graph();
+        let t_end = self.t + dt;
+        let mut left = dt;
+        let mut first = true;
+        loop {
+            if !first {
+                self.sc0.clear();
+                self.sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
+            }
+            let h = self.substep(left, first)?;
+            first = false;
+            left -= h;
+            if left <= 1e-9 * dt {
+                break;
+            }
+        }
+        self.t = t_end;
+        Ok(())
+    }
+
+    /// One RK4 substep from the current state, of at most `left` s; returns its length.
+    /// `first`: the first substep of the period (its law is the applied (v, ω)).
+    fn substep(&mut self, left: f64, first: bool) -> Result<f64, SimError> {
         let n = self.q.len();
         let q0 = std::mem::take(&mut self.q);
         let sc0 = std::mem::take(&mut self.sc0);
@@ -839,7 +889,19 @@ impl Formation {
         let mut xk = [0.0; 4];
         let mut sq = std::mem::take(&mut self.stage_q);
         let mut sc = std::mem::take(&mut self.sc_stage);
-        xk[0] = self.eval(&q0, &sc0, x0, t, 0);
+        xk[0] = self.eval(&q0, &sc0, x0, t, 0, first);
+        // Equal substeps over what is left of the period, none turning a UAV more than max_turn
+        // (|ω| h) nor relaxing its heading by more than 10 max_turn (h |φ̇_i| / L, the rate at
+        // which θ_i settles onto the law's direction: the stiff part of (7.3.1) inverted), at the
+        // law's rates here. The second bound resolves the start, where UAVs far from their slots
+        // fly fast along a heading that is nearly right.
+        let (l, max_turn) = (self.p.offset_l, self.p.max_turn);
+        let rate = self.k[0].iter().fold(0.0f64, |m, k| {
+            let relax = (k[0] * k[0] + k[1] * k[1] + l * l * k[2] * k[2]).sqrt() / l;
+            m.max(k[2].abs()).max(0.1 * relax)
+        });
+        let turn = rate * left;
+        let dt = if turn <= max_turn { left } else { left / (turn / max_turn).ceil().min(MAX_SUBSTEPS as f64) };
         for (stage, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
             for i in 0..n {
                 let kp = self.k[stage - 1][i];
@@ -848,7 +910,7 @@ impl Formation {
                 // sin, cos of θ_i + hθ̇ by the angle-addition formulas from the step's start.
                 sc[i] = rotate(sc0[i], q0[i][2], dth);
             }
-            xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage);
+            xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage, false);
         }
         self.sc0 = sc0;
         self.sc_stage = sc;
@@ -870,9 +932,12 @@ impl Formation {
             }
         }
         self.t = t + dt;
-        Ok(())
+        Ok(dt)
     }
 }
+
+/// At most this many substeps per sampling period.
+pub const MAX_SUBSTEPS: usize = 4096;
 
 /// {initial, final, max} of max_i ‖ζ_i‖ over a run, miles.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
