@@ -397,34 +397,46 @@ impl CoverageGrid {
     fn mark(&mut self, p: Vec2, r: f64) {
         let cx = (self.rect.x1 - self.rect.x0) / self.nx as f64;
         let cy = (self.rect.y1 - self.rect.y0) / self.ny as f64;
+        let inv_cx = 1.0 / cx;
         let j0 = (((p[1] - r - self.rect.y0) / cy).floor().max(0.0)) as usize;
         let j1 = (((p[1] + r - self.rect.y0) / cy).ceil().max(0.0) as usize).min(self.ny);
         let r2 = r * r;
-        for j in j0..j1 {
-            let y = self.rect.y0 + (j as f64 + 0.5) * cy;
-            let dy = y - p[1];
-            if dy * dy > r2 {
-                continue;
+        // Cells whose centre x lies in [p.x − h, p.x + h] (h the half chord of row j):
+        // i0 = max(⌈a⌉, 0), i1 = ⌊b⌋ (none when b < 0), with ⌈·⌉ and ⌊·⌋ of non-negative values
+        // by truncation (`ceil`/`floor` are library calls on baseline x86-64). Rows go in blocks:
+        // the half chords of a block first (vectorised square roots), then the fills.
+        const BLOCK: usize = 16;
+        let mut j = j0;
+        while j < j1 {
+            let len = BLOCK.min(j1 - j);
+            let mut h2 = [0.0f64; BLOCK];
+            for (k, v) in h2.iter_mut().enumerate().take(len) {
+                let dy = self.rect.y0 + ((j + k) as f64 + 0.5) * cy - p[1];
+                *v = r2 - dy * dy;
             }
-            let h = (r2 - dy * dy).sqrt();
-            // Cells whose centre x lies in [p.x − h, p.x + h]: i0 = max(⌈a⌉, 0), i1 = ⌊b⌋ (none when
-            // b < 0), with ⌈·⌉ and ⌊·⌋ of non-negative values by truncation (`ceil`/`floor` are
-            // library calls on baseline x86-64, once per row of every mark).
-            let a = (p[0] - h - self.rect.x0) / cx - 0.5;
-            let b = (p[0] + h - self.rect.x0) / cx - 0.5;
-            if b.is_nan() || b < 0.0 {
-                continue;
+            let h: [f64; BLOCK] = std::array::from_fn(|k| h2[k].max(0.0).sqrt());
+            for k in 0..len {
+                if h2[k] < 0.0 {
+                    continue;
+                }
+                let a = (p[0] - h[k] - self.rect.x0) * inv_cx - 0.5;
+                let b = (p[0] + h[k] - self.rect.x0) * inv_cx - 0.5;
+                if b.is_nan() || b < 0.0 {
+                    continue;
+                }
+                let i0 = if a > 0.0 {
+                    let t = a as usize;
+                    t + usize::from((t as f64) < a)
+                } else {
+                    0
+                };
+                let i1 = (b as usize).min(self.nx - 1);
+                let row = (j + k) * self.nx;
+                if i0 <= i1 {
+                    self.hit[row + i0..=row + i1].fill(true);
+                }
             }
-            let i0 = if a > 0.0 {
-                let t = a as usize;
-                t + usize::from((t as f64) < a)
-            } else {
-                0
-            };
-            let i1 = (b as usize).min(self.nx - 1);
-            if i0 <= i1 {
-                self.hit[j * self.nx + i0..=j * self.nx + i1].fill(true);
-            }
+            j += len;
         }
     }
 
