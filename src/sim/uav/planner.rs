@@ -388,8 +388,50 @@ impl Default for AvoidParams {
 pub struct A4Choice {
     /// The chosen a4: the admissible value nearest to the preferred one.
     pub a4: f64,
-    /// Merged forbidden open intervals of a4, increasing.
+    /// The forbidden open intervals of a4, one per run of consecutive violated samples of a
+    /// disc, unsorted and possibly overlapping ([`A4Choice::merged`] merges them).
     pub forbidden: Vec<(f64, f64)>,
+}
+
+impl A4Choice {
+    /// The forbidden intervals merged (touching ones too), increasing.
+    pub fn merged(&self) -> Vec<(f64, f64)> {
+        merge_intervals(self.forbidden.clone())
+    }
+}
+
+/// The admissible a4 nearest to `preferred` among the forbidden intervals `iv`: `preferred`
+/// itself unless it lies strictly inside the hull of the intervals that overlap or touch one
+/// another around it (the merged interval of [`merge_intervals`] that holds it), else that
+/// hull's nearer edge. The same pick as merging everything first, without the sort: the hull is
+/// grown from the intervals that hold `preferred` until no interval touches it from outside.
+pub fn nearest_admissible(iv: &[(f64, f64)], preferred: f64) -> f64 {
+    let (mut lo, mut hi) = (preferred, preferred);
+    let mut any = false;
+    loop {
+        let mut grew = false;
+        for &(a, b) in iv {
+            if a <= hi && b >= lo && (!any || a < lo || b > hi) {
+                lo = lo.min(a);
+                hi = hi.max(b);
+                any = true;
+                grew = true;
+            }
+        }
+        if !grew {
+            break;
+        }
+    }
+    if any && lo < preferred && preferred < hi {
+        // Nearest edge of the interval that holds the preferred value (edges are admissible).
+        if preferred - lo <= hi - preferred {
+            lo
+        } else {
+            hi
+        }
+    } else {
+        preferred
+    }
 }
 
 /// Why (7.2.7) has no solution for any a4.
@@ -465,16 +507,7 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
         }
         forbidden.extend(run);
     }
-    let merged = merge_intervals(forbidden);
-    let mut a4 = preferred;
-    for iv in &merged {
-        if a4 > iv.0 && a4 < iv.1 {
-            // Nearest edge of the interval that holds the preferred value (edges are admissible).
-            a4 = if preferred - iv.0 <= iv.1 - preferred { iv.0 } else { iv.1 };
-            break;
-        }
-    }
-    Ok(A4Choice { a4, forbidden: merged })
+    Ok(A4Choice { a4: nearest_admissible(&forbidden, preferred), forbidden })
 }
 
 /// Plans one leg avoiding `discs` (centres at `t0`): the admissible a4 nearest to 0 from (7.2.7);
@@ -631,6 +664,35 @@ fn replan_in_frame(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The pick without sorting is the pick from the merged intervals, touching ones included.
+    #[test]
+    fn nearest_admissible_is_the_pick_of_the_merged_intervals() {
+        let pick_merged = |iv: &[(f64, f64)], preferred: f64| {
+            for m in merge_intervals(iv.to_vec()) {
+                if preferred > m.0 && preferred < m.1 {
+                    return if preferred - m.0 <= m.1 - preferred { m.0 } else { m.1 };
+                }
+            }
+            preferred
+        };
+        let mut rng = crate::sim::math::rng::Rng::new(3);
+        let mut moved = 0;
+        for _ in 0..5000 {
+            let n = rng.below(12) as usize;
+            // Endpoints on a coarse grid, so that intervals often touch and share edges.
+            let mut iv = Vec::new();
+            for _ in 0..n {
+                let a = (rng.uniform(-10.0, 10.0) * 2.0).round() / 2.0;
+                iv.push((a, a + 0.5 * (1 + rng.below(6)) as f64));
+            }
+            let preferred = if rng.below(2) == 0 { (rng.uniform(-10.0, 10.0) * 2.0).round() / 2.0 } else { 0.0 };
+            let want = pick_merged(&iv, preferred);
+            assert_eq!(nearest_admissible(&iv, preferred), want, "{iv:?} from {preferred}");
+            moved += usize::from(want != preferred);
+        }
+        assert!(moved > 500, "{moved}");
+    }
     use std::f64::consts::PI;
 
     fn st(x: f64, y: f64, theta: f64, v: f64) -> UavState {
