@@ -37,7 +37,7 @@ use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Rgba,
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::scenario::{xy_path, Handle, PlotSpec, Quantity, Scenario};
-use crate::sim::uav::coverage::{point_in_polygon, signed_distance, Rect};
+use crate::sim::uav::coverage::{bounding_circle, point_in_polygon, signed_distance, Rect};
 use crate::sim::uav::formation::{run_formation, FormationParams, FormationRun, TrajectoryKind};
 use crate::sim::uav::mission::{run_search, SearchParams, SearchRun};
 use crate::sim::uav::Vec2;
@@ -557,6 +557,9 @@ impl Scenario for UavSearch {
         found_times.sort_by(f64::total_cmp);
         let mut pts = Vec::with_capacity(r.uavs.len());
         let mut min_clear = f64::INFINITY;
+        // A polygon whose bounding circle shows it cannot lower the minimum is skipped (the
+        // signed distance is at least |q − c| − R): the minimum is the same.
+        let bounds: Vec<(Vec2, f64)> = r.polygons.iter().map(|poly| bounding_circle(poly)).collect();
         for k in 0..n {
             pts.clear();
             pts.extend(r.uavs.iter().map(|u| [u.x[k], u.y[k]]));
@@ -565,7 +568,10 @@ impl Scenario for UavSearch {
             visited.push(visit_times.partition_point(|v| *v <= t) as f64);
             found.push(found_times.partition_point(|v| *v <= t) as f64);
             for q in &pts {
-                for poly in &r.polygons {
+                for (poly, (c, big_r)) in r.polygons.iter().zip(&bounds) {
+                    if (q[0] - c[0]).hypot(q[1] - c[1]) - big_r - p.avoid.uav_radius >= min_clear {
+                        continue;
+                    }
                     min_clear = min_clear.min(signed_distance(*q, poly) - p.avoid.uav_radius);
                 }
             }

@@ -280,6 +280,16 @@ pub fn closest_on_boundary(p: Vec2, poly: &[Vec2]) -> Vec2 {
     best.1
 }
 
+/// A circle `(c, R)` around the polygon (c the vertex mean, R the farthest vertex from it):
+/// [`signed_distance`]`(q) ≥ |q − c| − R` for every q, inside the polygon too (the ray from c
+/// through q leaves the polygon within R of c, beyond q).
+pub fn bounding_circle(poly: &[Vec2]) -> (Vec2, f64) {
+    let k = poly.len().max(1) as f64;
+    let c = poly.iter().fold([0.0, 0.0], |a, v| [a[0] + v[0] / k, a[1] + v[1] / k]);
+    let r = poly.iter().map(|v| dist(*v, c)).fold(0.0, f64::max);
+    (c, r)
+}
+
 /// Signed distance to the polygon: negative inside.
 pub fn signed_distance(p: Vec2, poly: &[Vec2]) -> f64 {
     let d = dist(p, closest_on_boundary(p, poly));
@@ -371,6 +381,22 @@ pub fn polygon_discs(poly: &[Vec2], radius: f64) -> Vec<super::planner::MovingDi
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bounding_circle_bounds_the_signed_distance() {
+        let mut rng = crate::sim::math::rng::Rng::new(9);
+        for poly in table_7_3_polygons() {
+            let (c, r) = bounding_circle(&poly);
+            let mut tight: f64 = f64::INFINITY;
+            for _ in 0..20_000 {
+                let q = [c[0] + rng.uniform(-3.0 * r, 3.0 * r), c[1] + rng.uniform(-3.0 * r, 3.0 * r)];
+                let gap = signed_distance(q, &poly) - (dist(q, c) - r);
+                assert!(gap >= -1e-12, "{q:?}: {gap}");
+                tight = tight.min(gap);
+            }
+            assert!(tight < 0.05 * r, "the bound is attained near the farthest vertex: {tight}");
+        }
+    }
 
     #[test]
     fn hex_cover_covers_the_table_7_1_region() {

@@ -293,6 +293,21 @@ impl PolyPlan {
 
     /// Pose and controls (7.2.3) at time `t` (clamped to [t0, tf]).
     pub fn sample(&self, t: f64) -> PlanSample {
+        let (s, v, omega) = self.controls_at(t);
+        let theta = wrap_angle(s.yd.atan2(s.xd) + self.angle);
+        PlanSample { p: self.to_world([s.x, s.y]), theta, v, omega }
+    }
+
+    /// The controls `(v, ω)` of (7.2.3) at `t`, as [`PolyPlan::sample`] gives them (without the
+    /// heading and the world position).
+    #[inline]
+    pub fn controls(&self, t: f64) -> (f64, f64) {
+        let (_, v, omega) = self.controls_at(t);
+        (v, omega)
+    }
+
+    #[inline]
+    fn controls_at(&self, t: f64) -> (PathPoint, f64, f64) {
         let tau = (t - self.t0).clamp(0.0, self.tf - self.t0);
         let (x, xd, xdd) = cubic(&self.b, tau);
         let (y, f1, f2) = self.f(x);
@@ -302,8 +317,7 @@ impl PolyPlan {
         // (7.2.3): v = √(ẋ² + ẏ²), ω = (ÿẋ − ẏẍ)/(ẋ² + ẏ²); s2 > 0 by check_branch.
         let v = s2.sqrt();
         let omega = (ydd * xd - yd * xdd) / s2;
-        let theta = wrap_angle(yd.atan2(xd) + self.angle);
-        PlanSample { p: self.to_world([x, y]), theta, v, omega }
+        (PathPoint { x, y, xd, yd }, v, omega)
     }
 
     fn to_world(self, p: Vec2) -> Vec2 {
@@ -609,10 +623,7 @@ pub fn fly_leg(
     while plan.tf - t > 1e-9 * (1.0 + t.abs()) {
         let t_next = (t0 + (k + 1) as f64 * dt).min(plan.tf);
         let h = t_next - t;
-        q = unicycle_rk4(q, t, h, |s| {
-            let ps = plan.sample(s);
-            (ps.v, ps.omega)
-        });
+        q = unicycle_rk4(q, t, h, |s| plan.controls(s));
         t = t_next;
         k += 1;
         if t + 1e-9 >= next_replan && plan.tf - t >= p.replan_period - 1e-9 {
@@ -659,6 +670,15 @@ fn replan_in_frame(
     plan.sin = prev.sin;
     plan.angle = prev.angle;
     Ok(plan)
+}
+
+/// A point of the plan's path in its own frame, with the time derivatives of (x, y).
+#[derive(Debug, Clone, Copy)]
+struct PathPoint {
+    x: f64,
+    y: f64,
+    xd: f64,
+    yd: f64,
 }
 
 #[cfg(test)]
