@@ -699,7 +699,7 @@ mod tests {
         let mut rng = crate::sim::math::rng::Rng::new(3);
         let mut moved = 0;
         for _ in 0..5000 {
-            let n = rng.below(12) as usize;
+            let n = rng.below(12);
             // Endpoints on a coarse grid, so that intervals often touch and share edges.
             let mut iv = Vec::new();
             for _ in 0..n {
