@@ -489,10 +489,24 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
                 (tau, x, cubic(&plan.c, x - plan.x0).0, plan.w(x).0)
             }));
         }
+        // A static disc (a polygon's edge) constrains only the samples with |x − x_o| < ρ: with x
+        // monotone in τ, a contiguous run found by bisection (one sample of slack each side, for
+        // rounding; the test below still decides each sample).
+        let range = if vo == [0.0, 0.0] {
+            let xo = c0[0];
+            let (lo, hi) = if plan.xf >= plan.x0 {
+                (samples.partition_point(|s| s.1 <= xo - rho), samples.partition_point(|s| s.1 < xo + rho))
+            } else {
+                (samples.partition_point(|s| s.1 >= xo + rho), samples.partition_point(|s| s.1 > xo - rho))
+            };
+            lo.saturating_sub(1)..(hi + 1).min(samples.len()).max(lo.saturating_sub(1))
+        } else {
+            0..samples.len()
+        };
         // One disc's intervals at consecutive samples mostly overlap: kept as a running union
-        // (the merged result below is the same), so that far fewer are sorted.
+        // (the pick is the same), so that far fewer are kept.
         let mut run: Option<(f64, f64)> = None;
-        for (j, &(tau, x, y_free, w)) in samples.iter().enumerate() {
+        for (j, &(tau, x, y_free, w)) in samples.iter().enumerate().take(range.end).skip(range.start) {
             let xo = c0[0] + vo[0] * tau;
             let yo = c0[1] + vo[1] * tau;
             let dx = x - xo;
@@ -717,6 +731,56 @@ mod tests {
 
     fn st(x: f64, y: f64, theta: f64, v: f64) -> UavState {
         UavState { x, y, theta, v }
+    }
+
+    /// Static discs are checked only on the samples near them (bisection): the pick and the merged
+    /// forbidden intervals are those of checking every sample (the same formula, in full here).
+    #[test]
+    fn static_discs_near_the_path_give_the_intervals_of_every_sample() {
+        let p = AvoidParams::default();
+        let mut rng = crate::sim::math::rng::Rng::new(21);
+        let (mut constrained, mut planned) = (0, 0);
+        for case in 0..300 {
+            // Half the legs run towards −x (x decreasing along the plan).
+            let (sign, back) = if case % 2 == 0 { (1.0, 0.0) } else { (-1.0, std::f64::consts::PI) };
+            let s = st(rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), back + rng.uniform(-0.6, 0.6), 0.05);
+            let g = st(
+                s.x + sign * rng.uniform(8.0, 20.0),
+                s.y + rng.uniform(-6.0, 6.0),
+                back + rng.uniform(-0.6, 0.6),
+                0.05,
+            );
+            let Ok(plan) = PolyPlan::new(&s, &g, 0.0, 300.0, 0.0, PlanFrame::World) else { continue };
+            let discs: Vec<MovingDisc> = (0..8)
+                .map(|_| MovingDisc {
+                    x: rng.uniform(s.x.min(g.x) - 2.0, s.x.max(g.x) + 2.0),
+                    y: rng.uniform(s.y.min(g.y) - 2.0, s.y.max(g.y) + 2.0),
+                    vx: 0.0,
+                    vy: 0.0,
+                    radius: rng.uniform(0.2, 1.0),
+                })
+                .collect();
+            planned += 1;
+            let Ok(choice) = solve_a4(&plan, &discs, &p, 0.0) else { continue };
+            let (n, big_t) = (p.samples.max(2), plan.tf - plan.t0);
+            let mut every = Vec::new();
+            for d in &discs {
+                let rho = p.uav_radius + d.radius + p.margin;
+                let c0 = plan.to_plan([d.x, d.y]);
+                for j in 0..=n {
+                    let x = plan.x_at(plan.t0 + big_t * j as f64 / n as f64);
+                    let (dx, c, w) = (x - c0[0], cubic(&plan.c, x - plan.x0).0 - c0[1], plan.w(x).0);
+                    let s2 = rho * rho - dx * dx;
+                    if s2 > 0.0 && w > 1e-12 * (plan.xf - plan.x0).powi(4) {
+                        every.push(((-s2.sqrt() - c) / w, (s2.sqrt() - c) / w));
+                    }
+                }
+            }
+            assert_eq!(choice.merged(), merge_intervals(every.clone()), "case {case}");
+            assert_eq!(choice.a4, nearest_admissible(&every, 0.0), "case {case}");
+            constrained += usize::from(!every.is_empty());
+        }
+        assert!(constrained > 100, "{constrained} of {planned}");
     }
 
     #[test]
