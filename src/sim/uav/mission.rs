@@ -440,6 +440,13 @@ impl CoverageGrid {
         }
     }
 
+    /// Marks every cell that `other` (a grid of the same region and cell) marks.
+    fn or(&mut self, other: &CoverageGrid) {
+        for (a, b) in self.hit.iter_mut().zip(&other.hit) {
+            *a |= *b;
+        }
+    }
+
     fn fraction(&self) -> f64 {
         self.hit.iter().filter(|h| **h).count() as f64 / self.hit.len() as f64
     }
@@ -497,68 +504,57 @@ pub fn run_search(p: &SearchParams) -> Result<SearchRun, SimError> {
     for poly in &p.polygons {
         discs.extend(polygon_discs(poly, p.edge_disc_radius));
     }
-    let mut uavs = Vec::with_capacity(p.starts.len());
+    // The UAVs do not interact in the search: each flies its tour on its own, the tours split
+    // over the machine's threads (UAV u on thread u mod k), each thread marking its own grid.
+    // The grids are or-ed, visits copied back, and each target keeps its earliest sighting (the
+    // lowest UAV on a tie): the same results as one UAV after another.
+    let n = p.starts.len();
+    let threads = std::thread::available_parallelism().map_or(1, |k| k.get()).clamp(1, n.max(1));
+    let fly = |tid: usize| -> Vec<(usize, Result<UavTour, SimError>)> {
+        let mut grid = CoverageGrid::new(p.region, p.coverage_cell);
+        let mut out: Vec<(usize, Result<UavTour, SimError>)> =
+            (tid..n).step_by(threads).map(|u| (u, fly_tour(u, p, &plan, &discs, &t, n_steps, &mut grid))).collect();
+        if let Some((_, Ok(first))) = out.iter_mut().find(|(_, r)| r.is_ok()) {
+            first.grid = Some(grid);
+        }
+        out
+    };
+    let mut tours: Vec<(usize, Result<UavTour, SimError>)> = if threads == 1 {
+        fly(0)
+    } else {
+        std::thread::scope(|sc| {
+            let handles: Vec<_> = (1..threads).map(|tid| sc.spawn(move || fly(tid))).collect();
+            let mut all = fly(0);
+            for h in handles {
+                all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+            }
+            all
+        })
+    };
+    tours.sort_by_key(|(u, _)| *u);
     let mut grid = CoverageGrid::new(p.region, p.coverage_cell);
     let mut targets: Vec<TargetFound> =
         p.targets.iter().map(|&q| TargetFound { p: q, found_at: None, found_by: None }).collect();
-    let rs = p.sensing_radius;
-    for (u, s) in p.starts.iter().enumerate() {
-        let mut track = UavTrack::default();
-        let mut here = UavState { x: s[0], y: s[1], theta: s[2], v: p.cruise_speed };
-        track.push([here.x, here.y, here.theta, here.v, 0.0]);
-        let mut k = 0usize; // samples after the first
-        let mut prev_wp = here.position();
-        let order = plan.order[u].clone();
-        'tour: for (n, &ci) in order.iter().enumerate() {
-            let w = plan.circles[ci].centre;
-            let next = order.get(n + 1).map(|&c| plan.circles[c].centre);
-            let heading = waypoint_heading(prev_wp, w, next, p.max_relative_heading);
-            prev_wp = w;
-            for leg in legs_to(&here, w, heading, p) {
-                let l = dist(here.position(), leg.position());
-                if l < 1e-9 {
-                    continue;
-                }
-                let steps = (l / (p.cruise_speed * p.dt)).ceil().max(1.0);
-                let t0 = k as f64 * p.dt;
-                let run = fly_leg(&here, &leg, t0, t0 + steps * p.dt, p.dt, &discs, &p.avoid)?;
-                for q in run.q.iter().skip(1) {
-                    if k >= n_steps {
-                        break 'tour;
-                    }
-                    track.push(*q);
-                    k += 1;
-                }
-                let last = run.q.last().copied().unwrap_or([here.x, here.y, here.theta, here.v, 0.0]);
-                here = UavState { x: last[0], y: last[1], theta: last[2], v: last[3] };
-            }
-            if dist(here.position(), w) < 1e-3 {
-                plan.circles[ci].visited_at = Some(k as f64 * p.dt);
-            }
+    let mut uavs = Vec::with_capacity(n);
+    for (u, tour) in tours {
+        let tour = tour?;
+        if let Some(g) = &tour.grid {
+            grid.or(g);
         }
-        // Hold the last pose to the end of the horizon.
-        while track.x.len() < t.len() {
-            let i = track.x.len() - 1;
-            track.push([track.x[i], track.y[i], track.theta[i], 0.0, 0.0]);
+        for &(ci, at) in &tour.visited {
+            plan.circles[ci].visited_at = Some(at);
         }
-        // Sensing: coverage marks every half cell of travel, targets at every sample.
-        let mut last_mark: Option<Vec2> = None;
-        for i in 0..track.x.len() {
-            let q = [track.x[i], track.y[i]];
-            if last_mark.is_none_or(|m| dist(m, q) >= 0.5 * p.coverage_cell) || i + 1 == track.x.len() {
-                grid.mark(q, rs);
-                last_mark = Some(q);
-            }
-            for tg in targets.iter_mut() {
-                let found_earlier = tg.found_at.is_some_and(|f| f <= t[i]);
-                if !found_earlier && dist(tg.p, q) <= rs {
-                    tg.found_at = Some(t[i]);
+        for (tg, seen) in targets.iter_mut().zip(&tour.sighted) {
+            if let Some(at) = *seen {
+                if tg.found_at.is_none_or(|f| at < f) {
+                    tg.found_at = Some(at);
                     tg.found_by = Some(u);
                 }
             }
         }
-        uavs.push(track);
+        uavs.push(tour.track);
     }
+    let rs = p.sensing_radius;
     let metrics = SearchMetrics {
         coverage_fraction: grid.fraction(),
         waypoints_visited: plan.circles.iter().filter(|c| c.visited_at.is_some()).count(),
@@ -566,6 +562,85 @@ pub fn run_search(p: &SearchParams) -> Result<SearchRun, SimError> {
         targets_found: targets.iter().filter(|t| t.found_at.is_some()).count(),
     };
     Ok(SearchRun { t, uavs, plan, targets, sensing_radius: rs, polygons: p.polygons.clone(), metrics })
+}
+
+/// One UAV's search tour: its track, the circles it reached (index, time), its first sighting
+/// of each target, and (on one tour per thread) the thread's coverage grid.
+struct UavTour {
+    track: UavTrack,
+    visited: Vec<(usize, f64)>,
+    sighted: Vec<Option<f64>>,
+    grid: Option<CoverageGrid>,
+}
+
+/// Flies UAV `u`'s waypoints in order with the planner of section 7.2 and marks what it senses
+/// in `grid`.
+fn fly_tour(
+    u: usize,
+    p: &SearchParams,
+    plan: &SearchPlan,
+    discs: &[MovingDisc],
+    t: &[f64],
+    n_steps: usize,
+    grid: &mut CoverageGrid,
+) -> Result<UavTour, SimError> {
+    let rs = p.sensing_radius;
+    let s = p.starts[u];
+    let mut track = UavTrack::default();
+    let mut visited = Vec::new();
+    let mut here = UavState { x: s[0], y: s[1], theta: s[2], v: p.cruise_speed };
+    track.push([here.x, here.y, here.theta, here.v, 0.0]);
+    let mut k = 0usize; // samples after the first
+    let mut prev_wp = here.position();
+    let order = &plan.order[u];
+    'tour: for (n, &ci) in order.iter().enumerate() {
+        let w = plan.circles[ci].centre;
+        let next = order.get(n + 1).map(|&c| plan.circles[c].centre);
+        let heading = waypoint_heading(prev_wp, w, next, p.max_relative_heading);
+        prev_wp = w;
+        for leg in legs_to(&here, w, heading, p) {
+            let l = dist(here.position(), leg.position());
+            if l < 1e-9 {
+                continue;
+            }
+            let steps = (l / (p.cruise_speed * p.dt)).ceil().max(1.0);
+            let t0 = k as f64 * p.dt;
+            let run = fly_leg(&here, &leg, t0, t0 + steps * p.dt, p.dt, discs, &p.avoid)?;
+            for q in run.q.iter().skip(1) {
+                if k >= n_steps {
+                    break 'tour;
+                }
+                track.push(*q);
+                k += 1;
+            }
+            let last = run.q.last().copied().unwrap_or([here.x, here.y, here.theta, here.v, 0.0]);
+            here = UavState { x: last[0], y: last[1], theta: last[2], v: last[3] };
+        }
+        if dist(here.position(), w) < 1e-3 {
+            visited.push((ci, k as f64 * p.dt));
+        }
+    }
+    // Hold the last pose to the end of the horizon.
+    while track.x.len() < t.len() {
+        let i = track.x.len() - 1;
+        track.push([track.x[i], track.y[i], track.theta[i], 0.0, 0.0]);
+    }
+    // Sensing: coverage marks every half cell of travel, targets at every sample.
+    let mut sighted = vec![None; p.targets.len()];
+    let mut last_mark: Option<Vec2> = None;
+    for i in 0..track.x.len() {
+        let q = [track.x[i], track.y[i]];
+        if last_mark.is_none_or(|m| dist(m, q) >= 0.5 * p.coverage_cell) || i + 1 == track.x.len() {
+            grid.mark(q, rs);
+            last_mark = Some(q);
+        }
+        for (seen, tg) in sighted.iter_mut().zip(&p.targets) {
+            if seen.is_none() && dist(*tg, q) <= rs {
+                *seen = Some(t[i]);
+            }
+        }
+    }
+    Ok(UavTour { track, visited, sighted, grid: None })
 }
 
 #[cfg(test)]
