@@ -497,6 +497,11 @@ fn waypoint_heading(prev: Vec2, w: Vec2, next: Option<Vec2>, amax: f64) -> f64 {
 
 /// Runs the search mission of section 7.4 over the horizon.
 pub fn run_search(p: &SearchParams) -> Result<SearchRun, SimError> {
+    run_search_on(p, std::thread::available_parallelism().map_or(1, |k| k.get()))
+}
+
+/// [`run_search`] on at most `threads` threads.
+fn run_search_on(p: &SearchParams, threads: usize) -> Result<SearchRun, SimError> {
     let mut plan = plan_search(p)?;
     let n_steps = (p.horizon / p.dt).round() as usize;
     let t: Vec<f64> = (0..=n_steps).map(|k| k as f64 * p.dt).collect();
@@ -509,7 +514,7 @@ pub fn run_search(p: &SearchParams) -> Result<SearchRun, SimError> {
     // The grids are or-ed, visits copied back, and each target keeps its earliest sighting (the
     // lowest UAV on a tie): the same results as one UAV after another.
     let n = p.starts.len();
-    let threads = std::thread::available_parallelism().map_or(1, |k| k.get()).clamp(1, n.max(1));
+    let threads = threads.clamp(1, n.max(1));
     let fly = |tid: usize| -> Vec<(usize, Result<UavTour, SimError>)> {
         let mut grid = CoverageGrid::new(p.region, p.coverage_cell);
         let mut out: Vec<(usize, Result<UavTour, SimError>)> =
@@ -661,6 +666,22 @@ mod tests {
                     assert_eq!(g.hit[j * g.nx + i], d <= 2.0, "{c:?}");
                 }
             }
+        }
+    }
+
+    /// The tours split over threads give the run of one thread, bit for bit (grids, visits,
+    /// sightings and their ties).
+    #[test]
+    fn threads_give_the_run_of_one_thread() {
+        let p = SearchParams {
+            horizon: 600.0,
+            targets: vec![[5.0, 31.0], [28.0, 70.0], [64.0, 70.0], [46.0, 78.0], [50.0, 40.0]],
+            ..Default::default()
+        };
+        let one = run_search_on(&p, 1).unwrap();
+        assert!(one.metrics.targets_found >= 2 && one.metrics.waypoints_visited > 0, "{:?}", one.metrics);
+        for k in [2, 3, 6] {
+            assert_eq!(run_search_on(&p, k).unwrap(), one, "{k} threads");
         }
     }
 
