@@ -1012,9 +1012,10 @@ fn min_pair_distance(grid: &mut SpatialGrid, pts: &[Vec2], cap: f64) -> f64 {
     grid.rebuild(pts, cap);
     let mut m = f64::INFINITY;
     for (i, p) in pts.iter().enumerate() {
-        grid.for_each_within(*p, cap, i, |_, d| m = m.min(d));
+        grid.for_each_within(*p, cap, i, |_, d2| m = m.min(d2));
     }
-    m
+    // √ is monotone and correctly rounded: the root of the least square is the least distance.
+    m.sqrt()
 }
 
 /// Flies the formation over the horizon at fixed dt and records every `record_every` steps.

@@ -105,7 +105,8 @@ impl SpatialGrid {
         (i, j)
     }
 
-    /// Calls `f(j, distance)` for every stored point j ≠ `skip` within `radius` of `p` (inclusive).
+    /// Calls `f(j, d²)` for every stored point j ≠ `skip` within `radius` of `p` (inclusive), with
+    /// d² its squared distance (callers that need d take the root; most need only j).
     pub fn for_each_within(&self, p: Vec2, radius: f64, skip: usize, mut f: impl FnMut(usize, f64)) {
         if radius.is_nan() || radius < 0.0 || !p[0].is_finite() || !p[1].is_finite() {
             return;
@@ -117,7 +118,7 @@ impl SpatialGrid {
                 let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
                 let d2 = dx * dx + dy * dy;
                 if k != skip && d2 <= r2 {
-                    f(k, d2.sqrt());
+                    f(k, d2);
                 }
             }
             return;
@@ -156,7 +157,7 @@ impl SpatialGrid {
                 let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
                 let d2 = dx * dx + dy * dy;
                 if d2 <= r2 {
-                    f(k, d2.sqrt());
+                    f(k, d2);
                 }
             }
         }
