@@ -395,7 +395,7 @@ fn position_gap(a: &LoadedScene, b: &LoadedScene) -> f64 {
 
 /// The formation runs are converged: a UAV far from its slot turns at tens of rad/s (ω = …/L
 /// with L = 0.1 mi), and the sampling period is integrated in substeps of at most `max_turn`.
-/// Ten times finer substeps move no UAV by more than 1e-3 mi; one RK4 step per period (no
+/// Twenty times finer substeps move no UAV by more than 1e-3 mi; one RK4 step per period (no
 /// substeps, what the runs did before) is off by a mile in the first seconds.
 #[test]
 fn formation_runs_are_converged_in_their_substeps() {
@@ -404,7 +404,7 @@ fn formation_runs_are_converged_in_their_substeps() {
         let fine = load(name, &["groups.team.max_turn=0.005"]);
         let gap = position_gap(&s, &fine);
         assert!(gap < 1e-3, "{name}: {gap} mi");
-        let coarse = load(name, &["groups.team.max_turn=3.14"]);
+        let coarse = load(name, &["groups.team.max_turn=1000"]);
         let gap = position_gap(&coarse, &fine);
         assert!(gap > 0.1, "{name}: one step per period is {gap} mi off");
     }

@@ -150,8 +150,9 @@ pub struct FormationParams {
     /// Largest |ω| when `limits`, rad/s.
     pub omega_max: f64,
     /// Largest heading change `|ω| h` of a UAV over one RK4 substep, rad (and a tenth of the
-    /// largest heading relaxation `h |φ̇_i| / L`): a sampling period whose law turns a UAV faster
-    /// is integrated in equal substeps (the graph held). See [`Formation::step`].
+    /// largest heading relaxation `h |φ̇_i| / L`, and four times the change of `ω h` over the
+    /// substep): a sampling period whose law turns a UAV faster is integrated in substeps (the
+    /// graph held). See [`Formation::step`].
     pub max_turn: f64,
 }
 
@@ -194,7 +195,7 @@ impl Default for FormationParams {
             v_min: 0.0,
             v_max: 1.0,
             omega_max: 1.0,
-            max_turn: 0.05,
+            max_turn: 0.1,
         }
     }
 }
@@ -275,7 +276,7 @@ impl Tunable for FormationParams {
         v.real(ParamMeta::new("v_max", "mi/s", -100.0, 100.0, "largest speed (limits on)"), &mut self.v_max);
         v.real(ParamMeta::positive("omega_max", "rad/s", 0.0, 1e3, "largest |ω| (limits on)"), &mut self.omega_max);
         v.real(
-            ParamMeta::positive("max_turn", "rad", 0.0, std::f64::consts::PI, "largest turn per RK4 substep"),
+            ParamMeta::positive("max_turn", "rad", 0.0, 1000.0, "largest turn per RK4 substep (1000: no substeps)"),
             &mut self.max_turn,
         );
     }
@@ -854,7 +855,8 @@ impl Formation {
     /// Fig. 7.9–7.11 runs, with L = 0.1), and one RK4 step of dt would not resolve that turn (a
     /// mile off in the first seconds, tested): what is left of the period is split into equal
     /// substeps by the bounds of [`FormationParams::max_turn`] at the rates at each substep's
-    /// start (one substep for the whole period once the formation flies).
+    /// start, and a substep whose turn rate changes too much within it is halved (one substep for
+    /// the whole period once the formation flies).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
         self.sc0.clear();
@@ -901,16 +903,26 @@ impl Formation {
             m.max(k[2].abs()).max(0.1 * relax)
         });
         let turn = rate * left;
-        let dt = if turn <= max_turn { left } else { left / (turn / max_turn).ceil().min(MAX_SUBSTEPS as f64) };
-        for (stage, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
-            for i in 0..n {
-                let kp = self.k[stage - 1][i];
-                let dth = h * kp[2];
-                sq[i] = [q0[i][0] + h * kp[0], q0[i][1] + h * kp[1], q0[i][2] + dth];
-                // sin, cos of θ_i + hθ̇ by the angle-addition formulas from the step's start.
-                sc[i] = rotate(sc0[i], q0[i][2], dth);
+        let mut dt = if turn <= max_turn { left } else { left / (turn / max_turn).ceil().min(MAX_SUBSTEPS as f64) };
+        // A substep over which a UAV's turn rate changes by more than max_turn/4 (ω from its
+        // first and last stages, times h) is redone at half the length: a repulsion (7.3.9) that
+        // sets in within the substep, which the rates at its start do not show.
+        loop {
+            for (stage, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
+                for i in 0..n {
+                    let kp = self.k[stage - 1][i];
+                    let dth = h * kp[2];
+                    sq[i] = [q0[i][0] + h * kp[0], q0[i][1] + h * kp[1], q0[i][2] + dth];
+                    // sin, cos of θ_i + hθ̇ by the angle-addition formulas from the step's start.
+                    sc[i] = rotate(sc0[i], q0[i][2], dth);
+                }
+                xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage, false);
             }
-            xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage, false);
+            let change = (0..n).fold(0.0f64, |m, i| m.max((self.k[3][i][2] - self.k[0][i][2]).abs())) * dt;
+            if change <= 0.25 * max_turn || dt <= left / MAX_SUBSTEPS as f64 {
+                break;
+            }
+            dt = (dt * 0.5).max(left / MAX_SUBSTEPS as f64);
         }
         self.sc0 = sc0;
         self.sc_stage = sc;
