@@ -656,12 +656,18 @@ impl Formation {
     }
 
     /// [`Formation::xd_rate`] from the slope `y1 = y'(xd)` of (7.3.8) there.
+    #[cfg(test)]
     fn xd_rate_from(&self, xd: f64, y1: f64) -> f64 {
+        self.xd_rate_from_norm(xd, (1.0 + y1 * y1).sqrt())
+    }
+
+    /// [`Formation::xd_rate`] from `n = √(1 + y′(xd)²)` of (7.3.8) there.
+    fn xd_rate_from_norm(&self, xd: f64, n: f64) -> f64 {
         let last = self.p.waypoints[self.p.waypoints.len() - 1][0];
         if (xd - last) * self.sigma >= 0.0 {
             return 0.0;
         }
-        self.sigma * self.p.cruise_speed / (1.0 + y1 * y1).sqrt()
+        self.sigma * self.p.cruise_speed / n
     }
 
     /// The Frenet frame at time t (circle) or leader abscissa xd (waypoints).
@@ -694,7 +700,7 @@ impl Formation {
                 let n = (1.0 + y1 * y1).sqrt();
                 let e1 = [self.sigma / n, self.sigma * y1 / n];
                 let e2 = [-e1[1], e1[0]];
-                let xr = self.xd_rate_from(xd, y1);
+                let xr = self.xd_rate_from_norm(xd, n);
                 let kappa = xr * y2 / (1.0 + y1 * y1);
                 let frame = Frame {
                     o: [xd, y],
