@@ -186,7 +186,7 @@ impl Hill {
     /// Checks the hill against a water column of depth `depth`: finite values, `m, n > 0`, the
     /// peak in the water (`0 ≤ zp < d`, a peak at or below the seabed is no hill, one above the
     /// surface is outside the water). `name` prefixes the field names in errors.
-    pub fn validate(&self, depth: f64, name: &str) -> Result<(), SimError> {
+    pub fn validate(&self, depth: f64, name: impl std::fmt::Display) -> Result<(), SimError> {
         for (field, v) in [("xp", self.xp), ("yp", self.yp), ("zp", self.zp)] {
             if !v.is_finite() {
                 return Err(SimError::invalid(&format!("{name}.{field}"), "a finite number", v));
@@ -267,7 +267,7 @@ impl Sphere {
     }
 
     /// Checks finiteness and `radius > 0`; `name` prefixes the field names in errors.
-    pub fn validate(&self, name: &str) -> Result<(), SimError> {
+    pub fn validate(&self, name: impl std::fmt::Display) -> Result<(), SimError> {
         if self.center.iter().chain(self.velocity.iter()).any(|v| !v.is_finite()) {
             return Err(SimError::invalid(&format!("{name}.center"), "finite numbers", format!("{:?}", self.center)));
         }
@@ -323,16 +323,12 @@ impl World {
         if !(self.depth.is_finite() && self.depth > 0.0) {
             return Err(SimError::invalid("depth", "a number > 0", self.depth));
         }
-        // The names are put into words only for an error (the planner validates on every replan).
+        // The names are formatted only for an error (the planner validates on every replan).
         for (i, h) in self.hills.iter().enumerate() {
-            if h.validate(self.depth, "").is_err() {
-                h.validate(self.depth, &format!("hills.{i}"))?;
-            }
+            h.validate(self.depth, format_args!("hills.{i}"))?;
         }
         for (i, s) in self.spheres.iter().enumerate() {
-            if s.validate("").is_err() {
-                s.validate(&format!("spheres.{i}"))?;
-            }
+            s.validate(format_args!("spheres.{i}"))?;
         }
         Ok(())
     }

@@ -40,7 +40,7 @@ use crate::sim::scenario::{xy_path, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::uav::coverage::{bounding_circle, point_in_polygon, signed_distance, Rect};
 use crate::sim::uav::formation::{run_formation, FormationParams, FormationRun, TrajectoryKind};
 use crate::sim::uav::mission::{run_search, SearchParams, SearchRun};
-use crate::sim::uav::Vec2;
+use crate::sim::uav::{dist, Vec2};
 use crate::sim::SimError;
 use glam::DVec3;
 use serde::Deserialize;
@@ -569,7 +569,7 @@ impl Scenario for UavSearch {
             found.push(found_times.partition_point(|v| *v <= t) as f64);
             for q in &pts {
                 for (poly, (c, big_r)) in r.polygons.iter().zip(&bounds) {
-                    if (q[0] - c[0]).hypot(q[1] - c[1]) - big_r - p.avoid.uav_radius >= min_clear {
+                    if dist(*q, *c) - big_r - p.avoid.uav_radius >= min_clear {
                         continue;
                     }
                     min_clear = min_clear.min(signed_distance(*q, poly) - p.avoid.uav_radius);

@@ -542,7 +542,8 @@ pub struct Formation {
     vw: Vec<[f64; 2]>,
     /// 1/(1 + |N_i| + s_i0) of (7.3.7) per UAV for the step's sensing graph.
     inv_count: Vec<f64>,
-    /// Obstacles at the current stage: static ones, then moving ones at the stage's time.
+    /// Obstacles `(x, y, R)` at the current stage: the static ones (set once), then the moving
+    /// ones at the stage's time.
     obstacles_now: Vec<[f64; 3]>,
 }
 
@@ -587,7 +588,12 @@ impl Formation {
             sc_stage: vec![[0.0; 2]; n],
             vw: vec![[0.0; 2]; n],
             inv_count: vec![1.0; n],
-            obstacles_now: Vec::with_capacity(p.obstacles.len() + p.moving_obstacles.len()),
+            obstacles_now: p
+                .obstacles
+                .iter()
+                .copied()
+                .chain(p.moving_obstacles.iter().map(|m| [m.x, m.y, m.radius]))
+                .collect(),
         };
         f.sample_graph();
         let (q, sc, xd) = (f.q.clone(), f.sc0.clone(), f.xd);
@@ -650,15 +656,12 @@ impl Formation {
     #[cfg(test)]
     fn xd_rate(&self, xd: f64) -> f64 {
         match &self.lagrange {
-            Some(lg) => self.xd_rate_from(xd, lg.eval(xd).1),
+            Some(lg) => {
+                let y1 = lg.eval(xd).1;
+                self.xd_rate_from_norm(xd, (1.0 + y1 * y1).sqrt())
+            }
             None => 0.0,
         }
-    }
-
-    /// [`Formation::xd_rate`] from the slope `y1 = y'(xd)` of (7.3.8) there.
-    #[cfg(test)]
-    fn xd_rate_from(&self, xd: f64, y1: f64) -> f64 {
-        self.xd_rate_from_norm(xd, (1.0 + y1 * y1).sqrt())
     }
 
     /// [`Formation::xd_rate`] from `n = √(1 + y′(xd)²)` of (7.3.8) there.
@@ -785,12 +788,10 @@ impl Formation {
         let contact_uav = 2.0 * (p.uav_radius + l);
         let kc = p.kc;
         let inv_l = 1.0 / l;
-        self.obstacles_now.clear();
-        self.obstacles_now.extend(p.obstacles.iter().copied());
-        self.obstacles_now.extend(p.moving_obstacles.iter().map(|m| {
+        for (o, m) in self.obstacles_now[p.obstacles.len()..].iter_mut().zip(&p.moving_obstacles) {
             let c = m.at(t);
-            [c[0], c[1], m.radius]
-        }));
+            *o = [c[0], c[1], m.radius];
+        }
         for i in 0..n {
             // (7.3.7): u_i = Σ_j s_ij/(Σ_k s_ik) K_c (s_ij η_j), η_j = ζ_j (C_i = I), η_0 = 0.
             let row = self.nbr.row(i);
@@ -865,26 +866,22 @@ impl Formation {
     /// the whole period once the formation flies).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
-        self.sc0.clear();
-        self.sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
+        self.headings_now();
         self.sample_graph();
         let t_end = self.t + dt;
-        let mut left = dt;
-        let mut first = true;
-        loop {
-            if !first {
-                self.sc0.clear();
-                self.sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
-            }
-            let h = self.substep(left, first)?;
-            first = false;
-            left -= h;
-            if left <= 1e-9 * dt {
-                break;
-            }
+        let mut left = dt - self.substep(dt, true)?;
+        while left > 1e-9 * dt {
+            self.headings_now();
+            left -= self.substep(left, false)?;
         }
         self.t = t_end;
         Ok(())
+    }
+
+    /// `sc0` ← [sin θ_i, cos θ_i] of the current state.
+    fn headings_now(&mut self) {
+        self.sc0.clear();
+        self.sc0.extend(self.q.iter().map(|q| sin_cos2(q[2])));
     }
 
     /// One RK4 substep from the current state, of at most `left` s; returns its length.
@@ -909,7 +906,8 @@ impl Formation {
             m.max(k[2].abs()).max(0.1 * relax)
         });
         let turn = rate * left;
-        let mut dt = if turn <= max_turn { left } else { left / (turn / max_turn).ceil().min(MAX_SUBSTEPS as f64) };
+        let min_dt = left / MAX_SUBSTEPS as f64;
+        let mut dt = if turn <= max_turn { left } else { (left / (turn / max_turn).ceil()).max(min_dt) };
         // A substep over which a UAV's turn rate changes by more than max_turn/4 (ω from its
         // first and last stages, times h) is redone at half the length: a repulsion (7.3.9) that
         // sets in within the substep, which the rates at its start do not show.
@@ -925,10 +923,10 @@ impl Formation {
                 xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage, false);
             }
             let change = (0..n).fold(0.0f64, |m, i| m.max((self.k[3][i][2] - self.k[0][i][2]).abs())) * dt;
-            if change <= 0.25 * max_turn || dt <= left / MAX_SUBSTEPS as f64 {
+            if change <= 0.25 * max_turn || dt <= min_dt {
                 break;
             }
-            dt = (dt * 0.5).max(left / MAX_SUBSTEPS as f64);
+            dt = (dt * 0.5).max(min_dt);
         }
         self.sc0 = sc0;
         self.sc_stage = sc;

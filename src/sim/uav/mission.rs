@@ -515,37 +515,33 @@ fn run_search_on(p: &SearchParams, threads: usize) -> Result<SearchRun, SimError
     // lowest UAV on a tie): the same results as one UAV after another.
     let n = p.starts.len();
     let threads = threads.clamp(1, n.max(1));
-    let fly = |tid: usize| -> Vec<(usize, Result<UavTour, SimError>)> {
+    type Tours = (CoverageGrid, Vec<(usize, Result<UavTour, SimError>)>);
+    let fly = |tid: usize| -> Tours {
         let mut grid = CoverageGrid::new(p.region, p.coverage_cell);
-        let mut out: Vec<(usize, Result<UavTour, SimError>)> =
+        let tours =
             (tid..n).step_by(threads).map(|u| (u, fly_tour(u, p, &plan, &discs, &t, n_steps, &mut grid))).collect();
-        if let Some((_, Ok(first))) = out.iter_mut().find(|(_, r)| r.is_ok()) {
-            first.grid = Some(grid);
-        }
-        out
+        (grid, tours)
     };
-    let mut tours: Vec<(usize, Result<UavTour, SimError>)> = if threads == 1 {
+    let (grid, mut tours) = if threads == 1 {
         fly(0)
     } else {
         std::thread::scope(|sc| {
             let handles: Vec<_> = (1..threads).map(|tid| sc.spawn(move || fly(tid))).collect();
-            let mut all = fly(0);
+            let (mut grid, mut tours) = fly(0);
             for h in handles {
-                all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+                let (g, more) = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+                grid.or(&g);
+                tours.extend(more);
             }
-            all
+            (grid, tours)
         })
     };
     tours.sort_by_key(|(u, _)| *u);
-    let mut grid = CoverageGrid::new(p.region, p.coverage_cell);
     let mut targets: Vec<TargetFound> =
         p.targets.iter().map(|&q| TargetFound { p: q, found_at: None, found_by: None }).collect();
     let mut uavs = Vec::with_capacity(n);
     for (u, tour) in tours {
         let tour = tour?;
-        if let Some(g) = &tour.grid {
-            grid.or(g);
-        }
         for &(ci, at) in &tour.visited {
             plan.circles[ci].visited_at = Some(at);
         }
@@ -569,13 +565,12 @@ fn run_search_on(p: &SearchParams, threads: usize) -> Result<SearchRun, SimError
     Ok(SearchRun { t, uavs, plan, targets, sensing_radius: rs, polygons: p.polygons.clone(), metrics })
 }
 
-/// One UAV's search tour: its track, the circles it reached (index, time), its first sighting
-/// of each target, and (on one tour per thread) the thread's coverage grid.
+/// One UAV's search tour: its track, the circles it reached (index, time) and its first sighting
+/// of each target.
 struct UavTour {
     track: UavTrack,
     visited: Vec<(usize, f64)>,
     sighted: Vec<Option<f64>>,
-    grid: Option<CoverageGrid>,
 }
 
 /// Flies UAV `u`'s waypoints in order with the planner of section 7.2 and marks what it senses
@@ -645,7 +640,7 @@ fn fly_tour(
             }
         }
     }
-    Ok(UavTour { track, visited, sighted, grid: None })
+    Ok(UavTour { track, visited, sighted })
 }
 
 #[cfg(test)]

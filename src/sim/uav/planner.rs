@@ -499,7 +499,8 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
             } else {
                 (samples.partition_point(|s| s.1 >= xo + rho), samples.partition_point(|s| s.1 > xo - rho))
             };
-            lo.saturating_sub(1)..(hi + 1).min(samples.len()).max(lo.saturating_sub(1))
+            let start = lo.saturating_sub(1);
+            start..(hi + 1).min(samples.len()).max(start)
         } else {
             0..samples.len()
         };
