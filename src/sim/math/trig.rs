@@ -17,12 +17,38 @@ pub fn rotate(sc: [f64; 2], a: f64, d: f64) -> [f64; 2] {
     if d.abs() > 0.1 {
         return sin_cos2(a + d);
     }
+    turn(sc, small_sin_cos(d))
+}
+
+/// [sin d, cos d] by the Taylor polynomials of [`rotate`] (|d| ≤ 0.1).
+#[inline(always)]
+fn small_sin_cos(d: f64) -> [f64; 2] {
     const S: [f64; 5] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0];
     const C: [f64; 6] = [-1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
     let d2 = d * d;
     let sd = d + d * d2 * (S[0] + d2 * (S[1] + d2 * (S[2] + d2 * (S[3] + d2 * S[4]))));
     let cd = 1.0 + d2 * (C[0] + d2 * (C[1] + d2 * (C[2] + d2 * (C[3] + d2 * (C[4] + d2 * C[5])))));
+    [sd, cd]
+}
+
+/// [sin(a + d), cos(a + d)] from [sin a, cos a] and [sin d, cos d].
+#[inline(always)]
+fn turn(sc: [f64; 2], [sd, cd]: [f64; 2]) -> [f64; 2] {
     [sc[0] * cd + sc[1] * sd, sc[1] * cd - sc[0] * sd]
+}
+
+/// `out[i] = rotate(sc[i], a(i), d[i])` for every i, bit for bit. The polynomials run over all
+/// entries in one loop of independent iterations (which the compiler vectorises), the library
+/// only where |d| > 0.1.
+pub fn rotate_each(sc: &[[f64; 2]], a: impl Fn(usize) -> f64, d: &[f64], out: &mut [[f64; 2]]) {
+    let n = sc.len().min(d.len()).min(out.len());
+    let (sc, d, out) = (&sc[..n], &d[..n], &mut out[..n]);
+    for (o, &d) in out.iter_mut().zip(d) {
+        *o = small_sin_cos(d);
+    }
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = if d[i].abs() > 0.1 { sin_cos2(a(i) + d[i]) } else { turn(sc[i], *o) };
+    }
 }
 
 #[cfg(test)]
@@ -45,5 +71,21 @@ mod tests {
         }
         assert!(worst < 1e-15, "{worst:e}");
         assert_eq!(rotate(sin_cos2(1.0), 1.0, 0.5), sin_cos2(1.5));
+    }
+
+    /// `rotate_each` gives `rotate`'s bits entry by entry, on both sides of |d| = 0.1.
+    #[test]
+    fn rotate_each_is_rotate() {
+        let mut rng = crate::sim::math::rng::Rng::new(5);
+        let a: Vec<f64> = (0..37).map(|_| rng.uniform(-4.0, 4.0)).collect();
+        let d: Vec<f64> =
+            (0..37).map(|k| if k % 5 == 0 { rng.uniform(-0.3, 0.3) } else { rng.uniform(-0.1, 0.1) }).collect();
+        let sc: Vec<[f64; 2]> = a.iter().map(|&a| sin_cos2(a)).collect();
+        let mut out = vec![[0.0; 2]; 37];
+        rotate_each(&sc, |i| a[i], &d, &mut out);
+        assert!(d.iter().any(|d| d.abs() > 0.1));
+        for i in 0..37 {
+            assert_eq!(out[i], rotate(sc[i], a[i], d[i]), "entry {i}");
+        }
     }
 }

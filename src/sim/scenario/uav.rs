@@ -381,15 +381,17 @@ fn convex_hull(pts: &[Vec2]) -> Vec<Vec2> {
     hull
 }
 
-/// Least pairwise distance of `pts` (∞ for fewer than two).
+/// Least pairwise distance of `pts` (∞ for fewer than two): the root of the least squared
+/// distance, as the formation core measures it.
 fn min_pair(pts: &[Vec2]) -> f64 {
     let mut m = f64::INFINITY;
     for i in 0..pts.len() {
         for j in i + 1..pts.len() {
-            m = m.min((pts[i][0] - pts[j][0]).hypot(pts[i][1] - pts[j][1]));
+            let (dx, dy) = (pts[i][0] - pts[j][0], pts[i][1] - pts[j][1]);
+            m = m.min(dx * dx + dy * dy);
         }
     }
-    m
+    m.sqrt()
 }
 
 /// Columns `uav<i>.x|y|theta|v|omega` of a set of tracks, UAVs numbered from `first`.
@@ -992,7 +994,7 @@ impl Scenario for UavFormation {
                         for i in 0..ra.uavs.len() {
                             for j in 0..rb.uavs.len() {
                                 let (p, q) = (pts[off + i], pts[off_b + j]);
-                                across = across.min((p[0] - q[0]).hypot(p[1] - q[1]));
+                                across = across.min(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
                             }
                         }
                         off_b += rb.uavs.len();

@@ -31,7 +31,7 @@ use super::grid::SpatialGrid;
 use super::mission::UavTrack;
 use super::planner::MovingDisc;
 use super::{Rng, Vec2};
-use crate::sim::math::trig::{rotate, sin_cos2};
+use crate::sim::math::trig::{rotate, rotate_each, sin_cos2};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::SimError;
@@ -431,7 +431,9 @@ impl FormationParams {
 #[derive(Debug, Clone, PartialEq)]
 struct Lagrange {
     x1: f64,
-    scale: f64,
+    /// 1/(x_n − x_1) and its square.
+    inv_scale: f64,
+    inv_scale2: f64,
     coef: Vec<f64>,
 }
 
@@ -462,19 +464,20 @@ impl Lagrange {
                 coef[k] += w[j][1] * b / denom;
             }
         }
-        Lagrange { x1, scale, coef }
+        let inv_scale = 1.0 / scale;
+        Lagrange { x1, inv_scale, inv_scale2: inv_scale * inv_scale, coef }
     }
 
     /// (y, dy/dx, d²y/dx²) at x.
     fn eval(&self, x: f64) -> (f64, f64, f64) {
-        let s = (x - self.x1) / self.scale;
+        let s = (x - self.x1) * self.inv_scale;
         let (mut y, mut d1, mut d2) = (0.0, 0.0, 0.0);
         for &c in self.coef.iter().rev() {
             d2 = d2 * s + 2.0 * d1;
             d1 = d1 * s + y;
             y = y * s + c;
         }
-        (y, d1 / self.scale, d2 / (self.scale * self.scale))
+        (y, d1 * self.inv_scale, d2 * self.inv_scale2)
     }
 }
 
@@ -535,13 +538,18 @@ pub struct Formation {
     phi: Vec<Vec2>,
     k: [Vec<[f64; 3]>; 4],
     stage_q: Vec<[f64; 3]>,
-    /// [sin θ_i, cos θ_i] at the step's start, and at the current RK4 stage.
+    /// Each UAV's heading change from the substep's start to the current stage.
+    turns: Vec<f64>,
+    /// [sin θ_i, cos θ_i] at the current state (carried by rotation, see [`HEADING_ANCHOR`]), and
+    /// at the current RK4 stage.
     sc0: Vec<[f64; 2]>,
     sc_stage: Vec<[f64; 2]>,
     /// (v, ω) applied at the start of the last step.
     vw: Vec<[f64; 2]>,
     /// 1/(1 + |N_i| + s_i0) of (7.3.7) per UAV for the step's sensing graph.
     inv_count: Vec<f64>,
+    /// Sampling periods stepped.
+    periods: u64,
     /// Obstacles `(x, y, R)` at the current stage: the static ones (set once), then the moving
     /// ones at the stage's time.
     obstacles_now: Vec<[f64; 3]>,
@@ -584,10 +592,12 @@ impl Formation {
             phi: vec![[0.0; 2]; n],
             k: [z.clone(), z.clone(), z.clone(), z.clone()],
             stage_q: z,
+            turns: vec![0.0; n],
             sc0: p.starts.iter().map(|q| sin_cos2(q[2])).collect(),
             sc_stage: vec![[0.0; 2]; n],
             vw: vec![[0.0; 2]; n],
             inv_count: vec![1.0; n],
+            periods: 0,
             obstacles_now: p
                 .obstacles
                 .iter()
@@ -658,19 +668,19 @@ impl Formation {
         match &self.lagrange {
             Some(lg) => {
                 let y1 = lg.eval(xd).1;
-                self.xd_rate_from_norm(xd, (1.0 + y1 * y1).sqrt())
+                self.xd_rate_from_inv_norm(xd, 1.0 / (1.0 + y1 * y1).sqrt())
             }
             None => 0.0,
         }
     }
 
-    /// [`Formation::xd_rate`] from `n = √(1 + y′(xd)²)` of (7.3.8) there.
-    fn xd_rate_from_norm(&self, xd: f64, n: f64) -> f64 {
+    /// [`Formation::xd_rate`] from `inv_n = 1/√(1 + y′(xd)²)` of (7.3.8) there.
+    fn xd_rate_from_inv_norm(&self, xd: f64, inv_n: f64) -> f64 {
         let last = self.p.waypoints[self.p.waypoints.len() - 1][0];
         if (xd - last) * self.sigma >= 0.0 {
             return 0.0;
         }
-        self.sigma * self.p.cruise_speed / n
+        self.sigma * self.p.cruise_speed * inv_n
     }
 
     /// The Frenet frame at time t (circle) or leader abscissa xd (waypoints).
@@ -700,11 +710,12 @@ impl Formation {
             Some(lg) => {
                 // (7.3.8) and its Frenet frame; e1 along the motion, e2 = e1 turned +90°.
                 let (y, y1, y2) = lg.eval(xd);
-                let n = (1.0 + y1 * y1).sqrt();
-                let e1 = [self.sigma / n, self.sigma * y1 / n];
+                let n2 = 1.0 + y1 * y1;
+                let inv_n = 1.0 / n2.sqrt();
+                let e1 = [self.sigma * inv_n, self.sigma * y1 * inv_n];
                 let e2 = [-e1[1], e1[0]];
-                let xr = self.xd_rate_from_norm(xd, n);
-                let kappa = xr * y2 / (1.0 + y1 * y1);
+                let xr = self.xd_rate_from_inv_norm(xd, inv_n);
+                let kappa = xr * y2 / n2;
                 let frame = Frame {
                     o: [xd, y],
                     od: [xr, y1 * xr],
@@ -788,6 +799,9 @@ impl Formation {
         let contact_uav = 2.0 * (p.uav_radius + l);
         let kc = p.kc;
         let inv_l = 1.0 / l;
+        // Pairs at d² ≥ l² are outside the elastic range and skipped before the root: √(fl(l²)) = l
+        // exactly (binary floating point), so this drops only pairs that `d < l` would drop.
+        let l2 = p.elastic_range * p.elastic_range;
         for (o, m) in self.obstacles_now[p.obstacles.len()..].iter_mut().zip(&p.moving_obstacles) {
             let c = m.at(t);
             *o = [c[0], c[1], m.radius];
@@ -815,7 +829,11 @@ impl Formation {
             };
             for &k in self.rep.row(i) {
                 let dv = [self.phi[i][0] - self.phi[k as usize][0], self.phi[i][1] - self.phi[k as usize][1]];
-                let d = super::norm(dv);
+                let d2 = dv[0] * dv[0] + dv[1] * dv[1];
+                if d2 >= l2 {
+                    continue;
+                }
+                let d = d2.sqrt();
                 if d < p.elastic_range && d > 1e-12 {
                     let r = rho(d, contact_uav) / d;
                     u[0] += r * dv[0];
@@ -825,7 +843,11 @@ impl Formation {
             for o in &self.obstacles_now {
                 // (7.3.9): E_ik = φ_i − o_k, ρ2 with contact r_i + L + R_k (see the readings).
                 let ev = [self.phi[i][0] - o[0], self.phi[i][1] - o[1]];
-                let d = super::norm(ev);
+                let d2 = ev[0] * ev[0] + ev[1] * ev[1];
+                if d2 >= l2 {
+                    continue;
+                }
+                let d = d2.sqrt();
                 if d < p.elastic_range && d > 1e-12 {
                     let r = rho(d, p.uav_radius + l + o[2]) / d;
                     u[0] += r * ev[0];
@@ -866,12 +888,14 @@ impl Formation {
     /// the whole period once the formation flies).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
-        self.headings_now();
+        if self.periods % HEADING_ANCHOR == 0 {
+            self.headings_now();
+        }
+        self.periods += 1;
         self.sample_graph();
         let t_end = self.t + dt;
         let mut left = dt - self.substep(dt, true)?;
         while left > 1e-9 * dt {
-            self.headings_now();
             left -= self.substep(left, false)?;
         }
         self.t = t_end;
@@ -894,6 +918,7 @@ impl Formation {
         let mut xk = [0.0; 4];
         let mut sq = std::mem::take(&mut self.stage_q);
         let mut sc = std::mem::take(&mut self.sc_stage);
+        let mut turns = std::mem::take(&mut self.turns);
         xk[0] = self.eval(&q0, &sc0, x0, t, 0, first);
         // Equal substeps over what is left of the period, none turning a UAV more than max_turn
         // (|ω| h) nor relaxing its heading by more than 10 max_turn (h |φ̇_i| / L, the rate at
@@ -901,10 +926,12 @@ impl Formation {
         // law's rates here. The second bound resolves the start, where UAVs far from their slots
         // fly fast along a heading that is nearly right.
         let (l, max_turn) = (self.p.offset_l, self.p.max_turn);
-        let rate = self.k[0].iter().fold(0.0f64, |m, k| {
-            let relax = (k[0] * k[0] + k[1] * k[1] + l * l * k[2] * k[2]).sqrt() / l;
-            m.max(k[2].abs()).max(0.1 * relax)
+        // (The largest relaxation rate is taken from the largest |φ̇|²: √, /L and ×0.1 are
+        // monotone, so this is the largest of the per-UAV rates exactly.)
+        let (omega, phi2) = self.k[0].iter().fold((0.0f64, 0.0f64), |(w, p2), k| {
+            (w.max(k[2].abs()), p2.max(k[0] * k[0] + k[1] * k[1] + l * l * k[2] * k[2]))
         });
+        let rate = omega.max(0.1 * (phi2.sqrt() / l));
         let turn = rate * left;
         let min_dt = left / MAX_SUBSTEPS as f64;
         let mut dt = if turn <= max_turn { left } else { (left / (turn / max_turn).ceil()).max(min_dt) };
@@ -917,9 +944,10 @@ impl Formation {
                     let kp = self.k[stage - 1][i];
                     let dth = h * kp[2];
                     sq[i] = [q0[i][0] + h * kp[0], q0[i][1] + h * kp[1], q0[i][2] + dth];
-                    // sin, cos of θ_i + hθ̇ by the angle-addition formulas from the step's start.
-                    sc[i] = rotate(sc0[i], q0[i][2], dth);
+                    turns[i] = dth;
                 }
+                // sin, cos of θ_i + hθ̇ by the angle-addition formulas from the step's start.
+                rotate_each(&sc0, |i| q0[i][2], &turns, &mut sc);
                 xk[stage] = self.eval(&sq, &sc, x0 + h * xk[stage - 1], t + h, stage, false);
             }
             let change = (0..n).fold(0.0f64, |m, i| m.max((self.k[3][i][2] - self.k[0][i][2]).abs())) * dt;
@@ -928,18 +956,23 @@ impl Formation {
             }
             dt = (dt * 0.5).max(min_dt);
         }
-        self.sc0 = sc0;
         self.sc_stage = sc;
-        let mut q1 = q0;
-        for (i, qi) in q1.iter_mut().enumerate() {
+        self.turns = turns;
+        let (mut q1, mut sc1) = (q0, sc0);
+        for (i, (qi, sci)) in q1.iter_mut().zip(&mut sc1).enumerate() {
+            let th0 = qi[2];
             for c in 0..3 {
                 qi[c] += dt / 6.0 * (self.k[0][i][c] + 2.0 * self.k[1][i][c] + 2.0 * self.k[2][i][c] + self.k[3][i][c]);
             }
             if !(qi[0].is_finite() && qi[1].is_finite() && qi[2].is_finite()) {
                 return Err(SimError::Diverged { t: t + dt, what: format!("UAV {} state", i + 1) });
             }
+            // sin, cos of the new heading by rotating the old ones through θ1 − θ0 (the library
+            // past 0.1 rad); `step` re-anchors them on the library every HEADING_ANCHOR periods.
+            *sci = rotate(*sci, th0, qi[2] - th0);
         }
         self.q = q1;
+        self.sc0 = sc1;
         self.stage_q = sq;
         self.xd = x0 + dt / 6.0 * (xk[0] + 2.0 * xk[1] + 2.0 * xk[2] + xk[3]);
         if let Some(last) = self.p.waypoints.last().filter(|_| self.lagrange.is_some()) {
@@ -951,6 +984,10 @@ impl Formation {
         Ok(dt)
     }
 }
+
+/// [sin θ, cos θ] are carried from substep to substep by rotation (a few ulp a step) and
+/// recomputed by the library every this many sampling periods, so that rounding cannot build up.
+const HEADING_ANCHOR: u64 = 16;
 
 /// At most this many substeps per sampling period.
 pub const MAX_SUBSTEPS: usize = 4096;
@@ -1025,8 +1062,22 @@ impl FormationRun {
 
 /// Least pairwise distance of the UAV positions, through the grid (pairs within `cap` only).
 fn min_pair_distance(grid: &mut SpatialGrid, pts: &[Vec2], cap: f64) -> f64 {
-    grid.rebuild(pts, cap);
     let mut m = f64::INFINITY;
+    if pts.len() < 32 {
+        // A small team: each pair once (the grid would scan all points from each).
+        let c2 = cap * cap;
+        for (i, p) in pts.iter().enumerate() {
+            for q in &pts[i + 1..] {
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                let d2 = dx * dx + dy * dy;
+                if d2 <= c2 {
+                    m = m.min(d2);
+                }
+            }
+        }
+        return m.sqrt();
+    }
+    grid.rebuild(pts, cap);
     for (i, p) in pts.iter().enumerate() {
         grid.for_each_within(*p, cap, i, |_, d2| m = m.min(d2));
     }
@@ -1072,9 +1123,10 @@ pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
         });
         let mut clear = f64::INFINITY;
         for o in p.obstacles.iter().copied().chain(moving) {
-            for q in &pts {
-                clear = clear.min(super::norm([q[0] - o[0], q[1] - o[1]]) - o[2] - p.uav_radius);
-            }
+            // The nearest UAV by squared distance; √ and the subtractions are monotone (and
+            // correctly rounded), so this is the least of the per-UAV clearances exactly.
+            let d2 = pts.iter().fold(f64::INFINITY, |m, q| m.min((q[0] - o[0]).powi(2) + (q[1] - o[1]).powi(2)));
+            clear = clear.min(d2.sqrt() - o[2] - p.uav_radius);
         }
         m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);
         (sep, clear)
