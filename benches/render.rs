@@ -115,6 +115,41 @@ fn main() {
         }
     }
     println!("  breakdown: render and wait for the GPU, no readback: {:.1} fps median", 1.0 / median(gpu_only));
+    // What the rasteriser spends on each layer: the same wait with parts of the list left out.
+    for (what, keep_lines, keep_glyphs) in [
+        ("nothing (clear only)", false, false),
+        ("ground only", false, false),
+        ("ground and aircraft", false, true),
+        ("ground and trails", true, false),
+    ] {
+        let mut l = list.clone();
+        if what.starts_with("nothing") {
+            l.surfaces.clear();
+        }
+        if !keep_lines {
+            l.lines.clear();
+        }
+        if !keep_glyphs {
+            l.glyphs.clear();
+        }
+        let mut v = Vec::new();
+        for f in 0..15 {
+            let start = Instant::now();
+            renderer.render(&gpu.device, &gpu.queue, &target, &l, &camera);
+            let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+            if f >= 3 {
+                v.push(start.elapsed().as_secs_f64());
+            }
+        }
+        println!("  breakdown: render and wait, {what}: {:.2} ms median", median(v) * 1e3);
+    }
+    let mut rb = Vec::new();
+    for _ in 0..15 {
+        let start = Instant::now();
+        std::hint::black_box(target.read_rgba(&gpu.device, &gpu.queue).expect("reads back"));
+        rb.push(start.elapsed().as_secs_f64());
+    }
+    println!("  breakdown: readback alone: {:.2} ms median", median(rb) * 1e3);
     let med = median(times);
     println!(
         "FIGURE render {n} aircraft with trails {w}x{h}: {:.1} fps median (target >= 30) ({} line segments)",

@@ -391,18 +391,21 @@ fn batched_darts_draw_what_instanced_darts_draw() {
             color: palette::vehicle(i as usize),
         });
     }
-    let cam = Camera { target: DVec3::ZERO, distance: 60.0, yaw: -1.2, pitch: 1.0, fov_y: 0.8 };
-    let (w, h) = (320, 240);
-    let target = Target::new(&gpu.device, w, h);
-    let mut px = Vec::new();
-    for batch_min in [usize::MAX, 1] {
-        let mut r = Renderer::new(&gpu.device, COLOR_FORMAT);
-        r.dart_batch_min = batch_min;
-        r.render(&gpu.device, &gpu.queue, &target, &list, &cam);
-        px.push(target.read_rgba(&gpu.device, &gpu.queue).unwrap());
+    // At 60 the aircraft are about 2.8 px wide (one-triangle darts), at 30 about 5.7 px (darts).
+    for (distance, least) in [(60.0, 500), (30.0, 2000)] {
+        let cam = Camera { target: DVec3::ZERO, distance, yaw: -1.2, pitch: 1.0, fov_y: 0.8 };
+        let (w, h) = (320, 240);
+        let target = Target::new(&gpu.device, w, h);
+        let mut px = Vec::new();
+        for batch_min in [usize::MAX, 1] {
+            let mut r = Renderer::new(&gpu.device, COLOR_FORMAT);
+            r.dart_batch_min = batch_min;
+            r.render(&gpu.device, &gpu.queue, &target, &list, &cam);
+            px.push(target.read_rgba(&gpu.device, &gpu.queue).unwrap());
+        }
+        let (differ, worst) = snapshot::count_differences(&px[0], &px[1]);
+        let covered = px[0].chunks_exact(4).filter(|p| p[2].abs_diff(p[0]) > 40).count();
+        assert!(covered > least, "at {distance}: darts cover only {covered} pixels");
+        assert!(differ * 50 < covered, "at {distance}: {differ} pixels differ (worst {worst}) of {covered}");
     }
-    let (differ, worst) = snapshot::count_differences(&px[0], &px[1]);
-    let covered = px[0].chunks_exact(4).filter(|p| p[2].abs_diff(p[0]) > 40).count();
-    assert!(covered > 500, "darts cover only {covered} pixels");
-    assert!(differ * 50 < covered, "{differ} pixels differ (worst {worst}) of {covered}");
 }

@@ -42,6 +42,9 @@ pub enum Prim {
     /// A flat dart (4 triangles, both faces) for aircraft under about 10 pixels: the heading
     /// still shows, and 10,000 of them cost what 500 detailed ones do. Same size.
     AircraftDart = 7,
+    /// The dart without its tail notch, one triangle (both faces), for aircraft under 4 pixels:
+    /// the notch, a fifth of the span deep, would be under a pixel. Same size.
+    AircraftTriangle = 8,
 }
 
 /// The corners of [`Prim::AircraftDart`] (body frame, span 1): nose, port wing tip, tail notch,
@@ -49,8 +52,11 @@ pub enum Prim {
 pub const DART: [DVec3; 4] =
     [DVec3::new(0.36, 0.0, 0.0), DVec3::new(-0.4, 0.5, 0.0), DVec3::new(-0.2, 0.0, 0.0), DVec3::new(-0.4, -0.5, 0.0)];
 
+/// The corners of [`Prim::AircraftTriangle`]: the dart's nose and wing tips.
+pub const DART_TRIANGLE: [DVec3; 3] = [DART[0], DART[1], DART[3]];
+
 /// Number of [`Prim`] meshes.
-pub const PRIM_COUNT: usize = 8;
+pub const PRIM_COUNT: usize = 9;
 
 /// Indexed triangles under construction.
 #[derive(Debug, Clone, Default)]
@@ -318,6 +324,11 @@ pub fn primitive(p: Prim) -> MeshData {
             for n in [DVec3::Z, -DVec3::Z] {
                 m.flat_polygon(&[nose, port, notch], n, 1.0);
                 m.flat_polygon(&[nose, notch, stbd], n, 1.0);
+            }
+        }
+        Prim::AircraftTriangle => {
+            for n in [DVec3::Z, -DVec3::Z] {
+                m.flat_polygon(&DART_TRIANGLE, n, 1.0);
             }
         }
         Prim::Aircraft => {

@@ -248,8 +248,9 @@ pub struct Renderer {
     scratch_mesh: Vec<MeshInstance>,
     scratch_lines: Vec<LineInstance>,
     scratch_hair: Vec<HairVertex>,
-    scratch_hair_segments: Vec<LineInstance>,
     scratch_text: Vec<TextInstance>,
+    /// Linear colours of the glyphs' recent sRGB ones.
+    colors: LinCache,
 }
 
 /// sRGB component → linear.
@@ -271,6 +272,30 @@ fn lin(c: Rgba) -> [f32; 4] {
         }
     };
     [srgb_to_linear(f(c[0])), srgb_to_linear(f(c[1])), srgb_to_linear(f(c[2])), f(c[3])]
+}
+
+/// [`lin`] of recently seen colours (a direct-mapped table keyed by the bits): a palette repeated
+/// over 10,000 trails or aircraft costs its size in `powf` calls, not three per item.
+#[derive(Debug, Clone)]
+struct LinCache([([u32; 4], [f32; 4]); 16]);
+
+impl Default for LinCache {
+    fn default() -> Self {
+        // The key of an all-NaN colour, whose `lin` is all zeros: every entry is already right.
+        LinCache([([f32::NAN.to_bits(); 4], [0.0; 4]); 16])
+    }
+}
+
+impl LinCache {
+    fn lin(&mut self, c: Rgba) -> [f32; 4] {
+        let key = c.map(f32::to_bits);
+        let h = key.iter().fold(0u32, |h, &k| (h ^ k).wrapping_mul(0x9E37_79B1));
+        let e = &mut self.0[(h >> 28) as usize];
+        if e.0 != key {
+            *e = (key, lin(c));
+        }
+        e.1
+    }
 }
 
 /// Mixes two sRGB colours.
@@ -303,6 +328,7 @@ fn underwater_style(base: &Style, depth: f64) -> Style {
 /// Adds parts of one glyph: positions relative to the render origin.
 struct GlyphParts<'a> {
     out: &'a mut [Vec<MeshInstance>],
+    colors: &'a mut LinCache,
     p: DVec3,
     q: DQuat,
     /// Display z of the ground relative to the render origin, when soft shadows are drawn.
@@ -317,7 +343,7 @@ impl GlyphParts<'_> {
         if !(pos.is_finite() && q.is_finite() && scale.is_finite()) {
             return;
         }
-        let color = lin(color);
+        let color = self.colors.lin(color);
         // Translucent instances go to the second half of the table (drawn blended, later).
         let slot = prim as usize + if color[3] < 1.0 { PRIM_COUNT } else { 0 };
         self.out[slot].push(MeshInstance {
@@ -445,6 +471,75 @@ impl LineContext {
         if let (Some((a, _)), Some(b)) = (kept, pending) {
             if run > 0.0 {
                 emit(a, b, phase, run);
+            }
+        }
+    }
+
+    /// Screen position of a display point as [`LineContext::screen`] gives it (the same
+    /// arithmetic), computing only the rows it needs.
+    #[inline]
+    fn screen_fast(&self, p: DVec3) -> Option<glam::DVec2> {
+        let (m, r) = (&self.view_proj, p - self.origin);
+        let row = |k: usize| m.x_axis[k] * r.x + m.y_axis[k] * r.y + m.z_axis[k] * r.z + m.w_axis[k];
+        let w = row(3);
+        (w > 1e-9).then(|| glam::DVec2::new(row(0), row(1)) / w * self.half_viewport)
+    }
+
+    /// [`LineContext::push`] for a solid 1-px line, straight into hairline vertex pairs: the same
+    /// points are kept and the same segments emitted, without the arc lengths that only dashes
+    /// need (10,000 UAV trails are 240,000 points a frame).
+    /// `color` is linear.
+    fn push_hair(&self, out: &mut Vec<HairVertex>, points: impl Iterator<Item = DVec3>, color: [f32; 4]) {
+        let min2 = self.min_px * self.min_px;
+        let mut emit = |a: DVec3, b: DVec3| {
+            out.push(HairVertex { pos: v4(a - self.origin, 1.0), color });
+            out.push(HairVertex { pos: v4(b - self.origin, 1.0), color });
+        };
+        // The last kept point and its screen position; whether a point since it moved.
+        let mut kept: Option<(DVec3, Option<glam::DVec2>)> = None;
+        let mut pending: Option<DVec3> = None;
+        let mut prev = DVec3::ZERO;
+        let mut moved = false;
+        for p in points {
+            if !p.is_finite() {
+                if let (Some((a, _)), Some(b)) = (kept, pending) {
+                    emit(a, b);
+                }
+                kept = None;
+                pending = None;
+                continue;
+            }
+            let Some((a, sa)) = kept else {
+                kept = Some((p, self.screen_fast(p)));
+                prev = p;
+                moved = false;
+                continue;
+            };
+            let step = p - prev;
+            if !step.is_finite() {
+                continue;
+            }
+            moved |= step != DVec3::ZERO;
+            prev = p;
+            let sp = self.screen_fast(p);
+            let near = match (sa, sp) {
+                (Some(sa), Some(sp)) => sa.distance_squared(sp) < min2,
+                _ => false,
+            };
+            if near {
+                pending = Some(p);
+                continue;
+            }
+            if moved {
+                emit(a, p);
+            }
+            kept = Some((p, sp));
+            pending = None;
+            moved = false;
+        }
+        if let (Some((a, _)), Some(b)) = (kept, pending) {
+            if moved {
+                emit(a, b);
             }
         }
     }
@@ -674,6 +769,7 @@ impl Renderer {
             Prim::Aircraft,
             Prim::AircraftLow,
             Prim::AircraftDart,
+            Prim::AircraftTriangle,
         ]
         .into_iter()
         .map(|p| GpuMesh::new(device, "nhsim primitive", &mesh::primitive(p)))
@@ -718,8 +814,8 @@ impl Renderer {
             scratch_mesh: Vec::new(),
             scratch_lines: Vec::new(),
             scratch_hair: Vec::new(),
-            scratch_hair_segments: Vec::new(),
             scratch_text: Vec::new(),
+            colors: LinCache::default(),
         }
     }
 
@@ -796,15 +892,25 @@ impl Renderer {
             self.expand_lines(list, &camera, origin, frame, w, h);
             self.expand_labels(list, origin, frame);
         }
-        // Many opaque darts: transformed here and drawn as one batch.
+        // Many opaque darts: transformed here and drawn as one batch, the four-corner darts
+        // (indexed quads) first, then the one-triangle ones.
         self.scratch_batch.clear();
-        let darts = &mut self.scratch_prims[Prim::AircraftDart as usize];
-        if darts.len() >= self.dart_batch_min {
+        let mut batched = [0u32; 2];
+        for (k, (prim, corners)) in
+            [(Prim::AircraftDart, &mesh::DART[..]), (Prim::AircraftTriangle, &mesh::DART_TRIANGLE[..])]
+                .into_iter()
+                .enumerate()
+        {
+            let darts = &mut self.scratch_prims[prim as usize];
+            if darts.len() < self.dart_batch_min {
+                continue;
+            }
+            batched[k] = darts.len() as u32;
             for d in darts.drain(..) {
                 let q = glam::Quat::from_array(d.rot);
                 let (pos, scale) = (glam::Vec3::from_slice(&d.pos[..3]), glam::Vec3::from_slice(&d.scale[..3]));
                 let n = q * glam::Vec3::Z;
-                for c in mesh::DART {
+                for c in corners {
                     let w = q * (c.as_vec3() * scale) + pos;
                     self.scratch_batch.push(BatchVertex {
                         pos: [w.x, w.y, w.z, 1.0],
@@ -814,7 +920,7 @@ impl Renderer {
                 }
             }
         }
-        let n_darts = (self.scratch_batch.len() / 4) as u32;
+        let [n_darts, n_triangles] = batched;
         if n_darts > self.batch_quads {
             self.batch_quads = n_darts.next_power_of_two().max(1024);
             let idx: Vec<u32> = (0..self.batch_quads).flat_map(|k| [0u32, 1, 2, 0, 2, 3].map(|i| 4 * k + i)).collect();
@@ -945,6 +1051,12 @@ impl Renderer {
             pass.set_index_buffer(self.batch_indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..6 * n_darts, 0, 0..1);
         }
+        if n_triangles > 0 {
+            let first = u64::from(n_darts) * 4 * 48;
+            pass.set_pipeline(&self.batch);
+            pass.set_vertex_buffer(0, self.batch_vertices.buffer.slice(first..first + u64::from(n_triangles) * 3 * 48));
+            pass.draw(0..3 * n_triangles, 0..1);
+        }
         // Opaque glyphs, then translucent ones (shadows, ghosts) without depth writes.
         for (pipe, ranges) in [(&self.mesh, &prim_ranges[..PRIM_COUNT]), (&self.mesh_blend, &prim_ranges[PRIM_COUNT..])]
         {
@@ -1037,6 +1149,7 @@ impl Renderer {
             }
             let mut parts = GlyphParts {
                 out: &mut self.scratch_prims,
+                colors: &mut self.colors,
                 p: frame.display(g.p_in_world) - origin,
                 q: q.normalize(),
                 ground_z,
@@ -1179,9 +1292,12 @@ impl Renderer {
                 }
                 GlyphKind::Aircraft { span } => {
                     if positive(span) {
-                        // Level of detail: a dart under 10 px wide, the low-detail mesh under 40.
+                        // Level of detail: a triangle under 4 px wide, a dart under 10, the
+                        // low-detail mesh under 40.
                         let px = span * px_per_unit / (parts.p - eye).length().max(1e-9);
-                        let prim = if px < 10.0 {
+                        let prim = if px < 4.0 {
+                            Prim::AircraftTriangle
+                        } else if px < 10.0 {
                             Prim::AircraftDart
                         } else if px < 40.0 {
                             Prim::AircraftLow
@@ -1234,19 +1350,18 @@ impl Renderer {
                 }
             }
         }
-        let hair = &mut self.scratch_hair_segments;
-        hair.clear();
-        let expand =
-            |lines: &[crate::sim::draw::Polyline], out: &mut Vec<LineInstance>, hair: &mut Vec<LineInstance>| {
-                for l in lines {
-                    let points = l.points.iter().map(|&p| frame.display(p));
-                    if l.width <= 1.0 && !l.dashed {
-                        ctx.push(hair, points, l.color, l.width, false);
-                    } else {
-                        ctx.push(out, points, l.color, l.width, l.dashed);
-                    }
+        let hair = &mut self.scratch_hair;
+        let expand = |lines: &[crate::sim::draw::Polyline], out: &mut Vec<LineInstance>, hair: &mut Vec<HairVertex>| {
+            let mut colors = LinCache::default();
+            for l in lines {
+                let points = l.points.iter().map(|&p| frame.display(p));
+                if l.width <= 1.0 && !l.dashed {
+                    ctx.push_hair(hair, points, colors.lin(l.color));
+                } else {
+                    ctx.push(out, points, l.color, l.width, l.dashed);
                 }
-            };
+            }
+        };
         // Many points (10,000 UAV trails): the second half on a second thread — the rasteriser's
         // threads only start after the submission, so the cores are free now. Same order, same
         // segments as one thread.
@@ -1262,11 +1377,6 @@ impl Renderer {
             hair.append(&mut hair_b);
         } else {
             expand(&list.lines, out, hair);
-        }
-        for seg in hair.iter() {
-            for p in [seg.p0, seg.p1] {
-                self.scratch_hair.push(HairVertex { pos: [p[0], p[1], p[2], 1.0], color: seg.color });
-            }
         }
     }
 
@@ -1337,6 +1447,21 @@ impl Renderer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The colour cache returns `lin` of every colour, across collisions, repeats and NaNs.
+    #[test]
+    fn cached_linear_colours_are_lin() {
+        let mut cache = LinCache::default();
+        let mut rng = crate::sim::math::rng::Rng::new(3);
+        let mut colors: Vec<Rgba> = (0..200).map(|_| [0; 4].map(|_| rng.uniform(-0.2, 1.2) as f32)).collect();
+        colors.extend([[f32::NAN; 4], [0.0; 4], [f32::NAN, 0.5, 0.2, 1.0], [1.0, f32::INFINITY, 0.0, 0.5]]);
+        for round in 0..3 {
+            for (k, &c) in colors.iter().enumerate() {
+                let (got, want) = (cache.lin(c), lin(c));
+                assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "colour {k} round {round}");
+            }
+        }
+    }
 
     #[test]
     fn shader_cell_matches_the_font() {
