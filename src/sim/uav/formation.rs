@@ -469,6 +469,7 @@ impl Lagrange {
     }
 
     /// (y, dy/dx, d²y/dx²) at x.
+    #[inline(always)]
     fn eval(&self, x: f64) -> (f64, f64, f64) {
         let s = (x - self.x1) * self.inv_scale;
         let (mut y, mut d1, mut d2) = (0.0, 0.0, 0.0);
@@ -689,6 +690,7 @@ impl Formation {
     }
 
     /// [`Formation::frame`] and [`Formation::xd_rate`] together: (7.3.8) is evaluated once.
+    #[inline(always)]
     fn frame_and_rate(&self, t: f64, xd: f64) -> (Frame, f64) {
         match &self.lagrange {
             None => {
@@ -771,8 +773,30 @@ impl Formation {
         // Capped at 2l: a transient fast enough to exceed it is not resolved by dt anyway, and an
         // unbounded reach would turn the grid query into an all-pairs scan.
         let reach = self.p.elastic_range + (2.0 * vmax * self.p.dt).min(self.p.elastic_range);
-        self.grid.rebuild(&self.pts, reach);
         self.rep.clear();
+        if n < 32 {
+            // A small team: each pair once, rows in index order (as the grid's scan gives them).
+            let r2 = reach * reach;
+            let mut rows = [0u32; 32];
+            for i in 0..n {
+                for j in i + 1..n {
+                    let (dx, dy) = (self.pts[j][0] - self.pts[i][0], self.pts[j][1] - self.pts[i][1]);
+                    if dx * dx + dy * dy <= r2 {
+                        rows[i] |= 1 << j;
+                        rows[j] |= 1 << i;
+                    }
+                }
+            }
+            for mut bits in rows.into_iter().take(n) {
+                while bits != 0 {
+                    self.rep.idx.push(bits.trailing_zeros());
+                    bits &= bits - 1;
+                }
+                self.rep.close_row();
+            }
+            return;
+        }
+        self.grid.rebuild(&self.pts, reach);
         for i in 0..n {
             let rep = &mut self.rep;
             self.grid.for_each_within(self.pts[i], reach, i, |j, _| rep.idx.push(j as u32));
