@@ -39,6 +39,21 @@ fn scene(n: usize, t: f64) -> DrawList {
     list
 }
 
+/// `list` with only the parts named kept: the ground (surfaces), the trails, the aircraft.
+fn part_of(list: &DrawList, ground: bool, trails: bool, aircraft: bool) -> DrawList {
+    let mut l = list.clone();
+    if !ground {
+        l.surfaces.clear();
+    }
+    if !trails {
+        l.lines.clear();
+    }
+    if !aircraft {
+        l.glyphs.clear();
+    }
+    l
+}
+
 fn main() {
     let gpu = match Gpu::headless() {
         Ok(g) => g,
@@ -86,13 +101,7 @@ fn main() {
     }
     println!("  breakdown: encode (CPU expansion + uploads) {:.2} ms median", median(cpu) * 1e3);
     for (what, keep_lines, keep_glyphs) in [("without trails", false, true), ("without aircraft", true, false)] {
-        let mut l = list.clone();
-        if !keep_lines {
-            l.lines.clear();
-        }
-        if !keep_glyphs {
-            l.glyphs.clear();
-        }
+        let l = part_of(&list, true, keep_lines, keep_glyphs);
         let mut v = Vec::new();
         for _ in 0..10 {
             let start = Instant::now();
@@ -116,22 +125,13 @@ fn main() {
     }
     println!("  breakdown: render and wait for the GPU, no readback: {:.1} fps median", 1.0 / median(gpu_only));
     // What the rasteriser spends on each layer: the same wait with parts of the list left out.
-    for (what, keep_lines, keep_glyphs) in [
-        ("nothing (clear only)", false, false),
-        ("ground only", false, false),
-        ("ground and aircraft", false, true),
-        ("ground and trails", true, false),
+    for (what, keep_ground, keep_lines, keep_glyphs) in [
+        ("nothing (clear only)", false, false, false),
+        ("ground only", true, false, false),
+        ("ground and aircraft", true, false, true),
+        ("ground and trails", true, true, false),
     ] {
-        let mut l = list.clone();
-        if what.starts_with("nothing") {
-            l.surfaces.clear();
-        }
-        if !keep_lines {
-            l.lines.clear();
-        }
-        if !keep_glyphs {
-            l.glyphs.clear();
-        }
+        let l = part_of(&list, keep_ground, keep_lines, keep_glyphs);
         let mut v = Vec::new();
         for f in 0..15 {
             let start = Instant::now();

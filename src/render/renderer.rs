@@ -395,45 +395,37 @@ struct LineContext {
 }
 
 impl LineContext {
-    /// Screen position (pixels from the centre) of a display point, if in front of the eye.
+    /// Screen position (pixels from the centre) of a display point, if in front of the eye:
+    /// `view_proj · (p − origin, 1)` (glam's arithmetic, in its order) with only the rows it needs.
+    #[inline]
     fn screen(&self, p: DVec3) -> Option<glam::DVec2> {
-        let c = self.view_proj * (p - self.origin).extend(1.0);
-        (c.w > 1e-9).then(|| glam::DVec2::new(c.x, c.y) / c.w * self.half_viewport)
+        let (m, r) = (&self.view_proj, p - self.origin);
+        let row = |k: usize| m.x_axis[k] * r.x + m.y_axis[k] * r.y + m.z_axis[k] * r.z + m.w_axis[k];
+        let w = row(3);
+        (w > 1e-9).then(|| glam::DVec2::new(row(0), row(1)) / w * self.half_viewport)
     }
 
-    /// Appends the segments of one polyline (points in display coordinates), broken at
-    /// non-finite points. Runs of points that stay within `min_px` on screen are merged (long
-    /// trails cost what they cover, not what they hold); arc lengths follow the original points
-    /// and are kept modulo the dash period so that dashes stay precise in f32.
-    fn push(
+    /// The segments of one polyline (points in display coordinates), broken at non-finite
+    /// points. Runs of points that stay within `min_px` on screen are merged (long trails cost
+    /// what they cover, not what they hold). `emit(a, b, run, advance)`: a segment from a to b,
+    /// `run` its arc length along the original points (with `lengths`; otherwise 1 or 0: whether
+    /// a point moved), `advance` false for the last segment before a break or the end.
+    fn merged(
         &self,
-        out: &mut Vec<LineInstance>,
         points: impl Iterator<Item = DVec3>,
-        color: Rgba,
-        width: f32,
-        dashed: bool,
+        lengths: bool,
+        mut emit: impl FnMut(DVec3, DVec3, f64, bool),
     ) {
-        let width = if width.is_finite() && width > 0.0 { width.min(64.0) } else { 1.0 };
-        let color = lin(color);
-        let params = [width, if dashed { 1.0 } else { 0.0 }, 0.0, 0.0];
-        let mut emit = |a: DVec3, b: DVec3, phase: f64, len: f64| {
-            out.push(LineInstance {
-                p0: v4(a - self.origin, phase),
-                p1: v4(b - self.origin, phase + len),
-                color,
-                params,
-            });
-        };
+        let min2 = self.min_px * self.min_px;
         // The last kept point, its screen position, and the arc length since it.
         let mut kept: Option<(DVec3, Option<glam::DVec2>)> = None;
         let mut pending: Option<DVec3> = None;
         let mut prev = DVec3::ZERO;
         let mut run = 0.0;
-        let mut phase = 0.0;
         for p in points {
             if !p.is_finite() {
                 if let (Some((a, _)), Some(b)) = (kept, pending) {
-                    emit(a, b, phase, run);
+                    emit(a, b, run, false);
                 }
                 kept = None;
                 pending = None;
@@ -445,83 +437,19 @@ impl LineContext {
                 run = 0.0;
                 continue;
             };
-            let step = (p - prev).length();
+            let step = if lengths {
+                (p - prev).length()
+            } else if (p - prev).is_finite() {
+                f64::from(u8::from(p != prev))
+            } else {
+                f64::INFINITY
+            };
             if !step.is_finite() {
                 continue;
             }
-            run += step;
+            run = if lengths { run + step } else { run.max(step) };
             prev = p;
             let sp = self.screen(p);
-            let near = match (sa, sp) {
-                (Some(sa), Some(sp)) => sa.distance(sp) < self.min_px,
-                _ => false,
-            };
-            if near {
-                pending = Some(p);
-                continue;
-            }
-            if run > 0.0 {
-                emit(a, p, phase, run);
-                phase = (phase + run) % self.period;
-            }
-            kept = Some((p, sp));
-            pending = None;
-            run = 0.0;
-        }
-        if let (Some((a, _)), Some(b)) = (kept, pending) {
-            if run > 0.0 {
-                emit(a, b, phase, run);
-            }
-        }
-    }
-
-    /// Screen position of a display point as [`LineContext::screen`] gives it (the same
-    /// arithmetic), computing only the rows it needs.
-    #[inline]
-    fn screen_fast(&self, p: DVec3) -> Option<glam::DVec2> {
-        let (m, r) = (&self.view_proj, p - self.origin);
-        let row = |k: usize| m.x_axis[k] * r.x + m.y_axis[k] * r.y + m.z_axis[k] * r.z + m.w_axis[k];
-        let w = row(3);
-        (w > 1e-9).then(|| glam::DVec2::new(row(0), row(1)) / w * self.half_viewport)
-    }
-
-    /// [`LineContext::push`] for a solid 1-px line, straight into hairline vertex pairs: the same
-    /// points are kept and the same segments emitted, without the arc lengths that only dashes
-    /// need (10,000 UAV trails are 240,000 points a frame).
-    /// `color` is linear.
-    fn push_hair(&self, out: &mut Vec<HairVertex>, points: impl Iterator<Item = DVec3>, color: [f32; 4]) {
-        let min2 = self.min_px * self.min_px;
-        let mut emit = |a: DVec3, b: DVec3| {
-            out.push(HairVertex { pos: v4(a - self.origin, 1.0), color });
-            out.push(HairVertex { pos: v4(b - self.origin, 1.0), color });
-        };
-        // The last kept point and its screen position; whether a point since it moved.
-        let mut kept: Option<(DVec3, Option<glam::DVec2>)> = None;
-        let mut pending: Option<DVec3> = None;
-        let mut prev = DVec3::ZERO;
-        let mut moved = false;
-        for p in points {
-            if !p.is_finite() {
-                if let (Some((a, _)), Some(b)) = (kept, pending) {
-                    emit(a, b);
-                }
-                kept = None;
-                pending = None;
-                continue;
-            }
-            let Some((a, sa)) = kept else {
-                kept = Some((p, self.screen_fast(p)));
-                prev = p;
-                moved = false;
-                continue;
-            };
-            let step = p - prev;
-            if !step.is_finite() {
-                continue;
-            }
-            moved |= step != DVec3::ZERO;
-            prev = p;
-            let sp = self.screen_fast(p);
             let near = match (sa, sp) {
                 (Some(sa), Some(sp)) => sa.distance_squared(sp) < min2,
                 _ => false,
@@ -530,18 +458,56 @@ impl LineContext {
                 pending = Some(p);
                 continue;
             }
-            if moved {
-                emit(a, p);
+            if run > 0.0 {
+                emit(a, p, run, true);
             }
             kept = Some((p, sp));
             pending = None;
-            moved = false;
+            run = 0.0;
         }
         if let (Some((a, _)), Some(b)) = (kept, pending) {
-            if moved {
-                emit(a, b);
+            if run > 0.0 {
+                emit(a, b, run, false);
             }
         }
+    }
+
+    /// Appends the segments of one polyline as [`LineContext::merged`] finds them; arc lengths
+    /// follow the original points and are kept modulo the dash period so that dashes stay
+    /// precise in f32.
+    fn push(
+        &self,
+        out: &mut Vec<LineInstance>,
+        points: impl Iterator<Item = DVec3>,
+        color: Rgba,
+        width: f32,
+        dashed: bool,
+    ) {
+        let width = if width.is_finite() && width > 0.0 { width.min(64.0) } else { 1.0 };
+        let color = lin(color);
+        let params = [width, if dashed { 1.0 } else { 0.0 }, 0.0, 0.0];
+        let mut phase = 0.0;
+        self.merged(points, true, |a, b, len, advance| {
+            out.push(LineInstance {
+                p0: v4(a - self.origin, phase),
+                p1: v4(b - self.origin, phase + len),
+                color,
+                params,
+            });
+            if advance {
+                phase = (phase + len) % self.period;
+            }
+        });
+    }
+
+    /// [`LineContext::push`] for a solid 1-px line, straight into hairline vertex pairs, without
+    /// the arc lengths that only dashes need (10,000 UAV trails are 240,000 points a frame).
+    /// `color` is linear.
+    fn push_hair(&self, out: &mut Vec<HairVertex>, points: impl Iterator<Item = DVec3>, color: [f32; 4]) {
+        self.merged(points, false, |a, b, _, _| {
+            out.push(HairVertex { pos: v4(a - self.origin, 1.0), color });
+            out.push(HairVertex { pos: v4(b - self.origin, 1.0), color });
+        });
     }
 }
 
@@ -1504,5 +1470,45 @@ mod tests {
         assert!((total - 1.0).abs() < 1e-4, "{total}");
         assert!((out[out.len() - 1].p1[0] - 1.0).abs() < 1e-6);
         assert!(out.iter().all(|s| s.p0.iter().chain(&s.p1).all(|v| v.is_finite())));
+    }
+
+    /// Hairlines keep the segments that full lines keep (breaks, repeated points, merged runs).
+    #[test]
+    fn hairlines_have_the_segments_of_lines() {
+        let cam = Camera::default();
+        let ctx = LineContext {
+            origin: DVec3::new(0.5, -0.2, 0.0),
+            view_proj: cam.view_proj_relative(1.5, DVec3::new(0.5, -0.2, 0.0)),
+            half_viewport: glam::DVec2::new(300.0, 200.0),
+            period: 0.3,
+            min_px: 4.0,
+        };
+        let mut rng = crate::sim::math::rng::Rng::new(9);
+        let mut segments = 0;
+        for _ in 0..200 {
+            let mut p = DVec3::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(0.0, 1.0));
+            let pts: Vec<DVec3> = (0..40)
+                .map(|_| {
+                    match rng.below(10) {
+                        0 => return DVec3::new(f64::NAN, 0.0, 0.0),
+                        1 => {}
+                        2 => p += DVec3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), 0.0),
+                        _ => p += DVec3::new(rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), 0.0),
+                    }
+                    p
+                })
+                .collect();
+            let (mut lines, mut hair) = (Vec::new(), Vec::new());
+            ctx.push(&mut lines, pts.iter().copied(), [0.2, 0.4, 0.6, 1.0], 1.0, false);
+            ctx.push_hair(&mut hair, pts.iter().copied(), lin([0.2, 0.4, 0.6, 1.0]));
+            assert_eq!(hair.len(), 2 * lines.len());
+            for (l, h) in lines.iter().zip(hair.chunks_exact(2)) {
+                assert_eq!(l.p0[..3], h[0].pos[..3]);
+                assert_eq!(l.p1[..3], h[1].pos[..3]);
+                assert_eq!(l.color, h[0].color);
+            }
+            segments += lines.len();
+        }
+        assert!(segments > 1000, "{segments}");
     }
 }
