@@ -318,9 +318,7 @@ pub fn primitive(p: Prim) -> MeshData {
         }
         Prim::AircraftDart => {
             // Nose, port wing tip, tail notch, starboard wing tip; lit from either side.
-            let nose = DVec3::new(0.36, 0.0, 0.0);
-            let (port, notch, stbd) =
-                (DVec3::new(-0.4, 0.5, 0.0), DVec3::new(-0.2, 0.0, 0.0), DVec3::new(-0.4, -0.5, 0.0));
+            let [nose, port, notch, stbd] = DART;
             for n in [DVec3::Z, -DVec3::Z] {
                 m.flat_polygon(&[nose, port, notch], n, 1.0);
                 m.flat_polygon(&[nose, notch, stbd], n, 1.0);

@@ -56,6 +56,9 @@ struct BatchVertex {
     color: [f32; 4],
 }
 
+/// Bytes per [`BatchVertex`].
+const BATCH_STRIDE: u64 = std::mem::size_of::<BatchVertex>() as u64;
+
 /// Polylines holding at least this many points in all are expanded on two threads.
 const LINE_THREAD_POINTS: usize = 50_000;
 
@@ -408,8 +411,8 @@ impl LineContext {
     /// The segments of one polyline (points in display coordinates), broken at non-finite
     /// points. Runs of points that stay within `min_px` on screen are merged (long trails cost
     /// what they cover, not what they hold). `emit(a, b, run, advance)`: a segment from a to b,
-    /// `run` its arc length along the original points (with `lengths`; otherwise 1 or 0: whether
-    /// a point moved), `advance` false for the last segment before a break or the end.
+    /// `run` its arc length along the original points (with `lengths`; otherwise the number of
+    /// points since a that moved), `advance` false for the last segment before a break or the end.
     fn merged(
         &self,
         points: impl Iterator<Item = DVec3>,
@@ -437,17 +440,12 @@ impl LineContext {
                 run = 0.0;
                 continue;
             };
-            let step = if lengths {
-                (p - prev).length()
-            } else if (p - prev).is_finite() {
-                f64::from(u8::from(p != prev))
-            } else {
-                f64::INFINITY
-            };
-            if !step.is_finite() {
+            let d = p - prev;
+            let step = if lengths { d.length() } else { f64::from(u8::from(d != DVec3::ZERO)) };
+            if !(d.is_finite() && step.is_finite()) {
                 continue;
             }
-            run = if lengths { run + step } else { run.max(step) };
+            run += step;
             prev = p;
             let sp = self.screen(p);
             let near = match (sa, sp) {
@@ -719,7 +717,7 @@ impl Renderer {
         });
         let batch_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
         let batch_buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: 48,
+            array_stride: BATCH_STRIDE,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &batch_attrs,
         })];
@@ -1013,14 +1011,15 @@ impl Renderer {
         // The dart batch is opaque: before the translucent glyphs.
         if n_darts > 0 {
             pass.set_pipeline(&self.batch);
-            pass.set_vertex_buffer(0, self.batch_vertices.buffer.slice(..u64::from(n_darts) * 4 * 48));
+            pass.set_vertex_buffer(0, self.batch_vertices.buffer.slice(..u64::from(n_darts) * 4 * BATCH_STRIDE));
             pass.set_index_buffer(self.batch_indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..6 * n_darts, 0, 0..1);
         }
         if n_triangles > 0 {
-            let first = u64::from(n_darts) * 4 * 48;
+            let first = u64::from(n_darts) * 4 * BATCH_STRIDE;
             pass.set_pipeline(&self.batch);
-            pass.set_vertex_buffer(0, self.batch_vertices.buffer.slice(first..first + u64::from(n_triangles) * 3 * 48));
+            let end = first + u64::from(n_triangles) * 3 * BATCH_STRIDE;
+            pass.set_vertex_buffer(0, self.batch_vertices.buffer.slice(first..end));
             pass.draw(0..3 * n_triangles, 0..1);
         }
         // Opaque glyphs, then translucent ones (shadows, ghosts) without depth writes.

@@ -912,8 +912,7 @@ impl D {
         D { v, d: 0.0 }
     }
     fn sin_cos(self) -> (D, D) {
-        let (s, c) = self.v.sin_cos();
-        (D::new(s, c * self.d), D::new(c, -s * self.d))
+        D::sin_cos_of(crate::sim::math::trig::sin_cos2(self.v), self.d)
     }
     /// `(sin, cos)` of an angle with `[sin, cos]` = `sc` and time derivative `rate`.
     fn sin_cos_of(sc: [f64; 2], rate: f64) -> (D, D) {

@@ -40,7 +40,7 @@ use crate::sim::scenario::{xy_path, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::uav::coverage::{bounding_circle, point_in_polygon, signed_distance, Rect};
 use crate::sim::uav::formation::{run_formation, FormationParams, FormationRun, TrajectoryKind};
 use crate::sim::uav::mission::{run_search, SearchParams, SearchRun};
-use crate::sim::uav::{dist, Vec2};
+use crate::sim::uav::{dist, dist2, min_pair_dist2, Vec2};
 use crate::sim::SimError;
 use glam::DVec3;
 use serde::Deserialize;
@@ -381,17 +381,9 @@ fn convex_hull(pts: &[Vec2]) -> Vec<Vec2> {
     hull
 }
 
-/// Least pairwise distance of `pts` (∞ for fewer than two): the root of the least squared
-/// distance, as the formation core measures it.
+/// Least pairwise distance of `pts` (∞ for fewer than two), as the formation core measures it.
 fn min_pair(pts: &[Vec2]) -> f64 {
-    let mut m = f64::INFINITY;
-    for i in 0..pts.len() {
-        for j in i + 1..pts.len() {
-            let (dx, dy) = (pts[i][0] - pts[j][0], pts[i][1] - pts[j][1]);
-            m = m.min(dx * dx + dy * dy);
-        }
-    }
-    m.sqrt()
+    min_pair_dist2(pts).sqrt()
 }
 
 /// Columns `uav<i>.x|y|theta|v|omega` of a set of tracks, UAVs numbered from `first`.
@@ -993,7 +985,10 @@ impl Scenario for UavFormation {
         }
         let error: Vec<f64> = (0..n).map(|k| results.iter().map(|r| r.error[k]).fold(0.0, f64::max)).collect();
         let mut sep = Vec::with_capacity(n);
-        let mut across = f64::INFINITY;
+        // The least squared distance between UAVs of different groups, and each UAV's group.
+        let mut across2 = f64::INFINITY;
+        let group_of: Vec<usize> =
+            results.iter().enumerate().flat_map(|(g, r)| std::iter::repeat_n(g, r.uavs.len())).collect();
         let mut pts = Vec::with_capacity(first);
         for k in 0..n {
             pts.clear();
@@ -1003,19 +998,12 @@ impl Scenario for UavFormation {
             sep.push(min_pair(&pts));
             if results.len() > 1 {
                 // Pairs from different groups (the core measures pairs within a group every step).
-                let mut off = 0;
-                for (a, ra) in results.iter().enumerate() {
-                    let mut off_b = off + ra.uavs.len();
-                    for rb in &results[a + 1..] {
-                        for i in 0..ra.uavs.len() {
-                            for j in 0..rb.uavs.len() {
-                                let (p, q) = (pts[off + i], pts[off_b + j]);
-                                across = across.min(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
-                            }
+                for (i, &p) in pts.iter().enumerate() {
+                    for (j, &q) in pts.iter().enumerate().skip(i + 1) {
+                        if group_of[i] != group_of[j] {
+                            across2 = across2.min(dist2(p, q));
                         }
-                        off_b += rb.uavs.len();
                     }
-                    off += ra.uavs.len();
                 }
             }
         }
@@ -1034,7 +1022,7 @@ impl Scenario for UavFormation {
         let run = Run::from_columns(t, cols).into_finite()?;
         self.run = run;
         self.results = results;
-        self.min_separation_across = across;
+        self.min_separation_across = across2.sqrt();
         Ok(())
     }
 

@@ -27,7 +27,7 @@
 //! - **Limits.** With `limits` on, v is clamped to [v_min, v_max] and |ω| to omega_max; off (the
 //!   default) reproduces the text.
 
-use super::grid::SpatialGrid;
+use super::grid::{SpatialGrid, SCAN_BELOW};
 use super::mission::UavTrack;
 use super::planner::MovingDisc;
 use super::{Rng, Vec2};
@@ -663,19 +663,8 @@ impl Formation {
         out
     }
 
-    /// Leader ẋ^d of (7.3.8) with the sign reading; 0 past the last waypoint.
-    #[cfg(test)]
-    fn xd_rate(&self, xd: f64) -> f64 {
-        match &self.lagrange {
-            Some(lg) => {
-                let y1 = lg.eval(xd).1;
-                self.xd_rate_from_inv_norm(xd, 1.0 / (1.0 + y1 * y1).sqrt())
-            }
-            None => 0.0,
-        }
-    }
-
-    /// [`Formation::xd_rate`] from `inv_n = 1/√(1 + y′(xd)²)` of (7.3.8) there.
+    /// Leader ẋ^d of (7.3.8) with the sign reading (0 past the last waypoint), from
+    /// `inv_n = 1/√(1 + y′(xd)²)` there.
     fn xd_rate_from_inv_norm(&self, xd: f64, inv_n: f64) -> f64 {
         let last = self.p.waypoints[self.p.waypoints.len() - 1][0];
         if (xd - last) * self.sigma >= 0.0 {
@@ -689,7 +678,8 @@ impl Formation {
         self.frame_and_rate(t, xd).0
     }
 
-    /// [`Formation::frame`] and [`Formation::xd_rate`] together: (7.3.8) is evaluated once.
+    /// [`Formation::frame`] and the leader's ẋ^d (0 for the circle) together: (7.3.8) is
+    /// evaluated once.
     #[inline(always)]
     fn frame_and_rate(&self, t: f64, xd: f64) -> (Frame, f64) {
         match &self.lagrange {
@@ -774,14 +764,13 @@ impl Formation {
         // unbounded reach would turn the grid query into an all-pairs scan.
         let reach = self.p.elastic_range + (2.0 * vmax * self.p.dt).min(self.p.elastic_range);
         self.rep.clear();
-        if n < 32 {
+        if n < SCAN_BELOW {
             // A small team: each pair once, rows in index order (as the grid's scan gives them).
             let r2 = reach * reach;
-            let mut rows = [0u32; 32];
+            let mut rows = [0u32; SCAN_BELOW];
             for i in 0..n {
                 for j in i + 1..n {
-                    let (dx, dy) = (self.pts[j][0] - self.pts[i][0], self.pts[j][1] - self.pts[i][1]);
-                    if dx * dx + dy * dy <= r2 {
+                    if super::dist2(self.pts[j], self.pts[i]) <= r2 {
                         rows[i] |= 1 << j;
                         rows[j] |= 1 << i;
                     }
@@ -1086,21 +1075,13 @@ impl FormationRun {
 
 /// Least pairwise distance of the UAV positions, through the grid (pairs within `cap` only).
 fn min_pair_distance(grid: &mut SpatialGrid, pts: &[Vec2], cap: f64) -> f64 {
-    let mut m = f64::INFINITY;
-    if pts.len() < 32 {
-        // A small team: each pair once (the grid would scan all points from each).
-        let c2 = cap * cap;
-        for (i, p) in pts.iter().enumerate() {
-            for q in &pts[i + 1..] {
-                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                let d2 = dx * dx + dy * dy;
-                if d2 <= c2 {
-                    m = m.min(d2);
-                }
-            }
-        }
-        return m.sqrt();
+    if pts.len() < SCAN_BELOW {
+        // A small team: each pair once (the grid would scan all points from each); the least
+        // pair within the cap is the least pair, if it is within the cap.
+        let m = super::min_pair_dist2(pts);
+        return if m <= cap * cap { m.sqrt() } else { f64::INFINITY };
     }
+    let mut m = f64::INFINITY;
     grid.rebuild(pts, cap);
     for (i, p) in pts.iter().enumerate() {
         grid.for_each_within(*p, cap, i, |_, d2| m = m.min(d2));
@@ -1247,7 +1228,8 @@ mod tests {
             let p = FormationParams { trajectory: traj, ..Default::default() };
             let f = Formation::new(&p).unwrap();
             let (t, xd, h) = (3.0, 27.0, 1e-5);
-            let r = f.xd_rate(xd);
+            // The leader's ẋ^d of (7.3.8) (0 for the circle).
+            let r = f.frame_and_rate(t, xd).1;
             let a = f.frame(t - h, xd - h * r);
             let b = f.frame(t + h, xd + h * r);
             let c = f.frame(t, xd);

@@ -22,8 +22,9 @@ pub struct SpatialGrid {
 }
 
 /// Below this many points a query scans them all, in index order: cheaper than bucketing them
-/// (a six-UAV team rebuilt twice a step), and the same points are found.
-const SCAN_BELOW: usize = 32;
+/// (a six-UAV team rebuilt twice a step), and the same points are found. Callers with teams this
+/// small may skip the grid and go over the pairs themselves.
+pub const SCAN_BELOW: usize = 32;
 
 /// Most cells per axis; larger extents grow the cell instead (keeps memory bounded).
 const MAX_CELLS_PER_AXIS: usize = 4096;

@@ -53,6 +53,25 @@ pub(crate) fn dist(a: Vec2, b: Vec2) -> f64 {
     norm(sub(a, b))
 }
 
+/// ‖a − b‖².
+#[inline]
+pub(crate) fn dist2(a: Vec2, b: Vec2) -> f64 {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    dx * dx + dy * dy
+}
+
+/// The least squared distance between two of `pts`, each pair once (∞ for fewer than two). Its
+/// root is the least distance exactly (√ is monotone and correctly rounded).
+pub(crate) fn min_pair_dist2(pts: &[Vec2]) -> f64 {
+    let mut m = f64::INFINITY;
+    for (i, &p) in pts.iter().enumerate() {
+        for &q in &pts[i + 1..] {
+            m = m.min(dist2(p, q));
+        }
+    }
+    m
+}
+
 /// Checks that `v` is finite, naming the field otherwise.
 pub(crate) fn finite(name: &str, v: f64) -> Result<f64, crate::sim::SimError> {
     if v.is_finite() {

@@ -699,6 +699,7 @@ struct PathPoint {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     /// The pick without sorting is the pick from the merged intervals, touching ones included.
     #[test]
@@ -728,7 +729,6 @@ mod tests {
         }
         assert!(moved > 500, "{moved}");
     }
-    use std::f64::consts::PI;
 
     fn st(x: f64, y: f64, theta: f64, v: f64) -> UavState {
         UavState { x, y, theta, v }
@@ -743,7 +743,7 @@ mod tests {
         let (mut constrained, mut planned) = (0, 0);
         for case in 0..300 {
             // Half the legs run towards −x (x decreasing along the plan).
-            let (sign, back) = if case % 2 == 0 { (1.0, 0.0) } else { (-1.0, std::f64::consts::PI) };
+            let (sign, back) = if case % 2 == 0 { (1.0, 0.0) } else { (-1.0, PI) };
             let s = st(rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), back + rng.uniform(-0.6, 0.6), 0.05);
             let g = st(
                 s.x + sign * rng.uniform(8.0, 20.0),
