@@ -9,12 +9,14 @@
 //! `--set PATH=VALUE` overrides ([`apply_override`]) edit the parsed document before it is
 //! deserialised; an error in an overridden field names the `--set` argument instead of a line.
 
+pub mod families;
 mod overrides;
 mod registry;
 mod spans;
 
+pub use families::SceneConfig;
 pub use overrides::apply_override;
-pub use registry::{scenario_kinds, SceneConfig};
+pub use registry::scenario_kinds;
 
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;

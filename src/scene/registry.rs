@@ -1,22 +1,9 @@
 //! The scenario families a scene may name, and the generic load path they share.
 
+use super::families::{saturated, SceneConfig};
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{auv, chained, comparison, lie_bracket, parking, saturated, uav, Scenario};
-use crate::sim::SimError;
-use serde::de::DeserializeOwned;
-
-/// A scene file's whole content for one scenario family, deserialised from TOML.
-///
-/// Implementors are `#[serde(deny_unknown_fields)]` structs holding `scenario`, `title`, `[sim]`
-/// and the family's own parameter structs.
-pub trait SceneConfig: DeserializeOwned {
-    /// The value of the scene's top-level `scenario` key.
-    const KIND: &'static str;
-    /// Checks what the per-field ranges cannot (lengths, orderings) and builds the scenario
-    /// (not yet simulated). Errors name the dotted field.
-    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError>;
-}
+use crate::sim::scenario::{auv, chained, comparison, lie_bracket, parking, uav, Scenario};
 
 /// The scenario families, as scene files name them.
 pub fn scenario_kinds() -> &'static [&'static str] {

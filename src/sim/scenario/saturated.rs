@@ -5,56 +5,14 @@
 //! ([`crate::sim::control::chained::saturated`]); the run's samples are the grid k·dt plus t1
 //! and t2. The buffer zone |x1| ≤ d is drawn; the input bars show |u1| ≤ δ1 and |u2| ≤ δ2.
 
-use crate::scene::SceneConfig;
 use crate::sim::control::chained::saturated::{simulate_saturated, suggest_d, SaturatedParams, SaturatedRun};
 use crate::sim::draw::{palette, DrawList, Label, Polyline};
 use crate::sim::params::{ParamVisitor, Tunable};
 use crate::sim::run::Run;
-use crate::sim::scenario::chained::{draw_actors, run_columns, Actor, Start, VehicleView, View};
+use crate::sim::scenario::chained::{draw_actors, run_columns, Actor, Start, View};
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, InputBar, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
-use serde::Deserialize;
-
-/// The scene file of the chapter-5 scenario.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SaturatedScene {
-    /// Always `"saturated_stabiliser"`.
-    pub scenario: String,
-    /// Optional window title.
-    #[serde(default)]
-    pub title: Option<String>,
-    /// Step and horizon.
-    pub sim: SimSettings,
-    /// x(t0) in the order (4.1.1) (or give `vehicle.start`).
-    #[serde(default)]
-    pub initial_state: Option<Vec<f64>>,
-    /// The controller (`k`, `d`, `epsilon`, `delta1`, `delta2`, `t_m`).
-    #[serde(default)]
-    pub controller: SaturatedParams,
-    /// How the state is shown.
-    #[serde(default)]
-    pub vehicle: VehicleView,
-}
-
-impl SceneConfig for SaturatedScene {
-    const KIND: &'static str = "saturated_stabiliser";
-    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        let start = Start::new(self.initial_state, self.vehicle)?;
-        start.view()?;
-        self.controller.check(start.initial_state.len())?;
-        Ok(Box::new(Saturated {
-            sim: self.sim,
-            start,
-            controller: self.controller,
-            title: self.title,
-            run: Run::default(),
-            sat: SaturatedRun::default(),
-            states: Default::default(),
-        }))
-    }
-}
 
 /// The chapter-5 scenario.
 #[derive(Debug, Clone)]
@@ -72,6 +30,29 @@ pub struct Saturated {
 }
 
 impl Saturated {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "saturated_stabiliser";
+
+    /// The scenario from its parameters, not yet simulated.
+    pub fn new(
+        sim: SimSettings,
+        start: Start,
+        controller: SaturatedParams,
+        title: Option<String>,
+    ) -> Result<Self, SimError> {
+        start.view()?;
+        controller.check(start.initial_state.len())?;
+        Ok(Saturated {
+            sim,
+            start,
+            controller,
+            title,
+            run: Run::default(),
+            sat: SaturatedRun::default(),
+            states: Default::default(),
+        })
+    }
+
     /// The controller's run (after `simulate`).
     pub fn saturated_run(&self) -> &SaturatedRun {
         &self.sat
@@ -102,7 +83,7 @@ impl Tunable for Saturated {
 
 impl Scenario for Saturated {
     fn kind(&self) -> &'static str {
-        SaturatedScene::KIND
+        Self::KIND
     }
 
     fn title(&self) -> String {
