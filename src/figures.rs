@@ -1057,8 +1057,8 @@ fn figure_ui(fig: &FigureData, textures: &[Option<egui::TextureHandle>], ui: &mu
                     .show_y(false)
                     .show_background(false)
                     .grid_color(egui::Color32::from_gray(150))
-                    .x_grid_spacer(egui_plot::uniform_grid_spacer(nice_steps))
-                    .y_grid_spacer(egui_plot::uniform_grid_spacer(nice_steps))
+                    .x_grid_spacer(egui_plot::uniform_grid_spacer(crate::ui::plots::nice_steps))
+                    .y_grid_spacer(egui_plot::uniform_grid_spacer(crate::ui::plots::nice_steps))
                     .x_axis_formatter(|mark, _| tick_label(mark.value, mark.step_size))
                     .y_axis_formatter(|mark, _| tick_label(mark.value, mark.step_size));
                 match &panel.diagram {
@@ -1095,16 +1095,6 @@ fn figure_ui(fig: &FigureData, textures: &[Option<egui::TextureHandle>], ui: &mu
             });
         }
     });
-}
-
-/// Grid steps for an axis showing `input.bounds`: a labelled step of 1, 2 or 5 × 10^k giving
-/// about six labels, a fine step a fifth of it, and a coarse one five times it.
-pub(crate) fn nice_steps(input: egui_plot::GridInput) -> [f64; 3] {
-    let span = (input.bounds.1 - input.bounds.0).abs();
-    // Round after taking the larger, so that the labelled step is always 1, 2 or 5 × 10^k (egui's
-    // minimum spacing alone gave steps like 0.316).
-    let step = nice_step((span / 6.0).max(input.base_step_size * 5.0));
-    [step / 5.0, step, step * 5.0]
 }
 
 /// A tick label with as many decimals as its grid step needs (`0.5` → one decimal), more when
@@ -1164,15 +1154,6 @@ fn legend_corner(panel: &PanelData) -> Corner {
     best.0
 }
 
-/// The smallest of 1, 2, 5 × 10^k at least `raw` (1 for non-positive or non-finite input).
-fn nice_step(raw: f64) -> f64 {
-    if !(raw.is_finite() && raw > 0.0) {
-        return 1.0;
-    }
-    let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw * (1.0 - 1e-9)).unwrap_or(10.0 * mag)
-}
-
 /// Encodes `rgba` as an RGB PNG under a temporary name in the same directory, then renames it.
 /// Writes the figure as a PNG, whole or not at all (the recorder's atomic writer).
 fn write_png(path: &Path, rgba: &[u8], width: u32, height: u32) -> Result<(), FigureError> {
@@ -1186,15 +1167,6 @@ fn write_png(path: &Path, rgba: &[u8], width: u32, height: u32) -> Result<(), Fi
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn nice_steps_are_1_2_5() {
-        assert_eq!(nice_step(1.7), 2.0);
-        assert_eq!(nice_step(0.3), 0.5);
-        assert_eq!(nice_step(10.0 / 6.0), 2.0);
-        assert_eq!(nice_step(40.0), 50.0);
-        assert_eq!(nice_step(0.0), 1.0);
-    }
 
     #[test]
     fn tick_labels_have_the_step_s_decimals() {

@@ -49,7 +49,7 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
             let t_end = run.t.last().copied().unwrap_or(0.0);
             // Labelled steps of 1, 2 or 5 × 10^k, as the figures have (egui's default spacer left
             // only the 0 label on a 900 s axis).
-            let plot = plot.x_grid_spacer(egui_plot::uniform_grid_spacer(crate::figures::nice_steps));
+            let plot = plot.x_grid_spacer(egui_plot::uniform_grid_spacer(nice_steps));
             plot.x_axis_label("t [s]").include_x(0.0).include_x(t_end).show(ui, |pui| {
                 for (k, name) in spec.signals.iter().enumerate() {
                     match run.signal(name) {
@@ -164,6 +164,16 @@ fn color32(c: crate::sim::draw::Rgba) -> egui::Color32 {
         (c[1].clamp(0.0, 1.0) * 255.0).round() as u8,
         (c[2].clamp(0.0, 1.0) * 255.0).round() as u8,
     )
+}
+
+/// Grid steps for an axis showing `input.bounds`: a labelled step of 1, 2 or 5 × 10^k giving
+/// about six labels, a fine step a fifth of it, and a coarse one five times it.
+pub(crate) fn nice_steps(input: egui_plot::GridInput) -> [f64; 3] {
+    let span = (input.bounds.1 - input.bounds.0).abs();
+    // Round after taking the larger, so that the labelled step is always 1, 2 or 5 × 10^k (egui's
+    // minimum spacing alone gave steps like 0.316).
+    let step = crate::sim::math::ticks::nice_step((span / 6.0).max(input.base_step_size * 5.0));
+    [step / 5.0, step, step * 5.0]
 }
 
 #[cfg(test)]

@@ -8,4 +8,5 @@ pub mod ode;
 pub mod poly;
 pub mod riccati;
 pub mod rng;
+pub mod ticks;
 pub mod trig;

@@ -189,7 +189,7 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
     }
     let span = (hi - lo).max_element().max(0.05);
     let center = (lo + hi) * 0.5;
-    let spacing = nice_spacing(span);
+    let spacing = crate::sim::math::ticks::grid_spacing(span);
     out.surfaces.push(Surface::Ground {
         center: [center.x, center.y],
         half_extent: 0.5 * span + 2.0 * spacing,
@@ -282,22 +282,6 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
         out.lines.push(Polyline { points: pts, color: palette::RED, width: 2.5, dashed: false });
     }
     out.focus = Some(center);
-}
-
-/// A round grid spacing for a view `span` across (1, 2 or 5 × 10^k, about span / 10).
-fn nice_spacing(span: f64) -> f64 {
-    let raw = (span / 10.0).max(1e-6);
-    let p = 10f64.powf(raw.log10().floor());
-    let m = raw / p;
-    p * if m < 1.5 {
-        1.0
-    } else if m < 3.5 {
-        2.0
-    } else if m < 7.5 {
-        5.0
-    } else {
-        10.0
-    }
 }
 
 /// The start of a chained scene: `initial_state` or the vehicle's pose, one of them.

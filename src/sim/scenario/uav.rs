@@ -307,17 +307,10 @@ fn draw_region(r: &Rect, out: &mut DrawList) {
     out.surfaces.push(Surface::Ground {
         center: [0.5 * (r.x0 + r.x1), 0.5 * (r.y0 + r.y1)],
         half_extent: 0.5 * w + 0.1 * w,
-        spacing: nice_grid(w),
+        spacing: crate::sim::math::ticks::grid_spacing(w),
     });
     out.surfaces.push(rect_mesh(r, Z_REGION + 0.01, [0.86, 0.91, 0.80, 0.55]));
     out.lines.push(Polyline { points: rect_outline(r, Z_OUTLINE), color: palette::BLACK, width: 1.5, dashed: false });
-}
-
-/// A grid step of 1, 2 or 5 × 10^k giving about ten lines over `span`.
-fn nice_grid(span: f64) -> f64 {
-    let raw = (span / 10.0).max(1e-6);
-    let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag)
 }
 
 fn draw_uav(out: &mut DrawList, p: DVec3, theta: f64, span: f64, color: Rgba) {
