@@ -527,7 +527,7 @@ pub struct PanelData {
     /// For a map panel: the draw list and the box the camera frames (`lines` is empty).
     pub map: Option<MapData>,
     /// For a decision-plane panel: the diagram (`lines` is empty).
-    pub diagram: Option<crate::sim::scenario::Diagram>,
+    pub diagram: Option<crate::sim::draw::Diagram>,
 }
 
 /// What a map panel shows.

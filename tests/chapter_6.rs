@@ -65,7 +65,7 @@ fn table_6_1_initial_plan_is_reproduced_and_the_hill_forces_one_replan() {
 /// optimum "x" inside it and the chosen "+" just outside its boundary, and the contour ellipses.
 #[test]
 fn the_decision_plane_of_fig_6_4_shows_each_plan() {
-    use nhsim::sim::scenario::Marker;
+    use nhsim::sim::draw::Marker;
     let s = load("ch6_auv_single_obstacle.toml");
     let plots = s.scenario.plots();
     let plane = plots.iter().find(|p| !p.diagrams.is_empty()).expect("a Fig. 6.4 plot");
@@ -300,7 +300,7 @@ fn a_sphere_can_be_added_and_is_avoided() {
     assert_eq!(plans[1]["kind"], "optimal");
     let plots = s.scenario.plots();
     let d = plots.iter().find_map(|p| p.diagrams.get(1)).expect("the replan's plane");
-    let star = d.points.iter().find(|p| p.marker == nhsim::sim::scenario::Marker::Star).expect("*").at;
+    let star = d.points.iter().find(|p| p.marker == nhsim::sim::draw::Marker::Star).expect("*").at;
     let sphere: Vec<&Vec<[f64; 2]>> =
         d.regions.iter().filter(|r| r.name.starts_with("sphere 1")).map(|r| &r.points).collect();
     assert!(sphere.len() > 10, "{} pieces", sphere.len());

@@ -153,7 +153,7 @@ fn figures_cli_writes_the_default_figures() {
 /// input naming the figure and the scene.
 #[test]
 fn fig_6_4_is_the_missions_decision_planes() {
-    use nhsim::sim::scenario::Marker;
+    use nhsim::sim::draw::Marker;
     let spec = nhsim::figures::default_figures().into_iter().find(|f| f.file == "fig6_4.png").expect("fig6_4");
     let data = resolve(std::slice::from_ref(&spec), &scenes_dir()).expect("resolves");
     let marks = |k: usize| -> Vec<Marker> {

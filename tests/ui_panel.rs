@@ -8,9 +8,10 @@ use nhsim::record::{record, record_scenario, RecordError, RecordOptions};
 use nhsim::render::Gpu;
 use nhsim::scene::LoadedScene;
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
+use nhsim::sim::draw::{Diagram, DiagramLine, DiagramPoint, DiagramRegion, Marker};
 use nhsim::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use nhsim::sim::run::Run;
-use nhsim::sim::scenario::{Diagram, DiagramLine, DiagramPoint, DiagramRegion, Marker, PlotSpec, Quantity, Scenario};
+use nhsim::sim::scenario::{PlotSpec, Quantity, Scenario};
 use nhsim::sim::SimError;
 use nhsim::ui::{app_ui, params_ui, AppState};
 

@@ -296,6 +296,82 @@ pub fn yaw(yaw: f64) -> DQuat {
     DQuat::from_rotation_z(yaw)
 }
 
+/// A plot of curves and marked points that a scenario computes itself, such as the (b4, c4)
+/// plane of Fig. 6.4 for one plan.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Diagram {
+    /// Shown from this time on (until the next diagram's), s.
+    pub from: f64,
+    /// One line under the plot's title saying what this diagram is.
+    pub caption: String,
+    /// Label of the horizontal axis.
+    pub x_label: String,
+    /// Label of the vertical axis (in place of the plot's).
+    pub y_label: String,
+    /// The view: x range and y range.
+    pub x_range: (f64, f64),
+    /// The view's y range.
+    pub y_range: (f64, f64),
+    /// Shaded convex regions, drawn first.
+    pub regions: Vec<DiagramRegion>,
+    /// Curves, drawn in order.
+    pub lines: Vec<DiagramLine>,
+    /// Marked points, drawn over the curves.
+    pub points: Vec<DiagramPoint>,
+}
+
+/// One curve of a [`Diagram`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramLine {
+    /// Legend entry (lines sharing a name share the entry).
+    pub name: String,
+    /// The polyline.
+    pub points: Vec<[f64; 2]>,
+    /// Colour, sRGB components in [0, 1].
+    pub color: Rgba,
+    /// Dashed instead of solid.
+    pub dashed: bool,
+    /// Shade between the curve and the horizontal line y = this value.
+    pub fill_to: Option<f64>,
+}
+
+/// One shaded convex polygon of a [`Diagram`] (a region is drawn as many of them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramRegion {
+    /// Legend entry (regions sharing a name share the entry).
+    pub name: String,
+    /// The polygon's corners, convex, in order.
+    pub points: Vec<[f64; 2]>,
+    /// Colour, sRGB components in [0, 1].
+    pub color: Rgba,
+}
+
+/// The shape of a [`DiagramPoint`], as Fig. 6.4 marks its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// "*".
+    Star,
+    /// "x".
+    Cross,
+    /// "+".
+    Plus,
+    /// "o".
+    Circle,
+}
+
+/// One marked point of a [`Diagram`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagramPoint {
+    /// Legend entry.
+    pub name: String,
+    /// Where.
+    pub at: [f64; 2],
+    /// The mark.
+    pub marker: Marker,
+    /// Colour, sRGB components in [0, 1].
+    pub color: Rgba,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

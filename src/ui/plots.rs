@@ -2,8 +2,9 @@
 
 use egui_plot::{Legend, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
 
+use crate::sim::draw::{Diagram, Marker};
 use crate::sim::run::Run;
-use crate::sim::scenario::{Diagram, Marker, PlotSpec};
+use crate::sim::scenario::PlotSpec;
 
 /// Most points drawn per line; longer signals are thinned evenly (the plot is a few hundred
 /// pixels wide, so nothing visible is lost).

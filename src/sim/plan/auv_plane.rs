@@ -10,8 +10,8 @@
 //! units of 10⁻⁶).
 
 use crate::sim::draw::{palette, Rgba};
+use crate::sim::draw::{Diagram, DiagramLine, DiagramPoint, DiagramRegion, Marker};
 use crate::sim::plan::auv_poly::{hill_forbidden_boundary, sphere_forbidden_intervals, AuvPlanParams, Plan, PlanKind};
-use crate::sim::scenario::{Diagram, DiagramLine, DiagramPoint, DiagramRegion, Marker};
 use crate::sim::world::{Hill, Sphere};
 
 /// Columns across the view at which the hills' boundaries are evaluated.

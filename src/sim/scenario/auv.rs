@@ -16,6 +16,7 @@ use serde::Deserialize;
 
 use crate::scene::SceneConfig;
 use crate::sim::control::auv_tracking::{plan_pitch, TrackerFollower, TrackingParams, TrackingSample};
+use crate::sim::draw::Diagram;
 use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
 use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -23,7 +24,7 @@ use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, A
 use crate::sim::plan::auv_plane::{decision_plane, KnownObstacles};
 use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign};
 use crate::sim::run::Run;
-use crate::sim::scenario::{Action, Diagram, Handle, PlotSpec, Quantity, Scenario};
+use crate::sim::scenario::{Action, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
 
