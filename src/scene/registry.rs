@@ -1,16 +1,16 @@
 //! The scenario families a scene may name, and the generic load path they share.
 
-use super::families::{saturated, SceneConfig};
+use super::families::{comparison, lie_bracket, parking, saturated, smooth, SceneConfig};
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{auv, chained, comparison, lie_bracket, parking, uav, Scenario};
+use crate::sim::scenario::{auv, uav, Scenario};
 
 /// The scenario families, as scene files name them.
 pub fn scenario_kinds() -> &'static [&'static str] {
     &[
         lie_bracket::LieBracketScene::KIND,
         parking::ParkingScene::KIND,
-        chained::SmoothScene::KIND,
+        smooth::SmoothScene::KIND,
         comparison::ComparisonScene::KIND,
         saturated::SaturatedScene::KIND,
         auv::AuvScene::KIND,
@@ -32,7 +32,7 @@ pub(super) fn build(
     match kind {
         lie_bracket::LieBracketScene::KIND => build_as::<lie_bracket::LieBracketScene>(doc, locate),
         parking::ParkingScene::KIND => build_as::<parking::ParkingScene>(doc, locate),
-        chained::SmoothScene::KIND => build_as::<chained::SmoothScene>(doc, locate),
+        smooth::SmoothScene::KIND => build_as::<smooth::SmoothScene>(doc, locate),
         comparison::ComparisonScene::KIND => build_as::<comparison::ComparisonScene>(doc, locate),
         saturated::SaturatedScene::KIND => build_as::<saturated::SaturatedScene>(doc, locate),
         auv::AuvScene::KIND => build_as::<auv::AuvScene>(doc, locate),

@@ -3,7 +3,11 @@
 //! core's `pub` parameter structs. [`SceneConfig::into_scenario`] hands them to the scenario's
 //! constructor; the core never sees the schema (it does not import `scene`).
 
+pub mod comparison;
+pub mod lie_bracket;
+pub mod parking;
 pub mod saturated;
+pub mod smooth;
 
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;

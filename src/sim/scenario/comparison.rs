@@ -14,7 +14,6 @@
 //! `<id>.u2`, and `<id>.norm` = ‖x‖ of the state in chained coordinates (the same physical
 //! quantity for every law; the settling times are measured on it).
 
-use crate::scene::SceneConfig;
 use crate::sim::control::chained::aperiodic::{DynamicU1, DynamicU1Params, TianLi, TianLiParams};
 use crate::sim::control::chained::metrics::{measure_with_norms, ControllerMetrics};
 use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
@@ -25,11 +24,10 @@ use crate::sim::control::chained::{simulate_law, ChainedLaw, Coords, LawRun};
 use crate::sim::draw::{DrawList, Rgba};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
-use crate::sim::scenario::chained::{draw_actors, Actor, Start, VehicleView};
+use crate::sim::scenario::chained::{draw_actors, Actor, Start};
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings, Table};
 use crate::sim::SimError;
 use glam::DVec3;
-use serde::Deserialize;
 
 /// Controller ids, in the order the table lists them.
 pub const CONTROLLERS: [&str; 7] = ["smooth", "sigma", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"];
@@ -46,100 +44,6 @@ pub const COLORS: [Rgba; 7] = [
     [0.55, 0.40, 0.25, 1.0],
     [0.10, 0.65, 0.70, 1.0],
 ];
-
-fn all_controllers() -> Vec<String> {
-    CONTROLLERS.iter().map(|s| s.to_string()).collect()
-}
-
-fn literal() -> String {
-    "literal".into()
-}
-
-/// The scene file of the comparison.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ComparisonScene {
-    /// Always `"stabiliser_comparison"`.
-    pub scenario: String,
-    /// Optional window title.
-    #[serde(default)]
-    pub title: Option<String>,
-    /// Step and horizon.
-    pub sim: SimSettings,
-    /// The common initial state (numbers as the text gives them).
-    #[serde(default)]
-    pub initial_state: Option<Vec<f64>>,
-    /// `"literal"` or `"mapped"` (module doc).
-    #[serde(default = "literal")]
-    pub initial_state_reading: String,
-    /// Which controllers, by id.
-    #[serde(default = "all_controllers")]
-    pub controllers: Vec<String>,
-    /// The chapter-4 controller.
-    #[serde(default)]
-    pub smooth: SmoothParams,
-    /// σ-process (section 3.2).
-    #[serde(default)]
-    pub sigma: SigmaParams,
-    /// ρ-exponential stabiliser (4.5.2).
-    #[serde(default)]
-    pub rho_exp: RhoExpParams,
-    /// Periodic time-varying control (section 3.3).
-    #[serde(default)]
-    pub periodic: PeriodicParams,
-    /// Dynamic u1 of \[58\].
-    #[serde(default)]
-    pub dynamic_u1: DynamicU1Params,
-    /// Tian–Li \[70\].
-    #[serde(default)]
-    pub tian_li: TianLiParams,
-    /// How the states are shown.
-    #[serde(default)]
-    pub vehicle: VehicleView,
-}
-
-impl SceneConfig for ComparisonScene {
-    const KIND: &'static str = "stabiliser_comparison";
-    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        if self.controllers.is_empty() {
-            return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
-        }
-        for (i, c) in self.controllers.iter().enumerate() {
-            if !CONTROLLERS.contains(&c.as_str()) {
-                return Err(SimError::invalid(
-                    &format!("controllers.{i}"),
-                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
-                    format!("\"{c}\""),
-                ));
-            }
-        }
-        if !READINGS.contains(&self.initial_state_reading.as_str()) {
-            return Err(SimError::invalid(
-                "initial_state_reading",
-                "\"literal\" or \"mapped\"",
-                format!("\"{}\"", self.initial_state_reading),
-            ));
-        }
-        let start = Start::new(self.initial_state, self.vehicle)?;
-        start.view()?;
-        SmoothLaw::new(self.smooth.clone())?;
-        Ok(Box::new(Comparison {
-            sim: self.sim,
-            start,
-            reading: self.initial_state_reading,
-            controllers: self.controllers,
-            smooth: self.smooth,
-            sigma: self.sigma,
-            rho_exp: self.rho_exp,
-            periodic: self.periodic,
-            dynamic_u1: self.dynamic_u1,
-            tian_li: self.tian_li,
-            title: self.title,
-            run: Run::default(),
-            outcomes: Vec::new(),
-        }))
-    }
-}
 
 /// A law's outcome and its run's columns, or why it failed.
 type LawResult = Result<(Outcome, Vec<(String, String, Vec<f64>)>), SimError>;
@@ -195,6 +99,23 @@ fn finish(
     (outcome, columns)
 }
 
+/// The parameters of each law the comparison may run.
+#[derive(Debug, Clone, Default)]
+pub struct ComparisonLaws {
+    /// The chapter-4 controller.
+    pub smooth: SmoothParams,
+    /// σ-process (section 3.2).
+    pub sigma: SigmaParams,
+    /// ρ-exponential stabiliser (4.5.2).
+    pub rho_exp: RhoExpParams,
+    /// Periodic time-varying control (section 3.3).
+    pub periodic: PeriodicParams,
+    /// Dynamic u1 of \[58\].
+    pub dynamic_u1: DynamicU1Params,
+    /// Tian–Li \[70\].
+    pub tian_li: TianLiParams,
+}
+
 /// One controller's run and measures.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -242,6 +163,58 @@ pub struct Comparison {
 }
 
 impl Comparison {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "stabiliser_comparison";
+
+    /// The scenario from its parameters, not yet simulated: `controllers` by id
+    /// ([`CONTROLLERS`]), `reading` one of [`READINGS`].
+    pub fn new(
+        sim: SimSettings,
+        start: Start,
+        reading: String,
+        controllers: Vec<String>,
+        laws: ComparisonLaws,
+        title: Option<String>,
+    ) -> Result<Self, SimError> {
+        if controllers.is_empty() {
+            return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
+        }
+        for (i, c) in controllers.iter().enumerate() {
+            if !CONTROLLERS.contains(&c.as_str()) {
+                return Err(SimError::invalid(
+                    &format!("controllers.{i}"),
+                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
+                    format!("\"{c}\""),
+                ));
+            }
+        }
+        if !READINGS.contains(&reading.as_str()) {
+            return Err(SimError::invalid(
+                "initial_state_reading",
+                "\"literal\" or \"mapped\"",
+                format!("\"{reading}\""),
+            ));
+        }
+        start.view()?;
+        SmoothLaw::new(laws.smooth.clone())?;
+        let ComparisonLaws { smooth, sigma, rho_exp, periodic, dynamic_u1, tian_li } = laws;
+        Ok(Comparison {
+            sim,
+            start,
+            reading,
+            controllers,
+            smooth,
+            sigma,
+            rho_exp,
+            periodic,
+            dynamic_u1,
+            tian_li,
+            title,
+            run: Run::default(),
+            outcomes: Vec::new(),
+        })
+    }
+
     /// The runs and measures (after `simulate`).
     pub fn outcomes(&self) -> &[Outcome] {
         &self.outcomes
@@ -319,7 +292,7 @@ fn decay_rate(t: &[f64], norm: &[f64]) -> f64 {
 
 impl Scenario for Comparison {
     fn kind(&self) -> &'static str {
-        ComparisonScene::KIND
+        Self::KIND
     }
 
     fn title(&self) -> String {

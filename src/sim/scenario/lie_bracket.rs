@@ -4,7 +4,6 @@
 //! after a cycle is ε²[g1, g2] + O(ε³) by (2.2.1). With `repeat`, cycles follow each other over the
 //! whole horizon so that the sideways creep (unicycle) and the rotation (car) accumulate visibly.
 
-use crate::scene::SceneConfig;
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
 use crate::sim::math::expr::ExprVec;
 use crate::sim::math::lie::{bracket_motion, check_1_1_3, closure_rank, frobenius_nonholonomic};
@@ -50,29 +49,6 @@ impl Default for LieBracketParams {
             hopper_position: [3.5, 1.5, 1.2],
             repeat: true,
         }
-    }
-}
-
-/// The scene file of the Lie-bracket scenario.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LieBracketScene {
-    /// Always `"lie_bracket"`.
-    pub scenario: String,
-    /// Optional window title.
-    #[serde(default)]
-    pub title: Option<String>,
-    /// Step and horizon.
-    pub sim: SimSettings,
-    /// The scenario's parameters.
-    #[serde(default)]
-    pub lie_bracket: LieBracketParams,
-}
-
-impl SceneConfig for LieBracketScene {
-    const KIND: &'static str = "lie_bracket";
-    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        Ok(Box::new(LieBracket::new(self.sim, self.lie_bracket, self.title)))
     }
 }
 
@@ -136,6 +112,9 @@ fn leg_inputs(k: usize) -> [f64; 2] {
 }
 
 impl LieBracket {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "lie_bracket";
+
     /// A scenario from its settings (not yet simulated).
     pub fn new(sim: SimSettings, params: LieBracketParams, title: Option<String>) -> Self {
         LieBracket { sim, params, title, run: Run::default(), outcomes: Vec::new() }
@@ -242,7 +221,7 @@ impl Tunable for LieBracket {
 
 impl Scenario for LieBracket {
     fn kind(&self) -> &'static str {
-        LieBracketScene::KIND
+        Self::KIND
     }
 
     fn title(&self) -> String {

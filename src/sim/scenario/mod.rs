@@ -10,6 +10,7 @@ pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;
 pub mod saturated;
+pub mod smooth;
 pub mod uav;
 
 use crate::sim::draw::{Diagram, DrawList};

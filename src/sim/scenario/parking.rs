@@ -7,7 +7,6 @@
 //! piecewise-constant and polynomial methods cannot do in one leg; `plan_auto` inserts a via
 //! point (see [`crate::sim::control::open_loop`]).
 
-use crate::scene::SceneConfig;
 use crate::sim::control::open_loop::{plan_auto, simulate_plan_samples, Method, OpenLoopParams, OpenLoopPlan};
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
 use crate::sim::model::car::{car_and_inputs_from_chained, chained_from_car};
@@ -33,53 +32,6 @@ pub struct CarTask {
 impl Default for CarTask {
     fn default() -> Self {
         CarTask { wheelbase: 2.5, start: [0.0; 4], goal: [0.0, 2.5, 0.0, 0.0] }
-    }
-}
-
-/// The scene file of the parking scenario.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ParkingScene {
-    /// Always `"parallel_parking"`.
-    pub scenario: String,
-    /// Optional window title.
-    #[serde(default)]
-    pub title: Option<String>,
-    /// Step and horizon.
-    pub sim: SimSettings,
-    /// The car and its task.
-    #[serde(default)]
-    pub car: CarTask,
-    /// Open-loop steering parameters shared by the methods.
-    #[serde(default)]
-    pub open_loop: OpenLoopParams,
-    /// Methods to compare, one car each: `"sinusoids"`, `"piecewise_constant"`, `"polynomial"`.
-    #[serde(default = "all_methods")]
-    pub methods: Vec<String>,
-}
-
-fn all_methods() -> Vec<String> {
-    ["sinusoids", "piecewise_constant", "polynomial"].iter().map(|s| s.to_string()).collect()
-}
-
-impl SceneConfig for ParkingScene {
-    const KIND: &'static str = "parallel_parking";
-    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        if self.methods.is_empty() {
-            return Err(SimError::invalid("methods", "at least one method", "an empty list"));
-        }
-        let mut methods = Vec::new();
-        for (i, m) in self.methods.iter().enumerate() {
-            let parsed = m.parse::<Method>().map_err(|_| {
-                SimError::invalid(
-                    &format!("methods.{i}"),
-                    "one of \"sinusoids\", \"piecewise_constant\", \"polynomial\"",
-                    format!("\"{m}\""),
-                )
-            })?;
-            methods.push(parsed);
-        }
-        Ok(Box::new(Parking::new(self.sim, self.car, self.open_loop, methods, self.title)))
     }
 }
 
@@ -116,6 +68,9 @@ const STATES: [&str; 4] = ["x", "y", "theta", "phi"];
 const INPUTS: [&str; 2] = ["v1", "v2"];
 
 impl Parking {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "parallel_parking";
+
     /// A scenario from its settings (not yet simulated).
     pub fn new(
         sim: SimSettings,
@@ -168,7 +123,7 @@ impl Tunable for Parking {
 
 impl Scenario for Parking {
     fn kind(&self) -> &'static str {
-        ParkingScene::KIND
+        Self::KIND
     }
 
     fn title(&self) -> String {

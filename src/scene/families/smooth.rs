@@ -1,0 +1,39 @@
+//! The scene file of the chapter-4 scenario (`scenario = "smooth_stabiliser"`).
+
+use super::SceneConfig;
+use crate::sim::control::chained::smooth::SmoothParams;
+use crate::sim::scenario::chained::{Start, VehicleView};
+use crate::sim::scenario::smooth::Smooth;
+use crate::sim::scenario::{Scenario, SimSettings};
+use crate::sim::SimError;
+use serde::Deserialize;
+
+/// The scene file of the chapter-4 scenario.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SmoothScene {
+    /// Always `"smooth_stabiliser"`.
+    pub scenario: String,
+    /// Optional window title.
+    #[serde(default)]
+    pub title: Option<String>,
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// x(t0) in the order (4.1.1); its length is the order n.
+    #[serde(default)]
+    pub initial_state: Option<Vec<f64>>,
+    /// The controller.
+    #[serde(default)]
+    pub controller: SmoothParams,
+    /// How the state is shown.
+    #[serde(default)]
+    pub vehicle: VehicleView,
+}
+
+impl SceneConfig for SmoothScene {
+    const KIND: &'static str = Smooth::KIND;
+    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
+        let start = Start::new(self.initial_state, self.vehicle)?;
+        Ok(Box::new(Smooth::new(self.sim, start, self.controller, self.title)?))
+    }
+}

@@ -1,0 +1,424 @@
+//! The chapter-4 scenario (`smooth_stabiliser`): the smooth time-varying pure-feedback stabiliser
+//! (4.2.1) + (4.2.8) from one initial state, with the memory function, the model difference of
+//! Fig. 4.1e and the cost of Theorem 4 (its analysis runs on a second thread on the samples recorded
+//! so far).
+
+use crate::sim::control::chained::metrics::settling_time;
+use crate::sim::control::chained::smooth::{analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams};
+use crate::sim::control::chained::{simulate_law_observed, LawRun};
+use crate::sim::draw::{palette, DrawList};
+use crate::sim::params::{ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::scenario::chained::{draw_actors, peak, Actor, Start};
+use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings};
+use crate::sim::SimError;
+use glam::DVec3;
+
+/// The chapter-4 scenario.
+#[derive(Debug, Clone)]
+pub struct Smooth {
+    /// Step and horizon.
+    pub sim: SimSettings,
+    /// Initial state and view.
+    pub start: Start,
+    /// Controller parameters.
+    pub controller: SmoothParams,
+    title: Option<String>,
+    run: Run,
+    law_run: LawRun,
+    analysis: SmoothAnalysis,
+    law: Option<SmoothLaw>,
+}
+
+impl Smooth {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "smooth_stabiliser";
+
+    /// The scenario from its parameters, not yet simulated.
+    pub fn new(
+        sim: SimSettings,
+        start: Start,
+        controller: SmoothParams,
+        title: Option<String>,
+    ) -> Result<Self, SimError> {
+        start.view()?;
+        SmoothLaw::new(controller.clone())?;
+        Ok(Smooth {
+            sim,
+            start,
+            controller,
+            title,
+            run: Run::default(),
+            law_run: LawRun::default(),
+            analysis: SmoothAnalysis::default(),
+            law: None,
+        })
+    }
+
+    /// The run in the controller's terms (after `simulate`).
+    pub fn law_run(&self) -> &LawRun {
+        &self.law_run
+    }
+
+    /// Memory, model difference and cost (after `simulate`).
+    pub fn analysis(&self) -> &SmoothAnalysis {
+        &self.analysis
+    }
+
+    /// The law as simulated (its Riccati solutions).
+    pub fn law(&self) -> Option<&SmoothLaw> {
+        self.law.as_ref()
+    }
+
+    /// ‖x‖ per sample: the run's `norm` signal (computed once, when simulated).
+    fn norms(&self) -> &[f64] {
+        self.run.signal("norm").map_or(&[], |s| s.values.as_slice())
+    }
+
+    /// Settling time at `fraction` of ‖x(0)‖.
+    pub fn settling(&self, fraction: f64) -> Option<f64> {
+        settling_time(&self.run.t, self.norms(), fraction)
+    }
+
+    fn peak(v: &[f64]) -> f64 {
+        peak(v)
+    }
+
+    fn n(&self) -> usize {
+        self.start.initial_state.len()
+    }
+}
+
+impl Tunable for Smooth {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        self.sim.visit(v);
+        self.start.visit(v);
+        v.begin_group("controller");
+        self.controller.visit(v);
+        v.end_group();
+    }
+}
+
+/// What the simulation hands the analysis thread of [`Smooth::simulate`].
+enum Piece {
+    /// The analysis, set up from the started law.
+    Start(Box<AnalysisStream>),
+    /// The next recorded samples.
+    Samples(Samples),
+}
+
+/// A copy of samples `range` of a [`LawRun`].
+struct Samples {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    internal: Vec<f64>,
+    u1: Vec<f64>,
+    u2: Vec<f64>,
+}
+
+impl Samples {
+    fn of(r: &LawRun, range: std::ops::Range<usize>) -> Self {
+        let (n, q) = (r.x.dim(), r.internal.dim());
+        Samples {
+            t: r.t[range.clone()].to_vec(),
+            x: r.x.as_flat()[range.start * n..range.end * n].to_vec(),
+            internal: r.internal.as_flat()[range.start * q..range.end * q].to_vec(),
+            u1: r.u1[range.clone()].to_vec(),
+            u2: r.u2[range].to_vec(),
+        }
+    }
+}
+
+/// The chapter-4 scene's run columns `x1..xn, u1, u2, g, model_difference, norm` (then `J1`,
+/// `J2`), appended piece by piece as the samples and their analysis arrive, each with the index
+/// of its first non-finite value (what [`Run::into_finite`] would find, without a second pass).
+struct SmoothColumns {
+    t: Vec<f64>,
+    /// (name, group, values, first non-finite index).
+    cols: Vec<(String, &'static str, Vec<f64>, Option<usize>)>,
+}
+
+impl SmoothColumns {
+    fn new(n: usize, len: usize) -> Self {
+        let mut cols: Vec<(String, &'static str, Vec<f64>, Option<usize>)> =
+            (1..=n).map(|i| (format!("x{i}"), "state", Vec::with_capacity(len), None)).collect();
+        for (name, group) in [("u1", "input"), ("u2", "input"), ("g", "memory"), ("model_difference", "model")] {
+            cols.push((name.to_string(), group, Vec::with_capacity(len), None));
+        }
+        cols.push(("norm".to_string(), "norm", Vec::with_capacity(len), None));
+        SmoothColumns { t: Vec::with_capacity(len), cols }
+    }
+
+    /// Appends to column `c` (recording its first non-finite value).
+    fn append(&mut self, c: usize, values: impl Iterator<Item = f64>) {
+        let (_, _, col, bad) = &mut self.cols[c];
+        for v in values {
+            if bad.is_none() && !v.is_finite() {
+                *bad = Some(col.len());
+            }
+            col.push(v);
+        }
+    }
+
+    /// The samples `t, x (n each), u1, u2` and their `g`, model difference.
+    fn extend(&mut self, t: &[f64], x: &[f64], u1: &[f64], u2: &[f64], g: &[f64], diff: &[f64]) {
+        let n = self.cols.len() - 5;
+        self.t.extend_from_slice(t);
+        for i in 0..n {
+            self.append(i, x.iter().skip(i).step_by(n).copied());
+        }
+        self.append(n, u1.iter().copied());
+        self.append(n + 1, u2.iter().copied());
+        self.append(n + 2, g.iter().copied());
+        self.append(n + 3, diff.iter().copied());
+        self.append(n + 4, x.chunks_exact(n).map(|x| x.iter().map(|v| v * v).sum::<f64>().sqrt()));
+    }
+
+    /// The run with the cost-to-go columns J1, J2 appended, or the first non-finite value's error.
+    fn finish(mut self, j1: Vec<f64>, j2: Vec<f64>) -> Result<Run, SimError> {
+        for (name, v) in [("J1", j1), ("J2", j2)] {
+            let bad = v.iter().position(|x| !x.is_finite());
+            self.cols.push((name.to_string(), "cost", v, bad));
+        }
+        if let Some((name, _, _, Some(i))) = self.cols.iter().find(|c| c.3.is_some()) {
+            return Err(SimError::Diverged { t: self.t[*i], what: name.clone() });
+        }
+        let cols = self.cols.into_iter().map(|(name, group, v, _)| (name, group.to_string(), v)).collect();
+        Ok(Run::from_columns(self.t, cols))
+    }
+}
+
+impl Scenario for Smooth {
+    fn kind(&self) -> &'static str {
+        Self::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "Smooth pure-feedback stabiliser (chapter 4)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        check_sim(&self.sim)?;
+        self.start.resolve()?;
+        let mut law = SmoothLaw::new(self.controller.clone())?;
+        let (dt, duration) = (self.sim.dt, self.sim.duration);
+        // The analysis (g, model difference, Theorem 4's cost) runs on a second thread, on the
+        // samples the simulation has recorded so far, handed over in pieces of `CHUNK`: only the
+        // last piece and the cost-to-go sums wait for the simulation's end (on this 2-vCPU
+        // machine 5.9 ms instead of 6.8 for the scene; the simulation thread itself slows by
+        // ~10 % while the other vCPU works).
+        const CHUNK: usize = 1024;
+        let n = self.start.initial_state.len();
+        let expected = ((duration / dt).round() as usize).max(1) + 1;
+        let (r, done) = std::thread::scope(|s| {
+            let (tx, rx) = std::sync::mpsc::channel::<Piece>();
+            // The analysis thread also builds the run's columns as the pieces arrive.
+            let worker = s.spawn(move || {
+                let mut stream: Option<AnalysisStream> = None;
+                let mut cols = SmoothColumns::new(n, expected);
+                for piece in rx {
+                    match piece {
+                        Piece::Start(st) => stream = Some(*st),
+                        Piece::Samples(p) => {
+                            if let Some(st) = stream.as_mut() {
+                                let from = st.g().len();
+                                st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
+                                let (g, diff) = (&st.g()[from..], &st.model_difference()[from..]);
+                                cols.extend(&p.t, &p.x, &p.u1, &p.u2, g, diff);
+                            }
+                        }
+                    }
+                }
+                stream.map(|st| {
+                    let a = st.finish();
+                    let run = cols.finish(a.j1.clone(), a.j2.clone());
+                    (a, run)
+                })
+            });
+            let mut sent = 0;
+            let r = simulate_law_observed(&mut law, &self.start.initial_state, dt, duration, |law, run| {
+                if run.t.len() == 1 {
+                    let _ = tx.send(Piece::Start(Box::new(AnalysisStream::new(law, dt, expected))));
+                }
+                if run.t.len() - sent >= CHUNK {
+                    let _ = tx.send(Piece::Samples(Samples::of(run, sent..run.t.len())));
+                    sent = run.t.len();
+                }
+            });
+            if let Ok(r) = &r {
+                if sent < r.t.len() {
+                    let _ = tx.send(Piece::Samples(Samples::of(r, sent..r.t.len())));
+                }
+            }
+            drop(tx);
+            (r, worker.join().ok().flatten())
+        });
+        let r = r?;
+        let (a, run) = match done {
+            Some(d) => d,
+            // (The analysis thread could not run: the same on this one.)
+            None => {
+                let a = analyse(&law, &r);
+                let mut cols = SmoothColumns::new(n, r.t.len());
+                cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
+                let run = cols.finish(a.j1.clone(), a.j2.clone());
+                (a, run)
+            }
+        };
+        self.run = run?;
+        self.law_run = r;
+        self.analysis = a;
+        self.law = Some(law);
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.sim.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        let Ok(view) = self.start.view() else {
+            out.clear();
+            return;
+        };
+        let k = self.run.index_at(t);
+        draw_actors(view, &[Actor { name: "smooth", color: palette::BLUE, x: &self.law_run.x }], k, out);
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        let n = self.n();
+        let xs: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+        let xs: Vec<&str> = xs.iter().map(String::as_str).collect();
+        vec![
+            PlotSpec::time("States (4.1.1)", "x", &xs),
+            PlotSpec::time("Inputs u1 (4.2.1), u2", "u", &["u1", "u2"]),
+            PlotSpec::time("‖x‖", "‖x‖", &["norm"]),
+            PlotSpec::time("Model difference (Fig. 4.1e)", "‖F_t − F̂_t‖", &["model_difference"]),
+            PlotSpec::time("Memory function g (4.4.1)", "g", &["g"]),
+            PlotSpec::time("Cost to go (Theorem 4)", "J", &["J1", "J2"]),
+        ]
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let fmt_t = |s: Option<f64>| s.map_or("not within the horizon".to_string(), |t| format!("{t:.3} s"));
+        let mut q = vec![
+            Quantity::new("initial state x(0)", fmt_vec(&self.start.initial_state)),
+            Quantity::new("settling time (2 %)", fmt_t(self.settling(0.02))),
+            Quantity::new("settling time (5 %)", fmt_t(self.settling(0.05))),
+            Quantity::new("peak |u1|", format!("{:.4}", Self::peak(&self.law_run.u1))),
+            Quantity::new("peak |u2|", format!("{:.4}", Self::peak(&self.law_run.u2))),
+        ];
+        if let Some(x) = self.law_run.x.last() {
+            q.push(Quantity::new("final ‖x‖", format!("{:.3e}", x.iter().map(|v| v * v).sum::<f64>().sqrt())));
+        }
+        if let Some(l) = &self.law {
+            if let Some(a) = l.are() {
+                q.push(Quantity::new("ARE residual", format!("{:.2e}", a.residual)));
+            }
+            if let Some(d) = l.dre() {
+                q.push(Quantity::new("DRE residual", format!("{:.2e}", d.residual())));
+            }
+        }
+        let a = &self.analysis;
+        q.push(Quantity::new("cost J = J1 + J2 (Theorem 4)", format!("{:.5}", a.cost())));
+        q.push(Quantity::new("k (lower bound of Theorem 4)", format!("{:.4}", a.k)));
+        q.push(Quantity::new("J vs V1′(0) + V2(0) (relative gap)", format!("{:.1e}", a.optimality_gap())));
+        q
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        let Some(x) = self.law_run.x.last() else { return Vec::new() };
+        match self.start.view() {
+            Ok(v) => v.pose(x),
+            Err(_) => x.to_vec(),
+        }
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::json;
+        let mut m = serde_json::Map::new();
+        let r = &self.law_run;
+        m.insert("settling_time_2pct".into(), json!(self.settling(0.02)));
+        m.insert("settling_time_5pct".into(), json!(self.settling(0.05)));
+        m.insert("peak_u1".into(), json!(Self::peak(&r.u1)));
+        m.insert("peak_u2".into(), json!(Self::peak(&r.u2)));
+        m.insert("u2".into(), json!(self.controller.u2));
+        m.insert("initial_state".into(), json!(self.start.initial_state));
+        if let Some(x) = r.x.last() {
+            m.insert("final_chained_state".into(), json!(x));
+        }
+        if let Some(l) = &self.law {
+            m.insert("are_residual".into(), json!(l.are().map(|a| a.residual)));
+            m.insert("dre_residual".into(), json!(l.dre().map(|d| d.residual())));
+        }
+        let norms = self.norms();
+        let at: Vec<_> = [5.0, 10.0, 15.0, 20.0]
+            .iter()
+            .filter(|&&t| t <= self.sim.duration + 1e-9)
+            .map(|&t| json!({"t": t, "norm": norms.get(self.run.index_at(t)).copied()}))
+            .collect();
+        m.insert("norm_at".into(), json!(at));
+        let a = &self.analysis;
+        m.insert(
+            "cost".into(),
+            json!({"J": a.cost(), "J1": a.j1.first(), "J2": a.j2.first(), "k": a.k,
+                   "V1_0": a.v1.0, "V2_0": a.v2.0, "optimality_gap": a.optimality_gap()}),
+        );
+        let l2 = r.t.windows(2).enumerate().map(|(k, w)| a.model_difference[k].powi(2) * (w[1] - w[0])).sum::<f64>();
+        m.insert("model_difference_l2".into(), json!(l2.sqrt()));
+        m
+    }
+
+    fn handles(&self) -> Vec<Handle> {
+        self.start.handle().into_iter().collect()
+    }
+
+    fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
+        id == 0 && self.start.drag(to)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::control::chained::smooth::analyse;
+    use crate::sim::scenario::chained::VehicleView;
+
+    /// The analysis the scenario builds on its second thread, piece by piece while the run is
+    /// simulated, is the one `analyse` computes from the finished run, bit for bit, for each u2
+    /// variant and memory function; the run's columns carry it.
+    #[test]
+    fn pipelined_analysis_matches_analyse() {
+        for (u2, memory) in [("dre", "integral"), ("are", "min"), ("dre_printed", "max")] {
+            let controller = SmoothParams { u2: u2.into(), memory: memory.into(), ..SmoothParams::default() };
+            let mut sm = Smooth {
+                sim: SimSettings { dt: 1e-3, duration: 7.3 },
+                start: Start::new(Some(vec![0.3, -0.2, 1.0, 0.5]), VehicleView::default()).expect("start"),
+                controller,
+                title: None,
+                run: Run::default(),
+                law_run: LawRun::default(),
+                analysis: SmoothAnalysis::default(),
+                law: None,
+            };
+            sm.simulate().expect("simulates");
+            let want = analyse(sm.law().expect("law"), sm.law_run());
+            assert_eq!(sm.analysis(), &want, "{u2}/{memory}");
+            assert!(want.j1[0] > 0.0 && want.k > 0.0);
+            let run = sm.run();
+            for (name, v) in [("g", &want.g), ("model_difference", &want.model_difference), ("J1", &want.j1)] {
+                assert_eq!(&run.signal(name).expect(name).values, v, "{u2}/{memory}: {name}");
+            }
+            let names: Vec<&str> = run.signals.iter().map(|s| s.name.as_str()).collect();
+            assert_eq!(names, ["x1", "x2", "x3", "x4", "u1", "u2", "g", "model_difference", "norm", "J1", "J2"]);
+        }
+    }
+}
