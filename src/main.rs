@@ -252,7 +252,7 @@ fn open_app(scene: Option<PathBuf>, set: Vec<String>) -> Result<(), Failure> {
                 .into(),
         ));
     }
-    nhsim::app::run_app(scene, set)?;
+    nhsim::app::run_app(scene, set).map_err(|e| Failure::Other(e.to_string()))?;
     Ok(())
 }
 

@@ -11,6 +11,41 @@ mod window;
 
 pub use window::run_app;
 
+use crate::scene::SceneError;
+use crate::sim::SimError;
+use thiserror::Error;
+
+/// Why the app could not start or stopped. The `Display` text is one line, fit for stderr.
+#[derive(Debug, Error)]
+pub enum AppError {
+    /// The scene could not be loaded.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The scene loaded but could not be simulated.
+    #[error("{path}: {source}")]
+    Simulate {
+        /// The scene file.
+        path: String,
+        /// The core's error.
+        source: SimError,
+    },
+    /// The window, its surface or its GPU device could not be set up, or the event loop failed.
+    #[error("{what}: {message}")]
+    Window {
+        /// What failed, in words.
+        what: &'static str,
+        /// The library's message.
+        message: String,
+    },
+}
+
+impl AppError {
+    /// A window-system or GPU failure: `what` failed because of `e`.
+    fn window(what: &'static str, e: impl std::fmt::Display) -> Self {
+        AppError::Window { what, message: e.to_string() }
+    }
+}
+
 /// True when a window can be opened: `DISPLAY` or `WAYLAND_DISPLAY` is set and not empty.
 pub fn has_display() -> bool {
     ["DISPLAY", "WAYLAND_DISPLAY"].iter().any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))

@@ -5,12 +5,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use anyhow::Context as _;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
+use super::AppError;
 use crate::render::{Gpu, Renderer, Target, COLOR_FORMAT};
 use crate::scene::{self, LoadedScene};
 use crate::sim::scenario::Scenario;
@@ -21,7 +21,7 @@ const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
 
 /// Opens the window on `scene` (or the first scene of the default scene directory) with `--set`
 /// style `overrides`, and runs until it is closed.
-pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> anyhow::Result<()> {
+pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> Result<(), AppError> {
     let start = Instant::now();
     let timing = std::env::var_os("NHSIM_TIMING").is_some_and(|v| v != "0");
 
@@ -38,9 +38,9 @@ pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> anyhow::Result
     // Load and simulate before the window opens, so the first frame shows the run.
     let loaded = match &path {
         Some(p) => {
-            let mut s = scene::load_file(p, &overrides).with_context(|| format!("loading {}", p.display()))?;
+            let mut s = scene::load_file(p, &overrides)?;
             if s.scenario.run().is_empty() {
-                s.scenario.simulate().with_context(|| format!("simulating {}", p.display()))?;
+                s.scenario.simulate().map_err(|source| AppError::Simulate { path: p.display().to_string(), source })?;
             }
             Some(s)
         }
@@ -61,10 +61,11 @@ pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> anyhow::Result
         eprintln!("nhsim: scene loaded and simulated in {:.3} s", start.elapsed().as_secs_f64());
     }
 
-    let event_loop = EventLoop::new().context("cannot open the event loop (is a display available?)")?;
+    let event_loop =
+        EventLoop::new().map_err(|e| AppError::window("cannot open the event loop (is a display available?)", e))?;
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App { start, timing, first_frame: false, loaded, state, gfx: None, error: None };
-    event_loop.run_app(&mut app).context("the event loop failed")?;
+    event_loop.run_app(&mut app).map_err(|e| AppError::window("the event loop failed", e))?;
     match app.error {
         Some(e) => Err(e),
         None => Ok(()),
@@ -87,7 +88,7 @@ struct App {
     state: AppState,
     gfx: Option<Gfx>,
     /// A fatal error that ended the event loop.
-    error: Option<anyhow::Error>,
+    error: Option<AppError>,
 }
 
 /// Everything that needs the window.
@@ -106,25 +107,31 @@ struct Gfx {
 }
 
 impl Gfx {
-    fn new(event_loop: &ActiveEventLoop, title: &str) -> anyhow::Result<Gfx> {
+    fn new(event_loop: &ActiveEventLoop, title: &str) -> Result<Gfx, AppError> {
         let attrs = Window::default_attributes()
             .with_title(title)
             .with_inner_size(winit::dpi::LogicalSize::new(WINDOW_SIZE.0, WINDOW_SIZE.1));
-        let window = Arc::new(event_loop.create_window(attrs).context("cannot create the window")?);
+        let window =
+            Arc::new(event_loop.create_window(attrs).map_err(|e| AppError::window("cannot create the window", e))?);
         let desc =
             wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(event_loop.owned_display_handle()));
         let instance = wgpu::Instance::new(desc);
-        let surface = instance.create_surface(Arc::clone(&window)).context("cannot create a wgpu surface")?;
+        let surface = instance
+            .create_surface(Arc::clone(&window))
+            .map_err(|e| AppError::window("cannot create a wgpu surface", e))?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
             compatible_surface: Some(&surface),
             apply_limit_buckets: false,
         }))
-        .context(
-            "no graphics adapter can draw to this window; without a GPU install Mesa's software Vulkan \
+        .map_err(|e| {
+            AppError::window(
+                "no graphics adapter can draw to this window; without a GPU install Mesa's software Vulkan \
              (mesa-vulkan-drivers) or try WGPU_BACKEND=gl",
-        )?;
+                e,
+            )
+        })?;
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("nhsim window device"),
@@ -134,7 +141,7 @@ impl Gfx {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .context("cannot create a device on the adapter")?;
+        .map_err(|e| AppError::window("cannot create a device on the adapter", e))?;
 
         let caps = surface.get_capabilities(&adapter);
         // egui prefers a gamma-space (non-sRGB) framebuffer.
@@ -144,11 +151,12 @@ impl Gfx {
             .copied()
             .find(|f| matches!(f, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm))
             .or_else(|| caps.formats.first().copied())
-            .context("the surface supports no texture format")?;
+            .ok_or_else(|| AppError::window("the surface supports no texture format", "none offered"))?;
         let size = window.inner_size();
-        let mut config = surface
-            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
-            .context("the surface is not supported by the adapter")?;
+        let mut config =
+            surface.get_default_config(&adapter, size.width.max(1), size.height.max(1)).ok_or_else(|| {
+                AppError::window("the surface is not supported by the adapter", "no default configuration")
+            })?;
         config.format = format;
         config.present_mode = wgpu::PresentMode::AutoVsync;
         config.desired_maximum_frame_latency = 2;
