@@ -397,8 +397,11 @@ mod tests {
     /// variant and memory function; the run's columns carry it.
     #[test]
     fn pipelined_analysis_matches_analyse() {
-        for (u2, memory) in [("dre", "integral"), ("are", "min"), ("dre_printed", "max")] {
-            let controller = SmoothParams { u2: u2.into(), memory: memory.into(), ..SmoothParams::default() };
+        use crate::sim::control::chained::smooth::{Memory, U2Variant};
+        for (u2, memory) in
+            [(U2Variant::Dre, Memory::Integral), (U2Variant::Are, Memory::Min), (U2Variant::DrePrinted, Memory::Max)]
+        {
+            let controller = SmoothParams { u2, memory, ..SmoothParams::default() };
             let mut sm = Smooth {
                 sim: SimSettings { dt: 1e-3, duration: 7.3 },
                 start: Start::new(Some(vec![0.3, -0.2, 1.0, 0.5]), VehicleView::default()).expect("start"),
@@ -411,11 +414,11 @@ mod tests {
             };
             sm.simulate().expect("simulates");
             let want = analyse(sm.law().expect("law"), sm.law_run());
-            assert_eq!(sm.analysis(), &want, "{u2}/{memory}");
+            assert_eq!(sm.analysis(), &want, "{u2:?}/{memory:?}");
             assert!(want.j1[0] > 0.0 && want.k > 0.0);
             let run = sm.run();
             for (name, v) in [("g", &want.g), ("model_difference", &want.model_difference), ("J1", &want.j1)] {
-                assert_eq!(&run.signal(name).expect(name).values, v, "{u2}/{memory}: {name}");
+                assert_eq!(&run.signal(name).expect(name).values, v, "{u2:?}/{memory:?}: {name}");
             }
             let names: Vec<&str> = run.signals.iter().map(|s| s.name.as_str()).collect();
             assert_eq!(names, ["x1", "x2", "x3", "x4", "u1", "u2", "g", "model_difference", "norm", "J1", "J2"]);

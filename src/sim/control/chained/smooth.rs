@@ -25,7 +25,7 @@
 //! Here t0 = 0, c = 1 and g̲ = g(t0) = 0 for all three memory functions.
 
 use crate::sim::math::riccati::{solve_are, AreSolution, DreProblem, DreTable};
-use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::params::{choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -45,13 +45,15 @@ pub const MAX_ORDER: usize = 9;
 /// between nodes moves the reference run's states by ~2e-8 (tested).
 pub const DRE_TABLE_STEP: f64 = 1.0 / 64.0;
 
-/// The u2 variants, as scene files spell them.
-pub const U2_VARIANTS: [&str; 3] = ["are", "dre", "dre_printed"];
-/// The memory functions, as scene files spell them.
-pub const MEMORIES: [&str; 3] = ["integral", "min", "max"];
+/// The u2 variants by their scene spellings.
+pub const U2_VARIANTS: [(&str, U2Variant); 3] =
+    [("are", U2Variant::Are), ("dre", U2Variant::Dre), ("dre_printed", U2Variant::DrePrinted)];
+/// The memory functions by their scene spellings.
+pub const MEMORIES: [(&str, Memory); 3] = [("integral", Memory::Integral), ("min", Memory::Min), ("max", Memory::Max)];
 
-/// Which u2.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which u2 (scene spelling `"are"`, `"dre"` or `"dre_printed"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum U2Variant {
     /// u2′ (4.2.15): P from the ARE of F0.
     Are,
@@ -62,20 +64,6 @@ pub enum U2Variant {
 }
 
 impl U2Variant {
-    /// Parses the scene spelling.
-    pub fn parse(s: &str) -> Result<Self, SimError> {
-        match s {
-            "are" => Ok(U2Variant::Are),
-            "dre" => Ok(U2Variant::Dre),
-            "dre_printed" => Ok(U2Variant::DrePrinted),
-            other => Err(SimError::invalid(
-                "controller.u2",
-                "one of \"are\", \"dre\", \"dre_printed\"",
-                format!("\"{other}\""),
-            )),
-        }
-    }
-
     /// Legend text with the equation number.
     pub fn label(self) -> &'static str {
         match self {
@@ -86,9 +74,10 @@ impl U2Variant {
     }
 }
 
-/// Which memory function g (section 4.4). All have g(t0) = 0, g → c = 1 when z(t0) ≠ 0, and
-/// g ≡ 0 when z(t0) = 0.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which memory function g (section 4.4; scene spelling `"integral"`, `"min"` or `"max"`). All
+/// have g(t0) = 0, g → c = 1 when z(t0) ≠ 0, and g ≡ 0 when z(t0) = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Memory {
     /// (4.4.1): g = t I / (1 + t I), I = ∫ ‖z‖ dτ.
     Integral,
@@ -125,20 +114,6 @@ impl Memory {
             Memory::Integral => running,
         }
     }
-
-    /// Parses the scene spelling.
-    pub fn parse(s: &str) -> Result<Self, SimError> {
-        match s {
-            "integral" => Ok(Memory::Integral),
-            "min" => Ok(Memory::Min),
-            "max" => Ok(Memory::Max),
-            other => Err(SimError::invalid(
-                "controller.memory",
-                "one of \"integral\", \"min\", \"max\"",
-                format!("\"{other}\""),
-            )),
-        }
-    }
 }
 
 /// The chapter-4 controller's parameters (`[controller]` of a chapter-4 scene).
@@ -153,16 +128,16 @@ pub struct SmoothParams {
     pub q2: Vec<f64>,
     /// R2 > 0.
     pub r2: f64,
-    /// `"are"`, `"dre"` or `"dre_printed"`.
-    pub u2: String,
-    /// `"integral"` (4.4.1), `"min"` or `"max"`.
-    pub memory: String,
+    /// Which u2: u2′ of (4.2.15) or u2 of (4.2.8).
+    pub u2: U2Variant,
+    /// The memory function g: (4.4.1), or the running min or max.
+    pub memory: Memory,
 }
 
 impl Default for SmoothParams {
     /// The text's simulation (section 4.5): α = 1, β = 0.5, Q2 = I, R2 = 1, g of (4.4.1).
     fn default() -> Self {
-        SmoothParams { alpha: 1.0, beta: 0.5, q2: vec![1.0], r2: 1.0, u2: "dre".into(), memory: "integral".into() }
+        SmoothParams { alpha: 1.0, beta: 0.5, q2: vec![1.0], r2: 1.0, u2: U2Variant::Dre, memory: Memory::Integral }
     }
 }
 
@@ -187,12 +162,14 @@ impl Tunable for SmoothParams {
             );
         }
         v.real(ParamMeta::positive("r2", "", 0.0, 1e4, "input weight R2 of u2").labelled("R2"), &mut self.r2);
-        v.choice(
+        choose(
+            v,
             ParamMeta::new("u2", "", 0.0, 0.0, "u2′ of (4.2.15) (ARE) or u2 of (4.2.8) (DRE)"),
             &U2_VARIANTS,
             &mut self.u2,
         );
-        v.choice(
+        choose(
+            v,
             ParamMeta::new("memory", "", 0.0, 0.0, "memory function g of section 4.4"),
             &MEMORIES,
             &mut self.memory,
@@ -294,8 +271,7 @@ fn phi_with_decay(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64, decay:
 impl SmoothLaw {
     /// Validates the parameters (α > β > 0, Q2 length, choices) for order `n`.
     pub fn new(params: SmoothParams) -> Result<Self, SimError> {
-        let variant = U2Variant::parse(&params.u2)?;
-        let memory = Memory::parse(&params.memory)?;
+        let (variant, memory) = (params.u2, params.memory);
         if !(params.alpha > params.beta && params.beta > 0.0) {
             return Err(SimError::invalid(
                 "controller.beta",
@@ -887,7 +863,8 @@ mod tests {
     use crate::sim::control::chained::simulate_law;
 
     fn law(u2: &str) -> SmoothLaw {
-        SmoothLaw::new(SmoothParams { u2: u2.into(), ..SmoothParams::default() }).unwrap()
+        let u2 = U2_VARIANTS.iter().find(|o| o.0 == u2).expect("a u2 spelling").1;
+        SmoothLaw::new(SmoothParams { u2, ..SmoothParams::default() }).unwrap()
     }
 
     fn norm_at(run: &crate::sim::control::chained::LawRun, t: f64) -> f64 {
@@ -978,7 +955,7 @@ mod tests {
     #[test]
     fn inverse_optimal_cost_equals_the_value_functions() {
         // Theorem 4: J1 = V1′(t0) and J2 = V2(t0) along the closed loop (minus what is left at T).
-        for v in U2_VARIANTS {
+        for (v, _) in U2_VARIANTS {
             let mut l = law(v);
             let run = simulate_law(&mut l, &[0.3, -0.2, 1.0], 1e-3, 30.0).unwrap();
             let a = analyse(&l, &run);
@@ -1001,10 +978,9 @@ mod tests {
     #[test]
     fn every_memory_and_variant_stabilises_orders_three_to_five() {
         for n in 3..=5 {
-            for mem in MEMORIES {
-                for v in U2_VARIANTS {
-                    let mut l = SmoothLaw::new(SmoothParams { u2: v.into(), memory: mem.into(), ..Default::default() })
-                        .unwrap();
+            for (mem, memory) in MEMORIES {
+                for (v, u2) in U2_VARIANTS {
+                    let mut l = SmoothLaw::new(SmoothParams { u2, memory, ..Default::default() }).unwrap();
                     let mut x0 = vec![0.0; n];
                     x0[n - 1] = 1.0;
                     x0[1] = -0.5;
@@ -1019,7 +995,6 @@ mod tests {
     #[test]
     fn bad_parameters_are_errors() {
         assert!(SmoothLaw::new(SmoothParams { beta: 1.0, ..Default::default() }).is_err());
-        assert!(SmoothLaw::new(SmoothParams { u2: "lqr".into(), ..Default::default() }).is_err());
         let mut l = SmoothLaw::new(SmoothParams { q2: vec![1.0, 2.0, 3.0], ..Default::default() }).unwrap();
         let e = l.start(&[0.0, 0.0, 1.0], 10.0, &mut [0.0]).unwrap_err().to_string();
         assert!(e.contains("controller.q2"), "{e}");
