@@ -89,6 +89,64 @@ impl PartialEq for TrigCache {
     }
 }
 
+/// e^{rate·t} at the times RK4 asks for, carried by multiplication: RK4 evaluates a law at
+/// t, t + h/2 (twice) and t + h, so successive distinct times mostly differ by the same
+/// increment δ, and e^{rate(t + δ)} = e^{rate·t} e^{rate·δ} costs a multiplication instead of an
+/// `exp` (~20 ns). An increment that differs from the kept δ by rounding (|ε| ≤ 1e-6 |δ|, a few
+/// ulp of t on the grid t_k = k dt) is corrected to first order, e^{rate(δ + ε)} =
+/// e^{rate·δ}(1 + rate·ε), whose error (rate·ε)²/2 is ~1e-25; any other increment, and every
+/// [`ExpCache::REANCHOR`]-th use, takes the exact `exp`, so the product drifts by at most ~64 ulp
+/// (tested against `exp`). The plain path is `(rate * t).exp()`.
+#[derive(Debug, Clone)]
+pub struct ExpCache {
+    rate: f64,
+    /// (t, e^{rate t}) of the last call.
+    last: std::cell::Cell<(f64, f64)>,
+    /// (δ, e^{rate δ}, uses since the last exact evaluation).
+    step: std::cell::Cell<(f64, f64, u32)>,
+}
+
+impl ExpCache {
+    /// Carried multiplications between two exact evaluations.
+    pub const REANCHOR: u32 = 64;
+
+    /// A cache for e^{rate·t}, empty.
+    pub fn new(rate: f64) -> Self {
+        ExpCache { rate, last: std::cell::Cell::new((f64::NAN, 0.0)), step: std::cell::Cell::new((f64::NAN, 0.0, 0)) }
+    }
+
+    /// e^{rate·t}.
+    #[inline]
+    pub fn exp(&self, t: f64) -> f64 {
+        let (ct, ce) = self.last.get();
+        if ct == t {
+            return ce;
+        }
+        let (sd, sf, uses) = self.step.get();
+        // d is exact (Sterbenz) on RK4's grid.
+        let d = t - ct;
+        let eps = d - sd;
+        let e = if uses < Self::REANCHOR && eps.abs() <= 1e-6 * d.abs() && ct.is_finite() {
+            self.step.set((sd, sf, uses + 1));
+            ce * (sf * (1.0 + self.rate * eps))
+        } else {
+            if d.is_finite() && d > 0.0 {
+                self.step.set((d, (self.rate * d).exp(), 0));
+            }
+            (self.rate * t).exp()
+        };
+        self.last.set((t, e));
+        e
+    }
+}
+
+impl PartialEq for ExpCache {
+    /// Caches of the same rate are equal whatever they hold (a cache is no state of the law).
+    fn eq(&self, other: &Self) -> bool {
+        self.rate == other.rate
+    }
+}
+
 /// The coordinates a law is written in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Coords {
@@ -505,6 +563,39 @@ mod tests {
         let x0: Vec<f64> = (0..12).map(|i| 0.1 * i as f64).collect();
         let r = super::simulate_law(&mut super::sigma::SigmaProcess::default(), &x0, 1e-3, 0.5).unwrap();
         assert_eq!(r.x.dim(), 12);
+    }
+
+    /// The carried exponential stays within 64 ulp of `exp` over the times RK4 asks for in 30 s
+    /// at dt = 1 ms, including irregular (breakpoint) times; repeated times return the same value.
+    #[test]
+    fn exp_cache_matches_exp() {
+        let beta = 0.5;
+        let cache = super::ExpCache::new(beta);
+        let dt = 1e-3;
+        let mut worst: f64 = 0.0;
+        let mut carried = 0;
+        let mut check = |t: f64| {
+            let (got, want) = (cache.exp(t), (beta * t).exp());
+            assert_eq!(cache.exp(t), got, "a repeated time gives the kept value");
+            worst = worst.max((got - want).abs() / want);
+            carried += usize::from(got != want);
+        };
+        for k in 0..30_000 {
+            let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+            let mut t = t0;
+            if k % 997 == 0 {
+                let b = t0 + 0.37 * dt;
+                check(t + 0.5 * (b - t));
+                check(b);
+                t = b;
+            }
+            let h = t1 - t;
+            check(t);
+            check(t + 0.5 * h);
+            check(t + h);
+        }
+        assert!(worst <= 64.0 * f64::EPSILON, "worst relative error {worst:e}");
+        assert!(carried > 0, "the carried product was never used");
     }
 
     /// The rotation recurrence stays within 1e-13 of the exact sine and cosine over the times

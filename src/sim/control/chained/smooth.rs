@@ -23,6 +23,12 @@
 //! They agree in the constant term when x1(t0) = 0 and differ in the sign of the (t − t0) term.
 //! Only the derived one makes ‖F_t − F̂_t‖ smaller than ‖F_t‖ (Fig. 4.1e) — tested below.
 //! Here t0 = 0, c = 1 and g̲ = g(t0) = 0 for all three memory functions.
+//!
+//! **Reading the law.** [`SmoothLaw::control_plain`] is the law exactly as written above, with
+//! nothing carried between calls; start there. The runs use [`ChainedLaw::control`], the same
+//! inputs with e^{βt} carried across RK4's stage times ([`ExpCache`]) and P̂'s last row kept for
+//! the repeated stage time, one copy per order so the loops unroll; a test holds the two runs
+//! within rounding of each other.
 
 use crate::sim::math::riccati::{solve_are, AreSolution, DreProblem, DreTable};
 use crate::sim::params::{choose, ParamMeta, ParamVisitor, Tunable};
@@ -30,7 +36,7 @@ use crate::sim::SimError;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-use super::{ChainedLaw, Coords};
+use super::{ChainedLaw, Coords, ExpCache};
 
 /// Upper bound c of the memory function (section 4.2.1); (4.4.1) has c = 1.
 pub const C_UPPER: f64 = 1.0;
@@ -201,32 +207,24 @@ pub struct SmoothLaw {
     cache: StageCache,
     /// 1 / R2.
     inv_r2: f64,
-    /// (δ, e^{βδ}, uses): the last time increment between cache misses (RK4's half step) and its
-    /// exponential, so that e^{β(t+δ)} = e^{βt} e^{βδ} costs a multiplication; recomputed exactly
-    /// every 64 uses (the product drifts by at most ~64 ulp).
-    step_exp: std::cell::Cell<(f64, f64, u32)>,
+    /// e^{βt} carried across RK4's stage times ([`ExpCache`]).
+    exp_beta: ExpCache,
     /// The DRE table's node spacing ([`DRE_TABLE_STEP`]; finer in tests).
     dre_step: f64,
 }
 
-/// The last (t, e^{βt}, e^{−βt}, R2⁻¹ × last row of P̂(t)) the law was asked at: RK4 asks twice
-/// at each half step and once more at each step's end, so half the evaluations reuse it.
+/// The last (t, e^{−βt}, R2⁻¹ × last row of P̂(t)) the law was asked at: RK4 asks twice at each
+/// half step and once more at each step's end, so half the evaluations reuse it.
 #[derive(Debug, Clone)]
 struct StageCache {
     t: std::cell::Cell<f64>,
-    e: std::cell::Cell<f64>,
     e_inv: std::cell::Cell<f64>,
     row: [std::cell::Cell<f64>; MAX_ORDER],
 }
 
 impl Default for StageCache {
     fn default() -> Self {
-        StageCache {
-            t: std::cell::Cell::new(f64::NAN),
-            e: std::cell::Cell::new(0.0),
-            e_inv: std::cell::Cell::new(0.0),
-            row: Default::default(),
-        }
+        StageCache { t: std::cell::Cell::new(f64::NAN), e_inv: std::cell::Cell::new(0.0), row: Default::default() }
     }
 }
 
@@ -282,6 +280,7 @@ impl SmoothLaw {
         if !(params.r2 > 0.0 && params.r2.is_finite()) {
             return Err(SimError::invalid("controller.r2", "a positive number", params.r2));
         }
+        let exp_beta = ExpCache::new(params.beta);
         Ok(SmoothLaw {
             params,
             variant,
@@ -296,7 +295,7 @@ impl SmoothLaw {
             x1_0: 0.0,
             running: 0.0,
             cache: StageCache::default(),
-            step_exp: std::cell::Cell::new((f64::NAN, 0.0, 0)),
+            exp_beta,
             inv_r2: 1.0,
             dre_step: DRE_TABLE_STEP,
         })
@@ -386,13 +385,34 @@ impl SmoothLaw {
         }
     }
 
+    /// The law as (4.2.1), (4.2.2) and (4.2.8) write it, with nothing carried between calls:
+    /// u1 = −α x1 + g(z, t) e^{−βt} and u2 = −R2⁻¹ Bᵀ P̂(t) ξ with ξ_i = z_i e^{(n−1−i)βt}
+    /// (P̂ = P of the ARE for u2′ (4.2.15)). Read this first: [`ChainedLaw::control`] computes the
+    /// same inputs with e^{βt} carried across RK4's stages ([`ExpCache`]) and P̂'s last row kept
+    /// for the repeated stage time, and a test holds the two runs together.
+    pub fn control_plain(&self, t: f64, x: &[f64], internal: &[f64]) -> [f64; 2] {
+        let alpha = self.params.alpha;
+        if self.z0_norm == 0.0 {
+            return [-alpha * x[0], 0.0];
+        }
+        let z = &x[1..];
+        let nz = z.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let g = self.g(t, internal[0], nz);
+        let e = (self.params.beta * t).exp();
+        let u1 = -alpha * x[0] + g / e;
+        let p = self.p_hat(t);
+        let m = z.len();
+        let u2 = -(0..m).map(|j| p[(m - 1, j)] * z[j] * e.powi((m - 1 - j) as i32)).sum::<f64>() / self.params.r2;
+        [u1, u2]
+    }
+
     /// [`ChainedLaw::control`] for m = n − 1 = `M` (after `start`, which checks 3 ≤ n ≤ 9).
     #[inline(always)]
     fn control_m<const M: usize>(&self, t: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2] {
         let z: &[f64; M] = x[1..=M].try_into().expect("state of order M + 1");
         let nz = z.iter().map(|v| v * v).sum::<f64>().sqrt();
         dinternal[0] = nz;
-        let (alpha, beta) = (self.params.alpha, self.params.beta);
+        let alpha = self.params.alpha;
         if self.z0_norm == 0.0 {
             return [-alpha * x[0], 0.0];
         }
@@ -400,21 +420,6 @@ impl SmoothLaw {
         let c = &self.cache;
         let ct = c.t.get();
         if ct != t {
-            let (sd, sf, uses) = self.step_exp.get();
-            // d is exact (Sterbenz); RK4's half steps on the grid t_k = k dt differ from the kept
-            // δ by a few ulp of t: e^{β(δ + ε)} = e^{βδ} (1 + βε) to first order, whose error
-            // (βε)²/2 is ~1e-25 at |ε| ≤ 1e-6 |δ|.
-            let d = t - ct;
-            let eps = d - sd;
-            let e = if uses < 64 && eps.abs() <= 1e-6 * d.abs() && ct.is_finite() {
-                self.step_exp.set((sd, sf, uses + 1));
-                c.e.get() * (sf * (1.0 + beta * eps))
-            } else {
-                if d.is_finite() && d > 0.0 {
-                    self.step_exp.set((d, (beta * d).exp(), 0));
-                }
-                (beta * t).exp()
-            };
             match &self.dre {
                 Some(d) => {
                     let row = d.row_at_fixed::<M>(t, M - 1);
@@ -429,10 +434,9 @@ impl SmoothLaw {
                 }
             }
             c.t.set(t);
-            c.e.set(e);
-            c.e_inv.set(1.0 / e);
+            c.e_inv.set(1.0 / self.exp_beta.exp(t));
         }
-        let e = c.e.get();
+        let e = self.exp_beta.exp(t);
         let u1 = -alpha * x[0] + g * c.e_inv.get();
         // u2 = −R2⁻¹ Bᵀ P ξ with ξ_i = z_i e^{(n−1−i)βt} (4.2.2), built from the last entry up.
         let mut s = 1.0;
@@ -546,7 +550,7 @@ impl ChainedLaw for SmoothLaw {
         self.are = Some(are);
         self.cache = StageCache::default();
         self.inv_r2 = 1.0 / p.r2;
-        self.step_exp.set((f64::NAN, 0.0, 0));
+        self.exp_beta = ExpCache::new(p.beta);
         internal0[0] = 0.0;
         Ok(())
     }
@@ -987,6 +991,63 @@ mod tests {
                     let run = simulate_law(&mut l, &x0, 5e-3, 40.0).unwrap();
                     let end = norm_at(&run, 40.0);
                     assert!(end < 1e-6, "n = {n}, {mem}, {v}: ‖x(40)‖ = {end:e}");
+                }
+            }
+        }
+    }
+
+    /// The law as written ([`SmoothLaw::control_plain`]) and the law with carried values
+    /// ([`ChainedLaw::control`]) give the same run to 1e-12 of the largest input (rounding), for
+    /// each u2 variant and memory, at orders 3 and 5.
+    #[test]
+    fn the_carried_law_runs_as_the_plain_law() {
+        struct Plain(SmoothLaw);
+        impl ChainedLaw for Plain {
+            fn id(&self) -> &'static str {
+                self.0.id()
+            }
+            fn label(&self) -> String {
+                self.0.label()
+            }
+            fn coords(&self) -> Coords {
+                self.0.coords()
+            }
+            fn pure_feedback(&self) -> bool {
+                true
+            }
+            fn internal_states(&self) -> usize {
+                self.0.internal_states()
+            }
+            fn start(&mut self, x0: &[f64], horizon: f64, internal0: &mut [f64]) -> Result<(), SimError> {
+                self.0.start(x0, horizon, internal0)
+            }
+            fn control(&self, t: f64, _: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2] {
+                dinternal[0] = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+                self.0.control_plain(t, x, internal)
+            }
+            fn after_step(&mut self, t: f64, x: &[f64], internal: &[f64]) {
+                self.0.after_step(t, x, internal)
+            }
+        }
+        for x0 in [vec![0.3, -0.2, 1.0], vec![0.5, 0.1, -0.4, 0.2, 1.0]] {
+            for (_, u2) in U2_VARIANTS {
+                for (_, memory) in MEMORIES {
+                    let params = SmoothParams { u2, memory, ..SmoothParams::default() };
+                    let fast = simulate_law(&mut SmoothLaw::new(params.clone()).unwrap(), &x0, 1e-3, 12.0).unwrap();
+                    let plain = simulate_law(&mut Plain(SmoothLaw::new(params).unwrap()), &x0, 1e-3, 12.0).unwrap();
+                    let worst = fast
+                        .x
+                        .iter()
+                        .zip(plain.x.iter())
+                        .flat_map(|(a, b)| a.iter().zip(b).map(|(p, q)| (p - q).abs()))
+                        .chain(fast.u2.iter().zip(&plain.u2).map(|(p, q)| (p - q).abs()))
+                        .fold(0.0, f64::max);
+                    let peak = fast.u2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    assert!(
+                        worst <= 1e-12 * (1.0 + peak),
+                        "n = {}, {u2:?}, {memory:?}: {worst:e} (peak |u2| {peak})",
+                        x0.len()
+                    );
                 }
             }
         }
