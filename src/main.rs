@@ -116,7 +116,19 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     }
 }
 
+/// Logs to stderr through `env_logger`: nhsim's own warnings by default; `RUST_LOG` as usual
+/// (`RUST_LOG=wgpu=warn,naga=warn` shows the graphics stack's, `RUST_LOG=nhsim=info` nhsim's
+/// information); `NHSIM_TIMING=1` adds the start-up timing lines (`nhsim::timing`).
+fn init_logging() {
+    let mut filter = std::env::var("RUST_LOG").unwrap_or_else(|_| "nhsim=warn".to_string());
+    if std::env::var_os("NHSIM_TIMING").is_some_and(|v| v != "0") {
+        filter.push_str(",nhsim::timing=info");
+    }
+    env_logger::Builder::new().parse_filters(&filter).format_timestamp(None).init();
+}
+
 fn main() -> ExitCode {
+    init_logging();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

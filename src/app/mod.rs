@@ -5,7 +5,8 @@
 //! scene into a [`crate::render::Target`] of that size, and egui paints the panels and the view
 //! image onto the window surface.
 //!
-//! Set `NHSIM_TIMING=1` to print the time from start to the first presented frame on stderr.
+//! `RUST_LOG=nhsim::timing=info` (or `NHSIM_TIMING=1`) logs the time from start to the first
+//! presented frame on stderr.
 
 mod window;
 

@@ -23,7 +23,6 @@ const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
 /// style `overrides`, and runs until it is closed.
 pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> Result<(), AppError> {
     let start = Instant::now();
-    let timing = std::env::var_os("NHSIM_TIMING").is_some_and(|v| v != "0");
 
     let dir = scene
         .as_ref()
@@ -57,9 +56,9 @@ pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> Result<(), App
         None => 0,
     };
     let state = AppState::new(scenes, index, loaded.as_ref().map(|l| l.scenario.as_ref()));
-    if timing {
-        eprintln!("nhsim: scene loaded and simulated in {:.3} s", start.elapsed().as_secs_f64());
-    }
+    // The first-frame time needs the GPU waited on: only when the timing log is on.
+    let timing = log::log_enabled!(target: "nhsim::timing", log::Level::Info);
+    log::info!(target: "nhsim::timing", "scene loaded and simulated in {:.3} s", start.elapsed().as_secs_f64());
 
     let event_loop =
         EventLoop::new().map_err(|e| AppError::window("cannot open the event loop (is a display available?)", e))?;
@@ -344,7 +343,7 @@ impl App {
             self.first_frame = true;
             if self.timing {
                 let _ = g.gpu.device.poll(wgpu::PollType::wait_indefinitely());
-                eprintln!("nhsim: first frame after {:.3} s", self.start.elapsed().as_secs_f64());
+                log::info!(target: "nhsim::timing", "first frame after {:.3} s", self.start.elapsed().as_secs_f64());
             }
             // Panels fade in over the first frames: keep drawing a moment.
             g.window.request_redraw();
@@ -375,9 +374,7 @@ impl ApplicationHandler for App {
         }
         match Gfx::new(event_loop, &self.title()) {
             Ok(g) => {
-                if self.timing {
-                    eprintln!("nhsim: window and surface ready after {:.3} s", self.start.elapsed().as_secs_f64());
-                }
+                log::info!(target: "nhsim::timing", "window and surface ready after {:.3} s", self.start.elapsed().as_secs_f64());
                 g.window.request_redraw();
                 self.gfx = Some(g);
             }
