@@ -12,11 +12,13 @@
 pub mod families;
 mod overrides;
 mod registry;
+pub mod shipped;
 mod spans;
 
 pub use families::SceneConfig;
 pub use overrides::apply_override;
 pub use registry::scenario_kinds;
+pub use shipped::{ShippedScene, SHIPPED};
 
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;
@@ -175,6 +177,66 @@ pub(crate) fn sim_error(e: SimError, locate: &dyn Fn(&str) -> Origin, default_fi
             field: default_field.to_string(),
             message: other.to_string(),
         },
+    }
+}
+
+/// Where a scene comes from: a file on disk, or one of the scenes shipped in the binary.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SceneSource {
+    /// A TOML file.
+    File(PathBuf),
+    /// A shipped scene ([`SHIPPED`]).
+    Shipped(&'static ShippedScene),
+}
+
+impl SceneSource {
+    /// Resolves a scene argument: an existing path is a file; otherwise a shipped scene's name
+    /// (with or without `.toml`); otherwise an error listing the shipped names.
+    pub fn resolve(arg: &str) -> Result<Self, SceneError> {
+        let p = PathBuf::from(arg);
+        if p.exists() || p.is_symlink() {
+            return Ok(SceneSource::File(p));
+        }
+        if let Some(s) = shipped::find(arg) {
+            return Ok(SceneSource::Shipped(s));
+        }
+        let names: Vec<&str> = SHIPPED.iter().map(|s| s.name).collect();
+        Err(SceneError::Io {
+            path: arg.to_string(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!("no such file, and no shipped scene of that name (shipped: {})", names.join(", ")),
+            ),
+        })
+    }
+
+    /// The scene's name: the file stem, or the shipped name.
+    pub fn name(&self) -> String {
+        match self {
+            SceneSource::File(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            SceneSource::Shipped(s) => s.name.to_string(),
+        }
+    }
+
+    /// How errors and titles name it: the path, or `scenes/<name>.toml`.
+    pub fn label(&self) -> String {
+        match self {
+            SceneSource::File(p) => p.display().to_string(),
+            SceneSource::Shipped(s) => s.label(),
+        }
+    }
+
+    /// Loads, validates and simulates it with `--set` overrides applied.
+    pub fn load(&self, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+        match self {
+            SceneSource::File(p) => load_file(p, overrides),
+            SceneSource::Shipped(s) => {
+                let mut scene = load_str(s.text, &s.label(), overrides)?;
+                scene.path = PathBuf::from(s.label());
+                scene.name = s.name.to_string();
+                Ok(scene)
+            }
+        }
     }
 }
 
