@@ -111,10 +111,36 @@ impl std::fmt::Debug for LoadedScene {
     }
 }
 
+/// Largest scene file nhsim reads (4 MiB; the shipped scenes are a few kB).
+pub const MAX_SCENE_BYTES: u64 = 4 << 20;
+
+/// Reads a scene file: a regular file (a FIFO or a device is refused before it is opened, so
+/// nothing blocks or streams forever) of at most [`MAX_SCENE_BYTES`], as UTF-8.
+pub fn read_scene_text(path: &Path) -> Result<String, SceneError> {
+    use std::io::Read;
+    let err = |source: std::io::Error| SceneError::Io { path: path.display().to_string(), source };
+    let refuse = |why: String| err(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
+    let meta = std::fs::metadata(path).map_err(err)?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() { "a directory" } else { "not a regular file (a FIFO, socket or device)" };
+        return Err(refuse(format!("{kind}; expected a TOML scene file")));
+    }
+    let too_large = || refuse(format!("larger than {} MiB; a scene file is a few kB of TOML", MAX_SCENE_BYTES >> 20));
+    if meta.len() > MAX_SCENE_BYTES {
+        return Err(too_large());
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path).and_then(|f| f.take(MAX_SCENE_BYTES + 1).read_to_end(&mut bytes)).map_err(err)?;
+    if bytes.len() as u64 > MAX_SCENE_BYTES {
+        return Err(too_large());
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| refuse(format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to())))
+}
+
 /// Loads, validates and simulates the scene file at `path`, with `--set` overrides applied.
 pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
+    let text = read_scene_text(path)?;
     let mut scene = load_str(&text, &path.display().to_string(), overrides)?;
     scene.path = path.to_path_buf();
     scene.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -144,6 +170,7 @@ pub fn load_str(text: &str, file: &str, overrides: &[String]) -> Result<LoadedSc
         }
         spans.origin_of_field(field)
     };
+    check_array_lengths(&doc, "", &locate)?;
     let kind = match doc.get("scenario") {
         Some(toml::Value::String(s)) => s.clone(),
         Some(other) => {
@@ -164,6 +191,34 @@ pub fn load_str(text: &str, file: &str, overrides: &[String]) -> Result<LoadedSc
     let scenario = registry::build(&kind, &doc, &locate)?;
     let resolved = toml::to_string_pretty(&doc).unwrap_or_else(|_| text.to_string());
     Ok(LoadedScene { path: PathBuf::from(file), name: file.to_string(), scenario, resolved })
+}
+
+/// Longest array a scene may hold (the shipped scenes' longest has a few dozen entries); longer
+/// ones are refused before any value is collected, so that a million-entry array costs no more
+/// than its parse.
+pub const MAX_ARRAY_LEN: usize = 10_000;
+
+/// Refuses any array of `table` (at any depth) longer than [`MAX_ARRAY_LEN`], naming its field.
+fn check_array_lengths(table: &toml::Table, prefix: &str, locate: &dyn Fn(&str) -> Origin) -> Result<(), SceneError> {
+    fn walk(v: &toml::Value, path: &str, locate: &dyn Fn(&str) -> Origin) -> Result<(), SceneError> {
+        match v {
+            toml::Value::Array(a) if a.len() > MAX_ARRAY_LEN => Err(SceneError::Field {
+                origin: locate(path),
+                field: path.to_string(),
+                message: format!("expected at most {MAX_ARRAY_LEN} entries, got {}", a.len()),
+            }),
+            toml::Value::Array(a) => {
+                a.iter().enumerate().try_for_each(|(i, item)| walk(item, &format!("{path}.{i}"), locate))
+            }
+            toml::Value::Table(t) => check_array_lengths(t, path, locate),
+            _ => Ok(()),
+        }
+    }
+    for (key, value) in table {
+        let path = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
+        walk(value, &path, locate)?;
+    }
+    Ok(())
 }
 
 /// Turns a core error raised while building or simulating into a scene error at its field.

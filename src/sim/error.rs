@@ -40,8 +40,50 @@ pub enum SimError {
 }
 
 impl SimError {
-    /// Shorthand for [`SimError::InvalidParameter`].
+    /// Shorthand for [`SimError::InvalidParameter`]; the value is shortened for a one-line message
+    /// ([`shorten_value`]).
     pub fn invalid(name: &str, expected: &str, got: impl std::fmt::Display) -> Self {
-        SimError::InvalidParameter { name: name.to_string(), expected: expected.to_string(), got: got.to_string() }
+        SimError::InvalidParameter {
+            name: name.to_string(),
+            expected: expected.to_string(),
+            got: shorten_value(&got.to_string()),
+        }
+    }
+}
+
+/// Longest value an error message echoes, in characters.
+pub const MAX_ECHOED: usize = 80;
+
+/// A value as an error message shows it: a number of more than 16 characters in scientific
+/// notation (`1e300`, not 301 digits), anything longer than [`MAX_ECHOED`] characters cut with
+/// its length said (a million-entry array is not echoed whole).
+pub fn shorten_value(s: &str) -> String {
+    if s.len() > 16 {
+        if let Ok(v) = s.parse::<f64>() {
+            return format!("{v:e}");
+        }
+    }
+    let count = s.chars().count();
+    if count <= MAX_ECHOED {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(MAX_ECHOED - 20).collect();
+    format!("{head}… ({count} characters)")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_shortened() {
+        assert_eq!(shorten_value(&format!("{}", 1e300)), "1e300");
+        assert_eq!(shorten_value("0.1"), "0.1");
+        assert_eq!(shorten_value("123456789012345678"), "1.2345678901234568e17");
+        let array = format!("[{}]", vec!["0.0"; 1_000_000].join(", "));
+        let short = shorten_value(&array);
+        assert!(short.chars().count() < 100 && short.ends_with("(5000000 characters)"), "{short}");
+        let e = SimError::invalid("initial_state", "at most 9 entries", &array).to_string();
+        assert!(e.len() < 200, "{e}");
     }
 }

@@ -110,7 +110,11 @@ impl RangeCheck {
 impl ParamVisitor for RangeCheck {
     fn real(&mut self, meta: ParamMeta<'_>, value: &mut f64) {
         if !meta.accepts(*value) {
-            self.violations.push((self.path(meta.name), meta.expected(), format!("{value}")));
+            self.violations.push((
+                self.path(meta.name),
+                meta.expected(),
+                crate::sim::error::shorten_value(&format!("{value}")),
+            ));
         }
     }
     fn integer(&mut self, meta: ParamMeta<'_>, value: &mut usize) {
