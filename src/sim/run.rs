@@ -13,6 +13,13 @@ pub struct Signal {
     pub values: Vec<f64>,
 }
 
+impl Signal {
+    /// A signal from its name, its group and its samples.
+    pub fn new(name: impl Into<String>, group: &str, values: Vec<f64>) -> Self {
+        Signal { name: name.into(), group: group.to_string(), values }
+    }
+}
+
 /// A recorded run: a common time vector and any number of signals sampled on it.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
 pub struct Run {
@@ -32,6 +39,12 @@ impl Run {
                 .map(|(name, group)| Signal { name: name.to_string(), group: group.to_string(), values: Vec::new() })
                 .collect(),
         }
+    }
+
+    /// A run from a time vector and whole signals, each as long as `t`.
+    pub fn from_signals(t: Vec<f64>, signals: Vec<Signal>) -> Self {
+        debug_assert!(signals.iter().all(|s| s.values.len() == t.len()));
+        Run { t, signals }
     }
 
     /// A run from a time vector and whole columns `(name, group, values)`, each as long as `t`.

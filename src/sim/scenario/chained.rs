@@ -19,6 +19,7 @@ use crate::sim::model::car::{car_from_chained, chained_from_car};
 use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
 use crate::sim::model::unicycle::{chained_from_unicycle, unicycle_from_chained};
 use crate::sim::params::{ParamMeta, ParamVisitor};
+use crate::sim::run::Signal;
 use crate::sim::scenario::Handle;
 use crate::sim::SimError;
 use glam::DVec3;
@@ -405,18 +406,14 @@ pub fn peak(v: &[f64]) -> f64 {
 }
 
 /// Records a chained run as `t, x1..xn, u1, u2` followed by `extra` columns.
-pub fn run_columns(
-    prefix: &str,
-    r: &LawRun,
-    extra: Vec<(String, String, Vec<f64>)>,
-) -> Vec<(String, String, Vec<f64>)> {
+pub fn run_columns(prefix: &str, r: &LawRun, extra: Vec<Signal>) -> Vec<Signal> {
     let n = r.x.dim();
     let mut cols = Vec::with_capacity(n + 2 + extra.len());
     for i in 0..n {
-        cols.push((format!("{prefix}x{}", i + 1), "state".to_string(), r.x.iter().map(|x| x[i]).collect()));
+        cols.push(Signal::new(format!("{prefix}x{}", i + 1), "state", r.x.iter().map(|x| x[i]).collect()));
     }
-    cols.push((format!("{prefix}u1"), "input".to_string(), r.u1.clone()));
-    cols.push((format!("{prefix}u2"), "input".to_string(), r.u2.clone()));
+    cols.push(Signal::new(format!("{prefix}u1"), "input", r.u1.clone()));
+    cols.push(Signal::new(format!("{prefix}u2"), "input", r.u2.clone()));
     cols.extend(extra);
     cols
 }

@@ -23,7 +23,7 @@ use crate::sim::control::chained::smooth::{SmoothLaw, SmoothParams};
 use crate::sim::control::chained::{simulate_law, ChainedLaw, Coords, LawRun};
 use crate::sim::draw::{DrawList, Rgba};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, Actor, Start};
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings, Table};
 use crate::sim::SimError;
@@ -46,17 +46,12 @@ pub const COLORS: [Rgba; 7] = [
 ];
 
 /// A law's outcome and its run's columns, or why it failed.
-type LawResult = Result<(Outcome, Vec<(String, String, Vec<f64>)>), SimError>;
+type LawResult = Result<(Outcome, Vec<Signal>), SimError>;
 
 /// Measures a law's run and turns it into columns (on the worker thread that simulated it): the
 /// states in the law's own coordinates, the inputs, ‖x‖. The outcome keeps the (4.1.1) states
 /// for the view; the inputs move into the columns.
-fn finish(
-    id: &str,
-    law: &(dyn ChainedLaw + Send),
-    native: &[f64],
-    mut r: LawRun,
-) -> (Outcome, Vec<(String, String, Vec<f64>)>) {
+fn finish(id: &str, law: &(dyn ChainedLaw + Send), native: &[f64], mut r: LawRun) -> (Outcome, Vec<Signal>) {
     let norms = r.norms();
     let metrics = measure_with_norms(&r, &norms, id, &law.label(), law.pure_feedback());
     let coords = law.coords();
@@ -84,16 +79,13 @@ fn finish(
             }
         }
     }
-    let mut columns: Vec<(String, String, Vec<f64>)> = native_cols
-        .into_iter()
-        .enumerate()
-        .map(|(i, c)| (format!("{id}.x{}", i + 1), "state".to_string(), c))
-        .collect();
-    columns.push((format!("{id}.u1"), "input".to_string(), std::mem::take(&mut r.u1)));
-    columns.push((format!("{id}.u2"), "input".to_string(), std::mem::take(&mut r.u2)));
+    let mut columns: Vec<Signal> =
+        native_cols.into_iter().enumerate().map(|(i, c)| Signal::new(format!("{id}.x{}", i + 1), "state", c)).collect();
+    columns.push(Signal::new(format!("{id}.u1"), "input", std::mem::take(&mut r.u1)));
+    columns.push(Signal::new(format!("{id}.u2"), "input", std::mem::take(&mut r.u2)));
     let decay = decay_rate(&r.t, &norms);
     let final_norm = norms.last().copied().unwrap_or(0.0);
-    columns.push((format!("{id}.norm"), "norm".to_string(), norms));
+    columns.push(Signal::new(format!("{id}.norm"), "norm", norms));
     let outcome =
         Outcome { id: id.to_string(), native_start: native.to_vec(), decay_rate: decay, final_norm, run: r, metrics };
     (outcome, columns)
@@ -364,7 +356,7 @@ impl Scenario for Comparison {
             columns.extend(cols);
             outcomes.push(outcome);
         }
-        let run = Run::from_columns(t_common, columns).into_finite()?;
+        let run = Run::from_signals(t_common, columns).into_finite()?;
         self.run = run;
         self.outcomes = outcomes;
         Ok(())

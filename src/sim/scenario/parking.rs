@@ -11,7 +11,7 @@ use crate::sim::control::open_loop::{plan_auto, simulate_plan_samples, Method, O
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface};
 use crate::sim::model::car::{car_and_inputs_from_chained, chained_from_car};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::{check_sim, fmt_vec, xy_path, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
@@ -192,16 +192,16 @@ impl Scenario for Parking {
         let mut inputs = inputs.into_iter();
         for m in &self.methods {
             for s in STATES {
-                columns.push((format!("{}.{s}", m.as_str()), "state".to_string(), states.next().unwrap_or_default()));
+                columns.push(Signal::new(format!("{}.{s}", m.as_str()), "state", states.next().unwrap_or_default()));
             }
         }
         for m in &self.methods {
             for s in INPUTS {
-                columns.push((format!("{}.{s}", m.as_str()), "input".to_string(), inputs.next().unwrap_or_default()));
+                columns.push(Signal::new(format!("{}.{s}", m.as_str()), "input", inputs.next().unwrap_or_default()));
             }
         }
         let t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
-        let run = Run::from_columns(t, columns).into_finite()?;
+        let run = Run::from_signals(t, columns).into_finite()?;
         self.run = run;
         self.outcomes = outcomes;
         Ok(())

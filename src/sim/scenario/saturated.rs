@@ -8,7 +8,7 @@
 use crate::sim::control::chained::saturated::{simulate_saturated, suggest_d, SaturatedParams, SaturatedRun};
 use crate::sim::draw::{palette, DrawList, Label, Polyline};
 use crate::sim::params::{ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, run_columns, Actor, Start, View};
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, InputBar, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
@@ -107,11 +107,11 @@ impl Scenario for Saturated {
             internal: crate::sim::control::chained::States::with_capacity(0, 0),
         };
         let m = self.n() - 1;
-        let mut extra: Vec<(String, String, Vec<f64>)> = (0..m)
-            .map(|i| (format!("w{}", i + 1), "transformed".to_string(), r.w.iter().map(|w| w[i]).collect()))
+        let mut extra: Vec<Signal> = (0..m)
+            .map(|i| Signal::new(format!("w{}", i + 1), "transformed", r.w.iter().map(|w| w[i]).collect()))
             .collect();
-        extra.push(("norm".into(), "norm".into(), law_run.norms()));
-        let run = Run::from_columns(r.t.clone(), run_columns("", &law_run, extra)).into_finite()?;
+        extra.push(Signal::new("norm", "norm", law_run.norms()));
+        let run = Run::from_signals(r.t.clone(), run_columns("", &law_run, extra)).into_finite()?;
         self.run = run;
         self.sat = r;
         self.states = law_run.x;

@@ -8,7 +8,7 @@ use crate::sim::control::chained::smooth::{analyse, AnalysisStream, SmoothAnalys
 use crate::sim::control::chained::{simulate_law_observed, LawRun};
 use crate::sim::draw::{palette, DrawList};
 use crate::sim::params::{ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, peak, Actor, Start};
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
@@ -134,29 +134,39 @@ impl Samples {
 /// of its first non-finite value (what [`Run::into_finite`] would find, without a second pass).
 struct SmoothColumns {
     t: Vec<f64>,
-    /// (name, group, values, first non-finite index).
-    cols: Vec<(String, &'static str, Vec<f64>, Option<usize>)>,
+    cols: Vec<Column>,
+}
+
+/// One column being filled, and the index of its first non-finite value.
+struct Column {
+    signal: Signal,
+    first_bad: Option<usize>,
+}
+
+impl Column {
+    fn new(name: impl Into<String>, group: &str, len: usize) -> Self {
+        Column { signal: Signal::new(name, group, Vec::with_capacity(len)), first_bad: None }
+    }
 }
 
 impl SmoothColumns {
     fn new(n: usize, len: usize) -> Self {
-        let mut cols: Vec<(String, &'static str, Vec<f64>, Option<usize>)> =
-            (1..=n).map(|i| (format!("x{i}"), "state", Vec::with_capacity(len), None)).collect();
+        let mut cols: Vec<Column> = (1..=n).map(|i| Column::new(format!("x{i}"), "state", len)).collect();
         for (name, group) in [("u1", "input"), ("u2", "input"), ("g", "memory"), ("model_difference", "model")] {
-            cols.push((name.to_string(), group, Vec::with_capacity(len), None));
+            cols.push(Column::new(name, group, len));
         }
-        cols.push(("norm".to_string(), "norm", Vec::with_capacity(len), None));
+        cols.push(Column::new("norm", "norm", len));
         SmoothColumns { t: Vec::with_capacity(len), cols }
     }
 
     /// Appends to column `c` (recording its first non-finite value).
     fn append(&mut self, c: usize, values: impl Iterator<Item = f64>) {
-        let (_, _, col, bad) = &mut self.cols[c];
+        let Column { signal, first_bad } = &mut self.cols[c];
         for v in values {
-            if bad.is_none() && !v.is_finite() {
-                *bad = Some(col.len());
+            if first_bad.is_none() && !v.is_finite() {
+                *first_bad = Some(signal.values.len());
             }
-            col.push(v);
+            signal.values.push(v);
         }
     }
 
@@ -177,14 +187,13 @@ impl SmoothColumns {
     /// The run with the cost-to-go columns J1, J2 appended, or the first non-finite value's error.
     fn finish(mut self, j1: Vec<f64>, j2: Vec<f64>) -> Result<Run, SimError> {
         for (name, v) in [("J1", j1), ("J2", j2)] {
-            let bad = v.iter().position(|x| !x.is_finite());
-            self.cols.push((name.to_string(), "cost", v, bad));
+            let first_bad = v.iter().position(|x| !x.is_finite());
+            self.cols.push(Column { signal: Signal::new(name, "cost", v), first_bad });
         }
-        if let Some((name, _, _, Some(i))) = self.cols.iter().find(|c| c.3.is_some()) {
-            return Err(SimError::Diverged { t: self.t[*i], what: name.clone() });
+        if let Some(Column { signal, first_bad: Some(i) }) = self.cols.iter().find(|c| c.first_bad.is_some()) {
+            return Err(SimError::Diverged { t: self.t[*i], what: signal.name.clone() });
         }
-        let cols = self.cols.into_iter().map(|(name, group, v, _)| (name, group.to_string(), v)).collect();
-        Ok(Run::from_columns(self.t, cols))
+        Ok(Run::from_signals(self.t, self.cols.into_iter().map(|c| c.signal).collect()))
     }
 }
 
