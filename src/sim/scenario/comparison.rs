@@ -126,6 +126,29 @@ pub struct Outcome {
     pub decay_rate: f64,
 }
 
+/// What `run --json` reports for the comparison.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ComparisonResults {
+    /// One entry per controller, in the scene's order.
+    pub controllers: Vec<ControllerResults>,
+    /// `"literal"` or `"mapped"`.
+    pub initial_state_reading: String,
+}
+
+/// One controller's measured Table 4.1 row.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ControllerResults {
+    /// Settling times, peaks, jumps, sign changes.
+    #[serde(flatten)]
+    pub metrics: ControllerMetrics,
+    /// −d ln‖x‖/dt over the second half (1/s), when it is defined.
+    pub decay_rate: Option<f64>,
+    /// x(0) in the law's own coordinates.
+    pub initial_state_native: Vec<f64>,
+    /// ‖x(T)‖.
+    pub final_norm: f64,
+}
+
 /// The comparison scenario.
 #[derive(Debug, Clone)]
 pub struct Comparison {
@@ -210,6 +233,23 @@ impl Comparison {
     /// The runs and measures (after `simulate`).
     pub fn outcomes(&self) -> &[Outcome] {
         &self.outcomes
+    }
+
+    /// The run's results (after `simulate`).
+    pub fn typed_results(&self) -> ComparisonResults {
+        ComparisonResults {
+            controllers: self
+                .outcomes
+                .iter()
+                .map(|o| ControllerResults {
+                    metrics: o.metrics.clone(),
+                    decay_rate: o.decay_rate.is_finite().then_some(o.decay_rate),
+                    initial_state_native: o.native_start.clone(),
+                    final_norm: o.final_norm,
+                })
+                .collect(),
+            initial_state_reading: self.reading.clone(),
+        }
     }
 
     fn law(&self, id: &str) -> Result<Box<dyn ChainedLaw + Send>, SimError> {
@@ -461,24 +501,7 @@ impl Scenario for Comparison {
     }
 
     fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let mut m = serde_json::Map::new();
-        let list: Vec<_> = self
-            .outcomes
-            .iter()
-            .map(|o| {
-                let mut v = serde_json::to_value(&o.metrics).unwrap_or_default();
-                if let Some(obj) = v.as_object_mut() {
-                    obj.insert("decay_rate".into(), json!(o.decay_rate.is_finite().then_some(o.decay_rate)));
-                    obj.insert("initial_state_native".into(), json!(o.native_start));
-                    obj.insert("final_norm".into(), json!(o.final_norm));
-                }
-                v
-            })
-            .collect();
-        m.insert("controllers".into(), json!(list));
-        m.insert("initial_state_reading".into(), json!(self.reading));
-        m
+        super::results_map(&self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

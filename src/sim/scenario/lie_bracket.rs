@@ -71,6 +71,32 @@ pub struct VehicleOutcome {
     pub nonholonomic: bool,
 }
 
+/// What `run --json` reports for the Lie-bracket scene, per vehicle by name.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LieBracketResults {
+    /// ε of the cycle (s).
+    pub epsilon: f64,
+    /// q(4ε) − q(0) over the first cycle.
+    pub net_displacement: std::collections::BTreeMap<String, Vec<f64>>,
+    /// ε²[g1, g2](q(0)), the prediction of (2.2.1).
+    pub bracket_prediction: std::collections::BTreeMap<String, Vec<f64>>,
+    /// Theorem 1, the degree of nonholonomy and the test (1.1.3) at the start.
+    pub controllability: std::collections::BTreeMap<String, Controllability>,
+}
+
+/// One vehicle's controllability figures at its start.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Controllability {
+    /// Rank of the involutive closure (Theorem 1).
+    pub closure_rank: usize,
+    /// Degree of nonholonomy.
+    pub degree_of_nonholonomy: Option<usize>,
+    /// Whether the exactness test (1.1.3) holds.
+    pub test_1_1_3_holds: bool,
+    /// Nonholonomic by Frobenius.
+    pub nonholonomic: bool,
+}
+
 /// The Lie-bracket scenario: a unicycle, a car and a hopping robot performing the four-flow
 /// cycle of Fig. 2.1.
 #[derive(Debug, Clone)]
@@ -112,6 +138,31 @@ fn leg_inputs(k: usize) -> [f64; 2] {
 }
 
 impl LieBracket {
+    /// The run's results (after `simulate`).
+    pub fn typed_results(&self) -> LieBracketResults {
+        let per = |f: &dyn Fn(&VehicleOutcome) -> Vec<f64>| {
+            self.outcomes.iter().map(|o| (o.name.to_string(), f(o))).collect()
+        };
+        LieBracketResults {
+            epsilon: self.params.epsilon,
+            net_displacement: per(&|o| o.net_displacement.clone()),
+            bracket_prediction: per(&|o| o.bracket_prediction.clone()),
+            controllability: self
+                .outcomes
+                .iter()
+                .map(|o| {
+                    let c = Controllability {
+                        closure_rank: o.closure_rank,
+                        degree_of_nonholonomy: o.degree_of_nonholonomy,
+                        test_1_1_3_holds: o.test_1_1_3_holds,
+                        nonholonomic: o.nonholonomic,
+                    };
+                    (o.name.to_string(), c)
+                })
+                .collect(),
+        }
+    }
+
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "lie_bracket";
 
@@ -433,28 +484,6 @@ impl Scenario for LieBracket {
     }
 
     fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::{json, Map, Value};
-        let mut net = Map::new();
-        let mut pred = Map::new();
-        let mut info = Map::new();
-        for o in &self.outcomes {
-            net.insert(o.name.into(), json!(o.net_displacement));
-            pred.insert(o.name.into(), json!(o.bracket_prediction));
-            info.insert(
-                o.name.into(),
-                json!({
-                    "closure_rank": o.closure_rank,
-                    "degree_of_nonholonomy": o.degree_of_nonholonomy,
-                    "test_1_1_3_holds": o.test_1_1_3_holds,
-                    "nonholonomic": o.nonholonomic,
-                }),
-            );
-        }
-        let mut m = Map::new();
-        m.insert("epsilon".into(), json!(self.params.epsilon));
-        m.insert("net_displacement".into(), Value::Object(net));
-        m.insert("bracket_prediction".into(), Value::Object(pred));
-        m.insert("controllability".into(), Value::Object(info));
-        m
+        super::results_map(&self.typed_results())
     }
 }

@@ -249,6 +249,15 @@ pub fn check_sim(s: &SimSettings) -> Result<(), SimError> {
     Ok(())
 }
 
+/// A typed result struct as the object `run --json` merges in (keys in serde_json's sorted order,
+/// as the maps built by hand had them).
+pub(crate) fn results_map(r: &impl serde::Serialize) -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::to_value(r) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => serde_json::Map::new(),
+    }
+}
+
 /// Most points of a drawn path; longer runs are thinned evenly (the view is a few hundred pixels).
 const PATH_POINTS: usize = 2000;
 

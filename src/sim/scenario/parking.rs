@@ -48,6 +48,19 @@ pub struct CarOutcome {
     pub max_steer: f64,
 }
 
+/// What `run --json` reports for the parking scene, per method by its scene spelling.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ParkingResults {
+    /// The goal pose (x m, y m, θ rad, φ rad).
+    pub goal: [f64; 4],
+    /// ‖q(T) − q_goal‖ at the end of the horizon.
+    pub final_error: std::collections::BTreeMap<String, f64>,
+    /// q(T).
+    pub final_states: std::collections::BTreeMap<String, [f64; 4]>,
+    /// The plan's duration (s).
+    pub plan_duration: std::collections::BTreeMap<String, f64>,
+}
+
 /// The parking scenario.
 #[derive(Debug, Clone)]
 pub struct Parking {
@@ -91,6 +104,17 @@ impl Parking {
     fn lane(&self, i: usize) -> f64 {
         let span = (self.car.goal[1] - self.car.start[1]).abs();
         -(i as f64) * (span + 2.5 * self.car.wheelbase + 2.0)
+    }
+
+    /// The run's results (after `simulate`).
+    pub fn typed_results(&self) -> ParkingResults {
+        let name = |o: &CarOutcome| o.method.as_str().to_string();
+        ParkingResults {
+            goal: self.car.goal,
+            final_error: self.outcomes.iter().map(|o| (name(o), o.final_error)).collect(),
+            final_states: self.outcomes.iter().map(|o| (name(o), self.state_at(o.method, self.sim.duration))).collect(),
+            plan_duration: self.outcomes.iter().map(|o| (name(o), o.plan.duration())).collect(),
+        }
     }
 
     fn state_at(&self, method: Method, t: f64) -> [f64; 4] {
@@ -293,21 +317,7 @@ impl Scenario for Parking {
     }
 
     fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::{json, Map, Value};
-        let mut err = Map::new();
-        let mut states = Map::new();
-        let mut durations = Map::new();
-        for o in &self.outcomes {
-            err.insert(o.method.as_str().into(), json!(o.final_error));
-            states.insert(o.method.as_str().into(), json!(self.state_at(o.method, self.sim.duration)));
-            durations.insert(o.method.as_str().into(), json!(o.plan.duration()));
-        }
-        let mut m = Map::new();
-        m.insert("goal".into(), json!(self.car.goal));
-        m.insert("final_error".into(), Value::Object(err));
-        m.insert("final_states".into(), Value::Object(states));
-        m.insert("plan_duration".into(), Value::Object(durations));
-        m
+        super::results_map(&self.typed_results())
     }
 }
 

@@ -14,6 +14,49 @@ use crate::sim::scenario::{check_sim, fmt_vec, Handle, InputBar, PlotSpec, Quant
 use crate::sim::SimError;
 use glam::DVec3;
 
+/// What `run --json` reports for the chapter-5 scene.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SaturatedResults {
+    /// When x1 enters the buffer zone (s).
+    pub t_d: f64,
+    /// The switching time t1 (s), if reached.
+    pub t1: Option<f64>,
+    /// The stopping time t2 (s), if reached.
+    pub t2: Option<f64>,
+    /// Which branch of (5.2.6) ran after t1.
+    pub branch: Option<u8>,
+    /// True when the law ran in the flipped coordinates (x1(0) < 0).
+    pub flipped: bool,
+    /// max |u1|.
+    pub peak_u1: f64,
+    /// max |u2|.
+    pub peak_u2: f64,
+    /// |u_i| ≤ δ_i throughout (to 1e-12 relative).
+    pub inputs_within_bounds: bool,
+    /// ‖x(t2)‖.
+    pub norm_at_t2: Option<f64>,
+    /// x(t2).
+    pub x_at_t2: Option<Vec<f64>>,
+    /// x(0) in the order (4.1.1).
+    pub initial_state: Vec<f64>,
+    /// x(T) in the order (4.1.1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_chained_state: Option<Vec<f64>>,
+    /// d suggested by section 5.2.2 for the horizon T_m.
+    pub suggested_d: SuggestedD,
+}
+
+/// The buffer-zone width section 5.2.2 suggests.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SuggestedD {
+    /// The horizon T_m it was computed for (s).
+    pub t_m: f64,
+    /// The suggested d.
+    pub d: f64,
+    /// The fraction of the state left at T_m.
+    pub fraction_left: f64,
+}
+
 /// The chapter-5 scenario.
 #[derive(Debug, Clone)]
 pub struct Saturated {
@@ -56,6 +99,28 @@ impl Saturated {
     /// The controller's run (after `simulate`).
     pub fn saturated_run(&self) -> &SaturatedRun {
         &self.sat
+    }
+
+    /// The run's results (after `simulate`).
+    pub fn typed_results(&self) -> SaturatedResults {
+        let r = &self.sat;
+        let (d, fraction_left) = suggest_d(self.controller.k, self.controller.delta1, self.n(), self.controller.t_m);
+        SaturatedResults {
+            t_d: r.t_d,
+            t1: r.t1,
+            t2: r.t2,
+            branch: r.branch,
+            flipped: r.flipped,
+            peak_u1: Self::peak(&r.u1),
+            peak_u2: Self::peak(&r.u2),
+            inputs_within_bounds: r.u1.iter().all(|u| u.abs() <= self.controller.delta1 * (1.0 + 1e-12))
+                && r.u2.iter().all(|u| u.abs() <= self.controller.delta2 * (1.0 + 1e-12)),
+            norm_at_t2: self.x_t2_norm(),
+            x_at_t2: r.x_at_t2().map(<[f64]>::to_vec),
+            initial_state: self.start.initial_state.clone(),
+            final_chained_state: r.x.last().cloned(),
+            suggested_d: SuggestedD { t_m: self.controller.t_m, d, fraction_left },
+        }
     }
 
     fn n(&self) -> usize {
@@ -221,28 +286,7 @@ impl Scenario for Saturated {
     }
 
     fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let mut m = serde_json::Map::new();
-        let r = &self.sat;
-        m.insert("t_d".into(), json!(r.t_d));
-        m.insert("t1".into(), json!(r.t1));
-        m.insert("t2".into(), json!(r.t2));
-        m.insert("branch".into(), json!(r.branch));
-        m.insert("flipped".into(), json!(r.flipped));
-        m.insert("peak_u1".into(), json!(Self::peak(&r.u1)));
-        m.insert("peak_u2".into(), json!(Self::peak(&r.u2)));
-        let within = r.u1.iter().all(|u| u.abs() <= self.controller.delta1 * (1.0 + 1e-12))
-            && r.u2.iter().all(|u| u.abs() <= self.controller.delta2 * (1.0 + 1e-12));
-        m.insert("inputs_within_bounds".into(), json!(within));
-        m.insert("norm_at_t2".into(), json!(self.x_t2_norm()));
-        m.insert("x_at_t2".into(), json!(r.x_at_t2()));
-        m.insert("initial_state".into(), json!(self.start.initial_state));
-        if let Some(x) = r.x.last() {
-            m.insert("final_chained_state".into(), json!(x));
-        }
-        let (d_sug, frac) = suggest_d(self.controller.k, self.controller.delta1, self.n(), self.controller.t_m);
-        m.insert("suggested_d".into(), json!({"t_m": self.controller.t_m, "d": d_sug, "fraction_left": frac}));
-        m
+        super::results_map(&self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

@@ -4,7 +4,9 @@
 //! so far).
 
 use crate::sim::control::chained::metrics::settling_time;
-use crate::sim::control::chained::smooth::{analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams};
+use crate::sim::control::chained::smooth::{
+    analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams, U2Variant,
+};
 use crate::sim::control::chained::{simulate_law_observed, LawRun};
 use crate::sim::draw::{palette, DrawList};
 use crate::sim::params::{ParamVisitor, Tunable};
@@ -13,6 +15,69 @@ use crate::sim::scenario::chained::{draw_actors, peak, Actor, Start};
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
+
+/// What `run --json` reports for the chapter-4 scene.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SmoothResults {
+    /// Earliest time after which ‖x‖ ≤ 2 % of ‖x(0)‖ (s).
+    pub settling_time_2pct: Option<f64>,
+    /// Earliest time after which ‖x‖ ≤ 5 % of ‖x(0)‖ (s).
+    pub settling_time_5pct: Option<f64>,
+    /// max |u1|.
+    pub peak_u1: f64,
+    /// max |u2|.
+    pub peak_u2: f64,
+    /// The u2 variant.
+    pub u2: U2Variant,
+    /// x(0) in the order (4.1.1).
+    pub initial_state: Vec<f64>,
+    /// x(T) in the order (4.1.1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_chained_state: Option<Vec<f64>>,
+    /// Residual of the ARE solution.
+    pub are_residual: Option<f64>,
+    /// Residual of the DRE table (DRE variants).
+    pub dre_residual: Option<f64>,
+    /// ‖x‖ at 5, 10, 15 and 20 s (those within the horizon).
+    pub norm_at: Vec<NormAt>,
+    /// The cost of Theorem 4.
+    pub cost: Cost,
+    /// ‖F_t − F̂_t‖ in L² over the run (Fig. 4.1e).
+    pub model_difference_l2: f64,
+}
+
+/// ‖x(t)‖ at one time.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct NormAt {
+    /// The time (s).
+    pub t: f64,
+    /// ‖x(t)‖.
+    pub norm: Option<f64>,
+}
+
+/// The cost J = J1 + J2 of Theorem 4 against the value functions.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Cost {
+    /// J = J1(t0) + J2(t0).
+    #[serde(rename = "J")]
+    pub j: f64,
+    /// J1(t0).
+    #[serde(rename = "J1")]
+    pub j1: Option<f64>,
+    /// J2(t0).
+    #[serde(rename = "J2")]
+    pub j2: Option<f64>,
+    /// k of Theorem 4.
+    pub k: f64,
+    /// V1′(t0).
+    #[serde(rename = "V1_0")]
+    pub v1_0: f64,
+    /// V2(t0).
+    #[serde(rename = "V2_0")]
+    pub v2_0: f64,
+    /// |J − V| relative.
+    pub optimality_gap: f64,
+}
 
 /// The chapter-4 scenario.
 #[derive(Debug, Clone)]
@@ -71,6 +136,40 @@ impl Smooth {
     }
 
     /// ‖x‖ per sample: the run's `norm` signal (computed once, when simulated).
+    /// The run's results (after `simulate`).
+    pub fn typed_results(&self) -> SmoothResults {
+        let r = &self.law_run;
+        let norms = self.norms();
+        let a = &self.analysis;
+        let l2 = r.t.windows(2).enumerate().map(|(k, w)| a.model_difference[k].powi(2) * (w[1] - w[0])).sum::<f64>();
+        SmoothResults {
+            settling_time_2pct: self.settling(0.02),
+            settling_time_5pct: self.settling(0.05),
+            peak_u1: Self::peak(&r.u1),
+            peak_u2: Self::peak(&r.u2),
+            u2: self.controller.u2,
+            initial_state: self.start.initial_state.clone(),
+            final_chained_state: r.x.last().map(<[f64]>::to_vec),
+            are_residual: self.law.as_ref().and_then(|l| l.are().map(|a| a.residual)),
+            dre_residual: self.law.as_ref().and_then(|l| l.dre().map(|d| d.residual())),
+            norm_at: [5.0, 10.0, 15.0, 20.0]
+                .iter()
+                .filter(|&&t| t <= self.sim.duration + 1e-9)
+                .map(|&t| NormAt { t, norm: norms.get(self.run.index_at(t)).copied() })
+                .collect(),
+            cost: Cost {
+                j: a.cost(),
+                j1: a.j1.first().copied(),
+                j2: a.j2.first().copied(),
+                k: a.k,
+                v1_0: a.v1.0,
+                v2_0: a.v2.0,
+                optimality_gap: a.optimality_gap(),
+            },
+            model_difference_l2: l2.sqrt(),
+        }
+    }
+
     fn norms(&self) -> &[f64] {
         self.run.signal("norm").map_or(&[], |s| s.values.as_slice())
     }
@@ -352,38 +451,7 @@ impl Scenario for Smooth {
     }
 
     fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let mut m = serde_json::Map::new();
-        let r = &self.law_run;
-        m.insert("settling_time_2pct".into(), json!(self.settling(0.02)));
-        m.insert("settling_time_5pct".into(), json!(self.settling(0.05)));
-        m.insert("peak_u1".into(), json!(Self::peak(&r.u1)));
-        m.insert("peak_u2".into(), json!(Self::peak(&r.u2)));
-        m.insert("u2".into(), json!(self.controller.u2));
-        m.insert("initial_state".into(), json!(self.start.initial_state));
-        if let Some(x) = r.x.last() {
-            m.insert("final_chained_state".into(), json!(x));
-        }
-        if let Some(l) = &self.law {
-            m.insert("are_residual".into(), json!(l.are().map(|a| a.residual)));
-            m.insert("dre_residual".into(), json!(l.dre().map(|d| d.residual())));
-        }
-        let norms = self.norms();
-        let at: Vec<_> = [5.0, 10.0, 15.0, 20.0]
-            .iter()
-            .filter(|&&t| t <= self.sim.duration + 1e-9)
-            .map(|&t| json!({"t": t, "norm": norms.get(self.run.index_at(t)).copied()}))
-            .collect();
-        m.insert("norm_at".into(), json!(at));
-        let a = &self.analysis;
-        m.insert(
-            "cost".into(),
-            json!({"J": a.cost(), "J1": a.j1.first(), "J2": a.j2.first(), "k": a.k,
-                   "V1_0": a.v1.0, "V2_0": a.v2.0, "optimality_gap": a.optimality_gap()}),
-        );
-        let l2 = r.t.windows(2).enumerate().map(|(k, w)| a.model_difference[k].powi(2) * (w[1] - w[0])).sum::<f64>();
-        m.insert("model_difference_l2".into(), json!(l2.sqrt()));
-        m
+        super::results_map(&self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {
