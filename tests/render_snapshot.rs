@@ -8,12 +8,9 @@ use glam::{DQuat, DVec3};
 use nhsim::render::{snapshot, Camera, Gpu, RenderError, Renderer, Target, COLOR_FORMAT};
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Label, Polyline, Surface, WorldFrame};
 
-/// The GPU, or a test failure naming the package to install.
+/// The GPU, or a test failure of one line naming the package to install.
 fn gpu() -> Gpu {
-    match Gpu::headless() {
-        Ok(g) => g,
-        Err(e) => panic!("{e}"),
-    }
+    Gpu::headless_for_tests()
 }
 
 /// The scene of `render_glyphs`: ground, car with steered wheels, unicycle, hopper, a dashed
@@ -190,6 +187,32 @@ fn camera_projects_its_target_to_the_centre() {
     let cam = camera();
     let p = cam.project(cam.target, 320.0, 240.0).unwrap();
     assert!((p[0] - 160.0).abs() < 1e-6 && (p[1] - 120.0).abs() < 1e-6, "{p:?}");
+}
+
+/// Without an adapter a GPU test fails and prints one line, which names the package to install:
+/// a GPU test of this binary runs as a child process with Vulkan's drivers hidden.
+#[test]
+fn without_an_adapter_a_gpu_test_fails_with_one_line() {
+    let test = "read_rgba_returns_tightly_packed_rows";
+    let exe = std::env::current_exe().unwrap();
+    let out = std::process::Command::new(exe)
+        .args(["--exact", test, "--test-threads=1"])
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/nhsim-no-driver.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/nhsim-no-driver.json")
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(!out.status.success(), "the test passed without an adapter:\n{stdout}");
+    // What the harness shows for the failed test: the lines after its header, to a blank line.
+    let header = format!("---- {test} stdout ----");
+    let shown: Vec<&str> =
+        stdout.lines().skip_while(|l| *l != header).skip(1).take_while(|l| !l.trim().is_empty()).collect();
+    assert_eq!(shown.len(), 1, "{stdout}");
+    assert!(shown[0].contains("mesa-vulkan-drivers"), "{}", shown[0]);
+    assert!(!stdout.contains("panicked") && !stderr.contains("panicked"), "{stdout}\n{stderr}");
+    assert!(!stdout.contains("stack backtrace") && !stderr.contains("stack backtrace"), "{stdout}\n{stderr}");
 }
 
 #[test]

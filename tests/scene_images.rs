@@ -10,7 +10,7 @@ use std::path::PathBuf;
 fn render_scene(name: &str, t_frac: f64) -> Vec<u8> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"));
     let loaded = load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-    let gpu = Gpu::headless().unwrap_or_else(|e| panic!("{e}"));
+    let gpu = Gpu::headless_for_tests();
     let (w, h) = (320, 240);
     let target = Target::new(&gpu.device, w, h);
     let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);

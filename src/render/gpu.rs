@@ -51,6 +51,21 @@ impl Gpu {
         Ok(Gpu { instance, adapter, device, queue })
     }
 
+    /// [`Gpu::headless`] for a test: without an adapter the test fails with one line, the
+    /// [`RenderError`]'s, which names the package to install; no panic message or backtrace
+    /// is printed around it, and the test never passes silently.
+    pub fn headless_for_tests() -> Gpu {
+        match Gpu::headless() {
+            Ok(gpu) => gpu,
+            Err(e) => {
+                let line = e.to_string().replace(['\n', '\r'], " ");
+                eprintln!("{line}");
+                // Unwinds without the panic hook: the line above is all the test prints.
+                std::panic::resume_unwind(Box::new(line))
+            }
+        }
+    }
+
     /// Wraps handles the caller made itself (the app, for a window surface).
     pub fn from_parts(
         instance: wgpu::Instance,

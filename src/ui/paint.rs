@@ -486,10 +486,7 @@ mod tests {
     /// Paints a half-transparent red rectangle (clipped) over grey and reads the pixels back.
     #[test]
     fn paints_premultiplied_colours_in_gamma_space_inside_the_clip() {
-        let Ok(gpu) = crate::render::Gpu::headless() else {
-            eprintln!("no GPU adapter: skipped");
-            return;
-        };
+        let gpu = crate::render::Gpu::headless_for_tests();
         let (device, queue) = (&gpu.device, &gpu.queue);
         let size = [64u32, 32];
         let format = wgpu::TextureFormat::Rgba8Unorm;
