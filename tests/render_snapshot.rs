@@ -221,68 +221,6 @@ fn no_adapter_error_names_the_package() {
     assert!(e.to_string().contains("mesa-vulkan-drivers"), "{e}");
 }
 
-/// Speed check (not a test of correctness): `cargo test --release --no-default-features
-/// --features render --test render_snapshot -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn measure_frames_per_second() {
-    let gpu = gpu();
-    let (w, h) = (1280, 720);
-    let target = Target::new(&gpu.device, w, h);
-    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
-    let mut list = scene();
-    for k in 0..3 {
-        let points = (0..10_000)
-            .map(|i| {
-                let t = f64::from(i) * 0.002;
-                let r = 3.0 + f64::from(k);
-                DVec3::new(r * t.cos() + 0.1 * t, r * t.sin(), 0.0)
-            })
-            .collect();
-        list.lines.push(Polyline { points, color: palette::vehicle(k as usize), width: 2.0, dashed: k == 2 });
-    }
-    let cam = camera();
-    let frames = 300;
-    let start = std::time::Instant::now();
-    let mut bytes = 0;
-    for i in 0..frames {
-        if let Some(GlyphKind::Car { steer, .. }) = list.glyphs.first_mut().map(|g| &mut g.kind) {
-            *steer = (f64::from(i) * 0.05).sin() * 0.5;
-        }
-        renderer.render(&gpu.device, &gpu.queue, &target, &list, &cam);
-        bytes += target.read_rgba(&gpu.device, &gpu.queue).unwrap().len();
-    }
-    let dt = start.elapsed().as_secs_f64();
-    println!(
-        "{frames} frames {w}x{h} (car + 3 trails of 10k points, render + read_rgba): {:.1} fps on {} ({bytes} bytes)",
-        f64::from(frames) / dt,
-        gpu.adapter_summary()
-    );
-
-    // Many aircraft (instancing).
-    let mut team = DrawList::default();
-    team.surfaces.push(Surface::Ground { center: [0.0, 0.0], half_extent: 60.0, spacing: 5.0 });
-    for i in 0..10_000 {
-        let (x, y) = (f64::from(i % 100) - 50.0, f64::from(i / 100) - 50.0);
-        team.glyphs.push(Glyph {
-            kind: GlyphKind::Aircraft { span: 0.8 },
-            p_in_world: DVec3::new(x, y, 3.0),
-            world_from_body: yaw(f64::from(i) * 0.1),
-            color: palette::vehicle(i as usize),
-        });
-    }
-    let cam = Camera { distance: 120.0, ..Camera::default() };
-    let start = std::time::Instant::now();
-    for _ in 0..60 {
-        renderer.render(&gpu.device, &gpu.queue, &target, &team, &cam);
-        let _ = target.read_rgba(&gpu.device, &gpu.queue).unwrap();
-    }
-    println!(
-        "60 frames {w}x{h} of 10,000 aircraft, render + read_rgba: {:.1} fps",
-        60.0 / start.elapsed().as_secs_f64()
-    );
-}
-
 /// An elliptic-paraboloid hill of (6.1.3) (z down): apex depth `zp` at (xp, yp), seabed at
 /// `depth`, s = z − zp − ((x − xp)/m)² − ((y − yp)/n)² = 0 on its surface; tessellated on
 /// rings of its seabed ellipse.
