@@ -22,8 +22,8 @@ struct TextOut {
     @location(2) halo: vec4<f32>,
 };
 
-// Cell size in atlas texels; the scale (integer) is frame.params.w rounded.
-const CELL: vec2<f32> = vec2<f32>(9.0, 15.0);
+// CELL, the cell size in atlas texels, is a constant the renderer prepends (from the baked
+// font); the scale (integer) is frame.params.w rounded.
 
 @vertex
 fn vs_text(@builtin(vertex_index) vi: u32, in: TextIn) -> TextOut {

@@ -95,6 +95,50 @@ fn render_glyphs_matches_the_snapshot() {
     }
 }
 
+/// Labels in the label font: Greek, mathematical symbols and subscripts in black on the light
+/// ground, white over a dark sphere, and two lines in a colour; seen from above.
+pub fn label_scene() -> DrawList {
+    let mut list = DrawList { frame: WorldFrame::ZUp, ..DrawList::default() };
+    list.surfaces.push(Surface::Ground { center: [0.0, 0.0], half_extent: 12.0, spacing: 1.0 });
+    list.glyphs.push(Glyph {
+        kind: GlyphKind::Marker { radius: 1.7 },
+        p_in_world: DVec3::new(2.6, -1.3, 0.0),
+        world_from_body: DQuat::IDENTITY,
+        color: [0.1, 0.15, 0.35, 1.0],
+    });
+    let label =
+        |x: f64, y: f64, text: &str, color| Label { p_in_world: DVec3::new(x, y, 0.0), text: text.into(), color };
+    list.labels.extend([
+        label(-0.5, 1.9, "ε = 0.5, θ ≤ π/2, x₁, ‖x‖", palette::BLACK),
+        label(2.6, -1.95, "φ, ψ → ∞", palette::WHITE),
+        label(-2.2, -1.0, "AUV 2\nΔt = 10⁻² s", palette::RED),
+    ]);
+    list
+}
+
+#[test]
+fn render_label_matches_the_snapshot() {
+    let gpu = gpu();
+    let cam = Camera {
+        target: DVec3::new(0.3, 0.1, 0.0),
+        distance: 8.0,
+        yaw: -std::f64::consts::FRAC_PI_2,
+        pitch: 1.45,
+        fov_y: 0.8,
+    };
+    let px = render(&gpu, &label_scene(), &cam, 240, 120);
+    // Label ink: near-black pixels on the light ground, near-white ones on the dark sphere.
+    let dark = px.chunks_exact(4).filter(|p| p[..3].iter().all(|&c| c < 60)).count();
+    let light = px.chunks_exact(4).filter(|p| p[..3].iter().all(|&c| c > 230)).count();
+    assert!(dark > 80 && light > 40, "{dark} dark, {light} light pixels");
+    let path = std::env::temp_dir().join("render_label_check.png");
+    image::save_buffer(&path, &render(&gpu, &label_scene(), &cam, 480, 240), 480, 240, image::ExtendedColorType::Rgba8)
+        .unwrap();
+    if let Err(e) = snapshot::check("render_label", &px, 240, 120) {
+        panic!("{e} (adapter: {})", gpu.adapter_summary());
+    }
+}
+
 #[test]
 fn read_rgba_returns_tightly_packed_rows() {
     let gpu = gpu();

@@ -30,9 +30,10 @@
 //!   colour; inputs are sRGB and converted; output is encoded by the sRGB target (or in the shader
 //!   when the caller's format is not sRGB). Optional exponential distance fog
 //!   ([`Style::fog_density`], for underwater scenes later).
-//! - **Labels** are drawn by the renderer itself: a built-in 7x13 bitmap font for printable ASCII
-//!   is baked into a texture at start-up; each character is a screen-facing quad at the projected,
-//!   pixel-snapped anchor, with a one-pixel halo for legibility on any background.
+//! - **Labels** are drawn by the renderer itself: DejaVu Sans Bold (from `assets/fonts/`)
+//!   is rasterised by ab_glyph into an atlas once per process (ASCII, Latin-1, Greek, sub- and
+//!   superscripts, arrows, mathematical symbols); each character is a screen-facing quad at the
+//!   projected, pixel-snapped anchor, with a one-pixel halo for legibility on any background.
 //! - **Precision**: positions stay f64 until the GPU boundary and are made relative to the camera
 //!   target there, so large map coordinates do not jitter in f32. Depth is reversed-Z (1 near,
 //!   0 at infinity) with an infinite far plane.

@@ -27,6 +27,7 @@ pub use glyphs::DART_BATCH_MIN;
 pub use style::Style;
 
 use super::camera::Camera;
+use super::font::label_font;
 use super::target::Target;
 use crate::sim::draw::{DrawList, Environment, WorldFrame};
 use buffers::GrowBuffer;
@@ -200,7 +201,8 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let atlas = Atlas::new(device);
+        let font = label_font();
+        let atlas = Atlas::new(device, font);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("nhsim frame"),
             layout: &bgl,
@@ -209,7 +211,7 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&atlas.view) },
             ],
         });
-        let factory = PipelineFactory::new(device, format, &bgl);
+        let factory = PipelineFactory::new(device, format, &bgl, &text::shader_prefix(font));
         // The background gradient is drawn first, without depth (cheapest on software rasterisers).
         let sky = factory.build(PipelineSpec::new("nhsim sky", &factory.shaders.sky, "vs_sky", "fs_sky", &[]));
         // Four vertices per quad, indexed, so that each corner is shaded once.
@@ -230,7 +232,7 @@ impl Renderer {
             surfaces: SurfaceLayer::new(&factory),
             glyphs: GlyphLayer::new(&factory),
             lines: LineLayer::new(&factory),
-            text: TextLayer::new(&factory, atlas),
+            text: TextLayer::new(&factory, font, atlas),
         }
     }
 

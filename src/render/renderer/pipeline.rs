@@ -127,8 +127,14 @@ pub(super) struct PipelineFactory<'a> {
 
 impl<'a> PipelineFactory<'a> {
     /// Compiles the shaders for colour targets of `format` (a non-sRGB format gets sRGB encoding
-    /// in the shaders) over the frame's bind group layout `frame_layout`.
-    pub fn new(device: &'a wgpu::Device, format: wgpu::TextureFormat, frame_layout: &wgpu::BindGroupLayout) -> Self {
+    /// in the shaders) over the frame's bind group layout `frame_layout`. `text_prefix` is WGSL
+    /// put before `shaders/text.wgsl` (the label atlas's constants).
+    pub fn new(
+        device: &'a wgpu::Device,
+        format: wgpu::TextureFormat,
+        frame_layout: &wgpu::BindGroupLayout,
+        text_prefix: &str,
+    ) -> Self {
         let encode_srgb = !format.is_srgb();
         let common =
             format!("const ENCODE_SRGB: bool = {encode_srgb};\n{}", include_str!("../../../shaders/common.wgsl"));
@@ -142,7 +148,7 @@ impl<'a> PipelineFactory<'a> {
             sky: module("nhsim sky", include_str!("../../../shaders/sky.wgsl")),
             mesh: module("nhsim mesh", include_str!("../../../shaders/mesh.wgsl")),
             line: module("nhsim line", include_str!("../../../shaders/line.wgsl")),
-            text: module("nhsim text", include_str!("../../../shaders/text.wgsl")),
+            text: module("nhsim text", &format!("{text_prefix}\n{}", include_str!("../../../shaders/text.wgsl"))),
         };
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("nhsim"),

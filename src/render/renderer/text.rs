@@ -1,10 +1,12 @@
-//! Labels: text drawn by the renderer itself. The font atlas is baked into a texture at start-up;
-//! each character is a screen-facing quad at the projected, pixel-snapped anchor, with a halo
-//! for legibility on any background.
+//! Labels: text drawn by the renderer itself in the label font ([`super::super::font`]), whose
+//! atlas is uploaded with the first frame. Each character is a screen-facing quad of one atlas
+//! cell, placed at whole pixels from the projected, pixel-snapped anchor, with a halo for
+//! legibility on any background; a label is centred above its anchor, up to 16 lines of up to
+//! 200 characters.
 
 use bytemuck::{Pod, Zeroable};
 
-use super::super::font;
+use super::super::font::{BakedGlyph, LabelFont};
 use super::buffers::GrowBuffer;
 use super::color::lin;
 use super::pipeline::{PipelineFactory, PipelineSpec, PLAIN_BUFFERS};
@@ -29,11 +31,11 @@ pub(super) struct Atlas {
 }
 
 impl Atlas {
-    /// An empty atlas texture; [`TextLayer::upload_atlas`] fills it.
-    pub fn new(device: &wgpu::Device) -> Atlas {
+    /// An empty atlas texture for `font`; [`TextLayer::upload_atlas`] fills it.
+    pub fn new(device: &wgpu::Device, font: &LabelFont) -> Atlas {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("nhsim font atlas"),
-            size: wgpu::Extent3d { width: font::ATLAS_W, height: font::ATLAS_H, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d { width: font.size[0], height: font.size[1], depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -46,9 +48,15 @@ impl Atlas {
     }
 }
 
+/// WGSL put before `shaders/text.wgsl`: the cell size of `font`'s atlas.
+pub(super) fn shader_prefix(font: &LabelFont) -> String {
+    format!("const CELL: vec2<f32> = vec2<f32>({}.0, {}.0);", font.cell[0], font.cell[1])
+}
+
 /// The text pipeline, the atlas and this frame's characters.
 pub(super) struct TextLayer {
     text: wgpu::RenderPipeline,
+    font: &'static LabelFont,
     atlas: Atlas,
     atlas_uploaded: bool,
     text_instances: GrowBuffer,
@@ -56,11 +64,13 @@ pub(super) struct TextLayer {
 }
 
 impl TextLayer {
-    /// Builds the pipeline; the atlas is uploaded with the first frame.
-    pub fn new(f: &PipelineFactory<'_>, atlas: Atlas) -> TextLayer {
+    /// Builds the pipeline (its shader made with [`shader_prefix`] of `font`); the atlas is
+    /// uploaded with the first frame.
+    pub fn new(f: &PipelineFactory<'_>, font: &'static LabelFont, atlas: Atlas) -> TextLayer {
         let m = &f.shaders.text;
         TextLayer {
             text: f.build(PipelineSpec::new("nhsim text", m, "vs_text", "fs_text", &PLAIN_BUFFERS).blended()),
+            font,
             atlas,
             atlas_uploaded: false,
             text_instances: GrowBuffer::new(f.device(), "nhsim text instances", wgpu::BufferUsages::VERTEX),
@@ -80,13 +90,13 @@ impl TextLayer {
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
-            &font::atlas_rgba(),
+            &self.font.rgba,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(font::ATLAS_W * 4),
-                rows_per_image: Some(font::ATLAS_H),
+                bytes_per_row: Some(self.font.size[0] * 4),
+                rows_per_image: Some(self.font.size[1]),
             },
-            wgpu::Extent3d { width: font::ATLAS_W, height: font::ATLAS_H, depth_or_array_layers: 1 },
+            wgpu::Extent3d { width: self.font.size[0], height: self.font.size[1], depth_or_array_layers: 1 },
         );
         self.atlas_uploaded = true;
     }
@@ -98,8 +108,6 @@ impl TextLayer {
 
     /// Lays out label characters centred above their anchors.
     pub fn expand(&mut self, list: &DrawList, view: &FrameView) {
-        const ADVANCE: f32 = font::GLYPH_W as f32;
-        const LINE: f32 = font::GLYPH_H as f32 + 1.0;
         let (origin, frame) = (view.origin, view.frame);
         for label in &list.labels {
             if !label.p_in_world.is_finite() || label.text.is_empty() {
@@ -109,31 +117,10 @@ impl TextLayer {
             let color = lin(label.color);
             let luminance = 0.2126 * color[0] + 0.7152 * color[1] + 0.0722 * color[2];
             let halo = if luminance > 0.35 { [0.02, 0.02, 0.03, 0.85] } else { [1.0, 1.0, 1.0, 0.85] };
-            let lines: Vec<&str> = label.text.lines().take(16).collect();
-            let widest = lines.iter().map(|s| s.chars().count().min(200)).max().unwrap_or(0);
-            let x0 = -(widest as f32 * ADVANCE / 2.0).floor();
-            let y0 = -8.0 - lines.len() as f32 * LINE;
-            for (row, text) in lines.iter().enumerate() {
-                for (col, ch) in text.chars().take(200).enumerate() {
-                    if ch == ' ' {
-                        continue;
-                    }
-                    let cell = font::cell(ch);
-                    let tx = (cell % font::COLUMNS) * font::CELL_W;
-                    let ty = (cell / font::COLUMNS) * font::CELL_H;
-                    self.scratch_text.push(TextInstance {
-                        anchor,
-                        offset: [
-                            x0 + col as f32 * ADVANCE - font::PAD as f32,
-                            y0 + row as f32 * LINE - font::PAD as f32,
-                            tx as f32,
-                            ty as f32,
-                        ],
-                        color,
-                        halo,
-                    });
-                }
-            }
+            let out = &mut self.scratch_text;
+            layout(self.font, &label.text, |[x, y], g| {
+                out.push(TextInstance { anchor, offset: [x, y, g.texel[0] as f32, g.texel[1] as f32], color, halo });
+            });
         }
     }
 
@@ -154,12 +141,88 @@ impl TextLayer {
     }
 }
 
+/// Most lines of a label, and most characters of a line, that are drawn.
+const MAX_LINES: usize = 16;
+/// See [`MAX_LINES`].
+const MAX_LINE_CHARS: usize = 200;
+
+/// The pen positions of one line's characters (pixels from the line's start), rounded to whole
+/// pixels, with kerning; `each(x, glyph)` for each character. Returns the line's width.
+fn pen_positions(font: &LabelFont, line: &str, mut each: impl FnMut(f32, &BakedGlyph)) -> f32 {
+    let mut pen = 0.0f32;
+    let mut previous: Option<&BakedGlyph> = None;
+    for ch in line.chars().take(MAX_LINE_CHARS) {
+        let g = font.glyph(ch);
+        if let Some(p) = previous {
+            pen += font.kern(p, g);
+        }
+        each(pen.round(), g);
+        pen += g.advance;
+        previous = Some(g);
+    }
+    pen
+}
+
+/// Lays out `text` centred 8 px above its anchor: `emit(offset, glyph)` for each character with
+/// ink, `offset` the top-left corner of its atlas cell relative to the anchor pixel (whole
+/// pixels, y down). Lines start at the same x, the widest one centred.
+fn layout(font: &LabelFont, text: &str, mut emit: impl FnMut([f32; 2], &BakedGlyph)) {
+    let lines = text.lines().take(MAX_LINES);
+    let widest = lines.clone().map(|l| pen_positions(font, l, |_, _| {})).fold(0.0f32, f32::max);
+    let x0 = -(widest.ceil() / 2.0).floor();
+    let y0 = -8.0 - lines.clone().count() as f32 * font.line_height;
+    for (row, line) in lines.enumerate() {
+        let baseline = y0 + row as f32 * font.line_height + font.ascent;
+        pen_positions(font, line, |x, g| {
+            if g.ink {
+                emit([x0 + x - font.pen[0] as f32, baseline - font.pen[1] as f32], g);
+            }
+        });
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::super::super::font::label_font;
     use super::*;
 
+    /// The offsets of the characters of `text`, with their characters.
+    fn laid_out(text: &str) -> Vec<([f32; 2], char)> {
+        let mut out = Vec::new();
+        layout(label_font(), text, |o, g| out.push((o, g.ch)));
+        out
+    }
+
     #[test]
-    fn shader_cell_matches_the_font() {
-        assert_eq!((font::CELL_W, font::CELL_H), (9, 15), "update CELL in shaders/text.wgsl");
+    fn labels_are_centred_above_the_anchor_in_whole_pixels() {
+        let f = label_font();
+        let chars = laid_out("ε = 0.5, θ ≤ π/2");
+        assert_eq!(chars.iter().map(|c| c.1).collect::<String>(), "ε=0.5,θ≤π/2");
+        assert!(chars.iter().all(|(o, _)| o.iter().all(|v| v.fract() == 0.0)));
+        // Ink from the first cell's pen to the last character's advance, about centred on x = 0.
+        let left = chars[0].0[0] + f.pen[0] as f32;
+        let last = chars[chars.len() - 1];
+        let right = last.0[0] + f.pen[0] as f32 + f.glyph(last.1).advance;
+        assert!((left + right).abs() <= 2.0, "{left} .. {right}");
+        // Above the anchor: every cell ends at least 8 px - the descent above it.
+        assert!(chars.iter().all(|(o, _)| o[1] + (f.cell[1] as f32) < 0.0));
+    }
+
+    #[test]
+    fn lines_stack_and_proportional_widths_differ() {
+        let f = label_font();
+        let two = laid_out("ab\ncd");
+        assert_eq!(two.len(), 4);
+        assert_eq!(two[2].0[1] - two[0].0[1], f.line_height);
+        assert_eq!(two[0].0[0], two[2].0[0]);
+        let width = |s: &str| pen_positions(f, s, |_, _| {});
+        assert!(width("iiii") < width("mmmm"));
+        // Unknown characters draw as '?', spaces draw nothing but advance.
+        assert_eq!(laid_out("\u{e000}")[0].1, '?');
+        assert_eq!(laid_out("a b").len(), 2);
+        assert!(width("a b") > width("ab"));
+        // At most 16 lines of 200 characters.
+        assert_eq!(laid_out(&"x\n".repeat(40)).len(), MAX_LINES);
+        assert_eq!(laid_out(&"x".repeat(500)).len(), MAX_LINE_CHARS);
     }
 }
