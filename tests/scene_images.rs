@@ -1,13 +1,29 @@
-//! Image snapshots of the shipped scenes, rendered headless through the same Renderer and Target
+//! Image snapshots of every shipped scene, rendered headless through the same Renderer and Target
 //! the window uses (one pixel path). References live in tests/snapshots/; `UPDATE_SNAPSHOTS=1`
-//! accepts new ones.
+//! accepts new ones. The UAV search and moving-obstacle maps are in `tests/chapter_7.rs`.
 
 use nhsim::render::{snapshot, Camera, Gpu, Renderer, Target, COLOR_FORMAT};
 use nhsim::scene::load_file;
-use nhsim::sim::draw::DrawList;
+use nhsim::sim::draw::{DrawList, GlyphKind};
 use std::path::PathBuf;
 
+/// How a scene's camera is placed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Framing {
+    /// Fitted to the whole run, as `record` does.
+    WholeRun,
+    /// Fitted to the aircraft at the drawn time, with a margin, seen steeply from above: a
+    /// formation's shape.
+    Team,
+}
+
+/// Scene `name` drawn at `t_frac` of its horizon, the camera fitted to the whole run.
 fn render_scene(name: &str, t_frac: f64) -> Vec<u8> {
+    render_framed(name, t_frac, Framing::WholeRun)
+}
+
+/// Scene `name` drawn at `t_frac` of its horizon at 320x240, its camera placed by `framing`.
+fn render_framed(name: &str, t_frac: f64, framing: Framing) -> Vec<u8> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"));
     let loaded = load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
     let gpu = Gpu::headless_for_tests();
@@ -25,9 +41,22 @@ fn render_scene(name: &str, t_frac: f64) -> Vec<u8> {
             hi = hi.max(b);
         }
     }
-    let mut camera = Camera::default();
-    camera.fit(lo, hi);
     sc.draw(sc.duration() * t_frac, &mut list);
+    if framing == Framing::Team {
+        (lo, hi) = (glam::DVec3::splat(f64::INFINITY), glam::DVec3::splat(f64::NEG_INFINITY));
+        for g in list.glyphs.iter().filter(|g| matches!(g.kind, GlyphKind::Aircraft { .. })) {
+            let p = list.frame.display(g.p_in_world);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let margin = glam::DVec3::splat(((hi - lo).max_element() * 0.3).max(0.5));
+        (lo, hi) = (lo - margin, hi + margin);
+    }
+    let mut camera = Camera::default();
+    if framing == Framing::Team {
+        camera.pitch = 1.2;
+    }
+    camera.fit(lo, hi);
     renderer.render(&gpu.device, &gpu.queue, &target, &list, &camera);
     let rgba = target.read_rgba(&gpu.device, &gpu.queue).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(rgba.len(), (w * h * 4) as usize);
@@ -65,4 +94,65 @@ fn snapshot_auv_multi_obstacle() {
     let blue = rgba.chunks_exact(4).filter(|p| p[2] > p[0]).count();
     assert!(blue * 2 > rgba.len() / 4, "{blue} bluish pixels");
     snapshot::check("scene_ch6_auv_multi_obstacle", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// Fraction of bluish pixels (blue over red): the water background of chapter 6.
+fn bluish(rgba: &[u8]) -> f64 {
+    rgba.chunks_exact(4).filter(|p| p[2] > p[0]).count() as f64 / (rgba.len() / 4) as f64
+}
+
+#[test]
+fn snapshot_smooth_chained_form() {
+    // Early, while the chained state falls from its large x3 and loops towards the origin.
+    let rgba = render_scene("ch4_smooth", 0.25);
+    snapshot::check("scene_ch4_smooth", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_saturated_case_1() {
+    // Halfway: the path through the buffer zone past t1 and t2, the state near the origin.
+    let rgba = render_scene("ch5_saturated_case1", 0.5);
+    snapshot::check("scene_ch5_saturated_case1", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_saturated_case_2() {
+    let rgba = render_scene("ch5_saturated_case2", 0.5);
+    snapshot::check("scene_ch5_saturated_case2", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_auv_single_obstacle() {
+    // Halfway: the AUV over the hill it plans around.
+    let rgba = render_scene("ch6_auv_single_obstacle", 0.5);
+    assert!(bluish(&rgba) > 0.5, "{} bluish", bluish(&rgba));
+    snapshot::check("scene_ch6_auv_single_obstacle", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_auv_tracking() {
+    // Halfway: the tracked path (NPS AUV II) beside the plan.
+    let rgba = render_scene("ch6_auv_tracking", 0.5);
+    assert!(bluish(&rgba) > 0.5, "{} bluish", bluish(&rgba));
+    snapshot::check("scene_ch6_auv_tracking", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_formation_triangle() {
+    // Halfway along the path, close to the team: the triangle holds.
+    let rgba = render_framed("ch7_uav_formation_triangle", 0.5, Framing::Team);
+    snapshot::check("scene_ch7_uav_formation_triangle", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_formation_two_column() {
+    let rgba = render_framed("ch7_uav_formation_two_column", 0.5, Framing::Team);
+    snapshot::check("scene_ch7_uav_formation_two_column", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_patrol() {
+    // Halfway: both groups on their patrol circles.
+    let rgba = render_scene("ch7_uav_patrol", 0.5);
+    snapshot::check("scene_ch7_uav_patrol", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
