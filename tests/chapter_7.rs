@@ -3,7 +3,8 @@
 
 use nhsim::scene::{load_file, load_str, LoadedScene};
 use nhsim::sim::draw::{DrawList, GlyphKind};
-use nhsim::sim::uav::coverage::{point_in_polygon, segments_intersect, table_7_3_polygons};
+use nhsim::sim::uav::coverage::table_7_3_polygons;
+use nhsim::sim::uav::polygon::{point_in_polygon, segments_intersect};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 

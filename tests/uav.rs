@@ -1,7 +1,7 @@
 //! Chapter 7 behaviour: the search mission and formation flight.
 
-use nhsim::sim::uav::coverage::{point_in_polygon, segments_intersect};
 use nhsim::sim::uav::mission::{plan_search, run_search, SearchParams};
+use nhsim::sim::uav::polygon::{point_in_polygon, segments_intersect};
 
 #[test]
 fn search_visits_every_circle_and_covers_the_region() {

@@ -37,9 +37,10 @@ use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Rgba,
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::scenario::{xy_path, Handle, PlotSpec, Quantity, Scenario};
-use crate::sim::uav::coverage::{bounding_circle, point_in_polygon, signed_distance, Rect};
+use crate::sim::uav::coverage::Rect;
 use crate::sim::uav::formation::{run_formation, FormationParams, FormationRun, TrajectoryKind};
 use crate::sim::uav::mission::{run_search, SearchParams, SearchRun};
+use crate::sim::uav::polygon::{bounding_circle, convex_hull, point_in_polygon, signed_distance, triangulate};
 use crate::sim::uav::{dist, dist2, min_pair_dist2, Vec2};
 use crate::sim::SimError;
 use glam::DVec3;
@@ -234,61 +235,6 @@ fn rect_outline(r: &Rect, z: f64) -> Vec<DVec3> {
         .collect()
 }
 
-/// Twice the signed area (> 0 counter-clockwise).
-fn signed_area2(poly: &[Vec2]) -> f64 {
-    let n = poly.len();
-    (0..n).map(|i| poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1]).sum()
-}
-
-/// Triangles of a simple polygon by ear clipping, counter-clockwise (normals +z). A polygon that
-/// is not simple gives whatever ears it has (the outline is drawn anyway).
-pub fn triangulate(poly: &[Vec2]) -> Vec<[u32; 3]> {
-    let n = poly.len();
-    if n < 3 {
-        return Vec::new();
-    }
-    let mut idx: Vec<usize> = (0..n).collect();
-    if signed_area2(poly) < 0.0 {
-        idx.reverse();
-    }
-    let cross = |a: Vec2, b: Vec2, c: Vec2| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    let mut out = Vec::with_capacity(n - 2);
-    let mut guard = 0;
-    while idx.len() > 3 && guard < 4 * n * n {
-        guard += 1;
-        let m = idx.len();
-        let mut clipped = false;
-        for k in 0..m {
-            let (ia, ib, ic) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
-            let (a, b, c) = (poly[ia], poly[ib], poly[ic]);
-            if cross(a, b, c) <= 0.0 {
-                continue;
-            }
-            let inside = idx.iter().any(|&j| {
-                j != ia
-                    && j != ib
-                    && j != ic
-                    && cross(a, b, poly[j]) >= 0.0
-                    && cross(b, c, poly[j]) >= 0.0
-                    && cross(c, a, poly[j]) >= 0.0
-            });
-            if !inside {
-                out.push([ia as u32, ib as u32, ic as u32]);
-                idx.remove(k);
-                clipped = true;
-                break;
-            }
-        }
-        if !clipped {
-            break;
-        }
-    }
-    if idx.len() == 3 {
-        out.push([idx[0] as u32, idx[1] as u32, idx[2] as u32]);
-    }
-    out
-}
-
 fn draw_polygon(poly: &[Vec2], out: &mut DrawList) {
     out.surfaces.push(Surface::Mesh {
         positions: poly.iter().map(|p| [p[0], p[1], Z_FILL]).collect(),
@@ -347,31 +293,6 @@ fn draw_tracks(run: &Run, q: usize, k: usize, view: &MapView, out: &mut DrawList
             draw_uav(out, DVec3::new(x, y, 0.0), th, view.aircraft_span, color);
         }
     }
-}
-
-/// Convex hull of `pts`, counter-clockwise (Andrew's monotone chain); fewer than 3 points are
-/// returned as they are.
-fn convex_hull(pts: &[Vec2]) -> Vec<Vec2> {
-    let mut p: Vec<Vec2> = pts.iter().copied().filter(|q| q[0].is_finite() && q[1].is_finite()).collect();
-    if p.len() < 3 {
-        return p;
-    }
-    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    let cross = |o: Vec2, a: Vec2, b: Vec2| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut hull: Vec<Vec2> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &Vec2>> =
-            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
-        for &q in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(q);
-        }
-        hull.pop();
-    }
-    hull
 }
 
 /// Least pairwise distance of `pts` (∞ for fewer than two), as the formation core measures it.
@@ -1317,34 +1238,6 @@ pub fn tracks_avoid_polygons(run: &Run, q: usize, polygons: &[Vec<Vec2>]) -> boo
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn ear_clipping_covers_the_polygon_area() {
-        // A non-convex "L" given clockwise.
-        let poly = vec![[0.0, 0.0], [0.0, 2.0], [1.0, 2.0], [1.0, 1.0], [2.0, 1.0], [2.0, 0.0]];
-        let tris = triangulate(&poly);
-        assert_eq!(tris.len(), 4);
-        let area: f64 = tris
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (poly[t[0] as usize], poly[t[1] as usize], poly[t[2] as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-            })
-            .sum();
-        // Every triangle counter-clockwise, total = the L's area 3.
-        assert!((area - 3.0).abs() < 1e-12, "{area}");
-        for t in &tris {
-            let (a, b, c) = (poly[t[0] as usize], poly[t[1] as usize], poly[t[2] as usize]);
-            assert!((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0.0);
-        }
-    }
-
-    #[test]
-    fn hull_of_a_triangle_formation_and_inner_points() {
-        let h = convex_hull(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.2], [1.0, 2.0], [1.0, 1.0]]);
-        assert_eq!(h, vec![[0.0, 0.0], [2.0, 0.0], [1.0, 2.0]]);
-        assert_eq!(convex_hull(&[[1.0, 1.0], [0.0, 0.0]]).len(), 2);
-    }
 
     #[test]
     fn core_errors_get_scene_paths() {

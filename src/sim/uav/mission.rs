@@ -14,10 +14,10 @@
 //! - the polygons enter (7.2.7) as discs along their edges ([`super::coverage::polygon_discs`]).
 
 use super::coverage::{
-    hex_cover, order_waypoints, polygon_discs, push_out, signed_distance, table_7_2_starts, table_7_3_polygons,
-    voronoi_assign, Rect,
+    hex_cover, order_waypoints, polygon_discs, table_7_2_starts, table_7_3_polygons, voronoi_assign, Rect,
 };
 use super::planner::{fly_leg, AvoidParams, MovingDisc, UavState};
+use super::polygon::{push_out, signed_distance};
 use super::{dist, wrap_angle, Vec2};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;

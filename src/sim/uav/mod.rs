@@ -9,6 +9,8 @@
 //!   T_s and the mission-time extension of Theorem 12.
 //! - [`coverage`]: the hexagonal cover of the rectangle of Table 7.1, Voronoi assignment to the
 //!   UAVs of Table 7.2, the counter-clockwise waypoint order, the polygons of Table 7.3.
+//! - [`polygon`]: plane polygon geometry (inside test, signed distance, push-out, segment
+//!   intersection, ear-clipping triangulation, convex hull).
 //! - [`mission`]: the search mission driver (parameters, run, metrics).
 //! - [`formation`]: feedback linearisation (7.3.1), Frenet-frame formations (7.3.2), the
 //!   cooperative control (7.3.5)–(7.3.7) with the switching matrices of section 7.4.1, trajectories
@@ -20,6 +22,7 @@ pub mod formation;
 pub mod grid;
 pub mod mission;
 pub mod planner;
+pub mod polygon;
 
 /// A point or vector in the plane, miles.
 pub type Vec2 = [f64; 2];
