@@ -1,9 +1,9 @@
 //! The scenario families a scene may name, and the generic load path they share.
 
-use super::families::{comparison, lie_bracket, parking, saturated, smooth, SceneConfig};
+use super::families::{comparison, lie_bracket, parking, saturated, smooth, uav_formation, uav_search, SceneConfig};
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{auv, uav, Scenario};
+use crate::sim::scenario::{auv, Scenario};
 
 /// The scenario families, as scene files name them.
 pub fn scenario_kinds() -> &'static [&'static str] {
@@ -14,8 +14,8 @@ pub fn scenario_kinds() -> &'static [&'static str] {
         comparison::ComparisonScene::KIND,
         saturated::SaturatedScene::KIND,
         auv::AuvScene::KIND,
-        uav::UavSearchScene::KIND,
-        uav::UavFormationScene::KIND,
+        uav_search::UavSearchScene::KIND,
+        uav_formation::UavFormationScene::KIND,
     ]
 }
 
@@ -36,8 +36,8 @@ pub(super) fn build(
         comparison::ComparisonScene::KIND => build_as::<comparison::ComparisonScene>(doc, locate),
         saturated::SaturatedScene::KIND => build_as::<saturated::SaturatedScene>(doc, locate),
         auv::AuvScene::KIND => build_as::<auv::AuvScene>(doc, locate),
-        uav::UavSearchScene::KIND => build_as::<uav::UavSearchScene>(doc, locate),
-        uav::UavFormationScene::KIND => build_as::<uav::UavFormationScene>(doc, locate),
+        uav_search::UavSearchScene::KIND => build_as::<uav_search::UavSearchScene>(doc, locate),
+        uav_formation::UavFormationScene::KIND => build_as::<uav_formation::UavFormationScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),

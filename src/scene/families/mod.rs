@@ -8,6 +8,8 @@ pub mod lie_bracket;
 pub mod parking;
 pub mod saturated;
 pub mod smooth;
+pub mod uav_formation;
+pub mod uav_search;
 
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;

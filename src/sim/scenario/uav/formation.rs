@@ -1,0 +1,571 @@
+//! Cooperative formation flight of section 7.3 (`uav_formation`, Figs. 7.9–7.11): one or more
+//! independent groups ([`crate::sim::uav::formation`]) on one map, flown on threads of their own
+//! when there are several; the virtual leader, the slots, the sensing graph and earlier
+//! formations' outlines are drawn; waypoints, circle centres, obstacles and targets are handles.
+
+use std::collections::BTreeMap;
+
+use super::map::{
+    circle_points, disc_mesh, draw_region, draw_tracks, marker, uav_color, MapView, Z_EDGE, Z_FILL, Z_GLYPH, Z_OUTLINE,
+};
+use super::outputs::{json_num, min_pair, per_uav_plot, track_columns};
+use super::settings::{in_scene, UavSimSettings};
+use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::run::Run;
+use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
+use crate::sim::uav::coverage::Rect;
+use crate::sim::uav::formation::{run_formation, FormationParams, FormationRun, TrajectoryKind};
+use crate::sim::uav::polygon::convex_hull;
+use crate::sim::uav::{dist2, Vec2};
+use crate::sim::SimError;
+use glam::DVec3;
+
+/// The formation scenario: one or more independent formations on one map.
+#[derive(Debug, Clone)]
+pub struct UavFormation {
+    /// Step, horizon, recording stride (shared by every group).
+    pub sim: UavSimSettings,
+    /// Map region drawn.
+    pub region: Rect,
+    /// Target markers.
+    pub targets: Vec<Vec2>,
+    /// UAVs flying per group: the first of its starts (0: all).
+    pub uav_count: usize,
+    /// The formations, by name.
+    pub groups: Vec<(String, FormationParams)>,
+    /// Map view.
+    pub view: MapView,
+    title: Option<String>,
+    run: Run,
+    results: Vec<FormationRun>,
+    min_separation_across: f64,
+}
+
+/// What a formation handle moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FormationHandle {
+    Waypoint(usize, usize),
+    CircleCentre(usize),
+    Obstacle(usize, usize),
+    MovingObstacle(usize, usize),
+    Target(usize),
+}
+
+impl UavFormation {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "uav_formation";
+
+    /// The scenario from its parameters, not yet simulated: the groups fly in name order.
+    /// Errors name the scene's dotted field.
+    pub fn new(
+        sim: UavSimSettings,
+        region: Rect,
+        targets: Vec<Vec2>,
+        uav_count: usize,
+        groups: BTreeMap<String, FormationParams>,
+        view: MapView,
+        title: Option<String>,
+    ) -> Result<Self, SimError> {
+        region.validate("region")?;
+        for (i, t) in targets.iter().enumerate() {
+            if t.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid(&format!("targets.{i}"), "a finite point", format!("{t:?}")));
+            }
+        }
+        let s = UavFormation {
+            sim,
+            region,
+            targets,
+            uav_count,
+            groups: groups.into_iter().collect(),
+            view,
+            title,
+            run: Run::default(),
+            results: Vec::new(),
+            min_separation_across: f64::INFINITY,
+        };
+        s.group_params()?;
+        Ok(s)
+    }
+
+    /// The core's runs, one per group (after `simulate`).
+    pub fn formation_runs(&self) -> &[FormationRun] {
+        &self.results
+    }
+
+    fn group_params(&self) -> Result<Vec<FormationParams>, SimError> {
+        self.sim.check()?;
+        if self.groups.is_empty() {
+            return Err(SimError::invalid("groups", "at least one formation group ([groups.<name>])", "none"));
+        }
+        self.groups
+            .iter()
+            .map(|(name, g)| {
+                let mut p = g.clone();
+                if self.uav_count > 0 {
+                    if self.uav_count > p.starts.len() {
+                        return Err(SimError::invalid(
+                            "uav_count",
+                            &format!("at most the {} starts of group {name} (0: all)", p.starts.len()),
+                            self.uav_count,
+                        ));
+                    }
+                    p.starts.truncate(self.uav_count);
+                    if p.offsets.len() > self.uav_count {
+                        p.offsets.truncate(self.uav_count);
+                    }
+                }
+                p.dt = self.sim.dt;
+                p.horizon = self.sim.duration;
+                p.record_every = self.sim.record_every;
+                p.validate().map_err(|e| in_scene(e, &format!("groups.{name}")))?;
+                Ok(p)
+            })
+            .collect()
+    }
+
+    fn q(&self) -> usize {
+        self.results.iter().map(|r| r.uavs.len()).sum()
+    }
+
+    fn has_obstacles(&self) -> bool {
+        self.groups.iter().any(|(_, g)| !g.obstacles.is_empty() || !g.moving_obstacles.is_empty())
+    }
+
+    fn handle_list(&self) -> Vec<(FormationHandle, String, DVec3)> {
+        let mut h = Vec::new();
+        let multi = self.groups.len() > 1;
+        for (gi, (name, g)) in self.groups.iter().enumerate() {
+            let of = if multi { format!(" of {name}") } else { String::new() };
+            match g.trajectory {
+                TrajectoryKind::Waypoints => {
+                    for (w, p) in g.waypoints.iter().enumerate() {
+                        h.push((
+                            FormationHandle::Waypoint(gi, w),
+                            format!("drag: waypoint {}{of}", w + 1),
+                            DVec3::new(p[0], p[1], Z_EDGE),
+                        ));
+                    }
+                }
+                TrajectoryKind::Circle => {
+                    let c = g.circle_centre;
+                    h.push((
+                        FormationHandle::CircleCentre(gi),
+                        format!("drag: patrolled target{of}"),
+                        DVec3::new(c[0], c[1], Z_GLYPH),
+                    ));
+                }
+            }
+            for (k, o) in g.obstacles.iter().enumerate() {
+                h.push((
+                    FormationHandle::Obstacle(gi, k),
+                    format!("drag: obstacle {}{of}", k + 1),
+                    DVec3::new(o[0], o[1], Z_OUTLINE),
+                ));
+            }
+            for (k, o) in g.moving_obstacles.iter().enumerate() {
+                h.push((
+                    FormationHandle::MovingObstacle(gi, k),
+                    format!("drag: start of moving obstacle {}{of}", k + 1),
+                    DVec3::new(o.x, o.y, Z_OUTLINE),
+                ));
+            }
+        }
+        for (i, t) in self.targets.iter().enumerate() {
+            h.push((FormationHandle::Target(i), format!("drag: target {}", i + 1), DVec3::new(t[0], t[1], Z_GLYPH)));
+        }
+        h
+    }
+}
+
+impl Tunable for UavFormation {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        self.sim.visit(v);
+        v.integer(
+            ParamMeta::new("uav_count", "", 0.0, 1e4, "UAVs flying per group (first of its starts; 0 = all)"),
+            &mut self.uav_count,
+        );
+        v.begin_group("groups");
+        for (name, g) in &mut self.groups {
+            v.begin_group(name.as_str());
+            g.visit(v);
+            v.end_group();
+        }
+        v.end_group();
+        self.view.visit(v);
+    }
+}
+
+impl Scenario for UavFormation {
+    fn kind(&self) -> &'static str {
+        Self::KIND
+    }
+
+    fn title(&self) -> String {
+        self.title.clone().unwrap_or_else(|| "UAV formation flight (section 7.3)".into())
+    }
+
+    fn params(&mut self) -> &mut dyn Tunable {
+        self
+    }
+
+    fn simulate(&mut self) -> Result<(), SimError> {
+        let params = self.group_params()?;
+        let fly = |(p, (name, _)): (&FormationParams, &(String, FormationParams))| {
+            run_formation(p).map_err(|e| in_scene(e, &format!("groups.{name}")))
+        };
+        // Groups fly independently: with more than one (the patrol's two), each on its own thread
+        // while the machine has cores for them; the results are the same in every case.
+        let threads = std::thread::available_parallelism().map_or(1, |k| k.get());
+        let results: Vec<FormationRun> = if params.len() > 1 && threads > 1 {
+            let outcomes: Vec<Result<FormationRun, SimError>> = std::thread::scope(|sc| {
+                // The other groups on spawned threads, the first one here.
+                let others: Vec<_> =
+                    params.iter().zip(&self.groups).skip(1).map(|job| sc.spawn(move || fly(job))).collect();
+                let first = fly((&params[0], &self.groups[0]));
+                std::iter::once(first)
+                    .chain(others.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))))
+                    .collect()
+            });
+            outcomes.into_iter().collect::<Result<_, _>>()?
+        } else {
+            params.iter().zip(&self.groups).map(fly).collect::<Result<_, _>>()?
+        };
+        let t = results[0].t.clone();
+        if results.iter().any(|r| r.t.len() != t.len()) {
+            return Err(SimError::Dimension("formation groups recorded different time grids".into()));
+        }
+        let n = t.len();
+        let mut cols = Vec::new();
+        let mut first = 0;
+        for r in &results {
+            cols.extend(track_columns(&r.uavs, first));
+            first += r.uavs.len();
+        }
+        let error: Vec<f64> = (0..n).map(|k| results.iter().map(|r| r.error[k]).fold(0.0, f64::max)).collect();
+        let mut sep = Vec::with_capacity(n);
+        // The least squared distance between UAVs of different groups, and each UAV's group.
+        let mut across2 = f64::INFINITY;
+        let group_of: Vec<usize> =
+            results.iter().enumerate().flat_map(|(g, r)| std::iter::repeat_n(g, r.uavs.len())).collect();
+        let mut pts = Vec::with_capacity(first);
+        for k in 0..n {
+            pts.clear();
+            for r in &results {
+                pts.extend(r.uavs.iter().map(|u| [u.x[k], u.y[k]]));
+            }
+            sep.push(min_pair(&pts));
+            if results.len() > 1 {
+                // Pairs from different groups (the core measures pairs within a group every step).
+                for (i, &p) in pts.iter().enumerate() {
+                    for (j, &q) in pts.iter().enumerate().skip(i + 1) {
+                        if group_of[i] != group_of[j] {
+                            across2 = across2.min(dist2(p, q));
+                        }
+                    }
+                }
+            }
+        }
+        cols.push(("formation.error".into(), "error".into(), error));
+        if first > 1 {
+            // Undefined (∞) for a single UAV: the column is left out.
+            cols.push(("formation.min_separation".into(), "separation".into(), sep));
+        }
+        if self.has_obstacles() {
+            let clear: Vec<f64> =
+                (0..n).map(|k| results.iter().map(|r| r.clearance[k]).fold(f64::INFINITY, f64::min)).collect();
+            if clear.iter().all(|c| c.is_finite()) {
+                cols.push(("formation.min_obstacle_clearance".into(), "clearance".into(), clear));
+            }
+        }
+        let run = Run::from_columns(t, cols).into_finite()?;
+        self.run = run;
+        self.results = results;
+        self.min_separation_across = across2.sqrt();
+        Ok(())
+    }
+
+    fn run(&self) -> &Run {
+        &self.run
+    }
+
+    fn duration(&self) -> f64 {
+        self.sim.duration
+    }
+
+    fn draw(&self, t: f64, out: &mut DrawList) {
+        out.clear();
+        draw_region(&self.region, out);
+        let k = self.run.index_at(t);
+        let now = self.run.t.get(k).copied().unwrap_or(0.0);
+        let mut first = 0;
+        for (gi, (_, g)) in self.groups.iter().enumerate() {
+            let r = self.results.get(gi);
+            // The virtual leader's path over the whole run, and the waypoints of (7.3.8).
+            if let Some(r) = r {
+                let stride = (r.leader.len() / 2000).max(1);
+                let pts: Vec<DVec3> =
+                    r.leader.iter().step_by(stride).map(|l| DVec3::new(l[0], l[1], Z_OUTLINE)).collect();
+                if pts.len() >= 2 {
+                    out.lines.push(Polyline { points: pts, color: palette::GREY, width: 1.5, dashed: true });
+                }
+            }
+            match g.trajectory {
+                TrajectoryKind::Waypoints => {
+                    for w in &g.waypoints {
+                        marker(out, *w, Z_EDGE, 0.5, palette::GREY);
+                    }
+                }
+                TrajectoryKind::Circle => marker(out, g.circle_centre, Z_GLYPH, 0.8, palette::RED),
+            }
+            for o in &g.obstacles {
+                out.surfaces.push(disc_mesh([o[0], o[1]], o[2], Z_FILL, [0.42, 0.40, 0.40, 1.0]));
+                out.lines.push(Polyline {
+                    points: circle_points([o[0], o[1]], o[2], Z_OUTLINE),
+                    color: palette::BLACK,
+                    width: 2.0,
+                    dashed: false,
+                });
+            }
+            for o in &g.moving_obstacles {
+                let c = o.at(now);
+                let (a, b) = (o.at(0.0), o.at(self.sim.duration));
+                out.lines.push(Polyline {
+                    points: vec![DVec3::new(a[0], a[1], Z_FILL), DVec3::new(b[0], b[1], Z_FILL)],
+                    color: palette::GREY,
+                    width: 1.0,
+                    dashed: true,
+                });
+                out.surfaces.push(disc_mesh(c, o.radius, Z_FILL, [0.55, 0.25, 0.22, 0.85]));
+                out.lines.push(Polyline {
+                    points: circle_points(c, o.radius, Z_OUTLINE),
+                    color: palette::BLACK,
+                    width: 2.0,
+                    dashed: false,
+                });
+            }
+            let Some(r) = r else { continue };
+            let kk = k.min(r.t.len().saturating_sub(1));
+            if self.view.show_slots {
+                if let Some(slots) = r.slots.get(kk) {
+                    for (i, s) in slots.iter().enumerate() {
+                        marker(out, *s, Z_EDGE, 0.12 * self.view.aircraft_span, uav_color(first + i));
+                    }
+                }
+                if let Some(l) = r.leader.get(kk) {
+                    marker(out, [l[0], l[1]], Z_EDGE, 0.2 * self.view.aircraft_span, palette::BLACK);
+                    let h = self.view.aircraft_span;
+                    out.lines.push(Polyline {
+                        points: vec![
+                            DVec3::new(l[0], l[1], Z_EDGE),
+                            DVec3::new(l[0] + h * l[2].cos(), l[1] + h * l[2].sin(), Z_EDGE),
+                        ],
+                        color: palette::BLACK,
+                        width: 2.0,
+                        dashed: false,
+                    });
+                }
+            }
+            if self.view.show_sensing {
+                if let Some(edges) = r.edges.get(kk) {
+                    for &(j, i) in edges {
+                        let (uj, ui) = (&r.uavs[j as usize], &r.uavs[i as usize]);
+                        out.lines.push(Polyline {
+                            points: vec![
+                                DVec3::new(uj.x[kk], uj.y[kk], Z_EDGE),
+                                DVec3::new(ui.x[kk], ui.y[kk], Z_EDGE),
+                            ],
+                            color: [0.25, 0.25, 0.30, 0.8],
+                            width: 1.0,
+                            dashed: false,
+                        });
+                    }
+                }
+            }
+            first += r.uavs.len();
+        }
+        for tg in &self.targets {
+            marker(out, *tg, Z_GLYPH, 0.8, palette::RED);
+        }
+        self.draw_snapshots(now, out);
+        draw_tracks(&self.run, self.q(), k, &self.view, out);
+    }
+
+    fn plots(&self) -> Vec<PlotSpec> {
+        let q = self.q();
+        let mut v = vec![
+            PlotSpec::time("Formation error max_i ‖ζ_i‖ (7.3.3)", "miles", &["formation.error"]),
+            PlotSpec::time("Least separation between UAVs", "miles", &["formation.min_separation"]),
+            per_uav_plot("Speeds v_i", "v (mi/s)", q, "v"),
+            per_uav_plot("Turn rates ω_i", "ω (rad/s)", q, "omega"),
+        ];
+        if self.run.signal("formation.min_obstacle_clearance").is_some() {
+            v.push(PlotSpec::time(
+                "Least obstacle clearance ‖(x, y) − o_k‖ − R_k − r",
+                "miles",
+                &["formation.min_obstacle_clearance"],
+            ));
+        }
+        v
+    }
+
+    fn quantities(&self) -> Vec<Quantity> {
+        let mut q = vec![Quantity::new("UAVs", self.q())];
+        let (e0, e1, emax) = self.error_stats();
+        q.push(Quantity::new("formation error at t = 0", format!("{e0:.4} mi")));
+        q.push(Quantity::new("formation error at the end", format!("{e1:.3e} mi")));
+        q.push(Quantity::new("final / initial error", format!("{:.3e}", if e0 > 0.0 { e1 / e0 } else { 0.0 })));
+        q.push(Quantity::new("largest formation error", format!("{emax:.4} mi")));
+        q.push(Quantity::new(
+            "least separation (2r)",
+            format!("{:.4} mi ({})", self.min_separation(), 2.0 * self.uav_radius()),
+        ));
+        let c = self.min_clearance();
+        if c.is_finite() {
+            q.push(Quantity::new("least obstacle clearance − r", format!("{c:.4} mi")));
+        }
+        if let Some(r) = self.results.first() {
+            if let Some(m) = r.matrix.get(self.run.len().saturating_sub(1)).filter(|m| **m != u8::MAX) {
+                q.push(Quantity::new("sensing matrix at the end", format!("S{}", m + 1)));
+            }
+        }
+        q
+    }
+
+    fn final_state(&self) -> Vec<f64> {
+        self.results
+            .iter()
+            .flat_map(|r| r.uavs.iter())
+            .filter_map(|u| Some([*u.x.last()?, *u.y.last()?, *u.theta.last()?]))
+            .flatten()
+            .collect()
+    }
+
+    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::json;
+        let mut m = serde_json::Map::new();
+        let (e0, e1, emax) = self.error_stats();
+        m.insert("uav_count".into(), json!(self.q()));
+        m.insert("formation_error".into(), json!({"initial": e0, "final": e1, "max": emax}));
+        m.insert("uav_radius".into(), json!(self.uav_radius()));
+        m.insert("min_separation".into(), json_num(self.min_separation()));
+        m.insert("min_obstacle_clearance".into(), json_num(self.min_clearance()));
+        let groups: serde_json::Map<String, serde_json::Value> = self
+            .groups
+            .iter()
+            .zip(&self.results)
+            .map(|((name, _), r)| {
+                let g = r.metrics;
+                (
+                    name.clone(),
+                    json!({
+                        "uav_count": r.uavs.len(),
+                        "formation_error": {"initial": g.formation_error.initial, "final": g.formation_error.final_, "max": g.formation_error.max},
+                        "min_separation": json_num(g.min_separation),
+                        "min_obstacle_clearance": json_num(g.min_obstacle_clearance),
+                    }),
+                )
+            })
+            .collect();
+        m.insert("groups".into(), serde_json::Value::Object(groups));
+        m
+    }
+
+    fn handles(&self) -> Vec<Handle> {
+        self.handle_list()
+            .into_iter()
+            .enumerate()
+            .map(|(id, (_, label, position))| Handle { id, label, position })
+            .collect()
+    }
+
+    fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
+        if !to.is_finite() {
+            return false;
+        }
+        let Some((h, _, _)) = self.handle_list().into_iter().nth(id) else { return false };
+        let p = [to.x, to.y];
+        match h {
+            FormationHandle::Waypoint(g, w) => {
+                // Keep x strictly monotone (7.3.8): a waypoint stays between its neighbours.
+                let wps = &mut self.groups[g].1.waypoints;
+                let sgn = (wps[wps.len() - 1][0] - wps[0][0]).signum();
+                let gap = 1e-3 * (wps[wps.len() - 1][0] - wps[0][0]).abs().max(1.0);
+                let mut x = p[0];
+                if w > 0 {
+                    x = if sgn > 0.0 { x.max(wps[w - 1][0] + gap) } else { x.min(wps[w - 1][0] - gap) };
+                }
+                if w + 1 < wps.len() {
+                    x = if sgn > 0.0 { x.min(wps[w + 1][0] - gap) } else { x.max(wps[w + 1][0] + gap) };
+                }
+                wps[w] = [x, p[1]];
+            }
+            FormationHandle::CircleCentre(g) => self.groups[g].1.circle_centre = p,
+            FormationHandle::Obstacle(g, k) => {
+                let o = &mut self.groups[g].1.obstacles[k];
+                o[0] = p[0];
+                o[1] = p[1];
+            }
+            FormationHandle::MovingObstacle(g, k) => {
+                let o = &mut self.groups[g].1.moving_obstacles[k];
+                o.x = p[0];
+                o.y = p[1];
+            }
+            FormationHandle::Target(i) => self.targets[i] = p,
+        }
+        true
+    }
+}
+
+impl UavFormation {
+    /// `view.snapshots` earlier formations, at s/(n + 1) of the time shown (s = 1..n).
+    fn draw_snapshots(&self, now: f64, out: &mut DrawList) {
+        let n = self.view.snapshots;
+        for s in 1..=n {
+            let ks = self.run.index_at(now * s as f64 / (n + 1) as f64);
+            let mut first = 0;
+            for r in &self.results {
+                let pts: Vec<Vec2> = r.uavs.iter().filter_map(|u| Some([*u.x.get(ks)?, *u.y.get(ks)?])).collect();
+                let mut hull: Vec<DVec3> = convex_hull(&pts).iter().map(|p| DVec3::new(p[0], p[1], Z_EDGE)).collect();
+                if hull.len() >= 2 {
+                    hull.push(hull[0]);
+                    out.lines.push(Polyline { points: hull, color: [0.2, 0.2, 0.25, 0.9], width: 1.5, dashed: false });
+                }
+                for (i, u) in r.uavs.iter().enumerate() {
+                    if let (Some(x), Some(y), Some(th)) = (u.x.get(ks), u.y.get(ks), u.theta.get(ks)) {
+                        let c = uav_color(first + i);
+                        out.glyphs.push(Glyph {
+                            kind: GlyphKind::Aircraft { span: self.view.aircraft_span },
+                            p_in_world: DVec3::new(*x, *y, Z_GLYPH - 0.05),
+                            world_from_body: yaw(*th),
+                            color: [0.55 + 0.45 * c[0], 0.55 + 0.45 * c[1], 0.55 + 0.45 * c[2], 1.0],
+                        });
+                    }
+                }
+                first += r.uavs.len();
+            }
+        }
+    }
+
+    fn error_stats(&self) -> (f64, f64, f64) {
+        let f = |g: fn(&FormationRun) -> f64| self.results.iter().map(g).fold(0.0, f64::max);
+        (
+            f(|r| r.metrics.formation_error.initial),
+            f(|r| r.metrics.formation_error.final_),
+            f(|r| r.metrics.formation_error.max),
+        )
+    }
+
+    fn uav_radius(&self) -> f64 {
+        self.groups.iter().map(|(_, g)| g.uav_radius).fold(0.0, f64::max)
+    }
+
+    fn min_separation(&self) -> f64 {
+        self.results.iter().map(|r| r.metrics.min_separation).fold(self.min_separation_across, f64::min)
+    }
+
+    fn min_clearance(&self) -> f64 {
+        self.results.iter().map(|r| r.metrics.min_obstacle_clearance).fold(f64::INFINITY, f64::min)
+    }
+}
