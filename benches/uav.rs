@@ -5,7 +5,8 @@
 mod common;
 use common::median;
 
-use nhsim::sim::uav::formation::{Formation, FormationParams, SensingMode, Shape};
+use nhsim::sim::uav::formation::flight::Formation;
+use nhsim::sim::uav::formation::params::{FormationParams, SensingMode, Shape};
 use nhsim::sim::uav::mission::{plan_search, SearchParams};
 use nhsim::sim::uav::Rng;
 use std::hint::black_box;

@@ -45,7 +45,8 @@ fn search_visits_every_circle_and_covers_the_region() {
     }
 }
 
-use nhsim::sim::uav::formation::{run_formation, FormationParams, SensingMode, Shape, TrajectoryKind};
+use nhsim::sim::uav::formation::params::{FormationParams, SensingMode, Shape, TrajectoryKind};
+use nhsim::sim::uav::formation::run::run_formation;
 
 fn formation_case(shape: Shape) -> FormationParams {
     FormationParams { shape, ..Default::default() }
@@ -105,7 +106,7 @@ fn seeded_switching_is_bit_reproducible() {
     let a = run_formation(&p).unwrap();
     let b = run_formation(&p).unwrap();
     assert_eq!(a.matrix, b.matrix);
-    let bits = |r: &nhsim::sim::uav::formation::FormationRun| -> Vec<u64> {
+    let bits = |r: &nhsim::sim::uav::formation::run::FormationRun| -> Vec<u64> {
         r.uavs
             .iter()
             .flat_map(|u| u.x.iter().chain(&u.y).chain(&u.theta).chain(&u.v).chain(&u.omega))

@@ -8,7 +8,7 @@ use crate::sim::scenario::uav::map::MapView;
 use crate::sim::scenario::uav::settings::UavSimSettings;
 use crate::sim::scenario::Scenario;
 use crate::sim::uav::coverage::Rect;
-use crate::sim::uav::formation::FormationParams;
+use crate::sim::uav::formation::params::FormationParams;
 use crate::sim::uav::Vec2;
 use crate::sim::SimError;
 use serde::Deserialize;

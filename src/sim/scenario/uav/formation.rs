@@ -15,7 +15,8 @@ use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::uav::coverage::Rect;
-use crate::sim::uav::formation::{run_formation, FormationParams, FormationRun, TrajectoryKind};
+use crate::sim::uav::formation::params::{FormationParams, TrajectoryKind};
+use crate::sim::uav::formation::run::{run_groups, FormationRun};
 use crate::sim::uav::polygon::convex_hull;
 use crate::sim::uav::{dist2, Vec2};
 use crate::sim::SimError;
@@ -212,26 +213,12 @@ impl Scenario for UavFormation {
 
     fn simulate(&mut self) -> Result<(), SimError> {
         let params = self.group_params()?;
-        let fly = |(p, (name, _)): (&FormationParams, &(String, FormationParams))| {
-            run_formation(p).map_err(|e| in_scene(e, &format!("groups.{name}")))
-        };
-        // Groups fly independently: with more than one (the patrol's two), each on its own thread
-        // while the machine has cores for them; the results are the same in every case.
-        let threads = std::thread::available_parallelism().map_or(1, |k| k.get());
-        let results: Vec<FormationRun> = if params.len() > 1 && threads > 1 {
-            let outcomes: Vec<Result<FormationRun, SimError>> = std::thread::scope(|sc| {
-                // The other groups on spawned threads, the first one here.
-                let others: Vec<_> =
-                    params.iter().zip(&self.groups).skip(1).map(|job| sc.spawn(move || fly(job))).collect();
-                let first = fly((&params[0], &self.groups[0]));
-                std::iter::once(first)
-                    .chain(others.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))))
-                    .collect()
-            });
-            outcomes.into_iter().collect::<Result<_, _>>()?
-        } else {
-            params.iter().zip(&self.groups).map(fly).collect::<Result<_, _>>()?
-        };
+        // Groups fly independently, on threads of their own (the same results as one by one).
+        let results: Vec<FormationRun> = run_groups(&params)
+            .into_iter()
+            .zip(&self.groups)
+            .map(|(r, (name, _))| r.map_err(|e| in_scene(e, &format!("groups.{name}"))))
+            .collect::<Result<_, _>>()?;
         let t = results[0].t.clone();
         if results.iter().any(|r| r.t.len() != t.len()) {
             return Err(SimError::Dimension("formation groups recorded different time grids".into()));

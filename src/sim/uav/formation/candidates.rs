@@ -1,0 +1,66 @@
+//! The repulsion candidates of one sampling period: for each UAV, the UAVs whose φ lies within
+//! reach of its own (the elastic range l of (7.3.9) plus what two UAVs can close in a period),
+//! sampled at the period's start and held through its RK4 stages. The law tests only these pairs.
+
+use super::sensing::Adjacency;
+use crate::sim::uav::grid::{SpatialGrid, SCAN_BELOW};
+use crate::sim::uav::{dist2, Vec2};
+
+/// Each UAV's repulsion candidates for the current sampling period.
+#[derive(Debug, Clone, Default)]
+pub struct RepulsionCandidates {
+    rows: Adjacency,
+    grid: SpatialGrid,
+    /// φ_i of (7.3.1) at the period's start, miles.
+    phi: Vec<Vec2>,
+}
+
+impl RepulsionCandidates {
+    /// Candidates for a team of `n` UAVs, not yet sampled.
+    pub fn new(n: usize) -> Self {
+        RepulsionCandidates { rows: Adjacency::default(), grid: SpatialGrid::new(1.0), phi: Vec::with_capacity(n) }
+    }
+
+    /// Samples the candidates of the points `phi` within `reach` of one another: pair by pair for
+    /// a team under [`SCAN_BELOW`] (rows in index order), through the grid for a larger one.
+    #[inline]
+    pub fn sample(&mut self, phi: impl IntoIterator<Item = Vec2>, reach: f64) {
+        self.phi.clear();
+        self.phi.extend(phi);
+        let n = self.phi.len();
+        self.rows.clear();
+        if n < SCAN_BELOW {
+            // A small team: each pair once, rows in index order (as the grid's scan gives them).
+            let r2 = reach * reach;
+            let mut rows = [0u32; SCAN_BELOW];
+            for i in 0..n {
+                for j in i + 1..n {
+                    if dist2(self.phi[j], self.phi[i]) <= r2 {
+                        rows[i] |= 1 << j;
+                        rows[j] |= 1 << i;
+                    }
+                }
+            }
+            for mut bits in rows.into_iter().take(n) {
+                while bits != 0 {
+                    self.rows.push(bits.trailing_zeros());
+                    bits &= bits - 1;
+                }
+                self.rows.close_row();
+            }
+            return;
+        }
+        self.grid.rebuild(&self.phi, reach);
+        for i in 0..n {
+            let rows = &mut self.rows;
+            self.grid.for_each_within(self.phi[i], reach, i, |j, _| rows.push(j as u32));
+            self.rows.close_row();
+        }
+    }
+
+    /// The candidates of UAV `i`.
+    #[inline]
+    pub fn row(&self, i: usize) -> &[u32] {
+        self.rows.row(i)
+    }
+}

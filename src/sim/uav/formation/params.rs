@@ -1,0 +1,441 @@
+//! The parameters of formation flight (section 7.3): the team, its shape in the Frenet frame
+//! (7.3.2), the desired trajectory (section 7.3.3, (7.3.8)), the cooperative law (7.3.6)–(7.3.7),
+//! the repulsion (7.3.9), the limits and the substep bound; their panel entries and validation.
+
+use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::uav::planner::MovingDisc;
+use crate::sim::uav::Vec2;
+use crate::sim::SimError;
+
+/// How s_ij of (7.3.5) is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensingMode {
+    /// Random switching among S1, S2, S3 (section 7.4.1); 6 UAVs.
+    #[default]
+    Switching,
+    /// s_ij = 1 within `sensing_range` (uniform grid).
+    Range,
+}
+
+/// Formation shape in the Frenet frame (7.3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// Two columns: UAV i in row ⌊i/2⌋ (d1 = −row·s), d2 = ±s/2.
+    TwoColumn,
+    /// A wedge: row r holds r + 1 UAVs at d1 = −r s, d2 = (k − r/2) s.
+    #[default]
+    Triangle,
+    /// The `offsets` list.
+    Custom,
+}
+
+/// Desired trajectory of the Frenet frame (section 7.3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryKind {
+    /// φ^d = (x_c + R cos ωt, y_c + R sin ωt).
+    Circle,
+    /// Lagrange polynomial (7.3.8) through `waypoints`, flown at V_s.
+    #[default]
+    Waypoints,
+}
+
+/// Parameters of formation flight (section 7.3).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FormationParams {
+    /// UAV starts `(x, y, θ)`, miles and rad.
+    pub starts: Vec<[f64; 3]>,
+    /// Formation shape.
+    pub shape: Shape,
+    /// Spacing s of the built-in shapes, miles.
+    pub spacing: f64,
+    /// Offsets (d_i1 along track, d_i2 across) for [`Shape::Custom`], miles.
+    pub offsets: Vec<Vec2>,
+    /// Desired trajectory.
+    pub trajectory: TrajectoryKind,
+    /// Circle centre (x_c, y_c), miles.
+    pub circle_centre: Vec2,
+    /// Circle radius R, miles.
+    pub circle_radius: f64,
+    /// Circling rate ω, rad/s.
+    pub circle_rate: f64,
+    /// Waypoints of (7.3.8), x strictly monotone, miles.
+    pub waypoints: Vec<Vec2>,
+    /// Cruise speed V_s of the Frenet frame, mi/s.
+    pub cruise_speed: f64,
+    /// Offset L of (7.3.1), miles.
+    pub offset_l: f64,
+    /// K_c of (7.3.6), row stochastic, row-major.
+    pub kc: [[f64; 2]; 2],
+    /// How s_ij is set.
+    pub sensing: SensingMode,
+    /// Range for [`SensingMode::Range`], miles.
+    pub sensing_range: f64,
+    /// UAVs (0-based) with s_i0 = 1 (they sense the virtual leader).
+    pub leader_sensed_by: Vec<usize>,
+    /// Seed of the switching.
+    pub seed: u64,
+    /// Step (= sampling period of the sensing switch), s. Not a scene key: scenes set it
+    /// through `[sim] dt`.
+    #[serde(skip)]
+    pub dt: f64,
+    /// Simulated time, s. Not a scene key (`[sim] duration`).
+    #[serde(skip)]
+    pub horizon: f64,
+    /// Record every this many steps. Not a scene key (`[sim] record_every`).
+    #[serde(skip)]
+    pub record_every: usize,
+    /// UAV envelope radius r_i, miles.
+    pub uav_radius: f64,
+    /// Elastic coefficient α_i of (7.3.9), mi/s.
+    pub alpha: f64,
+    /// Elastic layer range l_i of (7.3.9), miles.
+    pub elastic_range: f64,
+    /// Cap on ρ of (7.3.9), mi/s.
+    pub rho_max: f64,
+    /// Static circular obstacles `(x, y, R)`, miles.
+    pub obstacles: Vec<[f64; 3]>,
+    /// Moving circular obstacles (Fig. 7.3): centre at t = 0, constant velocity, radius; they
+    /// enter (7.3.9) as E_ik = φ_i − o_k(t) at each RK4 stage time.
+    pub moving_obstacles: Vec<MovingDisc>,
+    /// Clamp v and ω.
+    pub limits: bool,
+    /// Least speed when `limits`, mi/s.
+    pub v_min: f64,
+    /// Largest speed when `limits`, mi/s.
+    pub v_max: f64,
+    /// Largest |ω| when `limits`, rad/s.
+    pub omega_max: f64,
+    /// Largest heading change `|ω| h` of a UAV over one RK4 substep, rad (and a tenth of the
+    /// largest heading relaxation `h |φ̇_i| / L`, and four times the change of `ω h` over the
+    /// substep): a sampling period whose law turns a UAV faster is integrated in substeps (the
+    /// graph held). See [`super::flight::Formation::step`].
+    pub max_turn: f64,
+}
+
+impl Default for FormationParams {
+    fn default() -> Self {
+        FormationParams {
+            starts: vec![
+                [4.0, 26.0, 0.3],
+                [6.0, 34.0, -0.2],
+                [1.0, 30.0, 0.1],
+                [8.0, 28.0, 0.5],
+                [2.0, 35.0, -0.4],
+                [7.0, 23.0, 0.2],
+            ],
+            shape: Shape::Triangle,
+            spacing: 2.0,
+            offsets: Vec::new(),
+            trajectory: TrajectoryKind::Waypoints,
+            circle_centre: [50.0, 40.0],
+            circle_radius: 10.0,
+            circle_rate: 0.01,
+            waypoints: vec![[10.0, 30.0], [30.0, 45.0], [50.0, 40.0], [70.0, 25.0], [85.0, 15.0]],
+            cruise_speed: 0.1,
+            offset_l: 0.1,
+            kc: [[0.0, 1.0], [1.0, 0.0]],
+            sensing: SensingMode::Switching,
+            sensing_range: 5.0,
+            leader_sensed_by: vec![0],
+            seed: 1,
+            dt: 0.01,
+            horizon: 60.0,
+            record_every: 10,
+            uav_radius: 0.25,
+            alpha: 0.5,
+            elastic_range: 1.2,
+            rho_max: 20.0,
+            obstacles: Vec::new(),
+            moving_obstacles: Vec::new(),
+            limits: false,
+            v_min: 0.0,
+            v_max: 1.0,
+            omega_max: 1.0,
+            max_turn: 0.1,
+        }
+    }
+}
+
+/// How many UAVs of a team get a "senses the leader" switch in the panel.
+pub const LEADER_FLAGS: usize = 16;
+
+impl Tunable for FormationParams {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        choose(
+            v,
+            ParamMeta::new("shape", "", 0.0, 0.0, "formation shape"),
+            &[("two_column", Shape::TwoColumn), ("triangle", Shape::Triangle), ("custom", Shape::Custom)],
+            &mut self.shape,
+        );
+        v.real(ParamMeta::positive("spacing", "mi", 0.0, 1000.0, "spacing of the built-in shapes"), &mut self.spacing);
+        choose(
+            v,
+            ParamMeta::new("trajectory", "", 0.0, 0.0, "desired trajectory"),
+            &[("circle", TrajectoryKind::Circle), ("waypoints", TrajectoryKind::Waypoints)],
+            &mut self.trajectory,
+        );
+        v.real(ParamMeta::positive("circle_radius", "mi", 0.0, 1e4, "circle radius R"), &mut self.circle_radius);
+        v.real(ParamMeta::new("circle_rate", "rad/s", -10.0, 10.0, "circling rate ω"), &mut self.circle_rate);
+        v.real(ParamMeta::new("cruise_speed", "mi/s", 0.0, 100.0, "cruise speed V_s"), &mut self.cruise_speed);
+        v.real(ParamMeta::positive("offset_l", "mi", 0.0, 100.0, "offset L of (7.3.1)"), &mut self.offset_l);
+        choose(
+            v,
+            ParamMeta::new("sensing", "", 0.0, 0.0, "how s_ij is set"),
+            &[("switching", SensingMode::Switching), ("range", SensingMode::Range)],
+            &mut self.sensing,
+        );
+        v.real(
+            ParamMeta::positive("sensing_range", "mi", 0.0, 1e4, "sensing range (range mode)"),
+            &mut self.sensing_range,
+        );
+        // s_i0 of (7.3.7): which UAVs sense the virtual leader, one switch per UAV (the first
+        // `LEADER_FLAGS` of a large team; the rest keep their scene setting).
+        for i in 0..self.starts.len().min(LEADER_FLAGS) {
+            let was = self.leader_sensed_by.contains(&i);
+            let mut on = was;
+            v.flag(
+                ParamMeta::new(
+                    &format!("leader_sensed_by.{i}"),
+                    "",
+                    0.0,
+                    0.0,
+                    "s_i0 = 1 of (7.3.7): senses the virtual leader",
+                )
+                .labelled(&format!("UAV {} senses the leader", i + 1)),
+                &mut on,
+            );
+            if on && !was {
+                self.leader_sensed_by.push(i);
+                self.leader_sensed_by.sort_unstable();
+            } else if was && !on {
+                self.leader_sensed_by.retain(|&j| j != i);
+            }
+        }
+        // K_c of (7.3.6): the first column is tuned, the second follows (rows sum to 1). Only a
+        // changed entry rewrites its row, so a range check never hides a non-stochastic K_c.
+        for (r, name) in ["kc_11", "kc_21"].into_iter().enumerate() {
+            let old = self.kc[r][0];
+            v.real(ParamMeta::new(name, "", 0.0, 1.0, "K_c (7.3.6) row r: (k, 1 − k)"), &mut self.kc[r][0]);
+            if self.kc[r][0] != old {
+                self.kc[r][1] = 1.0 - self.kc[r][0];
+            }
+        }
+        v.real(ParamMeta::positive("uav_radius", "mi", 0.0, 100.0, "envelope radius r_i"), &mut self.uav_radius);
+        v.real(ParamMeta::new("alpha", "mi/s", 0.0, 1e4, "elastic coefficient α of (7.3.9)"), &mut self.alpha);
+        v.real(
+            ParamMeta::positive("elastic_range", "mi", 0.0, 1e4, "elastic layer l of (7.3.9)"),
+            &mut self.elastic_range,
+        );
+        v.real(ParamMeta::positive("rho_max", "mi/s", 0.0, 1e6, "cap on ρ of (7.3.9)"), &mut self.rho_max);
+        v.flag(ParamMeta::new("limits", "", 0.0, 0.0, "clamp v and ω"), &mut self.limits);
+        v.real(ParamMeta::new("v_min", "mi/s", -100.0, 100.0, "least speed (limits on)"), &mut self.v_min);
+        v.real(ParamMeta::new("v_max", "mi/s", -100.0, 100.0, "largest speed (limits on)"), &mut self.v_max);
+        v.real(ParamMeta::positive("omega_max", "rad/s", 0.0, 1e3, "largest |ω| (limits on)"), &mut self.omega_max);
+        v.real(
+            ParamMeta::positive("max_turn", "rad", 0.0, 1000.0, "largest turn per RK4 substep (1000: no substeps)"),
+            &mut self.max_turn,
+        );
+    }
+}
+
+/// Built-in formation offsets (d_i1, d_i2) for `n` UAVs.
+pub fn shape_offsets(shape: Shape, n: usize, s: f64) -> Vec<Vec2> {
+    match shape {
+        Shape::TwoColumn => {
+            (0..n).map(|i| [-((i / 2) as f64) * s, if i % 2 == 0 { 0.5 * s } else { -0.5 * s }]).collect()
+        }
+        Shape::Triangle | Shape::Custom => {
+            let mut out = Vec::with_capacity(n);
+            let mut r = 0usize;
+            while out.len() < n {
+                for k in 0..=r {
+                    if out.len() < n {
+                        out.push([-(r as f64) * s, (k as f64 - 0.5 * r as f64) * s]);
+                    }
+                }
+                r += 1;
+            }
+            out
+        }
+    }
+}
+
+impl FormationParams {
+    /// Checks ranges, lists and the relations the law needs.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if let Some((name, expected, got)) = check_ranges(&mut self.clone()).into_iter().next() {
+            return Err(SimError::invalid(&name, &expected, got));
+        }
+        // dt, horizon and record_every are not visited (scenes set them through `[sim]`).
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 10.0) {
+            return Err(SimError::invalid("dt", "a step in (0, 10] s", self.dt));
+        }
+        if !(self.horizon.is_finite() && self.horizon >= self.dt && self.horizon <= 1e6) {
+            return Err(SimError::invalid("horizon", "a horizon in [dt, 1e6] s", self.horizon));
+        }
+        if self.record_every == 0 {
+            return Err(SimError::invalid("record_every", "at least 1 step per sample", 0));
+        }
+        let n = self.starts.len();
+        if n == 0 {
+            return Err(SimError::invalid("starts", "at least one UAV", "none"));
+        }
+        for (i, s) in self.starts.iter().enumerate() {
+            if s.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid(&format!("starts.{i}"), "finite (x, y, θ)", format!("{s:?}")));
+            }
+        }
+        if self.sensing == SensingMode::Switching && n != 6 {
+            return Err(SimError::invalid(
+                "starts",
+                "6 UAVs for the switching matrices S1–S3 (or sensing = \"range\")",
+                n,
+            ));
+        }
+        if self.shape == Shape::Custom && self.offsets.len() != n {
+            return Err(SimError::invalid("offsets", &format!("one offset per UAV ({n})"), self.offsets.len()));
+        }
+        if self.offsets.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(SimError::invalid("offsets", "finite offsets", format!("{:?}", self.offsets)));
+        }
+        for row in self.kc {
+            if row.iter().any(|v| !(*v >= 0.0 && v.is_finite())) || (row[0] + row[1] - 1.0).abs() > 1e-9 {
+                return Err(SimError::invalid(
+                    "kc",
+                    "a non-negative row-stochastic 2 × 2 matrix (7.3.6)",
+                    format!("{:?}", self.kc),
+                ));
+            }
+        }
+        if let Some(&i) = self.leader_sensed_by.iter().find(|&&i| i >= n) {
+            return Err(SimError::invalid("leader_sensed_by", &format!("UAV indices below {n}"), i));
+        }
+        let contact = 2.0 * (self.uav_radius + self.offset_l);
+        if self.elastic_range <= contact {
+            return Err(SimError::invalid(
+                "elastic_range",
+                &format!("l > 2(r + L) = {contact} (7.3.9 needs l > r_i + r_k, on φ that is 2(r + L))"),
+                self.elastic_range,
+            ));
+        }
+        for (k, o) in self.obstacles.iter().enumerate() {
+            if o.iter().any(|v| !v.is_finite()) || o[2] <= 0.0 {
+                return Err(SimError::invalid(
+                    &format!("obstacles.{k}"),
+                    "finite (x, y, R) with R > 0",
+                    format!("{o:?}"),
+                ));
+            }
+            if self.elastic_range <= self.uav_radius + self.offset_l + o[2] {
+                return Err(SimError::invalid(
+                    "elastic_range",
+                    &format!("l > r + L + R_{k} (7.3.9)"),
+                    self.elastic_range,
+                ));
+            }
+        }
+        for (k, o) in self.moving_obstacles.iter().enumerate() {
+            let vals = [o.x, o.y, o.vx, o.vy, o.radius];
+            if vals.iter().any(|v| !v.is_finite()) || o.radius <= 0.0 {
+                return Err(SimError::invalid(
+                    &format!("moving_obstacles.{k}"),
+                    "finite x, y, vx, vy and radius > 0",
+                    format!("{o:?}"),
+                ));
+            }
+            if self.elastic_range <= self.uav_radius + self.offset_l + o.radius {
+                return Err(SimError::invalid(
+                    "elastic_range",
+                    &format!("l > r + L + R of moving obstacle {k} (7.3.9)"),
+                    self.elastic_range,
+                ));
+            }
+        }
+        if self.limits && self.v_min > self.v_max {
+            return Err(SimError::invalid("v_min", &format!("v_min ≤ v_max = {}", self.v_max), self.v_min));
+        }
+        if self.trajectory == TrajectoryKind::Waypoints {
+            let w = &self.waypoints;
+            if w.len() < 2 || w.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid("waypoints", "at least 2 finite waypoints", w.len()));
+            }
+            if w.len() > 16 {
+                return Err(SimError::invalid(
+                    "waypoints",
+                    "at most 16 waypoints (Lagrange polynomial (7.3.8))",
+                    w.len(),
+                ));
+            }
+            let sgn = (w[1][0] - w[0][0]).signum();
+            for k in 1..w.len() {
+                if (w[k][0] - w[k - 1][0]) * sgn <= 1e-9 {
+                    return Err(SimError::Singular {
+                        what: "waypoint x must be strictly monotone: g′(x_j) of (7.3.8) vanishes or y^d(x^d) is not a function".into(),
+                        at: format!("waypoints.{k} = {:?}", w[k]),
+                    });
+                }
+            }
+        }
+        if self.horizon / self.dt > 1e8 {
+            return Err(SimError::invalid("horizon", "at most 1e8 steps", self.horizon));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The panel's switches for s_i0 of (7.3.7): one per UAV, toggling one edits
+    /// `leader_sensed_by` and nothing else.
+    #[test]
+    fn leader_switches_edit_leader_sensed_by() {
+        use crate::sim::params::{ParamMeta, ParamVisitor};
+        struct Toggle(Vec<String>, Vec<(String, bool)>);
+        impl ParamVisitor for Toggle {
+            fn real(&mut self, _: ParamMeta<'_>, _: &mut f64) {}
+            fn integer(&mut self, _: ParamMeta<'_>, _: &mut usize) {}
+            fn choice(&mut self, _: ParamMeta<'_>, _: &[&str], _: &mut String) {}
+            fn flag(&mut self, meta: ParamMeta<'_>, value: &mut bool) {
+                if let Some(name) = meta.name.strip_prefix("leader_sensed_by.") {
+                    self.0.push(format!("{name}={value}"));
+                    if let Some((_, to)) = self.1.iter().find(|(n, _)| n == name) {
+                        *value = *to;
+                    }
+                }
+            }
+        }
+        let mut p = FormationParams::default();
+        assert_eq!(p.leader_sensed_by, vec![0]);
+        let mut t = Toggle(Vec::new(), vec![("3".into(), true), ("0".into(), false)]);
+        p.visit(&mut t);
+        assert_eq!(t.0, ["0=true", "1=false", "2=false", "3=false", "4=false", "5=false"]);
+        assert_eq!(p.leader_sensed_by, vec![3]);
+        assert_eq!(p, FormationParams { leader_sensed_by: vec![3], ..FormationParams::default() });
+        // Nobody senses the leader: allowed (the team then only keeps its shape).
+        p.visit(&mut Toggle(Vec::new(), vec![("3".into(), false)]));
+        assert!(p.leader_sensed_by.is_empty());
+        assert!(p.validate().is_ok());
+    }
+
+    #[test]
+    fn bad_formation_parameters_are_named() {
+        let e = |p: FormationParams| match p.validate() {
+            Err(SimError::InvalidParameter { name, .. }) => name,
+            Err(SimError::Singular { .. }) => "singular".into(),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(e(FormationParams { offset_l: 0.0, ..Default::default() }), "offset_l");
+        assert_eq!(e(FormationParams { kc: [[0.5, 0.6], [1.0, 0.0]], ..Default::default() }), "kc");
+        assert_eq!(e(FormationParams { starts: vec![[0.0; 3]; 5], ..Default::default() }), "starts");
+        assert_eq!(e(FormationParams { elastic_range: 0.5, ..Default::default() }), "elastic_range");
+        assert_eq!(e(FormationParams { leader_sensed_by: vec![6], ..Default::default() }), "leader_sensed_by");
+        let w = vec![[0.0, 0.0], [5.0, 1.0], [5.0, 2.0]];
+        assert_eq!(e(FormationParams { waypoints: w, ..Default::default() }), "singular");
+    }
+}

@@ -1,0 +1,197 @@
+//! A recorded formation flight: [`run_formation`] flies one team over the horizon and records
+//! every `record_every` periods (poses, controls, slots, the leader, the sensing graph, the
+//! formation error, separations and clearances); [`run_groups`] flies independent teams, each on
+//! a thread of its own while the machine has cores for them.
+
+use super::flight::Formation;
+use super::params::FormationParams;
+use crate::sim::run::Run;
+use crate::sim::uav::grid::{SpatialGrid, SCAN_BELOW};
+use crate::sim::uav::mission::UavTrack;
+use crate::sim::uav::{min_pair_dist2, Vec2};
+use crate::sim::SimError;
+
+/// {initial, final, max} of max_i ‖ζ_i‖ over a run, miles.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ErrorStats {
+    /// At t = 0.
+    pub initial: f64,
+    /// At the end.
+    pub final_: f64,
+    /// Largest over the recorded samples.
+    pub max: f64,
+}
+
+/// Scalar results of a formation run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FormationMetrics {
+    /// max_i ‖ζ_i‖.
+    pub formation_error: ErrorStats,
+    /// Envelope radius r, miles.
+    pub uav_radius: f64,
+    /// Least distance between two UAV positions (x, y) over every step, miles.
+    pub min_separation: f64,
+    /// Least ‖(x, y) − o_k(t)‖ − R_k − r over every step, static and moving obstacles, miles
+    /// (∞ without obstacles).
+    pub min_obstacle_clearance: f64,
+}
+
+/// A recorded formation flight.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FormationRun {
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// One track per UAV; v, ω are the law at the start of the step that ended at the sample
+    /// (at t = 0: the law at the start).
+    pub uavs: Vec<UavTrack>,
+    /// φ_i^d per UAV per sample (the slots), miles.
+    pub slots: Vec<Vec<Vec2>>,
+    /// Virtual leader (x, y, heading) per sample.
+    pub leader: Vec<[f64; 3]>,
+    /// Sensing matrix index (0..3 = S1..S3) of the step that ended at the sample, `u8::MAX` in
+    /// range mode.
+    pub matrix: Vec<u8>,
+    /// Sensing edges (j, i) per sample: i senses j.
+    pub edges: Vec<Vec<(u32, u32)>>,
+    /// max_i ‖ζ_i‖ per sample, miles.
+    pub error: Vec<f64>,
+    /// Least distance between two UAV positions per sample, miles (∞ for one UAV).
+    pub separation: Vec<f64>,
+    /// Least ‖(x, y) − o_k(t)‖ − R_k − r over UAVs and obstacles (static and moving) per
+    /// sample, miles (∞ without obstacles).
+    pub clearance: Vec<f64>,
+    /// Results.
+    pub metrics: FormationMetrics,
+}
+
+impl FormationRun {
+    /// Named signals `uav<i>.x|y|theta|v|omega`, and `formation.error`.
+    pub fn to_run(&self) -> Run {
+        let mut cols = Vec::new();
+        for (i, u) in self.uavs.iter().enumerate() {
+            for (n, v) in [("x", &u.x), ("y", &u.y), ("theta", &u.theta), ("v", &u.v), ("omega", &u.omega)] {
+                let group = if n == "v" || n == "omega" { "input" } else { "state" };
+                cols.push((format!("uav{}.{n}", i + 1), group.to_string(), v.clone()));
+            }
+        }
+        cols.push(("formation.error".into(), "error".into(), self.error.clone()));
+        Run::from_columns(self.t.clone(), cols)
+    }
+}
+
+/// Least pairwise distance of the UAV positions, through the grid (pairs within `cap` only).
+fn min_pair_distance(grid: &mut SpatialGrid, pts: &[Vec2], cap: f64) -> f64 {
+    if pts.len() < SCAN_BELOW {
+        // A small team: each pair once (the grid would scan all points from each); the least
+        // pair within the cap is the least pair, if it is within the cap.
+        let m = min_pair_dist2(pts);
+        return if m <= cap * cap { m.sqrt() } else { f64::INFINITY };
+    }
+    let mut m = f64::INFINITY;
+    grid.rebuild(pts, cap);
+    for (i, p) in pts.iter().enumerate() {
+        grid.for_each_within(*p, cap, i, |_, d2| m = m.min(d2));
+    }
+    // √ is monotone and correctly rounded: the root of the least square is the least distance.
+    m.sqrt()
+}
+
+/// Flies the formation over the horizon at fixed dt and records every `record_every` steps.
+pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
+    let mut f = Formation::new(p)?;
+    let n = p.starts.len();
+    let steps = (p.horizon / p.dt).round() as usize;
+    let mut run = FormationRun {
+        t: Vec::new(),
+        uavs: vec![UavTrack::default(); n],
+        slots: Vec::new(),
+        leader: Vec::new(),
+        matrix: Vec::new(),
+        edges: Vec::new(),
+        error: Vec::new(),
+        separation: Vec::new(),
+        clearance: Vec::new(),
+        metrics: FormationMetrics {
+            formation_error: ErrorStats { initial: 0.0, final_: 0.0, max: 0.0 },
+            uav_radius: p.uav_radius,
+            min_separation: f64::INFINITY,
+            min_obstacle_clearance: f64::INFINITY,
+        },
+    };
+    let mut grid = SpatialGrid::new(1.0);
+    let mut pts = Vec::with_capacity(n);
+    let cap = 4.0 * p.elastic_range.max(p.uav_radius);
+    // (separation, clearance) at the current state; the minima over steps go into the metrics.
+    let mut check = |f: &Formation, m: &mut FormationMetrics| -> (f64, f64) {
+        pts.clear();
+        pts.extend(f.poses().iter().map(|q| [q[0], q[1]]));
+        let sep = min_pair_distance(&mut grid, &pts, cap);
+        m.min_separation = m.min_separation.min(sep);
+        let t = f.time();
+        let moving = p.moving_obstacles.iter().map(|d| {
+            let c = d.at(t);
+            [c[0], c[1], d.radius]
+        });
+        let mut clear = f64::INFINITY;
+        for o in p.obstacles.iter().copied().chain(moving) {
+            // The nearest UAV by squared distance; √ and the subtractions are monotone (and
+            // correctly rounded), so this is the least of the per-UAV clearances exactly.
+            let d2 = pts.iter().fold(f64::INFINITY, |m, q| m.min((q[0] - o[0]).powi(2) + (q[1] - o[1]).powi(2)));
+            clear = clear.min(d2.sqrt() - o[2] - p.uav_radius);
+        }
+        m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);
+        (sep, clear)
+    };
+    let record = |f: &Formation, run: &mut FormationRun, (sep, clear): (f64, f64)| {
+        run.separation.push(sep);
+        run.clearance.push(clear);
+        run.t.push(f.time());
+        for (i, (q, w)) in f.poses().iter().zip(f.controls()).enumerate() {
+            let u = &mut run.uavs[i];
+            u.x.push(q[0]);
+            u.y.push(q[1]);
+            u.theta.push(q[2]);
+            u.v.push(w[0]);
+            u.omega.push(w[1]);
+        }
+        let (slots, leader) = f.slots();
+        run.slots.push(slots);
+        run.leader.push(leader);
+        run.matrix.push(f.sensing_matrix());
+        run.edges.push(f.edges());
+        let e = f.formation_error();
+        run.error.push(e);
+        run.metrics.formation_error.max = run.metrics.formation_error.max.max(e);
+    };
+    let now = check(&f, &mut run.metrics);
+    run.metrics.formation_error.initial = f.formation_error();
+    record(&f, &mut run, now);
+    for k in 1..=steps {
+        f.step()?;
+        let now = check(&f, &mut run.metrics);
+        if k % p.record_every == 0 || k == steps {
+            record(&f, &mut run, now);
+        }
+    }
+    run.metrics.formation_error.final_ = f.formation_error();
+    Ok(run)
+}
+
+/// Flies independent teams (the patrol's two groups), the results in the order of `params`:
+/// with more than one, each on its own thread while the machine has cores for them; the results
+/// are the same in every case.
+pub fn run_groups(params: &[FormationParams]) -> Vec<Result<FormationRun, SimError>> {
+    let threads = std::thread::available_parallelism().map_or(1, |k| k.get());
+    if params.len() > 1 && threads > 1 {
+        std::thread::scope(|sc| {
+            // The other groups on spawned threads, the first one here.
+            let others: Vec<_> = params.iter().skip(1).map(|p| sc.spawn(move || run_formation(p))).collect();
+            let first = run_formation(&params[0]);
+            std::iter::once(first)
+                .chain(others.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))))
+                .collect()
+        })
+    } else {
+        params.iter().map(run_formation).collect()
+    }
+}

@@ -1,0 +1,172 @@
+//! The sensing graph s_ij of (7.3.5), sampled once per sampling period and held through its RK4
+//! stages: a seeded draw among the switching matrices S1–S3 of section 7.4.1, or the UAVs within
+//! `sensing_range` found through the grid; with it the weights 1/(Σ_k s_ik) of (7.3.7).
+
+use super::params::{FormationParams, SensingMode};
+use crate::sim::uav::grid::SpatialGrid;
+use crate::sim::uav::{Rng, Vec2};
+
+/// The sensing matrices S1, S2, S3 of section 7.4.1: for row i, the UAV j (0-based) it senses
+/// besides itself, or `usize::MAX` for none.
+pub const SWITCHING_PARENTS: [[usize; 6]; 3] = [
+    // S1: a chain, i senses i − 1.
+    [usize::MAX, 0, 1, 2, 3, 4],
+    // S2: a star, every UAV senses UAV 1.
+    [usize::MAX, 0, 0, 0, 0, 0],
+    // S3: rows 3–6 sense UAVs 2, 1, 2, 4.
+    [usize::MAX, 0, 1, 0, 1, 3],
+];
+
+/// One row of UAV indices per UAV (its sensed neighbours, or its repulsion candidates), flattened
+/// into one buffer (compressed sparse rows): rebuilt every period without allocating.
+#[derive(Debug, Clone, Default)]
+pub struct Adjacency {
+    start: Vec<u32>,
+    idx: Vec<u32>,
+}
+
+impl Adjacency {
+    /// No rows.
+    pub fn clear(&mut self) {
+        self.start.clear();
+        self.start.push(0);
+        self.idx.clear();
+    }
+
+    /// Appends `j` to the row being built.
+    #[inline]
+    pub fn push(&mut self, j: u32) {
+        self.idx.push(j);
+    }
+
+    /// Sorts the row being built.
+    pub fn sort_open_row(&mut self) {
+        let s = self.start.last().map_or(0, |&s| s as usize);
+        self.idx[s..].sort_unstable();
+    }
+
+    /// Ends the row being built.
+    #[inline]
+    pub fn close_row(&mut self) {
+        self.start.push(self.idx.len() as u32);
+    }
+
+    /// Row `i`.
+    #[inline]
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.idx[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// The number of closed rows.
+    pub fn rows(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+}
+
+/// The sensing graph of the current sampling period.
+#[derive(Debug, Clone)]
+pub struct SensingGraph {
+    mode: SensingMode,
+    /// `sensing_range` (range mode), miles.
+    range: f64,
+    /// Least grid cell of the range queries, miles.
+    cell: f64,
+    rng: Rng,
+    /// s_i0 = 1: UAV i senses the virtual leader.
+    senses_leader: Vec<bool>,
+    /// N_i: the UAVs that UAV i senses, increasing.
+    neighbours: Adjacency,
+    /// 1/(1 + |N_i| + s_i0) of (7.3.7) per UAV.
+    inv_count: Vec<f64>,
+    /// Which of S1–S3 holds (switching), or `u8::MAX`.
+    matrix: u8,
+    grid: SpatialGrid,
+    /// The UAV positions of the last range query.
+    positions: Vec<Vec2>,
+}
+
+impl SensingGraph {
+    /// The graph of validated parameters, not yet sampled.
+    pub fn new(p: &FormationParams) -> Self {
+        let n = p.starts.len();
+        let mut senses_leader = vec![false; n];
+        for &i in &p.leader_sensed_by {
+            senses_leader[i] = true;
+        }
+        SensingGraph {
+            mode: p.sensing,
+            range: p.sensing_range,
+            cell: p.sensing_range.max(p.elastic_range),
+            rng: Rng::new(p.seed),
+            senses_leader,
+            neighbours: Adjacency::default(),
+            inv_count: vec![1.0; n],
+            matrix: u8::MAX,
+            grid: SpatialGrid::new(1.0),
+            positions: Vec::with_capacity(n),
+        }
+    }
+
+    /// Samples the graph at poses `q` (`(x, y, θ)` per UAV).
+    pub fn sample(&mut self, q: &[[f64; 3]]) {
+        let n = q.len();
+        self.neighbours.clear();
+        match self.mode {
+            SensingMode::Switching => {
+                let m = self.rng.below(3);
+                self.matrix = m as u8;
+                for i in 0..n {
+                    let j = SWITCHING_PARENTS[m][i];
+                    if j != usize::MAX {
+                        self.neighbours.push(j as u32);
+                    }
+                    self.neighbours.close_row();
+                }
+            }
+            SensingMode::Range => {
+                self.matrix = u8::MAX;
+                self.positions.clear();
+                self.positions.extend(q.iter().map(|q| [q[0], q[1]]));
+                self.grid.rebuild(&self.positions, self.cell);
+                for i in 0..n {
+                    let nbr = &mut self.neighbours;
+                    self.grid.for_each_within(self.positions[i], self.range, i, |j, _| nbr.push(j as u32));
+                    self.neighbours.sort_open_row();
+                    self.neighbours.close_row();
+                }
+            }
+        }
+        for i in 0..n {
+            let count = 1.0 + self.neighbours.row(i).len() as f64 + if self.senses_leader[i] { 1.0 } else { 0.0 };
+            self.inv_count[i] = 1.0 / count;
+        }
+    }
+
+    /// N_i: the UAVs that UAV i senses (0-based, increasing; the leader is not listed).
+    #[inline]
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        self.neighbours.row(i)
+    }
+
+    /// 1/(Σ_k s_ik) = 1/(1 + |N_i| + s_i0), the weight of (7.3.7).
+    #[inline]
+    pub fn inv_count(&self, i: usize) -> f64 {
+        self.inv_count[i]
+    }
+
+    /// Which of S1–S3 holds (0..3), or `u8::MAX` in range mode.
+    pub fn matrix(&self) -> u8 {
+        self.matrix
+    }
+
+    /// The edges (j, i): UAV i senses UAV j.
+    pub fn edges(&self) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..self.neighbours.rows() {
+            for &j in self.neighbours.row(i) {
+                out.push((j, i as u32));
+            }
+        }
+        out
+    }
+}
