@@ -4,7 +4,7 @@
 //! substeps whose length the law's turn rates bound.
 
 use super::candidates::RepulsionCandidates;
-use super::headings::HeadingSines;
+use super::headings::{HeadingSines, HeadingUpdate};
 use super::law::{CooperativeLaw, StageState};
 use super::params::FormationParams;
 use super::sensing::SensingGraph;
@@ -40,6 +40,12 @@ pub struct Formation {
 impl Formation {
     /// A formation at t = 0 from validated parameters.
     pub fn new(p: &FormationParams) -> Result<Self, SimError> {
+        Self::with_heading_update(p, HeadingUpdate::Rotated)
+    }
+
+    /// [`Formation::new`] with the headings' sines moved on by `update` (the plain
+    /// [`HeadingUpdate::Library`] path is the reference the scenes' rotation is tested against).
+    pub fn with_heading_update(p: &FormationParams, update: HeadingUpdate) -> Result<Self, SimError> {
         p.validate()?;
         let n = p.starts.len();
         let leader = LeaderPath::new(p);
@@ -51,7 +57,7 @@ impl Formation {
             law: CooperativeLaw::new(p),
             graph: SensingGraph::new(p),
             candidates: RepulsionCandidates::new(n),
-            headings: HeadingSines::new(&p.starts),
+            headings: HeadingSines::new(&p.starts, update),
             q: p.starts.clone(),
             t: 0.0,
             k: [z.clone(), z.clone(), z.clone(), z.clone()],

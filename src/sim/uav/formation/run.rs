@@ -4,6 +4,7 @@
 //! a thread of its own while the machine has cores for them.
 
 use super::flight::Formation;
+use super::headings::HeadingUpdate;
 use super::params::FormationParams;
 use crate::sim::run::Run;
 use crate::sim::uav::grid::{SpatialGrid, SCAN_BELOW};
@@ -98,7 +99,17 @@ fn min_pair_distance(grid: &mut SpatialGrid, pts: &[Vec2], cap: f64) -> f64 {
 
 /// Flies the formation over the horizon at fixed dt and records every `record_every` steps.
 pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
-    let mut f = Formation::new(p)?;
+    record(Formation::new(p)?, p)
+}
+
+/// [`run_formation`] with the headings' sines moved on by `update` ([`HeadingUpdate::Library`]:
+/// the plain reference path).
+pub fn run_formation_with(p: &FormationParams, update: HeadingUpdate) -> Result<FormationRun, SimError> {
+    record(Formation::with_heading_update(p, update)?, p)
+}
+
+/// Flies `f` (made from `p`) over the horizon and records it.
+fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimError> {
     let n = p.starts.len();
     let steps = (p.horizon / p.dt).round() as usize;
     let mut run = FormationRun {
@@ -193,5 +204,50 @@ pub fn run_groups(params: &[FormationParams]) -> Vec<Result<FormationRun, SimErr
         })
     } else {
         params.iter().map(run_formation).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::uav::formation::params::{SensingMode, TrajectoryKind};
+
+    fn largest_gap(a: &FormationRun, b: &FormationRun) -> f64 {
+        let mut m = 0.0f64;
+        for (u, w) in a.uavs.iter().zip(&b.uavs) {
+            for (x, y) in u.x.iter().chain(&u.y).zip(w.x.iter().chain(&w.y)) {
+                m = m.max((x - y).abs());
+            }
+        }
+        m
+    }
+
+    /// The headings' sines carried by rotation fly the formations the library's sin and cos at
+    /// every stage fly, to within 1e-12 mi over 60 s (measured: 3e-14 mi), with switching and
+    /// range sensing, the waypoints and the circle, limits on and an obstacle in the way.
+    #[test]
+    fn rotated_headings_fly_the_library_flight() {
+        let cases = [
+            FormationParams { horizon: 60.0, ..Default::default() },
+            FormationParams {
+                sensing: SensingMode::Range,
+                trajectory: TrajectoryKind::Circle,
+                circle_centre: [10.0, 30.0],
+                obstacles: vec![[12.0, 38.0, 0.5]],
+                limits: true,
+                v_max: 2.0,
+                omega_max: 5.0,
+                horizon: 60.0,
+                ..Default::default()
+            },
+        ];
+        for p in cases {
+            let fast = run_formation(&p).unwrap();
+            let plain = run_formation_with(&p, HeadingUpdate::Library).unwrap();
+            assert_eq!(fast.t, plain.t);
+            let gap = largest_gap(&fast, &plain);
+            assert!(gap < 1e-12, "{:?}: {gap:e} mi", p.sensing);
+            assert!(gap > 0.0, "the two paths are different computations: the check can fail");
+        }
     }
 }
