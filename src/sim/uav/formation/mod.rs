@@ -16,7 +16,8 @@
 //! - [`candidates`], [`headings`]: what the law is handed each stage without recomputing it (the
 //!   pairs within reach, the headings' sines);
 //! - [`flight`]: [`flight::Formation`], one sampling period at a time in RK4 substeps;
-//! - [`run`]: recorded runs ([`run::run_formation`]) and independent groups on threads.
+//! - [`run`]: recorded runs ([`run::run_formation`]) and independent groups on threads, with
+//!   [`separation`] measuring the least distance between UAVs every step.
 //!
 //! Readings:
 //! - **Sensing.** [`params::SensingMode::Switching`] draws S1, S2 or S3 of section 7.4.1 (6 UAVs) uniformly
@@ -45,4 +46,5 @@ pub mod law;
 pub mod params;
 pub mod run;
 pub mod sensing;
+pub mod separation;
 pub mod trajectory;

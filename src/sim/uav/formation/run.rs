@@ -6,10 +6,10 @@
 use super::flight::Formation;
 use super::headings::HeadingUpdate;
 use super::params::FormationParams;
+use super::separation::LeastSeparation;
 use crate::sim::run::Run;
-use crate::sim::uav::grid::{SpatialGrid, SCAN_BELOW};
 use crate::sim::uav::mission::UavTrack;
-use crate::sim::uav::{min_pair_dist2, Vec2};
+use crate::sim::uav::Vec2;
 use crate::sim::SimError;
 
 /// {initial, final, max} of max_i ‖ζ_i‖ over a run, miles.
@@ -80,23 +80,6 @@ impl FormationRun {
     }
 }
 
-/// Least pairwise distance of the UAV positions, through the grid (pairs within `cap` only).
-fn min_pair_distance(grid: &mut SpatialGrid, pts: &[Vec2], cap: f64) -> f64 {
-    if pts.len() < SCAN_BELOW {
-        // A small team: each pair once (the grid would scan all points from each); the least
-        // pair within the cap is the least pair, if it is within the cap.
-        let m = min_pair_dist2(pts);
-        return if m <= cap * cap { m.sqrt() } else { f64::INFINITY };
-    }
-    let mut m = f64::INFINITY;
-    grid.rebuild(pts, cap);
-    for (i, p) in pts.iter().enumerate() {
-        grid.for_each_within(*p, cap, i, |_, d2| m = m.min(d2));
-    }
-    // √ is monotone and correctly rounded: the root of the least square is the least distance.
-    m.sqrt()
-}
-
 /// Flies the formation over the horizon at fixed dt and records every `record_every` steps.
 pub fn run_formation(p: &FormationParams) -> Result<FormationRun, SimError> {
     record(Formation::new(p)?, p)
@@ -129,14 +112,13 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
             min_obstacle_clearance: f64::INFINITY,
         },
     };
-    let mut grid = SpatialGrid::new(1.0);
     let mut pts = Vec::with_capacity(n);
-    let cap = 4.0 * p.elastic_range.max(p.uav_radius);
+    let mut separation = LeastSeparation::new(4.0 * p.elastic_range.max(p.uav_radius));
     // (separation, clearance) at the current state; the minima over steps go into the metrics.
     let mut check = |f: &Formation, m: &mut FormationMetrics| -> (f64, f64) {
         pts.clear();
         pts.extend(f.poses().iter().map(|q| [q[0], q[1]]));
-        let sep = min_pair_distance(&mut grid, &pts, cap);
+        let sep = separation.within_cap(&pts);
         m.min_separation = m.min_separation.min(sep);
         let t = f.time();
         let moving = p.moving_obstacles.iter().map(|d| {
