@@ -192,6 +192,20 @@ impl LeaderPath {
         }
     }
 
+    /// The plain path to the leader's ẋ^d of (7.3.8) at `xd` (0 past the last waypoint and for
+    /// the circle), on its own: [`LeaderPath::frame_and_rate`] gives the same bits without
+    /// evaluating the polynomial twice.
+    pub fn abscissa_rate(&self, xd: f64) -> f64 {
+        match &self.shape {
+            PathShape::Circle { .. } => 0.0,
+            PathShape::Waypoints { lagrange, .. } => {
+                let y1 = lagrange.eval(xd).1;
+                let inv_n = 1.0 / (1.0 + y1 * y1).sqrt();
+                self.rate_from_inv_norm(xd, inv_n)
+            }
+        }
+    }
+
     /// Leader ẋ^d of (7.3.8) with the sign reading (0 past the last waypoint), from
     /// `inv_n = 1/√(1 + y′(xd)²)` there (0 for the circle).
     #[inline(always)]
@@ -225,6 +239,29 @@ mod tests {
         let d1 = (lg.eval(x + h).0 - lg.eval(x - h).0) / (2.0 * h);
         let d2 = (lg.eval(x + h).1 - lg.eval(x - h).1) / (2.0 * h);
         assert!((lg.eval(x).1 - d1).abs() < 1e-6 && (lg.eval(x).2 - d2).abs() < 1e-6);
+    }
+
+    /// The frame and ẋ^d together are the frame and the plain ẋ^d apart, bit for bit, along the
+    /// waypoints (both directions, past the end too) and round the circle.
+    #[test]
+    fn frame_and_rate_is_the_frame_and_the_plain_rate() {
+        let backwards: Vec<Vec2> = FormationParams::default().waypoints.iter().rev().copied().collect();
+        for (traj, waypoints) in [
+            (TrajectoryKind::Waypoints, FormationParams::default().waypoints),
+            (TrajectoryKind::Waypoints, backwards),
+            (TrajectoryKind::Circle, FormationParams::default().waypoints),
+        ] {
+            let path = LeaderPath::new(&FormationParams { trajectory: traj, waypoints, ..Default::default() });
+            let mut stopped = 0;
+            for k in 0..=400 {
+                let (t, xd) = (0.37 * k as f64, 0.25 * k as f64);
+                let (frame, rate) = path.frame_and_rate(t, xd);
+                assert_eq!(frame, path.frame(t, xd), "{traj:?} at {xd}");
+                assert_eq!(rate.to_bits(), path.abscissa_rate(xd).to_bits(), "{traj:?} at {xd}");
+                stopped += usize::from(rate == 0.0);
+            }
+            assert!(stopped > 0, "{traj:?}: past the last waypoint (or the circle) the leader's x^d stops");
+        }
     }
 
     #[test]
