@@ -3,6 +3,7 @@
 //! Table 7.3 and the discs that stand for their edges in (7.2.7). The polygon geometry itself is
 //! in [`super::polygon`].
 
+use super::planner::avoid::MovingDisc;
 use super::{dist, Vec2};
 use crate::sim::SimError;
 use std::f64::consts::PI;
@@ -247,7 +248,7 @@ pub fn order_waypoints(centres: &[Vec2], ids: &[usize], start: Vec2, theta: f64,
 /// covers every edge with a band ≥ 0.86·radius wide on each side, so a path that keeps its
 /// samples outside the inflated discs (7.2.7) cannot cross an edge between samples closer than
 /// that band. This is how the polygons of Table 7.3 enter the disc condition (7.2.7).
-pub fn polygon_discs(poly: &[Vec2], radius: f64) -> Vec<super::planner::MovingDisc> {
+pub fn polygon_discs(poly: &[Vec2], radius: f64) -> Vec<MovingDisc> {
     let mut out = Vec::new();
     let n = poly.len();
     for i in 0..n {
@@ -256,13 +257,7 @@ pub fn polygon_discs(poly: &[Vec2], radius: f64) -> Vec<super::planner::MovingDi
         let k = (l / radius).ceil().max(1.0) as usize;
         for j in 0..k {
             let s = j as f64 / k as f64;
-            out.push(super::planner::MovingDisc {
-                x: a[0] + s * (b[0] - a[0]),
-                y: a[1] + s * (b[1] - a[1]),
-                vx: 0.0,
-                vy: 0.0,
-                radius,
-            });
+            out.push(MovingDisc { x: a[0] + s * (b[0] - a[0]), y: a[1] + s * (b[1] - a[1]), vx: 0.0, vy: 0.0, radius });
         }
     }
     out

@@ -16,7 +16,10 @@
 use super::coverage::{
     hex_cover, order_waypoints, polygon_discs, table_7_2_starts, table_7_3_polygons, voronoi_assign, Rect,
 };
-use super::planner::{fly_leg, AvoidParams, MovingDisc, UavState};
+use super::coverage_grid::CoverageGrid;
+use super::planner::avoid::{AvoidParams, MovingDisc};
+use super::planner::leg::fly_leg;
+use super::planner::path::UavState;
 use super::polygon::{push_out, signed_distance};
 use super::{dist, wrap_angle, Vec2};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
@@ -137,29 +140,6 @@ impl Tunable for SearchParams {
         v.begin_group("avoid");
         self.avoid.visit(v);
         v.end_group();
-    }
-}
-
-impl Tunable for AvoidParams {
-    fn visit(&mut self, v: &mut dyn ParamVisitor) {
-        v.real(
-            ParamMeta::positive("uav_radius", "mi", 0.0, 100.0, "UAV envelope radius r (Fig. 7.3)"),
-            &mut self.uav_radius,
-        );
-        v.real(ParamMeta::new("margin", "mi", 0.0, 100.0, "extra clearance on r + R in (7.2.5)"), &mut self.margin);
-        v.integer(ParamMeta::new("samples", "", 2.0, 1e5, "sample times of (7.2.7)"), &mut self.samples);
-        v.real(ParamMeta::positive("replan_period", "s", 0.0, 1e5, "replanning period T_s"), &mut self.replan_period);
-        v.integer(
-            ParamMeta::new("max_extensions", "", 0.0, 1e5, "most T_s extensions (Theorem 12)"),
-            &mut self.max_extensions,
-        );
-        use super::planner::PlanFrame;
-        choose(
-            v,
-            ParamMeta::new("frame", "", 0.0, 0.0, "axes of y = f(x) (7.2.1)"),
-            &[("chord", PlanFrame::Chord), ("world", PlanFrame::World)],
-            &mut self.frame,
-        );
     }
 }
 
@@ -372,86 +352,6 @@ impl SearchRun {
     }
 }
 
-/// Cells swept by sensing discs, on a grid of cell centres over the region.
-struct CoverageGrid {
-    rect: Rect,
-    nx: usize,
-    ny: usize,
-    hit: Vec<bool>,
-}
-
-impl CoverageGrid {
-    fn new(rect: Rect, cell: f64) -> Self {
-        let nx = ((rect.x1 - rect.x0) / cell).ceil().max(1.0) as usize;
-        let ny = ((rect.y1 - rect.y0) / cell).ceil().max(1.0) as usize;
-        CoverageGrid { rect, nx, ny, hit: vec![false; nx * ny] }
-    }
-
-    #[cfg(test)]
-    fn centre(&self, i: usize, j: usize) -> Vec2 {
-        let cx = (self.rect.x1 - self.rect.x0) / self.nx as f64;
-        let cy = (self.rect.y1 - self.rect.y0) / self.ny as f64;
-        [self.rect.x0 + (i as f64 + 0.5) * cx, self.rect.y0 + (j as f64 + 0.5) * cy]
-    }
-
-    fn mark(&mut self, p: Vec2, r: f64) {
-        let cx = (self.rect.x1 - self.rect.x0) / self.nx as f64;
-        let cy = (self.rect.y1 - self.rect.y0) / self.ny as f64;
-        let inv_cx = 1.0 / cx;
-        let j0 = (((p[1] - r - self.rect.y0) / cy).floor().max(0.0)) as usize;
-        let j1 = (((p[1] + r - self.rect.y0) / cy).ceil().max(0.0) as usize).min(self.ny);
-        let r2 = r * r;
-        // Cells whose centre x lies in [p.x − h, p.x + h] (h the half chord of row j):
-        // i0 = max(⌈a⌉, 0), i1 = ⌊b⌋ (none when b < 0), with ⌈·⌉ and ⌊·⌋ of non-negative values
-        // by truncation (`ceil`/`floor` are library calls on baseline x86-64). Rows go in blocks:
-        // the half chords of a block first (vectorised square roots), then the fills.
-        const BLOCK: usize = 16;
-        let mut j = j0;
-        while j < j1 {
-            let len = BLOCK.min(j1 - j);
-            let mut h2 = [0.0f64; BLOCK];
-            for (k, v) in h2.iter_mut().enumerate().take(len) {
-                let dy = self.rect.y0 + ((j + k) as f64 + 0.5) * cy - p[1];
-                *v = r2 - dy * dy;
-            }
-            let h: [f64; BLOCK] = std::array::from_fn(|k| h2[k].max(0.0).sqrt());
-            for k in 0..len {
-                if h2[k] < 0.0 {
-                    continue;
-                }
-                let a = (p[0] - h[k] - self.rect.x0) * inv_cx - 0.5;
-                let b = (p[0] + h[k] - self.rect.x0) * inv_cx - 0.5;
-                if b.is_nan() || b < 0.0 {
-                    continue;
-                }
-                let i0 = if a > 0.0 {
-                    let t = a as usize;
-                    t + usize::from((t as f64) < a)
-                } else {
-                    0
-                };
-                let i1 = (b as usize).min(self.nx - 1);
-                let row = (j + k) * self.nx;
-                if i0 <= i1 {
-                    self.hit[row + i0..=row + i1].fill(true);
-                }
-            }
-            j += len;
-        }
-    }
-
-    /// Marks every cell that `other` (a grid of the same region and cell) marks.
-    fn or(&mut self, other: &CoverageGrid) {
-        for (a, b) in self.hit.iter_mut().zip(&other.hit) {
-            *a |= *b;
-        }
-    }
-
-    fn fraction(&self) -> f64 {
-        self.hit.iter().filter(|h| **h).count() as f64 / self.hit.len() as f64
-    }
-}
-
 /// Legs `here → goal`, with turn legs first when the start heading is too far from the chord.
 fn legs_to(here: &UavState, goal: Vec2, goal_heading: f64, p: &SearchParams) -> Vec<UavState> {
     let amax = p.max_relative_heading;
@@ -646,23 +546,6 @@ fn fly_tour(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn coverage_grid_marks_a_disc() {
-        let mut g = CoverageGrid::new(Rect { x0: 0.0, y0: 0.0, x1: 10.0, y1: 10.0 }, 0.05);
-        g.mark([5.0, 5.0], 2.0);
-        let want = std::f64::consts::PI * 4.0 / 100.0;
-        assert!((g.fraction() - want).abs() < 2e-3, "{} vs {want}", g.fraction());
-        for j in 0..g.ny {
-            for i in 0..g.nx {
-                let c = g.centre(i, j);
-                let d = dist(c, [5.0, 5.0]);
-                if (d - 2.0).abs() > 1e-9 {
-                    assert_eq!(g.hit[j * g.nx + i], d <= 2.0, "{c:?}");
-                }
-            }
-        }
-    }
 
     /// The tours split over threads give the run of one thread, bit for bit (grids, visits,
     /// sightings and their ties).

@@ -11,13 +11,15 @@
 //!   UAVs of Table 7.2, the counter-clockwise waypoint order, the polygons of Table 7.3.
 //! - [`polygon`]: plane polygon geometry (inside test, signed distance, push-out, segment
 //!   intersection, ear-clipping triangulation, convex hull).
-//! - [`mission`]: the search mission driver (parameters, run, metrics).
+//! - [`mission`]: the search mission driver (parameters, run, metrics), measuring coverage on a
+//!   [`coverage_grid`].
 //! - [`formation`]: feedback linearisation (7.3.1), Frenet-frame formations (7.3.2), the
 //!   cooperative control (7.3.5)–(7.3.7) with the switching matrices of section 7.4.1, trajectories
 //!   of section 7.3.3 and collision avoidance (7.3.9); the formation driver.
 //! - [`grid`]: a uniform spatial hash for neighbour-limited sensing (no O(N²) scans).
 
 pub mod coverage;
+pub mod coverage_grid;
 pub mod formation;
 pub mod grid;
 pub mod mission;

@@ -3,7 +3,7 @@
 //! the repulsion (7.3.9), the limits and the substep bound; their panel entries and validation.
 
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
-use crate::sim::uav::planner::MovingDisc;
+use crate::sim::uav::planner::avoid::MovingDisc;
 use crate::sim::uav::Vec2;
 use crate::sim::SimError;
 
