@@ -196,6 +196,50 @@ pub fn convex_hull(pts: &[Vec2]) -> Vec<Vec2> {
     hull
 }
 
+/// The least clearance `signed_distance(q, polygon) − r` of points q from polygons over
+/// everything observed (∞ before the first, or without polygons). A polygon whose
+/// [`bounding_circle`] shows that it cannot lower the least so far (|q − c| − R − r ≥ least) is
+/// skipped; [`PolygonClearance::observe_every`] is the plain path that measures every polygon.
+#[derive(Debug, Clone)]
+pub struct PolygonClearance<'a> {
+    polygons: &'a [Vec<Vec2>],
+    /// Each polygon's bounding circle (c, R).
+    bounds: Vec<(Vec2, f64)>,
+    /// The radius r taken off every clearance, miles.
+    radius: f64,
+    least: f64,
+}
+
+impl<'a> PolygonClearance<'a> {
+    /// Nothing observed yet; clearances from `polygons`, less `radius`.
+    pub fn new(polygons: &'a [Vec<Vec2>], radius: f64) -> Self {
+        let bounds = polygons.iter().map(|poly| bounding_circle(poly)).collect();
+        PolygonClearance { polygons, bounds, radius, least: f64::INFINITY }
+    }
+
+    /// Observes point `q`, skipping the polygons its bounding circles rule out.
+    pub fn observe(&mut self, q: Vec2) {
+        for (poly, (c, big_r)) in self.polygons.iter().zip(&self.bounds) {
+            if dist(q, *c) - big_r - self.radius >= self.least {
+                continue;
+            }
+            self.least = self.least.min(signed_distance(q, poly) - self.radius);
+        }
+    }
+
+    /// The plain path: observes point `q` against every polygon.
+    pub fn observe_every(&mut self, q: Vec2) {
+        for poly in self.polygons {
+            self.least = self.least.min(signed_distance(q, poly) - self.radius);
+        }
+    }
+
+    /// The least clearance observed, miles.
+    pub fn least(&self) -> f64 {
+        self.least
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -215,6 +259,31 @@ mod tests {
             }
             assert!(tight < 0.05 * r, "the bound is attained near the farthest vertex: {tight}");
         }
+    }
+
+    /// Flights of random points over the Table 7.3 polygons: skipping by bounding circles gives
+    /// the least clearance of measuring every polygon, to 1e-12 mi (the bound holds to rounding;
+    /// measured: the same bits).
+    #[test]
+    fn skipped_polygons_do_not_change_the_least_clearance() {
+        let polys = table_7_3_polygons();
+        let mut rng = crate::sim::math::rng::Rng::new(23);
+        let mut same_bits = 0;
+        for trial in 0..100 {
+            let r = rng.uniform(0.0, 1.0);
+            let (mut fast, mut plain) = (PolygonClearance::new(&polys, r), PolygonClearance::new(&polys, r));
+            let mut q = [rng.uniform(0.0, 100.0), rng.uniform(0.0, 75.0)];
+            for _ in 0..200 {
+                q = [q[0] + rng.uniform(-1.0, 1.0), q[1] + rng.uniform(-1.0, 1.0)];
+                fast.observe(q);
+                plain.observe_every(q);
+            }
+            let (a, b) = (fast.least(), plain.least());
+            assert!((a - b).abs() <= 1e-12, "trial {trial}: {a} vs {b}");
+            same_bits += usize::from(a.to_bits() == b.to_bits());
+        }
+        assert!(same_bits > 90, "{same_bits} of 100 with the same bits");
+        assert_eq!(PolygonClearance::new(&[], 0.25).least(), f64::INFINITY);
     }
 
     #[test]

@@ -13,8 +13,8 @@ use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Run;
 use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::uav::mission::{run_search, SearchParams, SearchRun};
-use crate::sim::uav::polygon::{bounding_circle, point_in_polygon, signed_distance};
-use crate::sim::uav::{dist, Vec2};
+use crate::sim::uav::polygon::{point_in_polygon, PolygonClearance};
+use crate::sim::uav::Vec2;
 use crate::sim::SimError;
 use glam::DVec3;
 
@@ -128,10 +128,8 @@ impl Scenario for UavSearch {
         let mut found_times: Vec<f64> = r.targets.iter().filter_map(|t| t.found_at).collect();
         found_times.sort_by(f64::total_cmp);
         let mut pts = Vec::with_capacity(r.uavs.len());
-        let mut min_clear = f64::INFINITY;
-        // A polygon whose bounding circle shows it cannot lower the minimum is skipped (the
-        // signed distance is at least |q − c| − R): the minimum is the same.
-        let bounds: Vec<(Vec2, f64)> = r.polygons.iter().map(|poly| bounding_circle(poly)).collect();
+        // A polygon that cannot lower the least clearance so far is skipped (the same least).
+        let mut clearance = PolygonClearance::new(&r.polygons, p.avoid.uav_radius);
         for k in 0..n {
             pts.clear();
             pts.extend(r.uavs.iter().map(|u| [u.x[k], u.y[k]]));
@@ -140,12 +138,7 @@ impl Scenario for UavSearch {
             visited.push(visit_times.partition_point(|v| *v <= t) as f64);
             found.push(found_times.partition_point(|v| *v <= t) as f64);
             for q in &pts {
-                for (poly, (c, big_r)) in r.polygons.iter().zip(&bounds) {
-                    if dist(*q, *c) - big_r - p.avoid.uav_radius >= min_clear {
-                        continue;
-                    }
-                    min_clear = min_clear.min(signed_distance(*q, poly) - p.avoid.uav_radius);
-                }
+                clearance.observe(*q);
             }
         }
         let mut cols = track_columns(&r.uavs, 0);
@@ -158,7 +151,7 @@ impl Scenario for UavSearch {
         cols.push(("search.targets_found".into(), "count".into(), found));
         let run = Run::from_columns(r.t.clone(), cols).into_finite()?;
         self.min_separation = min_separation;
-        self.min_clearance = min_clear;
+        self.min_clearance = clearance.least();
         self.run = run;
         self.result = Some(r);
         Ok(())

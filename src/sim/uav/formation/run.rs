@@ -6,7 +6,7 @@
 use super::flight::Formation;
 use super::headings::HeadingUpdate;
 use super::params::FormationParams;
-use super::separation::LeastSeparation;
+use super::separation::{least_obstacle_clearance, LeastSeparation};
 use crate::sim::run::Run;
 use crate::sim::uav::mission::UavTrack;
 use crate::sim::uav::Vec2;
@@ -125,13 +125,7 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
             let c = d.at(t);
             [c[0], c[1], d.radius]
         });
-        let mut clear = f64::INFINITY;
-        for o in p.obstacles.iter().copied().chain(moving) {
-            // The nearest UAV by squared distance; √ and the subtractions are monotone (and
-            // correctly rounded), so this is the least of the per-UAV clearances exactly.
-            let d2 = pts.iter().fold(f64::INFINITY, |m, q| m.min((q[0] - o[0]).powi(2) + (q[1] - o[1]).powi(2)));
-            clear = clear.min(d2.sqrt() - o[2] - p.uav_radius);
-        }
+        let clear = least_obstacle_clearance(&pts, p.obstacles.iter().copied().chain(moving), p.uav_radius);
         m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);
         (sep, clear)
     };
