@@ -64,7 +64,7 @@ fn formation_error_falls_below_1e3_of_its_start() {
         assert!(m.min_separation > 2.0 * m.uav_radius, "{shape:?}: separation {}", m.min_separation);
         // The switching did switch, among all three matrices.
         for s in 0..3u8 {
-            assert!(run.matrix.contains(&s));
+            assert!(run.matrix.contains(&Some(s)));
         }
         for u in &run.uavs {
             assert!(u.v.iter().chain(&u.omega).chain(&u.x).all(|v| v.is_finite()));

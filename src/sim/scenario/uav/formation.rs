@@ -413,7 +413,7 @@ impl Scenario for UavFormation {
             q.push(Quantity::new("least obstacle clearance − r", format!("{c:.4} mi")));
         }
         if let Some(r) = self.results.first() {
-            if let Some(m) = r.matrix.get(self.run.len().saturating_sub(1)).filter(|m| **m != u8::MAX) {
+            if let Some(Some(m)) = r.matrix.get(self.run.len().saturating_sub(1)) {
                 q.push(Quantity::new("sensing matrix at the end", format!("S{}", m + 1)));
             }
         }

@@ -84,8 +84,8 @@ impl Formation {
         &self.vw
     }
 
-    /// Which of S1–S3 holds this step (0..3, switching), or `u8::MAX` (range sensing).
-    pub fn sensing_matrix(&self) -> u8 {
+    /// Which of S1–S3 holds this step (0..3, switching), `None` with range sensing.
+    pub fn sensing_matrix(&self) -> Option<u8> {
         self.graph.matrix()
     }
 

@@ -49,9 +49,9 @@ pub struct FormationRun {
     pub slots: Vec<Vec<Vec2>>,
     /// Virtual leader (x, y, heading) per sample.
     pub leader: Vec<[f64; 3]>,
-    /// Sensing matrix index (0..3 = S1..S3) of the step that ended at the sample, `u8::MAX` in
+    /// Sensing matrix index (0..3 = S1..S3) of the step that ended at the sample, `None` in
     /// range mode.
-    pub matrix: Vec<u8>,
+    pub matrix: Vec<Option<u8>>,
     /// Sensing edges (j, i) per sample: i senses j.
     pub edges: Vec<Vec<(u32, u32)>>,
     /// max_i ‖ζ_i‖ per sample, miles.

@@ -7,14 +7,14 @@ use crate::sim::uav::grid::SpatialGrid;
 use crate::sim::uav::{Rng, Vec2};
 
 /// The sensing matrices S1, S2, S3 of section 7.4.1: for row i, the UAV j (0-based) it senses
-/// besides itself, or `usize::MAX` for none.
-pub const SWITCHING_PARENTS: [[usize; 6]; 3] = [
+/// besides itself, if any.
+pub const SWITCHING_PARENTS: [[Option<usize>; 6]; 3] = [
     // S1: a chain, i senses i − 1.
-    [usize::MAX, 0, 1, 2, 3, 4],
+    [None, Some(0), Some(1), Some(2), Some(3), Some(4)],
     // S2: a star, every UAV senses UAV 1.
-    [usize::MAX, 0, 0, 0, 0, 0],
+    [None, Some(0), Some(0), Some(0), Some(0), Some(0)],
     // S3: rows 3–6 sense UAVs 2, 1, 2, 4.
-    [usize::MAX, 0, 1, 0, 1, 3],
+    [None, Some(0), Some(1), Some(0), Some(1), Some(3)],
 ];
 
 /// One row of UAV indices per UAV (its sensed neighbours, or its repulsion candidates), flattened
@@ -78,8 +78,8 @@ pub struct SensingGraph {
     neighbours: Adjacency,
     /// 1/(1 + |N_i| + s_i0) of (7.3.7) per UAV.
     inv_count: Vec<f64>,
-    /// Which of S1–S3 holds (switching), or `u8::MAX`.
-    matrix: u8,
+    /// Which of S1–S3 holds (0..3; switching only).
+    matrix: Option<u8>,
     grid: SpatialGrid,
     /// The UAV positions of the last range query.
     positions: Vec<Vec2>,
@@ -101,7 +101,7 @@ impl SensingGraph {
             senses_leader,
             neighbours: Adjacency::default(),
             inv_count: vec![1.0; n],
-            matrix: u8::MAX,
+            matrix: None,
             grid: SpatialGrid::new(1.0),
             positions: Vec::with_capacity(n),
         }
@@ -114,17 +114,16 @@ impl SensingGraph {
         match self.mode {
             SensingMode::Switching => {
                 let m = self.rng.below(3);
-                self.matrix = m as u8;
+                self.matrix = Some(m as u8);
                 for i in 0..n {
-                    let j = SWITCHING_PARENTS[m][i];
-                    if j != usize::MAX {
+                    if let Some(j) = SWITCHING_PARENTS[m][i] {
                         self.neighbours.push(j as u32);
                     }
                     self.neighbours.close_row();
                 }
             }
             SensingMode::Range => {
-                self.matrix = u8::MAX;
+                self.matrix = None;
                 self.positions.clear();
                 self.positions.extend(q.iter().map(|q| [q[0], q[1]]));
                 self.grid.rebuild(&self.positions, self.cell);
@@ -154,8 +153,8 @@ impl SensingGraph {
         self.inv_count[i]
     }
 
-    /// Which of S1–S3 holds (0..3), or `u8::MAX` in range mode.
-    pub fn matrix(&self) -> u8 {
+    /// Which of S1–S3 holds (0..3), `None` in range mode.
+    pub fn matrix(&self) -> Option<u8> {
         self.matrix
     }
 
