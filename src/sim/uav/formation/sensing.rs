@@ -169,3 +169,55 @@ impl SensingGraph {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::uav::dist2;
+    use crate::sim::uav::grid::SCAN_BELOW;
+
+    /// Range sensing through the grid finds, for teams on both sides of [`SCAN_BELOW`], exactly
+    /// the UAVs within `sensing_range` (the plain all-pairs rows), with the (7.3.7) weights; the
+    /// switching mode rows are those of the drawn matrix.
+    #[test]
+    fn sensed_neighbours_are_the_uavs_in_range() {
+        let mut rng = Rng::new(37);
+        let (mut found, mut large) = (0, 0);
+        for trial in 0..60 {
+            let n = 1 + rng.below(70);
+            let spread = rng.uniform(2.0, 60.0);
+            let starts: Vec<[f64; 3]> =
+                (0..n).map(|_| [rng.uniform(0.0, spread), rng.uniform(0.0, spread), 0.0]).collect();
+            let p = FormationParams {
+                starts: starts.clone(),
+                sensing: SensingMode::Range,
+                sensing_range: rng.uniform(0.5, 8.0),
+                leader_sensed_by: vec![0],
+                ..Default::default()
+            };
+            let mut g = SensingGraph::new(&p);
+            g.sample(&starts);
+            assert_eq!(g.matrix(), None);
+            let r2 = p.sensing_range * p.sensing_range;
+            for i in 0..n {
+                let want: Vec<u32> = (0..n)
+                    .filter(|&j| j != i && dist2([starts[j][0], starts[j][1]], [starts[i][0], starts[i][1]]) <= r2)
+                    .map(|j| j as u32)
+                    .collect();
+                assert_eq!(g.neighbours(i), &want[..], "trial {trial}, UAV {i} of {n}");
+                let count = 1.0 + want.len() as f64 + if i == 0 { 1.0 } else { 0.0 };
+                assert_eq!(g.inv_count(i), 1.0 / count);
+                found += want.len();
+            }
+            large += usize::from(n >= SCAN_BELOW);
+        }
+        assert!(found > 500 && large > 10, "{found} sensed pairs, {large} teams through the grid");
+        let p = FormationParams::default();
+        let mut g = SensingGraph::new(&p);
+        g.sample(&p.starts);
+        let m = g.matrix().expect("switching draws a matrix") as usize;
+        for (i, parent) in SWITCHING_PARENTS[m].iter().enumerate() {
+            assert_eq!(g.neighbours(i), parent.map(|j| j as u32).as_slice());
+        }
+    }
+}
