@@ -42,7 +42,7 @@ pub fn wrap_angle(a: f64) -> f64 {
     w
 }
 
-#[allow(dead_code)]
+/// a − b.
 pub(crate) fn sub(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] - b[0], a[1] - b[1]]
 }
@@ -54,6 +54,7 @@ pub(crate) fn norm(a: Vec2) -> f64 {
     (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
+/// ‖a − b‖.
 pub(crate) fn dist(a: Vec2, b: Vec2) -> f64 {
     norm(sub(a, b))
 }

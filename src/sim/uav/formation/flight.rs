@@ -12,6 +12,15 @@ use super::trajectory::LeaderPath;
 use crate::sim::uav::{norm, Vec2};
 use crate::sim::SimError;
 
+/// Which poses the law is evaluated at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Poses {
+    /// The current state (a substep's first stage).
+    State,
+    /// The current RK4 stage.
+    Stage,
+}
+
 /// At most this many substeps per sampling period.
 pub const MAX_SUBSTEPS: usize = 4096;
 
@@ -65,7 +74,7 @@ impl Formation {
             vw: vec![[0.0; 2]; n],
         };
         f.sample_graph();
-        f.law_rates(false, 0.0, f.xd, 0, true);
+        f.law_rates(Poses::State, 0.0, f.xd, 0, true);
         Ok(f)
     }
 
@@ -127,14 +136,15 @@ impl Formation {
         self.candidates.sample(phi, reach);
     }
 
-    /// Writes q̇ of every UAV into `self.k[k]` and returns ẋ^d, at time `t` and leader abscissa
-    /// `xd`, from the current state or (`at_stage`) the current RK4 stage. With `applied` it also
-    /// stores the law as the applied (v, ω).
+    /// Writes q̇ of every UAV into `self.k[k]` and returns ẋ^d, at `poses`, time `t` and leader
+    /// abscissa `xd`. With `applied` it also stores the law as the applied (v, ω).
     #[inline]
-    fn law_rates(&mut self, at_stage: bool, t: f64, xd: f64, k: usize, applied: bool) -> f64 {
+    fn law_rates(&mut self, poses: Poses, t: f64, xd: f64, k: usize, applied: bool) -> f64 {
         let (frame, xd_rate) = self.leader.frame_and_rate(t, xd);
-        let (q, sc) =
-            if at_stage { (&self.stage_q, self.headings.at_stage()) } else { (&self.q, self.headings.at_state()) };
+        let (q, sc) = match poses {
+            Poses::State => (&self.q, self.headings.at_state()),
+            Poses::Stage => (&self.stage_q, self.headings.at_stage()),
+        };
         let applied = if applied { Some(&mut self.vw[..]) } else { None };
         let stage = StageState { q, sc, t, frame };
         self.law.rates(&self.p, stage, &self.graph, &self.candidates, &mut self.k[k], applied);
@@ -169,7 +179,7 @@ impl Formation {
         let n = self.q.len();
         let (t, x0) = (self.t, self.xd);
         let mut xk = [0.0; 4];
-        xk[0] = self.law_rates(false, t, x0, 0, first);
+        xk[0] = self.law_rates(Poses::State, t, x0, 0, first);
         // Equal substeps over what is left of the period, none turning a UAV more than max_turn
         // (|ω| h) nor relaxing its heading by more than 10 max_turn (h |φ̇_i| / L, the rate at
         // which θ_i settles onto the law's direction: the stiff part of (7.3.1) inverted), at the
@@ -199,7 +209,7 @@ impl Formation {
                     turns[i] = dth;
                 }
                 self.headings.rotate_to_stage(&self.q);
-                xk[stage] = self.law_rates(true, t + h, x0 + h * xk[stage - 1], stage, false);
+                xk[stage] = self.law_rates(Poses::Stage, t + h, x0 + h * xk[stage - 1], stage, false);
             }
             let change = (0..n).fold(0.0f64, |m, i| m.max((self.k[3][i][2] - self.k[0][i][2]).abs())) * dt;
             if change <= 0.25 * max_turn || dt <= min_dt {
