@@ -18,7 +18,7 @@
 //! **Map panels** (chapter 7, [`chapter_7_figures`]): a panel whose one series is
 //! [`Series::map`] shows the scene's draw list at a time of its run instead of a time plot. The
 //! list is rendered headless by the same [`Renderer`] into a [`Target`] (top-down camera fitted
-//! to the run's bounds with [`crate::record::fit_camera`], then tightened to the map's box),
+//! and tightened to the run's box with [`Camera::top_down`]),
 //! read back and shown as an image in the panel, so a map figure has the same title and caption
 //! as the others.
 
@@ -612,7 +612,7 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
                     let mut list = DrawList::default();
                     sc.draw(at * sc.duration(), &mut list);
                     list.retain_finite();
-                    let whole = crate::record::run_bounds(sc.as_ref(), crate::record::FIT_SAMPLES);
+                    let whole = crate::render::run_bounds(sc.as_ref(), crate::render::FIT_SAMPLES);
                     let Some((lo, hi)) = whole.or_else(|| list.bounds()) else {
                         return Err(FigureError::InvalidSpec {
                             figure: spec.file.clone(),
@@ -959,11 +959,11 @@ impl MapPainter {
             // obliquely, from the south-west and above the surface, so that depth shows.
             let camera = if map.list.frame == crate::sim::draw::WorldFrame::ZDown {
                 let mut c = Camera { yaw: -2.2, pitch: 0.42, ..Camera::default() };
-                crate::record::fit_camera(&mut c, map.lo, map.hi, target.aspect());
+                c.fit_view(map.lo, map.hi, target.aspect());
                 c.distance *= 0.8;
                 c
             } else {
-                top_down_camera(map.lo, map.hi, target.aspect())
+                Camera::top_down(map.lo, map.hi, target.aspect())
             };
             renderer.render(&gpu.device, &gpu.queue, target, &map.list, &camera);
             let rgba = target.read_rgba(&gpu.device, &gpu.queue)?;
@@ -971,22 +971,6 @@ impl MapPainter {
         }
         Ok(out)
     }
-}
-
-/// A camera looking straight down (x right, y up on screen) at the box `lo`..`hi`, fitted with
-/// [`crate::record::fit_camera`] and then brought in until the box's wider side fills the view
-/// (a bounding sphere leaves a flat map small).
-pub fn top_down_camera(lo: glam::DVec3, hi: glam::DVec3, aspect: f64) -> Camera {
-    let mut camera = Camera { yaw: -std::f64::consts::FRAC_PI_2, pitch: 1.5620696805, ..Camera::default() };
-    crate::record::fit_camera(&mut camera, lo, hi, aspect);
-    let half_h = 0.5 * (hi.y - lo.y);
-    let half_w = 0.5 * (hi.x - lo.x);
-    let tan = (0.5 * camera.fov_y).tan();
-    let need = half_h.max(half_w / aspect.max(1e-3)) / tan * 1.1 + (hi.z - lo.z).max(0.0);
-    if need.is_finite() && need > 0.0 {
-        camera.distance = camera.distance.min(need);
-    }
-    camera
 }
 
 /// The figure's layout: the title, then the panels two per row (an odd last one spans the row).

@@ -25,7 +25,6 @@ use crate::scene::LoadedScene;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;
-use glam::DVec3;
 
 /// Largest frame side accepted (pixels).
 pub const MAX_SIDE: u32 = 8192;
@@ -215,52 +214,6 @@ pub fn frame_count(opts: &RecordOptions, horizon: f64) -> usize {
     (d * opts.fps + 1e-9).floor() as usize + 1
 }
 
-/// The camera a recording uses: fitted to the whole run for a view of width / height `aspect`,
-/// fixed over the recording.
-pub fn recording_camera(scenario: &dyn Scenario, aspect: f64) -> Camera {
-    let mut camera = Camera::default();
-    if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
-        fit_camera(&mut camera, lo, hi, aspect);
-    }
-    camera
-}
-
-/// Number of times at which the run is drawn to find its bounds (camera fit).
-pub const FIT_SAMPLES: usize = 24;
-
-/// The union of the draw-list bounds at `samples` times spread over the scenario's horizon.
-pub fn run_bounds(scenario: &dyn Scenario, samples: usize) -> Option<(DVec3, DVec3)> {
-    let d = scenario.duration();
-    let d = if d.is_finite() { d.max(0.0) } else { 0.0 };
-    let n = samples.max(2);
-    let mut list = DrawList::default();
-    let mut acc: Option<(DVec3, DVec3)> = None;
-    for i in 0..n {
-        list.clear();
-        scenario.draw(d * i as f64 / (n - 1) as f64, &mut list);
-        if let Some((lo, hi)) = list.bounds() {
-            acc = Some(match acc {
-                Some((a, b)) => (a.min(lo), b.max(hi)),
-                None => (lo, hi),
-            });
-        }
-    }
-    acc
-}
-
-/// Points `camera` at the box `lo`..`hi` from far enough that all of it shows in a view of
-/// width / height `aspect` (narrow views need more distance than [`Camera::fit`] gives).
-pub fn fit_camera(camera: &mut Camera, lo: DVec3, hi: DVec3, aspect: f64) {
-    camera.fit(lo, hi);
-    if aspect.is_finite() && aspect > 0.0 && aspect < 1.0 {
-        let half_y = (camera.fov_y * 0.5).clamp(0.05, 1.5);
-        let half_x = (aspect * half_y.tan()).atan();
-        if half_x > 1e-6 {
-            camera.distance *= half_y.sin() / half_x.sin();
-        }
-    }
-}
-
 fn check_options(opts: &RecordOptions) -> Result<(), RecordError> {
     if !(opts.fps.is_finite() && opts.fps > 0.0) {
         return Err(RecordError::InvalidOptions(format!("fps must be a positive number, got {}", opts.fps)));
@@ -371,7 +324,7 @@ impl<'s> SceneFrames<'s> {
             scenario,
             renderer: Renderer::new(&gpu.device, COLOR_FORMAT),
             target: Target::new(&gpu.device, opts.width, opts.height),
-            camera: recording_camera(scenario, f64::from(opts.width) / f64::from(opts.height)),
+            camera: Camera::fitted_to_run(scenario, f64::from(opts.width) / f64::from(opts.height)),
             list: DrawList::default(),
         }
     }

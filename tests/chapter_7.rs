@@ -332,8 +332,8 @@ mod images {
         let target = Target::new(&gpu.device, w, h);
         let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
         let sc = &s.scenario;
-        let (lo, hi) = nhsim::record::run_bounds(sc.as_ref(), nhsim::record::FIT_SAMPLES).unwrap();
-        let camera = nhsim::figures::top_down_camera(lo, hi, target.aspect());
+        let (lo, hi) = nhsim::render::run_bounds(sc.as_ref(), nhsim::render::FIT_SAMPLES).unwrap();
+        let camera = nhsim::render::Camera::top_down(lo, hi, target.aspect());
         let mut list = DrawList::default();
         sc.draw(sc.duration() * t_frac, &mut list);
         renderer.render(&gpu.device, &gpu.queue, &target, &list, &camera);

@@ -1,7 +1,14 @@
 //! An orbit camera in f64: it looks at `target` from `distance` away, at azimuth `yaw` and
-//! elevation `pitch`, z up.
+//! elevation `pitch`, z up; and fitting it to a whole run ([`run_bounds`], [`Camera::fit_view`],
+//! [`Camera::fitted_to_run`], [`Camera::top_down`]), as the window, `record` and the figures do.
 
 use glam::{DMat4, DVec3, DVec4, Mat4};
+
+use crate::sim::draw::DrawList;
+use crate::sim::scenario::Scenario;
+
+/// Number of times at which the run is drawn to find its bounds (camera fit).
+pub const FIT_SAMPLES: usize = 24;
 
 /// Closest the camera may come to its target (world units).
 const MIN_DISTANCE: f64 = 1e-3;
@@ -96,6 +103,45 @@ impl Camera {
         let radius = ((hi - lo).length() * 0.5).max(MIN_DISTANCE);
         let half = (self.fov_y * 0.5).clamp(0.05, 1.5);
         self.distance = (radius / half.sin() * 1.05).clamp(MIN_DISTANCE, MAX_DISTANCE);
+    }
+
+    /// Points the camera at the box `lo`..`hi` from far enough that all of it shows in a view of
+    /// width / height `aspect` (narrow views need more distance than [`Camera::fit`] gives).
+    pub fn fit_view(&mut self, lo: DVec3, hi: DVec3, aspect: f64) {
+        self.fit(lo, hi);
+        if aspect.is_finite() && aspect > 0.0 && aspect < 1.0 {
+            let half_y = (self.fov_y * 0.5).clamp(0.05, 1.5);
+            let half_x = (aspect * half_y.tan()).atan();
+            if half_x > 1e-6 {
+                self.distance *= half_y.sin() / half_x.sin();
+            }
+        }
+    }
+
+    /// The default camera fitted to the whole run of `scenario` for a view of width / height
+    /// `aspect` (what a recording uses, fixed over the recording).
+    pub fn fitted_to_run(scenario: &dyn Scenario, aspect: f64) -> Camera {
+        let mut camera = Camera::default();
+        if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
+            camera.fit_view(lo, hi, aspect);
+        }
+        camera
+    }
+
+    /// A camera looking straight down (x right, y up on screen) at the box `lo`..`hi`, fitted
+    /// with [`Camera::fit_view`] and then brought in until the box's wider side fills the view
+    /// (a bounding sphere leaves a flat map small).
+    pub fn top_down(lo: DVec3, hi: DVec3, aspect: f64) -> Camera {
+        let mut camera = Camera { yaw: -std::f64::consts::FRAC_PI_2, pitch: MAX_PITCH, ..Camera::default() };
+        camera.fit_view(lo, hi, aspect);
+        let half_h = 0.5 * (hi.y - lo.y);
+        let half_w = 0.5 * (hi.x - lo.x);
+        let tan = (0.5 * camera.fov_y).tan();
+        let need = half_h.max(half_w / aspect.max(1e-3)) / tan * 1.1 + (hi.z - lo.z).max(0.0);
+        if need.is_finite() && need > 0.0 {
+            camera.distance = camera.distance.min(need);
+        }
+        camera
     }
 
     /// Moves the target to `p` (keeps distance and angles); ignores non-finite points.
@@ -202,6 +248,26 @@ impl Camera {
     }
 }
 
+/// The union of the draw-list bounds at `samples` times spread over the scenario's horizon.
+pub fn run_bounds(scenario: &dyn Scenario, samples: usize) -> Option<(DVec3, DVec3)> {
+    let d = scenario.duration();
+    let d = if d.is_finite() { d.max(0.0) } else { 0.0 };
+    let n = samples.max(2);
+    let mut list = DrawList::default();
+    let mut acc: Option<(DVec3, DVec3)> = None;
+    for i in 0..n {
+        list.clear();
+        scenario.draw(d * i as f64 / (n - 1) as f64, &mut list);
+        if let Some((lo, hi)) = list.bounds() {
+            acc = Some(match acc {
+                Some((a, b)) => (a.min(lo), b.max(hi)),
+                None => (lo, hi),
+            });
+        }
+    }
+    acc
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,6 +344,23 @@ mod tests {
         // A horizontal ray (the eye level, pitch 0) never meets a plane below.
         let level = Camera { pitch: 0.0, ..Camera::default() };
         assert!(level.pick_on_plane_z([400.0, 300.0], 800.0, 600.0, -1.0).is_none());
+    }
+
+    #[test]
+    fn narrow_views_back_off_and_top_down_looks_down() {
+        let (lo, hi) = (DVec3::new(-4.0, -1.0, 0.0), DVec3::new(4.0, 1.0, 0.5));
+        let mut wide = Camera::default();
+        wide.fit_view(lo, hi, 16.0 / 9.0);
+        let mut narrow = Camera::default();
+        narrow.fit_view(lo, hi, 0.5);
+        assert_eq!(wide.target, narrow.target);
+        assert!(narrow.distance > wide.distance * 1.5, "{} vs {}", narrow.distance, wide.distance);
+        let map = Camera::top_down(lo, hi, 1.0);
+        assert!(map.back().z > 0.999 && map.distance <= wide.distance, "{map:?}");
+        for corner in [lo, hi] {
+            let p = map.project(DVec3::new(corner.x, corner.y, 0.0), 400.0, 400.0).unwrap();
+            assert!((0.0..=400.0).contains(&p[0]) && (0.0..=400.0).contains(&p[1]), "{p:?}");
+        }
     }
 
     #[test]

@@ -51,7 +51,7 @@ mod renderer;
 pub mod snapshot;
 mod target;
 
-pub use camera::Camera;
+pub use camera::{run_bounds, Camera, FIT_SAMPLES};
 pub use gpu::Gpu;
 pub use renderer::{Renderer, Style};
 pub use target::{Target, COLOR_FORMAT, DEPTH_FORMAT};

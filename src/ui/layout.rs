@@ -8,11 +8,9 @@
 
 use std::path::PathBuf;
 
-use crate::render::Camera;
+use crate::render::{run_bounds, Camera, FIT_SAMPLES};
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
-
-use crate::record::{fit_camera, run_bounds, FIT_SAMPLES};
 
 use super::{input_bars_ui, params_ui, plots_ui, quantities_ui, scene_picker_ui, table_ui, transport_ui, Transport};
 
@@ -134,7 +132,7 @@ impl AppState {
     /// Fits the camera to the bounds of the whole run, for the view's current aspect.
     pub fn fit(&mut self, scenario: &dyn Scenario) {
         if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
-            fit_camera(&mut self.camera, lo, hi, self.view_aspect);
+            self.camera.fit_view(lo, hi, self.view_aspect);
         }
     }
 

@@ -14,8 +14,6 @@ mod quantities;
 mod table;
 mod transport;
 
-pub use crate::record::{fit_camera, run_bounds, FIT_SAMPLES};
-
 pub use bars::input_bars_ui;
 pub use layout::{
     app_ui, project_handles, AppState, AppUiOutput, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
