@@ -4,7 +4,7 @@
 //! The layers (see `ARCHITECTURE.md`):
 //!
 //! ```text
-//!       app (winit window, egui panels)      record (headless frames -> PNG)
+//!       app (winit window, egui panels)      output (run files, record PNGs, figures)
 //!                  \                              /
 //!                   render  (wgpu: one Renderer, draws into a Target it is handed)
 //!                                    |
@@ -25,11 +25,7 @@ pub mod sim;
 #[cfg(feature = "render")]
 pub mod render;
 
-#[cfg(feature = "app")]
-pub mod record;
-
-#[cfg(feature = "app")]
-pub mod figures;
+pub mod output;
 
 #[cfg(feature = "app")]
 pub mod ui;

@@ -107,6 +107,16 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
+/// Bad input (exit 2) or another failure (exit 1), as the output error says.
+#[cfg(feature = "app")]
+fn output_failure(e: nhsim::output::OutputError) -> Failure {
+    if e.is_bad_input() {
+        Failure::Input(e.to_string())
+    } else {
+        Failure::Other(e.to_string())
+    }
+}
+
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WIDTHxHEIGHT, e.g. 1280x720, got `{s}`"))?;
     let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|n| (16..=8192).contains(n));
@@ -284,7 +294,7 @@ fn record(
     ui: bool,
 ) -> Result<(), Failure> {
     use std::io::IsTerminal;
-    let opts = nhsim::record::RecordOptions {
+    let opts = nhsim::output::record::RecordOptions {
         out_dir: out,
         fps,
         duration,
@@ -294,26 +304,21 @@ fn record(
         ui,
         progress: std::io::stderr().is_terminal(),
     };
-    let s = nhsim::record::record(loaded, &opts).map_err(|e| Failure::Other(e.to_string()))?;
+    let s = nhsim::output::record::record(loaded, &opts).map_err(output_failure)?;
     eprintln!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
     Ok(())
 }
 
 #[cfg(feature = "app")]
 fn figures(out: PathBuf, scenes: Option<PathBuf>, size: (u32, u32)) -> Result<(), Failure> {
-    let opts = nhsim::figures::FigureOptions {
+    let opts = nhsim::output::figures::FigureOptions {
         out_dir: out,
         scenes_dir: scenes.unwrap_or_else(scene::default_scene_dir),
         width: size.0,
         height: size.1,
     };
-    let written = nhsim::figures::render_figures(&nhsim::figures::default_figures(), &opts).map_err(|e| {
-        if e.is_bad_input() {
-            Failure::Input(e.to_string())
-        } else {
-            Failure::Other(e.to_string())
-        }
-    })?;
+    let written = nhsim::output::figures::render_figures(&nhsim::output::figures::default_figures(), &opts)
+        .map_err(output_failure)?;
     eprintln!("nhsim: wrote {} figures to {}", written.len(), opts.out_dir.display());
     Ok(())
 }

@@ -356,7 +356,7 @@ mod images {
 #[cfg(feature = "app")]
 #[test]
 fn the_chapter_7_map_figures_are_written() {
-    use nhsim::figures::{chapter_7_figures, render_figures, FigureOptions};
+    use nhsim::output::figures::{chapter_7_figures, render_figures, FigureOptions};
     let out = std::env::var_os("NHSIM_CH7_FIGURES")
         .map(PathBuf::from)
         .unwrap_or_else(|| std::env::temp_dir().join(format!("nhsim-ch7-figures-{}", std::process::id())));

@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use nhsim::figures::{render_figures, resolve, FigureError, FigureOptions, FigureSpec, PanelSpec, Series};
+use nhsim::output::figures::{render_figures, resolve, FigureOptions, FigureSpec, PanelSpec, Series};
+use nhsim::output::OutputError;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("nhsim-test-{}-figures-{name}", std::process::id()));
@@ -94,7 +95,7 @@ fn a_figure_over_the_parking_scene_is_written() {
 #[test]
 fn a_missing_signal_names_the_figure_the_panel_and_the_signal() {
     let err = resolve(&[parking_spec(Some("sinusoids.v3"))], &scenes_dir()).unwrap_err();
-    assert!(matches!(err, FigureError::MissingSignal { .. }), "{err:?}");
+    assert!(matches!(err, OutputError::MissingSignal { .. }), "{err:?}");
     assert!(err.is_bad_input());
     let msg = err.to_string();
     for part in ["parking.png", "(b) inputs", "sinusoids.v3", PARKING, "sinusoids.v1"] {
@@ -154,7 +155,7 @@ fn figures_cli_writes_the_default_figures() {
 #[test]
 fn fig_6_4_is_the_missions_decision_planes() {
     use nhsim::sim::draw::Marker;
-    let spec = nhsim::figures::default_figures().into_iter().find(|f| f.file == "fig6_4.png").expect("fig6_4");
+    let spec = nhsim::output::figures::default_figures().into_iter().find(|f| f.file == "fig6_4.png").expect("fig6_4");
     let data = resolve(std::slice::from_ref(&spec), &scenes_dir()).expect("resolves");
     let marks = |k: usize| -> Vec<Marker> {
         data[0].panels[k].diagram.as_ref().expect("a diagram").points.iter().map(|p| p.marker).collect()

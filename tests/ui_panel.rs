@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-use nhsim::record::{record, record_scenario, RecordError, RecordOptions};
+use nhsim::output::record::{record, record_scenario, RecordOptions};
+use nhsim::output::OutputError;
 use nhsim::render::Gpu;
 use nhsim::scene::LoadedScene;
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
@@ -512,7 +513,7 @@ fn record_into_an_unwritable_dir_is_an_error() {
     let opts =
         RecordOptions { out_dir: file.join("frames"), frames: Some(3), width: 160, height: 120, ..Default::default() };
     let err = record(&mut scene, &opts).unwrap_err();
-    assert!(matches!(err, RecordError::CreateDir { .. }), "{err:?}");
+    assert!(matches!(err, OutputError::CreateDir { .. }), "{err:?}");
     assert!(err.to_string().contains("not_a_dir"), "{err}");
     std::fs::remove_dir_all(&base).unwrap();
 }

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use glam::DVec3;
-use nhsim::record::{record_scenario, RecordOptions};
+use nhsim::output::record::{record_scenario, RecordOptions};
 use nhsim::render::Gpu;
 use nhsim::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline, Surface};
 use nhsim::sim::params::{ParamMeta, ParamVisitor, Tunable};

@@ -301,7 +301,7 @@ impl App {
         if let Some(l) = &self.loaded {
             self.state.update_draw(l.scenario.as_ref());
             g.renderer.encode(&g.gpu.device, &g.gpu.queue, &mut encoder, &g.view, &self.state.draw, &self.state.camera);
-            copy_color(&mut encoder, &g.view, &g.view_copy);
+            g.view.copy_color_into(&mut encoder, &g.view_copy, [0, 0]);
         }
         let prims = ctx.tessellate(full.shapes, full.pixels_per_point);
         let sd = egui_wgpu::ScreenDescriptor {
@@ -364,8 +364,6 @@ impl App {
         }
     }
 }
-
-use crate::record::copy_color;
 
 impl ApplicationHandler for App {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {

@@ -47,12 +47,14 @@ mod camera;
 mod font;
 mod gpu;
 mod mesh;
+mod readback;
 mod renderer;
 pub mod snapshot;
 mod target;
 
 pub use camera::{run_bounds, Camera, FIT_SAMPLES};
 pub use gpu::Gpu;
+pub use readback::Readback;
 pub use renderer::{Renderer, Style};
 pub use target::{Target, COLOR_FORMAT, DEPTH_FORMAT};
 

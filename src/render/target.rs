@@ -1,8 +1,9 @@
-//! The offscreen colour + depth target that a frame is drawn into, and its readback.
+//! The offscreen colour + depth target that a frame is drawn into, its readback and its copy
+//! into another texture (the window's view, the `record --ui` canvas).
 
 use std::sync::Mutex;
 
-use super::RenderError;
+use super::{Readback, RenderError};
 
 /// Format of [`Target::color`]: 8-bit RGBA, **sRGB-encoded** (the shaders light in linear colour
 /// and the hardware encodes). Bytes read back are ready for PNG.
@@ -10,9 +11,6 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrg
 
 /// Format of the depth texture (reversed-Z: cleared to 0, nearer is larger).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-/// Row pitch alignment of texture-to-buffer copies (bytes).
-const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
 
 /// A colour + depth target owned by the caller; the renderer draws into it.
 pub struct Target {
@@ -28,8 +26,8 @@ pub struct Target {
     pub depth_view: wgpu::TextureView,
     /// The depth texture itself.
     depth: wgpu::Texture,
-    /// Staging buffer for readback, kept between frames.
-    staging: Mutex<Option<wgpu::Buffer>>,
+    /// Staging for [`Target::read_rgba`], made on first use and kept between frames.
+    readback: Mutex<Option<Readback>>,
 }
 
 impl Target {
@@ -62,7 +60,7 @@ impl Target {
         });
         let color_view = color.create_view(&wgpu::TextureViewDescriptor::default());
         let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
-        Target { width, height, color, color_view, depth_view, depth, staging: Mutex::new(None) }
+        Target { width, height, color, color_view, depth_view, depth, readback: Mutex::new(None) }
     }
 
     /// The depth texture.
@@ -76,62 +74,33 @@ impl Target {
     }
 
     /// Copies the colour texture to the CPU and waits: tightly packed RGBA8 rows, top row first,
-    /// sRGB-encoded, `width * height * 4` bytes.
+    /// sRGB-encoded, `width * height * 4` bytes (through the one [`Readback`], kept between calls).
     pub fn read_rgba(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, RenderError> {
-        let unpadded = self.width * 4;
-        let padded = unpadded.div_ceil(ROW_ALIGN) * ROW_ALIGN;
-        let size = u64::from(padded) * u64::from(self.height);
         let mut guard =
-            self.staging.lock().map_err(|_| RenderError::Readback("staging buffer lock poisoned".into()))?;
-        let buffer = guard.get_or_insert_with(|| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("nhsim readback"),
-                size,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            })
-        });
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nhsim readback") });
-        encoder.copy_texture_to_buffer(
+            self.readback.lock().map_err(|_| RenderError::Readback("staging buffer lock poisoned".into()))?;
+        let readback = guard.get_or_insert_with(|| Readback::new(device, self.width, self.height, 1));
+        readback.read(device, queue, &self.color)
+    }
+
+    /// Records a copy of the colour bytes (sRGB-encoded) into `to`, a texture of the same
+    /// 8-bit RGBA layout (sRGB or not: the bytes are copied as they are), with this target's
+    /// top-left corner at `origin` in `to`; what does not fit is cut off.
+    pub fn copy_color_into(&self, encoder: &mut wgpu::CommandEncoder, to: &wgpu::Texture, origin: [u32; 2]) {
+        let [x, y] = origin;
+        let width = self.width.min(to.width().saturating_sub(x));
+        let height = self.height.min(to.height().saturating_sub(y));
+        if width == 0 || height == 0 {
+            return;
+        }
+        encoder.copy_texture_to_texture(
+            self.color.as_image_copy(),
             wgpu::TexelCopyTextureInfo {
-                texture: &self.color,
+                texture: to,
                 mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
+                origin: wgpu::Origin3d { x, y, z: 0 },
                 aspect: wgpu::TextureAspect::All,
             },
-            wgpu::TexelCopyBufferInfo {
-                buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(self.height),
-                },
-            },
-            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
         );
-        queue.submit(Some(encoder.finish()));
-        let (tx, rx) = std::sync::mpsc::channel();
-        buffer.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let mut out = Vec::with_capacity((unpadded * self.height) as usize);
-        {
-            let view = buffer.get_mapped_range(..).map_err(|e| RenderError::Readback(e.to_string()))?;
-            if padded == unpadded {
-                // Rows need no unpadding (widths that are multiples of 64): one copy.
-                out.extend_from_slice(&view);
-            } else {
-                for row in view.chunks_exact(padded as usize) {
-                    out.extend_from_slice(&row[..unpadded as usize]);
-                }
-            }
-        }
-        buffer.unmap();
-        Ok(out)
     }
 }

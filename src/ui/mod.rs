@@ -2,7 +2,7 @@
 //!
 //! Panels are plain functions over the same `pub` parameter structs that scene files fill in.
 //! [`app_ui`] lays out the full app; the window ([`crate::app`]) and `record --ui`
-//! ([`crate::record`]) both call it, so a recorded frame shows what the window shows.
+//! ([`crate::output::record`]) both call it, so a recorded frame shows what the window shows.
 
 mod bars;
 mod layout;
