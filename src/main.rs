@@ -5,6 +5,9 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use nhsim::output::claims::Claims;
+use nhsim::output::interrupt::{self, Interruption};
+use nhsim::output::OutputError;
 use nhsim::scene::{self, LoadedScene, SceneError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -108,8 +111,7 @@ impl From<anyhow::Error> for Failure {
 }
 
 /// Bad input (exit 2) or another failure (exit 1), as the output error says.
-#[cfg(feature = "app")]
-fn output_failure(e: nhsim::output::OutputError) -> Failure {
+fn output_failure(e: OutputError) -> Failure {
     if e.is_bad_input() {
         Failure::Input(e.to_string())
     } else {
@@ -192,10 +194,21 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             if let Some(d) = duration {
                 set.push(format!("sim.duration={}", positive("duration", d)?));
             }
+            let mut claims = Claims::new();
+            claims.input("the scene file", &scene::resolve_scene_arg(&scene));
+            for (flag, path) in [("--csv", &csv), ("--json", &json)] {
+                if let Some(p) = path {
+                    claims.output(flag, p).map_err(output_failure)?;
+                }
+            }
+            stop_cleanly_on_signals()?;
             let loaded = load(&scene, &set)?;
             run_outputs(&loaded, csv.as_deref(), json.as_deref())
         }
-        Some(Command::Figures { out, scenes, size }) => figures(out, scenes, size),
+        Some(Command::Figures { out, scenes, size }) => {
+            stop_cleanly_on_signals()?;
+            figures(out, scenes, size)
+        }
         Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
             positive("fps", fps)?;
             if let Some(d) = duration {
@@ -204,6 +217,10 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             if frames == Some(0) {
                 return Err(Failure::Input("--frames: expected at least 1".into()));
             }
+            let mut claims = Claims::new();
+            claims.input("the scene file", &scene::resolve_scene_arg(&scene));
+            claims.output("--out", &out.join("scene.toml")).map_err(output_failure)?;
+            stop_cleanly_on_signals()?;
             let mut loaded = load(&scene, &set)?;
             record(&mut loaded, out, fps, duration, frames, size, ui)
         }
@@ -225,6 +242,20 @@ pub fn summary_json(loaded: &LoadedScene) -> serde_json::Value {
     serde_json::Value::Object(m)
 }
 
+/// SIGINT, SIGTERM and SIGHUP remove the unfinished outputs and exit 128 + the signal, with one
+/// line on stderr.
+fn stop_cleanly_on_signals() -> Result<(), Failure> {
+    interrupt::exit_on_signals(|i: &Interruption| {
+        let removed: Vec<String> = i.removed.iter().map(|p| p.display().to_string()).collect();
+        if removed.is_empty() {
+            eprintln!("nhsim: stopped by {}", i.name);
+        } else {
+            eprintln!("nhsim: stopped by {}; removed the unfinished {}", i.name, removed.join(", "));
+        }
+    })
+    .map_err(|e| Failure::Other(format!("cannot install the signal handlers: {e}")))
+}
+
 fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) -> Result<(), Failure> {
     let sc = &loaded.scenario;
     if let Some(path) = csv {
@@ -239,30 +270,27 @@ fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) ->
         write_output(path, &text)?;
     }
     if csv.is_none() && json.is_none() {
-        println!("{} — {}", loaded.name, sc.title());
-        println!("  steps {}  duration {} s", sc.run().len().saturating_sub(1), sc.duration());
+        let mut text = format!("{} — {}\n", loaded.name, sc.title());
+        text += &format!("  steps {}  duration {} s\n", sc.run().len().saturating_sub(1), sc.duration());
         for q in sc.quantities() {
-            println!("  {}: {}", q.name, q.value);
+            text += &format!("  {}: {}\n", q.name, q.value);
         }
+        write_output(Path::new("-"), text.as_bytes())?;
     }
     Ok(())
 }
 
-/// Writes `bytes` to `path` (or stdout for "-") through a temporary file and a rename, so that a
-/// failed write never leaves a half-written file.
+/// Writes `bytes` to `path` whole or not at all (see `nhsim::output::atomic`), or to stdout
+/// for "-".
 fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     if path == Path::new("-") {
-        std::io::stdout().write_all(bytes).context("writing to stdout")?;
-        return Ok(());
+        let mut out = std::io::stdout().lock();
+        return out
+            .write_all(bytes)
+            .and_then(|()| out.flush())
+            .map_err(|e| Failure::Other(format!("writing to stdout: {e}")));
     }
-    let file_name = path.file_name().ok_or_else(|| Failure::Input(format!("{}: not a file path", path.display())))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", file_name.to_string_lossy()));
-    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Failure::Other(format!("{}: cannot write: {e}", path.display())));
-    }
-    Ok(())
+    nhsim::output::atomic::write_file(path, bytes).map_err(output_failure)
 }
 
 #[cfg(feature = "app")]
@@ -304,6 +332,15 @@ fn record(
         ui,
         progress: std::io::stderr().is_terminal(),
     };
+    let plan = nhsim::output::record::plan(&opts, loaded.scenario.duration()).map_err(output_failure)?;
+    eprintln!(
+        "nhsim: recording {} frames of {}x{} into {} (up to about {} of PNG)",
+        plan.frames,
+        opts.width,
+        opts.height,
+        opts.out_dir.display(),
+        nhsim::output::human_bytes(plan.bytes as f64)
+    );
     let s = nhsim::output::record::record(loaded, &opts).map_err(output_failure)?;
     eprintln!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
     Ok(())

@@ -91,6 +91,27 @@ pub enum OutputError {
     /// The scenario could not be simulated.
     #[error("simulation failed: {0}")]
     Simulate(#[from] SimError),
+    /// An output is a file the command already reads or writes (bad input).
+    #[error("{output} is the same file as {other}: give each output a file of its own")]
+    SameFile {
+        /// The output, as the user named it (`--json o.csv`).
+        output: String,
+        /// The input or earlier output it clashes with (`the scene file x.toml`, `--csv o.csv`).
+        other: String,
+    },
+    /// A recording asks for more frames than one may have (bad input).
+    #[error(
+        "{frames:.0} frames (up to about {} of PNG) are more than a recording may have ({limit}): \
+         lower the frame rate, the duration or the frame count", human_bytes(*bytes)
+    )]
+    TooManyFrames {
+        /// Frames asked for (f64: it may not fit an integer).
+        frames: f64,
+        /// Disk they would need, about (bytes).
+        bytes: f64,
+        /// The most frames a recording may have.
+        limit: u64,
+    },
     /// A PNG worker thread stopped without saying why (it panicked).
     #[error("a PNG writer thread stopped unexpectedly")]
     Worker,
@@ -105,6 +126,44 @@ impl OutputError {
                 | OutputError::InvalidSpec { .. }
                 | OutputError::Scene { .. }
                 | OutputError::MissingSignal { .. }
+                | OutputError::SameFile { .. }
+                | OutputError::TooManyFrames { .. }
         )
+    }
+}
+
+/// `bytes` in decimal units with three significant digits: `166 MB`, `5.52 PB`.
+pub fn human_bytes(bytes: f64) -> String {
+    const UNITS: [&str; 7] = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
+    if !bytes.is_finite() {
+        return "more than any disk holds".into();
+    }
+    let mut value = bytes.max(0.0);
+    let mut unit = 0;
+    while value >= 999.5 && unit + 1 < UNITS.len() {
+        value /= 1000.0;
+        unit += 1;
+    }
+    let decimals = if unit == 0 || value >= 99.95 {
+        0
+    } else if value >= 9.995 {
+        1
+    } else {
+        2
+    };
+    format!("{value:.decimals$} {}", UNITS[unit])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn byte_counts_read_well() {
+        assert_eq!(human_bytes(512.0), "512 B");
+        assert_eq!(human_bytes(166_000_000.0), "166 MB");
+        assert_eq!(human_bytes(5.52e15), "5.52 PB");
+        assert_eq!(human_bytes(12_345.0), "12.3 kB");
+        assert_eq!(human_bytes(f64::INFINITY), "more than any disk holds");
     }
 }

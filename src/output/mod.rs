@@ -1,11 +1,16 @@
 //! The headless outputs: every file a command writes goes through [`atomic`] (also in builds
-//! without the GPU: `nhsim run`'s CSV and JSON); with the `app` feature, the recorder
+//! without the GPU: `nhsim run`'s CSV and JSON), under unique [`temporaries`] that a signal
+//! ([`interrupt`]) or the next run removes; [`claims`] refuses an output that is an input or
+//! another output of the same command. With the `app` feature, the recorder
 //! ([`record`]: PNG frames, `record --ui` with the app's panels) and the dissertation's figures
 //! ([`figures`]) paint on the one offscreen egui [`canvas`] and read pixels back through the
 //! render layer's one [`crate::render::Readback`]. [`OutputError`] is the boundary's one error.
 
 pub mod atomic;
+pub mod claims;
 mod error;
+pub mod interrupt;
+pub mod temporaries;
 
 #[cfg(feature = "app")]
 pub mod canvas;
@@ -16,4 +21,4 @@ pub mod png;
 #[cfg(feature = "app")]
 pub mod record;
 
-pub use error::OutputError;
+pub use error::{human_bytes, OutputError};

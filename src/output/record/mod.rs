@@ -18,7 +18,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::output::atomic::write_atomic;
+use crate::output::atomic::write_file;
+use crate::output::temporaries;
 use crate::output::OutputError;
 use crate::render::{Gpu, Readback};
 use crate::scene::LoadedScene;
@@ -28,6 +29,14 @@ use png_writer::PngWriter;
 
 /// Largest frame side accepted (pixels).
 pub const MAX_SIDE: u32 = 8192;
+
+/// Most frames one recording may have: 100,000 frames is 55 minutes at 30 fps (at 1280 × 720,
+/// up to about 69 GB of PNG).
+pub const MAX_FRAMES: u64 = 100_000;
+
+/// Bytes of PNG per pixel at most, about: rendered frames compress to 0.05–0.6 B/px with the
+/// fast encoder (measured on the chapter 3, 6 and 7 scenes at 1280 × 720, with and without `--ui`).
+pub const PNG_BYTES_PER_PIXEL: f64 = 0.75;
 
 /// Staging buffers in the readback ring: one is read while the GPU fills the other.
 const RING: usize = 2;
@@ -82,7 +91,7 @@ pub struct RecordSummary {
 /// What can go wrong while recording. Every variant that touches a file names it.
 /// Records `scene` as PNG frames into `opts.out_dir` on a headless GPU.
 pub fn record(scene: &mut LoadedScene, opts: &RecordOptions) -> Result<RecordSummary, OutputError> {
-    check_options(opts)?;
+    plan(opts, scene.scenario.duration())?;
     prepare_out_dir(&opts.out_dir)?;
     let gpu = Gpu::headless()?;
     let path = scene.path.clone();
@@ -98,15 +107,15 @@ pub fn record_scenario(
     scene_path: Option<PathBuf>,
     opts: &RecordOptions,
 ) -> Result<RecordSummary, OutputError> {
-    check_options(opts)?;
+    plan(opts, scenario.duration())?;
     prepare_out_dir(&opts.out_dir)?;
     if scenario.run().is_empty() {
         scenario.simulate()?;
     }
     if let Some(toml) = resolved_toml {
-        write_atomic(&opts.out_dir.join("scene.toml"), toml.as_bytes())?;
+        write_file(&opts.out_dir.join("scene.toml"), toml.as_bytes())?;
     }
-    let frames = frame_count(opts, scenario.duration());
+    let frames = plan(opts, scenario.duration())?.frames;
 
     let start = Instant::now();
     let bar = opts.progress.then(|| progress_bar(frames));
@@ -152,21 +161,43 @@ pub fn record_scenario(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    result?;
+    // A worker's error is the cause of any the loop saw (a send to stopped workers fails).
     let written = written?;
+    result?;
     let seconds = start.elapsed().as_secs_f64();
     Ok(RecordSummary { frames: written, seconds, fps: if seconds > 0.0 { written as f64 / seconds } else { 0.0 } })
 }
 
-/// The number of frames `opts` asks for, given the scenario's horizon: frames at
-/// `0, 1/fps, ...` up to and including the duration.
-pub fn frame_count(opts: &RecordOptions, horizon: f64) -> usize {
+/// What a recording will write, known before anything is rendered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FramePlan {
+    /// Frames to write.
+    pub frames: usize,
+    /// Disk the PNGs need at most, about (bytes; [`PNG_BYTES_PER_PIXEL`]).
+    pub bytes: u64,
+}
+
+/// The number of frames `opts` asks for, given the scenario's horizon (frames at
+/// `0, 1/fps, ...` up to and including the duration), in f64: it may be far too many.
+pub fn frame_count(opts: &RecordOptions, horizon: f64) -> f64 {
     if let Some(n) = opts.frames {
-        return n;
+        return n as f64;
     }
     let d = opts.duration.unwrap_or(horizon);
     let d = if d.is_finite() { d.max(0.0) } else { 0.0 };
-    (d * opts.fps + 1e-9).floor() as usize + 1
+    (d * opts.fps + 1e-9).floor() + 1.0
+}
+
+/// The frames and disk a recording of `opts` over a horizon of `horizon` seconds needs; bad
+/// input beyond [`MAX_FRAMES`].
+pub fn plan(opts: &RecordOptions, horizon: f64) -> Result<FramePlan, OutputError> {
+    check_options(opts)?;
+    let frames = frame_count(opts, horizon);
+    let bytes = frames * f64::from(opts.width) * f64::from(opts.height) * PNG_BYTES_PER_PIXEL;
+    if frames > MAX_FRAMES as f64 {
+        return Err(OutputError::TooManyFrames { frames, bytes, limit: MAX_FRAMES });
+    }
+    Ok(FramePlan { frames: frames as usize, bytes: bytes as u64 })
 }
 
 fn check_options(opts: &RecordOptions) -> Result<(), OutputError> {
@@ -189,9 +220,11 @@ fn check_options(opts: &RecordOptions) -> Result<(), OutputError> {
 /// Creates `dir` and checks that a file can be written into it (before anything is rendered).
 fn prepare_out_dir(dir: &Path) -> Result<(), OutputError> {
     fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir { path: dir.to_path_buf(), source })?;
-    let probe = dir.join(format!(".nhsim-write-test-{}", std::process::id()));
-    fs::write(&probe, b"ok").map_err(|source| OutputError::NotWritable { path: dir.to_path_buf(), source })?;
-    fs::remove_file(&probe).map_err(|source| OutputError::NotWritable { path: dir.to_path_buf(), source })?;
+    // A temporary of the writer's own naming (this also sweeps the stale ones of killed writers).
+    let (probe, file) = temporaries::create(&dir.join("write-test"))
+        .map_err(|source| OutputError::NotWritable { path: dir.to_path_buf(), source })?;
+    drop(file);
+    temporaries::discard(&probe);
     Ok(())
 }
 
@@ -235,10 +268,27 @@ mod tests {
     #[test]
     fn frame_count_covers_the_horizon() {
         let o = RecordOptions { fps: 30.0, ..Default::default() };
-        assert_eq!(frame_count(&o, 10.0), 301);
-        assert_eq!(frame_count(&RecordOptions { frames: Some(3), ..o.clone() }, 10.0), 3);
-        assert_eq!(frame_count(&RecordOptions { duration: Some(0.1), ..o.clone() }, 10.0), 4);
-        assert_eq!(frame_count(&o, f64::NAN), 1);
+        assert_eq!(frame_count(&o, 10.0), 301.0);
+        assert_eq!(frame_count(&RecordOptions { frames: Some(3), ..o.clone() }, 10.0), 3.0);
+        assert_eq!(frame_count(&RecordOptions { duration: Some(0.1), ..o.clone() }, 10.0), 4.0);
+        assert_eq!(frame_count(&o, f64::NAN), 1.0);
+        assert_eq!(frame_count(&RecordOptions { fps: 1e9, duration: Some(8.0), ..o.clone() }, 1.0), 8e9 + 1.0);
+    }
+
+    #[test]
+    fn the_plan_has_a_frame_limit_and_a_disk_estimate() {
+        let o = RecordOptions { fps: 30.0, width: 1000, height: 100, ..Default::default() };
+        let p = plan(&o, 10.0).unwrap();
+        assert_eq!(p, FramePlan { frames: 301, bytes: 301 * 75_000 });
+        for too_many in [
+            RecordOptions { fps: 1e9, duration: Some(8.0), ..o.clone() },
+            RecordOptions { frames: Some(MAX_FRAMES as usize + 1), ..o.clone() },
+            RecordOptions { fps: f64::MAX, ..o.clone() },
+        ] {
+            let e = plan(&too_many, 10.0).unwrap_err();
+            assert!(e.is_bad_input() && e.to_string().contains(&MAX_FRAMES.to_string()), "{e}");
+        }
+        assert!(plan(&RecordOptions { frames: Some(MAX_FRAMES as usize), ..o }, 10.0).is_ok());
     }
 
     #[test]
