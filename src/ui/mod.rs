@@ -1,8 +1,8 @@
 //! egui panels over the scenario parameter structs, and the whole app layout.
 //!
 //! Panels are plain functions over the same `pub` parameter structs that scene files fill in.
-//! [`app_ui`] lays out the full app; the window ([`crate::app`]) and `record --ui`
-//! ([`crate::output::record`]) both call it, so a recorded frame shows what the window shows.
+//! [`app_ui`] lays out the full app; the window ([`crate::app`]) and `record --ui` both call
+//! it, so a recorded frame shows what the window shows.
 
 mod bars;
 mod layout;

@@ -1,4 +1,5 @@
-//! A lightweight egui painter for offscreen frames (`record --ui`).
+//! A lightweight egui painter for offscreen frames: the offscreen canvas of `record --ui` and
+//! `nhsim figures` paints with it.
 //!
 //! [`Painter`] draws tessellated egui output ([`egui::ClippedPrimitive`]s) with one minimal
 //! pipeline: vertex positions in points are mapped to NDC, and every fragment is
