@@ -4,6 +4,11 @@
 //! "Exact" means closed form: an integral of a polynomial is another polynomial whose coefficients
 //! are computed by the power rule, never by quadrature. The open-loop planners of section 3.1 use
 //! it to integrate the chained form (1.3.1) under constant `u1` and polynomial `u2`.
+//!
+//! Beside [`Poly`], fixed-size helpers for the inner loops of chapter 6's planner (no allocation):
+//! a cubic with its slope ([`cubic_with_slope`]), the largest magnitude of a quadratic on an
+//! interval ([`max_abs_quadratic`]) and the real roots of a cubic in an interval
+//! ([`cubic_roots_in`]).
 
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -230,6 +235,122 @@ impl Mul for &Poly {
     }
 }
 
+/// Largest `|a|` over `[lo, hi]` of the quadratic `c0 + c1 v + c2 v²`: at the ends or the vertex.
+#[inline]
+pub fn max_abs_quadratic(c: [f64; 3], lo: f64, hi: f64) -> f64 {
+    let f = |v: f64| c[0] + v * (c[1] + v * c[2]);
+    let mut m = f(lo).abs().max(f(hi).abs());
+    if c[2] != 0.0 {
+        let v = -c[1] / (2.0 * c[2]);
+        if v > lo && v < hi {
+            m = m.max(f(v).abs());
+        }
+    }
+    m
+}
+
+/// `c0 + c1 v + c2 v² + c3 v³` and its derivative at `v` (Horner's scheme on a fixed array).
+#[inline]
+pub fn cubic_with_slope(c: &[f64; 4], v: f64) -> (f64, f64) {
+    (c[0] + v * (c[1] + v * (c[2] + v * c[3])), c[1] + v * (2.0 * c[2] + v * 3.0 * c[3]))
+}
+
+/// The real roots of the cubic `c0 + c1 v + c2 v² + c3 v³` in `[lo, hi]`, ascending: the cubic is
+/// split into monotone pieces at the roots of its derivative (a quadratic, closed form) and the
+/// root in each piece with a sign change is found to `1e-15` of the interval's scale by Newton's
+/// method kept inside the bracket (bisection where a step would leave it). Returns how many were
+/// written into `out`.
+pub fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
+    let f = |v: f64| c[0] + v * (c[1] + v * (c[2] + v * c[3]));
+    // Breakpoints: lo, roots of c1 + 2c2 v + 3c3 v² inside (lo, hi), hi.
+    let mut br = [lo, hi, hi, hi];
+    let mut nb = 1;
+    let (a, b, q) = (3.0 * c[3], 2.0 * c[2], c[1]);
+    let mut crit = [f64::NAN; 2];
+    if a != 0.0 {
+        let disc = b * b - 4.0 * a * q;
+        if disc >= 0.0 {
+            let sq = disc.sqrt();
+            let r = -0.5 * (b + b.signum() * sq);
+            crit = if r != 0.0 { [r / a, q / r] } else { [0.0, 0.0] };
+        }
+    } else if b != 0.0 {
+        crit[0] = -q / b;
+    }
+    if crit[0] > crit[1] {
+        crit.swap(0, 1);
+    }
+    for v in crit {
+        if v > lo && v < hi {
+            br[nb] = v;
+            nb += 1;
+        }
+    }
+    br[nb] = hi;
+    // To a few ulps of the interval's scale (not to adjacent floats, which near zero would take a
+    // thousand halvings).
+    let tol = 1e-15 * (hi - lo).abs().max(lo.abs()).max(hi.abs());
+    let mut n = 0;
+    for k in 0..nb {
+        let (mut a, mut b) = (br[k], br[k + 1]);
+        let (fa, fb) = (f(a), f(b));
+        if fa == 0.0 {
+            if n == 0 || out[n - 1] != a {
+                out[n] = a;
+                n += 1;
+            }
+            continue;
+        }
+        if fb == 0.0 || fa.signum() == fb.signum() {
+            if fb == 0.0 && k + 1 == nb && (n == 0 || out[n - 1] != b) {
+                out[n] = b;
+                n += 1;
+            }
+            continue;
+        }
+        // Newton's method kept inside the bracket: a step that would leave it, or that does not
+        // at least halve the step before last (slow convergence), is replaced by bisection.
+        let sa = fa.signum();
+        let df = |v: f64| c[1] + v * (2.0 * c[2] + v * 3.0 * c[3]);
+        let (mut x, mut dx, mut dx_old) = (0.5 * (a + b), 0.5 * (b - a), b - a);
+        for _ in 0..200 {
+            let fx = f(x);
+            // At the rounding level of the sum the sign of f says nothing more: x is the root to
+            // within the cubic's conditioning, as close as any bisection could get it.
+            let noise = 8.0
+                * f64::EPSILON
+                * (c[0].abs() + x.abs() * (c[1].abs() + x.abs() * (c[2].abs() + x.abs() * c[3].abs())));
+            if fx.abs() <= noise {
+                (a, b) = (x, x);
+                break;
+            }
+            if fx.signum() == sa {
+                a = x;
+            } else {
+                b = x;
+            }
+            let d = df(x);
+            let newton = x - fx / d;
+            if newton > a && newton < b && (2.0 * fx).abs() <= (dx_old * d).abs() {
+                (dx_old, dx) = (dx, fx / d);
+                x = newton;
+            } else {
+                (dx_old, dx) = (dx, 0.5 * (b - a));
+                x = a + dx;
+            }
+            if dx.abs() <= 0.5 * tol || x <= a || x >= b {
+                (a, b) = (x.clamp(a, b), x.clamp(a, b));
+                break;
+            }
+        }
+        if n < 3 {
+            out[n] = 0.5 * (a + b);
+            n += 1;
+        }
+    }
+    n
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,5 +427,65 @@ mod tests {
         assert_eq!(q, p);
         assert_eq!((&q - &p).degree(), 0);
         assert_eq!(p.scale(2.0).coeffs()[20], 2.0);
+    }
+
+    /// The roots of cubics with known roots: simple, double (no sign change), at an end, none, and
+    /// a cubic that is really a quadratic or a line.
+    #[test]
+    fn cubic_roots_in_finds_every_real_root_in_the_interval() {
+        // (v − 1)(v − 2)(v − 3) = −6 + 11v − 6v² + v³.
+        let c = [-6.0, 11.0, -6.0, 1.0];
+        let mut out = [0.0; 3];
+        let n = cubic_roots_in(c, 0.0, 4.0, &mut out);
+        assert_eq!(n, 3);
+        for (got, want) in out.iter().zip([1.0, 2.0, 3.0]) {
+            assert!((got - want).abs() < 1e-14, "{out:?}");
+        }
+        assert_eq!(cubic_roots_in(c, 1.5, 2.5, &mut out), 1);
+        assert!((out[0] - 2.0).abs() < 1e-14);
+        assert_eq!(cubic_roots_in(c, 3.5, 9.0, &mut out), 0);
+        // A root at the upper end is reported once.
+        assert_eq!(cubic_roots_in(c, 2.5, 3.0, &mut out), 1);
+        assert_eq!(out[0], 3.0);
+        // (v − 1)²(v − 2) = −2 + 5v − 4v² + v³: the double root touches zero without a sign change.
+        let n = cubic_roots_in([-2.0, 5.0, -4.0, 1.0], 0.0, 3.0, &mut out);
+        assert_eq!(n, 2, "{out:?}");
+        assert!((out[0] - 1.0).abs() < 1e-7 && (out[1] - 2.0).abs() < 1e-14, "{out:?}");
+        // A quadratic (v − 0.5)(v + 0.25) and a line 2v − 1.
+        let n = cubic_roots_in([-0.125, -0.25, 1.0, 0.0], -1.0, 1.0, &mut out);
+        assert_eq!(n, 2);
+        assert!((out[0] + 0.25).abs() < 1e-15 && (out[1] - 0.5).abs() < 1e-15, "{out:?}");
+        assert_eq!(cubic_roots_in([-1.0, 2.0, 0.0, 0.0], -1.0, 1.0, &mut out), 1);
+        assert!((out[0] - 0.5).abs() < 1e-15);
+        // Random cubics: every root found is a root, and between the roots the sign holds.
+        let mut rng = crate::sim::math::rng::Rng::new(3);
+        for _ in 0..500 {
+            let r: [f64; 3] = std::array::from_fn(|_| rng.uniform(-5.0, 5.0));
+            let k = rng.uniform(0.1, 3.0);
+            let c =
+                [-k * r[0] * r[1] * r[2], k * (r[0] * r[1] + r[0] * r[2] + r[1] * r[2]), -k * (r[0] + r[1] + r[2]), k];
+            let n = cubic_roots_in(c, -6.0, 6.0, &mut out);
+            let mut want = r;
+            want.sort_by(f64::total_cmp);
+            assert_eq!(n, 3, "{r:?}: {out:?}");
+            for (got, want) in out.iter().zip(want) {
+                assert!((got - want).abs() < 1e-6, "{r:?}: {out:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_size_helpers_agree_with_poly() {
+        let c = [0.3, -1.2, 0.7, 2.5];
+        let p = Poly::from_slice(&c);
+        for v in [-2.0, -0.3, 0.0, 1.7] {
+            let (value, slope) = cubic_with_slope(&c, v);
+            assert_eq!(value, p.eval(v));
+            assert!((slope - p.derivative().eval(v)).abs() < 1e-14);
+        }
+        // |1 − 4v + 2v²|: 7 at the end v = 3 of [0, 3]; 1 at the vertex v = 1 inside [0.5, 1.5].
+        assert_eq!(max_abs_quadratic([1.0, -4.0, 2.0], 0.0, 3.0), 7.0);
+        assert_eq!(max_abs_quadratic([1.0, -4.0, 2.0], 0.5, 1.5), 1.0);
+        assert_eq!(max_abs_quadratic([1.0, -4.0, 0.0], 0.0, 1.0), 3.0);
     }
 }

@@ -96,7 +96,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::math::interval::merge_intervals;
-use crate::sim::math::poly::Poly;
+use crate::sim::math::poly::{cubic_roots_in, cubic_with_slope, max_abs_quadratic, Poly};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
@@ -597,24 +597,6 @@ const REPORT_SEGMENTS: usize = 16;
 /// path that is clear (the segments are halved where needed either way).
 const SEARCH_SEGMENTS: usize = 4;
 
-/// Largest `|a|` over `[lo, hi]` of the quadratic `c0 + c1 v + c2 v²`: at the ends or the vertex.
-fn max_abs_quadratic(c: [f64; 3], lo: f64, hi: f64) -> f64 {
-    let f = |v: f64| c[0] + v * (c[1] + v * c[2]);
-    let mut m = f(lo).abs().max(f(hi).abs());
-    if c[2] != 0.0 {
-        let v = -c[1] / (2.0 * c[2]);
-        if v > lo && v < hi {
-            m = m.max(f(v).abs());
-        }
-    }
-    m
-}
-
-/// `c0 + c1 v + c2 v² + c3 v³` and its derivative.
-fn cubic_d(c: &[f64; 4], v: f64) -> (f64, f64) {
-    (c[0] + v * (c[1] + v * (c[2] + v * c[3])), c[1] + v * (2.0 * c[2] + v * 3.0 * c[3]))
-}
-
 /// The first four coefficients of `p` (zero-padded).
 fn coeffs4(p: &Poly) -> [f64; 4] {
     let mut c = [0.0; 4];
@@ -622,102 +604,6 @@ fn coeffs4(p: &Poly) -> [f64; 4] {
         c[k] = *v;
     }
     c
-}
-
-/// The real roots of the cubic `c0 + c1 v + c2 v² + c3 v³` in `[lo, hi]`, ascending: the cubic is
-/// split into monotone pieces at the roots of its derivative (a quadratic, closed form) and the
-/// root in each piece with a sign change is found to `1e-15` of the interval's scale by Newton's
-/// method kept inside the bracket (bisection where a step would leave it). Returns how many were
-/// written into `out`.
-fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64, out: &mut [f64; 3]) -> usize {
-    let f = |v: f64| c[0] + v * (c[1] + v * (c[2] + v * c[3]));
-    // Breakpoints: lo, roots of c1 + 2c2 v + 3c3 v² inside (lo, hi), hi.
-    let mut br = [lo, hi, hi, hi];
-    let mut nb = 1;
-    let (a, b, q) = (3.0 * c[3], 2.0 * c[2], c[1]);
-    let mut crit = [f64::NAN; 2];
-    if a != 0.0 {
-        let disc = b * b - 4.0 * a * q;
-        if disc >= 0.0 {
-            let sq = disc.sqrt();
-            let r = -0.5 * (b + b.signum() * sq);
-            crit = if r != 0.0 { [r / a, q / r] } else { [0.0, 0.0] };
-        }
-    } else if b != 0.0 {
-        crit[0] = -q / b;
-    }
-    if crit[0] > crit[1] {
-        crit.swap(0, 1);
-    }
-    for v in crit {
-        if v > lo && v < hi {
-            br[nb] = v;
-            nb += 1;
-        }
-    }
-    br[nb] = hi;
-    // To a few ulps of the interval's scale (not to adjacent floats, which near zero would take a
-    // thousand halvings).
-    let tol = 1e-15 * (hi - lo).abs().max(lo.abs()).max(hi.abs());
-    let mut n = 0;
-    for k in 0..nb {
-        let (mut a, mut b) = (br[k], br[k + 1]);
-        let (fa, fb) = (f(a), f(b));
-        if fa == 0.0 {
-            if n == 0 || out[n - 1] != a {
-                out[n] = a;
-                n += 1;
-            }
-            continue;
-        }
-        if fb == 0.0 || fa.signum() == fb.signum() {
-            if fb == 0.0 && k + 1 == nb && (n == 0 || out[n - 1] != b) {
-                out[n] = b;
-                n += 1;
-            }
-            continue;
-        }
-        // Newton's method kept inside the bracket: a step that would leave it, or that does not
-        // at least halve the step before last (slow convergence), is replaced by bisection.
-        let sa = fa.signum();
-        let df = |v: f64| c[1] + v * (2.0 * c[2] + v * 3.0 * c[3]);
-        let (mut x, mut dx, mut dx_old) = (0.5 * (a + b), 0.5 * (b - a), b - a);
-        for _ in 0..200 {
-            let fx = f(x);
-            // At the rounding level of the sum the sign of f says nothing more: x is the root to
-            // within the cubic's conditioning, as close as any bisection could get it.
-            let noise = 8.0
-                * f64::EPSILON
-                * (c[0].abs() + x.abs() * (c[1].abs() + x.abs() * (c[2].abs() + x.abs() * c[3].abs())));
-            if fx.abs() <= noise {
-                (a, b) = (x, x);
-                break;
-            }
-            if fx.signum() == sa {
-                a = x;
-            } else {
-                b = x;
-            }
-            let d = df(x);
-            let newton = x - fx / d;
-            if newton > a && newton < b && (2.0 * fx).abs() <= (dx_old * d).abs() {
-                (dx_old, dx) = (dx, fx / d);
-                x = newton;
-            } else {
-                (dx_old, dx) = (dx, 0.5 * (b - a));
-                x = a + dx;
-            }
-            if dx.abs() <= 0.5 * tol || x <= a || x >= b {
-                (a, b) = (x.clamp(a, b), x.clamp(a, b));
-                break;
-            }
-        }
-        if n < 3 {
-            out[n] = 0.5 * (a + b);
-            n += 1;
-        }
-    }
-    n
 }
 
 /// Fixed-size copies of the family's polynomials and bounds of their derivatives, for the inner
@@ -795,10 +681,10 @@ impl Fast {
         }
     }
 
-    /// The family at `t`, given `(x, ẋ)` there (`cubic_d` of `self.x`).
+    /// The family at `t`, given `(x, ẋ)` there (`cubic_with_slope` of `self.x`).
     fn at(&self, t: f64, (x, xd): (f64, f64)) -> At {
-        let (f2, f2d) = cubic_d(&self.f2, x);
-        let (f4, f4d) = cubic_d(&self.f4, t);
+        let (f2, f2d) = cubic_with_slope(&self.f2, x);
+        let (f4, f4d) = cubic_with_slope(&self.f4, t);
         let (ua, ub) = (x - self.x0, x - self.xf);
         let g = ua * ub;
         let (va, vb) = (t - self.t0, t - self.tf);
@@ -957,7 +843,7 @@ fn hill_consts(h0: &Hill, depth: f64, from: f64, to: f64) -> (f64, f64, f64) {
 /// x-range), without its derivative bounds: what a refutation needs.
 fn hill_margin_at(f: &Fast, c: &Candidate, h0: &Hill, consts: (f64, f64, f64), margin: f64, t: f64) -> Option<f64> {
     let (inv_m2, inv_n2, ax) = consts;
-    let xs = cubic_d(&f.x, t);
+    let xs = cubic_with_slope(&f.x, t);
     let hx = xs.0 - (h0.xp + h0.velocity[0] * t);
     if hx.abs() > ax {
         return None;
@@ -985,7 +871,7 @@ fn hill_eval<'a>(
     let zdd = c.zdd;
     move |t, r| {
         // x alone first: most segments lie outside the hill's x-range.
-        let xs = cubic_d(&f.x, t);
+        let xs = cubic_with_slope(&f.x, t);
         let hx = xs.0 - (h0.xp + v[0] * t);
         if hx.abs() - xd * r > ax {
             return None;
@@ -1028,7 +914,7 @@ fn sphere_eval<'a>(
     let (xdd, ydd, zdd) = (f.xdd_max, c.ydd * f.xd_max * f.xd_max + c.yd * f.xdd_max, c.zdd);
     move |t, r| {
         let cen = s0.at(t).center;
-        let xs = cubic_d(&f.x, t);
+        let xs = cubic_with_slope(&f.x, t);
         let dx = xs.0 - cen[0];
         if dx.abs() - xd * r > rr {
             return None;
@@ -1863,7 +1749,7 @@ fn depth_strip_fast(fam: &Family, fast: &Fast, depth: f64, samples: usize) -> Re
         let t = t0 + (tf - t0) * j as f64 / samples as f64;
         let (va, vb) = (t - t0, t - tf);
         let f3 = (va * vb) * (va * vb);
-        let f4 = cubic_d(&fast.f4, t).0;
+        let f4 = cubic_with_slope(&fast.f4, t).0;
         lo = lo.max(-f4 / f3);
         hi = hi.min((depth - f4) / f3);
     }
