@@ -10,7 +10,7 @@
 //!    section 6.4.2, mapped to `T, δs = −δb, δr` through the partial linearisation (6.4.7).
 //!
 //! `v̇_d, ω̄̇_d` are the time derivatives of (6.4.5) along the motion. They are computed exactly by
-//! forward-mode differentiation (a private dual-number type): every quantity of (6.4.5) carries its
+//! forward-mode differentiation ([`Dual`] numbers): every quantity of (6.4.5) carries its
 //! time derivative, seeded with the vehicle's kinematic rates (6.1.1)–(6.1.2) and the reference's
 //! rates ([`ReferenceSample`]).
 //!
@@ -49,10 +49,11 @@
 //!   the RK4 step, as a digital controller at `1/dt` would.
 //! - **Roll** is not actuated ((6.4.6) has no roll input); its error is only bounded ((6.4.9)).
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, Mul, Sub};
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::math::dual::Dual;
 use crate::sim::model::nps_auv::{
     Actuators, Attitude, AuvState, NpsAuv, Saturation, P, PHI, PITCH_GUARD, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
 };
@@ -213,12 +214,12 @@ pub fn reference_from_path(
     dddp: [f64; 3],
     roll: [f64; 3],
 ) -> Result<ReferenceSample, SimError> {
-    let vel = [D::new(dp[0], ddp[0]), D::new(dp[1], ddp[1]), D::new(dp[2], ddp[2])];
-    let acc = [D::new(ddp[0], dddp[0]), D::new(ddp[1], dddp[1]), D::new(ddp[2], dddp[2])];
+    let vel = [Dual::new(dp[0], ddp[0]), Dual::new(dp[1], ddp[1]), Dual::new(dp[2], ddp[2])];
+    let acc = [Dual::new(ddp[0], dddp[0]), Dual::new(ddp[1], dddp[1]), Dual::new(ddp[2], dddp[2])];
     let h2 = vel[0] * vel[0] + vel[1] * vel[1];
     let v2 = h2 + vel[2] * vel[2];
-    let theta = (-dp[2]).atan2(h2.v.sqrt());
-    let regular = h2.v > 0.0 && theta.abs() < std::f64::consts::FRAC_PI_2 - PITCH_GUARD;
+    let theta = (-dp[2]).atan2(h2.value.sqrt());
+    let regular = h2.value > 0.0 && theta.abs() < std::f64::consts::FRAC_PI_2 - PITCH_GUARD;
     if !regular {
         return Err(SimError::Singular {
             what: "vertical reference motion: θ = ±π/2 (Assumption 3)".into(),
@@ -231,16 +232,16 @@ pub fn reference_from_path(
     let h_dot = (vel[0] * acc[0] + vel[1] * acc[1]) / h;
     let theta_dot = (vel[2] * h_dot - acc[2] * h) / v2; // d/dt atan2(−ż, h)
     let (sf, cf) = roll[0].sin_cos();
-    let (st, ct) = (-dp[2] / v.v, h.v / v.v);
-    let rates = [roll[1], theta_dot.v, psi_dot.v];
+    let (st, ct) = (-dp[2] / v.value, h.value / v.value);
+    let rates = [roll[1], theta_dot.value, psi_dot.value];
     Ok(ReferenceSample {
         position: p,
         velocity: dp,
         angles: [roll[0], theta, dp[1].atan2(dp[0])],
         angle_rates: rates,
-        angle_accels: [roll[2], theta_dot.d, psi_dot.d],
-        speed: v.v,
-        speed_rate: v.d,
+        angle_accels: [roll[2], theta_dot.deriv, psi_dot.deriv],
+        speed: v.value,
+        speed_rate: v.deriv,
         body_rates: s2_inv(sf, cf, st, ct, rates),
     })
 }
@@ -421,50 +422,52 @@ fn kinematic_control_at(
     att: &Attitude,
 ) -> Result<KinematicCommand, SimError> {
     let dq = kinematics_at(q, v, w, att)?;
-    let qd: [D; 6] = std::array::from_fn(|i| D::new(q[i], dq[i]));
-    let (sf, cf) = D::sin_cos_of(att.phi, dq[3]);
-    let (st, ct) = D::sin_cos_of(att.theta, dq[4]);
-    let (sp, cp) = D::sin_cos_of(att.psi, dq[5]);
+    let qd: [Dual; 6] = std::array::from_fn(|i| Dual::new(q[i], dq[i]));
+    let (sf, cf) = Dual::sin_cos_of(att.phi, dq[3]);
+    let (st, ct) = Dual::sin_cos_of(att.theta, dq[4]);
+    let (sp, cp) = Dual::sin_cos_of(att.psi, dq[5]);
     // x̄_e = Rᵀ(θ̄)(x̄_d − x̄), R of section 6.4.1 (columns are the body axes).
-    let dx: [D; 3] = std::array::from_fn(|i| D::new(r.position[i], r.velocity[i]) - qd[i]);
+    let dx: [Dual; 3] = std::array::from_fn(|i| Dual::new(r.position[i], r.velocity[i]) - qd[i]);
     let rot = [
         [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
         [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
         [-st, ct * sf, ct * cf],
     ];
-    let xe: [D; 3] = std::array::from_fn(|j| rot[0][j] * dx[0] + rot[1][j] * dx[1] + rot[2][j] * dx[2]);
+    let xe: [Dual; 3] = std::array::from_fn(|j| rot[0][j] * dx[0] + rot[1][j] * dx[1] + rot[2][j] * dx[2]);
     // θ̄_e = θ̄_d − θ̄.
-    let e: [D; 3] = std::array::from_fn(|i| D::new(r.angles[i], r.angle_rates[i]) - qd[3 + i]);
+    let e: [Dual; 3] = std::array::from_fn(|i| Dual::new(r.angles[i], r.angle_rates[i]) - qd[3 + i]);
     let (s_fe, c_fe) = e[0].sin_cos();
     let (s_te, c_te) = e[1].sin_cos();
     let (s_pe, c_pe) = e[2].sin_cos();
-    let u1d = D::new(r.speed, r.speed_rate);
+    let u1d = Dual::new(r.speed, r.speed_rate);
     let (k1, k2, k3) = (params.k1, params.k2, params.k3);
     // σ = x̄_e min(1, L/|x̄_e|), the gradient of H_L(|x̄_e|) (TrackingParams::position_saturation).
     let norm = (xe[0] * xe[0] + xe[1] * xe[1] + xe[2] * xe[2]).sqrt();
     let big_l = params.position_saturation;
-    let sig: [D; 3] = if norm.v > big_l { std::array::from_fn(|i| xe[i] * (D::c(big_l) / norm)) } else { xe };
+    let sig: [Dual; 3] =
+        if norm.value > big_l { std::array::from_fn(|i| xe[i] * (Dual::constant(big_l) / norm)) } else { xe };
     // (6.4.5): u1 = u1d + u1d (cos ψe cos θe − 1) + γ² x_e (x_e → σ_x).
     let u1 = u1d * c_pe * c_te + sig[0] * (params.gamma * params.gamma);
     // p and q of (6.4.5).
     let p = [s_fe * k1, s_te * k2, s_pe * k3];
     // q of (6.4.5) with the weight 1/ℓ² of V and x̄_e → σ.
     let c = 1.0 / (params.position_scale * params.position_scale);
-    let qv = [D::c(0.0), -(sig[2] * u1d) * (c / k2), sig[1] * u1d * c_te * (c / k3)];
+    let qv = [Dual::constant(0.0), -(sig[2] * u1d) * (c / k2), sig[1] * u1d * c_te * (c / k3)];
     // u2 = u2d + S2⁻¹(θ̄){q + [S2(θ̄_d) − S2(θ̄)] u2d + p} = S2⁻¹(θ̄)(θ̄̇_d + q + p), S2(θ̄_d) u2d = θ̄̇_d.
-    let a: [D; 3] = std::array::from_fn(|i| D::new(r.angle_rates[i], r.angle_accels[i]) + qv[i] + p[i]);
+    let a: [Dual; 3] = std::array::from_fn(|i| Dual::new(r.angle_rates[i], r.angle_accels[i]) + qv[i] + p[i]);
     let u2 = s2_inv(sf, cf, st, ct, a);
-    let huber = if norm.v > big_l { big_l * norm.v - 0.5 * big_l * big_l } else { 0.5 * norm.v * norm.v };
-    let lyapunov = c * huber + k1 * (1.0 - c_fe.v) + k2 * (1.0 - c_te.v) + k3 * (1.0 - c_pe.v);
+    let huber =
+        if norm.value > big_l { big_l * norm.value - 0.5 * big_l * big_l } else { 0.5 * norm.value * norm.value };
+    let lyapunov = c * huber + k1 * (1.0 - c_fe.value) + k2 * (1.0 - c_te.value) + k3 * (1.0 - c_pe.value);
     Ok(KinematicCommand {
-        speed: u1.v,
-        speed_rate: u1.d,
-        rates: [u2[0].v, u2[1].v, u2[2].v],
-        rates_rate: [u2[0].d, u2[1].d, u2[2].d],
-        body_error: [xe[0].v, xe[1].v, xe[2].v],
-        angle_error: [wrap(e[0].v), wrap(e[1].v), wrap(e[2].v)],
-        error_gradient: [c * sig[0].v, c * sig[1].v, c * sig[2].v],
-        p: [p[0].v, p[1].v, p[2].v],
+        speed: u1.value,
+        speed_rate: u1.deriv,
+        rates: [u2[0].value, u2[1].value, u2[2].value],
+        rates_rate: [u2[0].deriv, u2[1].deriv, u2[2].deriv],
+        body_error: [xe[0].value, xe[1].value, xe[2].value],
+        angle_error: [wrap(e[0].value), wrap(e[1].value), wrap(e[2].value)],
+        error_gradient: [c * sig[0].value, c * sig[1].value, c * sig[2].value],
+        p: [p[0].value, p[1].value, p[2].value],
         lyapunov,
     })
 }
@@ -895,71 +898,6 @@ pub fn feedforward(auv: &NpsAuv, params: &TrackingParams, r: &ReferenceSample) -
     s[P..=R].copy_from_slice(&r.body_rates);
     let kc = kinematic_control(params, &q, r.speed, r.body_rates, r)?;
     Ok(actuators_for_torques(auv, params.speed_floor, &s, backstepping_torques(auv, params, &s, &kc)))
-}
-
-/// A number with its time derivative (forward-mode differentiation of (6.4.5)).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct D {
-    v: f64,
-    d: f64,
-}
-
-impl D {
-    const fn new(v: f64, d: f64) -> D {
-        D { v, d }
-    }
-    const fn c(v: f64) -> D {
-        D { v, d: 0.0 }
-    }
-    fn sin_cos(self) -> (D, D) {
-        D::sin_cos_of(crate::sim::math::trig::sin_cos2(self.v), self.d)
-    }
-    /// `(sin, cos)` of an angle with `[sin, cos]` = `sc` and time derivative `rate`.
-    fn sin_cos_of(sc: [f64; 2], rate: f64) -> (D, D) {
-        (D::new(sc[0], sc[1] * rate), D::new(sc[1], -sc[0] * rate))
-    }
-    fn sqrt(self) -> D {
-        let r = self.v.sqrt();
-        D::new(r, 0.5 * self.d / r)
-    }
-}
-
-impl Add for D {
-    type Output = D;
-    fn add(self, o: D) -> D {
-        D::new(self.v + o.v, self.d + o.d)
-    }
-}
-impl Sub for D {
-    type Output = D;
-    fn sub(self, o: D) -> D {
-        D::new(self.v - o.v, self.d - o.d)
-    }
-}
-impl Mul for D {
-    type Output = D;
-    fn mul(self, o: D) -> D {
-        D::new(self.v * o.v, self.v * o.d + self.d * o.v)
-    }
-}
-impl Mul<f64> for D {
-    type Output = D;
-    fn mul(self, k: f64) -> D {
-        D::new(self.v * k, self.d * k)
-    }
-}
-impl Div for D {
-    type Output = D;
-    fn div(self, o: D) -> D {
-        let q = self.v / o.v;
-        D::new(q, (self.d - q * o.d) / o.v)
-    }
-}
-impl Neg for D {
-    type Output = D;
-    fn neg(self) -> D {
-        D::new(-self.v, -self.d)
-    }
 }
 
 #[cfg(test)]

@@ -1,5 +1,7 @@
-//! Numerical building blocks: integrators, symbolic expressions, Lie brackets, linear algebra.
+//! Numerical building blocks: integrators, symbolic expressions, dual numbers, Lie brackets, linear
+//! algebra.
 
+pub mod dual;
 pub mod expr;
 pub mod interval;
 pub mod lie;
