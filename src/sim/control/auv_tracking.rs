@@ -49,16 +49,17 @@
 //!   the RK4 step, as a digital controller at `1/dt` would.
 //! - **Roll** is not actuated ((6.4.6) has no roll input); its error is only bounded ((6.4.9)).
 
-use std::ops::{Add, Mul, Sub};
-
 use serde::{Deserialize, Serialize};
 
 use crate::sim::math::dual::Dual;
+use crate::sim::model::auv_kinematics::{
+    check_pitch, kinematics_with_attitude, plan_pitch, s2_inv, Attitude, AuvControls, AuvPose, PitchSign, PITCH_GUARD,
+};
 use crate::sim::model::nps_auv::{
-    Actuators, Attitude, AuvState, NpsAuv, Saturation, P, PHI, PITCH_GUARD, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
+    Actuators, AuvState, NpsAuv, Saturation, P, PHI, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
 };
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
-use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign, Plan};
+use crate::sim::plan::auv_poly::{Boundary, Plan};
 use crate::sim::run::Run;
 use crate::sim::SimError;
 
@@ -246,17 +247,6 @@ pub fn reference_from_path(
     })
 }
 
-/// `S2⁻¹(θ̄) a` for the matrix `S2` of (6.1.2): `[a0 − sθ a2, cφ a1 + cθ sφ a2, −sφ a1 + cθ cφ a2]`.
-fn s2_inv<T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T>>(
-    sf: T,
-    cf: T,
-    st: T,
-    ct: T,
-    a: [T; 3],
-) -> [T; 3] {
-    [a[0] - st * a[2], cf * a[1] + ct * sf * a[2], ct * cf * a[2] - sf * a[1]]
-}
-
 /// Value and first three derivatives of the polynomial with coefficients `c` (lowest first) at `t`.
 fn poly_derivs3(c: &[f64], t: f64) -> [f64; 4] {
     let mut b = [0.0; 4];
@@ -368,38 +358,6 @@ pub struct KinematicCommand {
     pub lyapunov: f64,
 }
 
-/// `(6.1.1)–(6.1.2)` in the vehicle's convention: `q̇` for `q = (x, y, z, φ, θ, ψ)`, speed `v`, rates `ω̄`.
-///
-/// Errors with [`SimError::Singular`] at `|θ| ≥ π/2 − PITCH_GUARD`.
-pub fn kinematics(q: &[f64; 6], v: f64, w: [f64; 3]) -> Result<[f64; 6], SimError> {
-    kinematics_at(q, v, w, &Attitude::of_angles(q[3], q[4], q[5]))
-}
-
-/// [`kinematics`] with the sines and cosines of `q`'s angles given (`att`).
-fn kinematics_at(q: &[f64; 6], v: f64, w: [f64; 3], att: &Attitude) -> Result<[f64; 6], SimError> {
-    check_pitch(q[4])?;
-    let [sf, cf] = att.phi;
-    let [st, ct] = att.theta;
-    let [sp, cp] = att.psi;
-    let tt = st / ct;
-    Ok([
-        v * ct * cp,
-        v * ct * sp,
-        -v * st,
-        w[0] + sf * tt * w[1] + cf * tt * w[2],
-        cf * w[1] - sf * w[2],
-        (sf * w[1] + cf * w[2]) / ct,
-    ])
-}
-
-fn check_pitch(theta: f64) -> Result<(), SimError> {
-    if theta.abs() < std::f64::consts::FRAC_PI_2 - PITCH_GUARD {
-        Ok(())
-    } else {
-        Err(SimError::Singular { what: "pitch θ = ±π/2 in (6.1.2), S2(θ̄)".into(), at: format!("θ = {theta}") })
-    }
-}
-
 /// The kinematic tracking law (6.4.5) at pose `q`, moving with speed `v` and body rates `w`
 /// (used only to differentiate the law in time), against the reference `r`.
 pub fn kinematic_control(
@@ -421,7 +379,9 @@ fn kinematic_control_at(
     r: &ReferenceSample,
     att: &Attitude,
 ) -> Result<KinematicCommand, SimError> {
-    let dq = kinematics_at(q, v, w, att)?;
+    // (6.1.1)–(6.1.2) in the vehicle's convention (ż = −v sin θ).
+    let controls = AuvControls { v, wx: w[0], wy: w[1], wz: w[2] };
+    let dq = kinematics_with_attitude(q, &controls, PitchSign::NoseUp, att)?;
     let qd: [Dual; 6] = std::array::from_fn(|i| Dual::new(q[i], dq[i]));
     let (sf, cf) = Dual::sin_cos_of(att.phi, dq[3]);
     let (st, ct) = Dual::sin_cos_of(att.theta, dq[4]);
@@ -485,7 +445,7 @@ fn wrap(a: f64) -> f64 {
 /// The torques `(τ_v, τ_y, τ_z)` of the backstepping law (6.4.8) with the supplemental terms of
 /// section 6.4.2, for the vehicle state `s` and the kinematic command `kc`.
 pub fn backstepping_torques(auv: &NpsAuv, params: &TrackingParams, s: &AuvState, kc: &KinematicCommand) -> [f64; 3] {
-    backstepping_torques_at(auv, params, s, kc, &Attitude::of(s))
+    backstepping_torques_at(auv, params, s, kc, &NpsAuv::attitude(s))
 }
 
 /// [`backstepping_torques`] with the sines and cosines of `s`'s angles given (`att`).
@@ -606,7 +566,7 @@ impl Tracker {
 
     /// The controller's sample at the current time and state (nothing moves).
     pub fn sample(&self, reference: &dyn AuvReference) -> Result<TrackingSample, SimError> {
-        self.sample_at(reference, &Attitude::of(&self.state))
+        self.sample_at(reference, &NpsAuv::attitude(&self.state))
     }
 
     /// [`Tracker::sample`] with the sines and cosines of the state's angles given (`att`).
@@ -646,7 +606,7 @@ impl Tracker {
             return Err(SimError::invalid("dt", "a time step > 0 s", dt));
         }
         // One evaluation of sin and cos of the angles serves the law and the RK4 step.
-        let att = Attitude::of(&self.state);
+        let att = NpsAuv::attitude(&self.state);
         let sample = self.sample_at(reference, &att)?;
         let mut next = self.state;
         self.auv.step_at(&mut next, &att, &sample.inputs, dt);
@@ -868,11 +828,6 @@ pub fn simulate_tracking(
     Ok(TrackingRun { samples })
 }
 
-/// The pitch `θ` of the vehicle's convention (nose up) in the convention `sign` of a plan.
-pub fn plan_pitch(theta: f64, sign: PitchSign) -> f64 {
-    -sign.sigma() * theta
-}
-
 /// Section 6.4.3's scene: the plan's start and goal (t = 0 → 40 s, the operation time of Table 6.1,
 /// which 6.4.3 does not restate) and the vehicle's initial state.
 ///
@@ -904,11 +859,17 @@ pub fn feedforward(auv: &NpsAuv, params: &TrackingParams, r: &ReferenceSample) -
 mod tests {
     use super::*;
     use crate::sim::math::poly::Poly;
+    use crate::sim::model::auv_kinematics::kinematics;
     use crate::sim::model::nps_auv::{NpsAuvParams, V};
     use crate::sim::model::test_util::Rng;
     use crate::sim::plan::auv_poly::{plan, AuvPlanParams};
     use crate::sim::world::{Hill, World};
     use std::f64::consts::PI;
+
+    /// (6.1.1)–(6.1.2) in the vehicle's convention (ż = −v sin θ).
+    fn vehicle_kinematics(q: &[f64; 6], v: f64, w: [f64; 3]) -> [f64; 6] {
+        kinematics(q, &AuvControls { v, wx: w[0], wy: w[1], wz: w[2] }, PitchSign::NoseUp).unwrap()
+    }
 
     fn empty_world() -> World {
         World { depth: 100.0, hills: vec![], spheres: vec![] }
@@ -997,7 +958,7 @@ mod tests {
             let (sp, cp) = r.angles[2].sin_cos();
             let s1 = [ct * cp, ct * sp, -st];
             let q = [r.position[0], r.position[1], r.position[2], r.angles[0], r.angles[1], r.angles[2]];
-            let dq = kinematics(&q, r.speed, r.body_rates).unwrap();
+            let dq = vehicle_kinematics(&q, r.speed, r.body_rates);
             for i in 0..3 {
                 assert!((r.velocity[i] - s1[i] * r.speed).abs() < 1e-9, "(6.1.1) at t = {t}");
                 assert!((r.angle_rates[i] - dq[3 + i]).abs() < 1e-9, "(6.1.2) at t = {t}");
@@ -1031,7 +992,7 @@ mod tests {
             let (v, w) =
                 (rng.uniform(0.5, 6.0), [rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)]);
             let kc = kinematic_control(&params, &q, v, w, &r).unwrap();
-            let dq = kinematics(&q, v, w).unwrap();
+            let dq = vehicle_kinematics(&q, v, w);
             let h = 1e-5;
             let at = |sign: f64| {
                 let qh: [f64; 6] = std::array::from_fn(|i| q[i] + sign * h * dq[i]);
@@ -1064,7 +1025,7 @@ mod tests {
     ) -> Vec<(f64, [f64; 6], KinematicCommand)> {
         let f = |t: f64, q: &[f64; 6]| {
             let kc = kinematic_control(params, q, 0.0, [0.0; 3], &r.sample(t).unwrap()).unwrap();
-            (kinematics(q, kc.speed, kc.rates).unwrap(), kc)
+            (vehicle_kinematics(q, kc.speed, kc.rates), kc)
         };
         let (mut q, mut t) = (q0, 0.0);
         let mut out = Vec::new();

@@ -4,6 +4,7 @@
 //! its vector fields g_j symbolic (for Lie brackets, [`crate::sim::math::lie`]) and a fast
 //! numeric right-hand side for simulation.
 
+pub mod auv_kinematics;
 pub mod car;
 pub mod chained;
 pub mod hopping;

@@ -12,7 +12,7 @@
 //! section 6.4.1 has `−sin θ` in its third row, and the restoring terms `z_CB B cos θ sin φ`,
 //! `z_CB B sin θ` of (6.4.6) restore exactly when `z_CB < 0` (centre of buoyancy above the centre
 //! of gravity) in this convention. The planner of section 6.2 uses the opposite pitch sign
-//! ([`crate::sim::plan::auv_poly::PitchSign::NoseDown`]); the tracking controller maps it
+//! ([`crate::sim::model::auv_kinematics::PitchSign::NoseDown`]); the tracking controller maps it
 //! (`crate::sim::control::auv_tracking`).
 //!
 //! # The model (6.4.6)
@@ -40,7 +40,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::math::trig::{rotate, sin_cos2};
+use crate::sim::math::trig::rotate;
+use crate::sim::model::auv_kinematics::{check_pitch, Attitude, PITCH_GUARD};
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
 
@@ -75,9 +76,6 @@ pub const STATE_NAMES: [&str; STATE_DIM] = ["x", "y", "z", "phi", "theta", "psi"
 
 /// The state `(x, y, z, φ, θ, ψ, u, v, w, p, q, r)`.
 pub type AuvState = [f64; STATE_DIM];
-
-/// Pitch angles closer than this to `±π/2` are singular for (6.1.2), rad.
-pub const PITCH_GUARD: f64 = 1e-6;
 
 /// The parameters of (6.4.6): section 6.4.3's NPS AUV II values and the actuator limits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -345,17 +343,18 @@ impl NpsAuv {
         s
     }
 
+    /// The sines and cosines of `s`'s Euler angles (three library calls).
+    #[inline]
+    pub fn attitude(s: &AuvState) -> Attitude {
+        Attitude::of_angles(s[PHI], s[THETA], s[PSI])
+    }
+
     /// Checks that `s` is finite, off the pitch singularity and has no sway/heave; names the field.
     pub fn check_state(s: &AuvState) -> Result<(), SimError> {
         if let Some(i) = s.iter().position(|x| !x.is_finite()) {
             return Err(SimError::invalid(&format!("state.{}", STATE_NAMES[i]), "a finite number", s[i]));
         }
-        if s[THETA].abs() >= std::f64::consts::FRAC_PI_2 - PITCH_GUARD {
-            return Err(SimError::Singular {
-                what: "pitch θ = ±π/2 in (6.1.2)".into(),
-                at: format!("θ = {}", s[THETA]),
-            });
-        }
+        check_pitch(s[THETA])?;
         for i in [V, W] {
             if s[i] != 0.0 {
                 return Err(SimError::invalid(
@@ -397,7 +396,7 @@ impl NpsAuv {
     /// so that the value stays finite; [`NpsAuv::check_state`] reports the singularity.
     #[inline]
     pub fn rhs(&self, s: &AuvState, a: &Actuators) -> AuvState {
-        self.rhs_at(s, &Attitude::of(s), a)
+        self.rhs_at(s, &NpsAuv::attitude(s), a)
     }
 
     /// [`NpsAuv::rhs`] with the sines and cosines of the state's angles given (`att`).
@@ -433,7 +432,7 @@ impl NpsAuv {
     /// One classical RK4 step of [`NpsAuv::rhs`] over `dt` with the inputs held, in place.
     #[inline]
     pub fn step(&self, s: &mut AuvState, a: &Actuators, dt: f64) {
-        let att = Attitude::of(s);
+        let att = NpsAuv::attitude(s);
         self.step_at(s, &att, a, dt);
     }
 
@@ -443,9 +442,9 @@ impl NpsAuv {
     #[inline]
     pub fn step_at(&self, s: &mut AuvState, att: &Attitude, a: &Actuators, dt: f64) {
         let k1 = self.rhs_at(s, att, a);
-        let k2 = self.rhs_at(&axpy(s, 0.5 * dt, &k1), &att.turned(s, 0.5 * dt, &k1), a);
-        let k3 = self.rhs_at(&axpy(s, 0.5 * dt, &k2), &att.turned(s, 0.5 * dt, &k2), a);
-        let k4 = self.rhs_at(&axpy(s, dt, &k3), &att.turned(s, dt, &k3), a);
+        let k2 = self.rhs_at(&axpy(s, 0.5 * dt, &k1), &turned(att, s, 0.5 * dt, &k1), a);
+        let k3 = self.rhs_at(&axpy(s, 0.5 * dt, &k2), &turned(att, s, 0.5 * dt, &k2), a);
+        let k4 = self.rhs_at(&axpy(s, dt, &k3), &turned(att, s, dt, &k3), a);
         for i in 0..STATE_DIM {
             s[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
@@ -463,38 +462,13 @@ impl NpsAuv {
     }
 }
 
-/// `[sin, cos]` of the Euler angles `(φ, θ, ψ)` of a state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attitude {
-    /// `[sin φ, cos φ]`.
-    pub phi: [f64; 2],
-    /// `[sin θ, cos θ]`.
-    pub theta: [f64; 2],
-    /// `[sin ψ, cos ψ]`.
-    pub psi: [f64; 2],
-}
-
-impl Attitude {
-    /// The sines and cosines of `s`'s angles (three library calls).
-    #[inline]
-    pub fn of(s: &AuvState) -> Attitude {
-        Attitude::of_angles(s[PHI], s[THETA], s[PSI])
-    }
-
-    /// The sines and cosines of `(φ, θ, ψ)`.
-    #[inline]
-    pub fn of_angles(phi: f64, theta: f64, psi: f64) -> Attitude {
-        Attitude { phi: sin_cos2(phi), theta: sin_cos2(theta), psi: sin_cos2(psi) }
-    }
-
-    /// The attitude of the RK4 stage state `s + h k` from this one (of `s`).
-    #[inline(always)]
-    fn turned(&self, s: &AuvState, h: f64, k: &AuvState) -> Attitude {
-        Attitude {
-            phi: rotate(self.phi, s[PHI], h * k[PHI]),
-            theta: rotate(self.theta, s[THETA], h * k[THETA]),
-            psi: rotate(self.psi, s[PSI], h * k[PSI]),
-        }
+/// The attitude of the RK4 stage state `s + h k` from `att`, the attitude of `s`.
+#[inline(always)]
+fn turned(att: &Attitude, s: &AuvState, h: f64, k: &AuvState) -> Attitude {
+    Attitude {
+        phi: rotate(att.phi, s[PHI], h * k[PHI]),
+        theta: rotate(att.theta, s[THETA], h * k[THETA]),
+        psi: rotate(att.psi, s[PSI], h * k[PSI]),
     }
 }
 

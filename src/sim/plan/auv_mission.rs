@@ -33,8 +33,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::sim::math::ode::Rk4;
+use crate::sim::model::auv_kinematics::{kinematics, AuvControls, AuvPose};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
-use crate::sim::plan::auv_poly::{kinematics, plan, AuvControls, AuvPlanParams, AuvPose, Boundary, Plan, PlanKind};
+use crate::sim::plan::auv_poly::{plan, AuvPlanParams, Boundary, Plan, PlanKind};
 use crate::sim::world::{Hill, ObstacleId, World};
 use crate::sim::SimError;
 

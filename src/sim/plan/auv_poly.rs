@@ -17,9 +17,9 @@
 //! `θ = arctan(ż/√(ẋ² + ẏ²))` and the controls (6.2.5) all use `ż = +v sin θ`. Only the latter
 //! reproduces Table 6.1 (b4* = 3.21702e−6, c4* = −1.06164e−4), so [`PitchSign::NoseDown`]
 //! (`ż = +v sin θ`, θ > 0 dives) is the default; [`PitchSign::NoseUp`] is (6.1.1) as printed. The
-//! same sign is used by [`kinematics`], the boundary data, [`Plan::pose`] and [`Plan::controls`],
-//! so the reference controls drive the kinematics along the plan under either sign. (6.1.2) is
-//! used as printed under both.
+//! same sign is used by the kinematics ([`crate::sim::model::auv_kinematics::kinematics`]), the
+//! boundary data, [`Plan::pose`] and [`Plan::controls`], so the reference controls drive the
+//! kinematics along the plan under either sign. (6.1.2) is used as printed under both.
 //!
 //! # The performance index (6.2.12)–(6.2.14)
 //!
@@ -91,141 +91,15 @@
 //! ends, the property test uses 2 m) a plan is always found.
 
 use std::fmt;
-use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
 use crate::sim::math::interval::merge_intervals;
 use crate::sim::math::poly::{cubic_roots_in, cubic_with_slope, max_abs_quadratic, Poly};
+use crate::sim::model::auv_kinematics::{AuvControls, AuvPose, PitchSign, PITCH_GUARD};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
-
-/// Pitch angles closer than this to `±π/2` are singular (Assumption 3, (6.1.2)), rad.
-pub const PITCH_GUARD: f64 = 1e-6;
-
-/// Which sign the pitch angle enters `ż` with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum PitchSign {
-    /// `ż = +v sin θ` (θ > 0 dives): the planner's Y3, (6.2.5) and (6.2.8) as printed; reproduces Table 6.1.
-    #[default]
-    NoseDown,
-    /// `ż = −v sin θ` (θ > 0 climbs): (6.1.1) as printed.
-    NoseUp,
-}
-
-impl PitchSign {
-    /// Both signs.
-    pub const ALL: [PitchSign; 2] = [PitchSign::NoseDown, PitchSign::NoseUp];
-
-    /// `σ` in `ż = σ v sin θ`.
-    pub fn sigma(self) -> f64 {
-        match self {
-            PitchSign::NoseDown => 1.0,
-            PitchSign::NoseUp => -1.0,
-        }
-    }
-
-    /// The scene-file name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            PitchSign::NoseDown => "nose_down",
-            PitchSign::NoseUp => "nose_up",
-        }
-    }
-}
-
-impl fmt::Display for PitchSign {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl FromStr for PitchSign {
-    type Err = SimError;
-
-    /// Parses the names of [`PitchSign::as_str`].
-    fn from_str(s: &str) -> Result<Self, SimError> {
-        PitchSign::ALL
-            .into_iter()
-            .find(|p| p.as_str() == s)
-            .ok_or_else(|| SimError::invalid("pitch", "one of \"nose_down\", \"nose_up\"", format!("\"{s}\"")))
-    }
-}
-
-/// The configuration `q = (x, y, z, φ, θ, ψ)` of section 6.1.1 (z is depth; Z–Y–X Euler angles).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct AuvPose {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// Depth z, m.
-    pub z: f64,
-    /// Roll φ, rad.
-    pub phi: f64,
-    /// Pitch θ, rad (sign: [`PitchSign`]).
-    pub theta: f64,
-    /// Yaw ψ, rad.
-    pub psi: f64,
-}
-
-impl AuvPose {
-    /// `(x, y, z)`.
-    pub fn position(&self) -> [f64; 3] {
-        [self.x, self.y, self.z]
-    }
-
-    /// `(x, y, z, φ, θ, ψ)`.
-    pub fn to_array(&self) -> [f64; 6] {
-        [self.x, self.y, self.z, self.phi, self.theta, self.psi]
-    }
-
-    /// From `(x, y, z, φ, θ, ψ)`.
-    pub fn from_array(q: [f64; 6]) -> Self {
-        AuvPose { x: q[0], y: q[1], z: q[2], phi: q[3], theta: q[4], psi: q[5] }
-    }
-}
-
-/// The kinematic-level controls: speed `v` and body rates `ω` (section 6.1.1).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AuvControls {
-    /// Longitudinal speed v, m/s.
-    pub v: f64,
-    /// Body rate about x, rad/s.
-    pub wx: f64,
-    /// Body rate about y, rad/s.
-    pub wy: f64,
-    /// Body rate about z, rad/s.
-    pub wz: f64,
-}
-
-/// The kinematics (6.1.1)–(6.1.2) (`ż = σ v sin θ`, σ of [`PitchSign`]): `q̇` for `q = (x, y, z, φ, θ, ψ)`.
-///
-/// Errors with [`SimError::Singular`] when `|θ| ≥ π/2 − PITCH_GUARD` (Assumption 3).
-pub fn kinematics(q: &[f64; 6], c: &AuvControls, pitch: PitchSign) -> Result<[f64; 6], SimError> {
-    let (phi, theta, psi) = (q[3], q[4], q[5]);
-    if theta.is_nan() || theta.abs() >= std::f64::consts::FRAC_PI_2 - PITCH_GUARD {
-        return Err(SimError::Singular {
-            what: "pitch θ = ±π/2 in (6.1.2) (Assumption 3)".into(),
-            at: format!("θ = {theta}"),
-        });
-    }
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
-    let tt = st / ct;
-    Ok([
-        c.v * ct * cp,
-        c.v * ct * sp,
-        pitch.sigma() * c.v * st,
-        c.wx + sf * tt * c.wy + cf * tt * c.wz,
-        cf * c.wy - sf * c.wz,
-        (sf * c.wy + cf * c.wz) / ct,
-    ])
-}
 
 /// A boundary condition of section 6.1.2: the pose and speed at time `t`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -2170,6 +2044,7 @@ fn search(
 mod tests {
     use super::*;
     use crate::sim::math::ode::Rk4;
+    use crate::sim::model::auv_kinematics::kinematics;
     use crate::sim::world::Hill;
 
     fn table_6_1_world() -> World {
@@ -2399,17 +2274,10 @@ mod tests {
         let mut g5 = g;
         g5.pose.x = 11.0;
         assert!(matches!(plan(&s, &g5, &w, &pr), Err(SimError::NoSolution(_))));
-        // Kinematics at θ = π/2.
-        let c = AuvControls { v: 1.0, ..AuvControls::default() };
-        assert!(matches!(
-            kinematics(&[0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0], &c, PitchSign::NoseUp),
-            Err(SimError::Singular { .. })
-        ));
         let bad = AuvPlanParams { delta: 0.0, ..pr };
         assert_eq!(field(plan(&s, &g, &w, &bad)), "delta");
         let bw = World { hills: vec![Hill::new(50.0, 50.0, 36.0, 0.0, 2.0)], ..w.clone() };
         assert_eq!(field(plan(&s, &g, &bw, &pr)), "hills.0.m");
-        assert!("nose_up".parse::<PitchSign>().is_ok() && "up".parse::<PitchSign>().is_err());
     }
 
     impl AuvPose {

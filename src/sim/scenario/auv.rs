@@ -15,14 +15,15 @@ use glam::{DQuat, DVec3};
 use serde::Deserialize;
 
 use crate::scene::SceneConfig;
-use crate::sim::control::auv_tracking::{plan_pitch, TrackerFollower, TrackingParams, TrackingSample};
+use crate::sim::control::auv_tracking::{TrackerFollower, TrackingParams, TrackingSample};
 use crate::sim::draw::Diagram;
 use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
+use crate::sim::model::auv_kinematics::{plan_pitch, AuvPose, PitchSign};
 use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult};
 use crate::sim::plan::auv_plane::{decision_plane, KnownObstacles};
-use crate::sim::plan::auv_poly::{AuvPose, Boundary, PitchSign};
+use crate::sim::plan::auv_poly::Boundary;
 use crate::sim::run::Run;
 use crate::sim::scenario::{Action, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
