@@ -7,9 +7,9 @@
 mod common;
 use common::median_s;
 
-use nhsim::sim::control::auv_tracking::{TrackerFollower, TrackingParams};
+use nhsim::sim::control::auv_tracking::TrackingParams;
+use nhsim::sim::mission::auv::{run_mission, run_mission_with, AuvMission, AuvMissionParams, TrackerFollower};
 use nhsim::sim::model::nps_auv::{NpsAuv, NpsAuvParams};
-use nhsim::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams};
 use nhsim::sim::plan::auv_poly::{depth_strip, plan, AuvPlanParams, Boundary, Family};
 use nhsim::sim::world::{Hill, World};
 use std::hint::black_box;

@@ -2,7 +2,7 @@
 //! 6.1–6.3, Figs. 6.5–6.9), an independent parry check of the travelled paths, and Theorem 10 over
 //! random hill layouts.
 
-use nhsim::sim::plan::auv_mission::{run_mission, AuvMission, AuvMissionParams, MissionResult, SensingReading};
+use nhsim::sim::mission::auv::{run_mission, AuvMission, AuvMissionParams, MissionResult, SensingReading};
 use nhsim::sim::plan::auv_poly::{plan, AuvPlanParams, Boundary, PlanKind};
 use nhsim::sim::world::{parry_path_check, Hill, ObstacleId, World};
 use nhsim::sim::SimError;

@@ -7,6 +7,7 @@ pub mod control;
 pub mod draw;
 pub mod error;
 pub mod math;
+pub mod mission;
 pub mod model;
 pub mod params;
 pub mod plan;

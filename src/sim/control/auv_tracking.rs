@@ -53,7 +53,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::math::dual::Dual;
 use crate::sim::model::auv_kinematics::{
-    check_pitch, kinematics_with_attitude, plan_pitch, s2_inv, Attitude, AuvControls, AuvPose, PitchSign, PITCH_GUARD,
+    check_pitch, kinematics_with_attitude, plan_pitch, s2_inv, Attitude, AuvControls, PitchSign, PITCH_GUARD,
 };
 use crate::sim::model::nps_auv::{
     Actuators, AuvState, NpsAuv, Saturation, P, PHI, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
@@ -618,76 +618,6 @@ impl Tracker {
         self.state = next;
         self.t = t;
         Ok(sample)
-    }
-}
-
-/// The NPS AUV II under [`Tracker`] as the mission loop's vehicle
-/// ([`crate::sim::plan::auv_mission::Follower`]): every step it tracks the mission's current plan
-/// at the torque level; replans start from the state it reports. Poses are converted between
-/// the vehicle's pitch (θ > 0 nose up, as (6.1.1) prints it) and the plan's ([`plan_pitch`]).
-#[derive(Debug, Clone)]
-pub struct TrackerFollower {
-    auv: NpsAuv,
-    params: TrackingParams,
-    pitch: PitchSign,
-    /// The vehicle's state at the mission start; `None`: the start boundary at its speed.
-    initial: Option<AuvState>,
-    tracker: Option<Tracker>,
-    /// One sample per step, at each step's start.
-    pub samples: Vec<TrackingSample>,
-}
-
-impl TrackerFollower {
-    /// A follower for plans of pitch sign `pitch`, starting in `initial` (or on the mission's
-    /// start boundary).
-    pub fn new(auv: NpsAuv, params: TrackingParams, pitch: PitchSign, initial: Option<AuvState>) -> TrackerFollower {
-        TrackerFollower { auv, params, pitch, initial, tracker: None, samples: Vec::new() }
-    }
-
-    /// The vehicle's state now, if started.
-    pub fn state(&self) -> Option<&AuvState> {
-        self.tracker.as_ref().map(Tracker::state)
-    }
-
-    fn report(&self, s: &AuvState) -> crate::sim::plan::auv_mission::FollowerState {
-        crate::sim::plan::auv_mission::FollowerState {
-            pose: AuvPose {
-                x: s[X],
-                y: s[Y],
-                z: s[Z],
-                phi: s[PHI],
-                theta: plan_pitch(s[THETA], self.pitch),
-                psi: s[PSI],
-            },
-            speed: s[U],
-        }
-    }
-}
-
-impl crate::sim::plan::auv_mission::Follower for TrackerFollower {
-    fn reset(&mut self, start: &Boundary) -> Result<crate::sim::plan::auv_mission::FollowerState, SimError> {
-        let p = &start.pose;
-        let state = self.initial.unwrap_or_else(|| {
-            NpsAuv::state([p.x, p.y, p.z, p.phi, plan_pitch(p.theta, self.pitch), p.psi], start.speed)
-        });
-        self.tracker = Some(Tracker::new(self.auv, self.params, start.t, state)?);
-        self.samples.clear();
-        Ok(self.report(&state))
-    }
-
-    fn step(
-        &mut self,
-        reference: &Plan,
-        _t: f64,
-        dt: f64,
-    ) -> Result<crate::sim::plan::auv_mission::FollowerState, SimError> {
-        let Some(tracker) = self.tracker.as_mut() else {
-            return Err(SimError::invalid("tracking", "a follower reset before its first step", "not started"));
-        };
-        let sample = tracker.step(reference, dt)?;
-        self.samples.push(sample);
-        let s = *tracker.state();
-        Ok(self.report(&s))
     }
 }
 

@@ -1,5 +1,4 @@
 //! Planners (chapter 6 onward).
 
-pub mod auv_mission;
 pub mod auv_plane;
 pub mod auv_poly;

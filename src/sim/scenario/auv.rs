@@ -1,7 +1,7 @@
 //! Chapter 6: an AUV's real-time collision-free mission among paraboloid seabed hills
 //! (`auv_mission`, sections 6.2–6.3).
 //!
-//! The mission loop is [`crate::sim::plan::auv_mission`]: optimal plan (6.2.13) among the known
+//! The mission loop is [`crate::sim::mission::auv`]: optimal plan (6.2.13) among the known
 //! obstacles, sensing sphere R_s, a replan every T_s only when a newly sensed obstacle makes the
 //! current plan collide (Remark 6.3.1). This module turns a scene file into that mission, records
 //! the run (`t,x,y,z,phi,theta,psi,v,wx,wy,wz`, then `clearance` and each hill's `s` of (6.1.3)),
@@ -15,13 +15,15 @@ use glam::{DQuat, DVec3};
 use serde::Deserialize;
 
 use crate::scene::SceneConfig;
-use crate::sim::control::auv_tracking::{TrackerFollower, TrackingParams, TrackingSample};
+use crate::sim::control::auv_tracking::{TrackingParams, TrackingSample};
 use crate::sim::draw::Diagram;
 use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
+use crate::sim::mission::auv::{
+    run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult, TrackerFollower,
+};
 use crate::sim::model::auv_kinematics::{plan_pitch, AuvPose, PitchSign};
 use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
-use crate::sim::plan::auv_mission::{run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult};
 use crate::sim::plan::auv_plane::{decision_plane, KnownObstacles};
 use crate::sim::plan::auv_poly::Boundary;
 use crate::sim::run::Run;

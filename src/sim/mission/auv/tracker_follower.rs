@@ -1,0 +1,74 @@
+//! The NPS AUV II under the torque-level tracker of section 6.4 as a mission's vehicle
+//! ([`TrackerFollower`]).
+
+use super::follower::{Follower, FollowerState};
+use crate::sim::control::auv_tracking::{Tracker, TrackingParams, TrackingSample};
+use crate::sim::model::auv_kinematics::{plan_pitch, AuvPose, PitchSign};
+use crate::sim::model::nps_auv::{AuvState, NpsAuv, PHI, PSI, THETA, U, X, Y, Z};
+use crate::sim::plan::auv_poly::{Boundary, Plan};
+use crate::sim::SimError;
+
+/// The NPS AUV II under [`Tracker`] as the mission loop's vehicle ([`Follower`]): every step it
+/// tracks the mission's current plan at the torque level; replans start from the state it
+/// reports. Poses are converted between the vehicle's pitch (θ > 0 nose up, as (6.1.1) prints it)
+/// and the plan's ([`plan_pitch`]).
+#[derive(Debug, Clone)]
+pub struct TrackerFollower {
+    auv: NpsAuv,
+    params: TrackingParams,
+    pitch: PitchSign,
+    /// The vehicle's state at the mission start; `None`: the start boundary at its speed.
+    initial: Option<AuvState>,
+    tracker: Option<Tracker>,
+    /// One sample per step, at each step's start.
+    pub samples: Vec<TrackingSample>,
+}
+
+impl TrackerFollower {
+    /// A follower for plans of pitch sign `pitch`, starting in `initial` (or on the mission's
+    /// start boundary).
+    pub fn new(auv: NpsAuv, params: TrackingParams, pitch: PitchSign, initial: Option<AuvState>) -> TrackerFollower {
+        TrackerFollower { auv, params, pitch, initial, tracker: None, samples: Vec::new() }
+    }
+
+    /// The vehicle's state now, if started.
+    pub fn state(&self) -> Option<&AuvState> {
+        self.tracker.as_ref().map(Tracker::state)
+    }
+
+    fn report(&self, s: &AuvState) -> FollowerState {
+        FollowerState {
+            pose: AuvPose {
+                x: s[X],
+                y: s[Y],
+                z: s[Z],
+                phi: s[PHI],
+                theta: plan_pitch(s[THETA], self.pitch),
+                psi: s[PSI],
+            },
+            speed: s[U],
+        }
+    }
+}
+
+impl Follower for TrackerFollower {
+    fn reset(&mut self, start: &Boundary) -> Result<FollowerState, SimError> {
+        let p = &start.pose;
+        let state = self.initial.unwrap_or_else(|| {
+            NpsAuv::state([p.x, p.y, p.z, p.phi, plan_pitch(p.theta, self.pitch), p.psi], start.speed)
+        });
+        self.tracker = Some(Tracker::new(self.auv, self.params, start.t, state)?);
+        self.samples.clear();
+        Ok(self.report(&state))
+    }
+
+    fn step(&mut self, reference: &Plan, _t: f64, dt: f64) -> Result<FollowerState, SimError> {
+        let Some(tracker) = self.tracker.as_mut() else {
+            return Err(SimError::invalid("tracking", "a follower reset before its first step", "not started"));
+        };
+        let sample = tracker.step(reference, dt)?;
+        self.samples.push(sample);
+        let s = *tracker.state();
+        Ok(self.report(&s))
+    }
+}
