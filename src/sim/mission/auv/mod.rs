@@ -11,7 +11,7 @@
 //! # Sensing reading
 //!
 //! "Sensed" means that the Euclidean distance from the AUV's centre to the obstacle is at most
-//! `R_s`: for a hill the distance to its surface ([`crate::sim::world::Hill::distance`], exact outside the hill down
+//! `R_s`: for a hill the distance to its surface ([`Hill::distance`], exact outside the hill down
 //! to the seabed), for a sphere the distance to its surface. The text does not say which distance
 //! it uses; [`SensingReading::Peak`] (the distance to the hill's peak) is the alternative, see the
 //! scenario tests for which reproduces the published detection times.
@@ -33,6 +33,8 @@
 //! depth strip) is an error of [`run_mission`]. A replan that fails (the vehicle's state violates
 //! Assumption 2 or 3, or the strip is empty) is recorded as a [`MissionEvent`] and the vehicle keeps
 //! its current plan; nothing turns into NaN.
+//!
+//! [`Hill::distance`]: crate::sim::world::Hill::distance
 
 mod definition;
 mod follower;

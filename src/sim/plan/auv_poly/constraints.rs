@@ -273,7 +273,7 @@ impl Constraints {
 
 /// The boundary of the region of the (b4, c4) plane where members of `fam` meet `hill` (Fig. 6.4),
 /// at each of `b4s`, on the planner's samples of (6.2.9) (same rows, margin and sign reading as
-/// [`plan`] uses): the member (b4, c4) is rejected by the hill exactly when c4 ≥ B(b4), because at
+/// [`plan`](super::plan) uses): the member (b4, c4) is rejected by the hill exactly when c4 ≥ B(b4), because at
 /// every sample inside (t0, tf) f3 = (t − t0)²(t − tf)² > 0, so (6.2.9) reads
 /// c4 < ((y − yp)²/n² + (x − xp)²/m² + zp − f4 − margin)/f3 with y = f2 + b4 f1: B is the lower
 /// envelope of one parabola in b4 per sample ("the parabola boundary" of the text). `+∞` where no

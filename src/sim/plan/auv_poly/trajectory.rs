@@ -163,6 +163,8 @@ impl Plan {
     /// The reference controls (6.2.4)–(6.2.5): `v = |ṗ|` and `ω` from (6.1.2) inverted along the
     /// plan, `ωx = φ̇ − ψ̇ sin θ`, `ωy = θ̇ cos φ + ψ̇ cos θ sin φ`, `ωz = −θ̇ sin φ + ψ̇ cos θ cos φ`
     /// (the printed (6.2.5) garbles these; they agree with it for [`PitchSign::NoseDown`]).
+    ///
+    /// [`PitchSign::NoseDown`]: crate::sim::model::auv_kinematics::PitchSign::NoseDown
     pub fn controls(&self, t: f64) -> Result<AuvControls, SimError> {
         let (d, dd) = self.derivatives(t);
         let h2 = d[0] * d[0] + d[1] * d[1];
@@ -197,7 +199,7 @@ impl Plan {
     }
 
     /// Remark 6.3.1's test of whether an obstacle of `world` makes the plan collide from time
-    /// `from` on: the certified check of [`plan`] (module docs) over `[max(from, t0), tf]`; `None`
+    /// `from` on: the certified check of [`plan`](super::plan) (module docs) over `[max(from, t0), tf]`; `None`
     /// when the plan is proved clear by `margin`.
     pub fn collision(&self, world: &World, margin: f64, from: f64) -> Option<Collision> {
         let fast = FastFamily::new(&self.family);
