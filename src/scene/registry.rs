@@ -1,9 +1,11 @@
 //! The scenario families a scene may name, and the generic load path they share.
 
-use super::families::{comparison, lie_bracket, parking, saturated, smooth, uav_formation, uav_search, SceneConfig};
+use super::families::{
+    auv, comparison, lie_bracket, parking, saturated, smooth, uav_formation, uav_search, SceneConfig,
+};
 use super::{sim_error, Origin, SceneError};
 use crate::sim::params::check_ranges;
-use crate::sim::scenario::{auv, Scenario};
+use crate::sim::scenario::Scenario;
 
 /// The scenario families, as scene files name them.
 pub fn scenario_kinds() -> &'static [&'static str] {

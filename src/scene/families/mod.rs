@@ -3,6 +3,7 @@
 //! core's `pub` parameter structs. [`SceneConfig::into_scenario`] hands them to the scenario's
 //! constructor; the core never sees the schema (it does not import `scene`).
 
+pub mod auv;
 pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;

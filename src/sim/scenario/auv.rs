@@ -3,7 +3,8 @@
 //!
 //! The mission loop is [`crate::sim::mission::auv`]: optimal plan (6.2.13) among the known
 //! obstacles, sensing sphere R_s, a replan every T_s only when a newly sensed obstacle makes the
-//! current plan collide (Remark 6.3.1). This module turns a scene file into that mission, records
+//! current plan collide (Remark 6.3.1). This module turns its parameters (boundaries, obstacles,
+//! tuning; the scene file's schema is `scene::families::auv`) into that mission, records
 //! the run (`t,x,y,z,phi,theta,psi,v,wx,wy,wz`, then `clearance` and each hill's `s` of (6.1.3)),
 //! and draws the water column: z points down (depth), shown through [`WorldFrame::ZDown`].
 //!
@@ -14,7 +15,6 @@
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 
-use crate::scene::SceneConfig;
 use crate::sim::control::auv_tracking::{TrackingParams, TrackingSample};
 use crate::sim::draw::Diagram;
 use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
@@ -71,79 +71,6 @@ pub struct TrackingTable {
     pub start: Option<VehicleStart>,
 }
 
-/// The `[world]` table.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WorldTable {
-    /// Seabed depth d, m (z points down; 0 is the surface).
-    pub depth: f64,
-}
-
-/// The scene file of the chapter-6 mission.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AuvScene {
-    /// Always `"auv_mission"`.
-    pub scenario: String,
-    /// Optional window title.
-    #[serde(default)]
-    pub title: Option<String>,
-    /// T, T_s, R_s, dt, the sensing reading and `[mission.plan]` (δ, angle steps, roll gain k, ...).
-    #[serde(default)]
-    pub mission: AuvMissionParams,
-    /// Start time, pose (x, y, z, phi, theta, psi) and speed.
-    pub start: Boundary,
-    /// Goal pose and speed; its time is `start.t + mission.duration` (a `t` given here is ignored).
-    pub goal: Boundary,
-    /// The water column.
-    pub world: WorldTable,
-    /// Hills and spheres (unknown to the AUV until sensed, unless listed in `a_priori`).
-    #[serde(default)]
-    pub obstacles: Vec<ObstacleSpec>,
-    /// Indices into `obstacles` known before the start.
-    #[serde(default)]
-    pub a_priori: Vec<usize>,
-    /// Torque-level tracking on the NPS AUV II (section 6.4); absent: kinematic following.
-    #[serde(default)]
-    pub tracking: Option<TrackingTable>,
-}
-
-impl SceneConfig for AuvScene {
-    const KIND: &'static str = "auv_mission";
-    fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        for (k, &i) in self.a_priori.iter().enumerate() {
-            if i >= self.obstacles.len() {
-                return Err(SimError::invalid(
-                    &format!("a_priori.{k}"),
-                    &format!("an index into obstacles (0..{})", self.obstacles.len()),
-                    i,
-                ));
-            }
-        }
-        let s = Auv {
-            mission: self.mission,
-            start: self.start,
-            goal: self.goal,
-            depth: self.world.depth,
-            obstacles: self.obstacles,
-            a_priori: self.a_priori,
-            tracking: self.tracking,
-            title: self.title,
-            run: Run::default(),
-            result: None,
-            samples: Vec::new(),
-            planes: Default::default(),
-        };
-        if let Some(tr) = &s.tracking {
-            tr.gains.validate()?;
-            tr.vehicle.validate()?;
-        }
-        s.mission()?.validate()?;
-        s.mission.validate()?;
-        Ok(Box::new(s))
-    }
-}
-
 /// The chapter-6 scenario.
 #[derive(Debug, Clone)]
 pub struct Auv {
@@ -187,6 +114,55 @@ const AUV_DRAWN_LENGTH: f64 = 10.0;
 const HILL_MESH: (usize, usize) = (14, 48);
 
 impl Auv {
+    /// The family name scene files give in `scenario`.
+    pub const KIND: &'static str = "auv_mission";
+
+    /// The scenario from its parameters, not yet simulated: the `a_priori` indices must name
+    /// obstacles, and the tracking gains and vehicle, the mission and its tuning must be valid
+    /// (errors name the field).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        mission: AuvMissionParams,
+        start: Boundary,
+        goal: Boundary,
+        depth: f64,
+        obstacles: Vec<ObstacleSpec>,
+        a_priori: Vec<usize>,
+        tracking: Option<TrackingTable>,
+        title: Option<String>,
+    ) -> Result<Self, SimError> {
+        for (k, &i) in a_priori.iter().enumerate() {
+            if i >= obstacles.len() {
+                return Err(SimError::invalid(
+                    &format!("a_priori.{k}"),
+                    &format!("an index into obstacles (0..{})", obstacles.len()),
+                    i,
+                ));
+            }
+        }
+        let s = Auv {
+            mission,
+            start,
+            goal,
+            depth,
+            obstacles,
+            a_priori,
+            tracking,
+            title,
+            run: Run::default(),
+            result: None,
+            samples: Vec::new(),
+            planes: Default::default(),
+        };
+        if let Some(tr) = &s.tracking {
+            tr.gains.validate()?;
+            tr.vehicle.validate()?;
+        }
+        s.mission()?.validate()?;
+        s.mission.validate()?;
+        Ok(s)
+    }
+
     /// The (b4, c4) plane of Fig. 6.4 for the plan followed at the time cursor.
     fn plane_plot(&self) -> PlotSpec {
         PlotSpec::diagrams(
@@ -353,7 +329,7 @@ impl Tunable for Auv {
 
 impl Scenario for Auv {
     fn kind(&self) -> &'static str {
-        AuvScene::KIND
+        Self::KIND
     }
 
     fn title(&self) -> String {
