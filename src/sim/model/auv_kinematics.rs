@@ -2,8 +2,9 @@
 //! 6.2, the mission loop and the NPS AUV II of section 6.4: the configuration
 //! `q = (x, y, z, φ, θ, ψ)` ([`AuvPose`]; z is depth, Z–Y–X Euler angles), the kinematic-level
 //! controls `v, ω` ([`AuvControls`]), which sign the pitch enters `ż` with ([`PitchSign`]), the
-//! sines and cosines of the Euler angles ([`Attitude`]), and `q̇` ([`kinematics`]) with the one
-//! pitch guard of Assumption 3 ([`check_pitch`]).
+//! sines and cosines of the Euler angles ([`Attitude`]) and how an integrator finds them at its
+//! stages ([`StageTrig`]), and `q̇` ([`kinematics`]) with the one pitch guard of Assumption 3
+//! ([`check_pitch`]).
 //!
 //! # Pitch sign
 //!
@@ -18,7 +19,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::math::trig::sin_cos2;
+use crate::sim::math::trig::{rotate, sin_cos2};
 use crate::sim::SimError;
 
 /// Pitch angles closer than this to `±π/2` are singular (Assumption 3, (6.1.2)), rad.
@@ -148,6 +149,44 @@ impl Attitude {
     }
 }
 
+/// How an integrator finds the sines and cosines of the Euler angles at a stage, `a + d`, from
+/// those at the step's start, `a` (the attitude `start`), `d` being the stage's turn: the plain
+/// [`LibraryTrig`] or the fast [`RotatedTrig`]. A type parameter, so the choice costs nothing
+/// inside the step.
+pub trait StageTrig {
+    /// The attitude of the angles `angles + turns`, given `start`, the attitude of `angles`.
+    fn stage(start: &Attitude, angles: [f64; 3], turns: [f64; 3]) -> Attitude;
+}
+
+/// The plain reference: library sine and cosine of each stage's angles (three calls a stage).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LibraryTrig;
+
+impl StageTrig for LibraryTrig {
+    #[inline]
+    fn stage(_start: &Attitude, angles: [f64; 3], turns: [f64; 3]) -> Attitude {
+        Attitude::of_angles(angles[0] + turns[0], angles[1] + turns[1], angles[2] + turns[2])
+    }
+}
+
+/// The speed path: the start's sines and cosines turned by the stage's small turn
+/// ([`crate::sim::math::trig::rotate`]: angle addition with Taylor polynomials of the turn), so an
+/// RK4 step makes one library call per angle instead of four. Agrees with [`LibraryTrig`] to
+/// 1e-15 (tested); turns beyond 0.1 rad fall back to the library.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RotatedTrig;
+
+impl StageTrig for RotatedTrig {
+    #[inline(always)]
+    fn stage(start: &Attitude, angles: [f64; 3], turns: [f64; 3]) -> Attitude {
+        Attitude {
+            phi: rotate(start.phi, angles[0], turns[0]),
+            theta: rotate(start.theta, angles[1], turns[1]),
+            psi: rotate(start.psi, angles[2], turns[2]),
+        }
+    }
+}
+
 /// Ok while `|θ| < π/2 − PITCH_GUARD`; otherwise (and for NaN) [`SimError::Singular`]: (6.1.2)
 /// divides by `cos θ` (Assumption 3).
 #[inline]
@@ -254,6 +293,32 @@ mod tests {
             }
         }
         assert!(check_pitch(FRAC_PI_2 - 2.0 * PITCH_GUARD).is_ok());
+    }
+
+    /// The rotated stage attitude is the library's to within 1e-15 for the turns of an RK4 stage
+    /// (|d| ≤ 0.1), and the library's own bits beyond.
+    #[test]
+    fn rotated_stages_agree_with_library_stages() {
+        let mut rng = crate::sim::math::rng::Rng::new(0xA77);
+        let mut worst: f64 = 0.0;
+        for k in 0..20_000 {
+            let angles: [f64; 3] = std::array::from_fn(|_| rng.uniform(-3.0, 3.0));
+            let reach = if k % 10 == 0 { 0.5 } else { 0.1 };
+            let turns: [f64; 3] = std::array::from_fn(|_| rng.uniform(-reach, reach));
+            let start = Attitude::of_angles(angles[0], angles[1], angles[2]);
+            let fast = RotatedTrig::stage(&start, angles, turns);
+            let plain = LibraryTrig::stage(&start, angles, turns);
+            for (f, p, d) in
+                [(fast.phi, plain.phi, turns[0]), (fast.theta, plain.theta, turns[1]), (fast.psi, plain.psi, turns[2])]
+            {
+                if d.abs() > 0.1 {
+                    assert_eq!(f, p, "turn {d}");
+                } else {
+                    worst = worst.max((f[0] - p[0]).abs()).max((f[1] - p[1]).abs());
+                }
+            }
+        }
+        assert!(worst > 0.0 && worst < 1e-15, "{worst:e}");
     }
 
     #[test]

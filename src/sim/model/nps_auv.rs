@@ -37,11 +37,22 @@
 //! - **Limits.** The text gives none; the planes and the rudder are limited to ±20° (the NPS AUV II's
 //!   usual ±0.4 rad rounded down, as the brief says), and the thrust to `[thrust_min, thrust_max]`,
 //!   by default ±40 kN (about twice the drag at 5 m/s, the plan's top speed).
+//!
+//! # Plain and fast paths
+//!
+//! [`NpsAuv::rhs_as_printed`] is (6.4.6) as the text prints it; [`NpsAuv::rhs`] evaluates it on
+//! coefficients divided through once, at construction. [`NpsAuv::rk4_step`] takes how its stages
+//! find the sines and cosines of their angles as a type: library calls at every stage
+//! ([`LibraryTrig`]), or the step's start turned by each stage's small turn ([`RotatedTrig`], what
+//! [`NpsAuv::step`] and every scene use). The `*_with_attitude` forms take the sines and cosines
+//! of the state's angles from a caller that computed them anyway (the tracker, once per step).
+//! Tests compare each fast path with its plain one.
+//!
+//! [`LibraryTrig`]: crate::sim::model::auv_kinematics::LibraryTrig
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::math::trig::rotate;
-use crate::sim::model::auv_kinematics::{check_pitch, Attitude, PITCH_GUARD};
+use crate::sim::model::auv_kinematics::{check_pitch, Attitude, RotatedTrig, StageTrig, PITCH_GUARD};
 use crate::sim::params::{check_ranges, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::SimError;
 
@@ -390,18 +401,69 @@ impl NpsAuv {
         )
     }
 
-    /// `ṡ` of (6.1.1)–(6.1.2) and (6.4.6) for inputs `a` (taken as given: saturate first).
+    /// `ṡ` of (6.1.1)–(6.1.2) and (6.4.6) for inputs `a` (taken as given: saturate first), as the
+    /// text prints them: library sines and cosines, the rotation `R(θ̄)` of section 6.4.1, each row
+    /// of (6.4.6) divided by its left-hand side where it is used.
+    ///
+    /// The plain reference of [`NpsAuv::rhs`], which divides through once, at construction, and
+    /// shares the trigonometry among the rows; the two agree to rounding (tested). Near
+    /// `θ = ±π/2` the `1/cos θ` of (6.1.2) uses `max(cos θ, sin PITCH_GUARD)`, as there.
+    pub fn rhs_as_printed(&self, s: &AuvState, a: &Actuators) -> AuvState {
+        let p = &self.params;
+        let r = |i: usize| self.r[i];
+        let [mu, mp, mq, mr] = self.inertia;
+        let (phi, theta, psi) = (s[PHI], s[THETA], s[PSI]);
+        let nu = [s[U], s[V], s[W]];
+        let (u, wx, wy, wz) = (s[U], s[P], s[Q], s[R]);
+        // ṗ = R(θ̄) ν, section 6.4.1.
+        let rot = [
+            [
+                psi.cos() * theta.cos(),
+                psi.cos() * theta.sin() * phi.sin() - psi.sin() * phi.cos(),
+                psi.cos() * theta.sin() * phi.cos() + psi.sin() * phi.sin(),
+            ],
+            [
+                psi.sin() * theta.cos(),
+                psi.sin() * theta.sin() * phi.sin() + psi.cos() * phi.cos(),
+                psi.sin() * theta.sin() * phi.cos() - psi.cos() * phi.sin(),
+            ],
+            [-theta.sin(), theta.cos() * phi.sin(), theta.cos() * phi.cos()],
+        ];
+        let pos: [f64; 3] = std::array::from_fn(|i| rot[i][0] * nu[0] + rot[i][1] * nu[1] + rot[i][2] * nu[2]);
+        // (6.1.2).
+        let sec = 1.0 / theta.cos().max(PITCH_GUARD.sin());
+        let phid = wx + phi.sin() * theta.sin() * sec * wy + phi.cos() * theta.sin() * sec * wz;
+        let thetad = phi.cos() * wy - phi.sin() * wz;
+        let psid = (phi.sin() * wy + phi.cos() * wz) * sec;
+        // (6.4.6) (the surge drag as r2 X_vv u|u|, see the module docs).
+        let b = p.z_cb * p.buoyancy;
+        let ud = (r(2) * p.x_vv * u * u.abs() + a.thrust) / mu;
+        let pd = (r(5) * p.k_wywz * wy * wz + r(4) * p.k_wx * u * wx + b * theta.cos() * phi.sin()) / mp;
+        let qd = ((r(5) * p.m_wxwz + p.iz - p.ix) * wx * wz
+            + r(4) * p.m_vwy * u * wy
+            + r(3) * u * u * (p.m_ds * a.stern + 2.0 * p.m_db * a.bow)
+            + b * theta.sin())
+            / mq;
+        let rd =
+            ((r(5) * p.n_wxwy + p.ix - p.iy) * wx * wy + r(4) * p.n_wz * u * wz + r(3) * u * u * p.n_dr * a.rudder)
+                / mr;
+        [pos[0], pos[1], pos[2], phid, thetad, psid, ud, 0.0, 0.0, pd, qd, rd]
+    }
+
+    /// `ṡ` of (6.1.1)–(6.1.2) and (6.4.6) for inputs `a` (taken as given: saturate first), on the
+    /// coefficients divided through at construction ([`NpsAuv::rhs_as_printed`] is the plain
+    /// form).
     ///
     /// Allocation-free. Near `θ = ±π/2` the `1/cos θ` of (6.1.2) uses `max(cos θ, sin PITCH_GUARD)`
     /// so that the value stays finite; [`NpsAuv::check_state`] reports the singularity.
     #[inline]
     pub fn rhs(&self, s: &AuvState, a: &Actuators) -> AuvState {
-        self.rhs_at(s, &NpsAuv::attitude(s), a)
+        self.rhs_with_attitude(s, &NpsAuv::attitude(s), a)
     }
 
     /// [`NpsAuv::rhs`] with the sines and cosines of the state's angles given (`att`).
     #[inline]
-    pub fn rhs_at(&self, s: &AuvState, att: &Attitude, a: &Actuators) -> AuvState {
+    pub fn rhs_with_attitude(&self, s: &AuvState, att: &Attitude, a: &Actuators) -> AuvState {
         let c = &self.c;
         let [sf, cf] = att.phi;
         let [st, ct] = att.theta;
@@ -429,22 +491,35 @@ impl NpsAuv {
         [xd, yd, zd, phid, thetad, psid, ud, 0.0, 0.0, pd, qd, rd]
     }
 
-    /// One classical RK4 step of [`NpsAuv::rhs`] over `dt` with the inputs held, in place.
+    /// One classical RK4 step of [`NpsAuv::rhs`] over `dt` with the inputs held, in place (the
+    /// stages' sines and cosines by [`RotatedTrig`]).
     #[inline]
     pub fn step(&self, s: &mut AuvState, a: &Actuators, dt: f64) {
         let att = NpsAuv::attitude(s);
-        self.step_at(s, &att, a, dt);
+        self.step_with_attitude(s, &att, a, dt);
     }
 
-    /// [`NpsAuv::step`] with the sines and cosines of the state's angles given (`att`). The
-    /// stages' angles move by `h φ̇, h θ̇, h ψ̇`; their sines and cosines follow by
-    /// [`rotate`] (angle addition, Taylor polynomials of the stage's turn), not by library calls.
+    /// [`NpsAuv::step`] with the sines and cosines of the state's angles given (`att`: a
+    /// controller that needed them at the same state shares them).
     #[inline]
-    pub fn step_at(&self, s: &mut AuvState, att: &Attitude, a: &Actuators, dt: f64) {
-        let k1 = self.rhs_at(s, att, a);
-        let k2 = self.rhs_at(&axpy(s, 0.5 * dt, &k1), &turned(att, s, 0.5 * dt, &k1), a);
-        let k3 = self.rhs_at(&axpy(s, 0.5 * dt, &k2), &turned(att, s, 0.5 * dt, &k2), a);
-        let k4 = self.rhs_at(&axpy(s, dt, &k3), &turned(att, s, dt, &k3), a);
+    pub fn step_with_attitude(&self, s: &mut AuvState, att: &Attitude, a: &Actuators, dt: f64) {
+        self.rk4_step::<RotatedTrig>(s, att, a, dt);
+    }
+
+    /// One classical RK4 step of [`NpsAuv::rhs`] from `s` (whose attitude is `att`) over `dt` with
+    /// the inputs held, in place. The stages' angles move by `h φ̇, h θ̇, h ψ̇`; `T` finds their
+    /// sines and cosines: [`LibraryTrig`] (the plain reference: library calls at every stage) or
+    /// [`RotatedTrig`] (the speed path every scene uses; the two agree to rounding, tested).
+    ///
+    /// [`LibraryTrig`]: crate::sim::model::auv_kinematics::LibraryTrig
+    #[inline]
+    pub fn rk4_step<T: StageTrig>(&self, s: &mut AuvState, att: &Attitude, a: &Actuators, dt: f64) {
+        let angles = [s[PHI], s[THETA], s[PSI]];
+        let turns = |h: f64, k: &AuvState| [h * k[PHI], h * k[THETA], h * k[PSI]];
+        let k1 = self.rhs_with_attitude(s, att, a);
+        let k2 = self.rhs_with_attitude(&axpy(s, 0.5 * dt, &k1), &T::stage(att, angles, turns(0.5 * dt, &k1)), a);
+        let k3 = self.rhs_with_attitude(&axpy(s, 0.5 * dt, &k2), &T::stage(att, angles, turns(0.5 * dt, &k2)), a);
+        let k4 = self.rhs_with_attitude(&axpy(s, dt, &k3), &T::stage(att, angles, turns(dt, &k3)), a);
         for i in 0..STATE_DIM {
             s[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
@@ -462,16 +537,6 @@ impl NpsAuv {
     }
 }
 
-/// The attitude of the RK4 stage state `s + h k` from `att`, the attitude of `s`.
-#[inline(always)]
-fn turned(att: &Attitude, s: &AuvState, h: f64, k: &AuvState) -> Attitude {
-    Attitude {
-        phi: rotate(att.phi, s[PHI], h * k[PHI]),
-        theta: rotate(att.theta, s[THETA], h * k[THETA]),
-        psi: rotate(att.psi, s[PSI], h * k[PSI]),
-    }
-}
-
 #[inline]
 fn axpy(x: &AuvState, a: f64, y: &AuvState) -> AuvState {
     let mut out = *x;
@@ -482,202 +547,4 @@ fn axpy(x: &AuvState, a: f64, y: &AuvState) -> AuvState {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::sim::model::test_util::Rng;
-
-    fn auv() -> NpsAuv {
-        NpsAuv::new(NpsAuvParams::default()).unwrap()
-    }
-
-    fn run(auv: &NpsAuv, s: &mut AuvState, a: &Actuators, dt: f64, steps: usize) {
-        for _ in 0..steps {
-            auv.step(s, a, dt);
-        }
-    }
-
-    #[test]
-    fn derived_constants_follow_section_6_4_2() {
-        let a = auv();
-        // r_i = ρ/2 L^i with ρ = 1000, L = 5.3.
-        assert!((a.r(2) - 500.0 * 5.3 * 5.3).abs() < 1e-9);
-        assert!((a.r(5) - 500.0 * 5.3f64.powi(5)).abs() < 1e-6);
-        let [mu, mp, mq, mr] = a.effective_inertia();
-        assert!((mu - (5454.54 + 0.0076 * 500.0 * 5.3f64.powi(3))).abs() < 1e-9, "{mu}");
-        assert!((mp - (2038.0 + 0.001 * 500.0 * 5.3f64.powi(5))).abs() < 1e-6, "{mp}");
-        assert!((mq - (13587.0 + 0.017 * 500.0 * 5.3f64.powi(5))).abs() < 1e-6, "{mq}");
-        assert!((mr - (13587.0 + 0.0034 * 500.0 * 5.3f64.powi(5))).abs() < 1e-6, "{mr}");
-    }
-
-    #[test]
-    fn at_rest_with_zero_inputs_stays_at_rest() {
-        let a = auv();
-        let s0 = NpsAuv::state([3.0, -2.0, 40.0, 0.3, -0.4, 1.0], 0.0);
-        let ds = a.rhs(&s0, &Actuators::default());
-        assert_eq!(ds, [0.0; STATE_DIM], "z_CB = 0: no restoring moment, no motion");
-        let mut s = s0;
-        run(&a, &mut s, &Actuators::default(), 0.01, 1000);
-        assert_eq!(s, s0);
-        // Fins do nothing at rest (their moments scale with u²).
-        let fins = Actuators { thrust: 0.0, rudder: 0.3, stern: -0.3, bow: 0.3 };
-        assert_eq!(a.rhs(&s0, &fins), [0.0; STATE_DIM]);
-    }
-
-    #[test]
-    fn constant_thrust_reaches_the_steady_surge_speed() {
-        let a = auv();
-        let thrust = 10e3;
-        let mut s = NpsAuv::state([0.0, 0.0, 10.0, 0.0, 0.0, 0.3], 0.0);
-        run(&a, &mut s, &Actuators { thrust, ..Default::default() }, 0.01, 6000);
-        // r2 X_vv u|u| + T = 0  =>  u = sqrt(T / (r2 |X_vv|)).
-        let u_ss = (thrust / (a.r(2) * 0.053)).sqrt();
-        assert!((s[U] - u_ss).abs() < 1e-6 * u_ss, "{} vs {u_ss}", s[U]);
-        // Straight along the heading, level, no rotation.
-        assert!((s[Y] / s[X] - 0.3f64.tan()).abs() < 1e-9 && s[Z] == 10.0);
-        assert_eq!([s[PHI], s[THETA], s[PSI], s[P], s[Q], s[R]], [0.0, 0.0, 0.3, 0.0, 0.0, 0.0]);
-        // Astern thrust: the same speed backwards (drag u|u|).
-        let mut s = NpsAuv::state([0.0; 6], 0.0);
-        run(&a, &mut s, &Actuators { thrust: -thrust, ..Default::default() }, 0.01, 6000);
-        assert!((s[U] + u_ss).abs() < 1e-6 * u_ss, "{}", s[U]);
-    }
-
-    #[test]
-    fn the_printed_drag_sign_blows_up_under_constant_thrust() {
-        // Why x_vv = −0.053: with the printed +0.053, u̇ = (r2 X_vv u² + T)/m′ > 0 grows without bound
-        // (finite escape time). Integrate that scalar law directly, since validation rejects x_vv > 0.
-        let a = auv();
-        let [mu, ..] = a.effective_inertia();
-        let (k, thrust) = (a.r(2) * 0.053 / mu, 10e3 / mu);
-        let mut u: f64 = 0.0;
-        let mut t = 0.0;
-        while u.is_finite() && u < 1e6 && t < 60.0 {
-            u += 1e-3 * (k * u * u + thrust);
-            t += 1e-3;
-        }
-        // Escape time π/(2 sqrt(k T/m′)) ≈ 0.78 s.
-        let t_esc = std::f64::consts::FRAC_PI_2 / (k * thrust).sqrt();
-        assert!(u >= 1e6 && (t - t_esc).abs() < 0.05, "u = {u} at t = {t}, escape {t_esc}");
-        let bad = NpsAuvParams { x_vv: 0.053, ..Default::default() };
-        assert!(matches!(NpsAuv::new(bad), Err(SimError::InvalidParameter { name, .. }) if name == "x_vv"));
-    }
-
-    #[test]
-    fn coasting_energy_decays_by_the_dissipated_power() {
-        // T = 0, fins 0, z_CB = 0, one body rate zero (so the cubic cross terms of (6.4.6) vanish):
-        // dE/dt = r2 X_vv u²|u| + r4 u (K_ωx p² + M_vωy q² + N_ωz r²) ≤ 0.
-        let a = auv();
-        let mut rng = Rng::new(0x5eed);
-        for k in 0..200 {
-            let mut s = NpsAuv::state([0.0, 0.0, 20.0, rng.uniform(-1.0, 1.0), rng.uniform(-1.2, 1.2), 0.0], 0.0);
-            s[U] = rng.uniform(0.0, 6.0);
-            s[P] = rng.uniform(-0.5, 0.5);
-            s[Q] = rng.uniform(-0.5, 0.5);
-            s[R] = rng.uniform(-0.5, 0.5);
-            s[P + k % 3] = 0.0;
-            let d = a.rhs(&s, &Actuators::default());
-            let [mu, mp, mq, mr] = a.effective_inertia();
-            let de = mu * s[U] * d[U] + mp * s[P] * d[P] + mq * s[Q] * d[Q] + mr * s[R] * d[R];
-            let p = a.params();
-            let want = a.r(2) * p.x_vv * s[U].powi(3)
-                + a.r(4) * s[U] * (p.k_wx * s[P] * s[P] + p.m_vwy * s[Q] * s[Q] + p.n_wz * s[R] * s[R]);
-            assert!((de - want).abs() < 1e-9 * want.abs().max(1.0), "{de} vs {want}");
-            assert!(de <= 0.0);
-        }
-        // Along a run the energy falls monotonically.
-        let mut s = NpsAuv::state([0.0, 0.0, 20.0, 0.0, 0.0, 0.0], 4.0);
-        s[R] = 0.2;
-        let mut e = a.kinetic_energy(&s);
-        for _ in 0..100 {
-            run(&a, &mut s, &Actuators::default(), 0.01, 10);
-            let e1 = a.kinetic_energy(&s);
-            assert!(e1 < e, "{e1} ≥ {e}");
-            e = e1;
-        }
-    }
-
-    #[test]
-    fn roll_pendulum_conserves_energy_with_restoring_buoyancy() {
-        // z_CB < 0 (CB above CG), at rest, level pitch: only roll moves, ½ I′x p² + z_CB B cos θ cos φ is conserved.
-        let a = NpsAuv::new(NpsAuvParams { z_cb: -0.061, ..Default::default() }).unwrap();
-        let mut s = NpsAuv::state([0.0, 0.0, 20.0, 0.4, 0.0, 0.0], 0.0);
-        let energy = |s: &AuvState| a.kinetic_energy(s) + a.restoring_potential(s);
-        let e0 = energy(&s);
-        let mut phi_min: f64 = 0.4;
-        for _ in 0..20_000 {
-            a.step(&mut s, &Actuators::default(), 1e-3);
-            phi_min = phi_min.min(s[PHI]);
-        }
-        assert!((energy(&s) - e0).abs() < 1e-9 * e0.abs(), "{} vs {e0}", energy(&s));
-        assert!((phi_min + 0.4).abs() < 1e-3, "swings to −φ0: {phi_min}");
-        assert_eq!([s[THETA], s[Q], s[R]], [0.0, 0.0, 0.0]);
-    }
-
-    #[test]
-    fn planes_and_rudder_turn_the_vehicle_the_documented_way() {
-        let a = auv();
-        let s = NpsAuv::state([0.0, 0.0, 20.0, 0.0, 0.0, 0.0], 5.0);
-        // δs > 0 with δb = −δs: pitch moment r3 u² (M_ds − 2 M_db) δs < 0, nose down.
-        let d = a.rhs(&s, &Actuators { stern: 0.1, bow: -0.1, ..Default::default() });
-        let [_, _, mq, mr] = a.effective_inertia();
-        let want = a.r(3) * 25.0 * (-0.041 - 2.0 * 0.0035) * 0.1 / mq;
-        assert!((d[Q] - want).abs() < 1e-12 && want < 0.0);
-        let d = a.rhs(&s, &Actuators { rudder: 0.1, ..Default::default() });
-        assert!((d[R] - a.r(3) * 25.0 * -0.013 * 0.1 / mr).abs() < 1e-12);
-        // Nose up (θ > 0) at speed rises: ż = −u sin θ < 0 ((6.1.1) as printed).
-        let d = a.rhs(&NpsAuv::state([0.0, 0.0, 20.0, 0.0, 0.3, 0.0], 5.0), &Actuators::default());
-        assert!((d[Z] + 5.0 * 0.3f64.sin()).abs() < 1e-12);
-    }
-
-    #[test]
-    fn saturation_clamps_and_flags_each_input() {
-        let a = auv();
-        let lim = 20f64.to_radians();
-        let (out, sat) = a.saturate(&Actuators { thrust: 1e6, rudder: -1.0, stern: 0.1, bow: -0.1 });
-        assert_eq!(out, Actuators { thrust: 40e3, rudder: -lim, stern: 0.1, bow: -0.1 });
-        assert_eq!(sat, Saturation { thrust: true, rudder: true, stern: false, bow: false });
-        let (out, sat) = a.saturate(&Actuators { thrust: -1e6, rudder: 0.0, stern: 2.0, bow: -2.0 });
-        assert_eq!((out.thrust, out.stern, out.bow), (-40e3, lim, -lim));
-        assert!(sat.thrust && sat.stern && sat.bow && !sat.rudder && sat.any());
-        assert!(!a.saturate(&Actuators::default()).1.any());
-    }
-
-    #[test]
-    fn bad_parameters_and_states_are_rejected_by_name() {
-        let name = |p: NpsAuvParams| match NpsAuv::new(p) {
-            Err(SimError::InvalidParameter { name, .. }) => name,
-            other => panic!("expected an error, got {other:?}"),
-        };
-        let d = NpsAuvParams::default();
-        assert_eq!(name(NpsAuvParams { mass: 0.0, ..d }), "mass");
-        assert_eq!(name(NpsAuvParams { iy: -1.0, ..d }), "iy");
-        assert_eq!(name(NpsAuvParams { length: f64::NAN, ..d }), "length");
-        assert_eq!(name(NpsAuvParams { n_wz: 0.1, ..d }), "n_wz");
-        assert_eq!(name(NpsAuvParams { thrust_min: 1.0, ..d }), "thrust_min");
-        assert_eq!(name(NpsAuvParams { fin_max: 2.0, ..d }), "fin_max");
-        assert_eq!(name(NpsAuvParams { n_dr: 0.0, ..d }), "n_dr");
-        assert_eq!(name(NpsAuvParams { m_ds: 0.007, ..d }), "m_ds");
-        let mut s = NpsAuv::state([0.0; 6], 1.0);
-        assert!(NpsAuv::check_state(&s).is_ok());
-        s[V] = 0.1;
-        assert!(matches!(NpsAuv::check_state(&s), Err(SimError::InvalidParameter { name, .. }) if name == "state.v"));
-        s[V] = 0.0;
-        s[THETA] = std::f64::consts::FRAC_PI_2;
-        assert!(matches!(NpsAuv::check_state(&s), Err(SimError::Singular { .. })));
-        s[THETA] = 0.0;
-        s[Q] = f64::INFINITY;
-        assert!(matches!(NpsAuv::check_state(&s), Err(SimError::InvalidParameter { name, .. }) if name == "state.q"));
-        // At θ = π/2 itself the right-hand side stays finite.
-        let d = auv().rhs(
-            &NpsAuv::state([0.0, 0.0, 0.0, 0.1, std::f64::consts::FRAC_PI_2, 0.0], 1.0),
-            &Actuators { rudder: 0.1, ..Default::default() },
-        );
-        assert!(d.iter().all(|x| x.is_finite()));
-    }
-
-    #[test]
-    fn default_params_deserialize_from_an_empty_table() {
-        let p: NpsAuvParams = toml::from_str("").unwrap();
-        assert_eq!(p, NpsAuvParams::default());
-        assert!(toml::from_str::<NpsAuvParams>("masss = 1.0").is_err());
-    }
-}
+mod tests;

@@ -5,22 +5,24 @@
 use super::law::{backstepping_torques, kinematic_control};
 use super::params::TrackingParams;
 use super::reference::ReferenceSample;
-use crate::sim::model::nps_auv::{Actuators, AuvState, NpsAuv, P, Q, R, THETA, U};
+use crate::sim::model::auv_kinematics::Attitude;
+use crate::sim::model::nps_auv::{Actuators, AuvState, NpsAuv, P, Q, R, U};
 use crate::sim::SimError;
 
 /// The actuators that realise the torques `tau = (τ_v, τ_y, τ_z)` at state `s`: the partial
 /// linearisation (6.4.7) inverted exactly (module docs), `δb = −δs`, `v²` floored at `speed_floor²`.
 pub fn actuators_for_torques(auv: &NpsAuv, speed_floor: f64, s: &AuvState, tau: [f64; 3]) -> Actuators {
-    actuators_for_torques_at(auv, speed_floor, s, tau, s[THETA].sin())
+    actuators_for_torques_with_attitude(auv, speed_floor, s, tau, &NpsAuv::attitude(s))
 }
 
-/// [`actuators_for_torques`] with `sin θ` of `s` given.
-pub(super) fn actuators_for_torques_at(
+/// [`actuators_for_torques`] with the sines and cosines of `s`'s angles given (`att`; (6.4.7) uses
+/// `sin θ`).
+pub(super) fn actuators_for_torques_with_attitude(
     auv: &NpsAuv,
     speed_floor: f64,
     s: &AuvState,
     tau: [f64; 3],
-    sin_theta: f64,
+    att: &Attitude,
 ) -> Actuators {
     let pr = auv.params();
     let [mu, _, mq, mr] = auv.effective_inertia();
@@ -31,7 +33,7 @@ pub(super) fn actuators_for_torques_at(
     let stern = (mq * tau[1]
         - (r5 * pr.m_wxwz + pr.iz - pr.ix) * p * r
         - r4 * pr.m_vwy * u * q
-        - pr.z_cb * pr.buoyancy * sin_theta)
+        - pr.z_cb * pr.buoyancy * att.theta[0])
         / (r3 * u2 * (pr.m_ds - 2.0 * pr.m_db));
     let rudder = (mr * tau[2] - (r5 * pr.n_wxwy + pr.ix - pr.iy) * p * q - r4 * pr.n_wz * u * r) / (r3 * u2 * pr.n_dr);
     Actuators { thrust, rudder, stern, bow: -stern }

@@ -45,11 +45,11 @@ pub fn kinematic_control(
     w: [f64; 3],
     r: &ReferenceSample,
 ) -> Result<KinematicCommand, SimError> {
-    kinematic_control_at(params, q, v, w, r, &Attitude::of_angles(q[3], q[4], q[5]))
+    kinematic_control_with_attitude(params, q, v, w, r, &Attitude::of_angles(q[3], q[4], q[5]))
 }
 
 /// [`kinematic_control`] with the sines and cosines of `q`'s angles given (`att`).
-pub(super) fn kinematic_control_at(
+pub(super) fn kinematic_control_with_attitude(
     params: &TrackingParams,
     q: &[f64; 6],
     v: f64,
@@ -123,11 +123,11 @@ fn wrap(a: f64) -> f64 {
 /// The torques `(τ_v, τ_y, τ_z)` of the backstepping law (6.4.8) with the supplemental terms of
 /// section 6.4.2, for the vehicle state `s` and the kinematic command `kc`.
 pub fn backstepping_torques(auv: &NpsAuv, params: &TrackingParams, s: &AuvState, kc: &KinematicCommand) -> [f64; 3] {
-    backstepping_torques_at(auv, params, s, kc, &NpsAuv::attitude(s))
+    backstepping_torques_with_attitude(auv, params, s, kc, &NpsAuv::attitude(s))
 }
 
 /// [`backstepping_torques`] with the sines and cosines of `s`'s angles given (`att`).
-pub(super) fn backstepping_torques_at(
+pub(super) fn backstepping_torques_with_attitude(
     auv: &NpsAuv,
     params: &TrackingParams,
     s: &AuvState,

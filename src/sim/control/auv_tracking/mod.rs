@@ -45,6 +45,11 @@
 //!   `∂V/∂x̄_e`). [`TrackingParams::printed`] is the text's law (ℓ = 1 m, L = ∞): it tracks from
 //!   1 cm but, under ±20° planes, swings into a growing bang-bang oscillation from 10 cm and pitches
 //!   the 6.4.3 vehicle through θ = −π/2 (tested); the defaults ℓ = 7 m, L = 10 m track the scene.
+//! - **One attitude per step.** [`Tracker::step`] evaluates the sines and cosines of the state's
+//!   angles once ([`Attitude`]) and hands them to (6.4.5), (6.4.8), (6.4.7) and the RK4 step of
+//!   the vehicle; [`kinematic_control`], [`backstepping_torques`] and [`actuators_for_torques`],
+//!   the plain forms a reader should start from, compute their own and give the same bits
+//!   (tested).
 //! - **Sampling.** The controller is evaluated once per step and its (saturated) output held over
 //!   the RK4 step, as a digital controller at `1/dt` would.
 //! - **Roll** is not actuated ((6.4.6) has no roll input); its error is only bounded ((6.4.9)).
@@ -54,6 +59,7 @@
 //! `params` ([`TrackingParams`]), `reference` (what is tracked), `law` ((6.4.5) and (6.4.8)),
 //! `actuators` ((6.4.7) inverted), `tracker` ([`Tracker`], [`simulate_tracking`]).
 //!
+//! [`Attitude`]: crate::sim::model::auv_kinematics::Attitude
 //! [`Dual`]: crate::sim::math::dual::Dual
 //! [`Plan`]: crate::sim::plan::auv_poly::Plan
 //! [`PitchSign`]: crate::sim::model::auv_kinematics::PitchSign

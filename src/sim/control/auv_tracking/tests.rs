@@ -407,6 +407,33 @@ fn a_replanned_mission_switches_references_mid_run() {
     assert!(s_plan > 0.0 && s_min > -1.5 && s_min < 0.0);
 }
 
+/// `Tracker::step` evaluates the sines and cosines of the state's angles once and hands them to
+/// (6.4.5), (6.4.8), (6.4.7) and the RK4 step; the plain functions, each computing its own, give
+/// the same numbers bit for bit, along the approach of section 6.4.3 (fins saturating included).
+#[test]
+fn one_attitude_per_step_gives_the_plain_law_bit_for_bit() {
+    let (pl, s0) = scene_plan();
+    let auv = auv_with_fins(20.0);
+    let params = TrackingParams::default();
+    let mut tracker = Tracker::new(auv, params, 0.0, s0).unwrap();
+    let dt = 1e-2;
+    let mut saturated = 0;
+    for _ in 0..1000 {
+        let (t, s) = (tracker.time(), *tracker.state());
+        let sample = tracker.step(&pl, dt).unwrap();
+        let q = [s[X], s[Y], s[Z], s[PHI], s[THETA], s[PSI]];
+        let kc = kinematic_control(&params, &q, s[U], [s[P], s[Q], s[R]], &pl.sample(t).unwrap()).unwrap();
+        let command = actuators_for_torques(&auv, params.speed_floor, &s, backstepping_torques(&auv, &params, &s, &kc));
+        assert_eq!(sample.kinematic, kc, "t = {t}");
+        assert_eq!(sample.command, command, "t = {t}");
+        let mut next = s;
+        auv.step(&mut next, &sample.inputs, dt);
+        assert_eq!(*tracker.state(), next, "t = {t}");
+        saturated += usize::from(sample.saturation.any());
+    }
+    assert!(saturated > 0);
+}
+
 #[test]
 fn runs_are_deterministic() {
     let (pl, s0) = scene_plan();

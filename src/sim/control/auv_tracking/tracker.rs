@@ -4,8 +4,8 @@
 
 use serde::Serialize;
 
-use super::actuators::actuators_for_torques_at;
-use super::law::{backstepping_torques_at, kinematic_control_at, KinematicCommand};
+use super::actuators::actuators_for_torques_with_attitude;
+use super::law::{backstepping_torques_with_attitude, kinematic_control_with_attitude, KinematicCommand};
 use super::params::TrackingParams;
 use super::reference::AuvReference;
 use crate::sim::model::auv_kinematics::{check_pitch, plan_pitch, Attitude, PitchSign};
@@ -83,17 +83,17 @@ impl Tracker {
 
     /// The controller's sample at the current time and state (nothing moves).
     pub fn sample(&self, reference: &dyn AuvReference) -> Result<TrackingSample, SimError> {
-        self.sample_at(reference, &NpsAuv::attitude(&self.state))
+        self.sample_with_attitude(reference, &NpsAuv::attitude(&self.state))
     }
 
     /// [`Tracker::sample`] with the sines and cosines of the state's angles given (`att`).
-    fn sample_at(&self, reference: &dyn AuvReference, att: &Attitude) -> Result<TrackingSample, SimError> {
+    fn sample_with_attitude(&self, reference: &dyn AuvReference, att: &Attitude) -> Result<TrackingSample, SimError> {
         let s = &self.state;
         let r = reference.sample(self.t)?;
         let q = [s[X], s[Y], s[Z], s[PHI], s[THETA], s[PSI]];
-        let kc = kinematic_control_at(&self.params, &q, s[U], [s[P], s[Q], s[R]], &r, att)?;
-        let tau = backstepping_torques_at(&self.auv, &self.params, s, &kc, att);
-        let command = actuators_for_torques_at(&self.auv, self.params.speed_floor, s, tau, att.theta[0]);
+        let kc = kinematic_control_with_attitude(&self.params, &q, s[U], [s[P], s[Q], s[R]], &r, att)?;
+        let tau = backstepping_torques_with_attitude(&self.auv, &self.params, s, &kc, att);
+        let command = actuators_for_torques_with_attitude(&self.auv, self.params.speed_floor, s, tau, att);
         let (inputs, saturation) = self.auv.saturate(&command);
         let c = [command.thrust, command.rudder, command.stern, command.bow];
         if let Some(i) = c.iter().position(|x| !x.is_finite()) {
@@ -124,9 +124,9 @@ impl Tracker {
         }
         // One evaluation of sin and cos of the angles serves the law and the RK4 step.
         let att = NpsAuv::attitude(&self.state);
-        let sample = self.sample_at(reference, &att)?;
+        let sample = self.sample_with_attitude(reference, &att)?;
         let mut next = self.state;
-        self.auv.step_at(&mut next, &att, &sample.inputs, dt);
+        self.auv.step_with_attitude(&mut next, &att, &sample.inputs, dt);
         let t = self.t + dt;
         if let Some(i) = next.iter().position(|x| !x.is_finite()) {
             return Err(SimError::Diverged { t, what: format!("state {}", STATE_NAMES[i]) });
