@@ -26,12 +26,12 @@ pub(super) struct HillRow {
 /// One sample of the sphere criterion: `xr² + (yr + b4 f1)² + (zr + c4 f3)² > r²`.
 #[derive(Debug, Clone, Copy)]
 struct SphereRow {
-    pub(super) obstacle: usize,
-    pub(super) t: f64,
+    obstacle: usize,
+    t: f64,
     xr2: f64,
-    pub(super) f1: f64,
-    pub(super) yr: f64,
-    pub(super) f3: f64,
+    f1: f64,
+    yr: f64,
+    f3: f64,
     zr: f64,
     r2: f64,
 }
@@ -49,7 +49,9 @@ pub(super) struct Constraints {
 /// Rows `start..end` of [`HillColumns`]: `(f1, yr, f3, a, inv_n2)`.
 type ColumnBlock<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64], &'a [f64]);
 
-/// [`HillRow`]s' `f1, yr, f3, a, inv_n2` as columns, one after the other in one allocation.
+/// [`HillRow`]s' `f1, yr, f3, a, inv_n2` as columns, one after the other in one allocation, so
+/// that the scan over every row vectorises ([`HillColumns::first_rejecting`]; the plain reference
+/// is [`Constraints::hill_ok`] row by row, tested).
 #[derive(Debug, Clone, Default)]
 struct HillColumns {
     n: usize,
@@ -57,7 +59,7 @@ struct HillColumns {
 }
 
 impl HillColumns {
-    pub(super) fn new(rows: &[HillRow]) -> HillColumns {
+    fn new(rows: &[HillRow]) -> HillColumns {
         let mut data = Vec::with_capacity(5 * rows.len());
         data.extend(rows.iter().map(|r| r.f1));
         data.extend(rows.iter().map(|r| r.yr));
@@ -68,13 +70,13 @@ impl HillColumns {
     }
 
     /// The columns `(f1, yr, f3, a, inv_n2)` of rows `start..end`.
-    pub(super) fn block(&self, start: usize, end: usize) -> ColumnBlock<'_> {
+    fn block(&self, start: usize, end: usize) -> ColumnBlock<'_> {
         let col = |k: usize| &self.data[k * self.n + start..k * self.n + end];
         (col(0), col(1), col(2), col(3), col(4))
     }
 
-    /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false): each block of rows is tested without a branch per row, and only a block with a rejecting
-    /// row is searched.
+    /// The first row that rejects `(b4, c4)` ([`Constraints::hill_ok`] false): each block of rows
+    /// is tested without a branch per row, and only a block with a rejecting row is searched.
     fn first_rejecting(&self, b4: f64, c4: f64) -> Option<usize> {
         const BLOCK: usize = 16;
         let n = self.n;
@@ -209,46 +211,27 @@ impl Constraints {
         r.xr2 + y * y + z * z > r.r2
     }
 
-    /// True when row `hint` or `last` rejects `(b4, c4)` (the ones that rejected the same angle on
-    /// the previous contour and the previous candidate); records the rejecting row.
-    pub(super) fn hinted_hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
-        let rows = &self.hills;
-        for i in [*hint, *last] {
-            if i < rows.len() && !Self::hill_ok(&rows[i], b4, c4) {
-                *hint = i;
-                *last = i;
-                return true;
-            }
-        }
-        false
+    /// The plain reference of the checks below: true when some sampled row (a hill's or a
+    /// sphere's) rejects `(b4, c4)`, found row by row.
+    #[cfg(test)]
+    pub(super) fn rejects(&self, b4: f64, c4: f64) -> bool {
+        self.hills.iter().any(|r| !Self::hill_ok(r, b4, c4)) || self.spheres.iter().any(|r| !Self::sphere_ok(r, b4, c4))
     }
 
-    /// True when some hill row rejects `(b4, c4)`; records the first such row in `hint`, `last`.
-    pub(super) fn scanned_hill_rejects(&self, b4: f64, c4: f64, hint: &mut usize, last: &mut usize) -> bool {
-        match self.columns.first_rejecting(b4, c4) {
-            Some(i) => {
-                *hint = i;
-                *last = i;
-                true
-            }
-            None => false,
-        }
-    }
-
-    /// The first violated sphere sample, trying the one that failed last time first (`cache`).
-    pub(super) fn first_sphere_hit(&self, b4: f64, c4: f64, cache: &mut (bool, usize)) -> Option<Hit> {
-        let (sph, idx) = *cache;
+    /// The first violated sphere sample, trying the one that failed last time first (`last`).
+    pub(super) fn first_sphere_hit(&self, b4: f64, c4: f64, last: &mut LastRejection) -> Option<Hit> {
+        let LastRejection { sphere: sph, row: idx } = *last;
         let i = Some(idx)
             .filter(|&i| sph && i < self.spheres.len() && !Self::sphere_ok(&self.spheres[i], b4, c4))
             .or_else(|| self.spheres.iter().position(|r| !Self::sphere_ok(r, b4, c4)))?;
-        *cache = (true, i);
+        *last = LastRejection { sphere: true, row: i };
         let r = &self.spheres[i];
         Some(Hit { sphere: true, obstacle: r.obstacle, t: r.t })
     }
 
-    /// The first violated sample, trying the one that failed last time first (`cache`).
-    pub(super) fn first_hit(&self, b4: f64, c4: f64, cache: &mut (bool, usize)) -> Option<Hit> {
-        let (sph, idx) = *cache;
+    /// The first violated sample, trying the one that failed last time first (`last`).
+    pub(super) fn first_hit(&self, b4: f64, c4: f64, last: &mut LastRejection) -> Option<Hit> {
+        let LastRejection { sphere: sph, row: idx } = *last;
         if !sph && idx < self.hills.len() && !Self::hill_ok(&self.hills[idx], b4, c4) {
             let r = &self.hills[idx];
             return Some(Hit { sphere: false, obstacle: r.obstacle, t: r.t });
@@ -258,16 +241,79 @@ impl Constraints {
             return Some(Hit { sphere: true, obstacle: r.obstacle, t: r.t });
         }
         if let Some(i) = self.columns.first_rejecting(b4, c4) {
-            *cache = (false, i);
+            *last = LastRejection { sphere: false, row: i };
             let r = &self.hills[i];
             return Some(Hit { sphere: false, obstacle: r.obstacle, t: r.t });
         }
         if let Some(i) = self.spheres.iter().position(|r| !Self::sphere_ok(r, b4, c4)) {
-            *cache = (true, i);
+            *last = LastRejection { sphere: true, row: i };
             let r = &self.spheres[i];
             return Some(Hit { sphere: true, obstacle: r.obstacle, t: r.t });
         }
         None
+    }
+}
+
+/// The sampled row that rejected the last candidate checked by [`Constraints::first_hit`] (a
+/// hill's or a sphere's), tried first next time: neighbouring candidates tend to fail at the same
+/// sample. It can change only which failure is reported, never whether one is found
+/// ([`Constraints::rejects`] is the plain check; tested).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct LastRejection {
+    sphere: bool,
+    row: usize,
+}
+
+impl Default for LastRejection {
+    /// No row yet.
+    fn default() -> Self {
+        LastRejection { sphere: false, row: usize::MAX }
+    }
+}
+
+/// The hill rows that rejected recent candidates of the contour search, tried before the full
+/// scan, which they only shortcut (a row that rejects is a rejection either way;
+/// [`Constraints::rejects`] is the plain check, tested): per contour angle the row that rejected
+/// that angle on an earlier contour, and the row that rejected the previous candidate.
+#[derive(Debug, Clone)]
+pub(super) struct RowHints {
+    per_angle: Vec<usize>,
+    last: usize,
+}
+
+impl RowHints {
+    /// No hints yet, for `angles` contour angles.
+    pub(super) fn new(angles: usize) -> RowHints {
+        RowHints { per_angle: vec![usize::MAX; angles], last: usize::MAX }
+    }
+
+    /// True when the row hinted for angle `j`, or the last rejecting row, rejects `(b4, c4)`;
+    /// the rejecting row is remembered for both.
+    #[inline]
+    pub(super) fn hinted_rejects(&mut self, cons: &Constraints, j: usize, b4: f64, c4: f64) -> bool {
+        let rows = &cons.hills;
+        for i in [self.per_angle[j], self.last] {
+            if i < rows.len() && !Constraints::hill_ok(&rows[i], b4, c4) {
+                self.per_angle[j] = i;
+                self.last = i;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// True when some hill row rejects `(b4, c4)` (the full scan); the first such row is
+    /// remembered for angle `j` and as the last.
+    #[inline]
+    pub(super) fn scanned_rejects(&mut self, cons: &Constraints, j: usize, b4: f64, c4: f64) -> bool {
+        match cons.columns.first_rejecting(b4, c4) {
+            Some(i) => {
+                self.per_angle[j] = i;
+                self.last = i;
+                true
+            }
+            None => false,
+        }
     }
 }
 
@@ -327,4 +373,69 @@ pub fn sphere_forbidden_intervals(
             merge_intervals(iv)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::model::auv_kinematics::PitchSign;
+    use crate::sim::plan::auv_poly::Boundary;
+
+    /// The carried rows ([`RowHints`], [`LastRejection`]) and the column scan only shortcut the
+    /// plain row-by-row check: on a sweep of contours around the optimum (Table 6.1's family among
+    /// five hills and a sphere) they reject exactly the candidates it rejects, the column scan
+    /// finds its first rejecting row, and every reported hit is a real one.
+    #[test]
+    fn carried_rows_and_the_column_scan_agree_with_the_plain_check() {
+        let fam = Family::new(&Boundary::table_6_1_start(), &Boundary::table_6_1_goal(), PitchSign::NoseDown).unwrap();
+        let world = World {
+            depth: 100.0,
+            hills: vec![
+                Hill::new(50.0, 50.0, 36.0, 4.0, 2.0),
+                Hill::new(20.0, 30.0, 64.0, 3.0, 2.0),
+                Hill::new(64.0, 30.0, 75.0, 4.0, 2.0),
+                Hill::new(44.0, 74.0, 51.0, 4.0, 2.0),
+                Hill::new(90.0, 60.0, 36.0, 2.0, 1.5),
+            ],
+            spheres: vec![Sphere { center: [30.0, 32.0, 30.0], radius: 4.0, velocity: [0.0; 3] }],
+        };
+        let cons = Constraints::new(&FastFamily::new(&fam), &world, &AuvPlanParams::default());
+        let pi = fam.pi_coefficients();
+        let angles = 72;
+        let (mut hints, mut last) = (RowHints::new(angles), LastRejection::default());
+        let (mut rejected, mut passed) = (0, 0);
+        for ring in 1..300 {
+            let level = 100.0 * ring as f64 * ring as f64;
+            for j in 0..angles {
+                let alpha = std::f64::consts::TAU * j as f64 / angles as f64;
+                let (b4, c4) = pi.contour_point(level, alpha);
+                let plain = cons.rejects(b4, c4);
+                let plain_row = cons.hills.iter().position(|r| !Constraints::hill_ok(r, b4, c4));
+                assert_eq!(cons.columns.first_rejecting(b4, c4), plain_row, "ring {ring}, angle {j}");
+                let hit = cons.first_hit(b4, c4, &mut last);
+                assert_eq!(hit.is_some(), plain, "ring {ring}, angle {j}");
+                let hinted = hints.hinted_rejects(&cons, j, b4, c4) || hints.scanned_rejects(&cons, j, b4, c4);
+                assert_eq!(hinted, plain_row.is_some(), "ring {ring}, angle {j}");
+                if let Some(h) = hit {
+                    let real = if h.sphere {
+                        cons.spheres
+                            .iter()
+                            .any(|r| r.obstacle == h.obstacle && r.t == h.t && !Constraints::sphere_ok(r, b4, c4))
+                    } else {
+                        cons.hills
+                            .iter()
+                            .any(|r| r.obstacle == h.obstacle && r.t == h.t && !Constraints::hill_ok(r, b4, c4))
+                    };
+                    assert!(real, "{h:?}");
+                }
+                if plain {
+                    rejected += 1;
+                } else {
+                    passed += 1;
+                }
+            }
+        }
+        eprintln!("{rejected} candidates rejected, {passed} passed");
+        assert!(rejected > 1000 && passed > 1000, "{rejected} rejected, {passed} passed");
+    }
 }

@@ -133,3 +133,79 @@ impl FastFamily {
         (lo, hi)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::model::auv_kinematics::PitchSign;
+    use crate::sim::plan::auv_poly::Boundary;
+
+    /// The fixed arrays stand for the family's [`Poly`]s: along Table 6.1's family and a replan's,
+    /// [`FastFamily::at`] gives their values and slopes to rounding, every derivative bound holds
+    /// at 2001 times, and the exact depth range of a few members contains their sampled depths and
+    /// is reached by them.
+    #[test]
+    fn the_fixed_arrays_are_the_familys_polynomials() {
+        let (s0, goal) = (Boundary::table_6_1_start(), Boundary::table_6_1_goal());
+        let first = Family::new(&s0, &goal, PitchSign::NoseDown).unwrap();
+        let mut replan_start = Boundary { t: 11.0, ..s0 };
+        replan_start.pose = crate::sim::model::auv_kinematics::AuvPose { x: 30.0, y: 25.0, z: 40.0, ..s0.pose };
+        for fam in [first, Family::new(&replan_start, &goal, PitchSign::NoseDown).unwrap()] {
+            let f = FastFamily::new(&fam);
+            let d = |p: &Poly| p.derivative();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+            let (t0, tf) = (fam.start.t, fam.goal.t);
+            for k in 0..=2000 {
+                let t = t0 + (tf - t0) * k as f64 / 2000.0;
+                let xs = cubic_with_slope(&f.x, t);
+                let (x, at) = (fam.x_of_t.eval(t), f.at(t, xs));
+                assert!(close(xs.0, x) && close(at.xd, d(&fam.x_of_t).eval(t)), "x at t = {t}");
+                // Rounding in the expanded polynomial scales with Σ |c_k| |v|^k (cancellation near
+                // the double roots of f1, f3).
+                let check = |got: f64, p: &Poly, v: f64, what: &str| {
+                    let scale: f64 = p.coeffs().iter().enumerate().map(|(k, c)| c.abs() * v.abs().powi(k as i32)).sum();
+                    let want = p.eval(v);
+                    assert!((got - want).abs() <= 1e-13 * (1.0 + scale), "{what} at t = {t}: {got} vs {want}");
+                };
+                check(at.f1, &fam.f1, x, "f1");
+                check(at.f1d, &d(&fam.f1), x, "f1'");
+                check(at.f2, &fam.f2, x, "f2");
+                check(at.f2d, &d(&fam.f2), x, "f2'");
+                check(at.f3, &fam.f3, t, "f3");
+                check(at.f3d, &d(&fam.f3), t, "f3'");
+                check(at.f4, &fam.f4, t, "f4");
+                check(at.f4d, &d(&fam.f4), t, "f4'");
+                let dd = |p: &Poly| p.derivative().derivative();
+                for (value, bound, what) in [
+                    (at.xd, f.xd_max, "ẋ"),
+                    (dd(&fam.x_of_t).eval(t), f.xdd_max, "ẍ"),
+                    (at.f1d, f.f1d_max, "f1'"),
+                    (dd(&fam.f1).eval(x), f.f1dd_max, "f1''"),
+                    (at.f2d, f.f2d_max, "f2'"),
+                    (dd(&fam.f2).eval(x), f.f2dd_max, "f2''"),
+                    (at.f3d, f.f3d_max, "f3'"),
+                    (dd(&fam.f3).eval(t), f.f3dd_max, "f3''"),
+                    (at.f4d, f.f4d_max, "f4'"),
+                    (dd(&fam.f4).eval(t), f.f4dd_max, "f4''"),
+                ] {
+                    assert!(value.abs() <= bound, "|{what}| = {} > {bound} at t = {t}", value.abs());
+                }
+            }
+            let c_opt = fam.pi_coefficients().optimum().1;
+            for c4 in [c_opt, 0.0, -3.0 * c_opt.abs() - 1e-4, 4e-4] {
+                let z = fam.z_of_t(c4);
+                let (lo, hi) = f.depth_range(c4, t0, fam.start.pose.z, fam.goal.pose.z);
+                let (mut zmin, mut zmax) = (f64::INFINITY, f64::NEG_INFINITY);
+                for k in 0..=20_000 {
+                    let v = z.eval(t0 + (tf - t0) * k as f64 / 20_000.0);
+                    (zmin, zmax) = (zmin.min(v), zmax.max(v));
+                }
+                assert!(lo <= zmin + 1e-9 && hi >= zmax - 1e-9, "c4 = {c4}: [{lo}, {hi}] vs [{zmin}, {zmax}]");
+                assert!(
+                    (lo - zmin).abs() < 1e-6 && (hi - zmax).abs() < 1e-6,
+                    "c4 = {c4}: [{lo}, {hi}] vs [{zmin}, {zmax}]"
+                );
+            }
+        }
+    }
+}

@@ -95,13 +95,15 @@
 //!
 //! `boundary` (the boundary conditions), `family` (the family and its performance index),
 //! `params` (the tuning), `fast_family` (the family on fixed arrays for the inner loops),
-//! `constraints` (the sampled rows of (6.2.9) and the spheres', Fig. 6.4's regions), `depth` (the
+//! `constraints` (the sampled rows of (6.2.9) and the spheres', Fig. 6.4's regions),
+//! `contour_angles` (the angles of (6.2.16)), `depth` (the
 //! strip (6.2.10)), `certify` (the proof over the whole plan), `envelope` and `refutation` (the
 //! search's pruning), `search` ([`plan`]), `trajectory` ([`Plan`]).
 
 mod boundary;
 mod certify;
 mod constraints;
+mod contour_angles;
 mod depth;
 mod envelope;
 mod family;

@@ -6,7 +6,8 @@ use std::fmt;
 
 use super::boundary::Boundary;
 use super::certify::{Candidate, Verdict, SEARCH_SEGMENTS};
-use super::constraints::{Constraints, Hit};
+use super::constraints::{Constraints, Hit, LastRejection, RowHints};
+use super::contour_angles::ContourAngles;
 use super::depth::depth_strip_fast;
 use super::envelope::{envelope_lower_bound, Envelope, Parabola};
 use super::family::Family;
@@ -33,35 +34,19 @@ fn next_contour_level(x: f64, p: &AuvPlanParams) -> f64 {
     start + ((x - start) / step).ceil().max(0.0) * step
 }
 
-/// A table of [`contour_angles`].
-type AngleTable = std::rc::Rc<[(f64, f64)]>;
-
-/// `(sin α, cos α)` of the contour angles `α = 2πj/n`, `j = 0..n`: by rotation, re-synchronised
-/// every 32 angles (error ~1e-15). The last table is kept per thread (replans reuse it).
-fn contour_angles(n: usize) -> AngleTable {
-    thread_local! {
-        static LAST: std::cell::RefCell<Option<AngleTable>> = const { std::cell::RefCell::new(None) };
-    }
-    LAST.with(|last| {
-        let mut last = last.borrow_mut();
-        if let Some(table) = last.as_ref().filter(|t| t.len() == n) {
-            return table.clone();
-        }
-        let step = std::f64::consts::TAU / n as f64;
-        let (ss, cs) = step.sin_cos();
-        let mut angles: Vec<(f64, f64)> = Vec::with_capacity(n);
-        let (mut sa, mut ca) = (0.0f64, 1.0f64);
-        for j in 0..n {
-            if j % 32 == 0 {
-                (sa, ca) = (j as f64 * step).sin_cos();
-            }
-            angles.push((sa, ca));
-            (sa, ca) = (sa * cs + ca * ss, ca * cs - sa * ss);
-        }
-        let table: AngleTable = angles.into();
-        *last = Some(table.clone());
-        table
-    })
+/// Which contour search [`search`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum SearchMode {
+    /// The planner's: contours and angles below the envelope bound skipped, candidates tried first
+    /// at the points where recent ones failed the certification (refutation hints).
+    Pruned,
+    /// The plain reference: every angle of every contour in order, no envelope bound and no
+    /// refutation hints, each candidate certified from scratch. It returns the plans of
+    /// [`SearchMode::Pruned`], bit for bit (tested). The sampled rows are checked as there: their
+    /// carried shortcuts ([`RowHints`], [`LastRejection`]) are tested against the plain row
+    /// check on their own.
+    #[cfg_attr(not(test), allow(dead_code))] // the tests' reference
+    Plain,
 }
 
 /// Why a candidate is not collision-free.
@@ -93,18 +78,19 @@ impl fmt::Display for Failure {
 /// Errors: invalid parameters or world, Assumption 3 ([`Family::new`]), a boundary point inside an
 /// obstacle (Assumption 2), an empty depth strip, and no feasible point within `max_rings` contours.
 pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanParams) -> Result<Plan, SimError> {
-    search(start, goal, world, params, true)
+    search(start, goal, world, params, SearchMode::Pruned)
 }
 
-/// [`plan`]; `pruned` off tries every angle of every contour in order, with no bound and no
-/// refutation hints (the reference the pruned search is tested against: the same plans, bit for bit).
+/// [`plan`] by the search `mode` ([`SearchMode::Plain`] is the reference the planner's pruned
+/// search is tested against).
 pub(super) fn search(
     start: &Boundary,
     goal: &Boundary,
     world: &World,
     params: &AuvPlanParams,
-    pruned: bool,
+    mode: SearchMode,
 ) -> Result<Plan, SimError> {
+    let pruned = mode == SearchMode::Pruned;
     params.validate()?;
     world.validate()?;
     let fam = Family::new(start, goal, params.pitch)?;
@@ -140,13 +126,16 @@ pub(super) fn search(
     // A candidate is collision-free when no sampled row rejects it and the certification proves it.
     // The printed sign of (6.2.9) is compared as printed: its hills are not certified.
     let hills = !params.printed_sign;
-    let mut cache = (false, usize::MAX);
+    let mut last_rejection = LastRejection::default();
     let mut refute = Refutations::default();
     // `hill_rows_pass`: the hill rows are known to pass (the contour search checked them).
     // (Why a candidate fails is only put into words for the optimum.)
     let mut free = |b4: f64, c4: f64, hill_rows_pass: bool, refute: &mut Refutations| -> Result<(), Failure> {
-        let hit =
-            if hill_rows_pass { cons.first_sphere_hit(b4, c4, &mut cache) } else { cons.first_hit(b4, c4, &mut cache) };
+        let hit = if hill_rows_pass {
+            cons.first_sphere_hit(b4, c4, &mut last_rejection)
+        } else {
+            cons.first_hit(b4, c4, &mut last_rejection)
+        };
         if let Some(hit) = hit {
             return Err(Failure::Sample(hit));
         }
@@ -218,10 +207,10 @@ pub(super) fn search(
     };
     skip_below *= 1.0 - 1e-6; // rounding in the bound
     let step = std::f64::consts::TAU / params.angle_steps as f64;
-    let angles = contour_angles(params.angle_steps);
+    let angles = ContourAngles::cached(params.angle_steps);
     let mut id = 0.0;
     let mut skipped = 0usize;
-    let (mut hints, mut last) = (vec![usize::MAX; angles.len()], usize::MAX);
+    let mut row_hints = RowHints::new(angles.len());
     let mut ranges = Vec::new();
     for i in 1..=params.max_rings {
         let doublings = (i - 1).checked_div(params.doubling_rings).map_or(0, |d| d.min(1000));
@@ -247,7 +236,7 @@ pub(super) fn search(
             }
             // Cheapest first: two rows, then the points where recent candidates failed the
             // certification (a sound rejection: see `certify_world_hinted`), then every row.
-            if cons.hinted_hill_rejects(b4, c4, &mut hints[j], &mut last) {
+            if row_hints.hinted_rejects(&cons, j, b4, c4) {
                 continue;
             }
             if pruned
@@ -255,7 +244,7 @@ pub(super) fn search(
             {
                 continue;
             }
-            if cons.scanned_hill_rejects(b4, c4, &mut hints[j], &mut last) {
+            if row_hints.scanned_rejects(&cons, j, b4, c4) {
                 continue;
             }
             if free(b4, c4, true, &mut refute).is_err() {

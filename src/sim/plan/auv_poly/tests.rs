@@ -2,9 +2,9 @@
 //! the certification between the samples, the pruned search against the plain one, and
 //! Theorem 10 (a property test).
 
-use super::constraints::Constraints;
+use super::constraints::{Constraints, LastRejection};
 use super::fast_family::FastFamily;
-use super::search::search;
+use super::search::{search, SearchMode};
 use super::*;
 use crate::sim::math::ode::Rk4;
 use crate::sim::model::auv_kinematics::{kinematics, AuvPose, PitchSign};
@@ -153,8 +153,8 @@ fn hill_boundary_separates_rejected_from_free_points() {
             continue;
         }
         let eps = 1e-9 * c.abs().max(1e-6);
-        assert!(cons.first_hit(b4, c + eps, &mut (false, usize::MAX)).is_some(), "b4 = {b4:e}: above");
-        assert!(cons.first_hit(b4, c - eps, &mut (false, usize::MAX)).is_none(), "b4 = {b4:e}: below");
+        assert!(cons.first_hit(b4, c + eps, &mut LastRejection::default()).is_some(), "b4 = {b4:e}: above");
+        assert!(cons.first_hit(b4, c - eps, &mut LastRejection::default()).is_none(), "b4 = {b4:e}: below");
         checked += 1;
     }
     assert!(checked > 20, "{checked}");
@@ -181,9 +181,9 @@ fn sphere_intervals_separate_rejected_from_free_points() {
         for &(lo, hi) in iv {
             let eps = 1e-9 * lo.abs().max(hi.abs()).max(1e-6);
             let mid = 0.5 * (lo + hi);
-            assert!(cons.first_hit(b4, mid, &mut (false, usize::MAX)).is_some(), "b4 = {b4:e}: inside");
-            assert!(cons.first_hit(b4, hi + eps, &mut (false, usize::MAX)).is_none(), "b4 = {b4:e}: above");
-            assert!(cons.first_hit(b4, lo - eps, &mut (false, usize::MAX)).is_none(), "b4 = {b4:e}: below");
+            assert!(cons.first_hit(b4, mid, &mut LastRejection::default()).is_some(), "b4 = {b4:e}: inside");
+            assert!(cons.first_hit(b4, hi + eps, &mut LastRejection::default()).is_none(), "b4 = {b4:e}: above");
+            assert!(cons.first_hit(b4, lo - eps, &mut LastRejection::default()).is_none(), "b4 = {b4:e}: below");
             checked += 1;
         }
     }
@@ -275,7 +275,7 @@ fn pruned_search_finds_the_plans_of_the_plain_search() {
             })
             .collect();
         let w = World { depth: 100.0, hills, spheres };
-        let (a, b) = (search(&start, &g, &w, &pr, true), search(&start, &g, &w, &pr, false));
+        let (a, b) = (search(&start, &g, &w, &pr, SearchMode::Pruned), search(&start, &g, &w, &pr, SearchMode::Plain));
         match (&a, &b) {
             (Ok(a), Ok(b)) => {
                 assert_eq!(
@@ -309,7 +309,7 @@ fn a_hill_between_the_samples_is_caught_by_the_certification() {
     let q = p0.position(t_mid);
     let w = World { depth: 100.0, hills: vec![Hill::new(q[0], q[1], q[2] - 5.0, 0.1, 2.0)], spheres: vec![] };
     let c = Constraints::new(&FastFamily::new(&p0.family), &w, &pr);
-    assert!(c.first_hit(p0.b4, p0.c4, &mut (false, usize::MAX)).is_none(), "the samples see the hill");
+    assert!(c.first_hit(p0.b4, p0.c4, &mut LastRejection::default()).is_none(), "the samples see the hill");
     let hit = p0.collision(&w, pr.margin, 0.0).expect("the certification sees it");
     assert!(hit.certain && (hit.t - t_mid).abs() < 1.0, "{hit:?}");
     let p = plan(&s, &g, &w, &pr).unwrap();
