@@ -204,6 +204,7 @@ pub fn check_pitch(theta: f64) -> Result<(), SimError> {
 /// `q = (x, y, z, φ, θ, ψ)` under the controls `c`.
 ///
 /// Errors with [`SimError::Singular`] when `|θ| ≥ π/2 − PITCH_GUARD` ([`check_pitch`]).
+#[inline]
 pub fn kinematics(q: &[f64; 6], c: &AuvControls, pitch: PitchSign) -> Result<[f64; 6], SimError> {
     kinematics_with_attitude(q, c, pitch, &Attitude::of_angles(q[3], q[4], q[5]))
 }

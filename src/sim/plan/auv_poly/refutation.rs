@@ -90,6 +90,7 @@ pub(super) fn certify_world_hinted(
 
 /// The first of `hints` at which candidate `c` is inside its obstacle's margin (`g ≤ 0`): a proof
 /// that [`certify_world_hinted`] would not clear it (see there).
+#[inline]
 pub(super) fn refutation(
     f: &FastFamily,
     c: &Candidate,
