@@ -4,7 +4,7 @@
 //! circle) into a temporary directory and prints the median frames per second:
 //! `record 1280x720: N fps (no ui), M fps (ui)`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::time::Duration;
 
@@ -27,11 +27,11 @@ const SCENE: &str = "scenes/ch3_parallel_parking.toml";
 static FPS: Mutex<Vec<(bool, f64)>> = Mutex::new(Vec::new());
 
 /// The scenario to record and its path (for the picker with `--ui`).
-fn scenario() -> (Box<dyn Scenario>, Option<PathBuf>) {
+fn scenario() -> (Box<dyn Scenario>, Option<nhsim::scene::SceneSource>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(SCENE);
     if path.exists() {
         match nhsim::scene::load_file(&path, &[]) {
-            Ok(s) => return (s.scenario, Some(path)),
+            Ok(s) => return (s.scenario, Some(nhsim::scene::SceneSource::File(path))),
             Err(e) => eprintln!("cannot load {}: {e}; using the built-in circle", path.display()),
         }
     } else {

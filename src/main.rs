@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 use nhsim::output::claims::Claims;
 use nhsim::output::interrupt::{self, Interruption};
 use nhsim::output::OutputError;
-use nhsim::scene::{self, LoadedScene, SceneError};
+use nhsim::scene::{self, LoadedScene, SceneError, SceneSource};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -162,9 +162,15 @@ fn main() -> ExitCode {
     }
 }
 
-fn load(scene_arg: &str, set: &[String]) -> Result<LoadedScene, Failure> {
-    let path = scene::resolve_scene_arg(scene_arg);
-    Ok(scene::load_file(&path, set)?)
+fn load(source: &SceneSource, set: &[String]) -> Result<LoadedScene, Failure> {
+    Ok(source.load(set)?)
+}
+
+/// Claims the scene file (when it is one) as an input no output may replace.
+fn claim_scene(claims: &mut Claims, source: &SceneSource) {
+    if let SceneSource::File(p) = source {
+        claims.input("the scene file", p);
+    }
 }
 
 fn positive(name: &str, v: f64) -> Result<f64, Failure> {
@@ -179,30 +185,32 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         None => open_app(None, Vec::new()),
         Some(Command::View { scene, set }) => {
-            let path = scene::resolve_scene_arg(&scene);
+            let source = SceneSource::resolve(&scene)?;
             // Validate before opening a window, so that bad input is exit 2 with a message.
-            scene::load_file(&path, &set)?;
-            open_app(Some(path), set)
+            source.load(&set)?;
+            open_app(Some(source), set)
         }
         Some(Command::List) => {
-            for p in scene::list_scenes(&scene::default_scene_dir()) {
-                println!("{}", p.display());
+            let mut text = String::new();
+            for s in scene::SHIPPED {
+                text += &format!("{:<30} {}\n", s.name, scene::shipped::title_of(s));
             }
-            Ok(())
+            write_output(Path::new("-"), text.as_bytes())
         }
         Some(Command::Run { scene, duration, csv, json, mut set }) => {
             if let Some(d) = duration {
                 set.push(format!("sim.duration={}", positive("duration", d)?));
             }
+            let source = SceneSource::resolve(&scene)?;
             let mut claims = Claims::new();
-            claims.input("the scene file", &scene::resolve_scene_arg(&scene));
+            claim_scene(&mut claims, &source);
             for (flag, path) in [("--csv", &csv), ("--json", &json)] {
                 if let Some(p) = path {
                     claims.output(flag, p).map_err(output_failure)?;
                 }
             }
             stop_cleanly_on_signals()?;
-            let loaded = load(&scene, &set)?;
+            let loaded = load(&source, &set)?;
             run_outputs(&loaded, csv.as_deref(), json.as_deref())
         }
         Some(Command::Figures { out, scenes, size }) => {
@@ -217,11 +225,12 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             if frames == Some(0) {
                 return Err(Failure::Input("--frames: expected at least 1".into()));
             }
+            let source = SceneSource::resolve(&scene)?;
             let mut claims = Claims::new();
-            claims.input("the scene file", &scene::resolve_scene_arg(&scene));
+            claim_scene(&mut claims, &source);
             claims.output("--out", &out.join("scene.toml")).map_err(output_failure)?;
             stop_cleanly_on_signals()?;
-            let mut loaded = load(&scene, &set)?;
+            let mut loaded = load(&source, &set)?;
             record(&mut loaded, out, fps, duration, frames, size, ui)
         }
     }
@@ -294,7 +303,7 @@ fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 }
 
 #[cfg(feature = "app")]
-fn open_app(scene: Option<PathBuf>, set: Vec<String>) -> Result<(), Failure> {
+fn open_app(scene: Option<SceneSource>, set: Vec<String>) -> Result<(), Failure> {
     if !nhsim::app::has_display() {
         return Err(Failure::Other(
             "no display found (DISPLAY and WAYLAND_DISPLAY are unset); record frames headless instead: \
@@ -307,7 +316,7 @@ fn open_app(scene: Option<PathBuf>, set: Vec<String>) -> Result<(), Failure> {
 }
 
 #[cfg(not(feature = "app"))]
-fn open_app(_scene: Option<PathBuf>, _set: Vec<String>) -> Result<(), Failure> {
+fn open_app(_scene: Option<SceneSource>, _set: Vec<String>) -> Result<(), Failure> {
     Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim run`".into()))
 }
 
@@ -348,12 +357,8 @@ fn record(
 
 #[cfg(feature = "app")]
 fn figures(out: PathBuf, scenes: Option<PathBuf>, size: (u32, u32)) -> Result<(), Failure> {
-    let opts = nhsim::output::figures::FigureOptions {
-        out_dir: out,
-        scenes_dir: scenes.unwrap_or_else(scene::default_scene_dir),
-        width: size.0,
-        height: size.1,
-    };
+    let opts =
+        nhsim::output::figures::FigureOptions { out_dir: out, scenes_dir: scenes, width: size.0, height: size.1 };
     let written = nhsim::output::figures::render_figures(&nhsim::output::figures::default_figures(), &opts)
         .map_err(output_failure)?;
     eprintln!("nhsim: wrote {} figures to {}", written.len(), opts.out_dir.display());

@@ -361,7 +361,7 @@ fn the_chapter_7_map_figures_are_written() {
         .map(PathBuf::from)
         .unwrap_or_else(|| std::env::temp_dir().join(format!("nhsim-ch7-figures-{}", std::process::id())));
     let (w, h) = if std::env::var_os("NHSIM_CH7_FIGURES").is_some() { (1600, 1000) } else { (640, 400) };
-    let opts = FigureOptions { out_dir: out.clone(), scenes_dir: scene(""), width: w, height: h };
+    let opts = FigureOptions { out_dir: out.clone(), scenes_dir: Some(scene("")), width: w, height: h };
     let written = render_figures(&chapter_7_figures(), &opts).unwrap_or_else(|e| panic!("{e}"));
     let names: Vec<String> = written.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     assert_eq!(names, ["fig7_7.png", "fig7_8.png", "fig7_9.png", "fig7_10.png", "fig7_11.png"]);

@@ -126,7 +126,30 @@ fn list_names_the_shipped_scenes() {
     let o = nhsim(&["list"]);
     assert!(o.status.success());
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("ch2_lie_bracket.toml") && s.contains("ch3_parallel_parking.toml"), "{s}");
+    assert_eq!(s.lines().count(), nhsim::scene::SHIPPED.len(), "{s}");
+    assert!(s.lines().any(|l| l.starts_with("ch2_lie_bracket ") && l.contains("Lie-bracket motion")), "{s}");
+}
+
+/// The scenes ship in the binary: a shipped name runs from a folder without `scenes/`, and a
+/// name that is neither a file nor a shipped scene says which names there are.
+#[test]
+fn shipped_scenes_run_from_any_folder() {
+    let d = tmp("elsewhere");
+    let o = Command::new(env!("CARGO_BIN_EXE_nhsim"))
+        .args(["run", "ch4_smooth", "--duration", "1", "--json", "-"])
+        .current_dir(&d)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["scene"], "ch4_smooth");
+    let o = Command::new(env!("CARGO_BIN_EXE_nhsim")).args(["run", "ch4_smoooth"]).current_dir(&d).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no shipped scene of that name") && stderr(&o).contains("ch4_smooth"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[cfg(feature = "app")]

@@ -62,7 +62,7 @@ fn parking_spec(bad_signal: Option<&str>) -> FigureSpec {
 #[test]
 fn a_figure_over_the_parking_scene_is_written() {
     let out = tmp("parking");
-    let opts = FigureOptions { out_dir: out.clone(), scenes_dir: scenes_dir(), width: 1200, height: 750 };
+    let opts = FigureOptions { out_dir: out.clone(), scenes_dir: Some(scenes_dir()), width: 1200, height: 750 };
     let written = render_figures(&[parking_spec(None)], &opts).unwrap();
     assert_eq!(written, [out.join("parking.png")]);
     let img = image::open(&written[0]).unwrap().to_rgb8();
@@ -94,7 +94,7 @@ fn a_figure_over_the_parking_scene_is_written() {
 
 #[test]
 fn a_missing_signal_names_the_figure_the_panel_and_the_signal() {
-    let err = resolve(&[parking_spec(Some("sinusoids.v3"))], &scenes_dir()).unwrap_err();
+    let err = resolve(&[parking_spec(Some("sinusoids.v3"))], Some(&scenes_dir())).unwrap_err();
     assert!(matches!(err, OutputError::MissingSignal { .. }), "{err:?}");
     assert!(err.is_bad_input());
     let msg = err.to_string();
@@ -107,7 +107,7 @@ fn a_missing_signal_names_the_figure_the_panel_and_the_signal() {
 fn a_missing_scene_is_bad_input_naming_it() {
     let mut spec = parking_spec(None);
     spec.panels[1].series[0].scene = "no_such_scene.toml".into();
-    let err = resolve(&[spec], &scenes_dir()).unwrap_err();
+    let err = resolve(&[spec], Some(&scenes_dir())).unwrap_err();
     assert!(err.is_bad_input(), "{err:?}");
     assert!(err.to_string().contains("parking.png") && err.to_string().contains("no_such_scene.toml"), "{err}");
 }
@@ -156,7 +156,7 @@ fn figures_cli_writes_the_default_figures() {
 fn fig_6_4_is_the_missions_decision_planes() {
     use nhsim::sim::draw::Marker;
     let spec = nhsim::output::figures::default_figures().into_iter().find(|f| f.file == "fig6_4.png").expect("fig6_4");
-    let data = resolve(std::slice::from_ref(&spec), &scenes_dir()).expect("resolves");
+    let data = resolve(std::slice::from_ref(&spec), Some(&scenes_dir())).expect("resolves");
     let marks = |k: usize| -> Vec<Marker> {
         data[0].panels[k].diagram.as_ref().expect("a diagram").points.iter().map(|p| p.marker).collect()
     };
@@ -165,7 +165,7 @@ fn fig_6_4_is_the_missions_decision_planes() {
     assert!(data[0].panels.iter().all(|p| p.lines.is_empty() && p.map.is_none()));
     let mut bad = spec.clone();
     bad.panels[1].series[0].signal = "@plane:7".into();
-    let err = resolve(&[bad], &scenes_dir()).unwrap_err();
+    let err = resolve(&[bad], Some(&scenes_dir())).unwrap_err();
     assert!(err.is_bad_input(), "{err:?}");
     let msg = err.to_string();
     assert!(msg.contains("fig6_4.png") && msg.contains("ch6_auv_single_obstacle.toml"), "{msg}");

@@ -298,7 +298,8 @@ fn dragging_a_slider_changes_the_value_and_is_reported() {
 fn app_ui_lays_out_and_keeps_the_last_good_draw_on_error() {
     let ctx = egui::Context::default();
     let mut sc = circle();
-    let mut app = AppState::new(vec![PathBuf::from("scenes/circle.toml")], 0, Some(&sc));
+    let mut app =
+        AppState::new(vec![nhsim::scene::SceneSource::File(PathBuf::from("scenes/circle.toml"))], 0, Some(&sc));
     app.interactive = false;
     let mut out = Default::default();
     for i in 0..5 {
@@ -454,6 +455,7 @@ fn check_frames(dir: &Path, n: usize, w: u32, h: u32) {
 fn record_writes_small_frames_and_the_scene() {
     let dir = temp_dir("record");
     let mut scene = LoadedScene {
+        source: nhsim::scene::SceneSource::File(PathBuf::from("scenes/circle.toml")),
         path: PathBuf::from("scenes/circle.toml"),
         name: "circle".into(),
         scenario: Box::new(circle()),
@@ -505,6 +507,7 @@ fn record_into_an_unwritable_dir_is_an_error() {
     let file = base.join("not_a_dir");
     std::fs::write(&file, b"x").unwrap();
     let mut scene = LoadedScene {
+        source: nhsim::scene::SceneSource::File(PathBuf::from("scenes/circle.toml")),
         path: PathBuf::from("scenes/circle.toml"),
         name: "circle".into(),
         scenario: Box::new(circle()),

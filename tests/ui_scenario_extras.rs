@@ -197,7 +197,8 @@ fn tables_and_input_bars_are_shown() {
     let ctx = egui::Context::default();
     ctx.enable_accesskit();
     let mut sc = Homing::new();
-    let mut app = AppState::new(vec![PathBuf::from("scenes/homing.toml")], 0, Some(&sc));
+    let mut app =
+        AppState::new(vec![nhsim::scene::SceneSource::File(PathBuf::from("scenes/homing.toml"))], 0, Some(&sc));
     app.interactive = false;
     app.transport.t = 1.0; // u2 = 3 sin 1 is clipped to the bound
     let mut texts = Vec::new();

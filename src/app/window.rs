@@ -1,7 +1,6 @@
 //! The window: winit 0.30 `ApplicationHandler`, a wgpu surface, egui-winit input and egui-wgpu
 //! painting.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -12,49 +11,25 @@ use winit::window::{Window, WindowId};
 
 use super::AppError;
 use crate::render::{Gpu, Renderer, Target, COLOR_FORMAT};
-use crate::scene::{self, LoadedScene};
+use crate::scene::{self, LoadedScene, SceneSource};
 use crate::sim::scenario::Scenario;
 use crate::ui::{app_ui, AppState};
 
 /// Initial window size (logical pixels).
 const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
 
-/// Opens the window on `scene` (or the first scene of the default scene directory) with `--set`
-/// style `overrides`, and runs until it is closed.
-pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> Result<(), AppError> {
+/// Opens the window on `scene` (or the default shipped scene) with `--set` style `overrides`, and
+/// runs until it is closed.
+pub fn run_app(scene: Option<SceneSource>, overrides: Vec<String>) -> Result<(), AppError> {
     let start = Instant::now();
-
-    let dir = scene
-        .as_ref()
-        .and_then(|p| p.parent().map(|d| d.to_path_buf()))
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or_else(scene::default_scene_dir);
-    let mut scenes = scene::list_scenes(&dir);
-    let path = match scene {
-        Some(p) => Some(p),
-        None => scenes.first().cloned(),
-    };
+    let source = scene.unwrap_or(SceneSource::Shipped(scene::shipped::default_scene()));
+    let (scenes, index) = scene::picker_sources(&source);
     // Load and simulate before the window opens, so the first frame shows the run.
-    let loaded = match &path {
-        Some(p) => {
-            let mut s = scene::load_file(p, &overrides)?;
-            if s.scenario.run().is_empty() {
-                s.scenario.simulate().map_err(|source| AppError::Simulate { path: p.display().to_string(), source })?;
-            }
-            Some(s)
-        }
-        None => None,
-    };
-    let index = match &path {
-        Some(p) => match scenes.iter().position(|s| same_file(s, p)) {
-            Some(i) => i,
-            None => {
-                scenes.insert(0, p.clone());
-                0
-            }
-        },
-        None => 0,
-    };
+    let mut s = source.load(&overrides)?;
+    if s.scenario.run().is_empty() {
+        s.scenario.simulate().map_err(|e| AppError::Simulate { path: source.label(), source: e })?;
+    }
+    let loaded = Some(s);
     let state = AppState::new(scenes, index, loaded.as_ref().map(|l| l.scenario.as_ref()));
     // The first-frame time needs the GPU waited on: only when the timing log is on.
     let timing = log::log_enabled!(target: "nhsim::timing", log::Level::Info);
@@ -68,13 +43,6 @@ pub fn run_app(scene: Option<PathBuf>, overrides: Vec<String>) -> Result<(), App
     match app.error {
         Some(e) => Err(e),
         None => Ok(()),
-    }
-}
-
-fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
     }
 }
 
@@ -236,8 +204,8 @@ impl App {
 
     /// Loads scene `i` of the picker; on failure shows the error and keeps the current scene.
     fn pick_scene(&mut self, i: usize) {
-        let Some(path) = self.state.scenes.get(i).cloned() else { return };
-        let result = scene::load_file(&path, &[]).map_err(|e| e.to_string()).and_then(|mut s| {
+        let Some(source) = self.state.scenes.get(i).cloned() else { return };
+        let result = source.load(&[]).map_err(|e| e.to_string()).and_then(|mut s| {
             if s.scenario.run().is_empty() {
                 s.scenario.simulate().map_err(|e| format!("simulation failed: {e}"))?;
             }
@@ -253,7 +221,7 @@ impl App {
                     g.window.set_title(&title);
                 }
             }
-            Err(e) => self.state.error = Some(format!("{}: {e}", path.display())),
+            Err(e) => self.state.error = Some(format!("{}: {e}", source.label())),
         }
     }
 

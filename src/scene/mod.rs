@@ -94,7 +94,9 @@ pub enum SceneError {
 
 /// A loaded, validated and simulated scene.
 pub struct LoadedScene {
-    /// The file it came from.
+    /// Where it came from.
+    pub source: SceneSource,
+    /// The file it came from (for a shipped scene, `scenes/<name>.toml`, its place in the source).
     pub path: PathBuf,
     /// The file stem (`ch2_lie_bracket`).
     pub name: String,
@@ -143,6 +145,7 @@ pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedScene, Scene
     let text = read_scene_text(path)?;
     let mut scene = load_str(&text, &path.display().to_string(), overrides)?;
     scene.path = path.to_path_buf();
+    scene.source = SceneSource::File(path.to_path_buf());
     scene.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     Ok(scene)
 }
@@ -190,7 +193,8 @@ pub fn load_str(text: &str, file: &str, overrides: &[String]) -> Result<LoadedSc
     };
     let scenario = registry::build(&kind, &doc, &locate)?;
     let resolved = toml::to_string_pretty(&doc).unwrap_or_else(|_| text.to_string());
-    Ok(LoadedScene { path: PathBuf::from(file), name: file.to_string(), scenario, resolved })
+    let source = SceneSource::File(PathBuf::from(file));
+    Ok(LoadedScene { source, path: PathBuf::from(file), name: file.to_string(), scenario, resolved })
 }
 
 /// Longest array a scene may hold (the shipped scenes' longest has a few dozen entries); longer
@@ -252,9 +256,15 @@ impl SceneSource {
         if p.exists() || p.is_symlink() {
             return Ok(SceneSource::File(p));
         }
-        if let Some(s) = shipped::find(arg) {
+        Self::shipped(arg)
+    }
+
+    /// The shipped scene called `name` (with or without `.toml`), or an error listing the names.
+    pub fn shipped(name: &str) -> Result<Self, SceneError> {
+        if let Some(s) = shipped::find(name) {
             return Ok(SceneSource::Shipped(s));
         }
+        let arg = name;
         let names: Vec<&str> = SHIPPED.iter().map(|s| s.name).collect();
         Err(SceneError::Io {
             path: arg.to_string(),
@@ -288,6 +298,7 @@ impl SceneSource {
             SceneSource::Shipped(s) => {
                 let mut scene = load_str(s.text, &s.label(), overrides)?;
                 scene.path = PathBuf::from(s.label());
+                scene.source = SceneSource::Shipped(s);
                 scene.name = s.name.to_string();
                 Ok(scene)
             }
@@ -306,33 +317,37 @@ pub fn list_scenes(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-/// `./scenes` when it exists, otherwise the `scenes/` folder of the source tree.
-pub fn default_scene_dir() -> PathBuf {
-    let local = PathBuf::from("scenes");
-    if local.is_dir() {
-        return local;
+/// The scene sources the app's picker offers beside `current`: the `*.toml` files of its folder
+/// for a file (the file itself first when the folder listing misses it), the shipped scenes
+/// otherwise; with the index of `current` among them.
+pub fn picker_sources(current: &SceneSource) -> (Vec<SceneSource>, usize) {
+    match current {
+        SceneSource::File(p) => {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            let mut files: Vec<SceneSource> = list_scenes(dir).into_iter().map(SceneSource::File).collect();
+            let same = |s: &SceneSource| match s {
+                SceneSource::File(f) => same_file(f, p),
+                SceneSource::Shipped(_) => false,
+            };
+            match files.iter().position(same) {
+                Some(i) => (files, i),
+                None => {
+                    files.insert(0, current.clone());
+                    (files, 0)
+                }
+            }
+        }
+        SceneSource::Shipped(s) => {
+            let all: Vec<SceneSource> = SHIPPED.iter().map(SceneSource::Shipped).collect();
+            let i = SHIPPED.iter().position(|x| x.name == s.name).unwrap_or(0);
+            (all, i)
+        }
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
 }
 
-/// The scene the app opens when none is named.
-pub fn default_scene() -> PathBuf {
-    default_scene_dir().join("ch3_parallel_parking.toml")
-}
-
-/// Resolves a scene argument: a path as given, or a bare name looked up in [`default_scene_dir`]
-/// (with or without `.toml`).
-pub fn resolve_scene_arg(arg: &str) -> PathBuf {
-    let p = PathBuf::from(arg);
-    if p.exists() {
-        return p;
-    }
-    let dir = default_scene_dir();
-    let with_ext = if arg.ends_with(".toml") { arg.to_string() } else { format!("{arg}.toml") };
-    let candidate = dir.join(with_ext);
-    if candidate.exists() {
-        candidate
-    } else {
-        p
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
     }
 }

@@ -48,6 +48,14 @@ pub fn find(name: &str) -> Option<&'static ShippedScene> {
     SHIPPED.iter().find(|s| s.name == stem)
 }
 
+/// The scene's `title`, or its name when the file has none.
+pub fn title_of(s: &ShippedScene) -> String {
+    toml::from_str::<toml::Table>(s.text)
+        .ok()
+        .and_then(|t| t.get("title").and_then(|v| v.as_str()).map(str::to_string))
+        .unwrap_or_else(|| s.name.to_string())
+}
+
 /// The scene the app opens when none is named (section 3.1's parking).
 pub fn default_scene() -> &'static ShippedScene {
     find("ch3_parallel_parking").unwrap_or(&SHIPPED[0])

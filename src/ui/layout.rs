@@ -6,9 +6,8 @@
 //! control (left-drag orbit, right/middle-drag pan, wheel zoom) and the scenario's draggable
 //! handles (a left-press on a handle's ring drags it in the horizontal plane through it).
 
-use std::path::PathBuf;
-
 use crate::render::{run_bounds, Camera, FIT_SAMPLES};
+use crate::scene::SceneSource;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
 
@@ -46,7 +45,7 @@ pub struct HandleDrag {
 /// because the recorder borrows it).
 pub struct AppState {
     /// Scene files offered by the picker.
-    pub scenes: Vec<PathBuf>,
+    pub scenes: Vec<SceneSource>,
     /// Index of the current scene in `scenes`.
     pub scene_index: usize,
     /// Timeline state.
@@ -93,7 +92,7 @@ pub struct AppUiOutput {
 
 impl AppState {
     /// State for `scenario`, with the camera fitted to its whole run.
-    pub fn new(scenes: Vec<PathBuf>, scene_index: usize, scenario: Option<&dyn Scenario>) -> Self {
+    pub fn new(scenes: Vec<SceneSource>, scene_index: usize, scenario: Option<&dyn Scenario>) -> Self {
         let mut s = AppState {
             scenes,
             scene_index,

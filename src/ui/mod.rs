@@ -19,7 +19,7 @@ pub use layout::{
     app_ui, project_handles, AppState, AppUiOutput, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
 };
 pub use params::{params_ui, slider_range};
-pub use picker::{scene_label, scene_picker_ui};
+pub use picker::scene_picker_ui;
 pub use plots::{plots_ui, thinned};
 pub use quantities::quantities_ui;
 pub use table::table_ui;

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use super::spec::{FigureSpec, MAP_SIGNAL, PLANE_SIGNAL};
 use crate::output::OutputError;
-use crate::scene::{self, LoadedScene};
+use crate::scene::{LoadedScene, SceneSource};
 use crate::sim::draw::DrawList;
 
 /// Most points drawn per line (a figure is at most a few thousand pixels wide).
@@ -71,7 +71,7 @@ fn panel_letter(k: usize) -> String {
 
 /// Loads every distinct (scene, overrides) of `specs` once and looks up every series' signal;
 /// errors name the figure, the panel and the signal. Touches no GPU.
-pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData>, OutputError> {
+pub fn resolve(specs: &[FigureSpec], scenes_dir: Option<&Path>) -> Result<Vec<FigureData>, OutputError> {
     let mut loaded: HashMap<(String, Vec<String>), LoadedScene> = HashMap::new();
     let mut out = Vec::with_capacity(specs.len());
     for spec in specs {
@@ -99,8 +99,11 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: &Path) -> Result<Vec<FigureData
             for s in &p.series {
                 let key = (s.scene.clone(), s.overrides.clone());
                 if !loaded.contains_key(&key) {
-                    let path = scenes_dir.join(&s.scene);
-                    let scene = scene::load_file(&path, &s.overrides).map_err(|source| OutputError::Scene {
+                    let source = match scenes_dir {
+                        Some(dir) => Ok(SceneSource::File(dir.join(&s.scene))),
+                        None => SceneSource::shipped(&s.scene),
+                    };
+                    let scene = source.and_then(|src| src.load(&s.overrides)).map_err(|source| OutputError::Scene {
                         figure: spec.file.clone(),
                         scene: s.scene.clone(),
                         source: Box::new(source),

@@ -37,7 +37,6 @@ use crate::output::canvas::Canvas;
 use crate::output::png::write_png;
 use crate::output::OutputError;
 use crate::render::Gpu;
-use crate::scene;
 
 /// Default figure width in pixels.
 pub const DEFAULT_WIDTH: u32 = 1600;
@@ -53,8 +52,8 @@ pub const MIN_SIDE: u32 = 200;
 pub struct FigureOptions {
     /// Directory the PNGs are written to (created if missing).
     pub out_dir: PathBuf,
-    /// Directory the series' scene files are looked up in.
-    pub scenes_dir: PathBuf,
+    /// Directory the series' scene files are looked up in; `None` for the shipped scenes.
+    pub scenes_dir: Option<PathBuf>,
     /// Width in pixels.
     pub width: u32,
     /// Height in pixels.
@@ -65,7 +64,7 @@ impl Default for FigureOptions {
     fn default() -> Self {
         FigureOptions {
             out_dir: PathBuf::from("figures"),
-            scenes_dir: scene::default_scene_dir(),
+            scenes_dir: None,
             width: DEFAULT_WIDTH,
             height: DEFAULT_HEIGHT,
         }
@@ -76,7 +75,7 @@ impl Default for FigureOptions {
 /// every signal checked before anything is rendered.
 pub fn render_figures(specs: &[FigureSpec], opts: &FigureOptions) -> Result<Vec<PathBuf>, OutputError> {
     check_options(opts)?;
-    let figures = resolve(specs, &opts.scenes_dir)?;
+    let figures = resolve(specs, opts.scenes_dir.as_deref())?;
     std::fs::create_dir_all(&opts.out_dir)
         .map_err(|source| OutputError::CreateDir { path: opts.out_dir.clone(), source })?;
     let gpu = Gpu::headless()?;
@@ -100,8 +99,8 @@ fn check_options(opts: &FigureOptions) -> Result<(), OutputError> {
             return Err(invalid(format!("{name} must be in {MIN_SIDE}..={MAX_SIDE} pixels, got {v}")));
         }
     }
-    if !opts.scenes_dir.is_dir() {
-        return Err(invalid(format!("scenes directory {} not found", opts.scenes_dir.display())));
+    if let Some(dir) = opts.scenes_dir.as_ref().filter(|d| !d.is_dir()) {
+        return Err(invalid(format!("scenes directory {} not found", dir.display())));
     }
     Ok(())
 }
@@ -119,7 +118,7 @@ mod tests {
     fn bad_options_are_refused() {
         let o = FigureOptions { width: 10, ..Default::default() };
         assert!(matches!(check_options(&o), Err(OutputError::InvalidOptions { .. })));
-        let o = FigureOptions { scenes_dir: PathBuf::from("/nonexistent/scenes"), ..Default::default() };
+        let o = FigureOptions { scenes_dir: Some(PathBuf::from("/nonexistent/scenes")), ..Default::default() };
         let e = check_options(&o).unwrap_err();
         assert!(e.is_bad_input() && e.to_string().contains("/nonexistent/scenes"), "{e}");
     }

@@ -2,12 +2,11 @@
 //! app layout around it ([`UiFrames`], [`crate::ui::app_ui`] painted on the one
 //! [`Canvas`]).
 
-use std::path::PathBuf;
-
 use super::RecordOptions;
 use crate::output::canvas::{Canvas, PASS_DT};
 use crate::output::OutputError;
 use crate::render::{Camera, Gpu, Renderer, Target, COLOR_FORMAT};
+use crate::scene::SceneSource;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
 
@@ -69,14 +68,14 @@ pub(super) struct UiFrames<'s> {
 }
 
 impl<'s> UiFrames<'s> {
-    /// The layout of `scenario` (`scene_path` is what the picker shows), warmed up.
+    /// The layout of `scenario` (`scene` is what the picker shows), warmed up.
     pub(super) fn new(
         gpu: &Gpu,
         scenario: &'s mut dyn Scenario,
-        scene_path: Option<PathBuf>,
+        scene: Option<SceneSource>,
         opts: &RecordOptions,
     ) -> Result<Self, OutputError> {
-        let scenes: Vec<PathBuf> = scene_path.into_iter().collect();
+        let scenes: Vec<SceneSource> = scene.into_iter().collect();
         let mut app = crate::ui::AppState::new(scenes, 0, Some(&*scenario));
         // The layout fits the camera to the run once it knows the view's aspect (first pass).
         app.interactive = false;

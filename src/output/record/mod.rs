@@ -22,7 +22,7 @@ use crate::output::atomic::write_file;
 use crate::output::temporaries;
 use crate::output::OutputError;
 use crate::render::{Gpu, Readback};
-use crate::scene::LoadedScene;
+use crate::scene::{LoadedScene, SceneSource};
 use crate::sim::scenario::Scenario;
 use frames::{FrameSource, SceneFrames, UiFrames};
 use png_writer::PngWriter;
@@ -94,17 +94,17 @@ pub fn record(scene: &mut LoadedScene, opts: &RecordOptions) -> Result<RecordSum
     plan(opts, scene.scenario.duration())?;
     prepare_out_dir(&opts.out_dir)?;
     let gpu = Gpu::headless()?;
-    let path = scene.path.clone();
-    record_scenario(&gpu, scene.scenario.as_mut(), Some(&scene.resolved), Some(path), opts)
+    let source = scene.source.clone();
+    record_scenario(&gpu, scene.scenario.as_mut(), Some(&scene.resolved), Some(source), opts)
 }
 
 /// Records `scenario` on an existing GPU (benchmarks and tests reuse one). `resolved_toml`, when
-/// given, is written as `scene.toml`; `scene_path` is what the scene picker shows with `ui`.
+/// given, is written as `scene.toml`; `scene` is what the scene picker shows with `ui`.
 pub fn record_scenario(
     gpu: &Gpu,
     scenario: &mut dyn Scenario,
     resolved_toml: Option<&str>,
-    scene_path: Option<PathBuf>,
+    scene: Option<SceneSource>,
     opts: &RecordOptions,
 ) -> Result<RecordSummary, OutputError> {
     plan(opts, scenario.duration())?;
@@ -122,7 +122,7 @@ pub fn record_scenario(
     let writer = PngWriter::start(&opts.out_dir, opts.width, opts.height, worker_count());
     let mut readback = Readback::new(&gpu.device, opts.width, opts.height, RING);
     let mut frame_source: Box<dyn FrameSource + '_> = if opts.ui {
-        Box::new(UiFrames::new(gpu, scenario, scene_path, opts)?)
+        Box::new(UiFrames::new(gpu, scenario, scene, opts)?)
     } else {
         Box::new(SceneFrames::new(gpu, scenario, opts))
     };
