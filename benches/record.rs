@@ -193,7 +193,7 @@ impl Scenario for Circle {
     fn final_state(&self) -> Vec<f64> {
         Vec::new()
     }
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        serde_json::Map::new()
+    fn results(&self) -> nhsim::sim::scenario::Results {
+        nhsim::sim::scenario::Results::Custom(serde_json::Map::new())
     }
 }

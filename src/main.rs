@@ -245,7 +245,7 @@ pub fn summary_json(loaded: &LoadedScene) -> serde_json::Value {
     m.insert("duration".into(), serde_json::json!(sc.duration()));
     m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
     m.insert("final_state".into(), serde_json::json!(sc.final_state()));
-    for (k, v) in sc.results() {
+    for (k, v) in sc.results().to_json_map() {
         m.insert(k, v);
     }
     serde_json::Value::Object(m)

@@ -5,6 +5,7 @@
 use glam::DVec3;
 use nhsim::scene::{load_file, load_str};
 use nhsim::sim::draw::{DrawList, Environment, GlyphKind, Surface, WorldFrame};
+use nhsim::sim::scenario::auv::{AuvResults, TrackingResults};
 use nhsim::sim::world::{parry_path_check, Hill, World};
 use std::path::PathBuf;
 
@@ -16,8 +17,14 @@ fn load(name: &str) -> nhsim::scene::LoadedScene {
     load_file(&scene(name), &[]).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-fn f(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+/// The chapter-6 results of a loaded scene.
+fn auv(s: &nhsim::scene::LoadedScene) -> AuvResults {
+    s.scenario.results().auv().expect("chapter-6 results").clone()
+}
+
+/// The tracking figures of a tracking scene.
+fn tracking(s: &nhsim::scene::LoadedScene) -> TrackingResults {
+    auv(s).tracking.expect("tracking figures")
 }
 
 fn signal<'a>(s: &'a nhsim::scene::LoadedScene, name: &str) -> &'a [f64] {
@@ -44,20 +51,20 @@ fn sig4(x: f64) -> String {
 #[test]
 fn table_6_1_initial_plan_is_reproduced_and_the_hill_forces_one_replan() {
     let s = load("ch6_auv_single_obstacle.toml");
-    let r = s.scenario.results();
-    let plans = r["plans"].as_array().unwrap();
+    let r = auv(&s);
+    let plans = &r.plans;
     // Table 6.1's outcome: b4* = 3.217e-6, c4* = -1.0616e-4 (4 significant digits).
-    assert_eq!(sig4(f(&plans[0]["b4"])), "3.217e-6");
-    assert_eq!(sig4(f(&plans[0]["c4"])), "-1.062e-4");
-    assert_eq!(plans[0]["kind"], "optimal");
+    assert_eq!(sig4(plans[0].b4), "3.217e-6");
+    assert_eq!(sig4(plans[0].c4), "-1.062e-4");
+    assert_eq!(plans[0].kind, "optimal");
     // The hill is unknown at the start, is sensed, and forces exactly one replan (Fig. 6.5).
     assert_eq!(plans.len(), 2, "{plans:?}");
-    assert_ne!(plans[1]["kind"], "optimal");
-    assert!(plans[1]["reason"].as_str().unwrap().contains("hill 1"), "{}", plans[1]["reason"]);
-    let t1 = f(&plans[1]["t"]);
+    assert_ne!(plans[1].kind, "optimal");
+    assert!(plans[1].reason.contains("hill 1"), "{}", plans[1].reason);
+    let t1 = plans[1].t;
     assert!((5.0..=15.0).contains(&t1), "replanned at {t1} s");
-    assert_eq!(r["collisions"], 0);
-    assert!(f(&r["final_error"]) < 1e-6);
+    assert_eq!(r.collisions, 0);
+    assert!(r.final_error < 1e-6);
 }
 
 /// The (b4, c4) plane of Fig. 6.4 follows the plan at the time cursor: before the replan the
@@ -74,7 +81,7 @@ fn the_decision_plane_of_fig_6_4_shows_each_plan() {
     let marks: Vec<Marker> = first.points.iter().map(|p| p.marker).collect();
     assert_eq!(marks, [Marker::Star]);
     assert!(!first.lines.iter().any(|l| l.name.contains("hill")));
-    let t1 = f(&s.scenario.results()["plans"][1]["t"]);
+    let t1 = auv(&s).plans[1].t;
     let d = plane.diagram_at(t1 + 0.5).unwrap();
     assert_eq!(d.from, t1);
     assert!(d.caption.contains("plan 2 of 2"), "{}", d.caption);
@@ -116,24 +123,23 @@ fn published_missions_stay_outside_every_hill_and_in_the_water_checked_with_parr
             let xy_over = |k: usize| world.hills[i - 1].seabed_ellipse(world.depth).contains(x[k], y[k]);
             assert!((0..t.len()).filter(|&k| xy_over(k)).all(|k| s_i[k] > 0.0), "{name}: inside hill {i}");
         }
-        let r = s.scenario.results();
-        assert_eq!(r["collisions"], 0, "{name}");
-        assert!(f(&r["min_clearance"]) > 0.0 && f(&r["min_depth"]) >= 0.0 && f(&r["max_depth"]) <= 100.0);
+        let r = auv(&s);
+        assert_eq!(r.collisions, 0, "{name}");
+        assert!(r.min_clearance > 0.0 && r.min_depth >= 0.0 && r.max_depth <= 100.0);
     }
 }
 
 #[test]
 fn multi_obstacle_mission_senses_as_the_text_says() {
     let s = load("ch6_auv_multi_obstacle.toml");
-    let r = s.scenario.results();
-    let sensed = r["sensed"].as_array().unwrap();
+    let sensed = auv(&s).sensed;
     // Hill 1 is known a priori; hill 2 is sensed at the 12th second (section 6.3.2).
-    assert!(sensed.iter().any(|e| e["obstacle"] == 0 && e["a_priori"] == true));
-    let h2 = sensed.iter().find(|e| e["obstacle"] == 1).expect("hill 2 sensed");
-    assert_eq!(f(&h2["t"]), 12.0);
+    assert!(sensed.iter().any(|e| e.obstacle == Some(0) && e.a_priori));
+    let h2 = sensed.iter().find(|e| e.obstacle == Some(1)).expect("hill 2 sensed");
+    assert_eq!(h2.t, 12.0);
     // Hill 4 is sensed and forces nothing ("no threat").
-    let h4 = sensed.iter().find(|e| e["obstacle"] == 3).expect("hill 4 sensed");
-    assert!(h4["forced_replan"].is_null());
+    let h4 = sensed.iter().find(|e| e.obstacle == Some(3)).expect("hill 4 sensed");
+    assert!(h4.forced_replan.is_none());
 }
 
 #[test]
@@ -157,9 +163,8 @@ fn tracking_on_the_nps_auv_ii_comes_onto_the_plan_within_the_actuator_limits() {
     for col in ["x_d", "y_d", "z_d", "T", "delta_r", "delta_s", "delta_b"] {
         assert!(header.split(',').any(|c| c == col), "{col} missing: {header}");
     }
-    let r = s.scenario.results();
-    let tr = &r["tracking"];
-    assert_eq!(tr["inputs_within_limits"], true);
+    let tr = tracking(&s);
+    assert!(tr.inputs_within_limits);
     let e = signal(&s, "error");
     // From 37 m off the plan at rest: within 1 m at 33 s. The plan's final pull-up needs ~30° of
     // stern plane at 4 m/s (its feedforward), beyond the ±20° limit, so the vehicle falls behind in
@@ -167,7 +172,7 @@ fn tracking_on_the_nps_auv_ii_comes_onto_the_plan_within_the_actuator_limits() {
     let at = |t: f64| e[s.scenario.run().index_at(t)];
     assert!(e[0] > 30.0, "{}", e[0]);
     assert!(at(33.0) < 1.0, "{}", at(33.0));
-    assert!(f(&tr["final_position_error"]) < 3.0, "{tr}");
+    assert!(tr.final_position_error.expect("a final error") < 3.0, "{tr:?}");
     let fin = 20f64.to_radians();
     for name in ["delta_r", "delta_s", "delta_b"] {
         assert!(signal(&s, name).iter().all(|d| d.abs() <= fin + 1e-12), "{name}");
@@ -176,7 +181,7 @@ fn tracking_on_the_nps_auv_ii_comes_onto_the_plan_within_the_actuator_limits() {
     assert!(ds.iter().zip(db).all(|(a, b)| (a + b).abs() < 1e-12), "δs = −δb");
     // With wider planes the same vehicle ends on the plan.
     let wide = load_file(&scene("ch6_auv_tracking.toml"), &["tracking.vehicle.fin_max=0.61".to_string()]).unwrap();
-    let e = f(&wide.scenario.results()["tracking"]["final_position_error"]);
+    let e = tracking(&wide).final_position_error.expect("a final error");
     assert!(e < 0.5, "{e}");
 }
 
@@ -198,7 +203,7 @@ fn the_tracking_scene_is_converged_in_its_step() {
         }
     }
     assert!(worst < 5e-3 && worst > 0.0, "path moves by {worst} m between dt = 5 ms and 1 ms");
-    let e = |s: &nhsim::scene::LoadedScene| f(&s.scenario.results()["tracking"]["final_position_error"]);
+    let e = |s: &nhsim::scene::LoadedScene| tracking(s).final_position_error.expect("a final error");
     assert!((e(&s) - e(&fine)).abs() < 1e-3, "{} vs {}", e(&s), e(&fine));
 }
 
@@ -246,8 +251,8 @@ fn dragging_a_hill_moves_it_and_replans() {
     // Move the hill far off the path: the first plan no longer collides.
     assert!(s.scenario.drag_handle(0, DVec3::new(50.0, -5.0, -36.0)));
     s.scenario.simulate().unwrap();
-    let r = s.scenario.results();
-    assert_eq!(r["plans"].as_array().unwrap().len(), 1, "{}", r["plans"]);
+    let plans = auv(&s).plans;
+    assert_eq!(plans.len(), 1, "{plans:?}");
 }
 
 #[test]
@@ -259,15 +264,15 @@ fn hills_can_be_added_and_removed() {
     assert!(s.scenario.act(2));
     s.scenario.simulate().unwrap();
     assert_eq!(s.scenario.handles().len(), 3);
-    let r = s.scenario.results();
-    assert!(r["sensed"].as_array().unwrap().iter().all(|e| e["a_priori"] == false), "{}", r["sensed"]);
+    let sensed = auv(&s).sensed;
+    assert!(sensed.iter().all(|e| !e.a_priori), "{sensed:?}");
     // Add one: it appears midway between start and goal, and the mission still avoids it.
     assert!(s.scenario.act(0));
     s.scenario.simulate().unwrap();
     let h = s.scenario.handles();
     assert_eq!(h.len(), 4);
     assert!((h[3].position - DVec3::new(50.0, -50.0, -50.0)).length() < 1e-9, "{:?}", h[3].position);
-    assert_eq!(s.scenario.results()["collisions"], 0);
+    assert_eq!(auv(&s).collisions, 0);
     assert!(!s.scenario.act(99));
 }
 
@@ -285,19 +290,19 @@ fn a_sphere_can_be_added_and_is_avoided() {
     assert_eq!(h.len(), 1);
     // Midway between (10, 10, 10) and (90, 90, 90); z down is shown up (x, −y, −z).
     assert!((h[0].position - DVec3::new(50.0, -50.0, -50.0)).length() < 1e-9, "{:?}", h[0].position);
-    let r = s.scenario.results();
-    assert_eq!(r["collisions"], 0, "{}", r["collisions"]);
-    assert!(r["min_clearance"].as_f64().unwrap() > 0.0, "{}", r["min_clearance"]);
-    let plans = r["plans"].as_array().unwrap();
-    assert_eq!(plans.len(), 2, "{}", r["plans"]);
-    assert!(plans[1]["reason"].as_str().unwrap().starts_with("sphere 1 sensed"), "{}", plans[1]["reason"]);
+    let r = auv(&s);
+    assert_eq!(r.collisions, 0);
+    assert!(r.min_clearance > 0.0, "{}", r.min_clearance);
+    let plans = &r.plans;
+    assert_eq!(plans.len(), 2, "{plans:?}");
+    assert!(plans[1].reason.starts_with("sphere 1 sensed"), "{}", plans[1].reason);
     // No hill is left: no (empty) plot of s per hill; the clearance plot stays.
     let titles: Vec<String> = s.scenario.plots().into_iter().map(|p| p.title).collect();
     assert!(!titles.iter().any(|t| t.contains("per hill")), "{titles:?}");
     assert!(titles.iter().any(|t| t.contains("Clearance")), "{titles:?}");
     // Its Fig. 6.4 plane shades the sphere's region; the replan (from where the sphere was sensed)
     // is optimal, so its "*" lies outside that region.
-    assert_eq!(plans[1]["kind"], "optimal");
+    assert_eq!(plans[1].kind, "optimal");
     let plots = s.scenario.plots();
     let d = plots.iter().find_map(|p| p.diagrams.get(1)).expect("the replan's plane");
     let star = d.points.iter().find(|p| p.marker == nhsim::sim::draw::Marker::Star).expect("*").at;

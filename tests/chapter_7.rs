@@ -3,6 +3,8 @@
 
 use nhsim::scene::{load_file, load_str, LoadedScene};
 use nhsim::sim::draw::{DrawList, GlyphKind};
+use nhsim::sim::scenario::uav::results::{UavFormationResults, UavSearchResults};
+use nhsim::sim::scenario::Results;
 use nhsim::sim::uav::coverage::table_7_3_polygons;
 use nhsim::sim::uav::polygon::{point_in_polygon, segments_intersect};
 use std::path::PathBuf;
@@ -28,7 +30,7 @@ fn load(name: &str, set: &[&str]) -> LoadedScene {
 /// The search scene (the slow one), simulated once per test binary: its outputs are kept as
 /// plain data, since a scenario is not `Sync`.
 struct SearchOut {
-    results: serde_json::Map<String, serde_json::Value>,
+    results: UavSearchResults,
     run: nhsim::sim::run::Run,
 }
 
@@ -38,12 +40,27 @@ fn search_out() -> &'static SearchOut {
         let t0 = std::time::Instant::now();
         let s = load("ch7_uav_search.toml", &[]);
         eprintln!("search scene loaded and simulated in {:?}", t0.elapsed());
-        SearchOut { results: s.scenario.results(), run: s.scenario.run().clone() }
+        SearchOut { results: search(&s), run: s.scenario.run().clone() }
     })
 }
 
-fn f(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+/// The search results of a loaded scene.
+fn search(s: &LoadedScene) -> UavSearchResults {
+    s.scenario.results().uav_search().expect("search results").clone()
+}
+
+/// The formation results of a loaded scene.
+fn formation(s: &LoadedScene) -> UavFormationResults {
+    s.scenario.results().uav_formation().expect("formation results").clone()
+}
+
+/// (UAV count, envelope radius, least separation) of a search or formation scene.
+fn team_figures(r: &Results) -> (usize, f64, f64) {
+    match r {
+        Results::UavSearch(s) => (s.uav_count, s.uav_radius, s.min_separation),
+        Results::UavFormation(f) => (f.uav_count, f.uav_radius, f.min_separation),
+        other => panic!("not a chapter-7 result: {other:?}"),
+    }
 }
 
 fn csv(s: &LoadedScene) -> String {
@@ -66,11 +83,10 @@ fn every_chapter_7_scene_loads_runs_and_draws() {
         let s = &load(name, &[]);
         let sc = &s.scenario;
         assert!(sc.kind().starts_with("uav_"), "{name}: {}", sc.kind());
-        let r = sc.results();
-        let q = r["uav_count"].as_u64().unwrap() as usize;
+        let (q, radius, separation) = team_figures(&sc.results());
         assert!(q >= 6, "{name}: {q} UAVs");
-        assert!(f(&r["uav_radius"]) > 0.0);
-        assert!(f(&r["min_separation"]) > 0.0);
+        assert!(radius > 0.0);
+        assert!(separation > 0.0);
         assert!(sc.run().first_non_finite().is_none(), "{name}");
         assert_eq!(sc.final_state().len(), 3 * q);
         let mut list = DrawList::default();
@@ -99,19 +115,19 @@ fn the_search_visits_every_circle_covers_99_percent_and_avoids_the_polygons() {
     let r = &s.results;
     eprintln!(
         "search: coverage {}, waypoints {}/{}, targets {}, min separation {}, clearance {}",
-        r["coverage_fraction"],
-        r["waypoints_visited"],
-        r["waypoints_total"],
-        r["targets_found"],
-        r["min_separation"],
-        r["min_obstacle_clearance"]
+        r.coverage_fraction,
+        r.waypoints_visited,
+        r.waypoints_total,
+        r.targets_found,
+        r.min_separation,
+        r.min_obstacle_clearance
     );
-    assert!(f(&r["coverage_fraction"]) >= 0.99, "{}", r["coverage_fraction"]);
-    assert_eq!(r["waypoints_visited"], r["waypoints_total"]);
-    assert_eq!(r["waypoints_total"], r["cover_circles"], "no circle dropped");
-    assert_eq!(r["targets_found"], 4);
-    assert!(f(&r["min_obstacle_clearance"]) > 0.0, "{}", r["min_obstacle_clearance"]);
-    assert!(f(&r["min_separation"]) > 2.0 * f(&r["uav_radius"]));
+    assert!(r.coverage_fraction >= 0.99, "{}", r.coverage_fraction);
+    assert_eq!(r.waypoints_visited, r.waypoints_total);
+    assert_eq!(r.waypoints_total, r.cover_circles, "no circle dropped");
+    assert_eq!(r.targets_found, 4);
+    assert!(r.min_obstacle_clearance > 0.0, "{}", r.min_obstacle_clearance);
+    assert!(r.min_separation > 2.0 * r.uav_radius);
     // Independent of the scenario's own metric: no sample inside a polygon of Table 7.3 and no
     // step crossing an edge.
     let polys = table_7_3_polygons();
@@ -134,7 +150,7 @@ fn the_search_visits_every_circle_covers_99_percent_and_avoids_the_polygons() {
         }
     }
     // The counts over time end at the totals.
-    assert_eq!(run_signal(&s.run, "search.waypoints_visited").last().copied(), r["waypoints_visited"].as_f64());
+    assert_eq!(run_signal(&s.run, "search.waypoints_visited").last().copied(), Some(r.waypoints_visited as f64));
     assert_eq!(run_signal(&s.run, "search.targets_found").last().copied(), Some(4.0));
     // The CSV header: t, then x, y, θ, v, ω per UAV.
     let mut out = Vec::new();
@@ -147,37 +163,36 @@ fn the_search_visits_every_circle_covers_99_percent_and_avoids_the_polygons() {
 fn formation_error_falls_below_1e3_of_its_start_on_the_triangle_and_two_columns() {
     for name in ["ch7_uav_formation_triangle.toml", "ch7_uav_formation_two_column.toml"] {
         let s = load(name, &[]);
-        let r = s.scenario.results();
-        let e = &r["formation_error"];
-        eprintln!("{name}: error {e}, min separation {}", r["min_separation"]);
-        assert!(f(&e["initial"]) > 1.0, "{name}: {e}");
-        assert!(f(&e["final"]) < 1e-3 * f(&e["initial"]), "{name}: {e}");
-        assert!(f(&e["max"]) >= f(&e["initial"]));
-        assert!(f(&r["min_separation"]) > 2.0 * f(&r["uav_radius"]), "{name}: {}", r["min_separation"]);
+        let r = formation(&s);
+        let e = r.formation_error;
+        eprintln!("{name}: error {e:?}, min separation {}", r.min_separation);
+        assert!(e.initial > 1.0, "{name}: {e:?}");
+        assert!(e.final_ < 1e-3 * e.initial, "{name}: {e:?}");
+        assert!(e.max >= e.initial);
+        assert!(r.min_separation > 2.0 * r.uav_radius, "{name}: {}", r.min_separation);
         // The recorded signal agrees with the metric and falls.
         let err = signal(&s, "formation.error");
-        assert!((err[0] - f(&e["initial"])).abs() < 1e-12);
+        assert!((err[0] - e.initial).abs() < 1e-12);
         assert!(err[err.len() - 1] < 1e-3 * err[0]);
         let sep = signal(&s, "formation.min_separation");
-        assert!(sep.iter().all(|d| *d > 2.0 * f(&r["uav_radius"])));
-        assert!(r["min_obstacle_clearance"].is_null(), "no obstacles in {name}");
+        assert!(sep.iter().all(|d| *d > 2.0 * r.uav_radius));
+        assert!(!r.min_obstacle_clearance.is_finite(), "no obstacles in {name}");
     }
 }
 
 #[test]
 fn patrol_groups_circle_their_targets_in_triangles() {
     let s = load("ch7_uav_patrol.toml", &[]);
-    let r = s.scenario.results();
-    eprintln!("patrol: {}", serde_json::Value::Object(r.clone()));
-    assert_eq!(r["uav_count"], 6);
-    let groups = r["groups"].as_object().unwrap();
-    assert_eq!(groups.len(), 2);
-    for (name, g) in groups {
-        assert_eq!(g["uav_count"], 3, "{name}");
-        let e = &g["formation_error"];
-        assert!(f(&e["final"]) < 1e-3 * f(&e["initial"]), "{name}: {e}");
+    let r = formation(&s);
+    eprintln!("patrol: {r:?}");
+    assert_eq!(r.uav_count, 6);
+    assert_eq!(r.groups.len(), 2);
+    for (name, g) in &r.groups {
+        assert_eq!(g.uav_count, 3, "{name}");
+        let e = g.formation_error;
+        assert!(e.final_ < 1e-3 * e.initial, "{name}: {e:?}");
     }
-    assert!(f(&r["min_separation"]) > 2.0 * f(&r["uav_radius"]));
+    assert!(r.min_separation > 2.0 * r.uav_radius);
     // Each group ends on its circle of radius 8 about its target (within the slot offsets).
     for (first, c) in [(1, [30.0, 50.0]), (4, [72.0, 22.0])] {
         let x = *signal(&s, &format!("uav{first}.x")).last().unwrap();
@@ -190,16 +205,16 @@ fn patrol_groups_circle_their_targets_in_triangles() {
 #[test]
 fn moving_discs_are_avoided_and_would_be_hit_without_the_elastic_layer() {
     let s = load("ch7_uav_moving_obstacle.toml", &[]);
-    let r = s.scenario.results();
-    eprintln!("moving: clearance {}, separation {}", r["min_obstacle_clearance"], r["min_separation"]);
-    assert!(f(&r["min_obstacle_clearance"]) > 0.0, "{}", r["min_obstacle_clearance"]);
-    assert!(f(&r["min_separation"]) > 2.0 * f(&r["uav_radius"]));
+    let r = formation(&s);
+    eprintln!("moving: clearance {}, separation {}", r.min_obstacle_clearance, r.min_separation);
+    assert!(r.min_obstacle_clearance > 0.0, "{}", r.min_obstacle_clearance);
+    assert!(r.min_separation > 2.0 * r.uav_radius);
     let c = signal(&s, "formation.min_obstacle_clearance");
     assert!(c.iter().all(|v| *v > 0.0));
     // The discs do cross the team's path: with α = 0 (and ρ capped at ~0) a UAV runs into one.
     let bare = load("ch7_uav_moving_obstacle.toml", &["groups.team.alpha=0.0", "groups.team.rho_max=1e-9"]);
-    let rb = bare.scenario.results();
-    assert!(f(&rb["min_obstacle_clearance"]) < 0.0, "{}", rb["min_obstacle_clearance"]);
+    let rb = formation(&bare);
+    assert!(rb.min_obstacle_clearance < 0.0, "{}", rb.min_obstacle_clearance);
 }
 
 #[test]
@@ -259,7 +274,7 @@ fn bad_input_names_the_field_and_the_line() {
     let e = load_str(&text, "tri.toml", &["uav_count=9".into()]).unwrap_err().to_string();
     assert!(e.contains("uav_count"), "{e}");
     let four = load_str(&text, "tri.toml", &["uav_count=4".into(), "groups.team.sensing=\"range\"".into()]).unwrap();
-    assert_eq!(four.scenario.results()["uav_count"], 4);
+    assert_eq!(formation(&four).uav_count, 4);
     // The core's dt is a [sim] key, not a group key.
     let bad = text.replace("[groups.team]\n", "[groups.team]\ndt = 0.1\n");
     let e = load_str(&bad, "tri.toml", &[]).unwrap_err().to_string();

@@ -5,6 +5,9 @@ use nhsim::scene::{load_file, load_str};
 use nhsim::sim::control::chained::simulate_law;
 use nhsim::sim::control::chained::smooth::{SmoothLaw, SmoothParams};
 use nhsim::sim::draw::{DrawList, GlyphKind};
+use nhsim::sim::scenario::comparison::ComparisonResults;
+use nhsim::sim::scenario::saturated::SaturatedResults;
+use nhsim::sim::scenario::smooth::SmoothResults;
 use proptest::prelude::*;
 use std::path::PathBuf;
 
@@ -17,43 +20,51 @@ fn load(name: &str, set: &[&str]) -> nhsim::scene::LoadedScene {
     load_file(&scene(name), &set).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-fn f(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+fn smooth(s: &nhsim::scene::LoadedScene) -> SmoothResults {
+    s.scenario.results().smooth().expect("chapter-4 results").clone()
+}
+
+fn comparison(s: &nhsim::scene::LoadedScene) -> ComparisonResults {
+    s.scenario.results().comparison().expect("comparison results").clone()
+}
+
+fn saturated(s: &nhsim::scene::LoadedScene) -> SaturatedResults {
+    s.scenario.results().saturated().expect("chapter-5 results").clone()
 }
 
 #[test]
 fn ch4_are_reproduces_the_reference_norms() {
     // An independent implementation (issue 3): ‖x‖ = 0.198, 0.0946, 0.0030, 8.85e-5 at t = 5, 10, 15, 20.
     let s = load("ch4_smooth.toml", &["controller.u2=\"are\""]);
-    let r = s.scenario.results();
+    let r = smooth(&s);
     let want = [0.198, 0.0946, 0.0030, 8.85e-5];
-    let at = r["norm_at"].as_array().unwrap();
-    assert_eq!(at.len(), 4);
-    for (entry, w) in at.iter().zip(want) {
-        let got = f(&entry["norm"]);
-        assert!((got - w).abs() / w < 0.02, "t = {}: ‖x‖ = {got}, reference {w}", entry["t"]);
+    assert_eq!(r.norm_at.len(), 4);
+    for (entry, w) in r.norm_at.iter().zip(want) {
+        let got = entry.norm.expect("a norm");
+        assert!((got - w).abs() / w < 0.02, "t = {}: ‖x‖ = {got}, reference {w}", entry.t);
     }
-    assert!(f(&r["are_residual"]) <= 1e-9);
+    assert!(r.are_residual.expect("an ARE residual") <= 1e-9);
 }
 
 #[test]
 fn ch4_dre_settles_faster_than_are_with_a_smaller_model_difference() {
     // Fig. 4.1e and the text's claim that u2 of (4.2.8) beats u2′ of (4.2.15).
-    let dre = load("ch4_smooth.toml", &[]).scenario.results();
-    let are = load("ch4_smooth.toml", &["controller.u2=\"are\""]).scenario.results();
-    let printed = load("ch4_smooth.toml", &["controller.u2=\"dre_printed\""]).scenario.results();
-    for key in ["settling_time_2pct", "settling_time_5pct"] {
-        assert!(f(&dre[key]) < f(&are[key]), "{key}: dre {} vs are {}", dre[key], are[key]);
-        assert!(f(&dre[key]) < f(&printed[key]), "{key}: dre {} vs printed {}", dre[key], printed[key]);
+    let dre = smooth(&load("ch4_smooth.toml", &[]));
+    let are = smooth(&load("ch4_smooth.toml", &["controller.u2=\"are\""]));
+    let printed = smooth(&load("ch4_smooth.toml", &["controller.u2=\"dre_printed\""]));
+    let settle = |r: &SmoothResults| [r.settling_time_2pct.expect("settles"), r.settling_time_5pct.expect("settles")];
+    for k in 0..2 {
+        assert!(settle(&dre)[k] < settle(&are)[k], "dre {:?} vs are {:?}", settle(&dre), settle(&are));
+        assert!(settle(&dre)[k] < settle(&printed)[k], "dre {:?} vs printed {:?}", settle(&dre), settle(&printed));
     }
-    assert!(f(&dre["model_difference_l2"]) < 0.5 * f(&are["model_difference_l2"]));
+    assert!(dre.model_difference_l2 < 0.5 * are.model_difference_l2);
     // The text: "around 9 s" for the proposed control; measured at 5 %.
-    let s5 = f(&dre["settling_time_5pct"]);
+    let s5 = settle(&dre)[1];
     assert!((8.0..10.5).contains(&s5), "5 % settling time {s5}");
-    assert!(f(&dre["dre_residual"]) <= 1e-9 && f(&dre["are_residual"]) <= 1e-9);
-    assert!(f(&dre["peak_u1"]) > 0.0 && f(&dre["peak_u2"]) > 0.0);
+    assert!(dre.dre_residual.expect("a DRE residual") <= 1e-9 && dre.are_residual.expect("an ARE residual") <= 1e-9);
+    assert!(dre.peak_u1 > 0.0 && dre.peak_u2 > 0.0);
     // Theorem 4 along the run: J = V1′(0) + V2(0) (minus what is left at the horizon).
-    assert!(f(&dre["cost"]["optimality_gap"]) < 1e-6, "{}", dre["cost"]);
+    assert!(dre.cost.optimality_gap < 1e-6, "{:?}", dre.cost);
 }
 
 #[test]
@@ -70,12 +81,14 @@ fn ch4_csv_has_the_issue_columns() {
 #[test]
 fn ch4_compare_measures_table_4_1() {
     let s = load("ch4_compare.toml", &[]);
-    let r = s.scenario.results();
-    assert_eq!(r["initial_state_reading"], "literal");
-    let list = r["controllers"].as_array().unwrap();
-    let ids: Vec<&str> = list.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    let r = comparison(&s);
+    assert_eq!(r.initial_state_reading, "literal");
+    let list = &r.controllers;
+    let ids: Vec<&str> = list.iter().map(|c| c.metrics.id.as_str()).collect();
     assert_eq!(ids, ["smooth", "sigma", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"]);
-    for c in list {
+    // The JSON keys `run --json` promises for every controller.
+    let json = s.scenario.results().to_json_map();
+    for c in json["controllers"].as_array().expect("a list") {
         for key in [
             "settling_time_2pct",
             "settling_time_5pct",
@@ -88,23 +101,23 @@ fn ch4_compare_measures_table_4_1() {
             assert!(c.get(key).is_some(), "{}: no {key}", c["id"]);
         }
     }
-    let by = |id: &str| list.iter().find(|c| c["id"] == id).unwrap();
+    let by = |id: &str| &list.iter().find(|c| c.metrics.id == id).unwrap().metrics;
     // Switching control jumps; the smooth ones do not (Table 4.1, continuity).
-    assert!(f(&by("sigma")["max_jump"]) > 1.0);
+    assert!(by("sigma").max_jump > 1.0);
     for id in ["smooth", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"] {
-        assert!(f(&by(id)["max_jump"]) < 0.05, "{id}: {}", by(id)["max_jump"]);
+        assert!(by(id).max_jump < 0.05, "{id}: {}", by(id).max_jump);
     }
     // Pure feedback: the proposed control, Pomet, ρ-exp and the periodic law; not σ, [58], [70].
     for (id, pure) in [("smooth", true), ("sigma", false), ("rho_exp", true), ("dynamic_u1", false), ("tian_li", false)]
     {
-        assert_eq!(by(id)["pure_feedback"], pure, "{id}");
+        assert_eq!(by(id).pure_feedback, pure, "{id}");
     }
     // Pomet's control is slow (asymptotic): it has not settled in 30 s; the proposed one has.
-    assert!(by("pomet")["settling_time_2pct"].is_null());
-    assert!(f(&by("smooth")["settling_time_2pct"]) < 12.0);
+    assert!(by("pomet").settling_time_2pct.is_none());
+    assert!(by("smooth").settling_time_2pct.expect("settles") < 12.0);
     // The periodic laws oscillate after the transient; the aperiodic ones hardly.
-    assert!(by("pomet")["sign_changes"].as_u64().unwrap() >= 5);
-    assert!(by("dynamic_u1")["sign_changes"].as_u64().unwrap() <= 2);
+    assert!(by("pomet").sign_changes >= 5);
+    assert!(by("dynamic_u1").sign_changes <= 2);
     // The table the app shows has one row per controller and says which reading.
     let tables = s.scenario.tables();
     assert_eq!(tables[0].rows.len(), 7);
@@ -114,15 +127,14 @@ fn ch4_compare_measures_table_4_1() {
 #[test]
 fn ch4_compare_mapped_reading_starts_every_law_at_one_physical_state() {
     let s = load("ch4_compare.toml", &["initial_state_reading=\"mapped\""]);
-    let r = s.scenario.results();
-    let list = r["controllers"].as_array().unwrap();
-    let by = |id: &str| list.iter().find(|c| c["id"] == id).unwrap();
+    let r = comparison(&s);
+    let by = |id: &str| r.controllers.iter().find(|c| c.metrics.id == id).unwrap();
     // (4.1.1) (0, 0, 1) is chained (1.3.1) (0, 1, 0).
-    assert_eq!(by("pomet")["initial_state_native"], serde_json::json!([0.0, 1.0, 0.0]));
-    assert_eq!(by("smooth")["initial_state_native"], serde_json::json!([0.0, 0.0, 1.0]));
-    let lit = load("ch4_compare.toml", &[]).scenario.results();
-    let lit_pomet = lit["controllers"].as_array().unwrap().iter().find(|c| c["id"] == "pomet").unwrap().clone();
-    assert_eq!(lit_pomet["initial_state_native"], serde_json::json!([0.0, 0.0, 1.0]));
+    assert_eq!(by("pomet").initial_state_native, [0.0, 1.0, 0.0]);
+    assert_eq!(by("smooth").initial_state_native, [0.0, 0.0, 1.0]);
+    let lit = comparison(&load("ch4_compare.toml", &[]));
+    let lit_pomet = lit.controllers.iter().find(|c| c.metrics.id == "pomet").unwrap();
+    assert_eq!(lit_pomet.initial_state_native, [0.0, 0.0, 1.0]);
 }
 
 #[test]
@@ -133,12 +145,13 @@ fn ch5_published_cases() {
         [("ch5_saturated_case1.toml", 8.0, 6.0958, 12.0, 1), ("ch5_saturated_case2.toml", 2.0, 10.0, 14.0, 2)]
     {
         let s = load(file, &[]);
-        let r = s.scenario.results();
-        assert_eq!(f(&r["t_d"]), td, "{file}");
-        assert!((f(&r["t1"]) - t1).abs() < 1e-3, "{file}: t1 = {}", r["t1"]);
-        assert!((f(&r["t2"]) - t2).abs() < 1e-3, "{file}: t2 = {}", r["t2"]);
-        assert_eq!(r["branch"], branch, "{file}");
-        assert_eq!(r["inputs_within_bounds"], true);
+        let r = saturated(&s);
+        assert_eq!(r.t_d, td, "{file}");
+        let (got_t1, got_t2) = (r.t1.expect("t1 reached"), r.t2.expect("t2 reached"));
+        assert!((got_t1 - t1).abs() < 1e-3, "{file}: t1 = {got_t1}");
+        assert!((got_t2 - t2).abs() < 1e-3, "{file}: t2 = {got_t2}");
+        assert_eq!(r.branch, Some(branch), "{file}");
+        assert!(r.inputs_within_bounds);
         // |u_i| ≤ δ_i at every sample, checked on the recorded signals.
         let run = s.scenario.run();
         for name in ["u1", "u2"] {
@@ -149,9 +162,10 @@ fn ch5_published_cases() {
         assert!(bars[0].at_limit && bars[0].name == "u1");
         let after = s.scenario.input_bars(t2 + 1.0);
         assert!(!after[0].at_limit && after[0].value == 0.0);
-        assert!(f(&r["norm_at_t2"]) < 0.05, "{file}: ‖x(t2)‖ = {}", r["norm_at_t2"]);
+        let norm = r.norm_at_t2.expect("x(t2)");
+        assert!(norm < 0.05, "{file}: ‖x(t2)‖ = {norm}");
         // Section 5.2.2: T_m = 4 leaves about 7 %.
-        assert!((f(&r["suggested_d"]["fraction_left"]) - 0.0733).abs() < 1e-3);
+        assert!((r.suggested_d.fraction_left - 0.0733).abs() < 1e-3);
     }
 }
 
@@ -162,8 +176,7 @@ fn ch5_parking_parks_the_car_at_the_origin() {
     assert_eq!(q.len(), 4, "the car's pose (x, y, θ, φ)");
     assert!(q[0].abs() < 1e-6, "x = {}", q[0]);
     assert!(q[1].abs() < 0.01 && q[2].abs() < 0.01 && q[3].abs() < 0.01, "{q:?}");
-    let r = s.scenario.results();
-    assert!(r["t2"].is_number());
+    assert!(saturated(&s).t2.is_some());
     let mut list = DrawList::default();
     s.scenario.draw(5.0, &mut list);
     assert!(list.glyphs.iter().any(|g| matches!(g.kind, GlyphKind::Car { .. })));
@@ -197,8 +210,7 @@ fn dragging_the_start_moves_the_initial_state() {
     assert_eq!(h[0].position, glam::DVec3::new(0.0, 0.0, 1.0));
     assert!(s.scenario.drag_handle(0, glam::DVec3::new(0.5, -0.25, 1.0)));
     s.scenario.simulate().unwrap();
-    let r = s.scenario.results();
-    assert_eq!(r["initial_state"], serde_json::json!([0.5, -0.25, 1.0]));
+    assert_eq!(smooth(&s).initial_state, [0.5, -0.25, 1.0]);
 }
 
 #[test]

@@ -52,26 +52,27 @@ fn lie_bracket_net_displacement_matches_epsilon_squared_bracket() {
     let mut errs = Vec::new();
     for eps in [0.2, 0.1] {
         let loaded = load_file(&path, &[format!("lie_bracket.epsilon={eps}")]).unwrap();
-        let r = loaded.scenario.results();
-        let net = &r["net_displacement"]["unicycle"];
-        let pred = &r["bracket_prediction"]["unicycle"];
+        let all = loaded.scenario.results();
+        let r = all.lie_bracket().expect("lie-bracket results");
+        let net = &r.net_displacement["unicycle"];
+        let pred = &r.bracket_prediction["unicycle"];
         // Unicycle at θ = 0: [g1, g2] = (sin θ, −cos θ, 0) = (0, −1, 0) (Definition 2).
-        assert!((pred[1].as_f64().unwrap() + eps * eps).abs() < 1e-12, "{pred}");
-        let e: f64 = (0..3).map(|i| (net[i].as_f64().unwrap() - pred[i].as_f64().unwrap()).powi(2)).sum::<f64>().sqrt();
+        assert!((pred[1] + eps * eps).abs() < 1e-12, "{pred:?}");
+        let e: f64 = (0..3).map(|i| (net[i] - pred[i]).powi(2)).sum::<f64>().sqrt();
         errs.push(e);
         // Car at φ = 0: [g1, g2] = (0, 0, −1/(l cos²φ), 0): a pure rotation by −ε²/l.
-        let cpred = &r["bracket_prediction"]["car"];
-        assert!((cpred[2].as_f64().unwrap() + eps * eps / 1.0).abs() < 1e-12, "{cpred}");
+        let cpred = &r.bracket_prediction["car"];
+        assert!((cpred[2] + eps * eps / 1.0).abs() < 1e-12, "{cpred:?}");
         // Hopper (1.2.3) with I = m = 1, l_u = l_l = 0.5: [g1, g2] = −∂g1/∂l_l = (0, 0, 2mIs/(I + ms²)²)
         // with s = l_u + l_l = 1, so the leg angle turns by ε²/2 per cycle.
-        let hpred = &r["bracket_prediction"]["hopper"];
-        assert!((hpred[2].as_f64().unwrap() - 0.5 * eps * eps).abs() < 1e-12, "{hpred}");
-        let ctl = &r["controllability"];
-        assert_eq!(ctl["hopper"]["closure_rank"], 3);
-        assert_eq!(ctl["unicycle"]["closure_rank"], 3);
-        assert_eq!(ctl["car"]["closure_rank"], 4);
-        assert_eq!(ctl["unicycle"]["test_1_1_3_holds"], false);
-        assert_eq!(ctl["car"]["nonholonomic"], true);
+        let hpred = &r.bracket_prediction["hopper"];
+        assert!((hpred[2] - 0.5 * eps * eps).abs() < 1e-12, "{hpred:?}");
+        let ctl = &r.controllability;
+        assert_eq!(ctl["hopper"].closure_rank, 3);
+        assert_eq!(ctl["unicycle"].closure_rank, 3);
+        assert_eq!(ctl["car"].closure_rank, 4);
+        assert!(!ctl["unicycle"].test_1_1_3_holds);
+        assert!(ctl["car"].nonholonomic);
     }
     // The error is O(ε³): halving ε divides it by about 8.
     let ratio = errs[0] / errs[1];
@@ -81,15 +82,14 @@ fn lie_bracket_net_displacement_matches_epsilon_squared_bracket() {
 #[test]
 fn parking_reaches_the_goal_with_every_method() {
     let loaded = load_file(&scenes_dir().join("ch3_parallel_parking.toml"), &[]).unwrap();
-    let r = loaded.scenario.results();
-    let errs = r["final_error"].as_object().unwrap();
-    assert_eq!(errs.len(), 3);
-    for (method, e) in errs {
-        let e = e.as_f64().unwrap();
-        assert!(e < 1e-6, "{method}: final error {e}");
+    let all = loaded.scenario.results();
+    let r = all.parking().expect("parking results");
+    assert_eq!(r.final_error.len(), 3);
+    for (method, e) in &r.final_error {
+        assert!(*e < 1e-6, "{method}: final error {e}");
     }
-    for (method, d) in r["plan_duration"].as_object().unwrap() {
-        assert!(d.as_f64().unwrap() <= 10.0, "{method} plan longer than the scene: {d}");
+    for (method, d) in &r.plan_duration {
+        assert!(*d <= 10.0, "{method} plan longer than the scene: {d}");
     }
 }
 

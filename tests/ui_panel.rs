@@ -175,8 +175,8 @@ impl Scenario for Circle {
         let (x, y, th) = self.pose(self.duration());
         vec![x, y, th]
     }
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        serde_json::Map::new()
+    fn results(&self) -> nhsim::sim::scenario::Results {
+        nhsim::sim::scenario::Results::Custom(serde_json::Map::new())
     }
 }
 

@@ -104,8 +104,8 @@ impl Scenario for Homing {
     fn final_state(&self) -> Vec<f64> {
         vec![]
     }
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        serde_json::Map::new()
+    fn results(&self) -> nhsim::sim::scenario::Results {
+        nhsim::sim::scenario::Results::Custom(serde_json::Map::new())
     }
     fn tables(&self) -> Vec<Table> {
         let columns = [

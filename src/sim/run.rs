@@ -47,12 +47,6 @@ impl Run {
         Run { t, signals }
     }
 
-    /// A run from a time vector and whole columns `(name, group, values)`, each as long as `t`.
-    pub fn from_columns(t: Vec<f64>, columns: Vec<(String, String, Vec<f64>)>) -> Self {
-        debug_assert!(columns.iter().all(|c| c.2.len() == t.len()));
-        Run { t, signals: columns.into_iter().map(|(name, group, values)| Signal { name, group, values }).collect() }
-    }
-
     /// Appends one sample: a time and one value per signal, in order.
     ///
     /// Non-finite values are stored as they are; [`Run::first_non_finite`] finds them.

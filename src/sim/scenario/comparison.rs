@@ -500,8 +500,8 @@ impl Scenario for Comparison {
         self.outcomes.iter().filter_map(|o| o.run.x.last()).flatten().copied().collect()
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        super::results_map(&self.typed_results())
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::Comparison(self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

@@ -483,7 +483,7 @@ impl Scenario for LieBracket {
         v
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        super::results_map(&self.typed_results())
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::LieBracket(self.typed_results())
     }
 }

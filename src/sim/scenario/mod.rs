@@ -9,6 +9,7 @@ pub mod chained;
 pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;
+pub mod results;
 pub mod saturated;
 pub mod smooth;
 pub mod uav;
@@ -17,6 +18,7 @@ use crate::sim::draw::{Diagram, DrawList};
 use crate::sim::params::Tunable;
 use crate::sim::run::Run;
 use crate::sim::SimError;
+pub use results::Results;
 
 /// One plot of a scenario's signals.
 #[derive(Debug, Clone, PartialEq)]
@@ -175,7 +177,7 @@ pub trait Scenario {
     /// The final state reported by `run --json`.
     fn final_state(&self) -> Vec<f64>;
     /// The scenario's own results for `run --json` (merged into the top-level object).
-    fn results(&self) -> serde_json::Map<String, serde_json::Value>;
+    fn results(&self) -> Results;
     /// Tables for the app (e.g. the measured Table 4.1). None by default.
     fn tables(&self) -> Vec<Table> {
         Vec::new()
@@ -247,15 +249,6 @@ pub fn check_sim(s: &SimSettings) -> Result<(), SimError> {
         return Err(SimError::invalid("sim.dt", "at most 10^7 steps over the horizon (larger dt)", s.dt));
     }
     Ok(())
-}
-
-/// A typed result struct as the object `run --json` merges in (keys in serde_json's sorted order,
-/// as the maps built by hand had them).
-pub(crate) fn results_map(r: &impl serde::Serialize) -> serde_json::Map<String, serde_json::Value> {
-    match serde_json::to_value(r) {
-        Ok(serde_json::Value::Object(m)) => m,
-        _ => serde_json::Map::new(),
-    }
 }
 
 /// Most points of a drawn path; longer runs are thinned evenly (the view is a few hundred pixels).

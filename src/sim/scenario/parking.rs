@@ -316,8 +316,8 @@ impl Scenario for Parking {
         self.methods.iter().flat_map(|&m| self.state_at(m, self.sim.duration)).collect()
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        super::results_map(&self.typed_results())
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::Parking(self.typed_results())
     }
 }
 

@@ -285,8 +285,8 @@ impl Scenario for Saturated {
         }
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        super::results_map(&self.typed_results())
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::Saturated(self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

@@ -450,8 +450,8 @@ impl Scenario for Smooth {
         }
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        super::results_map(&self.typed_results())
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::Smooth(self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

@@ -23,7 +23,7 @@ use super::planner::path::UavState;
 use super::polygon::{push_out, signed_distance};
 use super::{dist, wrap_angle, Vec2};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::Signal;
 use crate::sim::SimError;
 
 /// What happens to a cover centre inside (or too close to) a polygon.
@@ -285,6 +285,18 @@ pub struct UavTrack {
     pub omega: Vec<f64>,
 }
 
+/// Signals `uav<i>.x|y|theta|v|omega` of a set of tracks, UAVs numbered from `first + 1`.
+pub fn track_signals(tracks: &[UavTrack], first: usize) -> Vec<Signal> {
+    let mut signals = Vec::with_capacity(5 * tracks.len());
+    for (i, u) in tracks.iter().enumerate() {
+        for (n, v) in [("x", &u.x), ("y", &u.y), ("theta", &u.theta), ("v", &u.v), ("omega", &u.omega)] {
+            let group = if n == "v" || n == "omega" { "input" } else { "state" };
+            signals.push(Signal::new(format!("uav{}.{n}", first + i + 1), group, v.clone()));
+        }
+    }
+    signals
+}
+
 impl UavTrack {
     fn push(&mut self, q: [f64; 5]) {
         self.x.push(q[0]);
@@ -336,20 +348,6 @@ pub struct SearchRun {
     pub polygons: Vec<Vec<Vec2>>,
     /// Results.
     pub metrics: SearchMetrics,
-}
-
-impl SearchRun {
-    /// The tracks as named signals `uav<i>.x|y|theta|v|omega` (i from 1).
-    pub fn to_run(&self) -> Run {
-        let mut cols = Vec::new();
-        for (i, u) in self.uavs.iter().enumerate() {
-            for (n, v) in [("x", &u.x), ("y", &u.y), ("theta", &u.theta), ("v", &u.v), ("omega", &u.omega)] {
-                let group = if n == "v" || n == "omega" { "input" } else { "state" };
-                cols.push((format!("uav{}.{n}", i + 1), group.to_string(), v.clone()));
-            }
-        }
-        Run::from_columns(self.t.clone(), cols)
-    }
 }
 
 /// Legs `here → goal`, with turn legs first when the start heading is too far from the chord.

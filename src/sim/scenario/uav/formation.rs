@@ -3,20 +3,22 @@
 //! when there are several; the virtual leader, the slots, the sensing graph and earlier
 //! formations' outlines are drawn; waypoints, circle centres, obstacles and targets are handles.
 
+use super::results::{FormationErrorResults, GroupResults, UavFormationResults};
 use std::collections::BTreeMap;
 
 use super::map::{
     circle_points, disc_mesh, draw_region, draw_tracks, marker, uav_color, MapView, Z_EDGE, Z_FILL, Z_GLYPH, Z_OUTLINE,
 };
-use super::outputs::{json_num, min_pair, per_uav_plot, track_columns};
+use super::outputs::{min_pair, per_uav_plot};
 use super::settings::{in_scene, UavSimSettings};
 use crate::sim::draw::{palette, yaw, DrawList, Glyph, GlyphKind, Polyline};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::uav::coverage::Rect;
 use crate::sim::uav::formation::params::{FormationParams, TrajectoryKind};
 use crate::sim::uav::formation::run::{run_groups, FormationRun};
+use crate::sim::uav::mission::track_signals;
 use crate::sim::uav::polygon::convex_hull;
 use crate::sim::uav::{dist2, Vec2};
 use crate::sim::SimError;
@@ -198,6 +200,37 @@ impl Tunable for UavFormation {
     }
 }
 
+impl UavFormation {
+    /// The run's results (after `simulate`).
+    pub fn typed_results(&self) -> UavFormationResults {
+        let (initial, final_, max) = self.error_stats();
+        let groups = self
+            .groups
+            .iter()
+            .zip(&self.results)
+            .map(|((name, _), r)| {
+                let g = r.metrics;
+                let e = g.formation_error;
+                let group = GroupResults {
+                    uav_count: r.uavs.len(),
+                    formation_error: FormationErrorResults { initial: e.initial, final_: e.final_, max: e.max },
+                    min_separation: g.min_separation,
+                    min_obstacle_clearance: g.min_obstacle_clearance,
+                };
+                (name.clone(), group)
+            })
+            .collect();
+        UavFormationResults {
+            uav_count: self.q(),
+            formation_error: FormationErrorResults { initial, final_, max },
+            uav_radius: self.uav_radius(),
+            min_separation: self.min_separation(),
+            min_obstacle_clearance: self.min_clearance(),
+            groups,
+        }
+    }
+}
+
 impl Scenario for UavFormation {
     fn kind(&self) -> &'static str {
         Self::KIND
@@ -227,7 +260,7 @@ impl Scenario for UavFormation {
         let mut cols = Vec::new();
         let mut first = 0;
         for r in &results {
-            cols.extend(track_columns(&r.uavs, first));
+            cols.extend(track_signals(&r.uavs, first));
             first += r.uavs.len();
         }
         let error: Vec<f64> = (0..n).map(|k| results.iter().map(|r| r.error[k]).fold(0.0, f64::max)).collect();
@@ -254,19 +287,19 @@ impl Scenario for UavFormation {
                 }
             }
         }
-        cols.push(("formation.error".into(), "error".into(), error));
+        cols.push(Signal::new("formation.error", "error", error));
         if first > 1 {
             // Undefined (∞) for a single UAV: the column is left out.
-            cols.push(("formation.min_separation".into(), "separation".into(), sep));
+            cols.push(Signal::new("formation.min_separation", "separation", sep));
         }
         if self.has_obstacles() {
             let clear: Vec<f64> =
                 (0..n).map(|k| results.iter().map(|r| r.clearance[k]).fold(f64::INFINITY, f64::min)).collect();
             if clear.iter().all(|c| c.is_finite()) {
-                cols.push(("formation.min_obstacle_clearance".into(), "clearance".into(), clear));
+                cols.push(Signal::new("formation.min_obstacle_clearance", "clearance", clear));
             }
         }
-        let run = Run::from_columns(t, cols).into_finite()?;
+        let run = Run::from_signals(t, cols).into_finite()?;
         self.run = run;
         self.results = results;
         self.min_separation_across = across2.sqrt();
@@ -429,34 +462,8 @@ impl Scenario for UavFormation {
             .collect()
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let mut m = serde_json::Map::new();
-        let (e0, e1, emax) = self.error_stats();
-        m.insert("uav_count".into(), json!(self.q()));
-        m.insert("formation_error".into(), json!({"initial": e0, "final": e1, "max": emax}));
-        m.insert("uav_radius".into(), json!(self.uav_radius()));
-        m.insert("min_separation".into(), json_num(self.min_separation()));
-        m.insert("min_obstacle_clearance".into(), json_num(self.min_clearance()));
-        let groups: serde_json::Map<String, serde_json::Value> = self
-            .groups
-            .iter()
-            .zip(&self.results)
-            .map(|((name, _), r)| {
-                let g = r.metrics;
-                (
-                    name.clone(),
-                    json!({
-                        "uav_count": r.uavs.len(),
-                        "formation_error": {"initial": g.formation_error.initial, "final": g.formation_error.final_, "max": g.formation_error.max},
-                        "min_separation": json_num(g.min_separation),
-                        "min_obstacle_clearance": json_num(g.min_obstacle_clearance),
-                    }),
-                )
-            })
-            .collect();
-        m.insert("groups".into(), serde_json::Value::Object(groups));
-        m
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::UavFormation(self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

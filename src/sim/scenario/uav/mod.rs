@@ -35,10 +35,12 @@
 //! - [`map`]: what both draw on the map (region, polygons, discs, markers, aircraft, trails) and
 //!   the UAV colours; [`map::MapView`] says what is shown.
 //! - [`settings`]: the `[sim]` table both share and the scene paths of core errors.
-//! - [`outputs`]: the run columns, per-UAV plots and JSON numbers both record.
+//! - [`outputs`]: the run columns and per-UAV plots both record.
+//! - [`results`]: what `run --json` reports for each.
 
 pub mod formation;
 pub mod map;
 pub mod outputs;
+pub mod results;
 pub mod search;
 pub mod settings;

@@ -4,24 +4,11 @@
 use super::map::uav_color;
 use crate::sim::draw::Rgba;
 use crate::sim::scenario::PlotSpec;
-use crate::sim::uav::mission::UavTrack;
 use crate::sim::uav::{min_pair_dist2, Vec2};
 
 /// Least pairwise distance of `pts` (∞ for fewer than two), as the formation core measures it.
 pub(super) fn min_pair(pts: &[Vec2]) -> f64 {
     min_pair_dist2(pts).sqrt()
-}
-
-/// Columns `uav<i>.x|y|theta|v|omega` of a set of tracks, UAVs numbered from `first`.
-pub(super) fn track_columns(tracks: &[UavTrack], first: usize) -> Vec<(String, String, Vec<f64>)> {
-    let mut cols = Vec::with_capacity(5 * tracks.len());
-    for (i, u) in tracks.iter().enumerate() {
-        for (n, v) in [("x", &u.x), ("y", &u.y), ("theta", &u.theta), ("v", &u.v), ("omega", &u.omega)] {
-            let group = if n == "v" || n == "omega" { "input" } else { "state" };
-            cols.push((format!("uav{}.{n}", first + i + 1), group.to_string(), v.clone()));
-        }
-    }
-    cols
 }
 
 /// `uav1`, …, `uav<q>`.
@@ -35,13 +22,4 @@ pub(super) fn per_uav_plot(title: &str, y_label: &str, q: usize, signal: &str) -
     let refs: Vec<&str> = prefixes.iter().map(String::as_str).collect();
     let colors: Vec<Rgba> = (0..q).map(uav_color).collect();
     PlotSpec::per_prefix(title, y_label, &refs, signal, &colors)
-}
-
-/// `v` as a JSON number, `null` when it is not finite (∞: undefined).
-pub(super) fn json_num(v: f64) -> serde_json::Value {
-    if v.is_finite() {
-        serde_json::json!(v)
-    } else {
-        serde_json::Value::Null
-    }
 }

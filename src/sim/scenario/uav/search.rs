@@ -6,12 +6,14 @@ use super::map::{
     circle_points, disc_mesh, draw_polygon, draw_region, draw_tracks, marker, uav_color, with_alpha, MapView, Z_CIRCLE,
     Z_EDGE, Z_FILL, Z_GLYPH, Z_OUTLINE,
 };
-use super::outputs::{json_num, min_pair, per_uav_plot, track_columns};
+use super::outputs::{min_pair, per_uav_plot};
+use super::results::UavSearchResults;
 use super::settings::{in_scene, UavSimSettings};
 use crate::sim::draw::{palette, DrawList, Polyline};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::{Handle, PlotSpec, Quantity, Scenario};
+use crate::sim::uav::mission::track_signals;
 use crate::sim::uav::mission::{run_search, SearchParams, SearchRun};
 use crate::sim::uav::polygon::{point_in_polygon, PolygonClearance};
 use crate::sim::uav::Vec2;
@@ -103,6 +105,26 @@ impl Tunable for UavSearch {
     }
 }
 
+impl UavSearch {
+    /// The run's results (after `simulate`; empty before).
+    pub fn typed_results(&self) -> UavSearchResults {
+        let Some(r) = &self.result else { return UavSearchResults::default() };
+        UavSearchResults {
+            uav_count: r.uavs.len(),
+            coverage_fraction: r.metrics.coverage_fraction,
+            waypoints_visited: r.metrics.waypoints_visited,
+            waypoints_total: r.metrics.waypoints_total,
+            targets_found: r.metrics.targets_found,
+            targets: r.targets.clone(),
+            uav_radius: self.search.avoid.uav_radius,
+            min_separation: self.min_separation,
+            min_obstacle_clearance: self.min_clearance,
+            sensing_radius: r.sensing_radius,
+            cover_circles: r.plan.circles.len(),
+        }
+    }
+}
+
 impl Scenario for UavSearch {
     fn kind(&self) -> &'static str {
         Self::KIND
@@ -141,15 +163,15 @@ impl Scenario for UavSearch {
                 clearance.observe(*q);
             }
         }
-        let mut cols = track_columns(&r.uavs, 0);
+        let mut cols = track_signals(&r.uavs, 0);
         let min_separation = sep.iter().copied().fold(f64::INFINITY, f64::min);
         if r.uavs.len() > 1 {
             // Undefined (∞) for a single UAV: the column is left out.
-            cols.push(("search.min_separation".into(), "separation".into(), sep));
+            cols.push(Signal::new("search.min_separation", "separation", sep));
         }
-        cols.push(("search.waypoints_visited".into(), "count".into(), visited));
-        cols.push(("search.targets_found".into(), "count".into(), found));
-        let run = Run::from_columns(r.t.clone(), cols).into_finite()?;
+        cols.push(Signal::new("search.waypoints_visited", "count", visited));
+        cols.push(Signal::new("search.targets_found", "count", found));
+        let run = Run::from_signals(r.t.clone(), cols).into_finite()?;
         self.min_separation = min_separation;
         self.min_clearance = clearance.least();
         self.run = run;
@@ -249,22 +271,8 @@ impl Scenario for UavSearch {
         r.uavs.iter().filter_map(|u| Some([*u.x.last()?, *u.y.last()?, *u.theta.last()?])).flatten().collect()
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let mut m = serde_json::Map::new();
-        let Some(r) = &self.result else { return m };
-        m.insert("uav_count".into(), json!(r.uavs.len()));
-        m.insert("coverage_fraction".into(), json!(r.metrics.coverage_fraction));
-        m.insert("waypoints_visited".into(), json!(r.metrics.waypoints_visited));
-        m.insert("waypoints_total".into(), json!(r.metrics.waypoints_total));
-        m.insert("targets_found".into(), json!(r.metrics.targets_found));
-        m.insert("targets".into(), json!(r.targets));
-        m.insert("uav_radius".into(), json!(self.search.avoid.uav_radius));
-        m.insert("min_separation".into(), json_num(self.min_separation));
-        m.insert("min_obstacle_clearance".into(), json_num(self.min_clearance));
-        m.insert("sensing_radius".into(), json!(r.sensing_radius));
-        m.insert("cover_circles".into(), json!(r.plan.circles.len()));
-        m
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::UavSearch(self.typed_results())
     }
 
     fn handles(&self) -> Vec<Handle> {

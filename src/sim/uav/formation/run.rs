@@ -7,7 +7,6 @@ use super::flight::Formation;
 use super::headings::HeadingUpdate;
 use super::params::FormationParams;
 use super::separation::{least_obstacle_clearance, LeastSeparation};
-use crate::sim::run::Run;
 use crate::sim::uav::mission::UavTrack;
 use crate::sim::uav::Vec2;
 use crate::sim::SimError;
@@ -63,21 +62,6 @@ pub struct FormationRun {
     pub clearance: Vec<f64>,
     /// Results.
     pub metrics: FormationMetrics,
-}
-
-impl FormationRun {
-    /// Named signals `uav<i>.x|y|theta|v|omega`, and `formation.error`.
-    pub fn to_run(&self) -> Run {
-        let mut cols = Vec::new();
-        for (i, u) in self.uavs.iter().enumerate() {
-            for (n, v) in [("x", &u.x), ("y", &u.y), ("theta", &u.theta), ("v", &u.v), ("omega", &u.omega)] {
-                let group = if n == "v" || n == "omega" { "input" } else { "state" };
-                cols.push((format!("uav{}.{n}", i + 1), group.to_string(), v.clone()));
-            }
-        }
-        cols.push(("formation.error".into(), "error".into(), self.error.clone()));
-        Run::from_columns(self.t.clone(), cols)
-    }
 }
 
 /// Flies the formation over the horizon at fixed dt and records every `record_every` steps.

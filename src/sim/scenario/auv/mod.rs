@@ -12,6 +12,10 @@
 //! sensed and forcing a replan (red). The current plan is dashed, abandoned plans are faded, the
 //! travelled path is solid; the sensing sphere is translucent.
 
+mod results;
+
+pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
+
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 
@@ -26,7 +30,7 @@ use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_plane::{decision_plane, KnownObstacles};
 use crate::sim::plan::auv_poly::Boundary;
-use crate::sim::run::Run;
+use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::{Action, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
@@ -206,6 +210,57 @@ impl Auv {
     }
 
     /// The file index of obstacle `id`.
+    /// The run's results (after `simulate`; empty lists before).
+    pub fn typed_results(&self) -> AuvResults {
+        let Some(r) = &self.result else { return AuvResults::default() };
+        let m = &r.metrics;
+        let tracking = match (&self.tracking, self.run.signal("error")) {
+            (Some(tr), Some(e)) => {
+                let fin = tr.vehicle.fin_max;
+                let within = self.samples.iter().all(|s| {
+                    let a = &s.inputs;
+                    a.rudder.abs() <= fin
+                        && a.stern.abs() <= fin
+                        && a.bow.abs() <= fin
+                        && a.thrust <= tr.vehicle.thrust_max
+                        && a.thrust >= tr.vehicle.thrust_min
+                });
+                let sat = self.samples.iter().filter(|s| s.saturation.any()).count();
+                Some(TrackingResults {
+                    final_position_error: e.values.last().copied(),
+                    max_position_error: e.values.iter().cloned().fold(0.0, f64::max),
+                    inputs_within_limits: within,
+                    fraction_of_steps_at_a_limit: sat as f64 / self.samples.len().max(1) as f64,
+                })
+            }
+            _ => None,
+        };
+        AuvResults {
+            plans: r
+                .plans
+                .iter()
+                .map(|p| PlanResult { t: p.t, b4: p.b4, c4: p.c4, kind: p.kind.as_str(), reason: p.reason.clone() })
+                .collect(),
+            min_clearance: m.min_clearance,
+            collisions: m.collisions,
+            min_depth: m.min_depth,
+            max_depth: m.max_depth,
+            final_error: m.final_error,
+            sensed: r
+                .sensed
+                .iter()
+                .map(|s| SensedResult {
+                    obstacle: self.file_index(s.obstacle),
+                    t: s.t,
+                    a_priori: s.a_priori,
+                    forced_replan: s.forced_replan,
+                })
+                .collect(),
+            events: r.events.iter().map(|e| EventResult { t: e.t, what: e.what.clone() }).collect(),
+            tracking,
+        }
+    }
+
     fn file_index(&self, id: ObstacleId) -> Option<usize> {
         let (mut h, mut s) = (0, 0);
         for (k, o) in self.obstacles.iter().enumerate() {
@@ -366,24 +421,24 @@ impl Scenario for Auv {
         };
         let p = &r.path;
         let col = |f: &dyn Fn(usize) -> f64| (0..p.t.len()).map(f).collect::<Vec<f64>>();
-        let mut cols: Vec<(String, String, Vec<f64>)> = vec![
-            ("x".into(), "state".into(), col(&|k| p.pose[k].x)),
-            ("y".into(), "state".into(), col(&|k| p.pose[k].y)),
-            ("z".into(), "state".into(), col(&|k| p.pose[k].z)),
-            ("phi".into(), "state".into(), col(&|k| p.pose[k].phi)),
-            ("theta".into(), "state".into(), col(&|k| p.pose[k].theta)),
-            ("psi".into(), "state".into(), col(&|k| p.pose[k].psi)),
-            ("v".into(), "input".into(), col(&|k| p.controls[k].v)),
-            ("wx".into(), "input".into(), col(&|k| p.controls[k].wx)),
-            ("wy".into(), "input".into(), col(&|k| p.controls[k].wy)),
-            ("wz".into(), "input".into(), col(&|k| p.controls[k].wz)),
+        let mut cols: Vec<Signal> = vec![
+            Signal::new("x", "state", col(&|k| p.pose[k].x)),
+            Signal::new("y", "state", col(&|k| p.pose[k].y)),
+            Signal::new("z", "state", col(&|k| p.pose[k].z)),
+            Signal::new("phi", "state", col(&|k| p.pose[k].phi)),
+            Signal::new("theta", "state", col(&|k| p.pose[k].theta)),
+            Signal::new("psi", "state", col(&|k| p.pose[k].psi)),
+            Signal::new("v", "input", col(&|k| p.controls[k].v)),
+            Signal::new("wx", "input", col(&|k| p.controls[k].wx)),
+            Signal::new("wy", "input", col(&|k| p.controls[k].wy)),
+            Signal::new("wz", "input", col(&|k| p.controls[k].wz)),
         ];
         let w = &mission.world;
         if !w.hills.is_empty() || !w.spheres.is_empty() {
-            cols.push(("clearance".into(), "world".into(), col(&|k| w.clearance(p.pose[k].position(), p.t[k]))));
+            cols.push(Signal::new("clearance", "world", col(&|k| w.clearance(p.pose[k].position(), p.t[k]))));
         }
         for (i, h) in w.hills.iter().enumerate() {
-            cols.push((format!("hill{}.s", i + 1), "world".into(), col(&|k| h.at(p.t[k]).s(p.pose[k].position()))));
+            cols.push(Signal::new(format!("hill{}.s", i + 1), "world", col(&|k| h.at(p.t[k]).s(p.pose[k].position()))));
         }
         if !samples.is_empty() {
             // Sample k is the tracker at t_k (its inputs hold over [t_k, t_k+1)); the final row
@@ -393,7 +448,7 @@ impl Scenario for Auv {
             let desired: Vec<[f64; 3]> =
                 (0..p.t.len()).map(|k| r.plans[p.plan_index[k]].plan.position(p.t[k])).collect();
             for (i, name) in ["x_d", "y_d", "z_d"].iter().enumerate() {
-                cols.push((name.to_string(), "reference".into(), col(&|k| desired[k][i])));
+                cols.push(Signal::new(*name, "reference", col(&|k| desired[k][i])));
             }
             type Input = fn(&TrackingSample) -> f64;
             let inputs: [(&str, Input); 4] = [
@@ -403,21 +458,21 @@ impl Scenario for Auv {
                 ("delta_b", |s| s.inputs.bow),
             ];
             for (name, f) in inputs {
-                cols.push((name.to_string(), "input".into(), col(&|k| f(at(k)))));
+                cols.push(Signal::new(name, "input", col(&|k| f(at(k)))));
             }
             // The vehicle's own speed and rates replace the plan's reference controls in v, wx,
             // wy, wz (surge u and body rates p, q, r); sway and heave follow.
             for (name, i) in [("v", nps_auv::U), ("wx", nps_auv::P), ("wy", nps_auv::Q), ("wz", nps_auv::R)] {
-                if let Some(c) = cols.iter_mut().find(|c| c.0 == name) {
-                    c.2 = col(&|k| at(k).state[i]);
+                if let Some(c) = cols.iter_mut().find(|c| c.name == name) {
+                    c.values = col(&|k| at(k).state[i]);
                 }
             }
             for (name, i) in [("sway", nps_auv::V), ("heave", nps_auv::W)] {
-                cols.push((name.to_string(), "state".into(), col(&|k| at(k).state[i])));
+                cols.push(Signal::new(name, "state", col(&|k| at(k).state[i])));
             }
-            cols.push((
-                "error".into(),
-                "tracking".into(),
+            cols.push(Signal::new(
+                "error",
+                "tracking",
                 col(&|k| {
                     let d = desired[k];
                     let q = p.pose[k].position();
@@ -425,7 +480,7 @@ impl Scenario for Auv {
                 }),
             ));
         }
-        let run = Run::from_columns(p.t.clone(), cols).into_finite()?;
+        let run = Run::from_signals(p.t.clone(), cols).into_finite()?;
         self.planes = r
             .plans
             .iter()
@@ -649,55 +704,8 @@ impl Scenario for Auv {
         self.result.as_ref().and_then(|r| r.path.pose.last()).map(|p| p.to_array().to_vec()).unwrap_or_default()
     }
 
-    fn results(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let mut out = serde_json::Map::new();
-        let Some(r) = &self.result else { return out };
-        let plans: Vec<serde_json::Value> = r
-            .plans
-            .iter()
-            .map(|p| json!({"t": p.t, "b4": p.b4, "c4": p.c4, "kind": p.kind.as_str(), "reason": p.reason}))
-            .collect();
-        out.insert("plans".into(), json!(plans));
-        let m = &r.metrics;
-        out.insert("min_clearance".into(), json!(m.min_clearance));
-        out.insert("collisions".into(), json!(m.collisions));
-        out.insert("min_depth".into(), json!(m.min_depth));
-        out.insert("max_depth".into(), json!(m.max_depth));
-        out.insert("final_error".into(), json!(m.final_error));
-        let sensed: Vec<serde_json::Value> = r
-            .sensed
-            .iter()
-            .map(|s| {
-                json!({"obstacle": self.file_index(s.obstacle), "t": s.t, "a_priori": s.a_priori,
-                       "forced_replan": s.forced_replan})
-            })
-            .collect();
-        out.insert("sensed".into(), json!(sensed));
-        let events: Vec<serde_json::Value> = r.events.iter().map(|e| json!({"t": e.t, "what": e.what})).collect();
-        out.insert("events".into(), json!(events));
-        if let (Some(tr), Some(e)) = (&self.tracking, self.run.signal("error")) {
-            let fin = tr.vehicle.fin_max;
-            let within = self.samples.iter().all(|s| {
-                let a = &s.inputs;
-                a.rudder.abs() <= fin
-                    && a.stern.abs() <= fin
-                    && a.bow.abs() <= fin
-                    && a.thrust <= tr.vehicle.thrust_max
-                    && a.thrust >= tr.vehicle.thrust_min
-            });
-            let sat = self.samples.iter().filter(|s| s.saturation.any()).count();
-            out.insert(
-                "tracking".into(),
-                json!({
-                    "final_position_error": e.values.last(),
-                    "max_position_error": e.values.iter().cloned().fold(0.0, f64::max),
-                    "inputs_within_limits": within,
-                    "fraction_of_steps_at_a_limit": sat as f64 / self.samples.len().max(1) as f64,
-                }),
-            );
-        }
-        out
+    fn results(&self) -> crate::sim::scenario::Results {
+        crate::sim::scenario::Results::Auv(self.typed_results())
     }
 
     /// "add hill" (a default-sized hill midway between start and goal), and "remove k" for each

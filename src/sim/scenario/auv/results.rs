@@ -1,0 +1,78 @@
+//! What `run --json` reports for the chapter-6 scenes.
+
+use serde::Serialize;
+
+/// The chapter-6 scene's results.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct AuvResults {
+    /// Every plan made, in time order.
+    pub plans: Vec<PlanResult>,
+    /// Least clearance below the vehicle to any hill along the path (m; infinite, written `null`,
+    /// without hills).
+    pub min_clearance: f64,
+    /// Steps spent inside an obstacle.
+    pub collisions: usize,
+    /// Least depth reached (m).
+    pub min_depth: f64,
+    /// Greatest depth reached (m).
+    pub max_depth: f64,
+    /// Distance from the goal at the end (m).
+    pub final_error: f64,
+    /// Every obstacle sensed, in time order.
+    pub sensed: Vec<SensedResult>,
+    /// What the mission could not do (failed replans).
+    pub events: Vec<EventResult>,
+    /// The NPS AUV II's tracking figures (tracking scenes only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingResults>,
+}
+
+/// One plan of the mission.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanResult {
+    /// When it was made (s).
+    pub t: f64,
+    /// Its b4 of (6.2.2).
+    pub b4: f64,
+    /// Its c4 of (6.2.3).
+    pub c4: f64,
+    /// `"optimal"`, `"suboptimal"` or `"depth_adjusted"`.
+    pub kind: &'static str,
+    /// Why it was made and how it was chosen.
+    pub reason: String,
+}
+
+/// One obstacle sensed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensedResult {
+    /// Its index in the scene's `obstacles`.
+    pub obstacle: Option<usize>,
+    /// When it was first sensed or known (s).
+    pub t: f64,
+    /// Known before the start.
+    pub a_priori: bool,
+    /// When it forced a replan (s), if it did.
+    pub forced_replan: Option<f64>,
+}
+
+/// Something the mission could not do.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventResult {
+    /// When (s).
+    pub t: f64,
+    /// What, in words.
+    pub what: String,
+}
+
+/// How the NPS AUV II tracked the plans (section 6.4.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrackingResults {
+    /// Distance from the plan at the end (m).
+    pub final_position_error: Option<f64>,
+    /// Largest distance from the plan (m).
+    pub max_position_error: f64,
+    /// Every commanded input within its limits.
+    pub inputs_within_limits: bool,
+    /// Fraction of the steps with an input at its limit.
+    pub fraction_of_steps_at_a_limit: f64,
+}

@@ -1,0 +1,74 @@
+//! What `run --json` reports for the chapter-7 scenes.
+
+use crate::sim::uav::mission::TargetFound;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The search scene's results (section 7.4).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct UavSearchResults {
+    /// How many UAVs searched.
+    pub uav_count: usize,
+    /// Fraction of the region's area covered.
+    pub coverage_fraction: f64,
+    /// Waypoints (cover-circle centres) visited.
+    pub waypoints_visited: usize,
+    /// Waypoints planned.
+    pub waypoints_total: usize,
+    /// Targets found.
+    pub targets_found: usize,
+    /// Every target, when and by whom it was found.
+    pub targets: Vec<TargetFound>,
+    /// The envelope radius r (miles).
+    pub uav_radius: f64,
+    /// Least distance between two UAVs (miles; `null` when not finite).
+    pub min_separation: f64,
+    /// Least clearance to an obstacle (miles; `null` without obstacles).
+    pub min_obstacle_clearance: f64,
+    /// Sensing radius R_s (miles).
+    pub sensing_radius: f64,
+    /// How many cover circles the plan has.
+    pub cover_circles: usize,
+}
+
+/// max_i ‖ζ_i‖ at the start, at the end and at its largest (miles).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FormationErrorResults {
+    /// At t = 0.
+    pub initial: f64,
+    /// At the end.
+    #[serde(rename = "final")]
+    pub final_: f64,
+    /// Largest over the run.
+    pub max: f64,
+}
+
+/// The formation scenes' results (section 7.3).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UavFormationResults {
+    /// How many UAVs flew, over all groups.
+    pub uav_count: usize,
+    /// The formation error over all groups.
+    pub formation_error: FormationErrorResults,
+    /// The envelope radius r (miles).
+    pub uav_radius: f64,
+    /// Least distance between two UAVs of any groups (miles).
+    pub min_separation: f64,
+    /// Least clearance to an obstacle (miles; `null` without obstacles).
+    pub min_obstacle_clearance: f64,
+    /// The same figures per group, by name.
+    pub groups: BTreeMap<String, GroupResults>,
+}
+
+/// One formation group's figures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GroupResults {
+    /// How many UAVs the group has.
+    pub uav_count: usize,
+    /// Its formation error.
+    pub formation_error: FormationErrorResults,
+    /// Least distance between two of its UAVs (miles).
+    pub min_separation: f64,
+    /// Its least clearance to an obstacle (miles; `null` without obstacles).
+    pub min_obstacle_clearance: f64,
+}
