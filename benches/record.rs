@@ -142,7 +142,10 @@ impl Scenario for Circle {
     fn params(&mut self) -> &mut dyn Tunable {
         &mut self.p
     }
-    fn simulate(&mut self) -> Result<(), SimError> {
+    fn validate(&self) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         let mut run = Run::with_signals([("x", "state"), ("y", "state"), ("theta", "state")]);
         let w = self.p.speed / self.p.radius;
         let n = 2000;

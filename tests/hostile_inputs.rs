@@ -127,3 +127,114 @@ fn errors_echo_values_short() {
     assert_bad_input(&o, "got 1e300");
     assert!(o.stderr.len() < 300, "{}", o.stderr);
 }
+
+/// One step budget for every family (issue 16 §3): a chapter-6 step of 1e-12 s was accepted and
+/// allocated without limit (6–8 GB); it is refused up front, by its field, as the other families'.
+#[test]
+fn every_family_refuses_a_horizon_of_more_than_ten_million_steps() {
+    for (scene, set, field) in [
+        ("ch6_auv_single_obstacle", "mission.dt=1e-12", "field `mission.dt`"),
+        ("ch6_auv_tracking", "mission.dt=1e-12", "field `mission.dt`"),
+        ("ch4_smooth", "sim.dt=1e-9", "field `sim.dt`"),
+        ("ch7_uav_search", "sim.dt=1e-9", "field `sim.dt`"),
+        ("ch7_uav_formation_triangle", "sim.dt=1e-9", "field `sim.dt`"),
+    ] {
+        let o = nhsim_bounded(&["run", scene, "--set", set], SECONDS_30);
+        assert_bad_input(&o, field);
+        assert!(o.stderr.contains("at most 10^7 steps"), "{scene}: {}", o.stderr);
+        assert!(o.stderr.contains(&format!("--set {set}")), "names the --set argument: {}", o.stderr);
+        assert!(o.elapsed < Duration::from_secs(10), "{scene}: {:?}", o.elapsed);
+    }
+    // A horizon that is too long is blamed on the horizon, not on the step (it blamed sim.dt).
+    let o = nhsim_bounded(&["run", "ch7_uav_patrol", "--set", "sim.duration=1e12"], SECONDS_30);
+    assert_bad_input(&o, "field `sim.duration`");
+    let o = nhsim_bounded(&["run", "ch4_smooth", "--set", "sim.duration=1e5"], SECONDS_30);
+    assert_bad_input(&o, "field `sim.duration`");
+}
+
+/// What a run records is bounded too (2·10^7 values): 10^7 steps of the three Lie-bracket vehicles
+/// would have recorded 1.7·10^8 numbers (1.4 GB).
+#[test]
+fn runs_that_would_record_more_than_twenty_million_values_are_refused() {
+    let o = nhsim_bounded(&["run", "ch2_lie_bracket", "--set", "sim.dt=1e-6"], SECONDS_30);
+    assert_bad_input(&o, "at most 2·10^7 recorded values");
+    let o = nhsim_bounded(&["run", "ch4_compare", "--set", "sim.dt=1e-5"], SECONDS_30);
+    assert_bad_input(&o, "at most 2·10^7 recorded values");
+}
+
+/// Chapter 7 hung (> 120 s) on a hair-thin substep bound and on points at 1e300 miles: the
+/// substep bound has a floor and every map point a range (the substeps themselves are counted
+/// against the step budget in the core, `formation_flight_stops_at_its_substep_budget`).
+#[test]
+fn chapter_7_points_off_the_map_and_thin_substeps_are_refused() {
+    for (scene, set, field) in [
+        ("ch7_uav_formation_triangle", "groups.team.max_turn=1e-9", "field `groups.team.max_turn`"),
+        ("ch7_uav_formation_triangle", "groups.team.starts.0=[1e300,1e300,0.0]", "field `groups.team.starts.0`"),
+        ("ch7_uav_patrol", "groups.a.circle_centre=[1e300,1e300]", "field `groups.a.circle_centre`"),
+        ("ch7_uav_formation_two_column", "groups.team.waypoints.1=[1e300,3.0]", "field `groups.team.waypoints.1`"),
+        ("ch7_uav_search", "search.targets.0=[1e300,0.0]", "field `search.targets.0`"),
+    ] {
+        let o = nhsim_bounded(&["run", scene, "--set", set], SECONDS_30);
+        assert_bad_input(&o, field);
+        assert!(o.elapsed < Duration::from_secs(10), "{scene} {set}: {:?}", o.elapsed);
+    }
+    // A start far out but on the map flies (the law brings it in).
+    let o = nhsim_bounded(
+        &["run", "ch7_uav_formation_triangle", "--set", "groups.team.starts.0=[1e5,1e5,0.0]"],
+        SECONDS_30,
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+}
+
+/// Physically impossible starts were accepted with nonsense results (issue 16 §7).
+#[test]
+fn impossible_starts_are_refused_by_their_field() {
+    for (scene, set, field) in [
+        // Below the seabed (the seabed is at 100 m; the run reached 159.8 m).
+        ("ch6_auv_tracking", "tracking.start.pose.z=150", "field `tracking.start.pose.z`"),
+        ("ch6_auv_single_obstacle", "start.pose.z=-5", "field `start.pose.z`"),
+        // Inside the hill (its peak is at (50, 50, 25)).
+        ("ch6_auv_single_obstacle", "goal.pose={x=50.0,y=50.0,z=40.0,phi=0.0,theta=0.0,psi=0.0}", "field `goal.pose`"),
+        // A moving obstacle on a UAV's start (the clearance was −1.45).
+        (
+            "ch7_uav_moving_obstacle",
+            "groups.team.moving_obstacles.0={x=4.0,y=26.0,vx=0.0,vy=-0.06,radius=1.2}",
+            "field `groups.team.moving_obstacles.0`",
+        ),
+        // Range sensing that does not reach the repulsion's range.
+        ("ch7_uav_patrol", "groups.a.sensing_range=0.5", "field `groups.a.sensing_range`"),
+    ] {
+        let o = nhsim_bounded(&["run", scene, "--set", set], SECONDS_30);
+        assert_bad_input(&o, field);
+    }
+}
+
+/// Chapter-6 errors name the field by its scene path, with the file's line and column (they said
+/// `hills.0.m` for `obstacles.0.m`, `dt` for `mission.dt`, with no position).
+#[test]
+fn chapter_6_errors_name_the_scene_path_and_its_line() {
+    let d = tmp("ch6");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/ch6_auv_single_obstacle.toml"))
+        .expect("the shipped scene");
+    let bad = text.replacen("m = ", "m = -", 1);
+    assert_ne!(bad, text, "the scene has a hill's m");
+    let path = d.join("bad_hill.toml");
+    std::fs::write(&path, &bad).unwrap();
+    let line = bad.lines().position(|l| l.trim_start().starts_with("m = -")).expect("the edited line") + 1;
+    let o = nhsim_bounded(&["run", path.to_str().unwrap()], SECONDS_30);
+    assert_bad_input(&o, "field `obstacles.0.m`");
+    assert!(o.stderr.contains(&format!("bad_hill.toml:{line}:")), "file:line:col: {}", o.stderr);
+    let o = nhsim_bounded(&["run", "ch6_auv_single_obstacle", "--set", "mission.dt=0.3"], SECONDS_30);
+    assert_bad_input(&o, "--set mission.dt=0.3: field `mission.dt`");
+    let o = nhsim_bounded(&["run", "ch6_auv_tracking", "--set", "tracking.vehicle.mass=-1"], SECONDS_30);
+    assert_bad_input(&o, "field `tracking.vehicle.mass`");
+}
+
+/// A run that fails (no solution, divergence) says so against the scene, not under a field
+/// called `scenario`.
+#[test]
+fn a_failed_run_is_reported_as_a_run_failure() {
+    let o = nhsim_bounded(&["run", "ch4_smooth", "--set", "controller.r2=1e-300"], SECONDS_30);
+    assert_bad_input(&o, "the run failed: no solution");
+    assert!(!o.stderr.contains("field `scenario`"), "{}", o.stderr);
+}

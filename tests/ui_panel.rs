@@ -74,10 +74,13 @@ impl Scenario for Circle {
     fn params(&mut self) -> &mut dyn Tunable {
         &mut self.p
     }
-    fn simulate(&mut self) -> Result<(), SimError> {
+    fn validate(&self) -> Result<(), SimError> {
         if self.p.radius > 50.0 {
             return Err(SimError::invalid("radius", "at most 50 m", self.p.radius));
         }
+        Ok(())
+    }
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         let mut run = Run::with_signals([("x", "state"), ("y", "state"), ("theta", "state"), ("v", "input")]);
         let d = self.duration();
         let n = 400;

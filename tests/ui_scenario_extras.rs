@@ -56,10 +56,13 @@ impl Scenario for Homing {
     fn params(&mut self) -> &mut dyn Tunable {
         &mut self.p
     }
-    fn simulate(&mut self) -> Result<(), SimError> {
+    fn validate(&self) -> Result<(), SimError> {
         if self.p.x.abs() > 15.0 {
             return Err(SimError::invalid("x", "within ±15 m", self.p.x));
         }
+        Ok(())
+    }
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.simulations += 1;
         let mut run = Run::with_signals([("x", "state"), ("y", "state"), ("u1", "input"), ("u2", "input")]);
         let n = 200;

@@ -82,6 +82,15 @@ pub enum SceneError {
         /// What is wrong and what was expected.
         message: String,
     },
+    /// The scene was accepted but its run failed: it diverged, a planner found no solution, the
+    /// state reached a transform's singular set, or the run needs more work than its budget.
+    #[error("{origin}: the run failed: {message}")]
+    Run {
+        /// The scene file.
+        origin: Origin,
+        /// What happened, and when.
+        message: String,
+    },
     /// A `--set` argument is malformed or names a path that cannot be set.
     #[error("--set {arg}: {message}")]
     Override {
@@ -225,17 +234,15 @@ fn check_array_lengths(table: &toml::Table, prefix: &str, locate: &dyn Fn(&str) 
     Ok(())
 }
 
-/// Turns a core error raised while building or simulating into a scene error at its field.
-pub(crate) fn sim_error(e: SimError, locate: &dyn Fn(&str) -> Origin, default_field: &str) -> SceneError {
+/// Turns a core error raised while building or simulating into a scene error: a refused
+/// parameter at its field (its line in the file, or its `--set` argument), a failed run against
+/// the scene as a whole.
+pub(crate) fn sim_error(e: SimError, locate: &dyn Fn(&str) -> Origin) -> SceneError {
     match e {
         SimError::InvalidParameter { name, expected, got } => {
             SceneError::Field { origin: locate(&name), field: name, message: format!("expected {expected}, got {got}") }
         }
-        other => SceneError::Field {
-            origin: locate(default_field),
-            field: default_field.to_string(),
-            message: other.to_string(),
-        },
+        other => SceneError::Run { origin: locate(""), message: other.to_string() },
     }
 }
 

@@ -4,7 +4,6 @@ use super::families::{
     auv, comparison, lie_bracket, parking, saturated, smooth, uav_formation, uav_search, SceneConfig,
 };
 use super::{sim_error, Origin, SceneError};
-use crate::sim::params::check_ranges;
 use crate::sim::scenario::Scenario;
 
 /// The scenario families, as scene files name them.
@@ -68,15 +67,9 @@ fn build_as<C: SceneConfig>(
         let shown = if field.is_empty() { "(top level)".to_string() } else { field.clone() };
         SceneError::Field { origin: locate(&field), field: shown, message }
     })?;
-    let mut scenario = cfg.into_scenario().map_err(|e| sim_error(e, locate, "scenario"))?;
-    if let Some((field, expected, got)) = check_ranges(scenario.params()).into_iter().next() {
-        return Err(SceneError::Field {
-            origin: locate(&field),
-            field,
-            message: format!("expected {expected}, got {got}"),
-        });
-    }
-    scenario.simulate().map_err(|e| sim_error(e, locate, "scenario"))?;
+    let mut scenario = cfg.into_scenario().map_err(|e| sim_error(e, locate))?;
+    // Ranges, the scenario's own checks, then the run: the one path a panel edit takes too.
+    scenario.simulate().map_err(|e| sim_error(e, locate))?;
     Ok(scenario)
 }
 

@@ -3,6 +3,7 @@
 //! Nothing here depends on the GPU, the window or the UI. What a scenario wants shown it says
 //! through [`draw::DrawList`].
 
+pub mod budget;
 pub mod control;
 pub mod draw;
 pub mod error;

@@ -57,6 +57,6 @@ impl SceneConfig for AuvScene {
             self.a_priori,
             self.tracking,
             self.title,
-        )?))
+        )))
     }
 }

@@ -75,6 +75,6 @@ impl SceneConfig for ComparisonScene {
             dynamic_u1: self.dynamic_u1,
             tian_li: self.tian_li,
         };
-        Ok(Box::new(Comparison::new(self.sim, start, self.initial_state_reading, self.controllers, laws, self.title)?))
+        Ok(Box::new(Comparison::new(self.sim, start, self.initial_state_reading, self.controllers, laws, self.title)))
     }
 }

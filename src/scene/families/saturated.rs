@@ -34,6 +34,6 @@ impl SceneConfig for SaturatedScene {
     const KIND: &'static str = Saturated::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
         let start = Start::new(self.initial_state, self.vehicle)?;
-        Ok(Box::new(Saturated::new(self.sim, start, self.controller, self.title)?))
+        Ok(Box::new(Saturated::new(self.sim, start, self.controller, self.title)))
     }
 }

@@ -34,6 +34,6 @@ impl SceneConfig for SmoothScene {
     const KIND: &'static str = Smooth::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
         let start = Start::new(self.initial_state, self.vehicle)?;
-        Ok(Box::new(Smooth::new(self.sim, start, self.controller, self.title)?))
+        Ok(Box::new(Smooth::new(self.sim, start, self.controller, self.title)))
     }
 }

@@ -46,7 +46,7 @@ impl SceneConfig for UavFormationScene {
     const KIND: &'static str = UavFormation::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
         let s =
-            UavFormation::new(self.sim, self.region, self.targets, self.uav_count, self.groups, self.view, self.title)?;
+            UavFormation::new(self.sim, self.region, self.targets, self.uav_count, self.groups, self.view, self.title);
         Ok(Box::new(s))
     }
 }

@@ -34,6 +34,6 @@ pub struct UavSearchScene {
 impl SceneConfig for UavSearchScene {
     const KIND: &'static str = UavSearch::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        Ok(Box::new(UavSearch::new(self.sim, self.uav_count, self.search, self.view, self.title)?))
+        Ok(Box::new(UavSearch::new(self.sim, self.uav_count, self.search, self.view, self.title)))
     }
 }

@@ -338,7 +338,14 @@ impl Start {
     pub fn resolve(&mut self) -> Result<(), SimError> {
         let view = self.view()?;
         if let (Some(q), true) = (&self.vehicle.start, view != View::Chain) {
-            self.initial_state = view.reordered_from_pose(q)?;
+            self.initial_state = view.reordered_from_pose(q).map_err(|e| match e {
+                SimError::Singular { what, at } => SimError::invalid(
+                    "vehicle.start",
+                    &format!("a pose off the singular set of the chained transform ({what})"),
+                    at,
+                ),
+                other => other,
+            })?;
         }
         if let Some(i) = self.initial_state.iter().position(|v| !v.is_finite()) {
             return Err(SimError::invalid(&format!("initial_state.{i}"), "a finite number", self.initial_state[i]));

@@ -181,8 +181,9 @@ impl Comparison {
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "stabiliser_comparison";
 
-    /// The scenario from its parameters, not yet simulated: `controllers` by id
-    /// ([`CONTROLLERS`]), `reading` one of [`READINGS`].
+    /// The scenario from its parameters, not yet simulated (and not yet validated:
+    /// [`Scenario::simulate`] checks `controllers` by id ([`CONTROLLERS`]) and `reading`, one of
+    /// [`READINGS`]).
     pub fn new(
         sim: SimSettings,
         start: Start,
@@ -190,30 +191,9 @@ impl Comparison {
         controllers: Vec<String>,
         laws: ComparisonLaws,
         title: Option<String>,
-    ) -> Result<Self, SimError> {
-        if controllers.is_empty() {
-            return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
-        }
-        for (i, c) in controllers.iter().enumerate() {
-            if !CONTROLLERS.contains(&c.as_str()) {
-                return Err(SimError::invalid(
-                    &format!("controllers.{i}"),
-                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
-                    format!("\"{c}\""),
-                ));
-            }
-        }
-        if !READINGS.contains(&reading.as_str()) {
-            return Err(SimError::invalid(
-                "initial_state_reading",
-                "\"literal\" or \"mapped\"",
-                format!("\"{reading}\""),
-            ));
-        }
-        start.view()?;
-        SmoothLaw::new(laws.smooth.clone())?;
+    ) -> Self {
         let ComparisonLaws { smooth, sigma, rho_exp, periodic, dynamic_u1, tian_li } = laws;
-        Ok(Comparison {
+        Comparison {
             sim,
             start,
             reading,
@@ -227,7 +207,7 @@ impl Comparison {
             title,
             run: Run::default(),
             outcomes: Vec::new(),
-        })
+        }
     }
 
     /// The runs and measures (after `simulate`).
@@ -335,8 +315,38 @@ impl Scenario for Comparison {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        check_sim(&self.sim)?;
+    fn validate(&self) -> Result<(), SimError> {
+        let steps = check_sim(&self.sim)?;
+        if self.controllers.is_empty() {
+            return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
+        }
+        for (i, c) in self.controllers.iter().enumerate() {
+            if !CONTROLLERS.contains(&c.as_str()) {
+                return Err(SimError::invalid(
+                    &format!("controllers.{i}"),
+                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
+                    format!("\"{c}\""),
+                ));
+            }
+        }
+        if !READINGS.contains(&self.reading.as_str()) {
+            return Err(SimError::invalid(
+                "initial_state_reading",
+                "\"literal\" or \"mapped\"",
+                format!("\"{}\"", self.reading),
+            ));
+        }
+        let mut start = self.start.clone();
+        start.resolve()?;
+        self.smooth.validate()?;
+        // Per controller: its states in its own coordinates, u1, u2 and the norm, and the law's
+        // own record of the state and inputs.
+        let n = start.initial_state.len();
+        let columns = 1 + self.controllers.len() * ((n + 3) + (n + 2));
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.start.resolve()?;
         let x0 = self.start.initial_state.clone();
         let mapped = self.reading == "mapped";

@@ -283,21 +283,28 @@ impl Scenario for LieBracket {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        check_sim(&self.sim)?;
-        let p = self.params.clone();
+    fn validate(&self) -> Result<(), SimError> {
+        let steps = check_sim(&self.sim)?;
+        let p = &self.params;
         let all_finite = p.unicycle_start.iter().chain(&p.car_start).chain(&p.hopper_start).all(|v| v.is_finite());
         if !all_finite {
             return Err(SimError::invalid("lie_bracket.unicycle_start", "finite numbers", "a non-finite value"));
         }
-        let cycle = 4.0 * p.epsilon;
-        if cycle > self.sim.duration + 1e-12 {
+        if 4.0 * p.epsilon > self.sim.duration + 1e-12 {
             return Err(SimError::invalid(
                 "lie_bracket.epsilon",
                 &format!("at most sim.duration / 4 = {} s (one cycle must fit the horizon)", self.sim.duration / 4.0),
                 p.epsilon,
             ));
         }
+        // Three vehicles' states and inputs on one time grid.
+        let columns = 1 + UNICYCLE_STATES.len() + CAR_STATES.len() + HOPPER_STATES.len() + 6;
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
+        let p = self.params.clone();
+        let cycle = 4.0 * p.epsilon;
         let cycles = if p.repeat { ((self.sim.duration + 1e-9) / cycle).floor() as usize } else { 1 };
         let hopper = Hopper::default();
         let car = self.car();

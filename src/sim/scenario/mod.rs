@@ -162,8 +162,23 @@ pub trait Scenario {
     fn title(&self) -> String;
     /// The parameters the panel may edit. After editing, call [`Scenario::simulate`].
     fn params(&mut self) -> &mut dyn Tunable;
-    /// Simulates the whole horizon from the current parameters, replacing the previous run.
-    fn simulate(&mut self) -> Result<(), SimError>;
+    /// Checks what the declared ranges of [`Scenario::params`] cannot: relations between fields,
+    /// the work budget ([`crate::sim::budget`]), physically impossible input (a start below the
+    /// seabed or inside an obstacle). The one place a scenario's parameters are validated, for a
+    /// scene file and a panel edit alike; errors name the field by its scene path.
+    fn validate(&self) -> Result<(), SimError>;
+    /// Simulates the whole horizon from parameters that passed [`Scenario::validate`], replacing
+    /// the previous run. Call [`Scenario::simulate`] instead.
+    fn simulate_validated(&mut self) -> Result<(), SimError>;
+    /// Checks the parameters against their declared ranges, then [`Scenario::validate`], then
+    /// simulates the whole horizon ([`Scenario::simulate_validated`]), replacing the previous run.
+    fn simulate(&mut self) -> Result<(), SimError> {
+        if let Some((name, expected, got)) = crate::sim::params::check_ranges(self.params()).into_iter().next() {
+            return Err(SimError::InvalidParameter { name, expected, got });
+        }
+        self.validate()?;
+        self.simulate_validated()
+    }
     /// The recorded run (empty before the first successful [`Scenario::simulate`]).
     fn run(&self) -> &Run;
     /// The horizon in seconds.
@@ -240,15 +255,9 @@ impl Tunable for SimSettings {
 }
 
 /// Checks `[sim]` beyond the per-field ranges: the horizon must hold at least one step and at
-/// most ten million.
-pub fn check_sim(s: &SimSettings) -> Result<(), SimError> {
-    if s.duration < s.dt {
-        return Err(SimError::invalid("sim.duration", "at least one step (duration >= dt)", s.duration));
-    }
-    if s.duration / s.dt > 1e7 {
-        return Err(SimError::invalid("sim.dt", "at most 10^7 steps over the horizon (larger dt)", s.dt));
-    }
-    Ok(())
+/// most [`crate::sim::budget::MAX_STEPS`]. Returns the number of steps.
+pub fn check_sim(s: &SimSettings) -> Result<u64, SimError> {
+    crate::sim::budget::check_horizon("sim.dt", "sim.duration", s.dt, s.duration)
 }
 
 /// Most points of a drawn path; longer runs are thinned evenly (the view is a few hundred pixels).

@@ -117,6 +117,21 @@ impl Parking {
         }
     }
 
+    /// The start and the goal in chained coordinates (1.3): an error naming `car.start` or
+    /// `car.goal` on the transform's singular set.
+    fn chained_ends(&self) -> Result<([f64; 4], [f64; 4]), SimError> {
+        let l = self.car.wheelbase;
+        let field = |e: SimError, name: &str| match e {
+            SimError::Singular { what, at } => {
+                SimError::invalid(name, &format!("a configuration off the singular set ({what})"), at)
+            }
+            other => other,
+        };
+        let z0 = chained_from_car(self.car.start, l).map_err(|e| field(e, "car.start"))?;
+        let zf = chained_from_car(self.car.goal, l).map_err(|e| field(e, "car.goal"))?;
+        Ok((z0, zf))
+    }
+
     fn state_at(&self, method: Method, t: f64) -> [f64; 4] {
         let mut q = [f64::NAN; 4];
         for (k, n) in STATES.iter().enumerate() {
@@ -158,17 +173,17 @@ impl Scenario for Parking {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        check_sim(&self.sim)?;
+    fn validate(&self) -> Result<(), SimError> {
+        let steps = check_sim(&self.sim)?;
+        self.chained_ends()?;
+        // Every method's states and inputs on one time grid.
+        let columns = 1 + (STATES.len() + INPUTS.len()) * self.methods.len();
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         let l = self.car.wheelbase;
-        let field = |e: SimError, name: &str| match e {
-            SimError::Singular { what, at } => {
-                SimError::invalid(name, &format!("a configuration off the singular set ({what})"), at)
-            }
-            other => other,
-        };
-        let z0 = chained_from_car(self.car.start, l).map_err(|e| field(e, "car.start"))?;
-        let zf = chained_from_car(self.car.goal, l).map_err(|e| field(e, "car.goal"))?;
+        let (z0, zf) = self.chained_ends()?;
         let steps = self.sim.steps();
         let dt = self.sim.dt;
 

@@ -76,16 +76,10 @@ impl Saturated {
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "saturated_stabiliser";
 
-    /// The scenario from its parameters, not yet simulated.
-    pub fn new(
-        sim: SimSettings,
-        start: Start,
-        controller: SaturatedParams,
-        title: Option<String>,
-    ) -> Result<Self, SimError> {
-        start.view()?;
-        controller.check(start.initial_state.len())?;
-        Ok(Saturated {
+    /// The scenario from its parameters, not yet simulated (nor validated: see
+    /// [`Scenario::simulate`]).
+    pub fn new(sim: SimSettings, start: Start, controller: SaturatedParams, title: Option<String>) -> Self {
+        Saturated {
             sim,
             start,
             controller,
@@ -93,7 +87,7 @@ impl Saturated {
             run: Run::default(),
             sat: SaturatedRun::default(),
             states: Default::default(),
-        })
+        }
     }
 
     /// The controller's run (after `simulate`).
@@ -159,10 +153,20 @@ impl Scenario for Saturated {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        check_sim(&self.sim)?;
+    fn validate(&self) -> Result<(), SimError> {
+        let steps = check_sim(&self.sim)?;
+        let mut start = self.start.clone();
+        start.resolve()?;
+        let n = start.initial_state.len();
+        self.controller.check(n)?;
+        // The run's columns (t, x1..xn, u1, u2, w1..w(n−1), norm) and the controller's own
+        // record of x, w, u1 and u2 beside them.
+        let columns = (1 + n + 2 + n.saturating_sub(1) + 1) + (2 * n + 1);
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.start.resolve()?;
-        self.controller.check(self.n())?;
         let r = simulate_saturated(&self.controller, &self.start.initial_state, self.sim.dt, self.sim.duration)?;
         let law_run = crate::sim::control::chained::LawRun {
             t: r.t.clone(),

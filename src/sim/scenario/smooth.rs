@@ -99,16 +99,10 @@ impl Smooth {
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "smooth_stabiliser";
 
-    /// The scenario from its parameters, not yet simulated.
-    pub fn new(
-        sim: SimSettings,
-        start: Start,
-        controller: SmoothParams,
-        title: Option<String>,
-    ) -> Result<Self, SimError> {
-        start.view()?;
-        SmoothLaw::new(controller.clone())?;
-        Ok(Smooth {
+    /// The scenario from its parameters, not yet simulated (nor validated: see
+    /// [`Scenario::simulate`]).
+    pub fn new(sim: SimSettings, start: Start, controller: SmoothParams, title: Option<String>) -> Self {
+        Smooth {
             sim,
             start,
             controller,
@@ -117,7 +111,7 @@ impl Smooth {
             law_run: LawRun::default(),
             analysis: SmoothAnalysis::default(),
             law: None,
-        })
+        }
     }
 
     /// The run in the controller's terms (after `simulate`).
@@ -309,8 +303,18 @@ impl Scenario for Smooth {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        check_sim(&self.sim)?;
+    fn validate(&self) -> Result<(), SimError> {
+        let steps = check_sim(&self.sim)?;
+        let mut start = self.start.clone();
+        start.resolve()?;
+        self.controller.validate()?;
+        // The run's columns (t, x1..xn, u1, u2, g, model difference, norm, J1, J2) and the law's
+        // own record of the state and inputs beside them.
+        let n = start.initial_state.len();
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, (n + 8) + (n + 2), self.sim.dt)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.start.resolve()?;
         let mut law = SmoothLaw::new(self.controller.clone())?;
         let (dt, duration) = (self.sim.dt, self.sim.duration);

@@ -20,8 +20,8 @@ use super::coverage_grid::CoverageGrid;
 use super::planner::avoid::{AvoidParams, MovingDisc};
 use super::planner::leg::fly_leg;
 use super::planner::path::UavState;
-use super::polygon::{push_out, signed_distance};
-use super::{dist, wrap_angle, Vec2};
+use super::polygon::{point_in_polygon, push_out, signed_distance};
+use super::{check_map_point, dist, wrap_angle, Vec2};
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::run::Signal;
 use crate::sim::SimError;
@@ -165,11 +165,9 @@ impl SearchParams {
         if self.starts.is_empty() {
             return Err(SimError::invalid("starts", "at least one UAV start", "none"));
         }
-        for (i, s) in self.starts.iter().enumerate() {
-            if s.iter().any(|v| !v.is_finite()) {
-                return Err(SimError::invalid(&format!("starts.{i}"), "finite (x, y, θ)", format!("{s:?}")));
-            }
-        }
+        let r = &self.region;
+        check_map_point("region", [r.x0, r.y0])?;
+        check_map_point("region", [r.x1, r.y1])?;
         for (i, p) in self.polygons.iter().enumerate() {
             if p.len() < 3 || p.iter().flatten().any(|v| !v.is_finite()) {
                 return Err(SimError::invalid(
@@ -178,11 +176,25 @@ impl SearchParams {
                     format!("{p:?}"),
                 ));
             }
+            for (k, v) in p.iter().enumerate() {
+                check_map_point(&format!("polygons.{i}.{k}"), *v)?;
+            }
+        }
+        for (i, s) in self.starts.iter().enumerate() {
+            if s.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::invalid(&format!("starts.{i}"), "finite (x, y, θ)", format!("{s:?}")));
+            }
+            check_map_point(&format!("starts.{i}"), [s[0], s[1]])?;
+            if let Some(k) = self.polygons.iter().position(|p| point_in_polygon([s[0], s[1]], p)) {
+                return Err(SimError::invalid(
+                    &format!("starts.{i}"),
+                    &format!("a start outside every polygon (it lies inside polygons.{k})"),
+                    format!("{s:?}"),
+                ));
+            }
         }
         for (i, t) in self.targets.iter().enumerate() {
-            if t.iter().any(|v| !v.is_finite()) {
-                return Err(SimError::invalid(&format!("targets.{i}"), "a finite point", format!("{t:?}")));
-            }
+            check_map_point(&format!("targets.{i}"), *t)?;
         }
         let ratio = self.avoid.replan_period / self.dt;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio.round() < 1.0 {
@@ -196,9 +208,9 @@ impl SearchParams {
                 self.coverage_cell,
             ));
         }
-        if self.horizon / self.dt > 1e7 {
-            return Err(SimError::invalid("horizon", "at most 1e7 steps of dt", self.horizon));
-        }
+        // Every UAV flies its tour in steps of dt.
+        let steps = crate::sim::budget::check_horizon("dt", "horizon", self.dt, self.horizon)?;
+        crate::sim::budget::check_recording("dt", steps as f64 + 1.0, 8 * self.starts.len() + 4, self.dt)?;
         Ok(())
     }
 }

@@ -29,6 +29,19 @@ pub mod polygon;
 /// A point or vector in the plane, miles.
 pub type Vec2 = [f64; 2];
 
+/// Largest |x| or |y| of a point of a chapter-7 map, miles (the shipped maps span about 100): a
+/// start, a waypoint, an obstacle or a target farther out is bad input, not a flight of years.
+pub const MAP_LIMIT: f64 = 1e5;
+
+/// Checks that `p` is a finite point of the map (|x|, |y| ≤ [`MAP_LIMIT`]); `field` names it.
+pub fn check_map_point(field: &str, p: Vec2) -> Result<(), crate::sim::SimError> {
+    if p.iter().all(|v| v.is_finite() && v.abs() <= MAP_LIMIT) {
+        Ok(())
+    } else {
+        Err(crate::sim::SimError::invalid(field, "a point with |x|, |y| ≤ 1e5 mi", format!("{p:?}")))
+    }
+}
+
 /// The seeded generator every chapter shares ([`crate::sim::math::rng`]).
 pub use crate::sim::math::rng::Rng;
 

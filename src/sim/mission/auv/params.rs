@@ -79,12 +79,15 @@ impl Tunable for AuvMissionParams {
 }
 
 impl AuvMissionParams {
-    /// Checks every field's range, that `T_s ≤ T`, and that `T_s` is a whole number of steps `dt`.
+    /// Checks every field's range, that the mission holds at most
+    /// [`crate::sim::budget::MAX_STEPS`] steps, that `T_s ≤ T`, and that `T_s` is a whole number
+    /// of steps `dt`.
     pub fn validate(&self) -> Result<(), SimError> {
         let mut copy = *self;
         if let Some((name, expected, got)) = check_ranges(&mut copy).into_iter().next() {
             return Err(SimError::invalid(&name, &expected, got));
         }
+        crate::sim::budget::check_horizon("dt", "duration", self.dt, self.duration)?;
         if self.sample_period > self.duration {
             return Err(SimError::invalid(
                 "sample_period",

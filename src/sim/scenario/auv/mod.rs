@@ -12,6 +12,7 @@
 //! sensed and forcing a replan (red). The current plan is dashed, abandoned plans are faded, the
 //! travelled path is solid; the sensing sphere is translucent.
 
+mod columns;
 mod results;
 
 pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
@@ -26,11 +27,11 @@ use crate::sim::mission::auv::{
     run_mission, run_mission_with, AuvMission, AuvMissionParams, MissionResult, TrackerFollower,
 };
 use crate::sim::model::auv_kinematics::{plan_pitch, AuvPose, PitchSign};
-use crate::sim::model::nps_auv::{self, NpsAuv, NpsAuvParams};
+use crate::sim::model::nps_auv::{NpsAuv, NpsAuvParams};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::plan::auv_plane::{decision_plane, KnownObstacles};
 use crate::sim::plan::auv_poly::Boundary;
-use crate::sim::run::{Run, Signal};
+use crate::sim::run::Run;
 use crate::sim::scenario::{Action, Handle, PlotSpec, Quantity, Scenario};
 use crate::sim::world::{Hill, ObstacleId, Sphere, World};
 use crate::sim::SimError;
@@ -134,17 +135,8 @@ impl Auv {
         a_priori: Vec<usize>,
         tracking: Option<TrackingTable>,
         title: Option<String>,
-    ) -> Result<Self, SimError> {
-        for (k, &i) in a_priori.iter().enumerate() {
-            if i >= obstacles.len() {
-                return Err(SimError::invalid(
-                    &format!("a_priori.{k}"),
-                    &format!("an index into obstacles (0..{})", obstacles.len()),
-                    i,
-                ));
-            }
-        }
-        let s = Auv {
+    ) -> Self {
+        Auv {
             mission,
             start,
             goal,
@@ -157,14 +149,33 @@ impl Auv {
             result: None,
             samples: Vec::new(),
             planes: Default::default(),
-        };
-        if let Some(tr) = &s.tracking {
-            tr.gains.validate()?;
-            tr.vehicle.validate()?;
         }
-        s.mission()?.validate()?;
-        s.mission.validate()?;
-        Ok(s)
+    }
+
+    /// A point `p` (m, z down) at time `t` outside the water column or inside obstacle `k` (file
+    /// index), as an error naming `field`.
+    fn check_in_free_water(&self, field: &str, p: [f64; 3], t: f64) -> Result<(), SimError> {
+        if !(p[2] >= 0.0 && p[2] <= self.depth) {
+            return Err(SimError::invalid(
+                &format!("{field}.z"),
+                &format!("a depth in the water column, 0 ≤ z ≤ world.depth = {} m", self.depth),
+                p[2],
+            ));
+        }
+        for (k, o) in self.obstacles.iter().enumerate() {
+            let inside = match o {
+                ObstacleSpec::Hill(h) => h.at(t).contains(p, self.depth),
+                ObstacleSpec::Sphere(b) => b.at(t).contains(p),
+            };
+            if inside {
+                return Err(SimError::invalid(
+                    field,
+                    &format!("a point outside obstacle {k} (obstacles.{k}) at t = {t} s"),
+                    format!("({}, {}, {})", p[0], p[1], p[2]),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The (b4, c4) plane of Fig. 6.4 for the plan followed at the time cursor.
@@ -395,14 +406,48 @@ impl Scenario for Auv {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        self.mission.validate()?;
+    fn validate(&self) -> Result<(), SimError> {
+        self.mission.validate().map_err(|e| e.within("mission"))?;
+        for (k, &i) in self.a_priori.iter().enumerate() {
+            if i >= self.obstacles.len() {
+                return Err(SimError::invalid(
+                    &format!("a_priori.{k}"),
+                    &format!("an index into obstacles (0..{})", self.obstacles.len()),
+                    i,
+                ));
+            }
+        }
+        // Obstacles by their place in the file (the mission's world lists hills, then spheres).
+        for (k, o) in self.obstacles.iter().enumerate() {
+            match o {
+                ObstacleSpec::Hill(h) => h.validate(self.depth, format_args!("obstacles.{k}"))?,
+                ObstacleSpec::Sphere(b) => b.validate(format_args!("obstacles.{k}"))?,
+            }
+        }
+        let tf = self.start.t + self.mission.duration;
+        self.check_in_free_water("start.pose", self.start.pose.position(), self.start.t)?;
+        self.check_in_free_water("goal.pose", self.goal.pose.position(), tf)?;
+        let steps = (self.mission.duration / self.mission.dt).round() + 1.0;
+        // The path (time, pose, controls, plan index), its columns (clearance, one s per hill),
+        // and with tracking the reference, inputs and error columns and one tracker sample
+        // (state, inputs, flags) a step.
+        let mut columns = 12 + 11 + self.obstacles.len();
+        if let Some(tr) = &self.tracking {
+            tr.gains.validate().map_err(|e| e.within("tracking.gains"))?;
+            tr.vehicle.validate().map_err(|e| e.within("tracking.vehicle"))?;
+            if let Some(v) = &tr.start {
+                self.check_in_free_water("tracking.start.pose", v.pose.position(), self.start.t)?;
+            }
+            columns += 10 + 20;
+        }
+        crate::sim::budget::check_recording("mission.dt", steps, columns, self.mission.dt)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         let mission = self.mission()?;
-        mission.validate()?;
         let (r, samples) = match &self.tracking {
             None => (run_mission(&mission, &self.mission)?, Vec::new()),
             Some(tr) => {
-                tr.gains.validate()?;
                 let auv = NpsAuv::new(tr.vehicle)?;
                 let pitch = self.mission.plan.pitch;
                 let initial = tr.start.map(|v| {
@@ -419,68 +464,8 @@ impl Scenario for Auv {
                 (r, std::mem::take(&mut f.samples))
             }
         };
-        let p = &r.path;
-        let col = |f: &dyn Fn(usize) -> f64| (0..p.t.len()).map(f).collect::<Vec<f64>>();
-        let mut cols: Vec<Signal> = vec![
-            Signal::new("x", "state", col(&|k| p.pose[k].x)),
-            Signal::new("y", "state", col(&|k| p.pose[k].y)),
-            Signal::new("z", "state", col(&|k| p.pose[k].z)),
-            Signal::new("phi", "state", col(&|k| p.pose[k].phi)),
-            Signal::new("theta", "state", col(&|k| p.pose[k].theta)),
-            Signal::new("psi", "state", col(&|k| p.pose[k].psi)),
-            Signal::new("v", "input", col(&|k| p.controls[k].v)),
-            Signal::new("wx", "input", col(&|k| p.controls[k].wx)),
-            Signal::new("wy", "input", col(&|k| p.controls[k].wy)),
-            Signal::new("wz", "input", col(&|k| p.controls[k].wz)),
-        ];
-        let w = &mission.world;
-        if !w.hills.is_empty() || !w.spheres.is_empty() {
-            cols.push(Signal::new("clearance", "world", col(&|k| w.clearance(p.pose[k].position(), p.t[k]))));
-        }
-        for (i, h) in w.hills.iter().enumerate() {
-            cols.push(Signal::new(format!("hill{}.s", i + 1), "world", col(&|k| h.at(p.t[k]).s(p.pose[k].position()))));
-        }
-        if !samples.is_empty() {
-            // Sample k is the tracker at t_k (its inputs hold over [t_k, t_k+1)); the final row
-            // repeats the last sample's inputs, speed and rates (1 dt before the end).
-            let at = |k: usize| &samples[k.min(samples.len() - 1)];
-            // The plan's position at each row, evaluated once for x_d, y_d, z_d and the error.
-            let desired: Vec<[f64; 3]> =
-                (0..p.t.len()).map(|k| r.plans[p.plan_index[k]].plan.position(p.t[k])).collect();
-            for (i, name) in ["x_d", "y_d", "z_d"].iter().enumerate() {
-                cols.push(Signal::new(*name, "reference", col(&|k| desired[k][i])));
-            }
-            type Input = fn(&TrackingSample) -> f64;
-            let inputs: [(&str, Input); 4] = [
-                ("T", |s| s.inputs.thrust),
-                ("delta_r", |s| s.inputs.rudder),
-                ("delta_s", |s| s.inputs.stern),
-                ("delta_b", |s| s.inputs.bow),
-            ];
-            for (name, f) in inputs {
-                cols.push(Signal::new(name, "input", col(&|k| f(at(k)))));
-            }
-            // The vehicle's own speed and rates replace the plan's reference controls in v, wx,
-            // wy, wz (surge u and body rates p, q, r); sway and heave follow.
-            for (name, i) in [("v", nps_auv::U), ("wx", nps_auv::P), ("wy", nps_auv::Q), ("wz", nps_auv::R)] {
-                if let Some(c) = cols.iter_mut().find(|c| c.name == name) {
-                    c.values = col(&|k| at(k).state[i]);
-                }
-            }
-            for (name, i) in [("sway", nps_auv::V), ("heave", nps_auv::W)] {
-                cols.push(Signal::new(name, "state", col(&|k| at(k).state[i])));
-            }
-            cols.push(Signal::new(
-                "error",
-                "tracking",
-                col(&|k| {
-                    let d = desired[k];
-                    let q = p.pose[k].position();
-                    ((d[0] - q[0]).powi(2) + (d[1] - q[1]).powi(2) + (d[2] - q[2]).powi(2)).sqrt()
-                }),
-            ));
-        }
-        let run = Run::from_signals(p.t.clone(), cols).into_finite()?;
+        let cols = columns::mission_columns(&mission, &r, &samples);
+        let run = Run::from_signals(r.path.t.clone(), cols).into_finite()?;
         self.planes = r
             .plans
             .iter()

@@ -20,7 +20,7 @@ use crate::sim::uav::formation::params::{FormationParams, TrajectoryKind};
 use crate::sim::uav::formation::run::{run_groups, FormationRun};
 use crate::sim::uav::mission::track_signals;
 use crate::sim::uav::polygon::convex_hull;
-use crate::sim::uav::{dist2, Vec2};
+use crate::sim::uav::{check_map_point, dist2, Vec2};
 use crate::sim::SimError;
 use glam::DVec3;
 
@@ -55,12 +55,15 @@ enum FormationHandle {
     Target(usize),
 }
 
+/// Most formation groups a scene may fly (each on a thread of its own).
+pub const MAX_GROUPS: usize = 64;
+
 impl UavFormation {
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "uav_formation";
 
-    /// The scenario from its parameters, not yet simulated: the groups fly in name order.
-    /// Errors name the scene's dotted field.
+    /// The scenario from its parameters, not yet simulated (nor validated: see
+    /// [`Scenario::simulate`]): the groups fly in name order.
     pub fn new(
         sim: UavSimSettings,
         region: Rect,
@@ -69,14 +72,8 @@ impl UavFormation {
         groups: BTreeMap<String, FormationParams>,
         view: MapView,
         title: Option<String>,
-    ) -> Result<Self, SimError> {
-        region.validate("region")?;
-        for (i, t) in targets.iter().enumerate() {
-            if t.iter().any(|v| !v.is_finite()) {
-                return Err(SimError::invalid(&format!("targets.{i}"), "a finite point", format!("{t:?}")));
-            }
-        }
-        let s = UavFormation {
+    ) -> Self {
+        UavFormation {
             sim,
             region,
             targets,
@@ -87,9 +84,7 @@ impl UavFormation {
             run: Run::default(),
             results: Vec::new(),
             min_separation_across: f64::INFINITY,
-        };
-        s.group_params()?;
-        Ok(s)
+        }
     }
 
     /// The core's runs, one per group (after `simulate`).
@@ -97,11 +92,10 @@ impl UavFormation {
         &self.results
     }
 
+    /// Each group's parameters as the core flies them: the `[sim]` step, horizon and recording,
+    /// `uav_count` applied, and an equal share of the run's substep budget.
     fn group_params(&self) -> Result<Vec<FormationParams>, SimError> {
-        self.sim.check()?;
-        if self.groups.is_empty() {
-            return Err(SimError::invalid("groups", "at least one formation group ([groups.<name>])", "none"));
-        }
+        let share = crate::sim::budget::MAX_STEPS / self.groups.len().max(1) as u64;
         self.groups
             .iter()
             .map(|(name, g)| {
@@ -122,7 +116,7 @@ impl UavFormation {
                 p.dt = self.sim.dt;
                 p.horizon = self.sim.duration;
                 p.record_every = self.sim.record_every;
-                p.validate().map_err(|e| in_scene(e, &format!("groups.{name}")))?;
+                p.step_budget = share;
                 Ok(p)
             })
             .collect()
@@ -244,7 +238,35 @@ impl Scenario for UavFormation {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
+    fn validate(&self) -> Result<(), SimError> {
+        let steps = self.sim.check()?;
+        self.region.validate("region")?;
+        for (i, t) in self.targets.iter().enumerate() {
+            check_map_point(&format!("targets.{i}"), *t)?;
+        }
+        if self.groups.is_empty() {
+            return Err(SimError::invalid("groups", "at least one formation group ([groups.<name>])", "none"));
+        }
+        if self.groups.len() > MAX_GROUPS {
+            return Err(SimError::invalid(
+                "groups",
+                &format!("at most {MAX_GROUPS} formation groups (each flies on a thread of its own)"),
+                self.groups.len(),
+            ));
+        }
+        let params = self.group_params()?;
+        let mut columns = 1;
+        for ((name, _), p) in self.groups.iter().zip(&params) {
+            p.validate().map_err(|e| in_scene(e, &format!("groups.{name}")))?;
+            // Per UAV its pose, controls and slot; per group the leader, error, separation,
+            // clearance and sensing matrix.
+            columns += 7 * p.starts.len() + 6;
+        }
+        let samples = steps as f64 / self.sim.record_every as f64 + 1.0;
+        crate::sim::budget::check_recording("sim.record_every", samples, columns, self.sim.record_every as f64)
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         let params = self.group_params()?;
         // Groups fly independently, on threads of their own (the same results as one by one).
         let results: Vec<FormationRun> = run_groups(&params)

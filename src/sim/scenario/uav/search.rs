@@ -42,17 +42,17 @@ impl UavSearch {
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "uav_search";
 
-    /// The scenario from its parameters, not yet simulated: `uav_count` of the starts fly (all
-    /// when `None`). Errors name the scene's dotted field.
+    /// The scenario from its parameters, not yet simulated (nor validated: see
+    /// [`Scenario::simulate`]): `uav_count` of the starts fly (all when `None`).
     pub fn new(
         sim: UavSimSettings,
         uav_count: Option<usize>,
         search: SearchParams,
         view: MapView,
         title: Option<String>,
-    ) -> Result<Self, SimError> {
+    ) -> Self {
         let uav_count = uav_count.unwrap_or(search.starts.len());
-        let s = UavSearch {
+        UavSearch {
             sim,
             uav_count,
             search,
@@ -62,9 +62,7 @@ impl UavSearch {
             result: None,
             min_separation: f64::INFINITY,
             min_clearance: f64::INFINITY,
-        };
-        s.params_for_run()?;
-        Ok(s)
+        }
     }
 
     /// The core's run (after `simulate`).
@@ -72,18 +70,13 @@ impl UavSearch {
         self.result.as_ref()
     }
 
-    fn params_for_run(&self) -> Result<SearchParams, SimError> {
-        self.sim.check()?;
-        let n = self.search.starts.len();
-        if self.uav_count == 0 || self.uav_count > n {
-            return Err(SimError::invalid("uav_count", &format!("1 to the number of starts ({n})"), self.uav_count));
-        }
+    /// The search as the core flies it: the `[sim]` step and horizon, `uav_count` applied.
+    fn params_for_run(&self) -> SearchParams {
         let mut p = self.search.clone();
         p.starts.truncate(self.uav_count);
         p.dt = self.sim.dt;
         p.horizon = self.sim.duration;
-        p.validate().map_err(|e| in_scene(e, "search"))?;
-        Ok(p)
+        p
     }
 
     fn q(&self) -> usize {
@@ -138,8 +131,17 @@ impl Scenario for UavSearch {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        let p = self.params_for_run()?;
+    fn validate(&self) -> Result<(), SimError> {
+        self.sim.check()?;
+        let n = self.search.starts.len();
+        if self.uav_count == 0 || self.uav_count > n {
+            return Err(SimError::invalid("uav_count", &format!("1 to the number of starts ({n})"), self.uav_count));
+        }
+        self.params_for_run().validate().map_err(|e| in_scene(e, "search"))
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
+        let p = self.params_for_run();
         let r = run_search(&p).map_err(|e| in_scene(e, "search"))?;
         let n = r.t.len();
         let mut sep = Vec::with_capacity(n);

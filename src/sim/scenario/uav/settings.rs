@@ -41,15 +41,10 @@ impl Tunable for UavSimSettings {
 }
 
 impl UavSimSettings {
-    /// Checks that the horizon holds at least one step and at most 10^7.
-    pub(super) fn check(&self) -> Result<(), SimError> {
-        if self.duration < self.dt {
-            return Err(SimError::invalid("sim.duration", "at least one step (duration >= dt)", self.duration));
-        }
-        if self.duration / self.dt > 1e7 {
-            return Err(SimError::invalid("sim.dt", "at most 10^7 steps over the horizon (larger dt)", self.dt));
-        }
-        Ok(())
+    /// Checks that the horizon holds at least one step and at most
+    /// [`crate::sim::budget::MAX_STEPS`]; returns the number of steps.
+    pub(super) fn check(&self) -> Result<u64, SimError> {
+        crate::sim::budget::check_horizon("sim.dt", "sim.duration", self.dt, self.duration)
     }
 }
 

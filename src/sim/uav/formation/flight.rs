@@ -9,6 +9,7 @@ use super::law::{CooperativeLaw, StageState};
 use super::params::FormationParams;
 use super::sensing::SensingGraph;
 use super::trajectory::LeaderPath;
+use crate::sim::budget::StepBudget;
 use crate::sim::uav::{norm, Vec2};
 use crate::sim::SimError;
 
@@ -44,6 +45,8 @@ pub struct Formation {
     stage_q: Vec<[f64; 3]>,
     /// (v, ω) applied at the start of the last step.
     vw: Vec<[f64; 2]>,
+    /// The substeps taken (every RK4 pass, redone halves included), against the flight's budget.
+    budget: StepBudget,
 }
 
 impl Formation {
@@ -72,6 +75,7 @@ impl Formation {
             k: [z.clone(), z.clone(), z.clone(), z.clone()],
             stage_q: z,
             vw: vec![[0.0; 2]; n],
+            budget: StepBudget::with_limit(p.step_budget),
         };
         f.sample_graph();
         f.law_rates(Poses::State, 0.0, f.xd, 0, true);
@@ -199,6 +203,7 @@ impl Formation {
         // first and last stages, times h) is redone at half the length: a repulsion (7.3.9) that
         // sets in within the substep, which the rates at its start do not show.
         loop {
+            self.budget.spend(1, t, "RK4 substeps of the formation flight (the law turns the UAVs too fast)")?;
             for (stage, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
                 let turns = self.headings.stage_turns();
                 for i in 0..n {

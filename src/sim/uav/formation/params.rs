@@ -4,7 +4,7 @@
 
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::uav::planner::avoid::MovingDisc;
-use crate::sim::uav::Vec2;
+use crate::sim::uav::{check_map_point, Vec2};
 use crate::sim::SimError;
 
 /// How s_ij of (7.3.5) is set.
@@ -88,6 +88,10 @@ pub struct FormationParams {
     /// Record every this many steps. Not a scene key (`[sim] record_every`).
     #[serde(skip)]
     pub record_every: usize,
+    /// Most RK4 substeps of the whole flight ([`crate::sim::budget`]): a law that turns the UAVs
+    /// so fast that the flight needs more is stopped with an error. Not a scene key.
+    #[serde(skip)]
+    pub step_budget: u64,
     /// UAV envelope radius r_i, miles.
     pub uav_radius: f64,
     /// Elastic coefficient α_i of (7.3.9), mi/s.
@@ -145,6 +149,7 @@ impl Default for FormationParams {
             dt: 0.01,
             horizon: 60.0,
             record_every: 10,
+            step_budget: crate::sim::budget::MAX_STEPS,
             uav_radius: 0.25,
             alpha: 0.5,
             elastic_range: 1.2,
@@ -236,7 +241,7 @@ impl Tunable for FormationParams {
         v.real(ParamMeta::new("v_max", "mi/s", -100.0, 100.0, "largest speed (limits on)"), &mut self.v_max);
         v.real(ParamMeta::positive("omega_max", "rad/s", 0.0, 1e3, "largest |ω| (limits on)"), &mut self.omega_max);
         v.real(
-            ParamMeta::positive("max_turn", "rad", 0.0, 1000.0, "largest turn per RK4 substep (1000: no substeps)"),
+            ParamMeta::new("max_turn", "rad", 1e-3, 1000.0, "largest turn per RK4 substep (1000: no substeps)"),
             &mut self.max_turn,
         );
     }
@@ -288,6 +293,23 @@ impl FormationParams {
             if s.iter().any(|v| !v.is_finite()) {
                 return Err(SimError::invalid(&format!("starts.{i}"), "finite (x, y, θ)", format!("{s:?}")));
             }
+            check_map_point(&format!("starts.{i}"), [s[0], s[1]])?;
+        }
+        if self.trajectory == TrajectoryKind::Circle {
+            check_map_point("circle_centre", self.circle_centre)?;
+        }
+        for (k, w) in self.waypoints.iter().enumerate() {
+            check_map_point(&format!("waypoints.{k}"), *w)?;
+        }
+        if self.sensing == SensingMode::Range && self.sensing_range < self.elastic_range {
+            return Err(SimError::invalid(
+                "sensing_range",
+                &format!(
+                    "a range at least the elastic range l = {} mi of (7.3.9) (a UAV must sense the neighbours it is pushed off)",
+                    self.elastic_range
+                ),
+                self.sensing_range,
+            ));
         }
         if self.sensing == SensingMode::Switching && n != 6 {
             return Err(SimError::invalid(
@@ -330,6 +352,8 @@ impl FormationParams {
                     format!("{o:?}"),
                 ));
             }
+            check_map_point(&format!("obstacles.{k}"), [o[0], o[1]])?;
+            self.check_clear_of_starts(&format!("obstacles.{k}"), [o[0], o[1]], o[2])?;
             if self.elastic_range <= self.uav_radius + self.offset_l + o[2] {
                 return Err(SimError::invalid(
                     "elastic_range",
@@ -347,6 +371,8 @@ impl FormationParams {
                     format!("{o:?}"),
                 ));
             }
+            check_map_point(&format!("moving_obstacles.{k}"), [o.x, o.y])?;
+            self.check_clear_of_starts(&format!("moving_obstacles.{k}"), [o.x, o.y], o.radius)?;
             if self.elastic_range <= self.uav_radius + self.offset_l + o.radius {
                 return Err(SimError::invalid(
                     "elastic_range",
@@ -373,15 +399,36 @@ impl FormationParams {
             let sgn = (w[1][0] - w[0][0]).signum();
             for k in 1..w.len() {
                 if (w[k][0] - w[k - 1][0]) * sgn <= 1e-9 {
-                    return Err(SimError::Singular {
-                        what: "waypoint x must be strictly monotone: g′(x_j) of (7.3.8) vanishes or y^d(x^d) is not a function".into(),
-                        at: format!("waypoints.{k} = {:?}", w[k]),
-                    });
+                    return Err(SimError::invalid(
+                        &format!("waypoints.{k}"),
+                        "waypoints with strictly monotone x (else g′(x_j) of (7.3.8) vanishes or y^d(x^d) is not a function)",
+                        format!("{:?}", w[k]),
+                    ));
                 }
             }
         }
-        if self.horizon / self.dt > 1e8 {
-            return Err(SimError::invalid("horizon", "at most 1e8 steps", self.horizon));
+        crate::sim::budget::check_horizon("dt", "horizon", self.dt, self.horizon)?;
+        Ok(())
+    }
+
+    /// An obstacle (disc of radius `r` at `c`, its place at t = 0) that overlaps a UAV's
+    /// envelope at its start, as an error naming `field`: (7.3.9) pushes a UAV off an obstacle it
+    /// approaches, it cannot start a flight inside one.
+    fn check_clear_of_starts(&self, field: &str, c: Vec2, r: f64) -> Result<(), SimError> {
+        for (i, s) in self.starts.iter().enumerate() {
+            let d = ((s[0] - c[0]).powi(2) + (s[1] - c[1]).powi(2)).sqrt();
+            if d < r + self.uav_radius {
+                return Err(SimError::invalid(
+                    field,
+                    &format!(
+                        "a disc clear of every UAV's start: UAV {} starts {:.3} mi from its centre, within R + r = {} mi",
+                        i + 1,
+                        d,
+                        r + self.uav_radius
+                    ),
+                    format!("({}, {}) with R = {r}", c[0], c[1]),
+                ));
+            }
         }
         Ok(())
     }
@@ -436,6 +483,24 @@ mod tests {
         assert_eq!(e(FormationParams { elastic_range: 0.5, ..Default::default() }), "elastic_range");
         assert_eq!(e(FormationParams { leader_sensed_by: vec![6], ..Default::default() }), "leader_sensed_by");
         let w = vec![[0.0, 0.0], [5.0, 1.0], [5.0, 2.0]];
-        assert_eq!(e(FormationParams { waypoints: w, ..Default::default() }), "singular");
+        assert_eq!(e(FormationParams { waypoints: w, ..Default::default() }), "waypoints.2");
+        // Points off the map, a hair-thin substep bound, obstacles on a start, range sensing that
+        // does not reach the repulsion's range (issue 16).
+        let mut far = FormationParams::default();
+        far.starts[2] = [1e300, 1e300, 0.0];
+        assert_eq!(e(far), "starts.2");
+        let circle =
+            FormationParams { trajectory: TrajectoryKind::Circle, circle_centre: [2e5, 0.0], ..Default::default() };
+        assert_eq!(e(circle), "circle_centre");
+        assert_eq!(e(FormationParams { max_turn: 1e-9, ..Default::default() }), "max_turn");
+        let start = FormationParams::default().starts[4];
+        let on_start = MovingDisc { x: start[0] + 0.5, y: start[1], vx: 0.1, vy: 0.0, radius: 0.5 };
+        let p = FormationParams { moving_obstacles: vec![on_start], elastic_range: 2.0, ..Default::default() };
+        assert_eq!(e(p), "moving_obstacles.0");
+        let p = FormationParams { obstacles: vec![[start[0], start[1] - 0.6, 0.4]], ..Default::default() };
+        assert_eq!(e(p), "obstacles.0");
+        let six = FormationParams::default().starts;
+        let p = FormationParams { sensing: SensingMode::Range, sensing_range: 1.0, starts: six, ..Default::default() };
+        assert_eq!(e(p), "sensing_range");
     }
 }

@@ -210,4 +210,24 @@ mod tests {
             assert!(gap > 0.0, "the two paths are different computations: the check can fail");
         }
     }
+
+    /// The substeps are counted against the flight's step budget (issue 16 §3: a law that turned
+    /// the UAVs too fast for `max_turn` took > 120 s): a flight that needs more stops with a
+    /// budget error at the time it ran out, and one within its budget is not touched.
+    #[test]
+    fn formation_flight_stops_at_its_substep_budget() {
+        let p = FormationParams { horizon: 10.0, ..Default::default() };
+        let whole = run_formation(&p).unwrap();
+        let tight = FormationParams { step_budget: 300, ..p.clone() };
+        match run_formation(&tight) {
+            Err(SimError::Budget { t, what }) => {
+                assert!(t > 0.0 && t < 10.0, "ran out at {t}");
+                assert!(what.contains("more than 300 steps"), "{what}");
+            }
+            other => panic!("expected a budget error, got {other:?}"),
+        }
+        let ample = run_formation(&FormationParams { step_budget: 1_000_000, ..p }).unwrap();
+        assert_eq!(ample.t, whole.t);
+        assert_eq!(largest_gap(&ample, &whole), 0.0);
+    }
 }

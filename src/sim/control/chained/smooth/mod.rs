@@ -141,17 +141,8 @@ fn phi_with_decay(v: U2Variant, alpha: f64, beta: f64, x1_0: f64, t: f64, decay:
 impl SmoothLaw {
     /// Validates the parameters (α > β > 0, Q2 length, choices) for order `n`.
     pub fn new(params: SmoothParams) -> Result<Self, SimError> {
+        params.validate()?;
         let (variant, memory) = (params.u2, params.memory);
-        if !(params.alpha > params.beta && params.beta > 0.0) {
-            return Err(SimError::invalid(
-                "controller.beta",
-                &format!("0 < beta < alpha = {} ((4.2.1) needs α > β > 0)", params.alpha),
-                params.beta,
-            ));
-        }
-        if !(params.r2 > 0.0 && params.r2.is_finite()) {
-            return Err(SimError::invalid("controller.r2", "a positive number", params.r2));
-        }
         let exp_beta = ExpCache::new(params.beta);
         Ok(SmoothLaw {
             params,

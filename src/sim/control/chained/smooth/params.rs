@@ -94,6 +94,25 @@ pub struct SmoothParams {
     pub memory: Memory,
 }
 
+impl SmoothParams {
+    /// Checks what the declared ranges cannot: α > β > 0 for (4.2.1), and R2 > 0 for the
+    /// Riccati equations.
+    pub fn validate(&self) -> Result<(), crate::sim::SimError> {
+        use crate::sim::SimError;
+        if !(self.alpha > self.beta && self.beta > 0.0) {
+            return Err(SimError::invalid(
+                "controller.beta",
+                &format!("0 < beta < alpha = {} ((4.2.1) needs α > β > 0)", self.alpha),
+                self.beta,
+            ));
+        }
+        if !(self.r2 > 0.0 && self.r2.is_finite()) {
+            return Err(SimError::invalid("controller.r2", "a positive number", self.r2));
+        }
+        Ok(())
+    }
+}
+
 impl Default for SmoothParams {
     /// The text's simulation (section 4.5): α = 1, β = 0.5, Q2 = I, R2 = 1, g of (4.4.1).
     fn default() -> Self {
