@@ -39,13 +39,13 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Frames per second of scene time.
-        #[arg(long, default_value_t = 30.0)]
+        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
         fps: f64,
         /// Seconds of scene time to record (default: the scene's horizon).
-        #[arg(long, conflicts_with = "frames")]
+        #[arg(long, conflicts_with = "frames", allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Number of frames to record.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         frames: Option<usize>,
         /// Frame size WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -62,7 +62,7 @@ enum Command {
         /// Scene file or name.
         scene: String,
         /// Horizon in seconds (same as --set sim.duration=S).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Write the time series as CSV ("-" for stdout).
         #[arg(long)]
@@ -139,24 +139,49 @@ fn init_logging() {
     env_logger::Builder::new().parse_filters(&filter).format_timestamp(None).init();
 }
 
+/// Writes one line to stderr. A closed or full stderr is ignored (`eprintln!` would panic).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// A clap error as the one line nhsim's errors are: the message (its lines joined), then the
+/// usage hint.
+fn clap_error_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let mut lines = text.lines().map(str::trim);
+    let message: Vec<&str> = lines.by_ref().take_while(|l| !l.is_empty()).collect();
+    let message = message.join(" ");
+    let message = message.strip_prefix("error: ").unwrap_or(&message).to_string();
+    match text.lines().map(str::trim).find_map(|l| l.strip_prefix("Usage: ")) {
+        Some(usage) => format!("{message} (usage: {usage}; see --help)"),
+        None => message,
+    }
+}
+
 fn main() -> ExitCode {
     init_logging();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
+        Err(e) if e.use_stderr() => {
+            say!("nhsim: {}", clap_error_line(&e));
+            return ExitCode::from(2);
+        }
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+            // --help and --version: clap's own text on stdout.
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::SUCCESS;
         }
     };
     match dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(m)) => {
-            eprintln!("nhsim: {m}");
+            say!("nhsim: {m}");
             ExitCode::from(2)
         }
         Err(Failure::Other(m)) => {
-            eprintln!("nhsim: {m}");
+            say!("nhsim: {m}");
             ExitCode::from(1)
         }
     }
@@ -257,9 +282,9 @@ fn stop_cleanly_on_signals() -> Result<(), Failure> {
     interrupt::exit_on_signals(|i: &Interruption| {
         let removed: Vec<String> = i.removed.iter().map(|p| p.display().to_string()).collect();
         if removed.is_empty() {
-            eprintln!("nhsim: stopped by {}", i.name);
+            say!("nhsim: stopped by {}", i.name);
         } else {
-            eprintln!("nhsim: stopped by {}; removed the unfinished {}", i.name, removed.join(", "));
+            say!("nhsim: stopped by {}; removed the unfinished {}", i.name, removed.join(", "));
         }
     })
     .map_err(|e| Failure::Other(format!("cannot install the signal handlers: {e}")))
@@ -268,9 +293,7 @@ fn stop_cleanly_on_signals() -> Result<(), Failure> {
 fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) -> Result<(), Failure> {
     let sc = &loaded.scenario;
     if let Some(path) = csv {
-        let mut buf = Vec::new();
-        sc.run().write_csv(&mut buf).context("formatting CSV")?;
-        write_output(path, &buf)?;
+        write_csv(sc.run(), path)?;
     }
     let summary = summary_json(loaded);
     if let Some(path) = json {
@@ -289,15 +312,37 @@ fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) ->
     Ok(())
 }
 
+/// Streams the run's CSV to `path` (whole or not at all, as [`write_output`]) or to stdout for
+/// "-", without holding the text in memory.
+fn write_csv(run: &nhsim::sim::run::Run, path: &Path) -> Result<(), Failure> {
+    let io_error = |e: csv::Error| match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        other => std::io::Error::other(format!("{other:?}")),
+    };
+    if path == Path::new("-") {
+        let out = std::io::BufWriter::with_capacity(1 << 20, std::io::stdout().lock());
+        return match run.write_csv(out).map_err(io_error) {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            Err(e) => Err(Failure::Other(format!("writing to stdout: {e}"))),
+        };
+    }
+    let mut file = nhsim::output::atomic::OutputFile::create(path).map_err(output_failure)?;
+    run.write_csv(&mut file).map_err(|e| output_failure(file.error(io_error(e))))?;
+    file.commit().map_err(output_failure)
+}
+
 /// Writes `bytes` to `path` whole or not at all (see `nhsim::output::atomic`), or to stdout
 /// for "-".
 fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     if path == Path::new("-") {
         let mut out = std::io::stdout().lock();
-        return out
-            .write_all(bytes)
-            .and_then(|()| out.flush())
-            .map_err(|e| Failure::Other(format!("writing to stdout: {e}")));
+        return match out.write_all(bytes).and_then(|()| out.flush()) {
+            Ok(()) => Ok(()),
+            // The reader has gone (`nhsim list | head -1`): nothing more to say to it.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            Err(e) => Err(Failure::Other(format!("writing to stdout: {e}"))),
+        };
     }
     nhsim::output::atomic::write_file(path, bytes).map_err(output_failure)
 }
@@ -342,7 +387,7 @@ fn record(
         progress: std::io::stderr().is_terminal(),
     };
     let plan = nhsim::output::record::plan(&opts, loaded.scenario.duration()).map_err(output_failure)?;
-    eprintln!(
+    say!(
         "nhsim: recording {} frames of {}x{} into {} (up to about {} of PNG)",
         plan.frames,
         opts.width,
@@ -351,7 +396,7 @@ fn record(
         nhsim::output::human_bytes(plan.bytes as f64)
     );
     let s = nhsim::output::record::record(loaded, &opts).map_err(output_failure)?;
-    eprintln!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
+    say!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
     Ok(())
 }
 
@@ -361,7 +406,7 @@ fn figures(out: PathBuf, scenes: Option<PathBuf>, size: (u32, u32)) -> Result<()
         nhsim::output::figures::FigureOptions { out_dir: out, scenes_dir: scenes, width: size.0, height: size.1 };
     let written = nhsim::output::figures::render_figures(&nhsim::output::figures::default_figures(), &opts)
         .map_err(output_failure)?;
-    eprintln!("nhsim: wrote {} figures to {}", written.len(), opts.out_dir.display());
+    say!("nhsim: wrote {} figures to {}", written.len(), opts.out_dir.display());
     Ok(())
 }
 

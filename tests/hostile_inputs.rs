@@ -238,3 +238,17 @@ fn a_failed_run_is_reported_as_a_run_failure() {
     assert_bad_input(&o, "the run failed: no solution");
     assert!(!o.stderr.contains("field `scenario`"), "{}", o.stderr);
 }
+
+/// clap's errors are one line (they ran to 3–7), and a negative number is a value, not a flag.
+#[test]
+fn command_line_errors_are_one_line() {
+    let o = nhsim_bounded(&["run", "ch2_lie_bracket", "--bogus"], SECONDS_30);
+    assert_bad_input(&o, "unexpected argument '--bogus'");
+    assert!(o.stderr.contains("usage: nhsim run"), "{}", o.stderr);
+    let o = nhsim_bounded(&["run"], SECONDS_30);
+    assert_bad_input(&o, "<SCENE>");
+    let o = nhsim_bounded(&["record", "ch2_lie_bracket", "--out", "/nonexistent/x", "--fps", "-1"], SECONDS_30);
+    assert_bad_input(&o, "--fps: expected a positive number, got -1");
+    let o = nhsim_bounded(&["run", "ch2_lie_bracket", "--duration", "-3"], SECONDS_30);
+    assert_bad_input(&o, "--duration: expected a positive number, got -3");
+}

@@ -440,3 +440,33 @@ fn a_full_disk_during_run_names_the_file_and_the_cause() {
     }
     fs::remove_dir_all(&d).unwrap();
 }
+
+/// A stdout whose reader has gone, or a full one, panicked in stdio (exit 101): a closed pipe is
+/// a quiet exit 0 (as `--csv -` already was), a full device one line and exit 1 (issue 16 §4).
+#[test]
+fn a_closed_or_full_stdout_is_no_panic() {
+    let cwd = manifest();
+    for args in [&["list"][..], &["run", SCENE], &["run", SCENE, "--csv", "-"], &["run", SCENE, "--json", "-"]] {
+        // A pipe whose read end is closed before nhsim writes.
+        let mut fds = [0; 2];
+        // SAFETY: `fds` has room for the two descriptors.
+        assert_eq!(unsafe { libc::pipe(fds.as_mut_ptr()) }, 0);
+        // SAFETY: fds[0] is ours and closed once; fds[1] is owned by the File from here on.
+        let write_end = unsafe {
+            libc::close(fds[0]);
+            <fs::File as std::os::fd::FromRawFd>::from_raw_fd(fds[1])
+        };
+        let child = nhsim_command(args, &cwd).stdout(write_end).stderr(Stdio::piped()).spawn().expect("runs");
+        let o = wait_within(child, Duration::from_secs(120), "nhsim into a closed pipe");
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).trim().is_empty(), "{args:?} says nothing: {}", stderr(&o));
+
+        let full = fs::OpenOptions::new().write(true).open("/dev/full").expect("/dev/full");
+        let child = nhsim_command(args, &cwd).stdout(full).stderr(Stdio::piped()).spawn().expect("runs");
+        let o = wait_within(child, Duration::from_secs(120), "nhsim into /dev/full");
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
+        assert!(e.contains("No space left on device") && !e.contains("panicked"), "{args:?}: {e}");
+    }
+}
