@@ -252,3 +252,35 @@ fn command_line_errors_are_one_line() {
     let o = nhsim_bounded(&["run", "ch2_lie_bracket", "--duration", "-3"], SECONDS_30);
     assert_bad_input(&o, "--duration: expected a positive number, got -3");
 }
+
+/// A chapter-6 replan that finds no plan tries every candidate against every sampled row: its
+/// work is bounded up front (10^7 contours of 3600 angles of 10^6 samples were accepted).
+#[test]
+fn the_auv_planner_search_is_bounded() {
+    let o = nhsim_bounded(
+        &[
+            "run",
+            "ch6_auv_multi_obstacle",
+            "--set",
+            "mission.plan.max_rings=10000000",
+            "--set",
+            "mission.plan.angle_steps=3600",
+        ],
+        SECONDS_30,
+    );
+    assert_bad_input(&o, "field `mission.plan.max_rings`");
+    let o = nhsim_bounded(&["run", "ch6_auv_multi_obstacle", "--set", "mission.plan.samples=1000000"], SECONDS_30);
+    assert_bad_input(&o, "field `mission.plan.samples`");
+    let o = nhsim_bounded(
+        &[
+            "run",
+            "ch6_auv_multi_obstacle",
+            "--set",
+            "mission.plan.max_rings=50000",
+            "--set",
+            "mission.plan.samples=10000",
+        ],
+        SECONDS_30,
+    );
+    assert_bad_input(&o, "at most 10^11 row checks");
+}

@@ -50,14 +50,30 @@ impl Default for AuvPlanParams {
     }
 }
 
+/// Most (b4, c4) candidates one replan may try, `max_rings × angle_steps` (the defaults try at
+/// most 1.8·10^6): the bound on a search that finds no plan.
+pub const MAX_CANDIDATES: f64 = 2e7;
+
 impl AuvPlanParams {
-    /// Checks every field against the ranges of [`Tunable::visit`]; the first violation as an error.
+    /// Checks every field against the ranges of [`Tunable::visit`], and that a replan tries at
+    /// most [`MAX_CANDIDATES`] candidates; the first violation as an error.
     pub fn validate(&self) -> Result<(), SimError> {
         let mut copy = *self;
-        match check_ranges(&mut copy).into_iter().next() {
-            Some((name, expected, got)) => Err(SimError::invalid(&name, &expected, got)),
-            None => Ok(()),
+        if let Some((name, expected, got)) = check_ranges(&mut copy).into_iter().next() {
+            return Err(SimError::invalid(&name, &expected, got));
         }
+        let candidates = self.max_rings as f64 * self.angle_steps as f64;
+        if candidates > MAX_CANDIDATES {
+            return Err(SimError::invalid(
+                "max_rings",
+                &format!(
+                    "at most 2·10^7 candidates a replan (max_rings × angle_steps, here {} × {})",
+                    self.max_rings, self.angle_steps
+                ),
+                self.max_rings,
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -72,7 +88,7 @@ impl Tunable for AuvPlanParams {
         );
         v.real(ParamMeta::positive("roll_gain", "1/s", 0.0, 100.0, "roll gain k of (6.2.6)"), &mut self.roll_gain);
         v.integer(
-            ParamMeta::new("samples", "", 8.0, 1e6, "sample times checking (6.2.9), (6.2.10)"),
+            ParamMeta::new("samples", "", 8.0, 1e4, "sample times checking (6.2.9), (6.2.10)"),
             &mut self.samples,
         );
         v.real(ParamMeta::new("margin", "m", 0.0, 100.0, "safety margin on s and sphere radii"), &mut self.margin);

@@ -417,6 +417,20 @@ impl Scenario for Auv {
                 ));
             }
         }
+        // A replan that finds no plan tries every candidate against every sampled row of every
+        // obstacle: at most 10^11 row checks (the shipped scenes: 7.2·10^8 at most).
+        let plan = &self.mission.plan;
+        let rows = plan.max_rings as f64 * plan.angle_steps as f64 * plan.samples as f64;
+        if rows * self.obstacles.len().max(1) as f64 > 1e11 {
+            return Err(SimError::invalid(
+                "mission.plan.max_rings",
+                &format!(
+                    "a replan of at most 10^11 row checks (max_rings × angle_steps × samples × obstacles = {:e})",
+                    rows * self.obstacles.len().max(1) as f64
+                ),
+                plan.max_rings,
+            ));
+        }
         // Obstacles by their place in the file (the mission's world lists hills, then spheres).
         for (k, o) in self.obstacles.iter().enumerate() {
             match o {
