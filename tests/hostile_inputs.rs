@@ -160,6 +160,9 @@ fn runs_that_would_record_more_than_twenty_million_values_are_refused() {
     assert_bad_input(&o, "at most 2·10^7 recorded values");
     let o = nhsim_bounded(&["run", "ch4_compare", "--set", "sim.dt=1e-5"], SECONDS_30);
     assert_bad_input(&o, "at most 2·10^7 recorded values");
+    // Repeated cycles of a flow time below one step hung (2·10^9 cycles of 8 s / 4 ns).
+    let o = nhsim_bounded(&["run", "ch2_lie_bracket", "--set", "lie_bracket.epsilon=1e-9"], SECONDS_30);
+    assert_bad_input(&o, "field `lie_bracket.epsilon`: expected a flow time of at least one step");
 }
 
 /// Chapter 7 hung (> 120 s) on a hair-thin substep bound and on points at 1e300 miles: the
@@ -283,4 +286,15 @@ fn the_auv_planner_search_is_bounded() {
         SECONDS_30,
     );
     assert_bad_input(&o, "at most 10^11 row checks");
+}
+
+/// A chapter-4 start with z(t0) = 0 (x2 = x3 = 0) has no cost of Theorem 4: the run panicked on
+/// the J1, J2 columns' length; it runs, without them.
+#[test]
+fn a_chapter_4_start_with_z_zero_runs() {
+    for set in ["initial_state.2=0", "initial_state=[1.0,0.0,0.0]"] {
+        let o = nhsim_bounded(&["run", "ch4_smooth", "--set", set], SECONDS_30);
+        assert_eq!(o.code, Some(0), "{set}: {}", o.stderr);
+        assert!(!o.stderr.contains("panicked"), "{}", o.stderr);
+    }
 }

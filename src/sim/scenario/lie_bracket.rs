@@ -297,9 +297,20 @@ impl Scenario for LieBracket {
                 p.epsilon,
             ));
         }
+        if p.epsilon < self.sim.dt {
+            return Err(SimError::invalid(
+                "lie_bracket.epsilon",
+                &format!("a flow time of at least one step, sim.dt = {} s", self.sim.dt),
+                p.epsilon,
+            ));
+        }
+        // Every leg in whole steps: the cycles fill the horizon (with `repeat`) in about as many
+        // samples as its steps, never more than twice.
+        let cycles = if p.repeat { ((self.sim.duration + 1e-9) / (4.0 * p.epsilon)).floor() } else { 1.0 };
+        let samples = (cycles * 4.0 * (p.epsilon / self.sim.dt).ceil()).max(steps as f64) + 1.0;
         // Three vehicles' states and inputs on one time grid.
         let columns = 1 + UNICYCLE_STATES.len() + CAR_STATES.len() + HOPPER_STATES.len() + 6;
-        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
+        crate::sim::budget::check_recording("sim.dt", samples, columns, self.sim.dt)
     }
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {

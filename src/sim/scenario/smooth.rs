@@ -278,8 +278,10 @@ impl SmoothColumns {
     }
 
     /// The run with the cost-to-go columns J1, J2 appended, or the first non-finite value's error.
+    /// Without a cost (a start with z(t0) = 0, where g ≡ 0 and Theorem 4 measures nothing) the two
+    /// columns are left out.
     fn finish(mut self, j1: Vec<f64>, j2: Vec<f64>) -> Result<Run, SimError> {
-        for (name, v) in [("J1", j1), ("J2", j2)] {
+        for (name, v) in [("J1", j1), ("J2", j2)].into_iter().filter(|(_, v)| !v.is_empty()) {
             let first_bad = v.iter().position(|x| !x.is_finite());
             self.cols.push(Column { signal: Signal::new(name, "cost", v), first_bad });
         }
