@@ -27,6 +27,8 @@ pub mod render;
 
 pub mod output;
 
+pub mod sweep;
+
 #[cfg(feature = "app")]
 pub mod ui;
 

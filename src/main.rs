@@ -88,6 +88,10 @@ enum Command {
     },
     /// List the scenes shipped in scenes/.
     List,
+    /// Run a scene over a grid of values and Monte-Carlo samples (see docs/sweep.md).
+    Sweep(nhsim::sweep::cli::SweepArgs),
+    /// Merge the shard directories of one sweep into the whole sweep's files.
+    SweepMerge(nhsim::sweep::cli::MergeArgs),
 }
 
 /// A failure with its exit code.
@@ -217,6 +221,13 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             stop_cleanly_on_signals()?;
             figures(out, scenes, size)
         }
+        Some(Command::Sweep(args)) => sweep(&args),
+        Some(Command::SweepMerge(args)) => {
+            stop_cleanly_on_signals()?;
+            let report = nhsim::sweep::cli::merge(&args).map_err(sweep_failure)?;
+            eprintln!("nhsim: {}", report.message);
+            Ok(())
+        }
         Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
             positive("fps", fps)?;
             if let Some(d) = duration {
@@ -236,19 +247,32 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
     }
 }
 
-/// The `run --json` object: scenario, duration, steps, final_state, then the scenario's results.
-pub fn summary_json(loaded: &LoadedScene) -> serde_json::Value {
-    let sc = &loaded.scenario;
-    let mut m = serde_json::Map::new();
-    m.insert("scenario".into(), serde_json::json!(sc.kind()));
-    m.insert("scene".into(), serde_json::json!(loaded.name));
-    m.insert("duration".into(), serde_json::json!(sc.duration()));
-    m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
-    m.insert("final_state".into(), serde_json::json!(sc.final_state()));
-    for (k, v) in sc.results().to_json_map() {
-        m.insert(k, v);
+/// Bad input (exit 2) or another failure (exit 1), as the sweep error says.
+fn sweep_failure(e: nhsim::sweep::SweepError) -> Failure {
+    if e.is_bad_input() {
+        Failure::Input(e.to_string())
+    } else {
+        Failure::Other(e.to_string())
     }
-    serde_json::Value::Object(m)
+}
+
+/// `nhsim sweep`: the first signal lets the runs in progress finish and commits what is done
+/// (exit 128 + the signal); a second one stops at once.
+fn sweep(args: &nhsim::sweep::cli::SweepArgs) -> Result<(), Failure> {
+    use std::io::IsTerminal;
+    let stop = interrupt::finish_on_signals(
+        |name| {
+            eprintln!("nhsim: {name}: finishing the runs in progress and writing what is done (again to stop at once)")
+        },
+        |i: &Interruption| eprintln!("nhsim: stopped by {}; the sweep's files are as they were", i.name),
+    )
+    .map_err(|e| Failure::Other(format!("cannot install the signal handlers: {e}")))?;
+    let report = nhsim::sweep::cli::sweep(args, &stop, std::io::stderr().is_terminal()).map_err(sweep_failure)?;
+    eprintln!("nhsim: {}", report.message);
+    if let Some(signal) = report.stopped {
+        std::process::exit(128 + signal);
+    }
+    Ok(())
 }
 
 /// SIGINT, SIGTERM and SIGHUP remove the unfinished outputs and exit 128 + the signal, with one
@@ -272,7 +296,7 @@ fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) ->
         sc.run().write_csv(&mut buf).context("formatting CSV")?;
         write_output(path, &buf)?;
     }
-    let summary = summary_json(loaded);
+    let summary = loaded.summary_json();
     if let Some(path) = json {
         let mut text = serde_json::to_vec_pretty(&summary).context("formatting JSON")?;
         text.push(b'\n');

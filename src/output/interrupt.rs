@@ -57,3 +57,81 @@ pub fn exit_on_signals(report: impl Fn(&Interruption) + Send + 'static) -> std::
 pub fn exit_on_signals(_report: impl Fn(&Interruption) + Send + 'static) -> std::io::Result<()> {
     Ok(())
 }
+
+/// A stop asked for by a signal ([`finish_on_signals`]): the signal's number, 0 while none came.
+#[derive(Debug, Clone, Default)]
+pub struct StopRequest(std::sync::Arc<std::sync::atomic::AtomicI32>);
+
+impl StopRequest {
+    /// A request no signal raises (for callers that install no handler, and tests).
+    pub fn new() -> StopRequest {
+        StopRequest::default()
+    }
+
+    /// Asks for the stop (as a signal `signal` would).
+    pub fn raise(&self, signal: i32) {
+        self.0.store(signal, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    /// The signal that asked for the stop, if one did.
+    pub fn signal(&self) -> Option<i32> {
+        match self.0.load(std::sync::atomic::Ordering::SeqCst) {
+            0 => None,
+            s => Some(s),
+        }
+    }
+
+    /// True once a stop was asked for.
+    pub fn requested(&self) -> bool {
+        self.signal().is_some()
+    }
+}
+
+/// The name of signal `signal` (`SIGINT`).
+pub fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        1 => "SIGHUP",
+        _ => "a signal",
+    }
+}
+
+/// For long commands that can end early with valid outputs (a sweep): from now on the first
+/// SIGINT, SIGTERM or SIGHUP only raises the returned [`StopRequest`] and calls `first`; the
+/// command then finishes and commits what it has and exits with 128 + the signal. A second
+/// signal does what [`exit_on_signals`] does: removes the temporaries in flight, calls `forced`
+/// and exits.
+#[cfg(unix)]
+pub fn finish_on_signals(
+    first: impl Fn(&'static str) + Send + 'static,
+    forced: impl Fn(&Interruption) + Send + 'static,
+) -> std::io::Result<StopRequest> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let request = StopRequest::new();
+    let raised = request.clone();
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
+    std::thread::Builder::new().name("nhsim signals".into()).spawn(move || {
+        for signal in signals.forever() {
+            if !raised.requested() {
+                raised.raise(signal);
+                first(signal_name(signal));
+                continue;
+            }
+            let (removed, _hold) = crate::output::temporaries::remove_in_flight();
+            let interruption = Interruption { signal, name: signal_name(signal), removed };
+            forced(&interruption);
+            signal_hook::low_level::exit(interruption.exit_code());
+        }
+    })?;
+    Ok(request)
+}
+
+/// Off Unix, signals keep their default action; the request is never raised.
+#[cfg(not(unix))]
+pub fn finish_on_signals(
+    _first: impl Fn(&'static str) + Send + 'static,
+    _forced: impl Fn(&Interruption) + Send + 'static,
+) -> std::io::Result<StopRequest> {
+    Ok(StopRequest::new())
+}
