@@ -272,7 +272,22 @@ fn sweep(args: &nhsim::sweep::cli::SweepArgs) -> Result<(), Failure> {
     if let Some(signal) = report.stopped {
         std::process::exit(128 + signal);
     }
+    if args.emit_slurm.is_none() {
+        for metric in &args.plot {
+            eprintln!("nhsim: wrote {}", plot_sweep(&args.out, metric)?.display());
+        }
+    }
     Ok(())
+}
+
+#[cfg(feature = "app")]
+fn plot_sweep(dir: &Path, metric: &str) -> Result<PathBuf, Failure> {
+    nhsim::output::sweep_figure::plot_sweep(dir, metric).map_err(sweep_failure)
+}
+
+#[cfg(not(feature = "app"))]
+fn plot_sweep(_dir: &Path, _metric: &str) -> Result<PathBuf, Failure> {
+    Err(Failure::Other("this nhsim was built without the `app` feature; `sweep --plot` needs it".into()))
 }
 
 /// SIGINT, SIGTERM and SIGHUP remove the unfinished outputs and exit 128 + the signal, with one

@@ -426,3 +426,30 @@ fn bad_input_exits_2_naming_the_argument() {
     assert!(stderr(&o).contains("holds no sweep"));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[cfg(feature = "app")]
+#[test]
+fn plot_writes_a_heatmap_over_two_axes_and_a_histogram_over_samples() {
+    let d = tmp("plot");
+    let grid = d.join("grid");
+    let o = sweep(
+        &with(&["--vary", "initial_state.1=-1:1:3", "--vary", "initial_state.2=0.5:1.5:3", "--plot", "cost.J"]),
+        &grid,
+    );
+    assert!(stderr(&o).contains("plot_cost.J.png"), "{}", stderr(&o));
+    let img = image::open(grid.join("plot_cost.J.png")).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1280, 960));
+    // Nine cells of nine colours on the viridis scale (purple to yellow), not one flat colour.
+    let mut colours = std::collections::HashSet::new();
+    for p in img.pixels() {
+        let [r, g, b] = p.0;
+        if g > 0 && b > 30 && !(r == g && g == b) && !(r > 240 && g > 240 && b > 240) {
+            colours.insert((r / 8, g / 8, b / 8));
+        }
+    }
+    assert!(colours.len() >= 6, "{} colours", colours.len());
+    let mc = d.join("mc");
+    sweep(&with(&["--vary", "initial_state.2=uniform(0.5,1.5)", "--runs", "30", "--plot", "peak_u2"]), &mc);
+    assert_eq!(image::open(mc.join("plot_peak_u2.png")).unwrap().width(), 1280);
+    std::fs::remove_dir_all(&d).unwrap();
+}

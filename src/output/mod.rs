@@ -20,5 +20,7 @@ pub mod figures;
 pub mod png;
 #[cfg(feature = "app")]
 pub mod record;
+#[cfg(feature = "app")]
+pub mod sweep_figure;
 
 pub use error::{human_bytes, OutputError};

@@ -55,8 +55,8 @@ pub struct SweepArgs {
     /// An extra #SBATCH option for --emit-slurm (e.g. --sbatch=--partition=debug).
     #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
     pub sbatch: Vec<String>,
-    /// A figure of a result column after the sweep: a heatmap over the first two grid axes, a
-    /// curve over one, a histogram for Monte Carlo (--out/plot_METRIC.png).
+    /// A figure of a result column (or `success`) after the sweep: a heatmap over the first two
+    /// grid axes, else a histogram over the runs (--out/plot_COLUMN.png; the caller draws it).
     #[arg(long = "plot", value_name = "COLUMN")]
     pub plot: Vec<String>,
 }
@@ -125,7 +125,7 @@ pub fn sweep(args: &SweepArgs, stop: &StopRequest, progress: bool) -> Result<Rep
         super::Success::parse(s, &prepared.schema)?;
     }
     for metric in &args.plot {
-        super::figures::check_metric(&prepared.schema, metric)?;
+        super::map::Metric::parse(metric, &prepared.schema, args.success.as_deref())?;
     }
     let opts =
         DirOptions { out: args.out.clone(), resume: args.resume, threads, success: args.success.clone(), progress };
@@ -143,11 +143,6 @@ pub fn sweep(args: &SweepArgs, stop: &StopRequest, progress: bool) -> Result<Rep
     );
     if outcome.stopped.is_some() {
         message += "; stopped early: --resume continues";
-    } else {
-        for metric in &args.plot {
-            let path = super::figures::plot_sweep(&args.out, metric)?;
-            message += &format!("; {}", path.display());
-        }
     }
     Ok(Report { message, stopped: outcome.stopped })
 }

@@ -11,8 +11,8 @@
 //! - [`sink`] (CSV, memory), [`parquet`] (feature `parquet`): rows streamed to disk;
 //!   [`directory`]: a sweep directory, `--resume`, a clean stop on Ctrl-C; [`summary`] and
 //!   [`success`]: `summary.json`; [`manifest`]: `sweep.json`; [`merge`]: `sweep-merge`;
-//!   [`slurm`]: `--emit-slurm`; [`figures`] (feature `app`): heatmaps and histograms;
-//!   [`cli`]: the commands.
+//!   [`slurm`]: `--emit-slurm`; [`map`]: what a figure shows (drawn by `ui::sweep_plot`,
+//!   written by `output::sweep_figure`); [`cli`]: the commands.
 //!
 //! See `docs/sweep.md` for the user's view.
 
@@ -20,8 +20,8 @@ pub mod cli;
 pub mod directory;
 pub mod engine;
 mod error;
-pub mod figures;
 pub mod manifest;
+pub mod map;
 pub mod merge;
 #[cfg(feature = "parquet")]
 pub mod parquet;

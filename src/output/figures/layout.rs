@@ -37,8 +37,7 @@ pub(super) fn paint_figure(
     fig: &FigureData,
     images: &[Option<MapImage>],
 ) -> Result<Vec<u8>, OutputError> {
-    canvas.restart();
-    publication_style(canvas.ctx());
+    begin(canvas);
     // Map images as egui textures (sRGB bytes, painted as they are, like every egui colour).
     let textures: Vec<Option<egui::TextureHandle>> = images
         .iter()
@@ -51,9 +50,23 @@ pub(super) fn paint_figure(
             })
         })
         .collect();
-    let pass = |canvas: &mut Canvas, k: usize| {
-        canvas.pass(k as f64 * PASS_DT, |ctx| ctx.root_ui(|ui| figure_ui(fig, &textures, ui)))
-    };
+    finish(canvas, gpu, &mut |ui| figure_ui(fig, &textures, ui))
+}
+
+/// Starts a figure on `canvas`: a fresh context in the publication style.
+pub(crate) fn begin(canvas: &mut Canvas) {
+    canvas.restart();
+    publication_style(canvas.ctx());
+}
+
+/// Lays out `figure` (settling passes, then the painted one) on white and reads it back:
+/// tightly packed RGBA rows, top first.
+pub(crate) fn finish(
+    canvas: &mut Canvas,
+    gpu: &Gpu,
+    figure: &mut dyn FnMut(&mut egui::Ui),
+) -> Result<Vec<u8>, OutputError> {
+    let mut pass = |canvas: &mut Canvas, k: usize| canvas.pass(k as f64 * PASS_DT, |ctx| ctx.root_ui(|ui| figure(ui)));
     for k in 0..PASSES - 1 {
         let full = pass(canvas, k);
         canvas.skip(gpu, full);
@@ -69,7 +82,7 @@ pub(super) fn paint_figure(
 
 /// Pixels per point for a figure of `size`: 1.5 at 1600 × 1000, in proportion otherwise, so a
 /// figure looks the same at any size.
-pub(super) fn figure_pixels_per_point(size: [u32; 2]) -> f32 {
+pub(crate) fn figure_pixels_per_point(size: [u32; 2]) -> f32 {
     let s = (size[0] as f32 / super::DEFAULT_WIDTH as f32).min(size[1] as f32 / super::DEFAULT_HEIGHT as f32);
     (1.5 * s).clamp(0.5, 6.0)
 }

@@ -20,7 +20,7 @@
 //! as an image in the panel, so a map figure has the same title and caption as the others.
 
 mod data;
-mod layout;
+pub(crate) mod layout;
 mod maps;
 pub mod spec;
 
