@@ -117,18 +117,23 @@ impl LoadedScene {
     /// The `run --json` object: `scenario`, `scene`, `duration`, `steps`, `final_state`, then
     /// the scenario's own results (keys in sorted order, as serde_json's map keeps them).
     pub fn summary_json(&self) -> serde_json::Value {
-        let sc = &self.scenario;
-        let mut m = serde_json::Map::new();
-        m.insert("scenario".into(), serde_json::json!(sc.kind()));
-        m.insert("scene".into(), serde_json::json!(self.name));
-        m.insert("duration".into(), serde_json::json!(sc.duration()));
-        m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
-        m.insert("final_state".into(), serde_json::json!(sc.final_state()));
-        for (k, v) in sc.results().to_json_map() {
-            m.insert(k, v);
-        }
-        serde_json::Value::Object(m)
+        scenario_summary(self.scenario.as_ref(), &self.name)
     }
+}
+
+/// The `run --json` object of a simulated `scenario` of the scene called `name`
+/// ([`LoadedScene::summary_json`]; the app's sweep panel reads its metrics from it).
+pub fn scenario_summary(sc: &dyn Scenario, name: &str) -> serde_json::Value {
+    let mut m = serde_json::Map::new();
+    m.insert("scenario".into(), serde_json::json!(sc.kind()));
+    m.insert("scene".into(), serde_json::json!(name));
+    m.insert("duration".into(), serde_json::json!(sc.duration()));
+    m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
+    m.insert("final_state".into(), serde_json::json!(sc.final_state()));
+    for (k, v) in sc.results().to_json_map() {
+        m.insert(k, v);
+    }
+    serde_json::Value::Object(m)
 }
 
 /// Largest scene file nhsim reads (4 MiB; the shipped scenes are a few kB).

@@ -12,7 +12,7 @@
 //!   [`directory`]: a sweep directory, `--resume`, a clean stop on Ctrl-C; [`summary`] and
 //!   [`success`]: `summary.json`; [`manifest`]: `sweep.json`; [`merge`]: `sweep-merge`;
 //!   [`slurm`]: `--emit-slurm`; [`map`]: what a figure shows (drawn by `ui::sweep_plot`,
-//!   written by `output::sweep_figure`); [`cli`]: the commands.
+//!   written by `output::sweep_figure`); [`live`]: the app's map; [`cli`]: the commands.
 //!
 //! See `docs/sweep.md` for the user's view.
 
@@ -20,6 +20,7 @@ pub mod cli;
 pub mod directory;
 pub mod engine;
 mod error;
+pub mod live;
 pub mod manifest;
 pub mod map;
 pub mod merge;

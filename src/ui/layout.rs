@@ -73,6 +73,8 @@ pub struct AppState {
     pub composite_view: bool,
     /// The handle being dragged in the view, if any (a left-drag then moves it, not the camera).
     pub handle_drag: Option<HandleDrag>,
+    /// The sweep panel (a map of a metric over two parameters, filled in the background).
+    pub sweep: super::sweep_panel::SweepPanel,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
 }
@@ -107,6 +109,7 @@ impl AppState {
             fit_pending: true,
             composite_view: false,
             handle_drag: None,
+            sweep: Default::default(),
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -300,6 +303,14 @@ fn left_panel(
     egui::CollapsingHeader::new("Quantities").default_open(true).show(ui, |ui| {
         quantities_ui(&scenario.quantities(), ui);
     });
+    if let Some(source) = app.scenes.get(app.scene_index).cloned() {
+        egui::CollapsingHeader::new("Sweep").default_open(false).show(ui, |ui| {
+            if super::sweep_panel::sweep_panel_ui(ui, &mut app.sweep, &source, scenario) {
+                app.resimulate(scenario);
+                out.resimulated = true;
+            }
+        });
+    }
 }
 
 fn view_ui(ui: &mut egui::Ui, app: &mut AppState, mut scenario: Option<&mut dyn Scenario>, out: &mut AppUiOutput) {

@@ -11,6 +11,7 @@ mod params;
 mod picker;
 pub(crate) mod plots;
 mod quantities;
+pub mod sweep_panel;
 pub mod sweep_plot;
 mod table;
 mod transport;
