@@ -5,8 +5,10 @@
 //! - 10,000 Monte-Carlo runs of `ch5_saturated_case1` (target ≤ 30 s), and 1,000 of them on one
 //!   thread against two (target ≥ 1.8×);
 //! - the peak memory of a 1,000,000-run sweep of a small scene, measured by `/usr/bin/time -v`
-//!   on the `nhsim` binary (target ≤ 200 MB); set `NHSIM_BENCH_MILLION=0` to skip it (it takes
-//!   minutes).
+//!   on the `nhsim` binary (target ≤ 200 MB), with `NHSIM_BENCH_MILLION=1` (it takes minutes).
+//!
+//! `NHSIM_BENCH_REPEATS` (default 3) sets how many times each figure is measured (the median is
+//! printed).
 //!
 //! `cargo bench --no-default-features --features parquet --bench sweep`
 
@@ -72,12 +74,13 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let threads = nhsim::sweep::pool::available_threads();
-    println!("sweep benches on {threads} thread(s); medians of 3");
+    let repeats: usize = std::env::var("NHSIM_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(3).max(1);
+    println!("sweep benches on {threads} thread(s); medians of {repeats}");
 
     let basin = prepared("ch4_smooth", &[], &["initial_state.1=-2:2:64", "initial_state.2=-2:2:64"], None);
-    let first = median((0..3).map(|_| first_rows(&basin, threads, 64)).collect());
+    let first = median((0..repeats).map(|_| first_rows(&basin, threads, 64)).collect());
     println!("ch4_smooth basin map, first 64 of 64 x 64 cells: {:.3} s (target 0.5 s)", first);
-    let whole = median((0..3).map(|k| to_dir(&basin, threads, &format!("basin{k}"))).collect());
+    let whole = median((0..repeats).map(|k| to_dir(&basin, threads, &format!("basin{k}"))).collect());
     println!(
         "ch4_smooth basin map, 64 x 64 initial states x 20 s, CSV + Parquet: {whole:.2} s (target 10 s; {:.2} ms a run)",
         whole * 1e3 * threads as f64 / 4096.0
@@ -85,17 +88,17 @@ fn main() {
 
     let vary = ["initial_state.0=normal(12,1)", "initial_state.1=normal(5,0.5)", "initial_state.2=normal(3,0.5)"];
     let mc = prepared("ch5_saturated_case1", &[], &vary, Some(10_000));
-    let s = median((0..3).map(|k| to_dir(&mc, threads, &format!("mc{k}"))).collect());
+    let s = median((0..repeats).map(|k| to_dir(&mc, threads, &format!("mc{k}"))).collect());
     println!("ch5_saturated_case1, 10,000 Monte-Carlo runs of 20 s: {s:.2} s (target 30 s)");
     let small = prepared("ch5_saturated_case1", &[], &vary, Some(1_000));
-    let one = median((0..3).map(|k| to_dir(&small, 1, &format!("one{k}"))).collect());
-    let two = median((0..3).map(|k| to_dir(&small, 2, &format!("two{k}"))).collect());
+    let one = median((0..repeats).map(|k| to_dir(&small, 1, &format!("one{k}"))).collect());
+    let two = median((0..repeats).map(|k| to_dir(&small, 2, &format!("two{k}"))).collect());
     println!(
         "ch5_saturated_case1, 1,000 runs: 1 thread {one:.2} s, 2 threads {two:.2} s: {:.2}x (target 1.8x)",
         one / two
     );
 
-    if std::env::var("NHSIM_BENCH_MILLION").is_ok_and(|v| v == "0") {
+    if !std::env::var("NHSIM_BENCH_MILLION").is_ok_and(|v| v == "1") {
         return;
     }
     let dir = out_dir("million");
