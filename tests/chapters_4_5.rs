@@ -80,7 +80,8 @@ fn ch4_csv_has_the_issue_columns() {
 
 #[test]
 fn ch4_compare_measures_table_4_1() {
-    let s = load("ch4_compare.toml", &[]);
+    // Table 4.1 as the text measures it: its literal reading of x(0) = (0, 0, 1).
+    let s = load("ch4_compare.toml", &["initial_state_reading=\"literal\""]);
     let r = comparison(&s);
     assert_eq!(r.initial_state_reading, "literal");
     let list = &r.controllers;
@@ -132,9 +133,52 @@ fn ch4_compare_mapped_reading_starts_every_law_at_one_physical_state() {
     // (4.1.1) (0, 0, 1) is chained (1.3.1) (0, 1, 0).
     assert_eq!(by("pomet").initial_state_native, [0.0, 1.0, 0.0]);
     assert_eq!(by("smooth").initial_state_native, [0.0, 0.0, 1.0]);
-    let lit = comparison(&load("ch4_compare.toml", &[]));
+    let lit = comparison(&load("ch4_compare.toml", &["initial_state_reading=\"literal\""]));
     let lit_pomet = lit.controllers.iter().find(|c| c.metrics.id == "pomet").unwrap();
     assert_eq!(lit_pomet.initial_state_native, [0.0, 0.0, 1.0]);
+}
+
+#[test]
+fn ch4_compare_defaults_to_one_physical_start_where_every_law_settles() {
+    // Issue 21: the scene's default is the mapped reading, so that no law is handed another
+    // ordering's hard direction. Recomputed here from the shipped scene.
+    let mut s = load("ch4_compare.toml", &[]);
+    let r = comparison(&s);
+    assert_eq!(r.initial_state_reading, "mapped");
+    let by = |id: &str| r.controllers.iter().find(|c| c.metrics.id == id).unwrap();
+    for c in &r.controllers {
+        assert!(c.final_norm < 1e-5, "{}: ‖x(T)‖ = {}", c.metrics.id, c.final_norm);
+        assert!(c.metrics.settling_time_2pct.is_some(), "{} settles", c.metrics.id);
+    }
+    // From the heading offset, Pomet, ρ-exp and Teel–Murray–Walsh settle in 3.9 s (their
+    // time-varying terms vanish on x3 = 0 of (1.3.1)); the chapter-4 law needs about 10.8 s.
+    for id in ["pomet", "rho_exp", "periodic"] {
+        let t = by(id).metrics.settling_time_2pct.unwrap();
+        assert!((t - 3.913).abs() < 0.01, "{id}: {t}");
+        assert_eq!(by(id).initial_state_native, [0.0, 1.0, 0.0]);
+    }
+    let t = by("smooth").metrics.settling_time_2pct.unwrap();
+    assert!((t - 10.782).abs() < 0.01, "smooth: {t}");
+    // The literal reading stays one click away, and the title says which reading is shown.
+    assert!(!s.scenario.title().contains("literal"));
+    let actions = s.scenario.actions();
+    assert_eq!(actions.len(), 1);
+    assert!(s.scenario.act(actions[0].id));
+    s.scenario.simulate().unwrap();
+    let lit = comparison(&s);
+    assert_eq!(lit.initial_state_reading, "literal");
+    assert!(s.scenario.title().contains("literal"));
+    let pomet = lit.controllers.iter().find(|c| c.metrics.id == "pomet").unwrap();
+    assert!(pomet.final_norm > 0.1, "Pomet from the lateral offset: {}", pomet.final_norm);
+}
+
+#[test]
+fn chained_titles_follow_a_dragged_start() {
+    let mut s = load("ch4_compare.toml", &[]);
+    assert!(s.scenario.title().contains("x(0) = (0, 0, 1)"), "{}", s.scenario.title());
+    assert!(s.scenario.drag_handle(0, glam::DVec3::new(0.5, -0.25, 1.0)));
+    s.scenario.simulate().unwrap();
+    assert!(s.scenario.title().contains("x(0) = (0.5, -0.25, 1)"), "{}", s.scenario.title());
 }
 
 #[test]

@@ -292,6 +292,8 @@ pub fn chapters_4_5_figures() -> Vec<FigureSpec> {
         series,
     };
     let compare = "ch4_compare.toml";
+    // Fig. 4.2 as the text draws it: (0, 0, 1) in each law's own coordinates.
+    let literal: &[&str] = &["initial_state_reading=\"literal\""];
     let saturated = |file: &str, title: &str, scene: &str| FigureSpec {
         file: file.to_string(),
         title: title.to_string(),
@@ -323,17 +325,23 @@ pub fn chapters_4_5_figures() -> Vec<FigureSpec> {
             file: "fig4_2.png".into(),
             title: "Fig. 4.2 Other controls from the same initial state".into(),
             panels: vec![
-                panel("σ-process: states", "x", states(compare, &[], "sigma.")),
-                panel("σ-process: inputs", "u", inputs(compare, &[], "sigma.")),
+                panel("σ-process: states", "x", states(compare, literal, "sigma.")),
+                panel("σ-process: inputs", "u", inputs(compare, literal, "sigma.")),
                 panel(
                     "Pomet and ρ-exponential: states",
                     "x",
-                    states(compare, &[], "pomet.").into_iter().chain(states(compare, &[], "rho_exp.")).collect(),
+                    states(compare, literal, "pomet.")
+                        .into_iter()
+                        .chain(states(compare, literal, "rho_exp."))
+                        .collect(),
                 ),
                 panel(
                     "Pomet and ρ-exponential: inputs",
                     "u",
-                    inputs(compare, &[], "pomet.").into_iter().chain(inputs(compare, &[], "rho_exp.")).collect(),
+                    inputs(compare, literal, "pomet.")
+                        .into_iter()
+                        .chain(inputs(compare, literal, "rho_exp."))
+                        .collect(),
                 ),
             ],
         },

@@ -417,3 +417,51 @@ pub fn run_columns(prefix: &str, r: &LawRun, extra: Vec<Signal>) -> Vec<Signal> 
     cols.extend(extra);
     cols
 }
+
+/// A number as a title shows it: an integer without decimals, otherwise at most three.
+fn short_number(v: f64) -> String {
+    if v == v.round() && v.abs() < 1e9 {
+        format!("{}", v as i64)
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// `title` with its `x(0) = (…)` replaced by the current start `x` when the two differ (a
+/// dragged start, an edited field), so that the window's title never names a state the run
+/// did not start from. A title without `x(0) = (` is returned as it is.
+pub fn title_following_start(title: &str, x: &[f64]) -> String {
+    const KEY: &str = "x(0) = (";
+    let Some(at) = title.find(KEY) else { return title.to_string() };
+    let open = at + KEY.len();
+    let Some(len) = title[open..].find(')') else { return title.to_string() };
+    let inside = &title[open..open + len];
+    let written: Vec<Option<f64>> = inside.split(',').map(|s| s.trim().parse::<f64>().ok()).collect();
+    let same = written.len() == x.len() && written.iter().zip(x).all(|(w, v)| *w == Some(*v));
+    if same {
+        return title.to_string();
+    }
+    let now = x.iter().map(|v| short_number(*v)).collect::<Vec<_>>().join(", ");
+    format!("{}{now}{}", &title[..open], &title[open + len..])
+}
+
+#[cfg(test)]
+mod title_tests {
+    use super::title_following_start;
+
+    #[test]
+    fn the_title_follows_a_dragged_start() {
+        let t = "Smooth stabiliser, x(0) = (0, 0, 1) (Fig. 4.1)";
+        assert_eq!(title_following_start(t, &[0.0, 0.0, 1.0]), t);
+        assert_eq!(
+            title_following_start(t, &[0.5, -0.25, 1.0]),
+            "Smooth stabiliser, x(0) = (0.5, -0.25, 1) (Fig. 4.1)"
+        );
+        assert_eq!(
+            title_following_start("Saturated, x(0) = (12.0, 5.0, 3.0)", &[12.0, 5.0, 3.0]),
+            "Saturated, x(0) = (12.0, 5.0, 3.0)"
+        );
+        assert_eq!(title_following_start("no state here", &[1.0]), "no state here");
+    }
+}

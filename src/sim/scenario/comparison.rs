@@ -3,10 +3,11 @@
 //!
 //! **Which initial state** (`initial_state_reading`). The text simulates all controllers "for the
 //! same system with the same initial condition" x(0) = (0, 0, 1), but (4.5.1) orders the states as
-//! (1.3.1) does while chapter 4 uses (4.1.1). `"literal"` (default, the text's reading) hands the
+//! (1.3.1) does while chapter 4 uses (4.1.1). `"literal"` (the text's reading) hands the
 //! numbers of `initial_state` to each law in its own coordinates (chained (1.3.1) for σ-process,
 //! Pomet and ρ-exp; power form for the periodic law; (4.1.1) for the others), so the physical
-//! starting points differ. `"mapped"` converts the (4.1.1) state to each law's coordinates, so all
+//! starting points differ. `"mapped"` (the scene's default since issue 21: the literal reading hands
+//! every law written in another ordering its hard direction) converts the (4.1.1) state to each law's coordinates, so all
 //! start from one physical state (from (0, 0, 1) the mapped chained state is (0, 1, 0), where
 //! Pomet's, ρ-exp's and the periodic law's time-varying terms vanish).
 //!
@@ -328,7 +329,14 @@ impl Scenario for Comparison {
     }
 
     fn title(&self) -> String {
-        self.title.clone().unwrap_or_else(|| "Chapter 4 compared with other stabilisers (section 4.5)".into())
+        let title =
+            self.title.clone().unwrap_or_else(|| "Chapter 4 compared with other stabilisers (section 4.5)".into());
+        let title = crate::sim::scenario::chained::title_following_start(&title, &self.start.initial_state);
+        if self.reading == "literal" {
+            format!("{title}, the text's literal reading")
+        } else {
+            title
+        }
     }
 
     fn params(&mut self) -> &mut dyn Tunable {
@@ -510,5 +518,23 @@ impl Scenario for Comparison {
 
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
         id == 0 && self.start.drag(to)
+    }
+
+    /// One click between the two readings of the initial state.
+    fn actions(&self) -> Vec<crate::sim::scenario::Action> {
+        let label = if self.reading == "literal" {
+            "one physical start for every law (mapped)"
+        } else {
+            "the text's literal reading (x(0) in each law's coordinates)"
+        };
+        vec![crate::sim::scenario::Action { id: 0, label: label.into() }]
+    }
+
+    fn act(&mut self, id: usize) -> bool {
+        if id != 0 {
+            return false;
+        }
+        self.reading = if self.reading == "literal" { "mapped" } else { "literal" }.into();
+        true
     }
 }

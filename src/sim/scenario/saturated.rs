@@ -152,7 +152,8 @@ impl Scenario for Saturated {
     }
 
     fn title(&self) -> String {
-        self.title.clone().unwrap_or_else(|| "Saturated stabiliser (chapter 5)".into())
+        let title = self.title.clone().unwrap_or_else(|| "Saturated stabiliser (chapter 5)".into());
+        crate::sim::scenario::chained::title_following_start(&title, &self.start.initial_state)
     }
 
     fn params(&mut self) -> &mut dyn Tunable {

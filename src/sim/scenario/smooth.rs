@@ -302,7 +302,8 @@ impl Scenario for Smooth {
     }
 
     fn title(&self) -> String {
-        self.title.clone().unwrap_or_else(|| "Smooth pure-feedback stabiliser (chapter 4)".into())
+        let title = self.title.clone().unwrap_or_else(|| "Smooth pure-feedback stabiliser (chapter 4)".into());
+        crate::sim::scenario::chained::title_following_start(&title, &self.start.initial_state)
     }
 
     fn params(&mut self) -> &mut dyn Tunable {
