@@ -173,6 +173,34 @@ fn ch4_compare_defaults_to_one_physical_start_where_every_law_settles() {
 }
 
 #[test]
+fn brockett_static_feedback_fails_where_the_time_varying_law_settles() {
+    // Issue 21, section 3: from the sideways offset (0, 1, 0) of (4.1.1) (the unicycle at
+    // y = 1), the static LQR of the linearisation gives u = 0 and stays; chapter 4 settles.
+    let s = load("ch4_brockett.toml", &[]);
+    let r = comparison(&s);
+    let by = |id: &str| r.controllers.iter().find(|c| c.metrics.id == id).unwrap();
+    let (stat, tv) = (by("static_lqr"), by("smooth"));
+    assert!(stat.final_norm > 0.1, "static LQR: ‖x(T)‖ = {}", stat.final_norm);
+    assert!(tv.final_norm < 1e-2, "chapter 4: ‖x(T)‖ = {}", tv.final_norm);
+    assert_eq!(stat.initial_state_native, [0.0, 0.0, 1.0], "the lateral offset of (1.3.1)");
+    assert!(stat.metrics.pure_feedback && stat.metrics.peak_u1 == 0.0);
+    let json = s.scenario.results().to_json_map();
+    for c in json["controllers"].as_array().unwrap() {
+        assert!(c["final_norm"].is_f64(), "{c}");
+    }
+    // The view draws the plane of g1(0), g2(0) and the bracket direction it lacks.
+    let mut list = DrawList::default();
+    s.scenario.draw(0.0, &mut list);
+    assert!(list.arrows.len() >= 3 && list.labels.iter().any(|l| l.text.contains("[g₁, g₂](0)")));
+    let e = s.scenario.explanation().expect("an explanation");
+    assert!(e.caption.contains("Brockett") && e.law.iter().any(|l| l.text.contains("gain 0")));
+    // Moved off the bracket axis, the static law still leaves x2 of (4.1.1) frozen.
+    let off = comparison(&load("ch4_brockett.toml", &["initial_state=[1.0,0.3,-0.5]"]));
+    let stat = off.controllers.iter().find(|c| c.metrics.id == "static_lqr").unwrap();
+    assert!(stat.final_norm > 0.1, "{}", stat.final_norm);
+}
+
+#[test]
 fn chained_titles_follow_a_dragged_start() {
     let mut s = load("ch4_compare.toml", &[]);
     assert!(s.scenario.title().contains("x(0) = (0, 0, 1)"), "{}", s.scenario.title());

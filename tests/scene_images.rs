@@ -88,6 +88,13 @@ fn snapshot_comparison_chain_view() {
 }
 
 #[test]
+fn snapshot_brockett_obstruction() {
+    // The plane span{g1(0), g2(0)}, the arrows g1(0), g2(0) and the missing ±[g1, g2](0).
+    let rgba = render_scene("ch4_brockett", 0.2);
+    snapshot::check("scene_ch4_brockett", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
 fn snapshot_auv_multi_obstacle() {
     let rgba = render_scene("ch6_auv_multi_obstacle", 0.6);
     // Under water: the water background dominates (blue over red).

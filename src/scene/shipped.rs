@@ -27,6 +27,7 @@ macro_rules! shipped {
 pub const SHIPPED: &[ShippedScene] = shipped![
     "ch2_lie_bracket",
     "ch3_parallel_parking",
+    "ch4_brockett",
     "ch4_compare",
     "ch4_smooth",
     "ch5_parking",

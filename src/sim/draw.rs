@@ -157,6 +157,22 @@ pub struct Polyline {
     pub dashed: bool,
 }
 
+/// A straight arrow from `from` to `to` (a vector field's value, a displacement): the renderer
+/// draws the shaft like a polyline and a head at `to` that faces the camera.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arrow {
+    /// Tail in the world.
+    pub from: DVec3,
+    /// Tip in the world.
+    pub to: DVec3,
+    /// Colour.
+    pub color: Rgba,
+    /// Width in screen pixels.
+    pub width: f32,
+    /// Dashed shaft (a prediction, not a measurement).
+    pub dashed: bool,
+}
+
 /// A text label anchored at a world point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Label {
@@ -235,6 +251,8 @@ pub struct DrawList {
     pub lines: Vec<Polyline>,
     /// Text labels.
     pub labels: Vec<Label>,
+    /// Arrows (vector fields, displacements).
+    pub arrows: Vec<Arrow>,
     /// A point the camera should look at when it follows (e.g. the selected vehicle), in the
     /// list's frame.
     pub focus: Option<DVec3>,
@@ -249,6 +267,7 @@ impl DrawList {
         self.glyphs.clear();
         self.lines.clear();
         self.labels.clear();
+        self.arrows.clear();
         self.focus = None;
         self.environment = Environment::Air;
     }
@@ -266,6 +285,7 @@ impl DrawList {
             .iter()
             .map(|g| g.p_in_world)
             .chain(self.lines.iter().flat_map(|l| l.points.iter().copied()))
+            .chain(self.arrows.iter().flat_map(|a| [a.from, a.to]))
             .chain(mesh_points.map(|p| DVec3::from_array(*p)))
             .filter(|p| p.is_finite())
             .map(|p| frame.display(p));
@@ -278,6 +298,7 @@ impl DrawList {
         self.glyphs.iter().all(|g| g.p_in_world.is_finite() && g.world_from_body.is_finite())
             && self.lines.iter().all(|l| l.points.iter().all(|p| p.is_finite()))
             && self.labels.iter().all(|l| l.p_in_world.is_finite())
+            && self.arrows.iter().all(|a| a.from.is_finite() && a.to.is_finite())
     }
 
     /// Drops every non-finite item, so that a diverged run still draws what is valid.
@@ -288,6 +309,15 @@ impl DrawList {
         }
         self.lines.retain(|l| l.points.len() >= 2);
         self.labels.retain(|l| l.p_in_world.is_finite());
+        self.arrows.retain(|a| a.from.is_finite() && a.to.is_finite());
+    }
+
+    /// An arrow from `from` to `to` with `label` beside its tip (none when empty).
+    pub fn arrow(&mut self, from: DVec3, to: DVec3, color: Rgba, width: f32, dashed: bool, label: &str) {
+        self.arrows.push(Arrow { from, to, color, width, dashed });
+        if !label.is_empty() {
+            self.labels.push(Label { p_in_world: to, text: label.to_string(), color });
+        }
     }
 }
 

@@ -134,6 +134,11 @@ impl LineLayer {
         } else {
             expand(&list.lines, out, hair);
         }
+        let eye = camera.eye();
+        let wpp = camera.world_per_pixel(h) * st.pixel_scale;
+        for a in &list.arrows {
+            push_arrow(&ctx, out, a, frame, eye, wpp);
+        }
     }
 
     /// Uploads this frame's segments.
@@ -158,6 +163,44 @@ impl LineLayer {
             pass.draw_indexed(0..6, 0, 0..n_lines);
         }
     }
+}
+
+/// Longest arrow head (pixels along the shaft).
+const ARROW_HEAD_PX: f64 = 14.0;
+
+/// An arrow's shaft and its head: two strokes from the tip back along the shaft, spread across
+/// it in the plane that faces the eye, at most [`ARROW_HEAD_PX`] long and at most 40 % of the
+/// shaft. An arrow shorter than a pixel is a dot.
+fn push_arrow(
+    ctx: &LineContext,
+    out: &mut Vec<LineInstance>,
+    a: &crate::sim::draw::Arrow,
+    frame: crate::sim::draw::WorldFrame,
+    eye: DVec3,
+    wpp: f64,
+) {
+    let (p, q) = (frame.display(a.from), frame.display(a.to));
+    let d = q - p;
+    let len = d.length();
+    if !(len.is_finite() && p.is_finite()) {
+        return;
+    }
+    if len < wpp {
+        ctx.push(out, [p, p + DVec3::splat(wpp * 0.01)].into_iter(), a.color, a.width + 2.0, false);
+        return;
+    }
+    let dir = d / len;
+    let to_eye = (eye - q).normalize_or_zero();
+    let mut side = dir.cross(to_eye);
+    if side.length_squared() < 1e-12 {
+        side = dir.any_orthonormal_vector();
+    }
+    let side = side.normalize();
+    let head = (ARROW_HEAD_PX * wpp).min(0.4 * len);
+    let back = q - dir * head;
+    ctx.push(out, [p, back + dir * (0.3 * head)].into_iter(), a.color, a.width, a.dashed);
+    let (l, r) = (back + side * (0.45 * head), back - side * (0.45 * head));
+    ctx.push(out, [l, q, r].into_iter(), a.color, a.width, false);
 }
 
 /// The world x (red), y (green) and z (blue) axes on the list's first ground plane, where they

@@ -6,6 +6,7 @@ use crate::sim::control::chained::periodic::PeriodicParams;
 use crate::sim::control::chained::pomet::RhoExpParams;
 use crate::sim::control::chained::sigma::SigmaParams;
 use crate::sim::control::chained::smooth::SmoothParams;
+use crate::sim::control::chained::static_lqr::StaticLqrParams;
 use crate::sim::scenario::chained::{Start, VehicleView};
 use crate::sim::scenario::comparison::{Comparison, ComparisonLaws, CONTROLLERS};
 use crate::sim::scenario::{Scenario, SimSettings};
@@ -58,6 +59,9 @@ pub struct ComparisonScene {
     /// Tian–Li \[70\].
     #[serde(default)]
     pub tian_li: TianLiParams,
+    /// The static LQR of the linearisation (`ch4_brockett`).
+    #[serde(default)]
+    pub static_lqr: StaticLqrParams,
     /// How the states are shown.
     #[serde(default)]
     pub vehicle: VehicleView,
@@ -74,6 +78,7 @@ impl SceneConfig for ComparisonScene {
             periodic: self.periodic,
             dynamic_u1: self.dynamic_u1,
             tian_li: self.tian_li,
+            static_lqr: self.static_lqr,
         };
         Ok(Box::new(Comparison::new(self.sim, start, self.initial_state_reading, self.controllers, laws, self.title)?))
     }

@@ -21,6 +21,7 @@ use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
 use crate::sim::control::chained::pomet::{Pomet, RhoExp, RhoExpParams};
 use crate::sim::control::chained::sigma::{SigmaParams, SigmaProcess};
 use crate::sim::control::chained::smooth::{SmoothLaw, SmoothParams};
+use crate::sim::control::chained::static_lqr::{StaticLqr, StaticLqrParams};
 use crate::sim::control::chained::{simulate_law, ChainedLaw, Coords, LawRun};
 use crate::sim::draw::{DrawList, Rgba};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -32,6 +33,11 @@ use glam::DVec3;
 
 /// Controller ids, in the order the table lists them.
 pub const CONTROLLERS: [&str; 7] = ["smooth", "sigma", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"];
+/// Controllers a scene may add that Table 4.1 does not compare: the static LQR of the
+/// linearisation (`ch4_brockett`, the law Brockett's condition rules out).
+pub const EXTRA_CONTROLLERS: [&str; 1] = ["static_lqr"];
+/// The colour of the static LQR (magenta: apart from every Table 4.1 law and the red goal).
+pub const STATIC_LQR_COLOR: Rgba = [0.80, 0.15, 0.60, 1.0];
 /// The readings of the initial state.
 pub const READINGS: [&str; 2] = ["literal", "mapped"];
 
@@ -107,6 +113,8 @@ pub struct ComparisonLaws {
     pub dynamic_u1: DynamicU1Params,
     /// Tian–Li \[70\].
     pub tian_li: TianLiParams,
+    /// The static LQR of the linearisation (not in Table 4.1).
+    pub static_lqr: StaticLqrParams,
 }
 
 /// One controller's run and measures.
@@ -173,6 +181,8 @@ pub struct Comparison {
     pub dynamic_u1: DynamicU1Params,
     /// Tian–Li \[70\].
     pub tian_li: TianLiParams,
+    /// The static LQR of the linearisation.
+    pub static_lqr: StaticLqrParams,
     title: Option<String>,
     run: Run,
     outcomes: Vec<Outcome>,
@@ -196,10 +206,12 @@ impl Comparison {
             return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
         }
         for (i, c) in controllers.iter().enumerate() {
-            if !CONTROLLERS.contains(&c.as_str()) {
+            if !CONTROLLERS.contains(&c.as_str()) && !EXTRA_CONTROLLERS.contains(&c.as_str()) {
+                let known: Vec<String> =
+                    CONTROLLERS.iter().chain(&EXTRA_CONTROLLERS).map(|c| format!("\"{c}\"")).collect();
                 return Err(SimError::invalid(
                     &format!("controllers.{i}"),
-                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
+                    &format!("one of {}", known.join(", ")),
                     format!("\"{c}\""),
                 ));
             }
@@ -213,7 +225,7 @@ impl Comparison {
         }
         start.view()?;
         SmoothLaw::new(laws.smooth.clone())?;
-        let ComparisonLaws { smooth, sigma, rho_exp, periodic, dynamic_u1, tian_li } = laws;
+        let ComparisonLaws { smooth, sigma, rho_exp, periodic, dynamic_u1, tian_li, static_lqr } = laws;
         Ok(Comparison {
             sim,
             start,
@@ -225,6 +237,7 @@ impl Comparison {
             periodic,
             dynamic_u1,
             tian_li,
+            static_lqr,
             title,
             run: Run::default(),
             outcomes: Vec::new(),
@@ -262,12 +275,21 @@ impl Comparison {
             "periodic" => Box::new(Periodic::new(self.periodic.clone())),
             "dynamic_u1" => Box::new(DynamicU1::new(self.dynamic_u1.clone())),
             "tian_li" => Box::new(TianLi::new(self.tian_li.clone())),
+            "static_lqr" => Box::new(StaticLqr::new(self.static_lqr.clone())),
             other => return Err(SimError::invalid("controllers", "a known controller", other)),
         })
     }
 
     fn color(&self, id: &str) -> Rgba {
+        if id == "static_lqr" {
+            return STATIC_LQR_COLOR;
+        }
         CONTROLLERS.iter().position(|c| *c == id).map_or([0.5, 0.5, 0.5, 1.0], |i| COLORS[i])
+    }
+
+    /// True when the static LQR runs: the scene shows Brockett's obstruction.
+    pub fn shows_brockett(&self) -> bool {
+        self.controllers.iter().any(|c| c == "static_lqr")
     }
 }
 
@@ -289,6 +311,7 @@ impl Tunable for Comparison {
         let on = |id: &str| self.controllers.iter().any(|c| c == id);
         let (s, g, r, p, d, t) =
             (on("smooth"), on("sigma"), on("rho_exp"), on("periodic"), on("dynamic_u1"), on("tian_li"));
+        let lqr = on("static_lqr");
         let mut group = |name: &str, show: bool, f: &mut dyn FnMut(&mut dyn ParamVisitor)| {
             if show {
                 v.begin_group(name);
@@ -302,6 +325,7 @@ impl Tunable for Comparison {
         group("periodic", p, &mut |v| self.periodic.visit(v));
         group("dynamic_u1", d, &mut |v| self.dynamic_u1.visit(v));
         group("tian_li", t, &mut |v| self.tian_li.visit(v));
+        group("static_lqr", lqr, &mut |v| self.static_lqr.visit(v));
     }
 }
 
@@ -368,6 +392,7 @@ impl Scenario for Comparison {
                 "periodic" | "tian_li" => 0.9,
                 "pomet" => 0.7,
                 "sigma" | "dynamic_u1" => 0.5,
+                "static_lqr" => 0.3,
                 _ => 1.0,
             }
         };
@@ -426,6 +451,14 @@ impl Scenario for Comparison {
         let actors: Vec<Actor<'_>> =
             self.outcomes.iter().map(|o| Actor { name: &o.id, color: self.color(&o.id), x: &o.run.x }).collect();
         draw_actors(view, &actors, self.run.index_at(t), out);
+        if self.shows_brockett() && view == crate::sim::scenario::chained::View::Chain {
+            let span = out.bounds().map_or(1.0, |(lo, hi)| (hi - lo).max_element());
+            crate::sim::scenario::brockett::draw_obstruction(0.35 * span.max(0.1), out);
+        }
+    }
+
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::comparison::explain(self))
     }
 
     fn plots(&self) -> Vec<PlotSpec> {

@@ -5,8 +5,10 @@
 //! re-simulated at once, so the timeline and the plots always show the full run.
 
 pub mod auv;
+pub mod brockett;
 pub mod chained;
 pub mod comparison;
+pub mod explain;
 pub mod lie_bracket;
 pub mod parking;
 pub mod results;
@@ -18,6 +20,7 @@ use crate::sim::draw::{Diagram, DrawList};
 use crate::sim::params::Tunable;
 use crate::sim::run::Run;
 use crate::sim::SimError;
+pub use explain::Explanation;
 pub use results::Results;
 
 /// One plot of a scenario's signals.
@@ -178,6 +181,11 @@ pub trait Scenario {
     fn final_state(&self) -> Vec<f64>;
     /// The scenario's own results for `run --json` (merged into the top-level object).
     fn results(&self) -> Results;
+    /// The "What you see" panel: a caption, the model, the law with its current values. None
+    /// by default.
+    fn explanation(&self) -> Option<Explanation> {
+        None
+    }
     /// Tables for the app (e.g. the measured Table 4.1). None by default.
     fn tables(&self) -> Vec<Table> {
         Vec::new()

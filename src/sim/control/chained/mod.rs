@@ -17,6 +17,7 @@ pub mod pomet;
 pub mod saturated;
 pub mod sigma;
 pub mod smooth;
+pub mod static_lqr;
 
 use crate::sim::model::{chained, power};
 use crate::sim::SimError;
