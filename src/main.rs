@@ -53,6 +53,9 @@ enum Command {
         /// Include the egui panels in the frames.
         #[arg(long)]
         ui: bool,
+        /// Look straight down on the run (the app's "top" button, key T).
+        #[arg(long)]
+        top: bool,
         /// Override a scene value: PATH=VALUE.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
@@ -217,7 +220,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             stop_cleanly_on_signals()?;
             figures(out, scenes, size)
         }
-        Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
+        Some(Command::Record { scene, out, fps, duration, frames, size, ui, top, set }) => {
             positive("fps", fps)?;
             if let Some(d) = duration {
                 positive("duration", d)?;
@@ -231,7 +234,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             claims.output("--out", &out.join("scene.toml")).map_err(output_failure)?;
             stop_cleanly_on_signals()?;
             let mut loaded = load(&source, &set)?;
-            record(&mut loaded, out, fps, duration, frames, size, ui)
+            record(&mut loaded, out, fps, duration, frames, size, (ui, top))
         }
     }
 }
@@ -328,7 +331,7 @@ fn record(
     duration: Option<f64>,
     frames: Option<usize>,
     size: (u32, u32),
-    ui: bool,
+    (ui, top_view): (bool, bool),
 ) -> Result<(), Failure> {
     use std::io::IsTerminal;
     let opts = nhsim::output::record::RecordOptions {
@@ -340,6 +343,7 @@ fn record(
         height: size.1,
         ui,
         progress: std::io::stderr().is_terminal(),
+        top_view,
     };
     let plan = nhsim::output::record::plan(&opts, loaded.scenario.duration()).map_err(output_failure)?;
     eprintln!(
@@ -378,7 +382,7 @@ fn record(
     _duration: Option<f64>,
     _frames: Option<usize>,
     _size: (u32, u32),
-    _ui: bool,
+    _ui: (bool, bool),
 ) -> Result<(), Failure> {
     Err(Failure::Other("this nhsim was built without the `app` feature; `record` needs it".into()))
 }

@@ -35,3 +35,28 @@ fn snapshot_record_ui_layout_of_the_parallel_parking_scene() {
     std::fs::remove_dir_all(&out).unwrap();
     result.unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn snapshot_record_ui_of_the_lie_bracket_geometry_from_above() {
+    // Issue 21: the fields, brackets and one cycle's prediction drawn at the vehicles, the top
+    // view, and the "What you see" panel under the view.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join("ch2_lie_bracket.toml");
+    let mut scene = nhsim::scene::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let out = std::env::temp_dir().join(format!("nhsim-record-ui-lie-{}", std::process::id()));
+    let (width, height) = (1024, 576);
+    let opts = RecordOptions {
+        out_dir: out.clone(),
+        fps: 1.3,
+        frames: Some(2),
+        width,
+        height,
+        ui: true,
+        top_view: true,
+        ..Default::default()
+    };
+    record(&mut scene, &opts).unwrap_or_else(|e| panic!("{e}"));
+    let frame = image::open(out.join("frame_00001.png")).unwrap_or_else(|e| panic!("{e}")).to_rgba8();
+    let result = snapshot::check("record_ui_ch2_lie_bracket_top", frame.as_raw(), width, height);
+    std::fs::remove_dir_all(&out).unwrap();
+    result.unwrap_or_else(|e| panic!("{e}"));
+}

@@ -130,7 +130,7 @@ impl Gfx {
         config.view_formats = vec![];
         surface.configure(&device, &config);
 
-        let ctx = egui::Context::default();
+        let ctx = crate::ui::new_context();
         let egui_state = egui_winit::State::new(
             ctx,
             egui::ViewportId::ROOT,

@@ -53,7 +53,7 @@ impl Canvas {
         let pixels_per_point =
             if pixels_per_point.is_finite() && pixels_per_point > 0.0 { pixels_per_point } else { 1.0 };
         Canvas {
-            ctx: egui::Context::default(),
+            ctx: crate::ui::new_context(),
             painter: Painter::new(&gpu.device, CANVAS_FORMAT),
             texture,
             view,
@@ -70,7 +70,7 @@ impl Canvas {
 
     /// Starts over with a fresh egui context (no memory, animations or textures of the last one).
     pub fn restart(&mut self) {
-        self.ctx = egui::Context::default();
+        self.ctx = crate::ui::new_context();
     }
 
     /// The canvas size in pixels.

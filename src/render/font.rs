@@ -14,7 +14,7 @@ use std::sync::OnceLock;
 use ab_glyph::{Font, FontRef, GlyphId, OutlinedGlyph, PxScale, ScaleFont};
 
 /// The embedded font file.
-const FONT_FILE: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-Bold.ttf");
+pub(crate) const FONT_FILE: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-Bold.ttf");
 
 /// The font's pixel height (ascent − descent) in the atlas.
 pub const PX_HEIGHT: f32 = 15.0;

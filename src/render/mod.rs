@@ -53,6 +53,8 @@ pub mod snapshot;
 mod target;
 
 pub use camera::{run_bounds, Camera, FIT_SAMPLES};
+/// The label font's file (DejaVu Sans Bold), for the UI's fallback font.
+pub const LABEL_FONT_TTF: &[u8] = font::FONT_FILE;
 pub use gpu::Gpu;
 pub use readback::Readback;
 pub use renderer::{Renderer, Style};

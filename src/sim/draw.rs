@@ -157,14 +157,13 @@ pub struct Polyline {
     pub dashed: bool,
 }
 
-/// A straight arrow from `from` to `to` (a vector field's value, a displacement): the renderer
-/// draws the shaft like a polyline and a head at `to` that faces the camera.
+/// An arrow along `points` (a vector field's value, a displacement, a turn): the renderer draws
+/// the shaft like a polyline, a head at the last point that faces the camera, and draws both
+/// over the scene (arrows explain it; they are never hidden behind a vehicle).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arrow {
-    /// Tail in the world.
-    pub from: DVec3,
-    /// Tip in the world.
-    pub to: DVec3,
+    /// The shaft from its tail to its tip (two points for a straight arrow).
+    pub points: Vec<DVec3>,
     /// Colour.
     pub color: Rgba,
     /// Width in screen pixels.
@@ -226,6 +225,18 @@ pub enum Surface {
     },
 }
 
+impl Arrow {
+    /// The tail.
+    pub fn from(&self) -> DVec3 {
+        self.points.first().copied().unwrap_or(DVec3::NAN)
+    }
+
+    /// The tip.
+    pub fn to(&self) -> DVec3 {
+        self.points.last().copied().unwrap_or(DVec3::NAN)
+    }
+}
+
 impl Surface {
     /// The rectangle x ∈ [x0, x1], y ∈ [y0, y1] at height (or depth) `z` as a two-triangle
     /// [`Surface::Mesh`] (the sea surface, a seabed, a map region).
@@ -285,7 +296,7 @@ impl DrawList {
             .iter()
             .map(|g| g.p_in_world)
             .chain(self.lines.iter().flat_map(|l| l.points.iter().copied()))
-            .chain(self.arrows.iter().flat_map(|a| [a.from, a.to]))
+            .chain(self.arrows.iter().flat_map(|a| a.points.iter().copied()))
             .chain(mesh_points.map(|p| DVec3::from_array(*p)))
             .filter(|p| p.is_finite())
             .map(|p| frame.display(p));
@@ -298,7 +309,7 @@ impl DrawList {
         self.glyphs.iter().all(|g| g.p_in_world.is_finite() && g.world_from_body.is_finite())
             && self.lines.iter().all(|l| l.points.iter().all(|p| p.is_finite()))
             && self.labels.iter().all(|l| l.p_in_world.is_finite())
-            && self.arrows.iter().all(|a| a.from.is_finite() && a.to.is_finite())
+            && self.arrows.iter().all(|a| a.points.iter().all(|p| p.is_finite()))
     }
 
     /// Drops every non-finite item, so that a diverged run still draws what is valid.
@@ -309,14 +320,23 @@ impl DrawList {
         }
         self.lines.retain(|l| l.points.len() >= 2);
         self.labels.retain(|l| l.p_in_world.is_finite());
-        self.arrows.retain(|a| a.from.is_finite() && a.to.is_finite());
+        self.arrows.retain(|a| a.points.len() >= 2 && a.points.iter().all(|p| p.is_finite()));
     }
 
     /// An arrow from `from` to `to` with `label` beside its tip (none when empty).
     pub fn arrow(&mut self, from: DVec3, to: DVec3, color: Rgba, width: f32, dashed: bool, label: &str) {
-        self.arrows.push(Arrow { from, to, color, width, dashed });
+        self.curved_arrow(vec![from, to], color, width, dashed, label);
+    }
+
+    /// An arrow along `points` (at least two) with `label` beside its tip (none when empty).
+    pub fn curved_arrow(&mut self, points: Vec<DVec3>, color: Rgba, width: f32, dashed: bool, label: &str) {
+        let Some(&tip) = points.last() else { return };
+        if points.len() < 2 {
+            return;
+        }
+        self.arrows.push(Arrow { points, color, width, dashed });
         if !label.is_empty() {
-            self.labels.push(Label { p_in_world: to, text: label.to_string(), color });
+            self.labels.push(Label { p_in_world: tip, text: label.to_string(), color });
         }
     }
 }

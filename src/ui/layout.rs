@@ -11,6 +11,7 @@ use crate::scene::SceneSource;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
 
+use super::explain::explanation_panel_ui;
 use super::{input_bars_ui, params_ui, plots_ui, quantities_ui, scene_picker_ui, table_ui, transport_ui, Transport};
 
 /// Width of the left (controls) panel, in points.
@@ -29,6 +30,10 @@ pub const HANDLE_PICK_RADIUS: f32 = 12.0;
 const HANDLE_RING_RADIUS: f32 = 7.0;
 /// Largest share of the plots panel's height the tables take.
 const TABLES_MAX_SHARE: f32 = 0.55;
+/// Height of the "What you see" panel under the 3D view (points), before the user resizes it.
+const EXPLAIN_HEIGHT: f32 = 190.0;
+/// Largest share of the window's height the "What you see" panel may take.
+const EXPLAIN_MAX_SHARE: f32 = 0.6;
 /// Smallest width of the plots panel (points) when the scenario has tables.
 const RIGHT_PANEL_WIDTH_WITH_TABLES: f32 = 440.0;
 
@@ -73,8 +78,21 @@ pub struct AppState {
     pub composite_view: bool,
     /// The handle being dragged in the view, if any (a left-drag then moves it, not the camera).
     pub handle_drag: Option<HandleDrag>,
+    /// A camera preset asked for by a key, applied once the scenario is at hand.
+    pub camera_request: Option<CameraRequest>,
+    /// Show the "What you see" panel under the 3D view (for scenarios that explain themselves).
+    pub show_explanation: bool,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
+}
+
+/// A camera preset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraRequest {
+    /// The whole run, seen obliquely.
+    Fit,
+    /// The whole run from straight above.
+    Top,
 }
 
 /// What one pass of [`app_ui`] asks of its caller.
@@ -107,6 +125,8 @@ impl AppState {
             fit_pending: true,
             composite_view: false,
             handle_drag: None,
+            show_explanation: true,
+            camera_request: None,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -126,6 +146,14 @@ impl AppState {
         self.fit(scenario);
         self.fit_pending = true;
         self.update_draw(scenario);
+    }
+
+    /// Looks straight down on the whole run (small planar displacements are easiest to see
+    /// from above).
+    pub fn top_view(&mut self, scenario: &dyn Scenario) {
+        if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
+            self.camera = Camera::top_down(lo, hi, self.view_aspect);
+        }
     }
 
     /// Fits the camera to the bounds of the whole run, for the view's current aspect.
@@ -189,6 +217,12 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 if i.consume_key(egui::Modifiers::NONE, egui::Key::ArrowLeft) {
                     app.transport.step(-1, duration);
                 }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::T) {
+                    app.camera_request = Some(CameraRequest::Top);
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::F) {
+                    app.camera_request = Some(CameraRequest::Fit);
+                }
             });
         }
         let dt = f64::from(ctx.input(|i| i.unstable_dt)).min(0.25);
@@ -232,6 +266,17 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 }
             });
         });
+        let explanation = if app.show_explanation { scenario.as_deref().and_then(|s| s.explanation()) } else { None };
+        if let Some(e) = explanation {
+            let max = (ctx.content_rect().height() * EXPLAIN_MAX_SHARE).max(80.0);
+            let height = (ctx.content_rect().height() * 0.3).clamp(100.0, EXPLAIN_HEIGHT);
+            let bottom = egui::Panel::bottom("what you see").resizable(true).default_size(height);
+            bottom.size_range(60.0..=max).frame(panel_frame).show(root, |ui| {
+                ui.add_space(2.0);
+                ui.label(egui::RichText::new("What you see").heading());
+                explanation_panel_ui(&e, ui);
+            });
+        }
         egui::CentralPanel::no_frame().show(root, |ui| {
             view_ui(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), &mut out);
         });
@@ -264,9 +309,17 @@ fn left_panel(
     transport_ui(&mut app.transport, duration, ui);
     ui.horizontal(|ui| {
         ui.checkbox(&mut app.follow, "follow").on_hover_text("keep the camera on the vehicle");
-        if ui.button("fit").on_hover_text("show the whole run").clicked() {
+        if scenario.explanation().is_some() {
+            ui.checkbox(&mut app.show_explanation, "explain")
+                .on_hover_text("the \"What you see\" panel: caption, model, control law");
+        }
+        if ui.button("fit").on_hover_text("show the whole run (key F)").clicked() {
             app.follow = false;
             app.fit(scenario);
+        }
+        if ui.button("top").on_hover_text("look straight down (key T)").clicked() {
+            app.follow = false;
+            app.top_view(scenario);
         }
     });
     ui.separator();
@@ -315,6 +368,14 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, mut scenario: Option<&mut dyn 
             app.fit(sc);
         }
         app.fit_pending = false;
+    }
+    // A preset asked for by a key (or the recorder), now that the view's aspect is known.
+    if let (Some(req), Some(sc)) = (app.camera_request.take(), scenario.as_deref()) {
+        app.follow = false;
+        match req {
+            CameraRequest::Fit => app.fit(sc),
+            CameraRequest::Top => app.top_view(sc),
+        }
     }
     out.view_origin_px = [(rect.min.x * ppp).round().max(0.0) as u32, (rect.min.y * ppp).round().max(0.0) as u32];
     match app.view_texture {

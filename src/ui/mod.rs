@@ -5,6 +5,7 @@
 //! it, so a recorded frame shows what the window shows.
 
 mod bars;
+pub mod explain;
 mod layout;
 pub mod paint;
 mod params;
@@ -16,7 +17,8 @@ mod transport;
 
 pub use bars::input_bars_ui;
 pub use layout::{
-    app_ui, project_handles, AppState, AppUiOutput, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
+    app_ui, project_handles, AppState, AppUiOutput, CameraRequest, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH,
+    RIGHT_PANEL_WIDTH,
 };
 pub use params::{params_ui, slider_range};
 pub use picker::scene_picker_ui;
@@ -24,6 +26,27 @@ pub use plots::{plots_ui, thinned};
 pub use quantities::quantities_ui;
 pub use table::table_ui;
 pub use transport::{transport_ui, Transport, STEP_S};
+
+/// A fresh egui context with [`install_fonts`] applied: what the window and the offscreen canvas
+/// both start from.
+pub fn new_context() -> egui::Context {
+    let ctx = egui::Context::default();
+    install_fonts(&ctx);
+    ctx
+}
+
+/// Adds DejaVu Sans Bold (the 3D labels' font, already embedded) as the last fallback of both
+/// families, so that the mathematical symbols egui's fonts lack (↦, ‖, ∈, ⊂, √) are drawn rather
+/// than boxes. It is used only for glyphs no earlier font has.
+pub fn install_fonts(ctx: &egui::Context) {
+    use egui::epaint::text::{FontInsert, FontPriority, InsertFontFamily};
+    let families = [egui::FontFamily::Proportional, egui::FontFamily::Monospace]
+        .into_iter()
+        .map(|family| InsertFontFamily { family, priority: FontPriority::Lowest })
+        .collect();
+    let data = egui::FontData::from_static(crate::render::LABEL_FONT_TTF);
+    ctx.add_font(FontInsert::new("dejavu-sans-bold-fallback", data, families));
+}
 
 /// Replaces characters the built-in fonts lack with look-alikes (‖ → ||), so that no label,
 /// legend or table cell shows a missing-glyph box.

@@ -37,7 +37,10 @@ impl<'s> SceneFrames<'s> {
             scenario,
             renderer: Renderer::new(&gpu.device, COLOR_FORMAT),
             target: Target::new(&gpu.device, opts.width, opts.height),
-            camera: Camera::fitted_to_run(scenario, f64::from(opts.width) / f64::from(opts.height)),
+            camera: match (opts.top_view, crate::render::run_bounds(scenario, crate::render::FIT_SAMPLES)) {
+                (true, Some((lo, hi))) => Camera::top_down(lo, hi, f64::from(opts.width) / f64::from(opts.height)),
+                _ => Camera::fitted_to_run(scenario, f64::from(opts.width) / f64::from(opts.height)),
+            },
             list: DrawList::default(),
         }
     }
@@ -79,6 +82,9 @@ impl<'s> UiFrames<'s> {
         let mut app = crate::ui::AppState::new(scenes, 0, Some(&*scenario));
         // The layout fits the camera to the run once it knows the view's aspect (first pass).
         app.interactive = false;
+        if opts.top_view {
+            app.camera_request = Some(crate::ui::CameraRequest::Top);
+        }
         // Large egui fills are slow on software rasterisers: the frame is cleared to the panel
         // colour and the view copied in, and egui paints only the widgets.
         app.composite_view = true;

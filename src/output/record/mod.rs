@@ -60,6 +60,8 @@ pub struct RecordOptions {
     pub ui: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Look straight down on the run instead of the oblique fitted view.
+    pub top_view: bool,
 }
 
 impl Default for RecordOptions {
@@ -73,6 +75,7 @@ impl Default for RecordOptions {
             height: 720,
             ui: false,
             progress: false,
+            top_view: false,
         }
     }
 }

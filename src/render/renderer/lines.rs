@@ -39,6 +39,10 @@ struct HairVertex {
 /// The line pipelines, their buffers and this frame's segments.
 pub(super) struct LineLayer {
     line: wgpu::RenderPipeline,
+    /// Arrows: the same segments drawn over everything (no depth test).
+    overlay: wgpu::RenderPipeline,
+    /// Index in `scratch_lines` where this frame's arrow segments start.
+    arrows_from: usize,
     /// Polylines of width ≤ 1 px that are not dashed, as native 1-px lines: a software
     /// rasteriser sets up a line far more cheaply than the two triangles of a quad (10,000 UAV
     /// trails: ~100 ms a frame as quads).
@@ -67,6 +71,12 @@ impl LineLayer {
                     .depth(false, C::GreaterEqual)
                     .blended(),
             ),
+            overlay: f.build(
+                PipelineSpec::new("nhsim arrow", m, "vs_line", "fs_line", &PLAIN_BUFFERS)
+                    .depth(false, C::Always)
+                    .blended(),
+            ),
+            arrows_from: 0,
             hairline: f.build(
                 PipelineSpec::new("nhsim hairline", m, "vs_hair", "fs_hair", &hair_buffers)
                     .depth(false, C::GreaterEqual)
@@ -88,6 +98,7 @@ impl LineLayer {
     pub fn clear(&mut self) {
         self.scratch_lines.clear();
         self.scratch_hair.clear();
+        self.arrows_from = 0;
     }
 
     /// Expands polylines (and the ground axes) into segment instances and hairline vertices.
@@ -136,6 +147,7 @@ impl LineLayer {
         }
         let eye = camera.eye();
         let wpp = camera.world_per_pixel(h) * st.pixel_scale;
+        self.arrows_from = out.len();
         for a in &list.arrows {
             push_arrow(&ctx, out, a, frame, eye, wpp);
         }
@@ -156,11 +168,18 @@ impl LineLayer {
             pass.draw(0..n_hair, 0..1);
         }
         let n_lines = self.scratch_lines.len() as u32;
+        let split = (self.arrows_from as u32).min(n_lines);
         if n_lines > 0 {
-            pass.set_pipeline(&self.line);
             pass.set_vertex_buffer(0, self.line_instances.buffer.slice(..u64::from(n_lines) * 64));
             pass.set_index_buffer(quad.slice(..), wgpu::IndexFormat::Uint16);
-            pass.draw_indexed(0..6, 0, 0..n_lines);
+            if split > 0 {
+                pass.set_pipeline(&self.line);
+                pass.draw_indexed(0..6, 0, 0..split);
+            }
+            if n_lines > split {
+                pass.set_pipeline(&self.overlay);
+                pass.draw_indexed(0..6, 0, split..n_lines);
+            }
         }
     }
 }
@@ -168,9 +187,9 @@ impl LineLayer {
 /// Longest arrow head (pixels along the shaft).
 const ARROW_HEAD_PX: f64 = 14.0;
 
-/// An arrow's shaft and its head: two strokes from the tip back along the shaft, spread across
-/// it in the plane that faces the eye, at most [`ARROW_HEAD_PX`] long and at most 40 % of the
-/// shaft. An arrow shorter than a pixel is a dot.
+/// An arrow's shaft and its head: two strokes from the tip back along the last piece of the
+/// shaft, spread across it in the plane that faces the eye, at most [`ARROW_HEAD_PX`] long and at
+/// most 40 % of that piece. An arrow shorter than a pixel is a dot.
 fn push_arrow(
     ctx: &LineContext,
     out: &mut Vec<LineInstance>,
@@ -179,14 +198,19 @@ fn push_arrow(
     eye: DVec3,
     wpp: f64,
 ) {
-    let (p, q) = (frame.display(a.from), frame.display(a.to));
-    let d = q - p;
-    let len = d.length();
-    if !(len.is_finite() && p.is_finite()) {
+    let pts: Vec<DVec3> = a.points.iter().map(|&p| frame.display(p)).collect();
+    if pts.len() < 2 || pts.iter().any(|p| !p.is_finite()) {
         return;
     }
-    if len < wpp {
-        ctx.push(out, [p, p + DVec3::splat(wpp * 0.01)].into_iter(), a.color, a.width + 2.0, false);
+    let (p, q) = (pts[pts.len() - 2], pts[pts.len() - 1]);
+    let d = q - p;
+    let len = d.length();
+    let total: f64 = pts.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+    if !(len.is_finite() && total.is_finite()) {
+        return;
+    }
+    if total < wpp || len <= 0.0 {
+        ctx.push(out, [q, q + DVec3::splat(wpp * 0.01)].into_iter(), a.color, a.width + 2.0, false);
         return;
     }
     let dir = d / len;
@@ -196,9 +220,11 @@ fn push_arrow(
         side = dir.any_orthonormal_vector();
     }
     let side = side.normalize();
-    let head = (ARROW_HEAD_PX * wpp).min(0.4 * len);
+    let head = (ARROW_HEAD_PX * wpp).min(0.4 * total);
     let back = q - dir * head;
-    ctx.push(out, [p, back + dir * (0.3 * head)].into_iter(), a.color, a.width, a.dashed);
+    let mut shaft = pts[..pts.len() - 1].to_vec();
+    shaft.push(back + dir * (0.3 * head));
+    ctx.push(out, shaft.into_iter(), a.color, a.width, a.dashed);
     let (l, r) = (back + side * (0.45 * head), back - side * (0.45 * head));
     ctx.push(out, [l, q, r].into_iter(), a.color, a.width, false);
 }

@@ -106,11 +106,43 @@ impl TextLayer {
         self.scratch_text.clear();
     }
 
-    /// Lays out label characters centred above their anchors.
+    /// Lays out label characters centred above their anchors; a label that would overlap one
+    /// laid out before it on screen is moved up or down ([`spread`]), so that labels of nearby
+    /// points stay readable.
     pub fn expand(&mut self, list: &DrawList, view: &FrameView) {
         let (origin, frame) = (view.origin, view.frame);
-        for label in &list.labels {
-            if !label.p_in_world.is_finite() || label.text.is_empty() {
+        let boxes: Vec<Option<[f32; 4]>> = list
+            .labels
+            .iter()
+            .map(|label| {
+                if !label.p_in_world.is_finite() || label.text.is_empty() {
+                    return None;
+                }
+                let p = view.camera.project(frame.display(label.p_in_world), view.width, view.height)?;
+                let [x0, y0, x1, y1] = extent(self.font, &label.text);
+                Some([p[0] as f32 + x0, p[1] as f32 + y0, p[0] as f32 + x1, p[1] as f32 + y1])
+            })
+            .collect();
+        // The same text at the same place twice (a scene drawing one label per plan, say) is one
+        // label: drawn once, taking room once.
+        let mut seen: Vec<(&str, [f32; 4])> = Vec::new();
+        let keep: Vec<bool> = list
+            .labels
+            .iter()
+            .zip(&boxes)
+            .map(|(label, b)| match b {
+                Some(b) if seen.iter().any(|(t, s)| *t == label.text && s == b) => false,
+                Some(b) => {
+                    seen.push((&label.text, *b));
+                    true
+                }
+                None => true,
+            })
+            .collect();
+        let kept: Vec<Option<[f32; 4]>> = boxes.iter().zip(&keep).map(|(b, k)| if *k { *b } else { None }).collect();
+        let shifts = spread(&kept);
+        for ((label, dy), keep) in list.labels.iter().zip(shifts).zip(keep) {
+            if !keep || !label.p_in_world.is_finite() || label.text.is_empty() {
                 continue;
             }
             let anchor = v4(frame.display(label.p_in_world) - origin, 0.0);
@@ -119,7 +151,8 @@ impl TextLayer {
             let halo = if luminance > 0.35 { [0.02, 0.02, 0.03, 0.85] } else { [1.0, 1.0, 1.0, 0.85] };
             let out = &mut self.scratch_text;
             layout(self.font, &label.text, |[x, y], g| {
-                out.push(TextInstance { anchor, offset: [x, y, g.texel[0] as f32, g.texel[1] as f32], color, halo });
+                let offset = [x, y + dy, g.texel[0] as f32, g.texel[1] as f32];
+                out.push(TextInstance { anchor, offset, color, halo });
             });
         }
     }
@@ -161,6 +194,48 @@ fn pen_positions(font: &LabelFont, line: &str, mut each: impl FnMut(f32, &BakedG
         previous = Some(g);
     }
     pen
+}
+
+/// The box (x0, y0, x1, y1) in pixels relative to the anchor (y down) that [`layout`] fills.
+fn extent(font: &LabelFont, text: &str) -> [f32; 4] {
+    let lines = text.lines().take(MAX_LINES);
+    let widest = lines.clone().map(|l| pen_positions(font, l, |_, _| {})).fold(0.0f32, f32::max);
+    let x0 = -(widest.ceil() / 2.0).floor();
+    let y0 = -8.0 - lines.count() as f32 * font.line_height;
+    [x0, y0, x0 + widest, -8.0]
+}
+
+/// Tries per label before it is left where it overlaps.
+const SPREAD_TRIES: usize = 8;
+
+/// Vertical shifts (pixels, y down) that keep screen boxes `boxes` (x0, y0, x1, y1) from
+/// overlapping: in order, each box is kept where it is when it is clear of those placed before
+/// it, else moved up, down, twice up, ... by its own height (plus 2 px), at most
+/// [`SPREAD_TRIES`] times; `None` (off screen) stays and takes no room.
+pub(super) fn spread(boxes: &[Option<[f32; 4]>]) -> Vec<f32> {
+    let overlaps = |a: &[f32; 4], b: &[f32; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+    let mut placed: Vec<[f32; 4]> = Vec::new();
+    boxes
+        .iter()
+        .map(|b| {
+            let Some(b) = b else { return 0.0 };
+            let step = (b[3] - b[1]) + 2.0;
+            let shifted = |dy: f32| [b[0], b[1] + dy, b[2], b[3] + dy];
+            let dy = (0..=SPREAD_TRIES)
+                .map(|k| {
+                    let n = k.div_ceil(2) as f32;
+                    if k % 2 == 1 {
+                        -n * step
+                    } else {
+                        n * step
+                    }
+                })
+                .find(|&dy| !placed.iter().any(|p| overlaps(p, &shifted(dy))))
+                .unwrap_or(0.0);
+            placed.push(shifted(dy));
+            dy
+        })
+        .collect()
 }
 
 /// Lays out `text` centred 8 px above its anchor: `emit(offset, glyph)` for each character with
@@ -206,6 +281,15 @@ mod tests {
         assert!((left + right).abs() <= 2.0, "{left} .. {right}");
         // Above the anchor: every cell ends at least 8 px - the descent above it.
         assert!(chars.iter().all(|(o, _)| o[1] + (f.cell[1] as f32) < 0.0));
+    }
+
+    #[test]
+    fn overlapping_labels_are_spread_apart() {
+        let a = Some([0.0, 0.0, 50.0, 10.0]);
+        // The same box twice: the second moves up by its height and 2 px; a third goes down.
+        assert_eq!(spread(&[a, a, a]), vec![0.0, -12.0, 12.0]);
+        // Clear boxes and off-screen labels stay.
+        assert_eq!(spread(&[a, Some([60.0, 0.0, 90.0, 10.0]), None, a]), vec![0.0, 0.0, 0.0, -12.0]);
     }
 
     #[test]

@@ -402,29 +402,12 @@ impl Scenario for LieBracket {
             world_from_body: glam::DQuat::IDENTITY,
             color: palette::GREEN,
         });
-        // The bracket direction predicted by (2.2.1) at each ground vehicle's start, drawn ×4.
-        for o in &self.outcomes {
-            let anchor = match o.name {
-                "unicycle" => DVec3::new(cu[0], cu[1], 0.0),
-                "car" => DVec3::new(cc[0], cc[1], 0.0),
-                _ => hp - DVec3::new(0.0, 0.0, hp.z),
-            };
-            let (dx, dy) = (
-                o.bracket_prediction.first().copied().unwrap_or(0.0),
-                o.bracket_prediction.get(1).copied().unwrap_or(0.0),
-            );
-            if o.name != "hopper" && dx.hypot(dy) > 1e-9 {
-                let a = anchor + DVec3::new(0.0, 0.0, 0.05);
-                out.lines.push(Polyline {
-                    points: vec![a, a + DVec3::new(4.0 * dx, 4.0 * dy, 0.0)],
-                    color: palette::RED,
-                    width: 3.0,
-                    dashed: true,
-                });
-            }
+        // The fields, their brackets and one cycle's prediction against what was measured.
+        crate::sim::scenario::lie_arrows::draw_geometry(self, t, out);
+        for (name, anchor) in [("unicycle", cu), ("car", cc), ("hopper", [hp.x, hp.y])] {
             out.labels.push(Label {
-                p_in_world: anchor - DVec3::new(0.0, 0.6, 0.0),
-                text: o.name.to_string(),
+                p_in_world: DVec3::new(anchor[0], anchor[1], 0.0) - DVec3::new(0.0, 0.6, 0.0),
+                text: name.to_string(),
                 color: palette::BLACK,
             });
         }
@@ -485,5 +468,9 @@ impl Scenario for LieBracket {
 
     fn results(&self) -> crate::sim::scenario::Results {
         crate::sim::scenario::Results::LieBracket(self.typed_results())
+    }
+
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::lie_bracket::explain(self))
     }
 }

@@ -9,6 +9,7 @@ pub mod brockett;
 pub mod chained;
 pub mod comparison;
 pub mod explain;
+pub mod lie_arrows;
 pub mod lie_bracket;
 pub mod parking;
 pub mod results;

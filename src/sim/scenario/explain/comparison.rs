@@ -138,7 +138,7 @@ fn brockett(c: &Comparison) -> Explanation {
         caption: format!(
             "Why smooth static feedback fails (Brockett's condition, section 2.4). Near the origin a \
              static input u(x) can only produce velocities u_1 g_1(x) + u_2 g_2(x); at 0 they fill \
-             the blue plane. The red direction [g_1, g_2](0), the car's sideways slide, is not in it, \
+             the blue plane. The red direction [g_1, g_2](0), the unicycle's sideways slide, is not in it, \
              and no input at any nearby state gives it: the image of (x, u) ↦ Σ u_k g_k(x) contains no \
              neighbourhood of 0, which Brockett's necessary condition requires. So the LQR of the \
              linearisation has gain 0 on that direction and, from the sideways start x(0) = ({}) of \

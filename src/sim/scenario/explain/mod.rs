@@ -8,6 +8,7 @@
 //! exist (for the terminal and for tests).
 
 pub mod comparison;
+pub mod lie_bracket;
 
 /// One displayed equation with its number in the dissertation.
 #[derive(Debug, Clone, PartialEq)]
