@@ -127,14 +127,7 @@ impl Scenario for Circle {
     fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec::time("State", "m, rad", &["x", "y", "theta"]),
-            PlotSpec {
-                title: "Path".into(),
-                y_label: "y [m]".into(),
-                signals: vec![],
-                xy: vec![("x".into(), "y".into())],
-                colors: vec![],
-                diagrams: Default::default(),
-            },
+            PlotSpec { xy: vec![("x".into(), "y".into())], ..PlotSpec::time("Path", "y [m]", &[]) },
             // A scenario-computed diagram (as Fig. 6.4's plane is drawn): a shaded curve and marks.
             PlotSpec::diagrams(
                 "Plane",

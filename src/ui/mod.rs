@@ -10,6 +10,7 @@ mod layout;
 pub mod paint;
 mod params;
 mod picker;
+mod plot_marks;
 pub(crate) mod plots;
 mod quantities;
 mod table;

@@ -26,11 +26,13 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
         ui.weak("no run yet");
         return;
     }
+    let shown = super::plot_marks::pick_group(plots, ui);
+    let plots: Vec<&PlotSpec> = shown;
     let n = plots.len() as f32;
     let per_title = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y * 2.0;
     // A diagram is a plane, not a trace: it gets two shares of the height (less its caption
     // line), so that the panel still fits without scrolling (a `record --ui` frame cannot scroll).
-    let shares = |s: &PlotSpec| if s.diagrams.is_empty() { 1.0 } else { 2.0 };
+    let shares = |s: &&PlotSpec| if s.diagrams.is_empty() { 1.0 } else { 2.0 };
     let total: f32 = plots.iter().map(shares).sum();
     let unit = ((ui.available_height() - n * per_title) / total).clamp(PLOT_HEIGHT.0, PLOT_HEIGHT.1);
     for (i, spec) in plots.iter().enumerate() {
@@ -52,6 +54,8 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
             // only the 0 label on a 900 s axis).
             let plot = plot.x_grid_spacer(egui_plot::uniform_grid_spacer(nice_steps));
             plot.x_axis_label("t [s]").include_x(0.0).include_x(t_end).show(ui, |pui| {
+                let text = |s: &str| s.to_string();
+                super::plot_marks::marks_items(&spec.marks, pui, &text);
                 for (k, name) in spec.signals.iter().enumerate() {
                     match run.signal(name) {
                         Some(s) => pui.line(colored(Line::new(name.clone(), thinned(&run.t, &s.values)), spec, k)),

@@ -3,3 +3,4 @@
 pub mod auv_tracking;
 pub mod chained;
 pub mod open_loop;
+pub mod open_loop_stages;

@@ -208,7 +208,7 @@ impl Tunable for OpenLoopParams {
 
 /// The input law on one stage, in the stage's local time τ.
 #[derive(Debug, Clone)]
-enum Law {
+pub(crate) enum Law {
     /// Constant `u1`, polynomial `u2(τ)`; `states[i](τ)` are the exact state polynomials.
     Poly { u1: f64, u2: Poly, states: Vec<Poly> },
     /// `u1 = α sin ωτ`, `u2 = β cos kωτ`; `series[r]` are the cosine coefficients of
@@ -218,13 +218,13 @@ enum Law {
 
 /// One time interval with one smooth input law.
 #[derive(Debug, Clone)]
-struct Stage {
-    start: f64,
-    duration: f64,
-    leg: usize,
-    x_start: Vec<f64>,
-    x_end: Vec<f64>,
-    law: Law,
+pub(crate) struct Stage {
+    pub(crate) start: f64,
+    pub(crate) duration: f64,
+    pub(crate) leg: usize,
+    pub(crate) x_start: Vec<f64>,
+    pub(crate) x_end: Vec<f64>,
+    pub(crate) law: Law,
 }
 
 impl Stage {
@@ -314,9 +314,9 @@ impl Stage {
 #[derive(Debug, Clone)]
 pub struct OpenLoopPlan {
     method: Method,
-    n: usize,
+    pub(crate) n: usize,
     x0: Vec<f64>,
-    stages: Vec<Stage>,
+    pub(crate) stages: Vec<Stage>,
     legs: usize,
     duration: f64,
     max_abs: Vec<f64>,

@@ -427,6 +427,8 @@ impl Scenario for LieBracket {
                 xy: vec![("unicycle.x".into(), "unicycle.y".into()), ("car.x".into(), "car.y".into())],
                 colors: vec![palette::BLUE, palette::ORANGE],
                 diagrams: Default::default(),
+                marks: Default::default(),
+                group: String::new(),
             },
         ]
     }

@@ -11,7 +11,9 @@ pub mod comparison;
 pub mod explain;
 pub mod lie_arrows;
 pub mod lie_bracket;
+pub mod marks;
 pub mod parking;
+pub mod parking_views;
 pub mod results;
 pub mod saturated;
 pub mod smooth;
@@ -42,6 +44,11 @@ pub struct PlotSpec {
     /// window: the app shows the last whose `from` is at or before the time cursor. Shared, so
     /// that the plots asked for every frame do not copy them.
     pub diagrams: std::sync::Arc<[Diagram]>,
+    /// Computed curves, bands, levels and marked points drawn with the signals.
+    pub marks: marks::PlotMarks,
+    /// The tab the plot is shown under when a scenario's plots come in several groups (empty:
+    /// the first group); `record --ui` and the figures show the first group.
+    pub group: String,
 }
 
 impl PlotSpec {
@@ -61,6 +68,8 @@ impl PlotSpec {
             xy: Vec::new(),
             colors: colors.to_vec(),
             diagrams: std::sync::Arc::default(),
+            marks: marks::PlotMarks::default(),
+            group: String::new(),
         }
     }
 
@@ -73,12 +82,24 @@ impl PlotSpec {
             xy: Vec::new(),
             colors: Vec::new(),
             diagrams: std::sync::Arc::default(),
+            marks: marks::PlotMarks::default(),
+            group: String::new(),
         }
     }
 
     /// A plot of `diagrams` (one per time window, in time order).
     pub fn diagrams(title: &str, y_label: &str, diagrams: std::sync::Arc<[Diagram]>) -> Self {
         PlotSpec { diagrams, ..PlotSpec::time(title, y_label, &[]) }
+    }
+
+    /// The plot under the tab `group`.
+    pub fn in_group(self, group: &str) -> Self {
+        PlotSpec { group: group.to_string(), ..self }
+    }
+
+    /// The plot with `marks`.
+    pub fn with_marks(self, marks: marks::PlotMarks) -> Self {
+        PlotSpec { marks, ..self }
     }
 
     /// The diagram shown at time `t`: the last whose `from` ≤ t (the first before any).

@@ -27,11 +27,14 @@ pub struct CarTask {
     pub start: [f64; 4],
     /// Goal (x m, y m, θ rad, φ rad).
     pub goal: [f64; 4],
+    /// The steering-angle limit |φ| ≤ max_steer (rad) a real car has, drawn on the φ plot
+    /// (the open-loop plans do not respect it; 0.61 rad = 35°, a typical car).
+    pub max_steer: f64,
 }
 
 impl Default for CarTask {
     fn default() -> Self {
-        CarTask { wheelbase: 2.5, start: [0.0; 4], goal: [0.0, 2.5, 0.0, 0.0] }
+        CarTask { wheelbase: 2.5, start: [0.0; 4], goal: [0.0, 2.5, 0.0, 0.0], max_steer: 0.61 }
     }
 }
 
@@ -138,7 +141,22 @@ impl Tunable for Parking {
         v.real(ParamMeta::new("goal.0", "m", -50.0, 50.0, "goal x").labelled("goal x"), &mut c.goal[0]);
         v.real(ParamMeta::new("goal.1", "m", -50.0, 50.0, "goal y (sideways)").labelled("goal y"), &mut c.goal[1]);
         v.real(ParamMeta::new("goal.2", "rad", -1.4, 1.4, "goal heading θ").labelled("goal θ"), &mut c.goal[2]);
+        v.real(
+            ParamMeta::positive("max_steer", "rad", 0.0, 1.5, "steering-angle limit drawn on the φ plot"),
+            &mut c.max_steer,
+        );
         v.end_group();
+        // The methods, one car each (at least one stays on).
+        let mut on = Method::ALL.map(|m| self.methods.contains(&m));
+        v.begin_group("methods");
+        for (m, flag) in Method::ALL.iter().zip(on.iter_mut()) {
+            let name = format!("methods.{}", m.as_str());
+            v.flag(ParamMeta::new(&name, "", 0.0, 1.0, "steer one car with this method").labelled(m.as_str()), flag);
+        }
+        v.end_group();
+        if on.iter().any(|b| *b) {
+            self.methods = Method::ALL.iter().zip(on).filter(|(_, b)| *b).map(|(m, _)| *m).collect();
+        }
         v.begin_group("open_loop");
         self.open_loop.visit(v);
         v.end_group();
@@ -255,6 +273,14 @@ impl Scenario for Parking {
             for (q, c, w) in [(self.car.start, palette::GREY, 1.5), (self.car.goal, palette::RED, 2.5)] {
                 out.lines.push(Polyline { points: footprint(q, l, off), color: c, width: w, dashed: false });
             }
+            if i == 0 {
+                // A legend for the outlines, beside the first car's.
+                let beside = DVec3::new(0.0, -0.55 * l, 0.0);
+                for (q, text, c) in [(self.car.start, "start", palette::GREY), (self.car.goal, "goal", palette::RED)] {
+                    let at = DVec3::new(q[0] + 0.5 * l, q[1], 0.0) + off + beside;
+                    out.labels.push(Label { p_in_world: at, text: text.into(), color: c });
+                }
+            }
             if self.run.is_empty() {
                 continue;
             }
@@ -286,17 +312,11 @@ impl Scenario for Parking {
     }
 
     fn plots(&self) -> Vec<PlotSpec> {
-        let methods: Vec<&str> = self.methods.iter().map(|m| m.as_str()).collect();
-        let colors: Vec<_> = (0..self.methods.len()).map(palette::vehicle).collect();
-        let plot = |title: &str, y: &str, s: &str| PlotSpec::per_prefix(title, y, &methods, s, &colors);
+        crate::sim::scenario::parking_views::plots(self)
+    }
 
-        vec![
-            plot("y (sideways)", "y (m)", "y"),
-            plot("Heading θ", "θ (rad)", "theta"),
-            plot("Steering φ", "φ (rad)", "phi"),
-            plot("Speed v1", "v1 (m/s)", "v1"),
-            plot("Steering rate v2", "v2 (rad/s)", "v2"),
-        ]
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::parking::explain(self))
     }
 
     fn quantities(&self) -> Vec<Quantity> {
@@ -307,7 +327,8 @@ impl Scenario for Parking {
                 format!("{:.3} s", o.plan.duration()),
             ));
             q.push(Quantity::new(format!("{}: final error", o.method.as_str()), format!("{:.2e}", o.final_error)));
-            q.push(Quantity::new(format!("{}: max |φ|", o.method.as_str()), format!("{:.3} rad", o.max_steer)));
+            let over = if o.max_steer > self.car.max_steer { " (over the limit)" } else { "" };
+            q.push(Quantity::new(format!("{}: max |φ|", o.method.as_str()), format!("{:.3} rad{over}", o.max_steer)));
         }
         q
     }

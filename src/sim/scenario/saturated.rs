@@ -290,6 +290,10 @@ impl Scenario for Saturated {
         crate::sim::scenario::Results::Saturated(self.typed_results())
     }
 
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::chained::saturated(self))
+    }
+
     fn handles(&self) -> Vec<Handle> {
         self.start.handle().into_iter().collect()
     }

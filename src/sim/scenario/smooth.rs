@@ -455,6 +455,10 @@ impl Scenario for Smooth {
         crate::sim::scenario::Results::Smooth(self.typed_results())
     }
 
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::chained::smooth(self))
+    }
+
     fn handles(&self) -> Vec<Handle> {
         self.start.handle().into_iter().collect()
     }

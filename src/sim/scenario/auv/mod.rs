@@ -708,6 +708,10 @@ impl Scenario for Auv {
         crate::sim::scenario::Results::Auv(self.typed_results())
     }
 
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::fleet::auv(self))
+    }
+
     /// "add hill" (a default-sized hill midway between start and goal), and "remove k" for each
     /// obstacle.
     fn actions(&self) -> Vec<Action> {

@@ -7,8 +7,11 @@
 //! not nest. [`plain`] writes the markup as Unicode sub- and superscript characters where they
 //! exist (for the terminal and for tests).
 
+pub mod chained;
 pub mod comparison;
+pub mod fleet;
 pub mod lie_bracket;
+pub mod parking;
 
 /// One displayed equation with its number in the dissertation.
 #[derive(Debug, Clone, PartialEq)]

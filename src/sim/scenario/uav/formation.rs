@@ -466,6 +466,10 @@ impl Scenario for UavFormation {
         crate::sim::scenario::Results::UavFormation(self.typed_results())
     }
 
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::fleet::formation(self))
+    }
+
     fn handles(&self) -> Vec<Handle> {
         self.handle_list()
             .into_iter()

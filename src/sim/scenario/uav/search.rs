@@ -275,6 +275,10 @@ impl Scenario for UavSearch {
         crate::sim::scenario::Results::UavSearch(self.typed_results())
     }
 
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::fleet::search(self))
+    }
+
     fn handles(&self) -> Vec<Handle> {
         let mut h: Vec<Handle> = self
             .search
