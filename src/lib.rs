@@ -19,6 +19,7 @@
 // Index loops over state components read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod lesson;
 pub mod scene;
 pub mod sim;
 

@@ -1,4 +1,4 @@
-//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`.
+//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`, `lessons`, `lesson`.
 //!
 //! Exit codes: 0 ok, 2 bad input (scene, flag, value), 1 any other failure. Every error is one
 //! line on stderr.
@@ -91,6 +91,28 @@ enum Command {
     },
     /// List the scenes shipped in scenes/.
     List,
+    /// List the lessons shipped in lessons/.
+    Lessons,
+    /// A lesson: `check` runs every step headless and prints each answer; `view` opens the app on it.
+    Lesson {
+        #[command(subcommand)]
+        action: LessonAction,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum LessonAction {
+    /// Run every step of a lesson (all lessons without a name) and print each answer; exit 1 when
+    /// a step's run does not show what the lesson expects.
+    Check {
+        /// The lesson's name (see `nhsim lessons`).
+        name: Option<String>,
+    },
+    /// Open the app on the lesson's first step.
+    View {
+        /// The lesson's name.
+        name: String,
+    },
 }
 
 /// A failure with its exit code.
@@ -115,6 +137,15 @@ impl From<anyhow::Error> for Failure {
 
 /// Bad input (exit 2) or another failure (exit 1), as the output error says.
 fn output_failure(e: OutputError) -> Failure {
+    if e.is_bad_input() {
+        Failure::Input(e.to_string())
+    } else {
+        Failure::Other(e.to_string())
+    }
+}
+
+/// A lesson error: bad input (exit 2) or a failure (exit 1).
+fn lesson_failure(e: nhsim::lesson::LessonError) -> Failure {
     if e.is_bad_input() {
         Failure::Input(e.to_string())
     } else {
@@ -200,6 +231,36 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             }
             write_output(Path::new("-"), text.as_bytes())
         }
+        Some(Command::Lessons) => {
+            let mut text = String::new();
+            for s in nhsim::lesson::shipped::SHIPPED {
+                let l = nhsim::lesson::shipped::load(s.name).map_err(lesson_failure)?;
+                text += &format!("{:<20} chapter {}: {} ({} steps)\n", s.name, l.chapter, l.title, l.steps.len());
+            }
+            write_output(Path::new("-"), text.as_bytes())
+        }
+        Some(Command::Lesson { action: LessonAction::Check { name } }) => {
+            let names: Vec<String> = match name {
+                Some(n) => vec![n],
+                None => nhsim::lesson::shipped::SHIPPED.iter().map(|s| s.name.to_string()).collect(),
+            };
+            let mut all = true;
+            for n in names {
+                let lesson = nhsim::lesson::shipped::load(&n).map_err(lesson_failure)?;
+                let (text, ok) = nhsim::lesson::report(&n, &lesson).map_err(lesson_failure)?;
+                write_output(Path::new("-"), text.as_bytes())?;
+                all &= ok;
+            }
+            if all {
+                Ok(())
+            } else {
+                Err(Failure::Other("a lesson's run does not show what the lesson expects".into()))
+            }
+        }
+        Some(Command::Lesson { action: LessonAction::View { name } }) => {
+            let lesson = nhsim::lesson::shipped::load(&name).map_err(lesson_failure)?;
+            open_lesson(lesson)
+        }
         Some(Command::Run { scene, duration, csv, json, mut set }) => {
             if let Some(d) = duration {
                 set.push(format!("sim.duration={}", positive("duration", d)?));
@@ -239,21 +300,6 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
     }
 }
 
-/// The `run --json` object: scenario, duration, steps, final_state, then the scenario's results.
-pub fn summary_json(loaded: &LoadedScene) -> serde_json::Value {
-    let sc = &loaded.scenario;
-    let mut m = serde_json::Map::new();
-    m.insert("scenario".into(), serde_json::json!(sc.kind()));
-    m.insert("scene".into(), serde_json::json!(loaded.name));
-    m.insert("duration".into(), serde_json::json!(sc.duration()));
-    m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
-    m.insert("final_state".into(), serde_json::json!(sc.final_state()));
-    for (k, v) in sc.results().to_json_map() {
-        m.insert(k, v);
-    }
-    serde_json::Value::Object(m)
-}
-
 /// SIGINT, SIGTERM and SIGHUP remove the unfinished outputs and exit 128 + the signal, with one
 /// line on stderr.
 fn stop_cleanly_on_signals() -> Result<(), Failure> {
@@ -275,7 +321,7 @@ fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) ->
         sc.run().write_csv(&mut buf).context("formatting CSV")?;
         write_output(path, &buf)?;
     }
-    let summary = summary_json(loaded);
+    let summary = nhsim::scene::summary::summary_json(loaded);
     if let Some(path) = json {
         let mut text = serde_json::to_vec_pretty(&summary).context("formatting JSON")?;
         text.push(b'\n');
@@ -318,6 +364,23 @@ fn open_app(scene: Option<SceneSource>, set: Vec<String>) -> Result<(), Failure>
     Ok(())
 }
 
+#[cfg(feature = "app")]
+fn open_lesson(lesson: nhsim::lesson::Lesson) -> Result<(), Failure> {
+    if !nhsim::app::has_display() {
+        return Err(Failure::Other(
+            "no display found (DISPLAY and WAYLAND_DISPLAY are unset); check the lesson headless instead: \
+             nhsim lesson check NAME"
+                .into(),
+        ));
+    }
+    nhsim::app::run_lesson(lesson).map_err(|e| Failure::Other(e.to_string()))
+}
+
+#[cfg(not(feature = "app"))]
+fn open_lesson(_lesson: nhsim::lesson::Lesson) -> Result<(), Failure> {
+    Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim lesson check`".into()))
+}
+
 #[cfg(not(feature = "app"))]
 fn open_app(_scene: Option<SceneSource>, _set: Vec<String>) -> Result<(), Failure> {
     Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim run`".into()))
@@ -344,6 +407,7 @@ fn record(
         ui,
         progress: std::io::stderr().is_terminal(),
         top_view,
+        lesson: None,
     };
     let plan = nhsim::output::record::plan(&opts, loaded.scenario.duration()).map_err(output_failure)?;
     eprintln!(

@@ -60,3 +60,42 @@ fn snapshot_record_ui_of_the_lie_bracket_geometry_from_above() {
     std::fs::remove_dir_all(&out).unwrap();
     result.unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// The lesson panel on `lesson`'s step `step` with `prediction` (revealed when not empty).
+fn lesson_frame(lesson: &str, step: usize, prediction: &str) -> (Vec<u8>, u32, u32) {
+    let l = nhsim::lesson::shipped::load(lesson).unwrap();
+    let mut session = nhsim::ui::LessonSession::new(l);
+    session.go_to(step);
+    session.loading = false;
+    if !prediction.is_empty() {
+        session.prediction = prediction.to_string();
+        session.revealed = true;
+    }
+    let req = session.load_request(step).unwrap();
+    let mut scene = req.source.load(&req.set).unwrap();
+    let out = std::env::temp_dir().join(format!("nhsim-record-ui-lesson-{}-{step}", std::process::id()));
+    let (width, height) = (1024, 576);
+    let opts = RecordOptions {
+        out_dir: out.clone(),
+        frames: Some(1),
+        width,
+        height,
+        ui: true,
+        lesson: Some(session),
+        ..Default::default()
+    };
+    record(&mut scene, &opts).unwrap_or_else(|e| panic!("{e}"));
+    let frame = image::open(out.join("frame_00000.png")).unwrap_or_else(|e| panic!("{e}")).to_rgba8();
+    std::fs::remove_dir_all(&out).unwrap();
+    (frame.into_raw(), width, height)
+}
+
+#[test]
+fn snapshot_lesson_panel_before_and_after_the_prediction() {
+    // Before: the question and the choices, the Quantities and Table hidden. After: the answer
+    // read from the run, the verdict and the explanation.
+    let (before, w, h) = lesson_frame("ch4_brockett", 0, "");
+    snapshot::check("record_ui_lesson_ch4_before", &before, w, h).unwrap_or_else(|e| panic!("{e}"));
+    let (after, w, h) = lesson_frame("ch4_brockett", 0, "static_lqr");
+    snapshot::check("record_ui_lesson_ch4_after", &after, w, h).unwrap_or_else(|e| panic!("{e}"));
+}

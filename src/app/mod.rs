@@ -10,7 +10,7 @@
 
 mod window;
 
-pub use window::run_app;
+pub use window::{run_app, run_lesson};
 
 use crate::scene::SceneError;
 use crate::sim::SimError;

@@ -11,9 +11,9 @@ use winit::window::{Window, WindowId};
 
 use super::AppError;
 use crate::render::{Gpu, Renderer, Target, COLOR_FORMAT};
-use crate::scene::{self, LoadedScene, SceneSource};
+use crate::scene::{self, LoadedScene, SceneError, SceneSource};
 use crate::sim::scenario::Scenario;
-use crate::ui::{app_ui, AppState};
+use crate::ui::{app_ui, AppState, LessonSession, LoadRequest};
 
 /// Initial window size (logical pixels).
 const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
@@ -21,8 +21,26 @@ const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
 /// Opens the window on `scene` (or the default shipped scene) with `--set` style `overrides`, and
 /// runs until it is closed.
 pub fn run_app(scene: Option<SceneSource>, overrides: Vec<String>) -> Result<(), AppError> {
-    let start = Instant::now();
     let source = scene.unwrap_or(SceneSource::Shipped(scene::shipped::default_scene()));
+    run_with(source, overrides, None)
+}
+
+/// Opens the window on the first step of `lesson`, and runs until it is closed.
+pub fn run_lesson(lesson: crate::lesson::Lesson) -> Result<(), AppError> {
+    let mut session = LessonSession::new(lesson);
+    let Some(first) = session.load_request(0) else {
+        return Err(AppError::Scene(SceneError::Io {
+            path: session.lesson.file.clone(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "the lesson's first scene is not shipped"),
+        }));
+    };
+    session.loading = false;
+    run_with(first.source, first.set, Some(session))
+}
+
+/// Loads `source` with `overrides`, opens the window and runs until it is closed.
+fn run_with(source: SceneSource, overrides: Vec<String>, lesson: Option<LessonSession>) -> Result<(), AppError> {
+    let start = Instant::now();
     let (scenes, index) = scene::picker_sources(&source);
     // Load and simulate before the window opens, so the first frame shows the run.
     let mut s = source.load(&overrides)?;
@@ -30,7 +48,9 @@ pub fn run_app(scene: Option<SceneSource>, overrides: Vec<String>) -> Result<(),
         s.scenario.simulate().map_err(|e| AppError::Simulate { path: source.label(), source: e })?;
     }
     let loaded = Some(s);
-    let state = AppState::new(scenes, index, loaded.as_ref().map(|l| l.scenario.as_ref()));
+    let mut state = AppState::new(scenes, index, loaded.as_ref().map(|l| l.scenario.as_ref()));
+    state.current = Some(LoadRequest { source: source.clone(), set: overrides.clone() });
+    state.lesson = lesson;
     // The first-frame time needs the GPU waited on: only when the timing log is on.
     let timing = log::log_enabled!(target: "nhsim::timing", log::Level::Info);
     log::info!(target: "nhsim::timing", "scene loaded and simulated in {:.3} s", start.elapsed().as_secs_f64());
@@ -202,10 +222,19 @@ impl App {
         }
     }
 
-    /// Loads scene `i` of the picker; on failure shows the error and keeps the current scene.
+    /// Loads scene `i` of the picker (leaving a lesson); on failure shows the error and keeps
+    /// the current scene.
     fn pick_scene(&mut self, i: usize) {
         let Some(source) = self.state.scenes.get(i).cloned() else { return };
-        let result = source.load(&[]).map_err(|e| e.to_string()).and_then(|mut s| {
+        self.state.lesson = None;
+        self.load(LoadRequest { source, set: Vec::new() });
+    }
+
+    /// Loads `req` (a lesson's step, the picker's scene, or the current one again to reset its
+    /// parameters); on failure shows the error and keeps the current scene.
+    fn load(&mut self, req: LoadRequest) {
+        let source = req.source.clone();
+        let result = source.load(&req.set).map_err(|e| e.to_string()).and_then(|mut s| {
             if s.scenario.run().is_empty() {
                 s.scenario.simulate().map_err(|e| format!("simulation failed: {e}"))?;
             }
@@ -213,8 +242,14 @@ impl App {
         });
         match result {
             Ok(s) => {
-                self.state.scene_index = i;
+                if let Some(i) = self.state.scenes.iter().position(|c| c.name() == source.name()) {
+                    self.state.scene_index = i;
+                }
                 self.state.reset_for(s.scenario.as_ref());
+                self.state.current = Some(req);
+                if let Some(l) = self.state.lesson.as_mut() {
+                    l.loading = false;
+                }
                 self.loaded = Some(s);
                 let title = self.title();
                 if let Some(g) = &self.gfx {
@@ -329,6 +364,8 @@ impl App {
 
         if let Some(i) = out.picked_scene {
             self.pick_scene(i);
+        } else if let Some(req) = out.load {
+            self.load(req);
         }
     }
 }

@@ -14,6 +14,7 @@ mod overrides;
 mod registry;
 pub mod shipped;
 mod spans;
+pub mod summary;
 
 pub use families::SceneConfig;
 pub use overrides::apply_override;

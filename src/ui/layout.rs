@@ -78,6 +78,12 @@ pub struct AppState {
     pub composite_view: bool,
     /// The handle being dragged in the view, if any (a left-drag then moves it, not the camera).
     pub handle_drag: Option<HandleDrag>,
+    /// The lesson being worked through, if any.
+    pub lesson: Option<super::lesson::LessonSession>,
+    /// The scene and settings loaded now (what "reset parameters" loads again).
+    pub current: Option<super::lesson::LoadRequest>,
+    /// A jump to the next (1) or previous (−1) stage asked for by a key.
+    pub stage_request: Option<i32>,
     /// A camera preset asked for by a key, applied once the scenario is at hand.
     pub camera_request: Option<CameraRequest>,
     /// Show the "What you see" panel under the 3D view (for scenarios that explain themselves).
@@ -96,7 +102,7 @@ pub enum CameraRequest {
 }
 
 /// What one pass of [`app_ui`] asks of its caller.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct AppUiOutput {
     /// Size of the 3D view in physical pixels: the caller renders the scene at this size.
     pub view_size_px: [u32; 2],
@@ -106,6 +112,8 @@ pub struct AppUiOutput {
     pub picked_scene: Option<usize>,
     /// True when a parameter changed and the scenario was re-simulated during this pass.
     pub resimulated: bool,
+    /// A scene to load with its settings (a lesson's step, or "reset parameters").
+    pub load: Option<super::lesson::LoadRequest>,
 }
 
 impl AppState {
@@ -127,6 +135,9 @@ impl AppState {
             handle_drag: None,
             show_explanation: true,
             camera_request: None,
+            stage_request: None,
+            lesson: None,
+            current: None,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -217,6 +228,12 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 if i.consume_key(egui::Modifiers::NONE, egui::Key::ArrowLeft) {
                     app.transport.step(-1, duration);
                 }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::PageDown) {
+                    app.stage_request = Some(1);
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::PageUp) {
+                    app.stage_request = Some(-1);
+                }
                 if i.consume_key(egui::Modifiers::NONE, egui::Key::T) {
                     app.camera_request = Some(CameraRequest::Top);
                 }
@@ -232,6 +249,19 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
         }
     }
 
+    if let (Some(dir), Some(sc)) = (app.stage_request.take(), scenario.as_deref()) {
+        let stages = sc.stage_times();
+        let t = app.transport.t;
+        let to = if dir > 0 {
+            stages.iter().find(|s| **s > t + 1e-6).copied()
+        } else {
+            stages.iter().rev().find(|s| **s < t - 1e-6).copied()
+        };
+        if let Some(to) = to {
+            app.transport.jump(to, duration);
+        }
+    }
+
     ctx.root_ui(|root| {
         let panel_frame = egui::Frame::side_top_panel(ctx.global_style().as_ref());
         let panel_frame = if app.composite_view { panel_frame.fill(egui::Color32::TRANSPARENT) } else { panel_frame };
@@ -241,7 +271,8 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 left_panel(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), duration, &mut out);
             });
         });
-        let tables = scenario.as_deref().map(|s| s.tables()).unwrap_or_default();
+        let hide = app.lesson.as_ref().is_some_and(|l| l.hides_numbers());
+        let tables = if hide { Vec::new() } else { scenario.as_deref().map(|s| s.tables()).unwrap_or_default() };
         // A table of about eight columns needs a wider plots panel.
         let min_right = if tables.is_empty() { 260.0 } else { RIGHT_PANEL_WIDTH_WITH_TABLES };
         let right = egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH).frame(panel_frame);
@@ -299,10 +330,33 @@ fn left_panel(
     if let Some(err) = &app.error {
         ui.colored_label(ui.visuals().error_fg_color, err);
     }
+    if app.lesson.is_none() {
+        if let Some(l) = super::lesson::lesson_picker_ui(ui) {
+            let session = super::lesson::LessonSession::new(l);
+            out.load = session.load_request(0);
+            app.lesson = Some(session);
+        }
+    }
     let Some(scenario) = scenario else {
         ui.weak("no scene loaded");
         return;
     };
+    if let Some(session) = app.lesson.as_mut() {
+        let name = app.current.as_ref().map(|c| c.source.name()).unwrap_or_default();
+        session.read_answer(scenario, &name);
+        let mut leave = false;
+        egui::CollapsingHeader::new(egui::RichText::new("Lesson").strong()).default_open(true).show(ui, |ui| {
+            let act = super::lesson::lesson_ui(session, ui);
+            if act.load.is_some() {
+                out.load = act.load;
+            }
+            leave = act.leave;
+        });
+        if leave {
+            app.lesson = None;
+        }
+        ui.separator();
+    }
     ui.add(egui::Label::new(egui::RichText::new(scenario.title()).strong()).wrap());
     ui.separator();
 
@@ -321,7 +375,29 @@ fn left_panel(
             app.follow = false;
             app.top_view(scenario);
         }
+        if let Some(cur) = &app.current {
+            let reset = ui.button("↺ parameters").on_hover_text("reset every parameter to the scene's values");
+            if reset.clicked() {
+                out.load = Some(cur.clone());
+            }
+        }
     });
+    let stages = scenario.stage_times();
+    if !stages.is_empty() {
+        ui.horizontal(|ui| {
+            let t = app.transport.t;
+            let prev = stages.iter().rev().find(|s| **s < t - 1e-6).copied();
+            let next = stages.iter().find(|s| **s > t + 1e-6).copied();
+            let back = ui.add_enabled(prev.is_some(), egui::Button::new(egui::RichText::new("◀ stage").monospace()));
+            if back.on_hover_text("back to the previous leg or stage (Page Up)").clicked() {
+                app.transport.jump(prev.unwrap_or(0.0), duration);
+            }
+            let fwd = ui.add_enabled(next.is_some(), egui::Button::new(egui::RichText::new("stage ▶").monospace()));
+            if fwd.on_hover_text("on to the next leg or stage (Page Down)").clicked() {
+                app.transport.jump(next.unwrap_or(duration), duration);
+            }
+        });
+    }
     ui.separator();
 
     let bars = scenario.input_bars(app.transport.t);
@@ -351,7 +427,11 @@ fn left_panel(
         }
     });
     egui::CollapsingHeader::new("Quantities").default_open(true).show(ui, |ui| {
-        quantities_ui(&scenario.quantities(), ui);
+        if app.lesson.as_ref().is_some_and(|l| l.hides_numbers()) {
+            ui.weak("hidden until you enter your prediction");
+        } else {
+            quantities_ui(&scenario.quantities(), ui);
+        }
     });
 }
 

@@ -7,6 +7,7 @@
 mod bars;
 pub mod explain;
 mod layout;
+pub mod lesson;
 pub mod paint;
 mod params;
 mod picker;
@@ -21,6 +22,7 @@ pub use layout::{
     app_ui, project_handles, AppState, AppUiOutput, CameraRequest, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH,
     RIGHT_PANEL_WIDTH,
 };
+pub use lesson::{LessonSession, LoadRequest};
 pub use params::{params_ui, slider_range};
 pub use picker::scene_picker_ui;
 pub use plots::{plots_ui, thinned};

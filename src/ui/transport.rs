@@ -49,6 +49,13 @@ impl Transport {
         self.clamp(duration);
     }
 
+    /// Jumps to time `t` (a stage boundary) and pauses.
+    pub fn jump(&mut self, t: f64, duration: f64) {
+        self.playing = false;
+        self.t = t;
+        self.clamp(duration);
+    }
+
     /// Keeps the time inside `[0, duration]` (and finite).
     pub fn clamp(&mut self, duration: f64) {
         let d = if duration.is_finite() { duration.max(0.0) } else { 0.0 };

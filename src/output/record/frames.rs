@@ -85,6 +85,13 @@ impl<'s> UiFrames<'s> {
         if opts.top_view {
             app.camera_request = Some(crate::ui::CameraRequest::Top);
         }
+        if let Some(l) = &opts.lesson {
+            let step = l.lesson.steps.get(l.step);
+            app.current = step
+                .and_then(|s| crate::scene::SceneSource::shipped(&s.scene).ok())
+                .map(|source| crate::ui::LoadRequest { source, set: step.map(|s| s.set.clone()).unwrap_or_default() });
+            app.lesson = Some(l.clone());
+        }
         // Large egui fills are slow on software rasterisers: the frame is cleared to the panel
         // colour and the view copied in, and egui paints only the widgets.
         app.composite_view = true;

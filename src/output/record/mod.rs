@@ -62,6 +62,8 @@ pub struct RecordOptions {
     pub progress: bool,
     /// Look straight down on the run instead of the oblique fitted view.
     pub top_view: bool,
+    /// With `ui`: the lesson panel at this session's step (the scenario being the step's scene).
+    pub lesson: Option<crate::ui::LessonSession>,
 }
 
 impl Default for RecordOptions {
@@ -76,6 +78,7 @@ impl Default for RecordOptions {
             ui: false,
             progress: false,
             top_view: false,
+            lesson: None,
         }
     }
 }

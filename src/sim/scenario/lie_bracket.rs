@@ -475,4 +475,12 @@ impl Scenario for LieBracket {
     fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
         Some(crate::sim::scenario::explain::lie_bracket::explain(self))
     }
+
+    /// The start of every flow leg (every ε), and the end of the last.
+    fn stage_times(&self) -> Vec<f64> {
+        let eps = self.params.epsilon;
+        let end = self.run.t.last().copied().unwrap_or(0.0);
+        let legs = if eps > 0.0 { ((end + 1e-9) / eps).floor() as usize } else { 0 };
+        (0..=legs.min(100_000)).map(|k| k as f64 * eps).filter(|t| *t <= end + 1e-9).collect()
+    }
 }

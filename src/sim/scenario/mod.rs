@@ -208,6 +208,11 @@ pub trait Scenario {
     fn explanation(&self) -> Option<Explanation> {
         None
     }
+    /// Instants where a flow leg or a stage begins or ends, in time order, for stepping the
+    /// timeline by stage. None by default.
+    fn stage_times(&self) -> Vec<f64> {
+        Vec::new()
+    }
     /// Tables for the app (e.g. the measured Table 4.1). None by default.
     fn tables(&self) -> Vec<Table> {
         Vec::new()

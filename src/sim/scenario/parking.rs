@@ -319,6 +319,15 @@ impl Scenario for Parking {
         Some(crate::sim::scenario::explain::parking::explain(self))
     }
 
+    /// Where any method's stage begins or ends.
+    fn stage_times(&self) -> Vec<f64> {
+        let mut t: Vec<f64> =
+            self.outcomes.iter().flat_map(|o| o.plan.stage_info()).flat_map(|s| [s.start, s.end]).collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        t
+    }
+
     fn quantities(&self) -> Vec<Quantity> {
         let mut q = vec![Quantity::new("goal", fmt_vec(&self.car.goal))];
         for o in &self.outcomes {

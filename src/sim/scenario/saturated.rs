@@ -294,6 +294,15 @@ impl Scenario for Saturated {
         Some(crate::sim::scenario::explain::chained::saturated(self))
     }
 
+    /// t_d, t1 and t2 (the buffer entered, the switch, the stop), where reached.
+    fn stage_times(&self) -> Vec<f64> {
+        let r = &self.sat;
+        let mut t: Vec<f64> = [Some(0.0), Some(r.t_d), r.t1, r.t2].into_iter().flatten().collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
+    }
+
     fn handles(&self) -> Vec<Handle> {
         self.start.handle().into_iter().collect()
     }
