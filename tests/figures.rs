@@ -129,7 +129,8 @@ fn figures_cli_with_a_scenes_dir_lacking_the_scenes_exits_2() {
     let o = nhsim(&["figures", "--out", out.to_str().unwrap(), "--scenes", empty.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("fig4_1.png") && stderr.contains("ch4_smooth.toml"), "{stderr}");
+    // The first figure's first scene is named (Fig. 2.1 from the Lie-bracket scene).
+    assert!(stderr.contains("fig2_1.png") && stderr.contains("ch2_lie_bracket.toml"), "{stderr}");
     let o = nhsim(&["figures", "--out", out.to_str().unwrap(), "--size", "10x10"]);
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&empty).unwrap();
@@ -142,7 +143,7 @@ fn figures_cli_writes_the_default_figures() {
     let out = tmp("cli-default");
     let o = nhsim(&["figures", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png", "fig6_4.png"] {
+    for f in ["fig2_1.png", "fig3_parking.png", "fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png", "fig6_4.png"] {
         let img = image::open(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert_eq!((img.width(), img.height()), (1600, 1000), "{f}");
     }

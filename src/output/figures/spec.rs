@@ -94,12 +94,85 @@ pub struct FigureSpec {
     pub panels: Vec<PanelSpec>,
 }
 
-/// The dissertation's figures: chapters 4 and 5 (time plots), then chapter 7 (maps).
+/// The dissertation's figures: Fig. 2.1 and section 3.1's parking, chapters 4 and 5 (time
+/// plots), chapter 6, then chapter 7 (maps).
 pub fn default_figures() -> Vec<FigureSpec> {
-    let mut v = chapters_4_5_figures();
+    let mut v = chapters_2_3_figures();
+    v.extend(chapters_4_5_figures());
     v.extend(chapter_6_figures());
     v.extend(chapter_7_figures());
     v
+}
+
+/// Fig. 2.1 (the Lie-bracket motion of section 2.2: one cycle from above, with g1, g2, the
+/// brackets and the prediction ε²[g1, g2] against the measured displacement) and section 3.1's
+/// parking (the text has no figure for it: the three cars from above, then their sideways
+/// shift, heading, steering angle and steering rate).
+pub fn chapters_2_3_figures() -> Vec<FigureSpec> {
+    let lie = "ch2_lie_bracket.toml";
+    let one = "lie_bracket.repeat=false";
+    let park = "ch3_parallel_parking.toml";
+    let panel = |caption: &str, y_label: &str, series: Vec<Series>| PanelSpec {
+        caption: caption.to_string(),
+        y_label: y_label.to_string(),
+        series,
+    };
+    let per = |signal: &str| -> Vec<Series> {
+        ["sinusoids", "piecewise_constant", "polynomial"]
+            .iter()
+            .map(|m| Series::new(park, &[], &format!("{m}.{signal}"), &m.replace('_', " ")))
+            .collect()
+    };
+    vec![
+        FigureSpec {
+            file: "fig2_1.png".into(),
+            title: "Fig. 2.1 Lie bracket motion effects: g1, g2, −g1, −g2 for ε = 0.5 s each".into(),
+            panels: vec![
+                panel(
+                    "during the second leg (g2): the fields at the state, the active one thick",
+                    "",
+                    vec![Series::map(lie, &[one], 0.095, "")],
+                ),
+                panel(
+                    "after the cycle: ε²[g1, g2] (2.2.1) dashed beside the measured net displacement",
+                    "",
+                    vec![Series::map(lie, &[one], 1.0, "")],
+                ),
+                panel(
+                    "the unicycle's state over the cycle",
+                    "x, y (m), θ (rad)",
+                    vec![
+                        Series::new(lie, &[one, "sim.duration=2.0"], "unicycle.x", "x"),
+                        Series::new(lie, &[one, "sim.duration=2.0"], "unicycle.y", "y"),
+                        Series::new(lie, &[one, "sim.duration=2.0"], "unicycle.theta", "θ"),
+                    ],
+                ),
+                panel(
+                    "the car's heading and steering over the cycle: it turns on the spot",
+                    "θ, φ (rad)",
+                    vec![
+                        Series::new(lie, &[one, "sim.duration=2.0"], "car.theta", "θ"),
+                        Series::new(lie, &[one, "sim.duration=2.0"], "car.phi", "φ"),
+                    ],
+                ),
+            ],
+        },
+        FigureSpec {
+            file: "fig3_parking.png".into(),
+            title: "Section 3.1 Parallel parking by sinusoids, piecewise-constant and polynomial inputs".into(),
+            panels: vec![
+                panel(
+                    "the three cars from above, with their start and goal outlines",
+                    "",
+                    vec![Series::map(park, &[], 1.0, "")],
+                ),
+                panel("sideways shift y", "y (m)", per("y")),
+                panel("heading θ", "θ (rad)", per("theta")),
+                panel("steering angle φ", "φ (rad)", per("phi")),
+                panel("steering rate v2", "v2 (rad/s)", per("v2")),
+            ],
+        },
+    ]
 }
 
 /// Figs. 6.5–6.9 (the missions of section 6.3) and 6.11 (tracking on the NPS AUV II, section
@@ -361,6 +434,8 @@ mod tests {
         assert_eq!(
             files,
             [
+                "fig2_1.png",
+                "fig3_parking.png",
                 "fig4_1.png",
                 "fig4_2.png",
                 "fig5_2.png",
@@ -380,6 +455,7 @@ mod tests {
             ]
         );
         let by_file = |f: &str| figs.iter().find(|s| s.file == f).unwrap();
+        assert_eq!(by_file("fig2_1.png").panels[0].series[0].map_time(), Some(0.095));
         assert_eq!(by_file("fig7_7.png").panels[0].series[0].map_time(), Some(0.0));
         assert_eq!(by_file("fig7_8.png").panels[0].series[0].map_time(), Some(1.0));
         assert_eq!(by_file("fig6_5.png").panels[0].series[0].map_time(), Some(1.0));
@@ -387,10 +463,13 @@ mod tests {
         assert_eq!(Series::new("a", &[], "x1", "").map_time(), None);
         assert_eq!(by_file("fig6_4.png").panels[1].series[0].plane_index(), Some(1));
         assert_eq!(Series::new("a", &[], "@plane:x", "").plane_index(), None);
-        assert_eq!(figs[0].panels.len(), 5);
-        assert_eq!(figs[0].panels[0].series[0].overrides, ["controller.u2=\"are\""]);
-        assert_eq!(figs[1].panels[2].series.len(), 6);
-        assert_eq!(figs[1].panels[3].series[3].signal, "rho_exp.u2");
+        let (f41, f42) = (by_file("fig4_1.png"), by_file("fig4_2.png"));
+        assert_eq!(f41.panels.len(), 5);
+        assert_eq!(f41.panels[0].series[0].overrides, ["controller.u2=\"are\""]);
+        assert_eq!(f42.panels[2].series.len(), 6);
+        assert_eq!(f42.panels[3].series[3].signal, "rho_exp.u2");
+        // Fig. 4.2 keeps the text's literal reading of x(0) (the scene's default is mapped).
+        assert_eq!(f42.panels[0].series[0].overrides, ["initial_state_reading=\"literal\""]);
         assert!(figs.iter().all(|f| f.panels.iter().all(|p| !p.series.is_empty())));
     }
 }
