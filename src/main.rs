@@ -13,9 +13,20 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// The app's mouse and keyboard controls, for `--help`.
+const CONTROLS: &str = "\
+App controls (nhsim, nhsim view, nhsim lesson view):
+  mouse     left-drag: orbit · drag a white ring: move it (a start, a hill, a waypoint)
+            right- or middle-drag: pan · wheel: zoom
+  keys      Space: play / pause · ← →: step 1/30 s · Page Up / Page Down: previous / next
+            flow leg or stage · T: top view · F: fit the whole run
+            Ctrl + / Ctrl −: bigger / smaller UI (remembered) · Ctrl 0: normal size
+  buttons   fit, top, ↺ parameters (the scene's values again), explain (the \"What you see\"
+            panel), lessons… (predict, then check)";
+
 /// Interactive simulator and teaching tool for the control of nonholonomic systems.
 #[derive(Debug, Parser)]
-#[command(name = "nhsim", version, about, long_about = None)]
+#[command(name = "nhsim", version, about, long_about = None, after_help = CONTROLS)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -227,7 +238,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Some(Command::List) => {
             let mut text = String::new();
             for s in scene::SHIPPED {
-                text += &format!("{:<30} {}\n", s.name, scene::shipped::title_of(s));
+                text += &format!("{:<30} {}\n", s.name, scene::shipped::description_of(s));
             }
             write_output(Path::new("-"), text.as_bytes())
         }

@@ -75,3 +75,39 @@ fn the_explanations_use_only_glyphs_the_ui_fonts_have() {
         }
     }
 }
+
+#[cfg(feature = "app")]
+#[test]
+fn the_ui_scale_is_remembered_in_a_settings_file() {
+    use nhsim::app::settings::{load_from, save_to, Settings, FILE_NAME};
+    let dir = std::env::temp_dir().join(format!("nhsim-settings-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(load_from(&dir), Settings::default(), "no file: the defaults");
+    save_to(&dir, &Settings { ui_scale: 1.5 }).unwrap();
+    assert_eq!(load_from(&dir).ui_scale, 1.5);
+    // Out of range is clamped; a broken file gives the defaults, never an error.
+    save_to(&dir, &Settings { ui_scale: 40.0 }).unwrap();
+    assert_eq!(load_from(&dir).ui_scale, 3.0);
+    std::fs::write(dir.join(FILE_NAME), "ui_scale = \"big\"").unwrap();
+    assert_eq!(load_from(&dir), Settings::default());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[cfg(feature = "app")]
+#[test]
+fn ctrl_plus_enlarges_the_ui() {
+    let ctx = nhsim::ui::new_context();
+    let key = |k: egui::Key| egui::Event::Key {
+        key: k,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers: egui::Modifiers::COMMAND,
+    };
+    for (i, events) in [vec![], vec![key(egui::Key::Plus)], vec![]].into_iter().enumerate() {
+        let raw = egui::RawInput { time: Some(i as f64 / 60.0), events, ..Default::default() };
+        let mut full = ctx.run_pass(raw, |_| {});
+        full.textures_delta.clear();
+    }
+    assert!(ctx.zoom_factor() > 1.05, "zoom {}", ctx.zoom_factor());
+}

@@ -8,6 +8,7 @@
 //! `RUST_LOG=nhsim::timing=info` (or `NHSIM_TIMING=1`) logs the time from start to the first
 //! presented frame on stderr.
 
+pub mod settings;
 mod window;
 
 pub use window::{run_app, run_lesson};

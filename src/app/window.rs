@@ -91,6 +91,8 @@ struct Gfx {
     view: Target,
     /// A non-sRGB copy of the view, which egui samples.
     view_copy: wgpu::Texture,
+    /// The UI scale last written to the settings file.
+    saved_zoom: f32,
 }
 
 impl Gfx {
@@ -151,6 +153,8 @@ impl Gfx {
         surface.configure(&device, &config);
 
         let ctx = crate::ui::new_context();
+        // The UI scale the user chose last time (Ctrl + / Ctrl −, egui's zoom).
+        ctx.set_zoom_factor(super::settings::load().ui_scale);
         let egui_state = egui_winit::State::new(
             ctx,
             egui::ViewportId::ROOT,
@@ -164,7 +168,8 @@ impl Gfx {
         let renderer = Renderer::new(&device, COLOR_FORMAT);
         let (view, view_copy) = view_targets(&device, 1, 1);
         let gpu = Gpu::from_parts(instance, adapter, device, queue);
-        Ok(Gfx { window, surface, config, gpu, egui_state, egui_renderer, renderer, view, view_copy })
+        let saved_zoom = egui_state.egui_ctx().zoom_factor();
+        Ok(Gfx { window, surface, config, gpu, egui_state, egui_renderer, renderer, view, view_copy, saved_zoom })
     }
 
     fn resize_surface(&mut self, w: u32, h: u32) {
@@ -273,6 +278,11 @@ impl App {
             out = app_ui(ctx, state, scenario);
         });
         g.egui_state.handle_platform_output_with_event_loop(&g.window, event_loop, full.platform_output);
+        let zoom = ctx.zoom_factor();
+        if (zoom - g.saved_zoom).abs() > 1e-4 {
+            g.saved_zoom = zoom;
+            super::settings::save(&super::settings::Settings { ui_scale: zoom });
+        }
 
         if out.view_size_px != [g.view.width, g.view.height] {
             let id = g.resize_view(out.view_size_px, self.state.view_texture);

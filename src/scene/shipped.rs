@@ -57,6 +57,37 @@ pub fn title_of(s: &ShippedScene) -> String {
         .unwrap_or_else(|| s.name.to_string())
 }
 
+/// One line for `nhsim list`: what the scene shows, for a student choosing one.
+const DESCRIPTIONS: &[(&str, &str)] = &[
+    (
+        "ch2_lie_bracket",
+        "Lie-bracket motion: drive, turn, reverse, turn back, and a unicycle, car and hopper end up displaced (2.2)",
+    ),
+    (
+        "ch3_parallel_parking",
+        "three open-loop methods park a car sideways through its chained form, stage by stage (3.1)",
+    ),
+    ("ch4_brockett", "why smooth static feedback cannot park: static LQR against the chapter-4 law (2.4)"),
+    ("ch4_compare", "seven stabilisers from one physical start, Table 4.1 measured (4.5)"),
+    ("ch4_smooth", "the smooth time-varying pure-feedback stabiliser of chapter 4 (Fig. 4.1)"),
+    ("ch5_parking", "the saturated stabiliser parks a car with bounded speed and steering rate (Remark 5.3.1)"),
+    ("ch5_saturated_case1", "saturated control, case t1 <= t_d: branch 1 (Fig. 5.2)"),
+    ("ch5_saturated_case2", "saturated control, case t1 > t_d: branch 2 through the buffer (Fig. 5.3)"),
+    ("ch6_auv_multi_obstacle", "an AUV plans through four seabed hills it senses one by one (6.3.2)"),
+    ("ch6_auv_single_obstacle", "an AUV replans once when it senses a hill on its optimal path (6.3.1)"),
+    ("ch6_auv_tracking", "torque-level tracking of the plan on the NPS AUV II dynamics (6.4.3)"),
+    ("ch7_uav_formation_triangle", "six UAVs fly waypoints in a triangular formation (Fig. 7.10)"),
+    ("ch7_uav_formation_two_column", "six UAVs fly waypoints in a two-column formation (Fig. 7.9)"),
+    ("ch7_uav_moving_obstacle", "a formation avoids two moving discs by elastic repulsion (7.3.4)"),
+    ("ch7_uav_patrol", "two groups of three patrol around two targets (Fig. 7.11)"),
+    ("ch7_uav_search", "six UAVs cover-search a region around obstacles (Figs. 7.7-7.8)"),
+];
+
+/// The scene's one-line description for `nhsim list` (its title when it has none).
+pub fn description_of(s: &ShippedScene) -> String {
+    DESCRIPTIONS.iter().find(|(n, _)| *n == s.name).map_or_else(|| title_of(s), |(_, d)| d.to_string())
+}
+
 /// The scene the app opens when none is named (section 3.1's parking).
 pub fn default_scene() -> &'static ShippedScene {
     find("ch3_parallel_parking").unwrap_or(&SHIPPED[0])

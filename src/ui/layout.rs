@@ -539,9 +539,9 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, mut scenario: Option<&mut dyn 
         );
     }
     let help = if handles.is_empty() {
-        "drag: orbit · right-drag: pan · wheel: zoom"
+        "drag: orbit · right-drag: pan · wheel: zoom · T: top view"
     } else {
-        "drag: orbit · drag a ring: move it · right-drag: pan · wheel: zoom"
+        "drag: orbit · drag a ring: move it · right-drag: pan · wheel: zoom · T: top view"
     };
     overlay_text(
         &painter,

@@ -18,7 +18,8 @@ pub fn params_ui(p: &mut dyn Tunable, ui: &mut egui::Ui) -> bool {
     let mut changed = false;
     let id = ui.scope_id().with("params_grid");
     egui::Grid::new(id).num_columns(2).spacing([8.0, 4.0]).show(ui, |ui| {
-        ui.spacing_mut().slider_width = SLIDER_WIDTH;
+        // Narrower sliders in a narrow panel, so that the value beside them is never cut off.
+        ui.spacing_mut().slider_width = (ui.available_width() * 0.4).clamp(70.0, SLIDER_WIDTH);
         let mut v = PanelVisitor { ui, changed: false, path: Vec::new(), closed_depth: None, base: id };
         p.visit(&mut v);
         changed = v.changed;
@@ -114,7 +115,7 @@ impl ParamVisitor for PanelVisitor<'_> {
                 let s = egui::Slider::new(value, lo..=hi)
                     .logarithmic(log)
                     .suffix(suffix(meta.unit))
-                    .max_decimals(6)
+                    .max_decimals(4)
                     .clamping(egui::SliderClamping::Edits);
                 self.ui.push_id(self.field_id(meta.name), |ui| ui.add(s)).inner
             }

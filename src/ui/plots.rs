@@ -28,24 +28,35 @@ pub fn plots_ui(run: &Run, plots: &[PlotSpec], t_cursor: f64, ui: &mut egui::Ui)
     }
     let shown = super::plot_marks::pick_group(plots, ui);
     let plots: Vec<&PlotSpec> = shown;
-    let n = plots.len() as f32;
-    let per_title = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y * 2.0;
+    // A title row is a wrapped row of labels: as tall as an interactive row.
+    let body = ui.text_style_height(&egui::TextStyle::Body).max(ui.spacing().interact_size.y);
+    let per_title = body + ui.spacing().item_spacing.y * 2.0 + 1.0;
+    // Title lines (a legend that wraps takes more than one), so that the plots still fit.
+    let n: f32 = plots.iter().map(|p| header_lines(ui, p, t_cursor) as f32).sum();
     // A diagram is a plane, not a trace: it gets two shares of the height (less its caption
     // line), so that the panel still fits without scrolling (a `record --ui` frame cannot scroll).
     let shares = |s: &&PlotSpec| if s.diagrams.is_empty() { 1.0 } else { 2.0 };
     let total: f32 = plots.iter().map(shares).sum();
     let unit = ((ui.available_height() - n * per_title) / total).clamp(PLOT_HEIGHT.0, PLOT_HEIGHT.1);
     for (i, spec) in plots.iter().enumerate() {
-        ui.label(egui::RichText::new(super::body_text(ui, &spec.title)).strong());
+        let is_diagram = spec.diagram_at(t_cursor).is_some();
+        if is_diagram {
+            ui.label(egui::RichText::new(super::body_text(ui, &spec.title)).strong());
+        } else {
+            // The legend sits on the title's line, so that it never covers a curve.
+            title_with_legend(ui, spec);
+        }
         let mut missing: Vec<&str> = Vec::new();
         let height = if spec.diagrams.is_empty() { unit } else { 2.0 * unit - per_title };
-        let plot = Plot::new(("plot", i, &spec.title))
+        let mut plot = Plot::new(("plot", i, &spec.title))
             .height(height)
-            .legend(
-                Legend::default().text_style(egui::TextStyle::Small).background_alpha(0.6).follow_insertion_order(true),
-            )
             .y_axis_label(super::body_text(ui, &spec.y_label))
             .allow_scroll(false);
+        if is_diagram {
+            plot = plot.legend(
+                Legend::default().text_style(egui::TextStyle::Small).background_alpha(0.6).follow_insertion_order(true),
+            );
+        }
         if let Some(d) = spec.diagram_at(t_cursor) {
             diagram_ui(d, plot, ui);
         } else if spec.xy.is_empty() {
@@ -154,12 +165,104 @@ pub fn thinned(xs: &[f64], ys: &[f64]) -> PlotPoints<'static> {
     PlotPoints::new(pts)
 }
 
-/// Gives line `k` of `spec` its scenario colour, when the scenario names one.
+/// Colours of lines whose scenario names none (distinct on the dark panel and on white).
+const FALLBACK: [crate::sim::draw::Rgba; 6] = [
+    [0.90, 0.33, 0.30, 1.0],
+    [0.30, 0.55, 0.95, 1.0],
+    [0.65, 0.80, 0.25, 1.0],
+    [0.80, 0.40, 0.85, 1.0],
+    [0.95, 0.65, 0.20, 1.0],
+    [0.25, 0.80, 0.80, 1.0],
+];
+
+/// The colour of line `k` of `spec`: the scenario's, or the fallback palette's.
+fn line_color(spec: &PlotSpec, k: usize) -> egui::Color32 {
+    color32(spec.colors.get(k).copied().unwrap_or(FALLBACK[k % FALLBACK.len()]))
+}
+
+/// Gives line `k` of `spec` its colour.
 fn colored<'a>(line: Line<'a>, spec: &PlotSpec, k: usize) -> Line<'a> {
-    match spec.colors.get(k) {
-        Some(c) => line.color(color32(*c)),
-        None => line,
+    line.color(line_color(spec, k))
+}
+
+/// Legend names for `names`: the part that differs (a common `prefix.` or `.suffix` dropped,
+/// `_` as spaces).
+pub(crate) fn legend_names(names: &[String]) -> Vec<String> {
+    let split = |n: &str| n.split_once('.').map(|(a, b)| (a.to_string(), b.to_string()));
+    let parts: Vec<Option<(String, String)>> = names.iter().map(|n| split(n)).collect();
+    let same = |f: &dyn Fn(&(String, String)) -> &String| {
+        names.len() > 1
+            && parts.iter().all(|p| p.is_some())
+            && parts.iter().flatten().all(|p| f(p) == f(parts[0].as_ref().unwrap_or(&(String::new(), String::new()))))
+    };
+    let out: Vec<String> = if same(&|p| &p.0) {
+        parts.iter().flatten().map(|p| p.1.clone()).collect()
+    } else if same(&|p| &p.1) {
+        parts.iter().flatten().map(|p| p.0.clone()).collect()
+    } else {
+        names.to_vec()
+    };
+    out.into_iter().map(|n| n.replace('_', " ")).collect()
+}
+
+/// How many lines the title and legend of `spec` take in `ui`'s width.
+fn header_lines(ui: &egui::Ui, spec: &PlotSpec, t_cursor: f64) -> usize {
+    if spec.diagram_at(t_cursor).is_some() {
+        return 1;
     }
+    let width = ui.available_width().max(1.0);
+    let body = egui::TextStyle::Body.resolve(ui.style());
+    let small = egui::TextStyle::Small.resolve(ui.style());
+    let measure = |text: &str, font: &egui::FontId| {
+        ui.ctx().fonts_mut(|f| f.layout_no_wrap(text.to_string(), font.clone(), egui::Color32::WHITE).size().x)
+    };
+    let mut lines = 1;
+    let mut x = measure(&spec.title, &body) + 8.0;
+    for (name, _) in legend_entries(spec) {
+        let w = measure(&format!("━ {name}"), &small) + 8.0;
+        if x + w > width {
+            lines += 1;
+            x = 0.0;
+        }
+        x += w;
+    }
+    lines
+}
+
+/// The legend entries of a time or x–y plot: its signals (or pairs), computed curves and levels.
+fn legend_entries(spec: &PlotSpec) -> Vec<(String, egui::Color32)> {
+    let mut entries: Vec<(String, egui::Color32)> = Vec::new();
+    let names: Vec<String> = if spec.xy.is_empty() {
+        spec.signals.clone()
+    } else {
+        spec.xy.iter().map(|(x, y)| format!("{y}({x})")).collect()
+    };
+    for (k, n) in legend_names(&names).into_iter().enumerate() {
+        entries.push((n, line_color(spec, k)));
+    }
+    let curve_names: Vec<String> = spec.marks.curves.iter().map(|c| c.name.clone()).collect();
+    for (c, n) in spec.marks.curves.iter().zip(legend_names(&curve_names)) {
+        entries.push((n, color32(c.color)));
+    }
+    for l in &spec.marks.levels {
+        if !entries.iter().any(|(n, _)| *n == l.label) {
+            entries.push((l.label.clone(), color32(l.color)));
+        }
+    }
+    entries
+}
+
+/// The plot's title, then its legend entries in their colours, wrapping as needed.
+fn title_with_legend(ui: &mut egui::Ui, spec: &PlotSpec) {
+    let entries = legend_entries(spec);
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 8.0;
+        ui.label(egui::RichText::new(super::body_text(ui, &spec.title)).strong());
+        for (name, color) in entries {
+            let text = super::body_text(ui, &format!("━ {name}"));
+            ui.label(egui::RichText::new(text).small().color(color));
+        }
+    });
 }
 
 /// A scene colour (sRGB components in [0, 1], as the renderer takes them) for egui.

@@ -4,7 +4,7 @@ use crate::sim::scenario::Table;
 
 /// Header lines are broken at spaces to about this many characters, so that eight columns with
 /// long headers ("settling 2 % (s)") fit a side panel.
-const HEADER_WRAP_CHARS: usize = 9;
+const HEADER_WRAP_CHARS: usize = 7;
 
 /// Draws every table of `tables`: title, a striped grid (header row in bold, numbers in
 /// monospace) and the note. A row shorter than the header is padded with empty
@@ -29,7 +29,7 @@ pub fn table_ui(tables: &[Table], ui: &mut egui::Ui) {
                 egui::Grid::new(("table grid", i))
                     .striped(true)
                     .num_columns(ncols)
-                    .spacing(egui::vec2(7.0, 2.0))
+                    .spacing(egui::vec2(5.0, 2.0))
                     .min_col_width(0.0)
                     .show(ui, |ui| {
                         for c in 0..ncols {

@@ -168,6 +168,10 @@ pub struct Actor<'a> {
 /// Most points of a drawn path.
 const PATH_POINTS: usize = 1500;
 
+/// The goal's colour (the origin marker, a vehicle's goal outline): near-black, unlike every
+/// law's and vehicle's colour.
+pub const GOAL_COLOR: crate::sim::draw::Rgba = palette::BLACK;
+
 /// Draws actors in `view` at sample index `k` (trail so far, whole path faint, glyph), the goal
 /// (the origin) and, for the chain view, the axes.
 pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawList) {
@@ -206,11 +210,12 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             });
             out.labels.push(Label { p_in_world: axis * (b + 0.3 * spacing), text: name.into(), color: palette::BLACK });
         }
+        // The goal, the origin, in a colour no law's marker has (red was the σ-process's too).
         out.glyphs.push(Glyph {
             kind: GlyphKind::Marker { radius: 0.6 * size },
             p_in_world: DVec3::ZERO,
             world_from_body: glam::DQuat::IDENTITY,
-            color: palette::RED,
+            color: GOAL_COLOR,
         });
     }
     for (i, a) in actors.iter().enumerate() {
@@ -277,7 +282,7 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             _ => 0.08 * span,
         };
         let pts = super::parking::footprint([goal[0], goal[1], goal[2], 0.0], l, DVec3::ZERO);
-        out.lines.push(Polyline { points: pts, color: palette::RED, width: 2.5, dashed: false });
+        out.lines.push(Polyline { points: pts, color: GOAL_COLOR, width: 2.5, dashed: false });
     }
     out.focus = Some(center);
 }
