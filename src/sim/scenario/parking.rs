@@ -78,6 +78,8 @@ pub struct Parking {
     title: Option<String>,
     run: Run,
     outcomes: Vec<CarOutcome>,
+    /// Each method's chained coordinates and inputs sampled for the plots, made once per run.
+    chained: std::sync::Arc<[crate::sim::scenario::parking_views::ChainedCurves]>,
 }
 
 const STATES: [&str; 4] = ["x", "y", "theta", "phi"];
@@ -95,12 +97,26 @@ impl Parking {
         methods: Vec<Method>,
         title: Option<String>,
     ) -> Self {
-        Parking { sim, car, open_loop, methods, title, run: Run::default(), outcomes: Vec::new() }
+        Parking {
+            sim,
+            car,
+            open_loop,
+            methods,
+            title,
+            run: Run::default(),
+            outcomes: Vec::new(),
+            chained: std::sync::Arc::default(),
+        }
     }
 
     /// Each car's result (after [`Scenario::simulate`]).
     pub fn outcomes(&self) -> &[CarOutcome] {
         &self.outcomes
+    }
+
+    /// Each method's chained coordinates and inputs for the plots (after `simulate`).
+    pub fn chained_curves(&self) -> &[crate::sim::scenario::parking_views::ChainedCurves] {
+        &self.chained
     }
 
     /// Lateral offset of car `i` in the view, so that the cars park side by side.
@@ -245,6 +261,10 @@ impl Scenario for Parking {
         let t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
         let run = Run::from_signals(t, columns).into_finite()?;
         self.run = run;
+        self.chained = outcomes
+            .iter()
+            .map(|o| crate::sim::scenario::parking_views::ChainedCurves::of(&o.plan, self.sim.duration))
+            .collect();
         self.outcomes = outcomes;
         Ok(())
     }

@@ -75,6 +75,23 @@ fn stages_plot(p: &Parking) -> PlotSpec {
 /// Curves (t, value), one per coordinate.
 type Curves = Vec<Vec<[f64; 2]>>;
 
+/// One method's chained coordinates z1..zn and inputs u1, u2, sampled exactly from its plan.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ChainedCurves {
+    /// z_i(t), one curve per coordinate.
+    pub z: Curves,
+    /// u1(t), u2(t).
+    pub u: Curves,
+}
+
+impl ChainedCurves {
+    /// Samples `plan` over `[0, horizon]` (made once per run: the plots are asked for every frame).
+    pub fn of(plan: &OpenLoopPlan, horizon: f64) -> Self {
+        let (z, u) = chained_curves(plan, horizon);
+        ChainedCurves { z, u }
+    }
+}
+
 /// Samples of the plan's exact state and inputs over the horizon (at rest after the plan).
 fn chained_curves(plan: &OpenLoopPlan, horizon: f64) -> (Curves, Curves) {
     let mut z: Curves = (0..plan.n()).map(|_| Vec::with_capacity(CURVE_POINTS + 1)).collect();
@@ -124,7 +141,7 @@ pub fn plots(p: &Parking) -> Vec<PlotSpec> {
         plot("Steering rate v2 (peaks marked)", "v2 (rad/s)", "v2").with_marks(peaks).in_group(POSE_GROUP),
     ];
     // The chained form the plans are made in: z1..z4, u1, u2 per method.
-    let curves: Vec<_> = p.outcomes().iter().map(|o| chained_curves(&o.plan, p.sim.duration)).collect();
+    let curves: Vec<(&Curves, &Curves)> = p.chained_curves().iter().map(|c| (&c.z, &c.u)).collect();
     out.push(stages_plot(p).in_group(CHAINED_GROUP));
     for (i, name) in CHAINED_NAMES.iter().enumerate() {
         let marks = PlotMarks {
