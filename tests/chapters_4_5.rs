@@ -170,6 +170,11 @@ fn ch4_compare_defaults_to_one_physical_start_where_every_law_settles() {
     assert!(s.scenario.title().contains("literal"));
     let pomet = lit.controllers.iter().find(|c| c.metrics.id == "pomet").unwrap();
     assert!(pomet.final_norm > 0.1, "Pomet from the lateral offset: {}", pomet.final_norm);
+    // On screen: which direction each law was handed, as a unicycle.
+    let q = s.scenario.quantities();
+    let said = |name: &str| q.iter().find(|q| q.name == name).map(|q| q.value.clone()).unwrap_or_default();
+    assert!(said("pomet: as a unicycle").contains("sideways, the hard direction"), "{q:?}");
+    assert!(said("smooth: as a unicycle").contains("heading only"), "{q:?}");
 }
 
 #[test]

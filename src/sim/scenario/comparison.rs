@@ -480,6 +480,12 @@ impl Scenario for Comparison {
         ];
         for o in &self.outcomes {
             q.push(Quantity::new(format!("{}: start in its coordinates", o.id), fmt_vec(&o.native_start)));
+            if let Some(x0) = o.run.x.first() {
+                let pose = crate::sim::scenario::explain::comparison::physical_start(x0);
+                if !pose.is_empty() {
+                    q.push(Quantity::new(format!("{}: as a unicycle", o.id), pose));
+                }
+            }
         }
         q
     }

@@ -161,3 +161,22 @@ fn brockett(c: &Comparison) -> Explanation {
 fn fmt(x: &[f64]) -> String {
     x.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", ")
 }
+
+/// The unicycle pose a third-order chained state (4.1.1) stands for, and what kind of offset
+/// it is: "x = 0, y = 1, θ = 0: sideways, the hard direction". Empty for other orders.
+pub fn physical_start(x: &[f64]) -> String {
+    if x.len() != 3 {
+        return String::new();
+    }
+    let z = crate::sim::model::chained::chained_from_reordered(x);
+    let q = crate::sim::model::unicycle::unicycle_from_chained([z[0], z[1], z[2]]);
+    let zero = |v: f64| v.abs() < 1e-12;
+    let kind = match (zero(q[0]), zero(q[1]), zero(q[2])) {
+        (true, false, true) => ": sideways, the hard direction [g₁, g₂]",
+        (true, true, false) => ": heading only",
+        (false, true, true) => ": along the way (x only)",
+        (true, true, true) => ": at the goal",
+        _ => "",
+    };
+    format!("x = {}, y = {}, θ = {}{kind}", num(q[0]), num(q[1]), num(q[2]))
+}
