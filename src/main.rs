@@ -1,4 +1,4 @@
-//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`.
+//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`, `lessons`, `lesson`.
 //!
 //! Exit codes: 0 ok, 2 bad input (scene, flag, value), 1 any other failure. Every error is one
 //! line on stderr.
@@ -13,9 +13,20 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// The app's mouse and keyboard controls, for `--help`.
+const CONTROLS: &str = "\
+App controls (nhsim, nhsim view, nhsim lesson view):
+  mouse     left-drag: orbit · drag a white ring: move it (a start, a hill, a waypoint)
+            right- or middle-drag: pan · wheel: zoom
+  keys      Space: play / pause · ← →: step 1/30 s · Page Up / Page Down: previous / next
+            flow leg or stage · T: top view · F: fit the whole run
+            Ctrl + / Ctrl −: bigger / smaller UI (remembered) · Ctrl 0: normal size
+  buttons   fit, top, ↺ parameters (the scene's values again), explain (the \"What you see\"
+            panel), lessons… (predict, then check)";
+
 /// Interactive simulator and teaching tool for the control of nonholonomic systems.
 #[derive(Debug, Parser)]
-#[command(name = "nhsim", version, about, long_about = None)]
+#[command(name = "nhsim", version, about, long_about = None, after_help = CONTROLS)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -53,6 +64,9 @@ enum Command {
         /// Include the egui panels in the frames.
         #[arg(long)]
         ui: bool,
+        /// Look straight down on the run (the app's "top" button, key T).
+        #[arg(long)]
+        top: bool,
         /// Override a scene value: PATH=VALUE.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
@@ -92,6 +106,28 @@ enum Command {
     Sweep(nhsim::sweep::cli::SweepArgs),
     /// Merge the shard directories of one sweep into the whole sweep's files.
     SweepMerge(nhsim::sweep::cli::MergeArgs),
+    /// List the lessons shipped in lessons/.
+    Lessons,
+    /// A lesson: `check` runs every step headless and prints each answer; `view` opens the app on it.
+    Lesson {
+        #[command(subcommand)]
+        action: LessonAction,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum LessonAction {
+    /// Run every step of a lesson (all lessons without a name) and print each answer; exit 1 when
+    /// a step's run does not show what the lesson expects.
+    Check {
+        /// The lesson's name (see `nhsim lessons`).
+        name: Option<String>,
+    },
+    /// Open the app on the lesson's first step.
+    View {
+        /// The lesson's name.
+        name: String,
+    },
 }
 
 /// A failure with its exit code.
@@ -116,6 +152,15 @@ impl From<anyhow::Error> for Failure {
 
 /// Bad input (exit 2) or another failure (exit 1), as the output error says.
 fn output_failure(e: OutputError) -> Failure {
+    if e.is_bad_input() {
+        Failure::Input(e.to_string())
+    } else {
+        Failure::Other(e.to_string())
+    }
+}
+
+/// A lesson error: bad input (exit 2) or a failure (exit 1).
+fn lesson_failure(e: nhsim::lesson::LessonError) -> Failure {
     if e.is_bad_input() {
         Failure::Input(e.to_string())
     } else {
@@ -222,9 +267,39 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Some(Command::List) => {
             let mut text = String::new();
             for s in scene::SHIPPED {
-                text += &format!("{:<30} {}\n", s.name, scene::shipped::title_of(s));
+                text += &format!("{:<30} {}\n", s.name, scene::shipped::description_of(s));
             }
             write_output(Path::new("-"), text.as_bytes())
+        }
+        Some(Command::Lessons) => {
+            let mut text = String::new();
+            for s in nhsim::lesson::shipped::SHIPPED {
+                let l = nhsim::lesson::shipped::load(s.name).map_err(lesson_failure)?;
+                text += &format!("{:<20} chapter {}: {} ({} steps)\n", s.name, l.chapter, l.title, l.steps.len());
+            }
+            write_output(Path::new("-"), text.as_bytes())
+        }
+        Some(Command::Lesson { action: LessonAction::Check { name } }) => {
+            let names: Vec<String> = match name {
+                Some(n) => vec![n],
+                None => nhsim::lesson::shipped::SHIPPED.iter().map(|s| s.name.to_string()).collect(),
+            };
+            let mut all = true;
+            for n in names {
+                let lesson = nhsim::lesson::shipped::load(&n).map_err(lesson_failure)?;
+                let (text, ok) = nhsim::lesson::report(&n, &lesson).map_err(lesson_failure)?;
+                write_output(Path::new("-"), text.as_bytes())?;
+                all &= ok;
+            }
+            if all {
+                Ok(())
+            } else {
+                Err(Failure::Other("a lesson's run does not show what the lesson expects".into()))
+            }
+        }
+        Some(Command::Lesson { action: LessonAction::View { name } }) => {
+            let lesson = nhsim::lesson::shipped::load(&name).map_err(lesson_failure)?;
+            open_lesson(lesson)
         }
         Some(Command::Run { scene, duration, csv, json, mut set }) => {
             if let Some(d) = duration {
@@ -253,7 +328,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             say!("nhsim: {}", report.message);
             Ok(())
         }
-        Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
+        Some(Command::Record { scene, out, fps, duration, frames, size, ui, top, set }) => {
             positive("fps", fps)?;
             if let Some(d) = duration {
                 positive("duration", d)?;
@@ -267,7 +342,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             claims.output("--out", &out.join("scene.toml")).map_err(output_failure)?;
             stop_cleanly_on_signals()?;
             let mut loaded = load(&source, &set)?;
-            record(&mut loaded, out, fps, duration, frames, size, ui)
+            record(&mut loaded, out, fps, duration, frames, size, (ui, top))
         }
     }
 }
@@ -397,6 +472,23 @@ fn open_app(scene: Option<SceneSource>, set: Vec<String>) -> Result<(), Failure>
     Ok(())
 }
 
+#[cfg(feature = "app")]
+fn open_lesson(lesson: nhsim::lesson::Lesson) -> Result<(), Failure> {
+    if !nhsim::app::has_display() {
+        return Err(Failure::Other(
+            "no display found (DISPLAY and WAYLAND_DISPLAY are unset); check the lesson headless instead: \
+             nhsim lesson check NAME"
+                .into(),
+        ));
+    }
+    nhsim::app::run_lesson(lesson).map_err(|e| Failure::Other(e.to_string()))
+}
+
+#[cfg(not(feature = "app"))]
+fn open_lesson(_lesson: nhsim::lesson::Lesson) -> Result<(), Failure> {
+    Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim lesson check`".into()))
+}
+
 #[cfg(not(feature = "app"))]
 fn open_app(_scene: Option<SceneSource>, _set: Vec<String>) -> Result<(), Failure> {
     Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim run`".into()))
@@ -410,7 +502,7 @@ fn record(
     duration: Option<f64>,
     frames: Option<usize>,
     size: (u32, u32),
-    ui: bool,
+    (ui, top_view): (bool, bool),
 ) -> Result<(), Failure> {
     use std::io::IsTerminal;
     let opts = nhsim::output::record::RecordOptions {
@@ -422,6 +514,8 @@ fn record(
         height: size.1,
         ui,
         progress: std::io::stderr().is_terminal(),
+        top_view,
+        lesson: None,
     };
     let plan = nhsim::output::record::plan(&opts, loaded.scenario.duration()).map_err(output_failure)?;
     say!(
@@ -460,7 +554,7 @@ fn record(
     _duration: Option<f64>,
     _frames: Option<usize>,
     _size: (u32, u32),
-    _ui: bool,
+    _ui: (bool, bool),
 ) -> Result<(), Failure> {
     Err(Failure::Other("this nhsim was built without the `app` feature; `record` needs it".into()))
 }

@@ -80,7 +80,8 @@ fn ch4_csv_has_the_issue_columns() {
 
 #[test]
 fn ch4_compare_measures_table_4_1() {
-    let s = load("ch4_compare.toml", &[]);
+    // Table 4.1 as the text measures it: its literal reading of x(0) = (0, 0, 1).
+    let s = load("ch4_compare.toml", &["initial_state_reading=\"literal\""]);
     let r = comparison(&s);
     assert_eq!(r.initial_state_reading, "literal");
     let list = &r.controllers;
@@ -132,9 +133,85 @@ fn ch4_compare_mapped_reading_starts_every_law_at_one_physical_state() {
     // (4.1.1) (0, 0, 1) is chained (1.3.1) (0, 1, 0).
     assert_eq!(by("pomet").initial_state_native, [0.0, 1.0, 0.0]);
     assert_eq!(by("smooth").initial_state_native, [0.0, 0.0, 1.0]);
-    let lit = comparison(&load("ch4_compare.toml", &[]));
+    let lit = comparison(&load("ch4_compare.toml", &["initial_state_reading=\"literal\""]));
     let lit_pomet = lit.controllers.iter().find(|c| c.metrics.id == "pomet").unwrap();
     assert_eq!(lit_pomet.initial_state_native, [0.0, 0.0, 1.0]);
+}
+
+#[test]
+fn ch4_compare_defaults_to_one_physical_start_where_every_law_settles() {
+    // Issue 21: the scene's default is the mapped reading, so that no law is handed another
+    // ordering's hard direction. Recomputed here from the shipped scene.
+    let mut s = load("ch4_compare.toml", &[]);
+    let r = comparison(&s);
+    assert_eq!(r.initial_state_reading, "mapped");
+    let by = |id: &str| r.controllers.iter().find(|c| c.metrics.id == id).unwrap();
+    for c in &r.controllers {
+        assert!(c.final_norm < 1e-5, "{}: ‖x(T)‖ = {}", c.metrics.id, c.final_norm);
+        assert!(c.metrics.settling_time_2pct.is_some(), "{} settles", c.metrics.id);
+    }
+    // From the heading offset, Pomet, ρ-exp and Teel–Murray–Walsh settle in 3.9 s (their
+    // time-varying terms vanish on x3 = 0 of (1.3.1)); the chapter-4 law needs about 10.8 s.
+    for id in ["pomet", "rho_exp", "periodic"] {
+        let t = by(id).metrics.settling_time_2pct.unwrap();
+        assert!((t - 3.913).abs() < 0.01, "{id}: {t}");
+        assert_eq!(by(id).initial_state_native, [0.0, 1.0, 0.0]);
+    }
+    let t = by("smooth").metrics.settling_time_2pct.unwrap();
+    assert!((t - 10.782).abs() < 0.01, "smooth: {t}");
+    // The literal reading stays one click away, and the title says which reading is shown.
+    assert!(!s.scenario.title().contains("literal"));
+    let actions = s.scenario.actions();
+    assert_eq!(actions.len(), 1);
+    assert!(s.scenario.act(actions[0].id));
+    s.scenario.simulate().unwrap();
+    let lit = comparison(&s);
+    assert_eq!(lit.initial_state_reading, "literal");
+    assert!(s.scenario.title().contains("literal"));
+    let pomet = lit.controllers.iter().find(|c| c.metrics.id == "pomet").unwrap();
+    assert!(pomet.final_norm > 0.1, "Pomet from the lateral offset: {}", pomet.final_norm);
+    // On screen: which direction each law was handed, as a unicycle.
+    let q = s.scenario.quantities();
+    let said = |name: &str| q.iter().find(|q| q.name == name).map(|q| q.value.clone()).unwrap_or_default();
+    assert!(said("pomet: as a unicycle").contains("sideways, the hard direction"), "{q:?}");
+    assert!(said("smooth: as a unicycle").contains("heading only"), "{q:?}");
+}
+
+#[test]
+fn brockett_static_feedback_fails_where_the_time_varying_law_settles() {
+    // Issue 21, section 3: from the sideways offset (0, 1, 0) of (4.1.1) (the unicycle at
+    // y = 1), the static LQR of the linearisation gives u = 0 and stays; chapter 4 settles.
+    let s = load("ch4_brockett.toml", &[]);
+    let r = comparison(&s);
+    let by = |id: &str| r.controllers.iter().find(|c| c.metrics.id == id).unwrap();
+    let (stat, tv) = (by("static_lqr"), by("smooth"));
+    assert!(stat.final_norm > 0.1, "static LQR: ‖x(T)‖ = {}", stat.final_norm);
+    assert!(tv.final_norm < 1e-2, "chapter 4: ‖x(T)‖ = {}", tv.final_norm);
+    assert_eq!(stat.initial_state_native, [0.0, 0.0, 1.0], "the lateral offset of (1.3.1)");
+    assert!(stat.metrics.pure_feedback && stat.metrics.peak_u1 == 0.0);
+    let json = s.scenario.results().to_json_map();
+    for c in json["controllers"].as_array().unwrap() {
+        assert!(c["final_norm"].is_f64(), "{c}");
+    }
+    // The view draws the plane of g1(0), g2(0) and the bracket direction it lacks.
+    let mut list = DrawList::default();
+    s.scenario.draw(0.0, &mut list);
+    assert!(list.arrows.len() >= 3 && list.labels.iter().any(|l| l.text.contains("[g₁, g₂](0)")));
+    let e = s.scenario.explanation().expect("an explanation");
+    assert!(e.caption.contains("Brockett") && e.law.iter().any(|l| l.text.contains("gain 0")));
+    // Moved off the bracket axis, the static law still leaves x2 of (4.1.1) frozen.
+    let off = comparison(&load("ch4_brockett.toml", &["initial_state=[1.0,0.3,-0.5]"]));
+    let stat = off.controllers.iter().find(|c| c.metrics.id == "static_lqr").unwrap();
+    assert!(stat.final_norm > 0.1, "{}", stat.final_norm);
+}
+
+#[test]
+fn chained_titles_follow_a_dragged_start() {
+    let mut s = load("ch4_compare.toml", &[]);
+    assert!(s.scenario.title().contains("x(0) = (0, 0, 1)"), "{}", s.scenario.title());
+    assert!(s.scenario.drag_handle(0, glam::DVec3::new(0.5, -0.25, 1.0)));
+    s.scenario.simulate().unwrap();
+    assert!(s.scenario.title().contains("x(0) = (0.5, -0.25, 1)"), "{}", s.scenario.title());
 }
 
 #[test]

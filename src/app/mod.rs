@@ -8,9 +8,10 @@
 //! `RUST_LOG=nhsim::timing=info` (or `NHSIM_TIMING=1`) logs the time from start to the first
 //! presented frame on stderr.
 
+pub mod settings;
 mod window;
 
-pub use window::run_app;
+pub use window::{run_app, run_lesson};
 
 use crate::scene::SceneError;
 use crate::sim::SimError;

@@ -11,9 +11,9 @@ use winit::window::{Window, WindowId};
 
 use super::AppError;
 use crate::render::{Gpu, Renderer, Target, COLOR_FORMAT};
-use crate::scene::{self, LoadedScene, SceneSource};
+use crate::scene::{self, LoadedScene, SceneError, SceneSource};
 use crate::sim::scenario::Scenario;
-use crate::ui::{app_ui, AppState};
+use crate::ui::{app_ui, AppState, LessonSession, LoadRequest};
 
 /// Initial window size (logical pixels).
 const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
@@ -21,8 +21,26 @@ const WINDOW_SIZE: (f64, f64) = (1280.0, 720.0);
 /// Opens the window on `scene` (or the default shipped scene) with `--set` style `overrides`, and
 /// runs until it is closed.
 pub fn run_app(scene: Option<SceneSource>, overrides: Vec<String>) -> Result<(), AppError> {
-    let start = Instant::now();
     let source = scene.unwrap_or(SceneSource::Shipped(scene::shipped::default_scene()));
+    run_with(source, overrides, None)
+}
+
+/// Opens the window on the first step of `lesson`, and runs until it is closed.
+pub fn run_lesson(lesson: crate::lesson::Lesson) -> Result<(), AppError> {
+    let mut session = LessonSession::new(lesson);
+    let Some(first) = session.load_request(0) else {
+        return Err(AppError::Scene(SceneError::Io {
+            path: session.lesson.file.clone(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "the lesson's first scene is not shipped"),
+        }));
+    };
+    session.loading = false;
+    run_with(first.source, first.set, Some(session))
+}
+
+/// Loads `source` with `overrides`, opens the window and runs until it is closed.
+fn run_with(source: SceneSource, overrides: Vec<String>, lesson: Option<LessonSession>) -> Result<(), AppError> {
+    let start = Instant::now();
     let (scenes, index) = scene::picker_sources(&source);
     // Load and simulate before the window opens, so the first frame shows the run.
     let mut s = source.load(&overrides)?;
@@ -30,7 +48,9 @@ pub fn run_app(scene: Option<SceneSource>, overrides: Vec<String>) -> Result<(),
         s.scenario.simulate().map_err(|e| AppError::Simulate { path: source.label(), source: e })?;
     }
     let loaded = Some(s);
-    let state = AppState::new(scenes, index, loaded.as_ref().map(|l| l.scenario.as_ref()));
+    let mut state = AppState::new(scenes, index, loaded.as_ref().map(|l| l.scenario.as_ref()));
+    state.current = Some(LoadRequest { source: source.clone(), set: overrides.clone() });
+    state.lesson = lesson;
     // The first-frame time needs the GPU waited on: only when the timing log is on.
     let timing = log::log_enabled!(target: "nhsim::timing", log::Level::Info);
     log::info!(target: "nhsim::timing", "scene loaded and simulated in {:.3} s", start.elapsed().as_secs_f64());
@@ -71,6 +91,8 @@ struct Gfx {
     view: Target,
     /// A non-sRGB copy of the view, which egui samples.
     view_copy: wgpu::Texture,
+    /// The UI scale last written to the settings file.
+    saved_zoom: f32,
 }
 
 impl Gfx {
@@ -130,7 +152,9 @@ impl Gfx {
         config.view_formats = vec![];
         surface.configure(&device, &config);
 
-        let ctx = egui::Context::default();
+        let ctx = crate::ui::new_context();
+        // The UI scale the user chose last time (Ctrl + / Ctrl −, egui's zoom).
+        ctx.set_zoom_factor(super::settings::load().ui_scale);
         let egui_state = egui_winit::State::new(
             ctx,
             egui::ViewportId::ROOT,
@@ -144,7 +168,8 @@ impl Gfx {
         let renderer = Renderer::new(&device, COLOR_FORMAT);
         let (view, view_copy) = view_targets(&device, 1, 1);
         let gpu = Gpu::from_parts(instance, adapter, device, queue);
-        Ok(Gfx { window, surface, config, gpu, egui_state, egui_renderer, renderer, view, view_copy })
+        let saved_zoom = egui_state.egui_ctx().zoom_factor();
+        Ok(Gfx { window, surface, config, gpu, egui_state, egui_renderer, renderer, view, view_copy, saved_zoom })
     }
 
     fn resize_surface(&mut self, w: u32, h: u32) {
@@ -202,10 +227,19 @@ impl App {
         }
     }
 
-    /// Loads scene `i` of the picker; on failure shows the error and keeps the current scene.
+    /// Loads scene `i` of the picker (leaving a lesson); on failure shows the error and keeps
+    /// the current scene.
     fn pick_scene(&mut self, i: usize) {
         let Some(source) = self.state.scenes.get(i).cloned() else { return };
-        let result = source.load(&[]).map_err(|e| e.to_string()).and_then(|mut s| {
+        self.state.lesson = None;
+        self.load(LoadRequest { source, set: Vec::new() });
+    }
+
+    /// Loads `req` (a lesson's step, the picker's scene, or the current one again to reset its
+    /// parameters); on failure shows the error and keeps the current scene.
+    fn load(&mut self, req: LoadRequest) {
+        let source = req.source.clone();
+        let result = source.load(&req.set).map_err(|e| e.to_string()).and_then(|mut s| {
             if s.scenario.run().is_empty() {
                 s.scenario.simulate().map_err(|e| format!("simulation failed: {e}"))?;
             }
@@ -213,8 +247,14 @@ impl App {
         });
         match result {
             Ok(s) => {
-                self.state.scene_index = i;
+                if let Some(i) = self.state.scenes.iter().position(|c| c.name() == source.name()) {
+                    self.state.scene_index = i;
+                }
                 self.state.reset_for(s.scenario.as_ref());
+                self.state.current = Some(req);
+                if let Some(l) = self.state.lesson.as_mut() {
+                    l.loading = false;
+                }
                 self.loaded = Some(s);
                 let title = self.title();
                 if let Some(g) = &self.gfx {
@@ -238,6 +278,11 @@ impl App {
             out = app_ui(ctx, state, scenario);
         });
         g.egui_state.handle_platform_output_with_event_loop(&g.window, event_loop, full.platform_output);
+        let zoom = ctx.zoom_factor();
+        if (zoom - g.saved_zoom).abs() > 1e-4 {
+            g.saved_zoom = zoom;
+            super::settings::save(&super::settings::Settings { ui_scale: zoom });
+        }
 
         if out.view_size_px != [g.view.width, g.view.height] {
             let id = g.resize_view(out.view_size_px, self.state.view_texture);
@@ -329,6 +374,8 @@ impl App {
 
         if let Some(i) = out.picked_scene {
             self.pick_scene(i);
+        } else if let Some(req) = out.load {
+            self.load(req);
         }
     }
 }

@@ -157,6 +157,21 @@ pub struct Polyline {
     pub dashed: bool,
 }
 
+/// An arrow along `points` (a vector field's value, a displacement, a turn): the renderer draws
+/// the shaft like a polyline, a head at the last point that faces the camera, and draws both
+/// over the scene (arrows explain it; they are never hidden behind a vehicle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arrow {
+    /// The shaft from its tail to its tip (two points for a straight arrow).
+    pub points: Vec<DVec3>,
+    /// Colour.
+    pub color: Rgba,
+    /// Width in screen pixels.
+    pub width: f32,
+    /// Dashed shaft (a prediction, not a measurement).
+    pub dashed: bool,
+}
+
 /// A text label anchored at a world point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Label {
@@ -210,6 +225,18 @@ pub enum Surface {
     },
 }
 
+impl Arrow {
+    /// The tail.
+    pub fn from(&self) -> DVec3 {
+        self.points.first().copied().unwrap_or(DVec3::NAN)
+    }
+
+    /// The tip.
+    pub fn to(&self) -> DVec3 {
+        self.points.last().copied().unwrap_or(DVec3::NAN)
+    }
+}
+
 impl Surface {
     /// The rectangle x ∈ [x0, x1], y ∈ [y0, y1] at height (or depth) `z` as a two-triangle
     /// [`Surface::Mesh`] (the sea surface, a seabed, a map region).
@@ -235,6 +262,8 @@ pub struct DrawList {
     pub lines: Vec<Polyline>,
     /// Text labels.
     pub labels: Vec<Label>,
+    /// Arrows (vector fields, displacements).
+    pub arrows: Vec<Arrow>,
     /// A point the camera should look at when it follows (e.g. the selected vehicle), in the
     /// list's frame.
     pub focus: Option<DVec3>,
@@ -249,6 +278,7 @@ impl DrawList {
         self.glyphs.clear();
         self.lines.clear();
         self.labels.clear();
+        self.arrows.clear();
         self.focus = None;
         self.environment = Environment::Air;
     }
@@ -266,6 +296,7 @@ impl DrawList {
             .iter()
             .map(|g| g.p_in_world)
             .chain(self.lines.iter().flat_map(|l| l.points.iter().copied()))
+            .chain(self.arrows.iter().flat_map(|a| a.points.iter().copied()))
             .chain(mesh_points.map(|p| DVec3::from_array(*p)))
             .filter(|p| p.is_finite())
             .map(|p| frame.display(p));
@@ -278,6 +309,7 @@ impl DrawList {
         self.glyphs.iter().all(|g| g.p_in_world.is_finite() && g.world_from_body.is_finite())
             && self.lines.iter().all(|l| l.points.iter().all(|p| p.is_finite()))
             && self.labels.iter().all(|l| l.p_in_world.is_finite())
+            && self.arrows.iter().all(|a| a.points.iter().all(|p| p.is_finite()))
     }
 
     /// Drops every non-finite item, so that a diverged run still draws what is valid.
@@ -288,6 +320,24 @@ impl DrawList {
         }
         self.lines.retain(|l| l.points.len() >= 2);
         self.labels.retain(|l| l.p_in_world.is_finite());
+        self.arrows.retain(|a| a.points.len() >= 2 && a.points.iter().all(|p| p.is_finite()));
+    }
+
+    /// An arrow from `from` to `to` with `label` beside its tip (none when empty).
+    pub fn arrow(&mut self, from: DVec3, to: DVec3, color: Rgba, width: f32, dashed: bool, label: &str) {
+        self.curved_arrow(vec![from, to], color, width, dashed, label);
+    }
+
+    /// An arrow along `points` (at least two) with `label` beside its tip (none when empty).
+    pub fn curved_arrow(&mut self, points: Vec<DVec3>, color: Rgba, width: f32, dashed: bool, label: &str) {
+        let Some(&tip) = points.last() else { return };
+        if points.len() < 2 {
+            return;
+        }
+        self.arrows.push(Arrow { points, color, width, dashed });
+        if !label.is_empty() {
+            self.labels.push(Label { p_in_world: tip, text: label.to_string(), color });
+        }
     }
 }
 

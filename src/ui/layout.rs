@@ -11,6 +11,7 @@ use crate::scene::SceneSource;
 use crate::sim::draw::DrawList;
 use crate::sim::scenario::Scenario;
 
+use super::explain::explanation_panel_ui;
 use super::{input_bars_ui, params_ui, plots_ui, quantities_ui, scene_picker_ui, table_ui, transport_ui, Transport};
 
 /// Width of the left (controls) panel, in points.
@@ -29,6 +30,10 @@ pub const HANDLE_PICK_RADIUS: f32 = 12.0;
 const HANDLE_RING_RADIUS: f32 = 7.0;
 /// Largest share of the plots panel's height the tables take.
 const TABLES_MAX_SHARE: f32 = 0.55;
+/// Height of the "What you see" panel under the 3D view (points), before the user resizes it.
+const EXPLAIN_HEIGHT: f32 = 190.0;
+/// Largest share of the window's height the "What you see" panel may take.
+const EXPLAIN_MAX_SHARE: f32 = 0.6;
 /// Smallest width of the plots panel (points) when the scenario has tables.
 const RIGHT_PANEL_WIDTH_WITH_TABLES: f32 = 440.0;
 
@@ -75,12 +80,31 @@ pub struct AppState {
     pub handle_drag: Option<HandleDrag>,
     /// The sweep panel (a map of a metric over two parameters, filled in the background).
     pub sweep: super::sweep_panel::SweepPanel,
+    /// The lesson being worked through, if any.
+    pub lesson: Option<super::lesson::LessonSession>,
+    /// The scene and settings loaded now (what "reset parameters" loads again).
+    pub current: Option<super::lesson::LoadRequest>,
+    /// A jump to the next (1) or previous (−1) stage asked for by a key.
+    pub stage_request: Option<i32>,
+    /// A camera preset asked for by a key, applied once the scenario is at hand.
+    pub camera_request: Option<CameraRequest>,
+    /// Show the "What you see" panel under the 3D view (for scenarios that explain themselves).
+    pub show_explanation: bool,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
 }
 
+/// A camera preset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraRequest {
+    /// The whole run, seen obliquely.
+    Fit,
+    /// The whole run from straight above.
+    Top,
+}
+
 /// What one pass of [`app_ui`] asks of its caller.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct AppUiOutput {
     /// Size of the 3D view in physical pixels: the caller renders the scene at this size.
     pub view_size_px: [u32; 2],
@@ -90,6 +114,8 @@ pub struct AppUiOutput {
     pub picked_scene: Option<usize>,
     /// True when a parameter changed and the scenario was re-simulated during this pass.
     pub resimulated: bool,
+    /// A scene to load with its settings (a lesson's step, or "reset parameters").
+    pub load: Option<super::lesson::LoadRequest>,
 }
 
 impl AppState {
@@ -110,6 +136,11 @@ impl AppState {
             composite_view: false,
             handle_drag: None,
             sweep: Default::default(),
+            show_explanation: true,
+            camera_request: None,
+            stage_request: None,
+            lesson: None,
+            current: None,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
         };
         if let Some(sc) = scenario {
@@ -129,6 +160,14 @@ impl AppState {
         self.fit(scenario);
         self.fit_pending = true;
         self.update_draw(scenario);
+    }
+
+    /// Looks straight down on the whole run (small planar displacements are easiest to see
+    /// from above).
+    pub fn top_view(&mut self, scenario: &dyn Scenario) {
+        if let Some((lo, hi)) = run_bounds(scenario, FIT_SAMPLES) {
+            self.camera = Camera::top_down(lo, hi, self.view_aspect);
+        }
     }
 
     /// Fits the camera to the bounds of the whole run, for the view's current aspect.
@@ -192,12 +231,37 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 if i.consume_key(egui::Modifiers::NONE, egui::Key::ArrowLeft) {
                     app.transport.step(-1, duration);
                 }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::PageDown) {
+                    app.stage_request = Some(1);
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::PageUp) {
+                    app.stage_request = Some(-1);
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::T) {
+                    app.camera_request = Some(CameraRequest::Top);
+                }
+                if i.consume_key(egui::Modifiers::NONE, egui::Key::F) {
+                    app.camera_request = Some(CameraRequest::Fit);
+                }
             });
         }
         let dt = f64::from(ctx.input(|i| i.unstable_dt)).min(0.25);
         app.transport.advance(dt, duration);
         if app.transport.playing {
             ctx.request_repaint();
+        }
+    }
+
+    if let (Some(dir), Some(sc)) = (app.stage_request.take(), scenario.as_deref()) {
+        let stages = sc.stage_times();
+        let t = app.transport.t;
+        let to = if dir > 0 {
+            stages.iter().find(|s| **s > t + 1e-6).copied()
+        } else {
+            stages.iter().rev().find(|s| **s < t - 1e-6).copied()
+        };
+        if let Some(to) = to {
+            app.transport.jump(to, duration);
         }
     }
 
@@ -210,7 +274,8 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 left_panel(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), duration, &mut out);
             });
         });
-        let tables = scenario.as_deref().map(|s| s.tables()).unwrap_or_default();
+        let hide = app.lesson.as_ref().is_some_and(|l| l.hides_numbers());
+        let tables = if hide { Vec::new() } else { scenario.as_deref().map(|s| s.tables()).unwrap_or_default() };
         // A table of about eight columns needs a wider plots panel.
         let min_right = if tables.is_empty() { 260.0 } else { RIGHT_PANEL_WIDTH_WITH_TABLES };
         let right = egui::Panel::right("plots").resizable(true).default_size(RIGHT_PANEL_WIDTH).frame(panel_frame);
@@ -235,6 +300,17 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
                 }
             });
         });
+        let explanation = if app.show_explanation { scenario.as_deref().and_then(|s| s.explanation()) } else { None };
+        if let Some(e) = explanation {
+            let max = (ctx.content_rect().height() * EXPLAIN_MAX_SHARE).max(80.0);
+            let height = (ctx.content_rect().height() * 0.3).clamp(100.0, EXPLAIN_HEIGHT);
+            let bottom = egui::Panel::bottom("what you see").resizable(true).default_size(height);
+            bottom.size_range(60.0..=max).frame(panel_frame).show(root, |ui| {
+                ui.add_space(2.0);
+                ui.label(egui::RichText::new("What you see").heading());
+                explanation_panel_ui(&e, ui);
+            });
+        }
         egui::CentralPanel::no_frame().show(root, |ui| {
             view_ui(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), &mut out);
         });
@@ -257,21 +333,74 @@ fn left_panel(
     if let Some(err) = &app.error {
         ui.colored_label(ui.visuals().error_fg_color, err);
     }
+    if app.lesson.is_none() {
+        if let Some(l) = super::lesson::lesson_picker_ui(ui) {
+            let session = super::lesson::LessonSession::new(l);
+            out.load = session.load_request(0);
+            app.lesson = Some(session);
+        }
+    }
     let Some(scenario) = scenario else {
         ui.weak("no scene loaded");
         return;
     };
+    if let Some(session) = app.lesson.as_mut() {
+        let name = app.current.as_ref().map(|c| c.source.name()).unwrap_or_default();
+        session.read_answer(scenario, &name);
+        let mut leave = false;
+        egui::CollapsingHeader::new(egui::RichText::new("Lesson").strong()).default_open(true).show(ui, |ui| {
+            let act = super::lesson::lesson_ui(session, ui);
+            if act.load.is_some() {
+                out.load = act.load;
+            }
+            leave = act.leave;
+        });
+        if leave {
+            app.lesson = None;
+        }
+        ui.separator();
+    }
     ui.add(egui::Label::new(egui::RichText::new(scenario.title()).strong()).wrap());
     ui.separator();
 
     transport_ui(&mut app.transport, duration, ui);
     ui.horizontal(|ui| {
         ui.checkbox(&mut app.follow, "follow").on_hover_text("keep the camera on the vehicle");
-        if ui.button("fit").on_hover_text("show the whole run").clicked() {
+        if scenario.explanation().is_some() {
+            ui.checkbox(&mut app.show_explanation, "explain")
+                .on_hover_text("the \"What you see\" panel: caption, model, control law");
+        }
+        if ui.button("fit").on_hover_text("show the whole run (key F)").clicked() {
             app.follow = false;
             app.fit(scenario);
         }
+        if ui.button("top").on_hover_text("look straight down (key T)").clicked() {
+            app.follow = false;
+            app.top_view(scenario);
+        }
+        if let Some(cur) = &app.current {
+            let reset = ui.button("↺ parameters").on_hover_text("reset every parameter to the scene's values");
+            if reset.clicked() {
+                out.load = Some(cur.clone());
+            }
+        }
     });
+    let stages = scenario.stage_times();
+    if !stages.is_empty() {
+        ui.horizontal(|ui| {
+            let t = app.transport.t;
+            let prev = stages.iter().rev().find(|s| **s < t - 1e-6).copied();
+            let next = stages.iter().find(|s| **s > t + 1e-6).copied();
+            let back = ui.add_enabled(prev.is_some(), egui::Button::new(egui::RichText::new("◀ stage").monospace()));
+            if back.on_hover_text("back to the previous leg or stage (Page Up)").clicked() {
+                app.transport.jump(prev.unwrap_or(0.0), duration);
+            }
+            let fwd = ui.add_enabled(next.is_some(), egui::Button::new(egui::RichText::new("stage ▶").monospace()));
+            if fwd.on_hover_text("on to the next leg or stage (Page Down)").clicked() {
+                app.transport.jump(next.unwrap_or(duration), duration);
+            }
+        });
+    }
     ui.separator();
 
     let bars = scenario.input_bars(app.transport.t);
@@ -301,7 +430,11 @@ fn left_panel(
         }
     });
     egui::CollapsingHeader::new("Quantities").default_open(true).show(ui, |ui| {
-        quantities_ui(&scenario.quantities(), ui);
+        if app.lesson.as_ref().is_some_and(|l| l.hides_numbers()) {
+            ui.weak("hidden until you enter your prediction");
+        } else {
+            quantities_ui(&scenario.quantities(), ui);
+        }
     });
     if let Some(source) = app.scenes.get(app.scene_index).cloned() {
         egui::CollapsingHeader::new("Sweep").default_open(false).show(ui, |ui| {
@@ -326,6 +459,14 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, mut scenario: Option<&mut dyn 
             app.fit(sc);
         }
         app.fit_pending = false;
+    }
+    // A preset asked for by a key (or the recorder), now that the view's aspect is known.
+    if let (Some(req), Some(sc)) = (app.camera_request.take(), scenario.as_deref()) {
+        app.follow = false;
+        match req {
+            CameraRequest::Fit => app.fit(sc),
+            CameraRequest::Top => app.top_view(sc),
+        }
     }
     out.view_origin_px = [(rect.min.x * ppp).round().max(0.0) as u32, (rect.min.y * ppp).round().max(0.0) as u32];
     match app.view_texture {
@@ -409,9 +550,9 @@ fn view_ui(ui: &mut egui::Ui, app: &mut AppState, mut scenario: Option<&mut dyn 
         );
     }
     let help = if handles.is_empty() {
-        "drag: orbit · right-drag: pan · wheel: zoom"
+        "drag: orbit · right-drag: pan · wheel: zoom · T: top view"
     } else {
-        "drag: orbit · drag a ring: move it · right-drag: pan · wheel: zoom"
+        "drag: orbit · drag a ring: move it · right-drag: pan · wheel: zoom · T: top view"
     };
     overlay_text(
         &painter,

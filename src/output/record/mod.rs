@@ -60,6 +60,10 @@ pub struct RecordOptions {
     pub ui: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Look straight down on the run instead of the oblique fitted view.
+    pub top_view: bool,
+    /// With `ui`: the lesson panel at this session's step (the scenario being the step's scene).
+    pub lesson: Option<crate::ui::LessonSession>,
 }
 
 impl Default for RecordOptions {
@@ -73,6 +77,8 @@ impl Default for RecordOptions {
             height: 720,
             ui: false,
             progress: false,
+            top_view: false,
+            lesson: None,
         }
     }
 }

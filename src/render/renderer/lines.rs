@@ -39,6 +39,10 @@ struct HairVertex {
 /// The line pipelines, their buffers and this frame's segments.
 pub(super) struct LineLayer {
     line: wgpu::RenderPipeline,
+    /// Arrows: the same segments drawn over everything (no depth test).
+    overlay: wgpu::RenderPipeline,
+    /// Index in `scratch_lines` where this frame's arrow segments start.
+    arrows_from: usize,
     /// Polylines of width ≤ 1 px that are not dashed, as native 1-px lines: a software
     /// rasteriser sets up a line far more cheaply than the two triangles of a quad (10,000 UAV
     /// trails: ~100 ms a frame as quads).
@@ -67,6 +71,12 @@ impl LineLayer {
                     .depth(false, C::GreaterEqual)
                     .blended(),
             ),
+            overlay: f.build(
+                PipelineSpec::new("nhsim arrow", m, "vs_line", "fs_line", &PLAIN_BUFFERS)
+                    .depth(false, C::Always)
+                    .blended(),
+            ),
+            arrows_from: 0,
             hairline: f.build(
                 PipelineSpec::new("nhsim hairline", m, "vs_hair", "fs_hair", &hair_buffers)
                     .depth(false, C::GreaterEqual)
@@ -88,6 +98,7 @@ impl LineLayer {
     pub fn clear(&mut self) {
         self.scratch_lines.clear();
         self.scratch_hair.clear();
+        self.arrows_from = 0;
     }
 
     /// Expands polylines (and the ground axes) into segment instances and hairline vertices.
@@ -134,6 +145,12 @@ impl LineLayer {
         } else {
             expand(&list.lines, out, hair);
         }
+        let eye = camera.eye();
+        let wpp = camera.world_per_pixel(h) * st.pixel_scale;
+        self.arrows_from = out.len();
+        for a in &list.arrows {
+            push_arrow(&ctx, out, a, frame, eye, wpp);
+        }
     }
 
     /// Uploads this frame's segments.
@@ -151,13 +168,65 @@ impl LineLayer {
             pass.draw(0..n_hair, 0..1);
         }
         let n_lines = self.scratch_lines.len() as u32;
+        let split = (self.arrows_from as u32).min(n_lines);
         if n_lines > 0 {
-            pass.set_pipeline(&self.line);
             pass.set_vertex_buffer(0, self.line_instances.buffer.slice(..u64::from(n_lines) * 64));
             pass.set_index_buffer(quad.slice(..), wgpu::IndexFormat::Uint16);
-            pass.draw_indexed(0..6, 0, 0..n_lines);
+            if split > 0 {
+                pass.set_pipeline(&self.line);
+                pass.draw_indexed(0..6, 0, 0..split);
+            }
+            if n_lines > split {
+                pass.set_pipeline(&self.overlay);
+                pass.draw_indexed(0..6, 0, split..n_lines);
+            }
         }
     }
+}
+
+/// Longest arrow head (pixels along the shaft).
+const ARROW_HEAD_PX: f64 = 14.0;
+
+/// An arrow's shaft and its head: two strokes from the tip back along the last piece of the
+/// shaft, spread across it in the plane that faces the eye, at most [`ARROW_HEAD_PX`] long and at
+/// most 40 % of that piece. An arrow shorter than a pixel is a dot.
+fn push_arrow(
+    ctx: &LineContext,
+    out: &mut Vec<LineInstance>,
+    a: &crate::sim::draw::Arrow,
+    frame: crate::sim::draw::WorldFrame,
+    eye: DVec3,
+    wpp: f64,
+) {
+    let pts: Vec<DVec3> = a.points.iter().map(|&p| frame.display(p)).collect();
+    if pts.len() < 2 || pts.iter().any(|p| !p.is_finite()) {
+        return;
+    }
+    let (p, q) = (pts[pts.len() - 2], pts[pts.len() - 1]);
+    let d = q - p;
+    let len = d.length();
+    let total: f64 = pts.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+    if !(len.is_finite() && total.is_finite()) {
+        return;
+    }
+    if total < wpp || len <= 0.0 {
+        ctx.push(out, [q, q + DVec3::splat(wpp * 0.01)].into_iter(), a.color, a.width + 2.0, false);
+        return;
+    }
+    let dir = d / len;
+    let to_eye = (eye - q).normalize_or_zero();
+    let mut side = dir.cross(to_eye);
+    if side.length_squared() < 1e-12 {
+        side = dir.any_orthonormal_vector();
+    }
+    let side = side.normalize();
+    let head = (ARROW_HEAD_PX * wpp).min(0.4 * total);
+    let back = q - dir * head;
+    let mut shaft = pts[..pts.len() - 1].to_vec();
+    shaft.push(back + dir * (0.3 * head));
+    ctx.push(out, shaft.into_iter(), a.color, a.width, a.dashed);
+    let (l, r) = (back + side * (0.45 * head), back - side * (0.45 * head));
+    ctx.push(out, [l, q, r].into_iter(), a.color, a.width, false);
 }
 
 /// The world x (red), y (green) and z (blue) axes on the list's first ground plane, where they

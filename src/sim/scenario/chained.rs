@@ -168,6 +168,10 @@ pub struct Actor<'a> {
 /// Most points of a drawn path.
 const PATH_POINTS: usize = 1500;
 
+/// The goal's colour (the origin marker, a vehicle's goal outline): near-black, unlike every
+/// law's and vehicle's colour.
+pub const GOAL_COLOR: crate::sim::draw::Rgba = palette::BLACK;
+
 /// Draws actors in `view` at sample index `k` (trail so far, whole path faint, glyph), the goal
 /// (the origin) and, for the chain view, the axes.
 pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawList) {
@@ -206,11 +210,12 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             });
             out.labels.push(Label { p_in_world: axis * (b + 0.3 * spacing), text: name.into(), color: palette::BLACK });
         }
+        // The goal, the origin, in a colour no law's marker has (red was the σ-process's too).
         out.glyphs.push(Glyph {
             kind: GlyphKind::Marker { radius: 0.6 * size },
             p_in_world: DVec3::ZERO,
             world_from_body: glam::DQuat::IDENTITY,
-            color: palette::RED,
+            color: GOAL_COLOR,
         });
     }
     for (i, a) in actors.iter().enumerate() {
@@ -277,7 +282,7 @@ pub fn draw_actors(view: View, actors: &[Actor<'_>], k: usize, out: &mut DrawLis
             _ => 0.08 * span,
         };
         let pts = super::parking::footprint([goal[0], goal[1], goal[2], 0.0], l, DVec3::ZERO);
-        out.lines.push(Polyline { points: pts, color: palette::RED, width: 2.5, dashed: false });
+        out.lines.push(Polyline { points: pts, color: GOAL_COLOR, width: 2.5, dashed: false });
     }
     out.focus = Some(center);
 }
@@ -423,4 +428,52 @@ pub fn run_columns(prefix: &str, r: &LawRun, extra: Vec<Signal>) -> Vec<Signal> 
     cols.push(Signal::new(format!("{prefix}u2"), "input", r.u2.clone()));
     cols.extend(extra);
     cols
+}
+
+/// A number as a title shows it: an integer without decimals, otherwise at most three.
+fn short_number(v: f64) -> String {
+    if v == v.round() && v.abs() < 1e9 {
+        format!("{}", v as i64)
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// `title` with its `x(0) = (…)` replaced by the current start `x` when the two differ (a
+/// dragged start, an edited field), so that the window's title never names a state the run
+/// did not start from. A title without `x(0) = (` is returned as it is.
+pub fn title_following_start(title: &str, x: &[f64]) -> String {
+    const KEY: &str = "x(0) = (";
+    let Some(at) = title.find(KEY) else { return title.to_string() };
+    let open = at + KEY.len();
+    let Some(len) = title[open..].find(')') else { return title.to_string() };
+    let inside = &title[open..open + len];
+    let written: Vec<Option<f64>> = inside.split(',').map(|s| s.trim().parse::<f64>().ok()).collect();
+    let same = written.len() == x.len() && written.iter().zip(x).all(|(w, v)| *w == Some(*v));
+    if same {
+        return title.to_string();
+    }
+    let now = x.iter().map(|v| short_number(*v)).collect::<Vec<_>>().join(", ");
+    format!("{}{now}{}", &title[..open], &title[open + len..])
+}
+
+#[cfg(test)]
+mod title_tests {
+    use super::title_following_start;
+
+    #[test]
+    fn the_title_follows_a_dragged_start() {
+        let t = "Smooth stabiliser, x(0) = (0, 0, 1) (Fig. 4.1)";
+        assert_eq!(title_following_start(t, &[0.0, 0.0, 1.0]), t);
+        assert_eq!(
+            title_following_start(t, &[0.5, -0.25, 1.0]),
+            "Smooth stabiliser, x(0) = (0.5, -0.25, 1) (Fig. 4.1)"
+        );
+        assert_eq!(
+            title_following_start("Saturated, x(0) = (12.0, 5.0, 3.0)", &[12.0, 5.0, 3.0]),
+            "Saturated, x(0) = (12.0, 5.0, 3.0)"
+        );
+        assert_eq!(title_following_start("no state here", &[1.0]), "no state here");
+    }
 }

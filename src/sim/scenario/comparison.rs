@@ -3,10 +3,11 @@
 //!
 //! **Which initial state** (`initial_state_reading`). The text simulates all controllers "for the
 //! same system with the same initial condition" x(0) = (0, 0, 1), but (4.5.1) orders the states as
-//! (1.3.1) does while chapter 4 uses (4.1.1). `"literal"` (default, the text's reading) hands the
+//! (1.3.1) does while chapter 4 uses (4.1.1). `"literal"` (the text's reading) hands the
 //! numbers of `initial_state` to each law in its own coordinates (chained (1.3.1) for σ-process,
 //! Pomet and ρ-exp; power form for the periodic law; (4.1.1) for the others), so the physical
-//! starting points differ. `"mapped"` converts the (4.1.1) state to each law's coordinates, so all
+//! starting points differ. `"mapped"` (the scene's default since issue 21: the literal reading hands
+//! every law written in another ordering its hard direction) converts the (4.1.1) state to each law's coordinates, so all
 //! start from one physical state (from (0, 0, 1) the mapped chained state is (0, 1, 0), where
 //! Pomet's, ρ-exp's and the periodic law's time-varying terms vanish).
 //!
@@ -20,6 +21,7 @@ use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
 use crate::sim::control::chained::pomet::{Pomet, RhoExp, RhoExpParams};
 use crate::sim::control::chained::sigma::{SigmaParams, SigmaProcess};
 use crate::sim::control::chained::smooth::{SmoothLaw, SmoothParams};
+use crate::sim::control::chained::static_lqr::{StaticLqr, StaticLqrParams};
 use crate::sim::control::chained::{simulate_law, ChainedLaw, Coords, LawRun};
 use crate::sim::draw::{DrawList, Rgba};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -31,6 +33,11 @@ use glam::DVec3;
 
 /// Controller ids, in the order the table lists them.
 pub const CONTROLLERS: [&str; 7] = ["smooth", "sigma", "pomet", "rho_exp", "periodic", "dynamic_u1", "tian_li"];
+/// Controllers a scene may add that Table 4.1 does not compare: the static LQR of the
+/// linearisation (`ch4_brockett`, the law Brockett's condition rules out).
+pub const EXTRA_CONTROLLERS: [&str; 1] = ["static_lqr"];
+/// The colour of the static LQR (magenta: apart from every Table 4.1 law and the red goal).
+pub const STATIC_LQR_COLOR: Rgba = [0.80, 0.15, 0.60, 1.0];
 /// The readings of the initial state.
 pub const READINGS: [&str; 2] = ["literal", "mapped"];
 
@@ -106,6 +113,8 @@ pub struct ComparisonLaws {
     pub dynamic_u1: DynamicU1Params,
     /// Tian–Li \[70\].
     pub tian_li: TianLiParams,
+    /// The static LQR of the linearisation (not in Table 4.1).
+    pub static_lqr: StaticLqrParams,
 }
 
 /// One controller's run and measures.
@@ -172,6 +181,8 @@ pub struct Comparison {
     pub dynamic_u1: DynamicU1Params,
     /// Tian–Li \[70\].
     pub tian_li: TianLiParams,
+    /// The static LQR of the linearisation.
+    pub static_lqr: StaticLqrParams,
     title: Option<String>,
     run: Run,
     outcomes: Vec<Outcome>,
@@ -192,7 +203,7 @@ impl Comparison {
         laws: ComparisonLaws,
         title: Option<String>,
     ) -> Self {
-        let ComparisonLaws { smooth, sigma, rho_exp, periodic, dynamic_u1, tian_li } = laws;
+        let ComparisonLaws { smooth, sigma, rho_exp, periodic, dynamic_u1, tian_li, static_lqr } = laws;
         Comparison {
             sim,
             start,
@@ -204,6 +215,7 @@ impl Comparison {
             periodic,
             dynamic_u1,
             tian_li,
+            static_lqr,
             title,
             run: Run::default(),
             outcomes: Vec::new(),
@@ -241,12 +253,21 @@ impl Comparison {
             "periodic" => Box::new(Periodic::new(self.periodic.clone())),
             "dynamic_u1" => Box::new(DynamicU1::new(self.dynamic_u1.clone())),
             "tian_li" => Box::new(TianLi::new(self.tian_li.clone())),
+            "static_lqr" => Box::new(StaticLqr::new(self.static_lqr.clone())),
             other => return Err(SimError::invalid("controllers", "a known controller", other)),
         })
     }
 
     fn color(&self, id: &str) -> Rgba {
+        if id == "static_lqr" {
+            return STATIC_LQR_COLOR;
+        }
         CONTROLLERS.iter().position(|c| *c == id).map_or([0.5, 0.5, 0.5, 1.0], |i| COLORS[i])
+    }
+
+    /// True when the static LQR runs: the scene shows Brockett's obstruction.
+    pub fn shows_brockett(&self) -> bool {
+        self.controllers.iter().any(|c| c == "static_lqr")
     }
 }
 
@@ -268,6 +289,7 @@ impl Tunable for Comparison {
         let on = |id: &str| self.controllers.iter().any(|c| c == id);
         let (s, g, r, p, d, t) =
             (on("smooth"), on("sigma"), on("rho_exp"), on("periodic"), on("dynamic_u1"), on("tian_li"));
+        let lqr = on("static_lqr");
         let mut group = |name: &str, show: bool, f: &mut dyn FnMut(&mut dyn ParamVisitor)| {
             if show {
                 v.begin_group(name);
@@ -281,6 +303,7 @@ impl Tunable for Comparison {
         group("periodic", p, &mut |v| self.periodic.visit(v));
         group("dynamic_u1", d, &mut |v| self.dynamic_u1.visit(v));
         group("tian_li", t, &mut |v| self.tian_li.visit(v));
+        group("static_lqr", lqr, &mut |v| self.static_lqr.visit(v));
     }
 }
 
@@ -308,7 +331,14 @@ impl Scenario for Comparison {
     }
 
     fn title(&self) -> String {
-        self.title.clone().unwrap_or_else(|| "Chapter 4 compared with other stabilisers (section 4.5)".into())
+        let title =
+            self.title.clone().unwrap_or_else(|| "Chapter 4 compared with other stabilisers (section 4.5)".into());
+        let title = crate::sim::scenario::chained::title_following_start(&title, &self.start.initial_state);
+        if self.reading == "literal" {
+            format!("{title}, the text's literal reading")
+        } else {
+            title
+        }
     }
 
     fn params(&mut self) -> &mut dyn Tunable {
@@ -321,10 +351,12 @@ impl Scenario for Comparison {
             return Err(SimError::invalid("controllers", "at least one controller", "an empty list"));
         }
         for (i, c) in self.controllers.iter().enumerate() {
-            if !CONTROLLERS.contains(&c.as_str()) {
+            if !CONTROLLERS.contains(&c.as_str()) && !EXTRA_CONTROLLERS.contains(&c.as_str()) {
+                let known: Vec<String> =
+                    CONTROLLERS.iter().chain(&EXTRA_CONTROLLERS).map(|c| format!("\"{c}\"")).collect();
                 return Err(SimError::invalid(
                     &format!("controllers.{i}"),
-                    &format!("one of {}", CONTROLLERS.map(|c| format!("\"{c}\"")).join(", ")),
+                    &format!("one of {}", known.join(", ")),
                     format!("\"{c}\""),
                 ));
             }
@@ -370,6 +402,7 @@ impl Scenario for Comparison {
                 "periodic" | "tian_li" => 0.9,
                 "pomet" => 0.7,
                 "sigma" | "dynamic_u1" => 0.5,
+                "static_lqr" => 0.3,
                 _ => 1.0,
             }
         };
@@ -428,6 +461,14 @@ impl Scenario for Comparison {
         let actors: Vec<Actor<'_>> =
             self.outcomes.iter().map(|o| Actor { name: &o.id, color: self.color(&o.id), x: &o.run.x }).collect();
         draw_actors(view, &actors, self.run.index_at(t), out);
+        if self.shows_brockett() && view == crate::sim::scenario::chained::View::Chain {
+            let span = out.bounds().map_or(1.0, |(lo, hi)| (hi - lo).max_element());
+            crate::sim::scenario::brockett::draw_obstruction(0.35 * span.max(0.1), out);
+        }
+    }
+
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::comparison::explain(self))
     }
 
     fn plots(&self) -> Vec<PlotSpec> {
@@ -449,6 +490,12 @@ impl Scenario for Comparison {
         ];
         for o in &self.outcomes {
             q.push(Quantity::new(format!("{}: start in its coordinates", o.id), fmt_vec(&o.native_start)));
+            if let Some(x0) = o.run.x.first() {
+                let pose = crate::sim::scenario::explain::comparison::physical_start(x0);
+                if !pose.is_empty() {
+                    q.push(Quantity::new(format!("{}: as a unicycle", o.id), pose));
+                }
+            }
         }
         q
     }
@@ -468,7 +515,7 @@ impl Scenario for Comparison {
                     format!("{:.3}", m.peak_u1),
                     format!("{:.3}", m.peak_u2),
                     format!("{:.3}", m.max_jump),
-                    if m.max_jump > 0.1 * peak { "discontinuous".into() } else { "continuous".into() },
+                    if m.max_jump > 0.1 * peak { "no".into() } else { "yes".into() },
                     format!("{:.3}", o.decay_rate),
                     m.sign_changes.to_string(),
                     if m.pure_feedback { "yes".into() } else { "no".into() },
@@ -484,8 +531,8 @@ impl Scenario for Comparison {
                 "peak |u1|",
                 "peak |u2|",
                 "largest jump",
-                "continuity",
-                "decay rate (1/s)",
+                "continuous",
+                "decay (1/s)",
                 "sign changes",
                 "pure feedback",
             ]
@@ -520,5 +567,23 @@ impl Scenario for Comparison {
 
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
         id == 0 && self.start.drag(to)
+    }
+
+    /// One click between the two readings of the initial state.
+    fn actions(&self) -> Vec<crate::sim::scenario::Action> {
+        let label = if self.reading == "literal" {
+            "one physical start for every law (mapped)"
+        } else {
+            "the text's literal reading (x(0) in each law's coordinates)"
+        };
+        vec![crate::sim::scenario::Action { id: 0, label: label.into() }]
+    }
+
+    fn act(&mut self, id: usize) -> bool {
+        if id != 0 {
+            return false;
+        }
+        self.reading = if self.reading == "literal" { "mapped" } else { "literal" }.into();
+        true
     }
 }

@@ -5,10 +5,15 @@
 //! re-simulated at once, so the timeline and the plots always show the full run.
 
 pub mod auv;
+pub mod brockett;
 pub mod chained;
 pub mod comparison;
+pub mod explain;
+pub mod lie_arrows;
 pub mod lie_bracket;
+pub mod marks;
 pub mod parking;
+pub mod parking_views;
 pub mod results;
 pub mod saturated;
 pub mod smooth;
@@ -18,6 +23,7 @@ use crate::sim::draw::{Diagram, DrawList};
 use crate::sim::params::Tunable;
 use crate::sim::run::Run;
 use crate::sim::SimError;
+pub use explain::Explanation;
 pub use results::Results;
 
 /// One plot of a scenario's signals.
@@ -38,6 +44,11 @@ pub struct PlotSpec {
     /// window: the app shows the last whose `from` is at or before the time cursor. Shared, so
     /// that the plots asked for every frame do not copy them.
     pub diagrams: std::sync::Arc<[Diagram]>,
+    /// Computed curves, bands, levels and marked points drawn with the signals.
+    pub marks: marks::PlotMarks,
+    /// The tab the plot is shown under when a scenario's plots come in several groups (empty:
+    /// the first group); `record --ui` and the figures show the first group.
+    pub group: String,
 }
 
 impl PlotSpec {
@@ -57,6 +68,8 @@ impl PlotSpec {
             xy: Vec::new(),
             colors: colors.to_vec(),
             diagrams: std::sync::Arc::default(),
+            marks: marks::PlotMarks::default(),
+            group: String::new(),
         }
     }
 
@@ -69,12 +82,24 @@ impl PlotSpec {
             xy: Vec::new(),
             colors: Vec::new(),
             diagrams: std::sync::Arc::default(),
+            marks: marks::PlotMarks::default(),
+            group: String::new(),
         }
     }
 
     /// A plot of `diagrams` (one per time window, in time order).
     pub fn diagrams(title: &str, y_label: &str, diagrams: std::sync::Arc<[Diagram]>) -> Self {
         PlotSpec { diagrams, ..PlotSpec::time(title, y_label, &[]) }
+    }
+
+    /// The plot under the tab `group`.
+    pub fn in_group(self, group: &str) -> Self {
+        PlotSpec { group: group.to_string(), ..self }
+    }
+
+    /// The plot with `marks`.
+    pub fn with_marks(self, marks: marks::PlotMarks) -> Self {
+        PlotSpec { marks, ..self }
     }
 
     /// The diagram shown at time `t`: the last whose `from` ≤ t (the first before any).
@@ -193,6 +218,16 @@ pub trait Scenario {
     fn final_state(&self) -> Vec<f64>;
     /// The scenario's own results for `run --json` (merged into the top-level object).
     fn results(&self) -> Results;
+    /// The "What you see" panel: a caption, the model, the law with its current values. None
+    /// by default.
+    fn explanation(&self) -> Option<Explanation> {
+        None
+    }
+    /// Instants where a flow leg or a stage begins or ends, in time order, for stepping the
+    /// timeline by stage. None by default.
+    fn stage_times(&self) -> Vec<f64> {
+        Vec::new()
+    }
     /// Tables for the app (e.g. the measured Table 4.1). None by default.
     fn tables(&self) -> Vec<Table> {
         Vec::new()

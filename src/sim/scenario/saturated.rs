@@ -146,7 +146,8 @@ impl Scenario for Saturated {
     }
 
     fn title(&self) -> String {
-        self.title.clone().unwrap_or_else(|| "Saturated stabiliser (chapter 5)".into())
+        let title = self.title.clone().unwrap_or_else(|| "Saturated stabiliser (chapter 5)".into());
+        crate::sim::scenario::chained::title_following_start(&title, &self.start.initial_state)
     }
 
     fn params(&mut self) -> &mut dyn Tunable {
@@ -291,6 +292,19 @@ impl Scenario for Saturated {
 
     fn results(&self) -> crate::sim::scenario::Results {
         crate::sim::scenario::Results::Saturated(self.typed_results())
+    }
+
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::chained::saturated(self))
+    }
+
+    /// t_d, t1 and t2 (the buffer entered, the switch, the stop), where reached.
+    fn stage_times(&self) -> Vec<f64> {
+        let r = &self.sat;
+        let mut t: Vec<f64> = [Some(0.0), Some(r.t_d), r.t1, r.t2].into_iter().flatten().collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
     }
 
     fn handles(&self) -> Vec<Handle> {

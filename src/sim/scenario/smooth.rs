@@ -298,7 +298,8 @@ impl Scenario for Smooth {
     }
 
     fn title(&self) -> String {
-        self.title.clone().unwrap_or_else(|| "Smooth pure-feedback stabiliser (chapter 4)".into())
+        let title = self.title.clone().unwrap_or_else(|| "Smooth pure-feedback stabiliser (chapter 4)".into());
+        crate::sim::scenario::chained::title_following_start(&title, &self.start.initial_state)
     }
 
     fn params(&mut self) -> &mut dyn Tunable {
@@ -458,6 +459,10 @@ impl Scenario for Smooth {
 
     fn results(&self) -> crate::sim::scenario::Results {
         crate::sim::scenario::Results::Smooth(self.typed_results())
+    }
+
+    fn explanation(&self) -> Option<crate::sim::scenario::Explanation> {
+        Some(crate::sim::scenario::explain::chained::smooth(self))
     }
 
     fn handles(&self) -> Vec<Handle> {
