@@ -10,6 +10,7 @@ pub mod error;
 pub mod math;
 pub mod mission;
 pub mod model;
+pub mod parallel;
 pub mod params;
 pub mod plan;
 pub mod run;

@@ -125,10 +125,8 @@ impl LineLayer {
         if points >= LINE_THREAD_POINTS && list.lines.len() >= 2 {
             let (a, b) = list.lines.split_at(list.lines.len() / 2);
             let (mut out_b, mut hair_b) = (Vec::new(), Vec::new());
-            std::thread::scope(|sc| {
-                sc.spawn(|| expand(b, &mut out_b, &mut hair_b));
-                expand(a, out, hair);
-            });
+            // (`sim::parallel::join`: one after the other on wasm32.)
+            crate::sim::parallel::join(|| expand(a, out, hair), || expand(b, &mut out_b, &mut hair_b));
             out.append(&mut out_b);
             hair.append(&mut hair_b);
         } else {

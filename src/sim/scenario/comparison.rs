@@ -357,12 +357,11 @@ impl Scenario for Comparison {
             let native = if mapped { law.coords().from_reordered(&x0) } else { x0.clone() };
             jobs.push((id.clone(), law, native));
         }
-        // The laws are independent: simulate them on all cores.
-        let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
+        // The laws are independent: simulate them on all cores (`sim::parallel::map`; one after
+        // another on wasm32), the longest first, each worker taking the next job when it is free
+        // (ρ-exp, with its λ solve, costs the most). Relative costs measured on the comparison
+        // scene (bench breakdown, 30 s at 1 ms).
         let mut results: Vec<Option<LawResult>> = (0..jobs.len()).map(|_| None).collect();
-        // Longest first, each worker taking the next job when it is free (ρ-exp, with its λ
-        // solve, costs the most). Relative costs measured on the comparison scene (bench
-        // breakdown, 30 s at 1 ms).
         let cost = |id: &str| -> f64 {
             match id {
                 "rho_exp" => 2.0,
@@ -375,25 +374,17 @@ impl Scenario for Comparison {
         };
         let mut queue: Vec<_> = jobs.iter_mut().zip(results.iter_mut()).collect();
         queue.sort_by(|a, b| cost(&b.0 .0).total_cmp(&cost(&a.0 .0)));
-        let queue = std::sync::Mutex::new(queue.into_iter());
-        std::thread::scope(|s| {
-            for _ in 0..workers {
-                let queue = &queue;
-                s.spawn(move || loop {
-                    let next = queue.lock().ok().and_then(|mut q| q.next());
-                    let Some(((id, law, native), slot)) = next else { break };
-                    let r = simulate_law(law.as_mut(), native, dt, duration)
-                        .map(|r| finish(id, law.as_ref(), native, r))
-                        .map_err(|e| match e {
-                            SimError::InvalidParameter { name, expected, got } => {
-                                SimError::InvalidParameter { name, expected: format!("{expected} ({id})"), got }
-                            }
-                            SimError::Diverged { t, what } => SimError::Diverged { t, what: format!("{id}: {what}") },
-                            other => other,
-                        });
-                    *slot = Some(r);
+        crate::sim::parallel::map(queue, |((id, law, native), slot)| {
+            let r = simulate_law(law.as_mut(), native, dt, duration)
+                .map(|r| finish(id, law.as_ref(), native, r))
+                .map_err(|e| match e {
+                    SimError::InvalidParameter { name, expected, got } => {
+                        SimError::InvalidParameter { name, expected: format!("{expected} ({id})"), got }
+                    }
+                    SimError::Diverged { t, what } => SimError::Diverged { t, what: format!("{id}: {what}") },
+                    other => other,
                 });
-            }
+            *slot = Some(r);
         });
         let mut outcomes = Vec::new();
         let mut columns = Vec::new();

@@ -326,53 +326,47 @@ impl Scenario for Smooth {
         const CHUNK: usize = 1024;
         let n = self.start.initial_state.len();
         let expected = ((duration / dt).round() as usize).max(1) + 1;
-        let (r, done) = std::thread::scope(|s| {
-            let (tx, rx) = std::sync::mpsc::channel::<Piece>();
-            // The analysis thread also builds the run's columns as the pieces arrive.
-            let worker = s.spawn(move || {
-                let mut stream: Option<AnalysisStream> = None;
-                let mut cols = SmoothColumns::new(n, expected);
-                for piece in rx {
-                    match piece {
-                        Piece::Start(st) => stream = Some(*st),
-                        Piece::Samples(p) => {
-                            if let Some(st) = stream.as_mut() {
-                                let from = st.g().len();
-                                st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
-                                let (g, diff) = (&st.g()[from..], &st.model_difference()[from..]);
-                                cols.extend(&p.t, &p.x, &p.u1, &p.u2, g, diff);
-                            }
-                        }
-                    }
+        // The analysis folds the pieces as they arrive (`sim::parallel::pipeline`: on a second
+        // thread where there is one, here on wasm32), building the run's columns beside it.
+        let state = (None::<AnalysisStream>, SmoothColumns::new(n, expected));
+        let step = |(stream, cols): &mut (Option<AnalysisStream>, SmoothColumns), piece: Piece| match piece {
+            Piece::Start(st) => *stream = Some(*st),
+            Piece::Samples(p) => {
+                if let Some(st) = stream.as_mut() {
+                    let from = st.g().len();
+                    st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
+                    let (g, diff) = (&st.g()[from..], &st.model_difference()[from..]);
+                    cols.extend(&p.t, &p.x, &p.u1, &p.u2, g, diff);
                 }
-                stream.map(|st| {
-                    let a = st.finish();
-                    let run = cols.finish(a.j1.clone(), a.j2.clone());
-                    (a, run)
-                })
-            });
+            }
+        };
+        let (r, (stream, cols)) = crate::sim::parallel::pipeline(state, step, |sink| {
             let mut sent = 0;
             let r = simulate_law_observed(&mut law, &self.start.initial_state, dt, duration, |law, run| {
                 if run.t.len() == 1 {
-                    let _ = tx.send(Piece::Start(Box::new(AnalysisStream::new(law, dt, expected))));
+                    sink(Piece::Start(Box::new(AnalysisStream::new(law, dt, expected))));
                 }
                 if run.t.len() - sent >= CHUNK {
-                    let _ = tx.send(Piece::Samples(Samples::of(run, sent..run.t.len())));
+                    sink(Piece::Samples(Samples::of(run, sent..run.t.len())));
                     sent = run.t.len();
                 }
             });
             if let Ok(r) = &r {
                 if sent < r.t.len() {
-                    let _ = tx.send(Piece::Samples(Samples::of(r, sent..r.t.len())));
+                    sink(Piece::Samples(Samples::of(r, sent..r.t.len())));
                 }
             }
-            drop(tx);
-            (r, worker.join().ok().flatten())
+            r
+        });
+        let done = stream.map(|st| {
+            let a = st.finish();
+            let run = cols.finish(a.j1.clone(), a.j2.clone());
+            (a, run)
         });
         let r = r?;
         let (a, run) = match done {
             Some(d) => d,
-            // (The analysis thread could not run: the same on this one.)
+            // (The simulation stopped before its first sample: the analysis on what it has.)
             None => {
                 let a = analyse(&law, &r);
                 let mut cols = SmoothColumns::new(n, r.t.len());

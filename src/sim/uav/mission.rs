@@ -407,7 +407,7 @@ fn waypoint_heading(prev: Vec2, w: Vec2, next: Option<Vec2>, amax: f64) -> f64 {
 
 /// Runs the search mission of section 7.4 over the horizon.
 pub fn run_search(p: &SearchParams) -> Result<SearchRun, SimError> {
-    run_search_on(p, std::thread::available_parallelism().map_or(1, |k| k.get()))
+    run_search_on(p, crate::sim::parallel::threads())
 }
 
 /// [`run_search`] on at most `threads` threads.
@@ -432,20 +432,14 @@ fn run_search_on(p: &SearchParams, threads: usize) -> Result<SearchRun, SimError
             (tid..n).step_by(threads).map(|u| (u, fly_tour(u, p, &plan, &discs, &t, n_steps, &mut grid))).collect();
         (grid, tours)
     };
-    let (grid, mut tours) = if threads == 1 {
-        fly(0)
-    } else {
-        std::thread::scope(|sc| {
-            let handles: Vec<_> = (1..threads).map(|tid| sc.spawn(move || fly(tid))).collect();
-            let (mut grid, mut tours) = fly(0);
-            for h in handles {
-                let (g, more) = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-                grid.or(&g);
-                tours.extend(more);
-            }
-            (grid, tours)
-        })
-    };
+    // (`sim::parallel::map`: one thread after another on wasm32.)
+    let mut parts = crate::sim::parallel::map((0..threads).collect(), fly).into_iter();
+    let (mut grid, mut tours) =
+        parts.next().unwrap_or_else(|| (CoverageGrid::new(p.region, p.coverage_cell), Vec::new()));
+    for (g, more) in parts {
+        grid.or(&g);
+        tours.extend(more);
+    }
     tours.sort_by_key(|(u, _)| *u);
     let mut targets: Vec<TargetFound> =
         p.targets.iter().map(|&q| TargetFound { p: q, found_at: None, found_by: None }).collect();

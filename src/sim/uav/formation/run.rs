@@ -149,22 +149,10 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
 }
 
 /// Flies independent teams (the patrol's two groups), the results in the order of `params`:
-/// with more than one, each on its own thread while the machine has cores for them; the results
-/// are the same in every case.
+/// each on its own thread while the machine has cores for them (`sim::parallel::map`; one after
+/// another on wasm32); the results are the same in every case.
 pub fn run_groups(params: &[FormationParams]) -> Vec<Result<FormationRun, SimError>> {
-    let threads = std::thread::available_parallelism().map_or(1, |k| k.get());
-    if params.len() > 1 && threads > 1 {
-        std::thread::scope(|sc| {
-            // The other groups on spawned threads, the first one here.
-            let others: Vec<_> = params.iter().skip(1).map(|p| sc.spawn(move || run_formation(p))).collect();
-            let first = run_formation(&params[0]);
-            std::iter::once(first)
-                .chain(others.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))))
-                .collect()
-        })
-    } else {
-        params.iter().map(run_formation).collect()
-    }
+    crate::sim::parallel::map(params.iter().collect(), run_formation)
 }
 
 #[cfg(test)]
