@@ -1,4 +1,5 @@
-//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`.
+//! The `nhsim` command line: `view`, `record`, `run`, `figures`, `list`. A scene argument is a
+//! file, a shipped scene's name or a link (`nhsim:#scene=…&set=…`, as the web page copies it).
 //!
 //! Exit codes: 0 ok, 2 bad input (scene, flag, value), 1 any other failure. Every error is one
 //! line on stderr.
@@ -8,6 +9,7 @@ use clap::{Parser, Subcommand};
 use nhsim::output::claims::Claims;
 use nhsim::output::interrupt::{self, Interruption};
 use nhsim::output::OutputError;
+use nhsim::scene::link::Link;
 use nhsim::scene::{self, LoadedScene, SceneError, SceneSource};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -25,19 +27,30 @@ struct Cli {
 enum Command {
     /// Open the app on a scene.
     View {
-        /// Scene file, or a scene name from scenes/ (e.g. ch2_lie_bracket).
-        scene: String,
+        /// Scene file, a scene name from scenes/ (e.g. ch2_lie_bracket), or a link
+        /// ('nhsim:#scene=ch4_smooth&set=controller.alpha=2', as the web page's "copy link" gives).
+        #[arg(required_unless_present = "link")]
+        scene: Option<String>,
+        /// A link to open (the same as giving it as the scene).
+        #[arg(long, conflicts_with = "scene")]
+        link: Option<String>,
         /// Override a scene value: PATH=VALUE (TOML syntax), e.g. --set lie_bracket.epsilon=0.3.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
-    /// Render a scene headless to PNG frames (DIR/frame_00000.png, ...).
+    /// Render a scene headless to PNG frames (DIR/frame_00000.png, ...), a GIF or an MP4.
     Record {
-        /// Scene file or name.
+        /// Scene file, name or link ('nhsim:#scene=…').
         scene: String,
-        /// Output directory (created when missing).
-        #[arg(long)]
-        out: PathBuf,
+        /// Output directory of the PNG frames (created when missing).
+        #[arg(long, required_unless_present_any = ["gif", "mp4"], conflicts_with_all = ["gif", "mp4"])]
+        out: Option<PathBuf>,
+        /// Write the frames as one looping animated GIF instead.
+        #[arg(long, value_name = "FILE", conflicts_with = "mp4")]
+        gif: Option<PathBuf>,
+        /// Write the frames as one H.264 MP4 instead (needs ffmpeg on PATH).
+        #[arg(long, value_name = "FILE")]
+        mp4: Option<PathBuf>,
         /// Frames per second of scene time.
         #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
         fps: f64,
@@ -59,8 +72,15 @@ enum Command {
     },
     /// Simulate a scene without rendering; print a summary, write CSV and JSON.
     Run {
-        /// Scene file or name.
-        scene: String,
+        /// Scene file, name or link ('nhsim:#scene=…').
+        #[arg(required_unless_present = "link")]
+        scene: Option<String>,
+        /// A link to run (the same as giving it as the scene): the run the web page shows.
+        #[arg(long, conflicts_with = "scene")]
+        link: Option<String>,
+        /// Write the scene with every override applied as TOML (a file `nhsim run` reads back).
+        #[arg(long, value_name = "PATH")]
+        save_scene: Option<PathBuf>,
         /// Horizon in seconds (same as --set sim.duration=S).
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
@@ -198,6 +218,25 @@ fn claim_scene(claims: &mut Claims, source: &SceneSource) {
     }
 }
 
+/// The scene a command names, a file, a shipped name or a link (`nhsim:#scene=…`) as its
+/// argument or `--link`, and its overrides: the link's, then `--set`'s.
+fn named_scene(
+    scene: Option<String>,
+    link: Option<String>,
+    set: Vec<String>,
+) -> Result<(SceneSource, Vec<String>), Failure> {
+    let link = match (scene, link) {
+        (_, Some(l)) => l,
+        (Some(s), None) if !Path::new(&s).exists() && Link::looks_like_link(&s) => s,
+        (Some(s), None) => return Ok((SceneSource::resolve(&s)?, set)),
+        (None, None) => return Err(Failure::Input("expected a scene: a file, a shipped name or a link".into())),
+    };
+    let link = Link::parse(&link)?;
+    let mut overrides = link.overrides.clone();
+    overrides.extend(set);
+    Ok((link.source()?, overrides))
+}
+
 fn positive(name: &str, v: f64) -> Result<f64, Failure> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -209,8 +248,8 @@ fn positive(name: &str, v: f64) -> Result<f64, Failure> {
 fn dispatch(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         None => open_app(None, Vec::new()),
-        Some(Command::View { scene, set }) => {
-            let source = SceneSource::resolve(&scene)?;
+        Some(Command::View { scene, link, set }) => {
+            let (source, set) = named_scene(scene, link, set)?;
             // Validate before opening a window, so that bad input is exit 2 with a message.
             source.load(&set)?;
             open_app(Some(source), set)
@@ -222,27 +261,35 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             }
             write_output(Path::new("-"), text.as_bytes())
         }
-        Some(Command::Run { scene, duration, csv, json, mut set }) => {
+        Some(Command::Run { scene, link, save_scene, duration, csv, json, set }) => {
+            let (source, mut set) = named_scene(scene, link, set)?;
             if let Some(d) = duration {
                 set.push(format!("sim.duration={}", positive("duration", d)?));
             }
-            let source = SceneSource::resolve(&scene)?;
             let mut claims = Claims::new();
             claim_scene(&mut claims, &source);
-            for (flag, path) in [("--csv", &csv), ("--json", &json)] {
+            for (flag, path) in [("--csv", &csv), ("--json", &json), ("--save-scene", &save_scene)] {
                 if let Some(p) = path {
                     claims.output(flag, p).map_err(output_failure)?;
                 }
             }
             stop_cleanly_on_signals()?;
+            let start = web_time::Instant::now();
             let loaded = load(&source, &set)?;
+            log::info!(target: "nhsim::timing", "{}: loaded and simulated in {:.6} s", loaded.name, start.elapsed().as_secs_f64());
+            if let Some(p) = &save_scene {
+                write_output(p, loaded.resolved.as_bytes())?;
+            }
+            if save_scene.is_some() && csv.is_none() && json.is_none() {
+                return Ok(());
+            }
             run_outputs(&loaded, csv.as_deref(), json.as_deref())
         }
         Some(Command::Figures { out, scenes, size }) => {
             stop_cleanly_on_signals()?;
             figures(out, scenes, size)
         }
-        Some(Command::Record { scene, out, fps, duration, frames, size, ui, set }) => {
+        Some(Command::Record { scene, out, gif, mp4, fps, duration, frames, size, ui, set }) => {
             positive("fps", fps)?;
             if let Some(d) = duration {
                 positive("duration", d)?;
@@ -250,30 +297,31 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             if frames == Some(0) {
                 return Err(Failure::Input("--frames: expected at least 1".into()));
             }
-            let source = SceneSource::resolve(&scene)?;
+            let (source, set) = named_scene(Some(scene), None, set)?;
             let mut claims = Claims::new();
             claim_scene(&mut claims, &source);
-            claims.output("--out", &out.join("scene.toml")).map_err(output_failure)?;
+            let target = match (out, gif, mp4) {
+                (Some(dir), _, _) => {
+                    claims.output("--out", &dir.join("scene.toml")).map_err(output_failure)?;
+                    RecordTo::Frames(dir)
+                }
+                (None, Some(p), _) => {
+                    claims.output("--gif", &p).map_err(output_failure)?;
+                    RecordTo::Gif(p)
+                }
+                (None, None, Some(p)) => {
+                    claims.output("--mp4", &p).map_err(output_failure)?;
+                    RecordTo::Mp4(p)
+                }
+                (None, None, None) => {
+                    return Err(Failure::Input("expected --out DIR, --gif FILE or --mp4 FILE".into()))
+                }
+            };
             stop_cleanly_on_signals()?;
             let mut loaded = load(&source, &set)?;
-            record(&mut loaded, out, fps, duration, frames, size, ui)
+            record(&mut loaded, target, fps, duration, frames, size, ui)
         }
     }
-}
-
-/// The `run --json` object: scenario, duration, steps, final_state, then the scenario's results.
-pub fn summary_json(loaded: &LoadedScene) -> serde_json::Value {
-    let sc = &loaded.scenario;
-    let mut m = serde_json::Map::new();
-    m.insert("scenario".into(), serde_json::json!(sc.kind()));
-    m.insert("scene".into(), serde_json::json!(loaded.name));
-    m.insert("duration".into(), serde_json::json!(sc.duration()));
-    m.insert("steps".into(), serde_json::json!(sc.run().len().saturating_sub(1)));
-    m.insert("final_state".into(), serde_json::json!(sc.final_state()));
-    for (k, v) in sc.results().to_json_map() {
-        m.insert(k, v);
-    }
-    serde_json::Value::Object(m)
 }
 
 /// SIGINT, SIGTERM and SIGHUP remove the unfinished outputs and exit 128 + the signal, with one
@@ -295,9 +343,8 @@ fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) ->
     if let Some(path) = csv {
         write_csv(sc.run(), path)?;
     }
-    let summary = summary_json(loaded);
     if let Some(path) = json {
-        let mut text = serde_json::to_vec_pretty(&summary).context("formatting JSON")?;
+        let mut text = serde_json::to_vec_pretty(&loaded.summary_json()).context("formatting JSON")?;
         text.push(b'\n');
         write_output(path, &text)?;
     }
@@ -365,19 +412,41 @@ fn open_app(_scene: Option<SceneSource>, _set: Vec<String>) -> Result<(), Failur
     Err(Failure::Other("this nhsim was built without the `app` feature; use `nhsim run`".into()))
 }
 
+/// Where `record` writes.
+#[cfg_attr(not(feature = "app"), allow(dead_code))]
+enum RecordTo {
+    /// PNG frames in this directory.
+    Frames(PathBuf),
+    /// One GIF.
+    Gif(PathBuf),
+    /// One MP4 (through ffmpeg).
+    Mp4(PathBuf),
+}
+
 #[cfg(feature = "app")]
 fn record(
     loaded: &mut LoadedScene,
-    out: PathBuf,
+    to: RecordTo,
     fps: f64,
     duration: Option<f64>,
     frames: Option<usize>,
     size: (u32, u32),
     ui: bool,
 ) -> Result<(), Failure> {
+    use nhsim::output::record::Video;
     use std::io::IsTerminal;
+    let (out_dir, video) = match to {
+        RecordTo::Frames(dir) => (dir, None),
+        RecordTo::Gif(p) => (PathBuf::from("."), Some(Video::Gif(p))),
+        RecordTo::Mp4(p) => {
+            if !nhsim::output::record::ffmpeg_available() {
+                return Err(Failure::Other(nhsim::output::record::NO_FFMPEG.into()));
+            }
+            (PathBuf::from("."), Some(Video::Mp4(p)))
+        }
+    };
     let opts = nhsim::output::record::RecordOptions {
-        out_dir: out,
+        out_dir,
         fps,
         duration,
         frames,
@@ -385,18 +454,28 @@ fn record(
         height: size.1,
         ui,
         progress: std::io::stderr().is_terminal(),
+        video,
     };
     let plan = nhsim::output::record::plan(&opts, loaded.scenario.duration()).map_err(output_failure)?;
-    say!(
-        "nhsim: recording {} frames of {}x{} into {} (up to about {} of PNG)",
-        plan.frames,
-        opts.width,
-        opts.height,
-        opts.out_dir.display(),
-        nhsim::output::human_bytes(plan.bytes as f64)
-    );
+    let written_to = match &opts.video {
+        Some(v) => v.path().display().to_string(),
+        None => opts.out_dir.display().to_string(),
+    };
+    match &opts.video {
+        None => say!(
+            "nhsim: recording {} frames of {}x{} into {} (up to about {} of PNG)",
+            plan.frames,
+            opts.width,
+            opts.height,
+            written_to,
+            nhsim::output::human_bytes(plan.bytes as f64)
+        ),
+        Some(_) => {
+            say!("nhsim: recording {} frames of {}x{} into {}", plan.frames, opts.width, opts.height, written_to)
+        }
+    }
     let s = nhsim::output::record::record(loaded, &opts).map_err(output_failure)?;
-    say!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, opts.out_dir.display(), s.fps);
+    say!("nhsim: wrote {} frames to {} ({:.1} frames/s)", s.frames, written_to, s.fps);
     Ok(())
 }
 
@@ -418,7 +497,7 @@ fn figures(_out: PathBuf, _scenes: Option<PathBuf>, _size: (u32, u32)) -> Result
 #[cfg(not(feature = "app"))]
 fn record(
     _loaded: &mut LoadedScene,
-    _out: PathBuf,
+    _to: RecordTo,
     _fps: f64,
     _duration: Option<f64>,
     _frames: Option<usize>,

@@ -12,6 +12,12 @@ use crate::sim::SimError;
 /// What can go wrong writing an output.
 #[derive(Debug, Error)]
 pub enum OutputError {
+    /// A program an output needs is not installed (`ffmpeg` for `--mp4`).
+    #[error("{message}")]
+    MissingTool {
+        /// What is missing and how to get it.
+        message: String,
+    },
     /// The options cannot be used.
     #[error("invalid {what} options: {message}")]
     InvalidOptions {

@@ -16,6 +16,8 @@ pub mod temporaries;
 pub mod canvas;
 #[cfg(feature = "app")]
 pub mod figures;
+#[cfg(feature = "render")]
+pub mod gif;
 #[cfg(feature = "app")]
 pub mod png;
 #[cfg(feature = "app")]

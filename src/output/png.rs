@@ -28,3 +28,18 @@ pub fn write_png(path: &Path, rgba: &[u8], rgb: &mut Vec<u8>, width: u32, height
     })?;
     file.commit()
 }
+
+/// Encodes `rgba` (`width` × `height`, tightly packed) as an RGB PNG in memory (the app's "save
+/// frame", which the web page offers as a download).
+pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|px| [px[0], px[1], px[2]]).collect();
+    let mut bytes = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new_with_quality(
+        &mut bytes,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    );
+    encoder.write_image(&rgb, width, height, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())?;
+    Ok(bytes)
+}

@@ -10,10 +10,12 @@
 //! deserialised; an error in an overridden field names the `--set` argument instead of a line.
 
 pub mod families;
+pub mod link;
 mod overrides;
 mod registry;
 pub mod shipped;
 mod spans;
+mod summary;
 
 pub use families::SceneConfig;
 pub use overrides::apply_override;
@@ -89,6 +91,12 @@ pub enum SceneError {
         /// The scene file.
         origin: Origin,
         /// What happened, and when.
+        message: String,
+    },
+    /// A link (`nhsim:#scene=…`) is malformed.
+    #[error("link: {message}")]
+    Link {
+        /// What is wrong.
         message: String,
     },
     /// A `--set` argument is malformed or names a path that cannot be set.
@@ -253,6 +261,25 @@ pub enum SceneSource {
     File(PathBuf),
     /// A shipped scene ([`SHIPPED`]).
     Shipped(&'static ShippedScene),
+    /// A scene file's text held in memory: one a link carried, or one dropped on the web page.
+    Text(std::sync::Arc<TextScene>),
+}
+
+/// A scene file's text with the name it goes by.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TextScene {
+    /// The name (a file stem: `my_scene`).
+    pub name: String,
+    /// The TOML text.
+    pub text: String,
+}
+
+impl TextScene {
+    /// A [`SceneSource::Text`] of `text` called `name` (a trailing `.toml` is dropped).
+    pub fn source(name: &str, text: String) -> SceneSource {
+        let name = name.strip_suffix(".toml").unwrap_or(name).to_string();
+        SceneSource::Text(std::sync::Arc::new(TextScene { name, text }))
+    }
 }
 
 impl SceneSource {
@@ -287,6 +314,7 @@ impl SceneSource {
         match self {
             SceneSource::File(p) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
             SceneSource::Shipped(s) => s.name.to_string(),
+            SceneSource::Text(t) => t.name.clone(),
         }
     }
 
@@ -295,6 +323,7 @@ impl SceneSource {
         match self {
             SceneSource::File(p) => p.display().to_string(),
             SceneSource::Shipped(s) => s.label(),
+            SceneSource::Text(t) => format!("{}.toml", t.name),
         }
     }
 
@@ -309,6 +338,21 @@ impl SceneSource {
                 scene.name = s.name.to_string();
                 Ok(scene)
             }
+            SceneSource::Text(t) => {
+                let mut scene = load_str(&t.text, &self.label(), overrides)?;
+                scene.source = self.clone();
+                scene.name = t.name.clone();
+                Ok(scene)
+            }
+        }
+    }
+
+    /// The scene file's text: read from disk, or the one held.
+    pub fn text(&self) -> Result<String, SceneError> {
+        match self {
+            SceneSource::File(p) => read_scene_text(p),
+            SceneSource::Shipped(s) => Ok(s.text.to_string()),
+            SceneSource::Text(t) => Ok(t.text.clone()),
         }
     }
 }
@@ -334,7 +378,7 @@ pub fn picker_sources(current: &SceneSource) -> (Vec<SceneSource>, usize) {
             let mut files: Vec<SceneSource> = list_scenes(dir).into_iter().map(SceneSource::File).collect();
             let same = |s: &SceneSource| match s {
                 SceneSource::File(f) => same_file(f, p),
-                SceneSource::Shipped(_) => false,
+                SceneSource::Shipped(_) | SceneSource::Text(_) => false,
             };
             match files.iter().position(same) {
                 Some(i) => (files, i),
@@ -347,6 +391,13 @@ pub fn picker_sources(current: &SceneSource) -> (Vec<SceneSource>, usize) {
         SceneSource::Shipped(s) => {
             let all: Vec<SceneSource> = SHIPPED.iter().map(SceneSource::Shipped).collect();
             let i = SHIPPED.iter().position(|x| x.name == s.name).unwrap_or(0);
+            (all, i)
+        }
+        // The shipped scenes, then the one in memory.
+        SceneSource::Text(_) => {
+            let mut all: Vec<SceneSource> = SHIPPED.iter().map(SceneSource::Shipped).collect();
+            all.push(current.clone());
+            let i = all.len() - 1;
             (all, i)
         }
     }

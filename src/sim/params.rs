@@ -161,6 +161,25 @@ pub fn choose<T: Copy + PartialEq>(
     }
 }
 
+/// `x` as a TOML float that parses back to the same bits (for links and saved scenes).
+pub fn toml_float(x: f64) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    // Debug prints the shortest text that parses back exactly, always with `.` or an exponent.
+    format!("{x:?}")
+}
+
+/// `xs` as a TOML array of floats, each as [`toml_float`] writes it.
+pub fn toml_floats(xs: &[f64]) -> String {
+    format!("[{}]", xs.iter().map(|&x| toml_float(x)).collect::<Vec<_>>().join(", "))
+}
+
+/// Rows of floats as a TOML array of arrays.
+pub fn toml_rows<R: AsRef<[f64]>>(rows: &[R]) -> String {
+    format!("[{}]", rows.iter().map(|r| toml_floats(r.as_ref())).collect::<Vec<_>>().join(", "))
+}
+
 /// Checks every field of `p` against its range; the violations, empty when all are valid.
 pub fn check_ranges(p: &mut dyn Tunable) -> Vec<(String, String, String)> {
     let mut c = RangeCheck::default();
@@ -174,6 +193,15 @@ mod tests {
 
     /// `choose` shows the variant's spelling and the options, and sets the variant picked; a
     /// spelling it does not know leaves the value.
+    #[test]
+    fn toml_floats_parse_back_to_the_same_bits() {
+        for x in [0.0, -0.0, 1.0, 45.0, 0.1, 1e-7, -3.25e12, std::f64::consts::PI, f64::MAX, f64::MIN_POSITIVE, 1e300] {
+            let t: toml::Table = format!("v = {}", toml_float(x)).parse().unwrap();
+            assert_eq!(t["v"].as_float().map(f64::to_bits), Some(x.to_bits()), "{x:?}");
+        }
+        assert_eq!(toml_rows(&[[1.0, 2.5], [3.0, -4.0]]), "[[1.0, 2.5], [3.0, -4.0]]");
+    }
+
     #[test]
     fn choose_maps_spellings_to_variants() {
         #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,10 +1,13 @@
-//! Headless recording of frames to PNG (`nhsim record`).
+//! Headless recording of frames to PNG, GIF or MP4 (`nhsim record`).
 //!
 //! [`record`] renders a loaded scene at `t = k / fps` for `k = 0, 1, ...` into one reused
 //! texture and writes `frame_00000.png`, `frame_00001.png`, ... plus `scene.toml` (the resolved
 //! scene) into the output directory. With `ui`, every frame shows the same layout as the window
 //! ([`crate::ui::app_ui`]), painted on the one offscreen [`crate::output::canvas::Canvas`]
 //! (the window keeps `egui_wgpu`).
+//!
+//! With [`RecordOptions::video`] the same frames go, in order, into one GIF or MP4 instead
+//! ([`video`]; nothing else is written).
 //!
 //! The pipeline keeps every core busy: the GPU renders frame `k + 1` while frame `k` is read back
 //! (a two-slot [`Readback`] ring), and PNG encoding (fast compression) runs on worker threads fed
@@ -13,6 +16,9 @@
 
 mod frames;
 mod png_writer;
+mod video;
+
+pub use video::{ffmpeg_available, Video, NO_FFMPEG};
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -26,6 +32,7 @@ use crate::scene::{LoadedScene, SceneSource};
 use crate::sim::scenario::Scenario;
 use frames::{FrameSource, SceneFrames, UiFrames};
 use png_writer::PngWriter;
+use video::VideoWriter;
 
 /// Largest frame side accepted (pixels).
 pub const MAX_SIDE: u32 = 8192;
@@ -60,6 +67,8 @@ pub struct RecordOptions {
     pub ui: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Write the frames into one GIF or MP4 instead of PNG files in `out_dir`.
+    pub video: Option<Video>,
 }
 
 impl Default for RecordOptions {
@@ -73,6 +82,7 @@ impl Default for RecordOptions {
             height: 720,
             ui: false,
             progress: false,
+            video: None,
         }
     }
 }
@@ -92,7 +102,9 @@ pub struct RecordSummary {
 /// Records `scene` as PNG frames into `opts.out_dir` on a headless GPU.
 pub fn record(scene: &mut LoadedScene, opts: &RecordOptions) -> Result<RecordSummary, OutputError> {
     plan(opts, scene.scenario.duration())?;
-    prepare_out_dir(&opts.out_dir)?;
+    if opts.video.is_none() {
+        prepare_out_dir(&opts.out_dir)?;
+    }
     let gpu = Gpu::headless()?;
     let source = scene.source.clone();
     record_scenario(&gpu, scene.scenario.as_mut(), Some(&scene.resolved), Some(source), opts)
@@ -108,18 +120,23 @@ pub fn record_scenario(
     opts: &RecordOptions,
 ) -> Result<RecordSummary, OutputError> {
     plan(opts, scenario.duration())?;
-    prepare_out_dir(&opts.out_dir)?;
+    if opts.video.is_none() {
+        prepare_out_dir(&opts.out_dir)?;
+    }
     if scenario.run().is_empty() {
         scenario.simulate()?;
     }
-    if let Some(toml) = resolved_toml {
+    if let (Some(toml), None) = (resolved_toml, &opts.video) {
         write_file(&opts.out_dir.join("scene.toml"), toml.as_bytes())?;
     }
     let frames = plan(opts, scenario.duration())?.frames;
 
     let start = Instant::now();
     let bar = opts.progress.then(|| progress_bar(frames));
-    let writer = PngWriter::start(&opts.out_dir, opts.width, opts.height, worker_count());
+    let writer = match &opts.video {
+        None => Sink::Png(PngWriter::start(&opts.out_dir, opts.width, opts.height, worker_count())),
+        Some(v) => Sink::Video(VideoWriter::start(v, opts.width, opts.height, opts.fps)?),
+    };
     let mut readback = Readback::new(&gpu.device, opts.width, opts.height, RING);
     let mut frame_source: Box<dyn FrameSource + '_> = if opts.ui {
         Box::new(UiFrames::new(gpu, scenario, scene, opts)?)
@@ -253,8 +270,45 @@ fn invalid(message: String) -> OutputError {
     OutputError::InvalidOptions { what: "record", message }
 }
 
-/// Waits for frame `k`'s pixels and queues them for the PNG writers (in a reused buffer).
-fn hand_over(readback: &mut Readback, device: &wgpu::Device, k: usize, writer: &PngWriter) -> Result<(), OutputError> {
+/// Where the frames go: PNG files, or one video.
+enum Sink {
+    Png(PngWriter),
+    Video(VideoWriter),
+}
+
+impl Sink {
+    fn failed(&self) -> bool {
+        match self {
+            Sink::Png(w) => w.failed(),
+            Sink::Video(w) => w.failed(),
+        }
+    }
+
+    fn buffer(&self) -> Vec<u8> {
+        match self {
+            Sink::Png(w) => w.buffer(),
+            Sink::Video(w) => w.buffer(),
+        }
+    }
+
+    fn send(&self, k: usize, rgba: Vec<u8>) -> Result<(), OutputError> {
+        match self {
+            Sink::Png(w) => w.send(k, rgba),
+            // Frames arrive in order.
+            Sink::Video(w) => w.send(rgba),
+        }
+    }
+
+    fn join(self) -> Result<usize, OutputError> {
+        match self {
+            Sink::Png(w) => w.join(),
+            Sink::Video(w) => w.join(),
+        }
+    }
+}
+
+/// Waits for frame `k`'s pixels and queues them for the writers (in a reused buffer).
+fn hand_over(readback: &mut Readback, device: &wgpu::Device, k: usize, writer: &Sink) -> Result<(), OutputError> {
     let mut rgba = writer.buffer();
     rgba.clear();
     readback.finish_into(device, k, &mut rgba)?;

@@ -210,6 +210,13 @@ pub trait Scenario {
     fn drag_handle(&mut self, _id: usize, _to: glam::DVec3) -> bool {
         false
     }
+    /// The scene values that handles, actions or panels change and that [`Scenario::params`]
+    /// does not visit under their scene path, as `(dotted scene path, TOML value)`; an entry
+    /// replaces every visited field below its path. With the visited fields, what a link or a
+    /// saved scene needs to reproduce the state (`scene::link`). None by default.
+    fn scene_values(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
     /// Edits the panel offers as buttons. None by default.
     fn actions(&self) -> Vec<Action> {
         Vec::new()

@@ -770,6 +770,33 @@ impl Scenario for Auv {
             .collect()
     }
 
+    fn scene_values(&self) -> Vec<(String, String)> {
+        use crate::sim::params::{toml_float as f, toml_floats as fs};
+        // The obstacles as a whole: "add" and "remove" change their number.
+        let items: Vec<String> = self
+            .obstacles
+            .iter()
+            .map(|o| match o {
+                ObstacleSpec::Hill(h) => format!(
+                    "{{ kind = \"hill\", xp = {}, yp = {}, zp = {}, m = {}, n = {}, velocity = {} }}",
+                    f(h.xp),
+                    f(h.yp),
+                    f(h.zp),
+                    f(h.m),
+                    f(h.n),
+                    fs(&h.velocity)
+                ),
+                ObstacleSpec::Sphere(s) => format!(
+                    "{{ kind = \"sphere\", center = {}, radius = {}, velocity = {} }}",
+                    fs(&s.center),
+                    f(s.radius),
+                    fs(&s.velocity)
+                ),
+            })
+            .collect();
+        vec![("obstacles".into(), format!("[{}]", items.join(", ")))]
+    }
+
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
         let w = WorldFrame::ZDown.from_display(to);
         if !w.is_finite() {

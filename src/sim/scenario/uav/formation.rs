@@ -496,6 +496,28 @@ impl Scenario for UavFormation {
             .collect()
     }
 
+    fn scene_values(&self) -> Vec<(String, String)> {
+        use crate::sim::params::{toml_float, toml_floats, toml_rows};
+        let mut v = vec![("targets".to_string(), toml_rows(&self.targets))];
+        for (name, g) in &self.groups {
+            let at = |field: &str| format!("groups.{name}.{field}");
+            v.push((at("circle_centre"), toml_floats(&g.circle_centre)));
+            v.push((at("waypoints"), toml_rows(&g.waypoints)));
+            v.push((at("obstacles"), toml_rows(&g.obstacles)));
+            // The panel edits K_c of (7.3.6) by its rows' first entries (`kc.0.0`, `kc.1.0`); the
+            // second entries follow.
+            v.push((at("kc"), toml_rows(&g.kc)));
+            // The panel shows s_i0 as one switch per UAV; the scene lists the UAVs.
+            let sensed: Vec<String> = g.leader_sensed_by.iter().map(|i| i.to_string()).collect();
+            v.push((at("leader_sensed_by"), format!("[{}]", sensed.join(", "))));
+            for (k, o) in g.moving_obstacles.iter().enumerate() {
+                v.push((at(&format!("moving_obstacles.{k}.x")), toml_float(o.x)));
+                v.push((at(&format!("moving_obstacles.{k}.y")), toml_float(o.y)));
+            }
+        }
+        v
+    }
+
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
         if !to.is_finite() {
             return false;

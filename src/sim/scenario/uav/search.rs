@@ -301,6 +301,15 @@ impl Scenario for UavSearch {
         h
     }
 
+    fn scene_values(&self) -> Vec<(String, String)> {
+        use crate::sim::params::toml_rows;
+        let polygons: Vec<String> = self.search.polygons.iter().map(|p| toml_rows(p)).collect();
+        vec![
+            ("search.targets".into(), toml_rows(&self.search.targets)),
+            ("search.polygons".into(), format!("[{}]", polygons.join(", "))),
+        ]
+    }
+
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
         if !to.is_finite() {
             return false;

@@ -222,9 +222,11 @@ impl Tunable for FormationParams {
         }
         // K_c of (7.3.6): the first column is tuned, the second follows (rows sum to 1). Only a
         // changed entry rewrites its row, so a range check never hides a non-stochastic K_c.
-        for (r, name) in ["kc_11", "kc_21"].into_iter().enumerate() {
+        // Named by their scene paths (`kc.0.0`), shown as kc_11 and kc_21.
+        for (r, (name, label)) in [("kc.0.0", "kc_11"), ("kc.1.0", "kc_21")].into_iter().enumerate() {
             let old = self.kc[r][0];
-            v.real(ParamMeta::new(name, "", 0.0, 1.0, "K_c (7.3.6) row r: (k, 1 − k)"), &mut self.kc[r][0]);
+            let meta = ParamMeta::new(name, "", 0.0, 1.0, "K_c (7.3.6) row r: (k, 1 − k)").labelled(label);
+            v.real(meta, &mut self.kc[r][0]);
             if self.kc[r][0] != old {
                 self.kc[r][1] = 1.0 - self.kc[r][0];
             }
