@@ -18,6 +18,9 @@
 #![warn(missing_docs)]
 // Index loops over state components read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
+// On wasm32 a `std::fs::File` has no `Drop` (no file system): the explicit closes before a
+// rename or a discard are for the native targets.
+#![cfg_attr(target_arch = "wasm32", allow(clippy::drop_non_drop))]
 
 pub mod scene;
 pub mod sim;

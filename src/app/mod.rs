@@ -1,15 +1,26 @@
-//! The winit window and its event loop.
+//! The app, native window and web page alike: one eframe [`shell::NhsimApp`].
 //!
-//! One window: egui panels ([`crate::ui::app_ui`]) around the 3D view. Each frame the layout runs
-//! first (so the central panel's size is known), then the [`crate::render::Renderer`] draws the
-//! scene into a [`crate::render::Target`] of that size, and egui paints the panels and the view
-//! image onto the window surface.
+//! One code path: eframe runs the app natively (winit + egui-wgpu inside, [`run_app`]) and in
+//! a browser canvas (its web runner, WebGPU where the browser has it and WebGL2 otherwise,
+//! `web::WebHandle` on wasm32). Each frame the layout ([`crate::ui::app_ui_in`]) runs first
+//! (so the central panel's size is known), then the one [`crate::render::Renderer`] draws the
+//! scene into a [`crate::render::Target`] of that size, which egui shows as a native texture.
+//! A bar above the layout holds what only the app has: copy link, save and load scene, save
+//! frame, record a GIF ([`share`]).
 //!
 //! `RUST_LOG=nhsim::timing=info` (or `NHSIM_TIMING=1`) logs the time from start to the first
-//! presented frame on stderr.
+//! frame on stderr (natively; on the web in the console).
 
+mod files;
+mod share;
+pub mod shell;
+mod view;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+#[cfg(not(target_arch = "wasm32"))]
 mod window;
 
+#[cfg(not(target_arch = "wasm32"))]
 pub use window::run_app;
 
 use crate::scene::SceneError;
@@ -42,6 +53,7 @@ pub enum AppError {
 
 impl AppError {
     /// A window-system or GPU failure: `what` failed because of `e`.
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     fn window(what: &'static str, e: impl std::fmt::Display) -> Self {
         AppError::Window { what, message: e.to_string() }
     }

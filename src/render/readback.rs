@@ -109,6 +109,12 @@ impl Readback {
         if let Some(rx) = p.mapped {
             rx.recv().map_err(|e| err(e.to_string()))?.map_err(|e| err(e.to_string()))?;
         }
+        self.copy_out(slot, rgba)
+    }
+
+    /// Appends the mapped buffer of `slot` to `rgba` (unpadded) and unmaps it.
+    fn copy_out(&mut self, slot: usize, rgba: &mut Vec<u8>) -> Result<(), RenderError> {
+        let err = |m: String| RenderError::Readback(m);
         let unpadded = (self.width * 4) as usize;
         rgba.reserve(unpadded * self.height as usize);
         let buffer = &self.buffers[slot];
@@ -125,6 +131,36 @@ impl Readback {
         }
         buffer.unmap();
         Ok(())
+    }
+
+    /// [`Readback::finish_into`] without waiting: appends frame `k`'s pixels and returns true
+    /// once its buffer is mapped, else returns false and keeps it pending (the web build, whose
+    /// page may not block; natively it polls the device once).
+    pub fn try_finish_into(
+        &mut self,
+        device: &wgpu::Device,
+        k: usize,
+        rgba: &mut Vec<u8>,
+    ) -> Result<bool, RenderError> {
+        let slot = k % self.buffers.len();
+        let Some(p) = self.pending[slot].as_ref() else {
+            return Ok(false);
+        };
+        let err = |m: String| RenderError::Readback(m);
+        if p.mapped.is_none() {
+            return Ok(false);
+        }
+        device.poll(wgpu::PollType::Poll).map_err(|e| err(e.to_string()))?;
+        let result = match p.mapped.as_ref().map(|rx| rx.try_recv()) {
+            Some(Ok(r)) => r,
+            Some(Err(mpsc::TryRecvError::Empty)) => return Ok(false),
+            Some(Err(e)) => return Err(err(e.to_string())),
+            None => return Ok(false),
+        };
+        self.pending[slot] = None;
+        result.map_err(|e| err(e.to_string()))?;
+        self.copy_out(slot, rgba)?;
+        Ok(true)
     }
 
     /// Copies `texture` to the CPU and waits: a one-shot [`Readback::copy`], submit and

@@ -33,6 +33,13 @@ pub struct Target {
 impl Target {
     /// Makes a target of `width` × `height` pixels (each clamped to at least 1).
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Target {
+        Target::with_format(device, width, height, COLOR_FORMAT)
+    }
+
+    /// A target whose colour texture has `format` (8-bit RGBA): the app draws its view into an
+    /// `Rgba8Unorm` one (the renderer then encodes sRGB in the shader), which egui samples as
+    /// it is, with no copy, on WebGL2 as natively.
+    pub fn with_format(device: &wgpu::Device, width: u32, height: u32, format: wgpu::TextureFormat) -> Target {
         let width = width.max(1);
         let height = height.max(1);
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
@@ -42,7 +49,7 @@ impl Target {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,

@@ -170,6 +170,12 @@ impl AppState {
 /// Lays out the whole app for one egui pass (call it inside `Context::run_pass`): panels,
 /// parameter edits (re-simulating at once), keyboard shortcuts and camera control in the view.
 pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn Scenario>) -> AppUiOutput {
+    ctx.root_ui(|root| app_ui_in(root, app, scenario))
+}
+
+/// [`app_ui`] in the root `Ui` it is handed (eframe's `App::ui` hands over the root).
+pub fn app_ui_in(root: &mut egui::Ui, app: &mut AppState, scenario: Option<&mut dyn Scenario>) -> AppUiOutput {
+    let ctx = &root.ctx().clone();
     let mut out = AppUiOutput::default();
     let mut scenario = scenario;
     let duration = scenario.as_ref().map(|s| s.duration()).unwrap_or(0.0);
@@ -198,7 +204,7 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
         }
     }
 
-    ctx.root_ui(|root| {
+    {
         let panel_frame = egui::Frame::side_top_panel(ctx.global_style().as_ref());
         let panel_frame = if app.composite_view { panel_frame.fill(egui::Color32::TRANSPARENT) } else { panel_frame };
         let left = egui::Panel::left("controls").resizable(true).default_size(LEFT_PANEL_WIDTH).frame(panel_frame);
@@ -235,7 +241,7 @@ pub fn app_ui(ctx: &egui::Context, app: &mut AppState, scenario: Option<&mut dyn
         egui::CentralPanel::no_frame().show(root, |ui| {
             view_ui(ui, app, scenario.as_mut().map(|s| &mut **s as &mut dyn Scenario), &mut out);
         });
-    });
+    }
     out
 }
 

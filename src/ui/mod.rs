@@ -16,10 +16,11 @@ mod transport;
 
 pub use bars::input_bars_ui;
 pub use layout::{
-    app_ui, project_handles, AppState, AppUiOutput, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
+    app_ui, app_ui_in, project_handles, AppState, AppUiOutput, HandleDrag, HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH,
+    RIGHT_PANEL_WIDTH,
 };
 pub use params::{params_ui, slider_range};
-pub use picker::scene_picker_ui;
+pub use picker::{recorded_rect, scene_picker_ui};
 pub use plots::{plots_ui, thinned};
 pub use quantities::quantities_ui;
 pub use table::table_ui;

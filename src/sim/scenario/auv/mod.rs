@@ -14,6 +14,7 @@
 
 mod columns;
 mod results;
+mod values;
 
 pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
 
@@ -771,30 +772,8 @@ impl Scenario for Auv {
     }
 
     fn scene_values(&self) -> Vec<(String, String)> {
-        use crate::sim::params::{toml_float as f, toml_floats as fs};
         // The obstacles as a whole: "add" and "remove" change their number.
-        let items: Vec<String> = self
-            .obstacles
-            .iter()
-            .map(|o| match o {
-                ObstacleSpec::Hill(h) => format!(
-                    "{{ kind = \"hill\", xp = {}, yp = {}, zp = {}, m = {}, n = {}, velocity = {} }}",
-                    f(h.xp),
-                    f(h.yp),
-                    f(h.zp),
-                    f(h.m),
-                    f(h.n),
-                    fs(&h.velocity)
-                ),
-                ObstacleSpec::Sphere(s) => format!(
-                    "{{ kind = \"sphere\", center = {}, radius = {}, velocity = {} }}",
-                    fs(&s.center),
-                    f(s.radius),
-                    fs(&s.velocity)
-                ),
-            })
-            .collect();
-        vec![("obstacles".into(), format!("[{}]", items.join(", ")))]
+        vec![("obstacles".into(), values::obstacles_toml(&self.obstacles))]
     }
 
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {

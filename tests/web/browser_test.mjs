@@ -1,0 +1,262 @@
+// The web build in a real browser: Debian's Chromium, headless, driven by playwright-core.
+//
+//   node tests/web/browser_test.mjs            (after `scripts/web build`; see .ci/run)
+//
+// Environment: NHSIM_BIN, the native nhsim the page's numbers are compared with (default
+// target/debug/nhsim); NHSIM_NATIVE_RELEASE, a release nhsim whose timings the page's are
+// compared with (when unset, the re-simulation ratios are printed as not measured); CHROMIUM
+// (default /usr/bin/chromium); NHSIM_WEB_OUT, where the screenshots go (default
+// target/web-test).
+//
+// It checks that the page loads with no console error and draws (pixel statistics of a
+// screenshot), that a link's `set=` overrides and window.nhsim.set / .scene give the numbers
+// native `nhsim run` gives with the same overrides (to 1e-9), that the scene picker and the hook
+// switch scenes, that a drag on the canvas changes the run (and its link runs natively the
+// same), that a saved scene loads back; it saves screenshots of three scenes and prints the
+// figures: first frame after load, re-simulation against native, the wasm's size.
+
+import { chromium } from "playwright-core";
+import { execFileSync } from "node:child_process";
+import { createServer } from "node:http";
+import { mkdtempSync, mkdirSync, readFileSync, statSync, writeFileSync, rmSync } from "node:fs";
+import { gzipSync } from "node:zlib";
+import { tmpdir } from "node:os";
+import { extname, join, resolve } from "node:path";
+
+const root = resolve(new URL("../..", import.meta.url).pathname);
+const dist = join(root, "web/dist");
+const nativeBin = process.env.NHSIM_BIN || join(root, "target/debug/nhsim");
+const releaseBin = process.env.NHSIM_NATIVE_RELEASE || "";
+const outDir = process.env.NHSIM_WEB_OUT || join(root, "target/web-test");
+mkdirSync(outDir, { recursive: true });
+
+let failures = 0;
+let passes = 0;
+const check = (ok, what, detail = "") => {
+  if (ok) {
+    passes++;
+    console.log(`ok    ${what}`);
+  } else {
+    failures++;
+    console.log(`FAIL  ${what}${detail ? `: ${detail}` : ""}`);
+  }
+};
+
+// ---- a static server for web/dist ----
+const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm" };
+const server = createServer((req, res) => {
+  const path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+  const file = join(dist, path === "/" ? "index.html" : path);
+  if (!file.startsWith(dist)) { res.writeHead(403).end(); return; }
+  try {
+    const body = readFileSync(file);
+    res.writeHead(200, { "content-type": types[extname(file)] || "application/octet-stream" }).end(body);
+  } catch {
+    res.writeHead(404).end();
+  }
+});
+await new Promise((r) => server.listen(0, "127.0.0.1", r));
+const base = `http://127.0.0.1:${server.address().port}/`;
+
+// ---- native runs ----
+const nativeRun = (bin, args, env = {}) =>
+  execFileSync(bin, ["run", ...args, "--json", "-"], { env: { ...process.env, ...env }, encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] });
+const native = (scene, overrides = []) =>
+  JSON.parse(nativeRun(nativeBin, [scene, ...overrides.flatMap((o) => ["--set", o])]));
+const nativeLink = (link) => JSON.parse(nativeRun(nativeBin, ["--link", link]));
+
+/** The largest difference between two JSON values (numbers to 1e-9, relative above 1). */
+function difference(a, b, path = "") {
+  if (typeof a === "number" && typeof b === "number") {
+    const d = Math.abs(a - b) / Math.max(1, Math.abs(a), Math.abs(b));
+    return d <= 1e-9 ? null : `${path}: ${a} vs ${b}`;
+  }
+  if (Array.isArray(a) && Array.isArray(b)) {
+    if (a.length !== b.length) return `${path}: length ${a.length} vs ${b.length}`;
+    for (let i = 0; i < a.length; i++) { const d = difference(a[i], b[i], `${path}[${i}]`); if (d) return d; }
+    return null;
+  }
+  if (a && b && typeof a === "object" && typeof b === "object") {
+    const keys = new Set([...Object.keys(a), ...Object.keys(b)]);
+    for (const k of keys) { if (k === "scene") continue; const d = difference(a[k], b[k], `${path}.${k}`); if (d) return d; }
+    return null;
+  }
+  return a === b ? null : `${path}: ${JSON.stringify(a)} vs ${JSON.stringify(b)}`;
+}
+const median = (xs) => { const s = [...xs].sort((p, q) => p - q); return s[Math.floor(s.length / 2)]; };
+
+// ---- the browser ----
+const profile = mkdtempSync(join(tmpdir(), "nhsim-chromium-"));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  headless: true,
+  viewport: { width: 1280, height: 720 },
+  args: [
+    "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
+    "--disable-quic",
+  ],
+});
+const page = context.pages()[0] || (await context.newPage());
+const consoleErrors = [];
+page.on("console", (m) => {
+  if (m.type() === "error") consoleErrors.push(m.text());
+  if (process.env.NHSIM_WEB_VERBOSE) console.log(`  [console.${m.type()}] ${m.text()}`);
+});
+page.on("pageerror", (e) => consoleErrors.push(`page error: ${e.message}`));
+
+const ready = async () => {
+  await page.waitForFunction(() => window.nhsim && window.nhsim.timing.firstFrameMs !== null, null, { timeout: 120000 });
+};
+const frames = (n) => page.evaluate((n) => new Promise((r) => { const f = (k) => (k ? requestAnimationFrame(() => f(k - 1)) : r()); f(n); }), n);
+
+/** Pixel statistics of a screenshot, measured in the page (no PNG library here). */
+async function shot(name) {
+  const png = await page.screenshot({ path: join(outDir, `${name}.png`) });
+  return page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement("canvas");
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext("2d");
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const colours = new Set();
+    let sum = 0, sum2 = 0;
+    for (let i = 0; i < d.length; i += 4 * 7) {
+      const y = 0.3 * d[i] + 0.59 * d[i + 1] + 0.11 * d[i + 2];
+      sum += y; sum2 += y * y;
+      colours.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    }
+    const n = d.length / (4 * 7);
+    return { colours: colours.size, std: Math.sqrt(Math.max(0, sum2 / n - (sum / n) ** 2)), width: c.width, height: c.height };
+  }, png.toString("base64"));
+}
+
+try {
+  // 1. A link with overrides: the page opens it, draws, and runs what native runs.
+  const overrides = ["obstacles.0.xp=45", "mission.sensing_range=18"];
+  const t0 = Date.now();
+  await page.goto(`${base}#scene=ch6_auv_single_obstacle&${overrides.map((o) => `set=${encodeURIComponent(o)}`).join("&")}`);
+  await ready();
+  const timing = await page.evaluate(() => window.nhsim.timing);
+  await frames(3);
+  const webCh6 = await page.evaluate(() => window.nhsim.results());
+  check(webCh6.scene === "ch6_auv_single_obstacle", "the link opens its scene", webCh6.scene);
+  const d1 = difference(webCh6, native("ch6_auv_single_obstacle", overrides));
+  check(!d1, "a link's overrides give native `nhsim run --set`'s results (1e-9)", d1);
+  const stats = await shot("ch6_auv_single_obstacle");
+  check(stats.colours > 200 && stats.std > 10, "the canvas is not blank", JSON.stringify(stats));
+  check(consoleErrors.length === 0, "the page loads with no console error", consoleErrors.join(" | "));
+
+  // 2. set() and scene() through the hook.
+  const webSmooth = await page.evaluate(() => window.nhsim.scene("ch4_smooth"));
+  check(webSmooth.scenario === "smooth_stabiliser" && (await page.evaluate(() => window.nhsim.sceneName())) === "ch4_smooth",
+    "window.nhsim.scene switches the scene");
+  const d2 = difference(webSmooth, native("ch4_smooth"));
+  check(!d2, "ch4_smooth's results are native's (1e-9)", d2);
+  const webSet = await page.evaluate(() => window.nhsim.set("controller.alpha", 1.5));
+  const d3 = difference(webSet, native("ch4_smooth", ["controller.alpha=1.5"]));
+  check(!d3 && difference(webSet, webSmooth), "window.nhsim.set changes the run as --set does (1e-9)", d3);
+  const link = await page.evaluate(() => window.nhsim.link());
+  check(link.includes("set=controller.alpha=1.5"), "the link holds the override", link);
+  check(decodeURIComponent((await page.evaluate(() => location.hash)).slice(1)) === decodeURIComponent(link), "the address shows the link");
+
+  // 3. The picker: open it and pick the chapter-2 scene.
+  await frames(2);
+  const picker = await page.evaluate(() => window.nhsim.uiRect("picker"));
+  check(!!picker, "the picker is laid out", JSON.stringify(picker));
+  if (picker) {
+    await page.mouse.click(picker[0] + picker[2] / 2, picker[1] + picker[3] / 2);
+    await frames(4);
+    const item = await page.evaluate(() => window.nhsim.uiRect("picker:ch2_lie_bracket"));
+    if (item) {
+      await page.mouse.click(item[0] + Math.min(40, item[2] / 2), item[1] + item[3] / 2);
+      await frames(4);
+    }
+    const picked = await page.evaluate(() => window.nhsim.sceneName());
+    check(picked === "ch2_lie_bracket", "the picker switches the scene", `${picked}, item ${JSON.stringify(item)}`);
+    await shot("ch2_lie_bracket");
+  }
+
+  // 4. A drag on the canvas moves the hill: the run changes, and its link runs natively the same.
+  await page.evaluate(() => window.nhsim.scene("ch6_auv_single_obstacle"));
+  await frames(4);
+  const before = await page.evaluate(() => window.nhsim.results());
+  const handles = await page.evaluate(() => window.nhsim.handles());
+  const h = handles.find((p) => p);
+  check(!!h, "the hill's handle is on screen", JSON.stringify(handles));
+  if (h) {
+    await page.mouse.move(h[0], h[1]);
+    await frames(2);
+    await page.mouse.down();
+    for (let k = 1; k <= 8; k++) { await page.mouse.move(h[0] + 6 * k, h[1] + 3 * k); await frames(1); }
+    await page.mouse.up();
+    await frames(3);
+    const after = await page.evaluate(() => window.nhsim.results());
+    const dragLink = await page.evaluate(() => window.nhsim.link());
+    check(!!difference(before, after), "a drag on the canvas changes the run");
+    check(dragLink.includes("obstacles.0.xp"), "the drag is in the link as overrides", dragLink);
+    const d4 = difference(after, nativeLink(`#${dragLink}`));
+    check(!d4, "the dragged state's link gives native `nhsim run --link`'s results (1e-9)", d4);
+    // Saved and loaded back, the scene gives the same run.
+    const toml = await page.evaluate(() => window.nhsim.sceneToml());
+    await page.evaluate((t) => window.nhsim.loadToml("saved_scene.toml", t), toml);
+    const reloaded = await page.evaluate(() => window.nhsim.results());
+    const d5 = difference(after, reloaded);
+    check(!d5 && (await page.evaluate(() => window.nhsim.sceneName())) === "saved_scene", "a saved scene loads back with the same run", d5);
+    const tomlFile = join(outDir, "saved_scene.toml");
+    writeFileSync(tomlFile, toml);
+    const d6 = difference(after, JSON.parse(nativeRun(nativeBin, [tomlFile])));
+    check(!d6, "the saved scene runs natively the same (1e-9)", d6);
+  }
+  await shot("ch6_auv_single_obstacle_dragged");
+
+  // 5. Screenshots of three scenes for a person to look at.
+  for (const s of ["ch3_parallel_parking", "ch7_uav_formation_triangle", "ch5_parking"]) {
+    await page.evaluate((s) => window.nhsim.scene(s), s);
+    await frames(6);
+    const st = await shot(s);
+    check(st.colours > 100, `${s} draws`, JSON.stringify(st));
+  }
+
+  // 6. Figures.
+  const wasm = statSync(join(dist, "nhsim_bg.wasm")).size;
+  const gz = gzipSync(readFileSync(join(dist, "nhsim_bg.wasm")), { level: 9 }).length;
+  console.log(`figure: first frame ${Math.round(timing.firstFrameMs)} ms after the page started loading ` +
+    `(wasm compiled and started at ${Math.round(timing.wasmMs)} ms; ${Date.now() - t0} ms from goto to ready)`);
+  check(timing.firstFrameMs < 5000, "first frame within 5 s of load", `${Math.round(timing.firstFrameMs)} ms`);
+  console.log(`figure: wasm ${(wasm / 1e6).toFixed(2)} MB, ${(gz / 1e6).toFixed(2)} MB gzipped`);
+  check(wasm <= 20e6 && gz <= 6e6, "wasm ≤ 20 MB and ≤ 6 MB gzipped");
+  for (const s of ["ch4_smooth", "ch6_auv_single_obstacle"]) {
+    // Like for like: loading the scene (parse, validate, simulate), in the page and natively.
+    const web = [];
+    for (let k = 0; k < 5; k++) web.push(await page.evaluate((s) => { window.nhsim.scene(s); return window.nhsim.lastSimulateS(); }, s));
+    const webMs = 1000 * median(web);
+    if (releaseBin) {
+      const nat = [];
+      for (let k = 0; k < 5; k++) {
+        const err = execFileSync(releaseBin, ["run", s, "--json", "/dev/null"], {
+          env: { ...process.env, NHSIM_TIMING: "1" }, encoding: "utf8", stdio: ["ignore", "ignore", "pipe"],
+        });
+        nat.push(1000 * Number(/loaded and simulated in ([0-9.]+) s/.exec(err)?.[1] ?? NaN));
+      }
+      const natMs = median(nat);
+      console.log(`figure: ${s} re-simulation ${webMs.toFixed(1)} ms in the page, ${natMs.toFixed(1)} ms native: ${(webMs / natMs).toFixed(2)}×`);
+      check(webMs <= 3 * natMs, `${s} re-simulates within 3× native`);
+    } else {
+      console.log(`figure: ${s} re-simulation ${webMs.toFixed(1)} ms in the page (native ratio not measured: NHSIM_NATIVE_RELEASE unset)`);
+    }
+  }
+  check(consoleErrors.length === 0, "no console error during the test", consoleErrors.join(" | "));
+} catch (e) {
+  check(false, "the browser test ran to its end", e.stack || String(e));
+} finally {
+  await context.close();
+  server.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+console.log(`screenshots in ${outDir}`);
+console.log(`${passes} passed, ${failures} failed`);
+process.exit(failures ? 1 : 0);
