@@ -189,23 +189,23 @@ pub(super) fn bar_ui(root: &mut egui::Ui, share: &mut Share) -> Option<BarAction
     let mut action = None;
     egui::Panel::top("nhsim_share").show(root, |ui| {
         ui.horizontal_wrapped(|ui| {
-            if ui.button("🔗 Copy link").on_hover_text("the scene and every change, as a link").clicked() {
+            if ui.button("Copy link").on_hover_text("the scene and every change, as a link").clicked() {
                 action = Some(BarAction::CopyLink);
             }
-            if ui.button("💾 Save scene").on_hover_text("the scene with every change, as TOML").clicked() {
+            if ui.button("Save scene").on_hover_text("the scene with every change, as TOML").clicked() {
                 action = Some(BarAction::SaveScene);
             }
             #[cfg(target_arch = "wasm32")]
-            if ui.button("📂 Open scene…").on_hover_text("a .toml scene file (or drop one on the page)").clicked() {
+            if ui.button("Open scene…").on_hover_text("a .toml scene file (or drop one on the page)").clicked() {
                 action = Some(BarAction::PickFile);
             }
             ui.separator();
-            if ui.button("📷 Save frame").on_hover_text("the 3D view as PNG").clicked() {
+            if ui.button("Save frame").on_hover_text("the 3D view as PNG").clicked() {
                 action = Some(BarAction::SaveFrame);
             }
             let recording = share.gif.is_some();
             if ui
-                .add_enabled(!recording, egui::Button::new("🎞 Record GIF"))
+                .add_enabled(!recording, egui::Button::new("Record GIF"))
                 .on_hover_text("the next seconds of the run")
                 .clicked()
             {

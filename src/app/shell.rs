@@ -125,7 +125,13 @@ impl NhsimApp {
         }
         self.state.reset_for(s.scenario.as_ref());
         self.loaded = Some(s);
+        // The window's title, or the page's (eframe's web runner has no title command).
+        #[cfg(not(target_arch = "wasm32"))]
         self.ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+        #[cfg(target_arch = "wasm32")]
+        if let Some(doc) = web_sys::window().and_then(|w| w.document()) {
+            doc.set_title(&self.title());
+        }
         self.ctx.request_repaint();
         self.report_link();
         Ok(())

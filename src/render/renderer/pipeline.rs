@@ -138,7 +138,13 @@ impl<'a> PipelineFactory<'a> {
         let encode_srgb = !format.is_srgb();
         let common =
             format!("const ENCODE_SRGB: bool = {encode_srgb};\n{}", include_str!("../../../shaders/common.wgsl"));
+        // WebGL2's GLSL ES 3.0 has no `noperspective`: there the screen-linear varyings (the
+        // line's pixel coordinates, the label's texels) are interpolated perspective-correctly,
+        // the same on quads facing the screen. Native backends (GL included) keep them linear.
+        let webgl = cfg!(target_arch = "wasm32") && device.adapter_info().backend == wgpu::Backend::Gl;
         let module = |label: &str, src: &str| {
+            let src =
+                if webgl { src.replace("@interpolate(linear)", "@interpolate(perspective)") } else { src.to_string() };
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
                 source: wgpu::ShaderSource::Wgsl(format!("{common}\n{src}").into()),
