@@ -90,11 +90,12 @@ fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
     let along = clamp(in.local.x, 0.0, in.size.x);
     let d = length(vec2<f32>(in.local.x - along, in.local.y));
     var cover = clamp(in.size.y + 0.5 - d, 0.0, 1.0);
+    // Derivatives in uniform control flow (WebGPU's rule): before the branch on `dashed`.
+    let period = max(frame.params.x, 1e-12);
+    let fw = max(fwidth(in.arc / period), 1e-6);
     if (in.dashed > 0.5) {
-        let period = max(frame.params.x, 1e-12);
         let phase = fract(in.arc / period);
         // 60 % on, 40 % off, with soft ends.
-        let fw = max(fwidth(in.arc / period), 1e-6);
         cover = cover * (1.0 - smoothstep(0.6 - fw, 0.6 + fw, phase)) * smoothstep(-fw, fw, phase);
     }
     let a = in.color.a * cover;
