@@ -1,12 +1,12 @@
 //! The app, native window and web page alike: one eframe [`shell::NhsimApp`].
 //!
-//! One code path: eframe runs the app natively (winit + egui-wgpu inside, [`run_app`]) and in
+//! One code path: eframe runs the app natively (winit + egui-wgpu inside, `run_app`) and in
 //! a browser canvas (its web runner, WebGPU where the browser has it and WebGL2 otherwise,
 //! `web::WebHandle` on wasm32). Each frame the layout ([`crate::ui::app_ui_in`]) runs first
 //! (so the central panel's size is known), then the one [`crate::render::Renderer`] draws the
 //! scene into a [`crate::render::Target`] of that size, which egui shows as a native texture.
 //! A bar above the layout holds what only the app has: copy link, save and load scene, save
-//! frame, record a GIF ([`share`]).
+//! frame, record a GIF (`share`).
 //!
 //! `RUST_LOG=nhsim::timing=info` (or `NHSIM_TIMING=1`) logs the time from start to the first
 //! frame on stderr (natively; on the web in the console).

@@ -1,7 +1,7 @@
 //! [`NhsimApp`]: the eframe app the window and the web page both run.
 //!
-//! It owns the loaded scene, the layout's [`AppState`], the 3D [`View`] and the bar's
-//! [`Share`] state. Everything the bar and the web page's JavaScript hook do goes through its
+//! It owns the loaded scene, the layout's [`AppState`], the 3D `View` and the bar's
+//! `Share` state. Everything the bar and the web page's JavaScript hook do goes through its
 //! methods: [`NhsimApp::link`] (the scene and every change as a [`Link`]), [`NhsimApp::load`],
 //! [`NhsimApp::set`], [`NhsimApp::scene_toml`], [`NhsimApp::results_json`].
 

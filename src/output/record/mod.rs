@@ -7,7 +7,7 @@
 //! (the window keeps `egui_wgpu`).
 //!
 //! With [`RecordOptions::video`] the same frames go, in order, into one GIF or MP4 instead
-//! ([`video`]; nothing else is written).
+//! (`video`; nothing else is written).
 //!
 //! The pipeline keeps every core busy: the GPU renders frame `k + 1` while frame `k` is read back
 //! (a two-slot [`Readback`] ring), and PNG encoding (fast compression) runs on worker threads fed
