@@ -200,15 +200,17 @@ pub(super) fn bar_ui(root: &mut egui::Ui, share: &mut Share) -> Option<BarAction
                 action = Some(BarAction::PickFile);
             }
             ui.separator();
-            if ui.button("Save frame").on_hover_text("the 3D view as PNG").clicked() {
+            let save_frame = ui.button("Save frame").on_hover_text("the 3D view as PNG");
+            crate::ui::record_rect(ui.ctx(), "save_frame", save_frame.rect);
+            if save_frame.clicked() {
                 action = Some(BarAction::SaveFrame);
             }
             let recording = share.gif.is_some();
-            if ui
+            let record = ui
                 .add_enabled(!recording, egui::Button::new("Record GIF"))
-                .on_hover_text("the next seconds of the run")
-                .clicked()
-            {
+                .on_hover_text("the next seconds of the run");
+            crate::ui::record_rect(ui.ctx(), "record_gif", record.rect);
+            if record.clicked() {
                 action = Some(BarAction::RecordGif(share.gif_seconds));
             }
             ui.add(egui::DragValue::new(&mut share.gif_seconds).range(0.5..=GIF_MAX_SECONDS).speed(0.1).suffix(" s"));

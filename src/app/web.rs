@@ -144,7 +144,8 @@ impl WebHandle {
     }
 
     /// Where a part of the layout is, in CSS pixels `[x, y, width, height]`: `"view"` (the 3D
-    /// view), `"picker"` (the scene picker), `"picker:NAME"` (a scene in its open list).
+    /// view), `"picker"` (the scene picker), `"picker:NAME"` (a scene in its open list),
+    /// `"save_frame"` and `"record_gif"` (the bar's buttons).
     pub fn ui_rect(&self, name: &str) -> Result<Option<Vec<f32>>, JsValue> {
         self.with_app(|a| a.ui_rect(name).map(|r| vec![r.min.x, r.min.y, r.width(), r.height()]))
     }

@@ -20,7 +20,7 @@ pub use layout::{
     RIGHT_PANEL_WIDTH,
 };
 pub use params::{params_ui, slider_range};
-pub use picker::{recorded_rect, scene_picker_ui};
+pub use picker::{record_rect, recorded_rect, scene_picker_ui};
 pub use plots::{plots_ui, thinned};
 pub use quantities::quantities_ui;
 pub use table::table_ui;

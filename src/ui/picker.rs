@@ -25,8 +25,8 @@ pub fn scene_picker_ui(scenes: &[SceneSource], current: &mut usize, ui: &mut egu
     *current != before
 }
 
-/// Notes where a widget was laid out (the web page's test hook clicks there).
-fn record_rect(ctx: &egui::Context, name: &str, rect: egui::Rect) {
+/// Notes where a widget was laid out under `name` (the web page's test hook clicks there).
+pub fn record_rect(ctx: &egui::Context, name: &str, rect: egui::Rect) {
     ctx.data_mut(|d| d.insert_temp(egui::Id::unique(("nhsim_rect", name)), rect));
 }
 

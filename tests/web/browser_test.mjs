@@ -13,7 +13,8 @@
 // screenshot), that a link's `set=` overrides and window.nhsim.set / .scene give the numbers
 // native `nhsim run` gives with the same overrides (to 1e-9), that the scene picker and the hook
 // switch scenes, that a drag on the canvas changes the run (and its link runs natively the
-// same), that a saved scene loads back; it saves screenshots of three scenes and prints the
+// same), that a saved scene loads back, that every shipped scene runs as natively and draws,
+// that "Save frame" and "Record GIF" download a PNG and a GIF; it saves screenshots and prints the
 // figures: first frame after load, re-simulation against native, the wasm's size.
 
 import { chromium } from "playwright-core";
@@ -225,7 +226,44 @@ try {
     check(st.colours > 100, `${s} draws`, JSON.stringify(st));
   }
 
-  // 6. Figures.
+  // 6. Every shipped scene: the page runs it as native does, with no error, and draws it.
+  const shipped = execFileSync(nativeBin, ["list"], { encoding: "utf8" })
+    .split("\n").map((l) => l.split(/\s+/)[0]).filter(Boolean);
+  const wrong = [];
+  for (const s of shipped) {
+    const web = await page.evaluate((s) => window.nhsim.scene(s), s);
+    const err = await page.evaluate(() => window.nhsim.error());
+    const d = difference(web, native(s));
+    await frames(3);
+    const st = await shot(`scene_${s}`);
+    if (d || err || st.colours <= 100) wrong.push(`${s}: ${d || err || `blank ${JSON.stringify(st)}`}`);
+  }
+  check(shipped.length >= 15 && wrong.length === 0,
+    `every shipped scene (${shipped.length}) runs in the page as natively (1e-9) and draws`, wrong.join("; "));
+
+  // 7. The bar's exports: "Save frame" downloads a PNG, "Record GIF" a GIF of the next seconds.
+  await page.evaluate(() => window.nhsim.scene("ch4_smooth"));
+  await frames(3);
+  const click = async (name) => {
+    const r = await page.evaluate((n) => window.nhsim.uiRect(n), name);
+    if (r) await page.mouse.click(r[0] + r[2] / 2, r[1] + r[3] / 2);
+    return !!r;
+  };
+  const download = async (ext, ms) => {
+    await page.waitForFunction((e) => window.nhsim.lastDownload().name.endsWith(e), ext, { timeout: ms }).catch(() => {});
+    const d = await page.evaluate(() => { const { name, bytes } = window.nhsim.lastDownload(); return { name, bytes }; });
+    return d;
+  };
+  check(await click("save_frame"), "the Save frame button is laid out");
+  const png = await download(".png", 20000);
+  check(png.name.endsWith(".png") && png.bytes > 1000, "Save frame downloads a PNG", JSON.stringify(png));
+  check(await click("record_gif"), "the Record GIF button is laid out");
+  const t0Gif = Date.now();
+  const gif = await download(".gif", 240000);
+  check(gif.name.endsWith(".gif") && gif.bytes > 1000, "Record GIF downloads a GIF", JSON.stringify(gif));
+  console.log(`figure: GIF of the next seconds ready ${Date.now() - t0Gif} ms after the click, ${gif.bytes} bytes`);
+
+  // 8. Figures.
   const wasm = statSync(join(dist, "nhsim_bg.wasm")).size;
   const gz = gzipSync(readFileSync(join(dist, "nhsim_bg.wasm")), { level: 9 }).length;
   console.log(`figure: first frame ${Math.round(timing.firstFrameMs)} ms after the page started loading ` +
