@@ -27,3 +27,13 @@ pub fn scenario_summary(sc: &dyn Scenario, name: &str) -> serde_json::Value {
     }
     serde_json::Value::Object(m)
 }
+
+impl LoadedScene {
+    /// [`LoadedScene::summary_json`] as `run --json` writes it: pretty, with a final newline.
+    pub fn summary_json_text(&self) -> String {
+        // (A `Value` with string keys always serialises.)
+        let mut text = serde_json::to_string_pretty(&self.summary_json()).unwrap_or_default();
+        text.push('\n');
+        text
+    }
+}

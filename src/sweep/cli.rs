@@ -152,6 +152,15 @@ fn emit_slurm(args: &SweepArgs, shards: usize, total: usize) -> Result<Report, S
     let scene = match SceneSource::resolve(&args.scene)? {
         SceneSource::File(p) => abs(&p).display().to_string(),
         SceneSource::Shipped(s) => s.name.to_string(),
+        // (`resolve` gives a file or a shipped scene; a scene held in memory has no path a job
+        // on another node could read.)
+        SceneSource::Text(t) => {
+            return Err(SweepError::Arg {
+                flag: "--emit-slurm",
+                arg: t.name.clone(),
+                message: "expected a scene file or a shipped scene's name".into(),
+            })
+        }
     };
     let mut sweep_args = vec![scene];
     for s in &args.set {

@@ -47,6 +47,7 @@ impl SceneText {
         let text = match source {
             SceneSource::File(p) => scene::read_scene_text(p)?,
             SceneSource::Shipped(s) => s.text.to_string(),
+            SceneSource::Text(t) => t.text.clone(),
         };
         Ok(SceneText { text, label: source.label(), name: source.name() })
     }

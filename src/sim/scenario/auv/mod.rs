@@ -14,6 +14,7 @@
 
 mod columns;
 mod results;
+mod values;
 
 pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
 
@@ -221,57 +222,6 @@ impl Auv {
     }
 
     /// The file index of obstacle `id`.
-    /// The run's results (after `simulate`; empty lists before).
-    pub fn typed_results(&self) -> AuvResults {
-        let Some(r) = &self.result else { return AuvResults::default() };
-        let m = &r.metrics;
-        let tracking = match (&self.tracking, self.run.signal("error")) {
-            (Some(tr), Some(e)) => {
-                let fin = tr.vehicle.fin_max;
-                let within = self.samples.iter().all(|s| {
-                    let a = &s.inputs;
-                    a.rudder.abs() <= fin
-                        && a.stern.abs() <= fin
-                        && a.bow.abs() <= fin
-                        && a.thrust <= tr.vehicle.thrust_max
-                        && a.thrust >= tr.vehicle.thrust_min
-                });
-                let sat = self.samples.iter().filter(|s| s.saturation.any()).count();
-                Some(TrackingResults {
-                    final_position_error: e.values.last().copied(),
-                    max_position_error: e.values.iter().cloned().fold(0.0, f64::max),
-                    inputs_within_limits: within,
-                    fraction_of_steps_at_a_limit: sat as f64 / self.samples.len().max(1) as f64,
-                })
-            }
-            _ => None,
-        };
-        AuvResults {
-            plans: r
-                .plans
-                .iter()
-                .map(|p| PlanResult { t: p.t, b4: p.b4, c4: p.c4, kind: p.kind.as_str(), reason: p.reason.clone() })
-                .collect(),
-            min_clearance: m.min_clearance,
-            collisions: m.collisions,
-            min_depth: m.min_depth,
-            max_depth: m.max_depth,
-            final_error: m.final_error,
-            sensed: r
-                .sensed
-                .iter()
-                .map(|s| SensedResult {
-                    obstacle: self.file_index(s.obstacle),
-                    t: s.t,
-                    a_priori: s.a_priori,
-                    forced_replan: s.forced_replan,
-                })
-                .collect(),
-            events: r.events.iter().map(|e| EventResult { t: e.t, what: e.what.clone() }).collect(),
-            tracking,
-        }
-    }
-
     fn file_index(&self, id: ObstacleId) -> Option<usize> {
         let (mut h, mut s) = (0, 0);
         for (k, o) in self.obstacles.iter().enumerate() {
@@ -772,6 +722,11 @@ impl Scenario for Auv {
                 }
             })
             .collect()
+    }
+
+    fn scene_values(&self) -> Vec<(String, String)> {
+        // The obstacles as a whole: "add" and "remove" change their number.
+        vec![("obstacles".into(), values::obstacles_toml(&self.obstacles))]
     }
 
     fn drag_handle(&mut self, id: usize, to: DVec3) -> bool {
