@@ -213,6 +213,7 @@ fn theorem_10_holds_on_random_layouts_and_parry_agrees() {
             PlanKind::Optimal => 0,
             PlanKind::Suboptimal => 1,
             PlanKind::DepthAdjusted => 2,
+            PlanKind::LimitAdjusted => unreachable!("plan() has no actuator check"),
         }] += 1;
         let times: Vec<f64> = (0..=200).map(|k| p.t0() + (p.tf() - p.t0()) * k as f64 / 200.0).collect();
         let pts: Vec<[f64; 3]> = times.iter().map(|&t| p.position(t)).collect();

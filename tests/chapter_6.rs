@@ -166,27 +166,40 @@ fn tracking_on_the_nps_auv_ii_comes_onto_the_plan_within_the_actuator_limits() {
     let tr = tracking(&s);
     assert!(tr.inputs_within_limits);
     let e = signal(&s, "error");
-    // From 37 m off the plan at rest: within 1 m at 33 s. The plan's final pull-up needs ~30° of
-    // stern plane at 4 m/s (its feedforward), beyond the ±20° limit, so the vehicle falls behind in
-    // the last seconds and ends within 3 m (less than the 5.3 m hull) — see the README.
-    let at = |t: f64| e[s.scenario.run().index_at(t)];
+    // From 37 m off the plan at rest: within 1 m at 33 s. The text's plan needs about 30° of stern
+    // plane in its final pull-up; the constraint-aware planner picks one whose feedforward needs at
+    // most 15° (75 % of ±20°), and the vehicle ends on it: within 0.3 m over the last 5 s.
+    let run = s.scenario.run();
+    let at = |t: f64| e[run.index_at(t)];
     assert!(e[0] > 30.0, "{}", e[0]);
     assert!(at(33.0) < 1.0, "{}", at(33.0));
-    assert!(tr.final_position_error.expect("a final error") < 3.0, "{tr:?}");
+    let tail = (run.index_at(35.0)..e.len()).map(|k| e[k]).fold(0.0, f64::max);
+    assert!(tail <= 0.3, "{tail} m off the plan over the last 5 s");
+    let plans = auv(&s).plans;
+    assert_eq!(plans[0].kind, "limit_adjusted", "{}", plans[0].reason);
+    assert!(plans[0].feasible.is_some_and(|f| f.feasible && f.needed.abs() <= 15f64.to_radians() + 1e-9));
     let fin = 20f64.to_radians();
     for name in ["delta_r", "delta_s", "delta_b"] {
         assert!(signal(&s, name).iter().all(|d| d.abs() <= fin + 1e-12), "{name}");
     }
     let (ds, db) = (signal(&s, "delta_s"), signal(&s, "delta_b"));
     assert!(ds.iter().zip(db).all(|(a, b)| (a + b).abs() < 1e-12), "δs = −δb");
-    // With wider planes the same vehicle ends on the plan.
-    let wide = load_file(&scene("ch6_auv_tracking.toml"), &["tracking.vehicle.fin_max=0.61".to_string()]).unwrap();
+    // The text's plan (the check off): the planes saturate in the pull-up and the vehicle ends
+    // 2.27 m behind (the bounded error the text reports); with ±35° planes it ends on it.
+    let off = ["tracking.feasibility.enabled=false".to_string()];
+    let text = load_file(&scene("ch6_auv_tracking.toml"), &off).unwrap();
+    assert_eq!(auv(&text).plans[0].kind, "optimal");
+    let e = tracking(&text).final_position_error.expect("a final error");
+    assert!((e - 2.27).abs() < 0.01, "{e}");
+    let wide = [off[0].clone(), "tracking.vehicle.fin_max=0.61".to_string()];
+    let wide = load_file(&scene("ch6_auv_tracking.toml"), &wide).unwrap();
     let e = tracking(&wide).final_position_error.expect("a final error");
     assert!(e < 0.5, "{e}");
 }
 
 /// The tracking scene's step (5 ms, a 200 Hz controller) is converged: the same run at 1 ms
-/// follows the same path to millimetres, with the same final error.
+/// follows the same path within 5 cm (where the rudder and planes saturate in the approach, a
+/// sample earlier or later), to millimetres over the last 5 s, with the same final error.
 #[test]
 fn the_tracking_scene_is_converged_in_its_step() {
     let s = load("ch6_auv_tracking.toml");
@@ -194,15 +207,19 @@ fn the_tracking_scene_is_converged_in_its_step() {
     let (run, fine_run) = (s.scenario.run(), fine.scenario.run());
     assert!((run.t[1] - 0.005).abs() < 1e-12 && (fine_run.t[1] - 0.001).abs() < 1e-12);
     assert_eq!(fine_run.t.len(), 5 * (run.t.len() - 1) + 1);
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut tail): (f64, f64) = (0.0, 0.0);
     for name in ["x", "y", "z"] {
         let (a, b) = (signal(&s, name), signal(&fine, name));
         for (k, v) in a.iter().enumerate() {
             assert!((run.t[k] - fine_run.t[5 * k]).abs() < 1e-9);
             worst = worst.max((v - b[5 * k]).abs());
+            if run.t[k] >= 35.0 {
+                tail = tail.max((v - b[5 * k]).abs());
+            }
         }
     }
-    assert!(worst < 5e-3 && worst > 0.0, "path moves by {worst} m between dt = 5 ms and 1 ms");
+    assert!(worst < 0.05 && worst > 0.0, "path moves by {worst} m between dt = 5 ms and 1 ms");
+    assert!(tail < 2e-3, "path moves by {tail} m over the last 5 s between dt = 5 ms and 1 ms");
     let e = |s: &nhsim::scene::LoadedScene| tracking(s).final_position_error.expect("a final error");
     assert!((e(&s) - e(&fine)).abs() < 1e-3, "{} vs {}", e(&s), e(&fine));
 }

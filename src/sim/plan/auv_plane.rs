@@ -175,10 +175,10 @@ pub fn decision_plane(
                 marker: Marker::Cross,
                 color: palette::RED,
             });
-            let (name, marker) = if kind == PlanKind::DepthAdjusted {
-                ("o moved into the depth strip", Marker::Circle)
-            } else {
-                ("+ first collision-free contour point", Marker::Plus)
+            let (name, marker) = match kind {
+                PlanKind::DepthAdjusted => ("o moved into the depth strip", Marker::Circle),
+                PlanKind::LimitAdjusted => ("o first point within the actuator limits", Marker::Circle),
+                _ => ("+ first collision-free contour point", Marker::Plus),
             };
             points.push(DiagramPoint { name: name.into(), at: chosen, marker, color: palette::BLUE });
         }

@@ -57,7 +57,8 @@
 //! # Where things are
 //!
 //! `params` ([`TrackingParams`]), `reference` (what is tracked), `law` ((6.4.5) and (6.4.8)),
-//! `actuators` ((6.4.7) inverted), `tracker` ([`Tracker`], [`simulate_tracking`]).
+//! `actuators` ((6.4.7) inverted), `feasibility` (the planner's judge of a plan against the
+//! limits, issue 18), `tracker` ([`Tracker`], [`simulate_tracking`]).
 //!
 //! [`Attitude`]: crate::sim::model::auv_kinematics::Attitude
 //! [`Dual`]: crate::sim::math::dual::Dual
@@ -68,6 +69,7 @@
 //! [`plan_pitch`]: crate::sim::model::auv_kinematics::plan_pitch
 
 mod actuators;
+mod feasibility;
 mod law;
 mod params;
 mod reference;
@@ -77,6 +79,7 @@ mod tracker;
 mod tests;
 
 pub use actuators::{actuators_for_torques, feedforward};
+pub use feasibility::{ActuatorCheck, FeasibilityParams};
 pub use law::{backstepping_torques, kinematic_control, KinematicCommand};
 pub use params::TrackingParams;
 pub use reference::{reference_from_path, AuvReference, ReferenceSample, Schedule};

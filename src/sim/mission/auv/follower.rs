@@ -1,6 +1,7 @@
 //! The vehicle of a mission ([`Follower`]), and the one that follows the plan by its kinematics
 //! ([`KinematicFollower`]).
 
+use crate::sim::control::auv_tracking::ActuatorCheck;
 use crate::sim::math::ode::Rk4;
 use crate::sim::model::auv_kinematics::{kinematics, AuvControls, AuvPose};
 use crate::sim::plan::auv_poly::{Boundary, Plan};
@@ -23,6 +24,11 @@ pub trait Follower {
     fn reset(&mut self, start: &Boundary) -> Result<FollowerState, SimError>;
     /// Advances from `t` to `t + dt` following `reference`; the state at `t + dt`.
     fn step(&mut self, reference: &Plan, t: f64, dt: f64) -> Result<FollowerState, SimError>;
+    /// The judge of which plans this vehicle can fly (issue 18), when it has actuator limits the
+    /// planner should respect; `None` (the default): every collision-free plan is flown.
+    fn plan_check(&self) -> Option<&ActuatorCheck> {
+        None
+    }
 }
 
 /// Integrates (6.1.1)–(6.1.2) under the plan's reference controls (6.2.4)–(6.2.5) with RK4.

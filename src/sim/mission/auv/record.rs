@@ -101,6 +101,9 @@ pub struct MissionResult {
     pub path: MissionPath,
     /// The metrics.
     pub metrics: MissionMetrics,
+    /// The operation time T flown, s: the scene's, or a longer one the constraint-aware planner
+    /// chose ([`crate::sim::control::auv_tracking::FeasibilityParams::max_duration`]).
+    pub duration: f64,
 }
 
 /// [`MissionMetrics`] of `path` against the whole `world` and the `goal`.

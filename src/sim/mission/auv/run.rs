@@ -5,7 +5,8 @@ use super::definition::AuvMission;
 use super::follower::{Follower, KinematicFollower};
 use super::params::AuvMissionParams;
 use super::record::{metrics, MissionEvent, MissionPath, MissionResult, PlanRecord, SensedRecord};
-use crate::sim::plan::auv_poly::{plan, Boundary, Collision};
+use crate::sim::control::auv_tracking::ActuatorCheck;
+use crate::sim::plan::auv_poly::{plan_within, Boundary, Collision, Plan, PlanCheck};
 use crate::sim::world::ObstacleId;
 use crate::sim::SimError;
 
@@ -23,11 +24,8 @@ pub fn run_mission_with(
     params.validate()?;
     mission.validate()?;
     let t0 = mission.start.t;
-    let tf = t0 + params.duration;
-    let goal = Boundary { t: tf, ..mission.goal };
-    let steps_per_sample = (params.sample_period / params.dt).round() as usize;
-    let total_steps = (params.duration / params.dt).round() as usize;
-    let dt = params.duration / total_steps as f64;
+    let check = follower.plan_check().filter(|c| c.settings().enabled).cloned();
+    let judge = check.as_ref().map(|c| c as &dyn PlanCheck);
     let all = mission.obstacles();
     let p0 = mission.start.pose.position();
     let mut sensed: Vec<SensedRecord> = Vec::new();
@@ -38,7 +36,16 @@ pub fn run_mission_with(
         }
     }
     let known: Vec<ObstacleId> = sensed.iter().map(|s| s.obstacle).collect();
-    let first = plan(&mission.start, &goal, &mission.known_world(&known), &params.plan)?;
+    let (first, duration) = first_plan(mission, params, &known, check.as_ref())?;
+    let tf = t0 + duration;
+    let goal = Boundary { t: tf, ..mission.goal };
+    let steps_per_sample = (params.sample_period / params.dt).round() as usize;
+    let total_steps = (duration / params.dt).round() as usize;
+    let dt = duration / total_steps as f64;
+    let mut events = Vec::new();
+    if let Some(f) = first.feasibility.filter(|f| !f.feasible()) {
+        events.push(MissionEvent { t: t0, what: format!("the first plan is beyond the actuator limits: {f}") });
+    }
     let mut plans = vec![PlanRecord {
         t: t0,
         b4: first.b4,
@@ -48,7 +55,6 @@ pub fn run_mission_with(
         trigger: None,
         plan: first,
     }];
-    let mut events = Vec::new();
     let mut state = follower.reset(&mission.start)?;
     let mut path = MissionPath::default();
     let mut current = 0usize;
@@ -76,8 +82,14 @@ pub fn run_mission_with(
             if let Some((id, c)) = trigger {
                 let known: Vec<ObstacleId> = sensed.iter().map(|s| s.obstacle).collect();
                 let here = Boundary { t, pose: state.pose, speed: state.speed };
-                match plan(&here, &goal, &mission.known_world(&known), &params.plan) {
+                match plan_within(&here, &goal, &mission.known_world(&known), &params.plan, judge) {
                     Ok(p) => {
+                        if let Some(f) = p.feasibility.filter(|f| !f.feasible()) {
+                            events.push(MissionEvent {
+                                t,
+                                what: format!("the replan is beyond the actuator limits: {f}"),
+                            });
+                        }
                         let why = format!(
                             "{id} sensed at t = {t:.2} s: the current plan collides with it ({}); {}",
                             CollisionTime(c),
@@ -111,7 +123,43 @@ pub fn run_mission_with(
         }
     }
     let metrics = metrics(&mission.world, &path, &goal);
-    Ok(MissionResult { plans, sensed, events, path, metrics })
+    Ok(MissionResult { plans, sensed, events, path, metrics, duration })
+}
+
+/// The first plan among the `known` obstacles and its operation time: the scene's T, or with a
+/// judge that allows longer ones ([`FeasibilityParams::max_duration`]) the first T in steps of
+/// [`FeasibilityParams::duration_step`] with a feasible plan (else the scene's T and its plan).
+///
+/// [`FeasibilityParams::max_duration`]: crate::sim::control::auv_tracking::FeasibilityParams::max_duration
+/// [`FeasibilityParams::duration_step`]: crate::sim::control::auv_tracking::FeasibilityParams::duration_step
+fn first_plan(
+    mission: &AuvMission,
+    params: &AuvMissionParams,
+    known: &[ObstacleId],
+    check: Option<&ActuatorCheck>,
+) -> Result<(Plan, f64), SimError> {
+    let world = mission.known_world(known);
+    let at = |duration: f64| {
+        let goal = Boundary { t: mission.start.t + duration, ..mission.goal };
+        plan_within(&mission.start, &goal, &world, &params.plan, check.map(|c| c as &dyn PlanCheck))
+    };
+    let first = at(params.duration)?;
+    let Some(c) = check else { return Ok((first, params.duration)) };
+    if first.feasibility.is_none_or(|f| f.feasible()) {
+        return Ok((first, params.duration));
+    }
+    let s = c.settings();
+    let mut k = 1.0;
+    while params.duration + k * s.duration_step <= s.max_duration + 1e-9 {
+        let duration = params.duration + k * s.duration_step;
+        if let Ok(p) = at(duration) {
+            if p.feasibility.is_some_and(|f| f.feasible()) {
+                return Ok((p, duration));
+            }
+        }
+        k += 1.0;
+    }
+    Ok((first, params.duration))
 }
 
 /// Formats when a [`Collision`] happens, for a reason string.

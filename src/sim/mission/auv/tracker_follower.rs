@@ -2,7 +2,7 @@
 //! ([`TrackerFollower`]).
 
 use super::follower::{Follower, FollowerState};
-use crate::sim::control::auv_tracking::{Tracker, TrackingParams, TrackingSample};
+use crate::sim::control::auv_tracking::{ActuatorCheck, FeasibilityParams, Tracker, TrackingParams, TrackingSample};
 use crate::sim::model::auv_kinematics::{plan_pitch, AuvPose, PitchSign};
 use crate::sim::model::nps_auv::{AuvState, NpsAuv, PHI, PSI, THETA, U, X, Y, Z};
 use crate::sim::plan::auv_poly::{Boundary, Plan};
@@ -22,13 +22,31 @@ pub struct TrackerFollower {
     tracker: Option<Tracker>,
     /// One sample per step, at each step's start.
     pub samples: Vec<TrackingSample>,
+    /// The planner's judge of what this vehicle can fly (issue 18), when set.
+    check: Option<ActuatorCheck>,
 }
 
 impl TrackerFollower {
     /// A follower for plans of pitch sign `pitch`, starting in `initial` (or on the mission's
     /// start boundary).
     pub fn new(auv: NpsAuv, params: TrackingParams, pitch: PitchSign, initial: Option<AuvState>) -> TrackerFollower {
-        TrackerFollower { auv, params, pitch, initial, tracker: None, samples: Vec::new() }
+        TrackerFollower { auv, params, pitch, initial, tracker: None, samples: Vec::new(), check: None }
+    }
+
+    /// The follower with the planner asked to respect its actuators under `settings`
+    /// ([`ActuatorCheck`]; off when `settings.enabled` is false).
+    pub fn with_feasibility(mut self, settings: FeasibilityParams) -> TrackerFollower {
+        self.check = Some(ActuatorCheck::new(self.auv, self.params, settings));
+        self
+    }
+
+    /// The vehicle's state at the mission's `start`: its own initial state, or the start
+    /// boundary at its speed.
+    pub fn initial_state(&self, start: &Boundary) -> AuvState {
+        let p = &start.pose;
+        self.initial.unwrap_or_else(|| {
+            NpsAuv::state([p.x, p.y, p.z, p.phi, plan_pitch(p.theta, self.pitch), p.psi], start.speed)
+        })
     }
 
     /// The vehicle's state now, if started.
@@ -53,10 +71,7 @@ impl TrackerFollower {
 
 impl Follower for TrackerFollower {
     fn reset(&mut self, start: &Boundary) -> Result<FollowerState, SimError> {
-        let p = &start.pose;
-        let state = self.initial.unwrap_or_else(|| {
-            NpsAuv::state([p.x, p.y, p.z, p.phi, plan_pitch(p.theta, self.pitch), p.psi], start.speed)
-        });
+        let state = self.initial_state(start);
         self.tracker = Some(Tracker::new(self.auv, self.params, start.t, state)?);
         self.samples.clear();
         Ok(self.report(&state))
@@ -70,5 +85,9 @@ impl Follower for TrackerFollower {
         self.samples.push(sample);
         let s = *tracker.state();
         Ok(self.report(&s))
+    }
+
+    fn plan_check(&self) -> Option<&ActuatorCheck> {
+        self.check.as_ref()
     }
 }

@@ -91,6 +91,16 @@
 //! admits no collision-free `(b4, c4)` at all. With some room (`s > margin` by a few metres at both
 //! ends, the property test uses 10 m) a plan is always found.
 //!
+//! # Plans the vehicle can fly (issue 18)
+//!
+//! [`plan_within`] takes a [`PlanCheck`] (the tracker's feedforward against the actuator limits).
+//! When the first collision-free candidate inside the strip is one the vehicle cannot fly, a
+//! second stage goes on outwards over contour levels growing geometrically, then halves the
+//! bracket around the first level with a feasible candidate, and returns that candidate
+//! ([`PlanKind::LimitAdjusted`]); with none within [`PlanCheck::max_levels`] levels, the first
+//! collision-free one marked infeasible with its margin ([`Plan::feasibility`]). [`plan`] is the
+//! text's search.
+//!
 //! # Where things are
 //!
 //! `boundary` (the boundary conditions), `family` (the family and its performance index),
@@ -98,7 +108,7 @@
 //! `constraints` (the sampled rows of (6.2.9) and the spheres', Fig. 6.4's regions),
 //! `contour_angles` (the angles of (6.2.16)), `depth` (the
 //! strip (6.2.10)), `certify` (the proof over the whole plan), `envelope` and `refutation` (the
-//! search's pruning), `search` ([`plan`]), `trajectory` ([`Plan`]).
+//! search's pruning), `feasibility` (what the search asks of the actuators), `search` ([`plan`]), `trajectory` ([`Plan`]).
 
 mod boundary;
 mod certify;
@@ -108,6 +118,7 @@ mod depth;
 mod envelope;
 mod family;
 mod fast_family;
+mod feasibility;
 mod params;
 mod refutation;
 mod search;
@@ -120,6 +131,7 @@ pub use boundary::Boundary;
 pub use constraints::{hill_forbidden_boundary, sphere_forbidden_intervals};
 pub use depth::{depth_strip, DepthStrip};
 pub use family::{Family, PiCoefficients};
+pub use feasibility::{Feasibility, PlanCheck};
 pub use params::AuvPlanParams;
-pub use search::plan;
+pub use search::{plan, plan_within};
 pub use trajectory::{Collision, Plan, PlanKind};

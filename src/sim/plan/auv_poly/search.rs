@@ -12,6 +12,7 @@ use super::depth::depth_strip_fast;
 use super::envelope::{envelope_lower_bound, Envelope, Parabola};
 use super::family::Family;
 use super::fast_family::FastFamily;
+use super::feasibility::{with_feasibility, FeasibleStage, PlanCheck};
 use super::params::AuvPlanParams;
 use super::refutation::{certify_world_hinted, refutation, Refutations};
 use super::trajectory::{Plan, PlanKind};
@@ -78,7 +79,23 @@ impl fmt::Display for Failure {
 /// Errors: invalid parameters or world, Assumption 3 ([`Family::new`]), a boundary point inside an
 /// obstacle (Assumption 2), an empty depth strip, and no feasible point within `max_rings` contours.
 pub fn plan(start: &Boundary, goal: &Boundary, world: &World, params: &AuvPlanParams) -> Result<Plan, SimError> {
-    search(start, goal, world, params, SearchMode::Pruned)
+    search(start, goal, world, params, SearchMode::Pruned, None)
+}
+
+/// [`plan`] for a vehicle that `check` judges (module docs, "Plans the vehicle can fly"): the
+/// collision-free plan inside the depth strip [`plan`] returns when the vehicle can fly it, else
+/// a feasible one further out in J (the module docs' second stage); when none is within
+/// [`PlanCheck::max_levels`] levels, the first, with its (negative) margin in
+/// [`Plan::feasibility`] and the best margin seen in its reason. With `check = None` it is
+/// [`plan`].
+pub fn plan_within(
+    start: &Boundary,
+    goal: &Boundary,
+    world: &World,
+    params: &AuvPlanParams,
+    check: Option<&dyn PlanCheck>,
+) -> Result<Plan, SimError> {
+    search(start, goal, world, params, SearchMode::Pruned, check)
 }
 
 /// [`plan`] by the search `mode` ([`SearchMode::Plain`] is the reference the planner's pruned
@@ -89,6 +106,7 @@ pub(super) fn search(
     world: &World,
     params: &AuvPlanParams,
     mode: SearchMode,
+    check: Option<&dyn PlanCheck>,
 ) -> Result<Plan, SimError> {
     let pruned = mode == SearchMode::Pruned;
     params.validate()?;
@@ -157,11 +175,14 @@ pub(super) fn search(
     };
     let (b_opt, c_opt) = pi.optimum();
     let first = free(b_opt, c_opt, false, &mut refute);
+    // The first collision-free plan inside the strip when the vehicle cannot fly it, and its
+    // contour level J − J* (a checked search goes on from there: `feasible_search`).
+    let mut infeasible: Option<(Plan, f64)> = None;
     let why_not_optimal = match &first {
         Ok(()) if in_water(c_opt) => {
             let reason = "the optimum (6.2.13) is collision-free and inside the depth strip (6.2.10)".to_string();
-            return Ok(Plan::from_family_with_pi(
-                fam,
+            let plan = Plan::from_family_with_pi(
+                fam.clone(),
                 pi,
                 b_opt,
                 c_opt,
@@ -169,7 +190,14 @@ pub(super) fn search(
                 reason,
                 strip,
                 params.roll_gain,
-            ));
+            );
+            let Some(check) = check else { return Ok(plan) };
+            let f = check.check(&plan, true);
+            if f.feasible() {
+                return Ok(with_feasibility(plan, f));
+            }
+            infeasible = Some((with_feasibility(plan, f), 0.0));
+            format!("the optimum is beyond the actuators ({f})")
         }
         Ok(()) => format!("the optimum leaves the depth strip [{:.6e}, {:.6e}]", strip.lo, strip.hi),
         Err(hit) => format!("the optimum collides with {hit}"),
@@ -213,6 +241,9 @@ pub(super) fn search(
     let mut row_hints = RowHints::new(angles.len());
     let mut ranges = Vec::new();
     for i in 1..=params.max_rings {
+        if infeasible.is_some() {
+            break;
+        }
         let doublings = (i - 1).checked_div(params.doubling_rings).map_or(0, |d| d.min(1000));
         id += params.delta * 2f64.powi(doublings as i32);
         if id < skip_below {
@@ -266,8 +297,23 @@ pub(super) fn search(
                 if free_outside_strip { "collision-free point inside the depth strip" } else { "collision-free" },
                 j as f64 * step.to_degrees()
             );
-            return Ok(Plan::from_family_with_pi(fam, pi, b4, c4, kind, reason, strip, params.roll_gain));
+            let Some(check) = check else {
+                return Ok(Plan::from_family_with_pi(fam, pi, b4, c4, kind, reason, strip, params.roll_gain));
+            };
+            let plan = Plan::from_family_with_pi(fam.clone(), pi, b4, c4, kind, reason, strip, params.roll_gain);
+            let f = check.check(&plan, true);
+            if f.feasible() {
+                return Ok(with_feasibility(plan, f));
+            }
+            infeasible = Some((with_feasibility(plan, f), id));
+            break;
         }
+    }
+    if let (Some(check), Some((first, level))) = (check, infeasible) {
+        let mut admissible =
+            |b4: f64, c4: f64| strip.contains(c4) && free(b4, c4, false, &mut refute).is_ok() && in_water(c4);
+        let stage = FeasibleStage { check, family: &fam, pi, strip, params };
+        return Ok(stage.search(first, level, &why_not_optimal, &mut admissible));
     }
     Err(SimError::NoSolution(format!(
         "{why_not_optimal}; no certified collision-free point inside the depth strip within {} contours \

@@ -275,7 +275,10 @@ fn pruned_search_finds_the_plans_of_the_plain_search() {
             })
             .collect();
         let w = World { depth: 100.0, hills, spheres };
-        let (a, b) = (search(&start, &g, &w, &pr, SearchMode::Pruned), search(&start, &g, &w, &pr, SearchMode::Plain));
+        let (a, b) = (
+            search(&start, &g, &w, &pr, SearchMode::Pruned, None),
+            search(&start, &g, &w, &pr, SearchMode::Plain, None),
+        );
         match (&a, &b) {
             (Ok(a), Ok(b)) => {
                 assert_eq!(

@@ -11,6 +11,7 @@ use super::certify::{certify_world, Verdict};
 use super::depth::DepthStrip;
 use super::family::{Family, PiCoefficients};
 use super::fast_family::FastFamily;
+use super::feasibility::Feasibility;
 use super::params::AuvPlanParams;
 use crate::sim::math::poly::Poly;
 use crate::sim::model::auv_kinematics::{AuvControls, AuvPose};
@@ -28,15 +29,19 @@ pub enum PlanKind {
     /// The first contour point that is collision-free and inside the depth strip, after a
     /// collision-free one outside it ("o").
     DepthAdjusted,
+    /// The first collision-free point inside the depth strip that the vehicle's actuators can
+    /// also fly ([`super::PlanCheck`]), after one they cannot (issue 18).
+    LimitAdjusted,
 }
 
 impl PlanKind {
-    /// `"optimal" | "suboptimal" | "depth_adjusted"`.
+    /// `"optimal" | "suboptimal" | "depth_adjusted" | "limit_adjusted"`.
     pub fn as_str(self) -> &'static str {
         match self {
             PlanKind::Optimal => "optimal",
             PlanKind::Suboptimal => "suboptimal",
             PlanKind::DepthAdjusted => "depth_adjusted",
+            PlanKind::LimitAdjusted => "limit_adjusted",
         }
     }
 }
@@ -62,6 +67,9 @@ pub struct Plan {
     pub strip: DepthStrip,
     /// Roll gain k of (6.2.6), 1/s.
     pub roll_gain: f64,
+    /// What the vehicle's actuators make of it, when the planner was given a
+    /// [`super::PlanCheck`] ([`super::plan_within`]); `None` otherwise.
+    pub feasibility: Option<Feasibility>,
     y: [Poly; 3],
     z: [Poly; 3],
     x: [Poly; 3],
@@ -113,6 +121,7 @@ impl Plan {
             pi,
             strip,
             roll_gain,
+            feasibility: None,
         }
     }
 

@@ -15,12 +15,14 @@
 mod columns;
 mod results;
 
-pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
+pub use results::{
+    AuvResults, EventResult, FeasibleResult, FeasibleSummary, PlanResult, SensedResult, TrackingResults,
+};
 
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 
-use crate::sim::control::auv_tracking::{TrackingParams, TrackingSample};
+use crate::sim::control::auv_tracking::{FeasibilityParams, TrackingParams, TrackingSample};
 use crate::sim::draw::Diagram;
 use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
 use crate::sim::mission::auv::{
@@ -74,6 +76,10 @@ pub struct TrackingTable {
     /// Where the vehicle starts (default: on the plan's start, at its speed).
     #[serde(default)]
     pub start: Option<VehicleStart>,
+    /// Constraint-aware planning: plan only what the feedforward can fly within the limits
+    /// (issue 18; on by default).
+    #[serde(default)]
+    pub feasibility: FeasibilityParams,
 }
 
 /// The chapter-6 scenario.
@@ -220,79 +226,6 @@ impl Auv {
         self.result.as_ref()
     }
 
-    /// The file index of obstacle `id`.
-    /// The run's results (after `simulate`; empty lists before).
-    pub fn typed_results(&self) -> AuvResults {
-        let Some(r) = &self.result else { return AuvResults::default() };
-        let m = &r.metrics;
-        let tracking = match (&self.tracking, self.run.signal("error")) {
-            (Some(tr), Some(e)) => {
-                let fin = tr.vehicle.fin_max;
-                let within = self.samples.iter().all(|s| {
-                    let a = &s.inputs;
-                    a.rudder.abs() <= fin
-                        && a.stern.abs() <= fin
-                        && a.bow.abs() <= fin
-                        && a.thrust <= tr.vehicle.thrust_max
-                        && a.thrust >= tr.vehicle.thrust_min
-                });
-                let sat = self.samples.iter().filter(|s| s.saturation.any()).count();
-                Some(TrackingResults {
-                    final_position_error: e.values.last().copied(),
-                    max_position_error: e.values.iter().cloned().fold(0.0, f64::max),
-                    inputs_within_limits: within,
-                    fraction_of_steps_at_a_limit: sat as f64 / self.samples.len().max(1) as f64,
-                })
-            }
-            _ => None,
-        };
-        AuvResults {
-            plans: r
-                .plans
-                .iter()
-                .map(|p| PlanResult { t: p.t, b4: p.b4, c4: p.c4, kind: p.kind.as_str(), reason: p.reason.clone() })
-                .collect(),
-            min_clearance: m.min_clearance,
-            collisions: m.collisions,
-            min_depth: m.min_depth,
-            max_depth: m.max_depth,
-            final_error: m.final_error,
-            sensed: r
-                .sensed
-                .iter()
-                .map(|s| SensedResult {
-                    obstacle: self.file_index(s.obstacle),
-                    t: s.t,
-                    a_priori: s.a_priori,
-                    forced_replan: s.forced_replan,
-                })
-                .collect(),
-            events: r.events.iter().map(|e| EventResult { t: e.t, what: e.what.clone() }).collect(),
-            tracking,
-        }
-    }
-
-    fn file_index(&self, id: ObstacleId) -> Option<usize> {
-        let (mut h, mut s) = (0, 0);
-        for (k, o) in self.obstacles.iter().enumerate() {
-            match o {
-                ObstacleSpec::Hill(_) => {
-                    if id == ObstacleId::Hill(h) {
-                        return Some(k);
-                    }
-                    h += 1;
-                }
-                ObstacleSpec::Sphere(_) => {
-                    if id == ObstacleId::Sphere(s) {
-                        return Some(k);
-                    }
-                    s += 1;
-                }
-            }
-        }
-        None
-    }
-
     /// What the AUV knows of obstacle `k` (file index) at time `t`: 0 unknown, 1 sensed,
     /// 2 sensed and forced a replan.
     fn knowledge(&self, k: usize, t: f64) -> u8 {
@@ -328,6 +261,16 @@ impl Auv {
         }
         let pad = 0.08 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0);
         ([lo[0] - pad, hi[0] + pad], [lo[1] - pad, hi[1] + pad])
+    }
+}
+
+/// The longest operation time a tracking run may take: `duration`, or the constraint-aware
+/// planner's `max_duration` when it is on and longer.
+fn horizon_of(tr: &TrackingTable, duration: f64) -> f64 {
+    if tr.feasibility.enabled {
+        duration.max(tr.feasibility.max_duration)
+    } else {
+        duration
     }
 }
 
@@ -373,6 +316,9 @@ impl Tunable for Auv {
             v.end_group();
             v.begin_group("vehicle");
             tr.vehicle.visit(v);
+            v.end_group();
+            v.begin_group("feasibility");
+            tr.feasibility.visit(v);
             v.end_group();
             v.end_group();
         }
@@ -427,7 +373,17 @@ impl Scenario for Auv {
         let tf = self.start.t + self.mission.duration;
         self.check_in_free_water("start.pose", self.start.pose.position(), self.start.t)?;
         self.check_in_free_water("goal.pose", self.goal.pose.position(), tf)?;
-        let steps = (self.mission.duration / self.mission.dt).round() + 1.0;
+        // The constraint-aware planner may stretch T up to `tracking.feasibility.max_duration`.
+        let horizon = self.tracking.as_ref().map_or(self.mission.duration, |tr| horizon_of(tr, self.mission.duration));
+        if horizon > self.mission.duration {
+            crate::sim::budget::check_horizon(
+                "mission.dt",
+                "tracking.feasibility.max_duration",
+                self.mission.dt,
+                horizon,
+            )?;
+        }
+        let steps = (horizon / self.mission.dt).round() + 1.0;
         // The path (time, pose, controls, plan index), its columns (clearance, one s per hill),
         // and with tracking the reference, inputs and error columns and one tracker sample
         // (state, inputs, flags) a step.
@@ -454,11 +410,12 @@ impl Scenario for Auv {
                     let q = v.pose;
                     NpsAuv::state([q.x, q.y, q.z, q.phi, plan_pitch(q.theta, pitch), q.psi], v.speed)
                 });
-                let mut f = TrackerFollower::new(auv, tr.gains, pitch, initial);
+                let mut f = TrackerFollower::new(auv, tr.gains, pitch, initial).with_feasibility(tr.feasibility);
                 // One sample a step: room for all of them (growing by doubling copied ~2× the
                 // ~10 MB of samples of a 40 s run at 1 ms). At most 2^20 ahead, and only if the
                 // memory is there: a tiny dt is left to fail as it would have.
-                let steps = (self.mission.duration / self.mission.dt).round().min((1u64 << 20) as f64) as usize;
+                let steps =
+                    (horizon_of(tr, self.mission.duration) / self.mission.dt).round().min((1u64 << 20) as f64) as usize;
                 let _ = f.samples.try_reserve(steps + 1);
                 let r = run_mission_with(&mission, &self.mission, &mut f)?;
                 (r, std::mem::take(&mut f.samples))
@@ -498,8 +455,10 @@ impl Scenario for Auv {
         &self.run
     }
 
+    /// The operation time flown: the scene's T, or the longer one the constraint-aware planner
+    /// chose.
     fn duration(&self) -> f64 {
-        self.mission.duration
+        self.result.as_ref().map_or(self.mission.duration, |r| r.duration)
     }
 
     fn draw(&self, t: f64, out: &mut DrawList) {

@@ -2,6 +2,9 @@
 
 use serde::Serialize;
 
+use super::{Auv, ObstacleSpec};
+use crate::sim::world::ObstacleId;
+
 /// The chapter-6 scene's results.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct AuvResults {
@@ -25,6 +28,19 @@ pub struct AuvResults {
     /// The NPS AUV II's tracking figures (tracking scenes only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tracking: Option<TrackingResults>,
+    /// Every plan within the actuator limits, and the smallest margin (constraint-aware planning
+    /// only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feasible: Option<FeasibleSummary>,
+}
+
+/// Whether every plan of the run was feasible, and the smallest margin.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FeasibleSummary {
+    /// Every plan within the limits.
+    pub feasible: bool,
+    /// The smallest margin over the plans.
+    pub margin: f64,
 }
 
 /// One plan of the mission.
@@ -36,10 +52,30 @@ pub struct PlanResult {
     pub b4: f64,
     /// Its c4 of (6.2.3).
     pub c4: f64,
-    /// `"optimal"`, `"suboptimal"` or `"depth_adjusted"`.
+    /// `"optimal"`, `"suboptimal"`, `"depth_adjusted"` or `"limit_adjusted"`.
     pub kind: &'static str,
     /// Why it was made and how it was chosen.
     pub reason: String,
+    /// What the actuators make of it (constraint-aware planning only, issue 18).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feasible: Option<FeasibleResult>,
+}
+
+/// Whether the vehicle can fly a plan: the feedforward against the limits (issue 18).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FeasibleResult {
+    /// Within `authority × limit` everywhere along the plan.
+    pub feasible: bool,
+    /// The smallest `(authority · limit − |needed|)/limit` (< 0: infeasible by that fraction).
+    pub margin: f64,
+    /// Where, s.
+    pub t: f64,
+    /// Which input.
+    pub input: &'static str,
+    /// What it needs there (N or rad).
+    pub needed: f64,
+    /// Its limit (N or rad).
+    pub limit: f64,
 }
 
 /// One obstacle sensed.
@@ -75,4 +111,99 @@ pub struct TrackingResults {
     pub inputs_within_limits: bool,
     /// Fraction of the steps with an input at its limit.
     pub fraction_of_steps_at_a_limit: f64,
+}
+
+impl Auv {
+    /// The run's results (after `simulate`; empty lists before).
+    pub fn typed_results(&self) -> AuvResults {
+        let Some(r) = &self.result else { return AuvResults::default() };
+        let m = &r.metrics;
+        let tracking = match (&self.tracking, self.run.signal("error")) {
+            (Some(tr), Some(e)) => {
+                let fin = tr.vehicle.fin_max;
+                let within = self.samples.iter().all(|s| {
+                    let a = &s.inputs;
+                    a.rudder.abs() <= fin
+                        && a.stern.abs() <= fin
+                        && a.bow.abs() <= fin
+                        && a.thrust <= tr.vehicle.thrust_max
+                        && a.thrust >= tr.vehicle.thrust_min
+                });
+                let sat = self.samples.iter().filter(|s| s.saturation.any()).count();
+                Some(TrackingResults {
+                    final_position_error: e.values.last().copied(),
+                    max_position_error: e.values.iter().cloned().fold(0.0, f64::max),
+                    inputs_within_limits: within,
+                    fraction_of_steps_at_a_limit: sat as f64 / self.samples.len().max(1) as f64,
+                })
+            }
+            _ => None,
+        };
+        AuvResults {
+            plans: r
+                .plans
+                .iter()
+                .map(|p| PlanResult {
+                    t: p.t,
+                    b4: p.b4,
+                    c4: p.c4,
+                    kind: p.kind.as_str(),
+                    reason: p.reason.clone(),
+                    feasible: p.plan.feasibility.map(|f| FeasibleResult {
+                        feasible: f.feasible(),
+                        margin: f.margin,
+                        t: f.t,
+                        input: f.input,
+                        needed: f.needed,
+                        limit: f.limit,
+                    }),
+                })
+                .collect(),
+            min_clearance: m.min_clearance,
+            collisions: m.collisions,
+            min_depth: m.min_depth,
+            max_depth: m.max_depth,
+            final_error: m.final_error,
+            sensed: r
+                .sensed
+                .iter()
+                .map(|s| SensedResult {
+                    obstacle: self.file_index(s.obstacle),
+                    t: s.t,
+                    a_priori: s.a_priori,
+                    forced_replan: s.forced_replan,
+                })
+                .collect(),
+            events: r.events.iter().map(|e| EventResult { t: e.t, what: e.what.clone() }).collect(),
+            tracking,
+            feasible: r.plans.iter().filter_map(|p| p.plan.feasibility).fold(
+                None,
+                |acc: Option<FeasibleSummary>, f| {
+                    let margin = acc.map_or(f.margin, |a| a.margin.min(f.margin));
+                    Some(FeasibleSummary { feasible: margin > 0.0, margin })
+                },
+            ),
+        }
+    }
+
+    pub(super) fn file_index(&self, id: ObstacleId) -> Option<usize> {
+        let (mut h, mut s) = (0, 0);
+        for (k, o) in self.obstacles.iter().enumerate() {
+            match o {
+                ObstacleSpec::Hill(_) => {
+                    if id == ObstacleId::Hill(h) {
+                        return Some(k);
+                    }
+                    h += 1;
+                }
+                ObstacleSpec::Sphere(_) => {
+                    if id == ObstacleId::Sphere(s) {
+                        return Some(k);
+                    }
+                    s += 1;
+                }
+            }
+        }
+        None
+    }
 }
