@@ -112,6 +112,23 @@ fn print_figures() {
         });
         println!("  breakdown: ch4 analyse (g, model difference, cost): {ms:.3} ms");
     }
+    // Issue 18, §6: noise, lags and the EKF cost at most 30 % of a scene's re-simulation.
+    {
+        let path = scenes_dir().join("ch6_auv_tracking.toml");
+        let with: Vec<String> =
+            ["noise.seed=1", "actuators.fins.tau=0.1", "actuators.fins.rate=0.5", "actuators.thrust.tau=0.5"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+        let mut ideal = load_file(&path, &[]).expect("loads");
+        let mut noisy = load_file(&path, &with).expect("loads");
+        let a = median_ms(21, || ideal.scenario.simulate().expect("simulates"));
+        let b = median_ms(21, || noisy.scenario.simulate().expect("simulates"));
+        println!(
+            "FIGURE re-simulate ch6_auv_tracking ideal: {a:.3} ms; with noise, EKF and actuator lags: {b:.3} ms median (+{:.0} %, target <= +30 %)",
+            100.0 * (b / a - 1.0)
+        );
+    }
     // The chapter-6 replan figure is printed by benches/auv_plan.rs.
     for path in list_scenes(&scenes_dir()) {
         let mut s = load_file(&path, &[]).expect("scene loads");

@@ -156,3 +156,11 @@ fn snapshot_patrol() {
     let rgba = render_scene("ch7_uav_patrol", 0.5);
     snapshot::check("scene_ch7_uav_patrol", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn snapshot_auv_current_ekf() {
+    // Halfway: the current's arrows, the vortex's centre, the 3σ ellipsoid of the estimate.
+    let rgba = render_scene("ch8_auv_current_ekf", 0.5);
+    assert!(bluish(&rgba) > 0.5, "{} bluish", bluish(&rgba));
+    snapshot::check("scene_ch8_auv_current_ekf", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

@@ -40,6 +40,7 @@ pub const SHIPPED: &[ShippedScene] = shipped![
     "ch7_uav_moving_obstacle",
     "ch7_uav_patrol",
     "ch7_uav_search",
+    "ch8_auv_current_ekf",
 ];
 
 /// The shipped scene called `name` (with or without `.toml`).

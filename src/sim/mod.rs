@@ -12,6 +12,7 @@ pub mod mission;
 pub mod model;
 pub mod params;
 pub mod plan;
+pub mod robust;
 pub mod run;
 pub mod scenario;
 pub mod uav;

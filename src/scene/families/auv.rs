@@ -3,6 +3,9 @@
 use super::SceneConfig;
 use crate::sim::mission::auv::AuvMissionParams;
 use crate::sim::plan::auv_poly::Boundary;
+use crate::sim::robust::auv_nav::AuvSensorParams;
+use crate::sim::robust::field::FlowField;
+use crate::sim::scenario::auv::imperfect::{AuvActuators, AuvImperfections, NpsParameterError};
 use crate::sim::scenario::auv::{Auv, ObstacleSpec, TrackingTable};
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;
@@ -43,20 +46,40 @@ pub struct AuvScene {
     /// Torque-level tracking on the NPS AUV II (section 6.4); absent: kinematic following.
     #[serde(default)]
     pub tracking: Option<TrackingTable>,
+    /// Noisy sensors and the navigation EKF (issue 18; needs `[tracking]`).
+    #[serde(default)]
+    pub noise: Option<AuvSensorParams>,
+    /// The plant differs from the controller's model (issue 18).
+    #[serde(default)]
+    pub parameter_error: Option<NpsParameterError>,
+    /// Actuator lags and rate limits (issue 18).
+    #[serde(default)]
+    pub actuators: Option<AuvActuators>,
+    /// An ocean current (issue 18).
+    #[serde(default)]
+    pub current: Option<FlowField>,
 }
 
 impl SceneConfig for AuvScene {
     const KIND: &'static str = Auv::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
-        Ok(Box::new(Auv::new(
-            self.mission,
-            self.start,
-            self.goal,
-            self.world.depth,
-            self.obstacles,
-            self.a_priori,
-            self.tracking,
-            self.title,
-        )))
+        Ok(Box::new(
+            Auv::new(
+                self.mission,
+                self.start,
+                self.goal,
+                self.world.depth,
+                self.obstacles,
+                self.a_priori,
+                self.tracking,
+                self.title,
+            )
+            .with_imperfections(AuvImperfections {
+                noise: self.noise,
+                parameter_error: self.parameter_error,
+                actuators: self.actuators,
+                current: self.current,
+            }),
+        ))
     }
 }

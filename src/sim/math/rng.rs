@@ -34,4 +34,52 @@ impl Rng {
     pub fn below(&mut self, n: usize) -> usize {
         (((self.next_u64() >> 32) * n as u64) >> 32) as usize
     }
+
+    /// A generator for the stream `key` of `seed`: independent streams (one per sensor, link or
+    /// sampling period) that do not depend on the order in which they are drawn.
+    pub fn keyed(seed: u64, key: u64) -> Self {
+        Rng::new(seed ^ key.wrapping_mul(0xD1B5_4A32_D192_ED03).rotate_left(17))
+    }
+
+    /// A standard normal sample (Box–Muller on two uniforms in (0, 1]; one of the pair is used,
+    /// so that each call consumes exactly two draws).
+    pub fn gaussian(&mut self) -> f64 {
+        let u1 = 1.0 - self.uniform(0.0, 1.0); // (0, 1]: ln is finite
+        let u2 = self.uniform(0.0, 1.0);
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Rng;
+
+    /// The normal samples have mean 0 and variance 1 (within 4 standard errors over 200,000).
+    #[test]
+    fn gaussian_has_unit_variance() {
+        let mut r = Rng::new(7);
+        let n = 200_000;
+        let (mut s, mut s2, mut beyond3) = (0.0, 0.0, 0usize);
+        for _ in 0..n {
+            let g = r.gaussian();
+            assert!(g.is_finite());
+            s += g;
+            s2 += g * g;
+            beyond3 += usize::from(g.abs() > 3.0);
+        }
+        let (mean, var) = (s / n as f64, s2 / n as f64);
+        assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "{mean}");
+        assert!((var - 1.0).abs() < 4.0 * (2.0 / n as f64).sqrt(), "{var}");
+        // P(|g| > 3) = 0.27 %.
+        assert!((beyond3 as f64 / n as f64 - 0.0027).abs() < 0.0006, "{beyond3}");
+    }
+
+    /// Keyed streams differ by key and by seed, and repeat for the same pair.
+    #[test]
+    fn keyed_streams_are_independent_and_repeatable() {
+        let a = Rng::keyed(1, 5).next_u64();
+        assert_eq!(a, Rng::keyed(1, 5).next_u64());
+        assert_ne!(a, Rng::keyed(1, 6).next_u64());
+        assert_ne!(a, Rng::keyed(2, 5).next_u64());
+    }
 }

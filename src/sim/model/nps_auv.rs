@@ -525,6 +525,41 @@ impl NpsAuv {
         }
     }
 
+    /// [`NpsAuv::step_with_attitude`] in a current (issue 18): the state's surge speed is the speed
+    /// through the water and each RK4 stage's position rate gains the current at the stage's
+    /// position, `η̇ = J(η) ν_r + V_c` (Fossen's relative-velocity form; `current` maps a position
+    /// (m, z down) to the water's velocity there, m/s). With a zero current it is the step
+    /// without, to rounding.
+    pub fn step_in_current(
+        &self,
+        s: &mut AuvState,
+        att: &Attitude,
+        a: &Actuators,
+        dt: f64,
+        current: impl Fn([f64; 3]) -> [f64; 3],
+    ) {
+        let with_current = |x: &AuvState, mut k: AuvState| {
+            let c = current([x[X], x[Y], x[Z]]);
+            k[X] += c[0];
+            k[Y] += c[1];
+            k[Z] += c[2];
+            k
+        };
+        let angles = [s[PHI], s[THETA], s[PSI]];
+        let turns = |h: f64, k: &AuvState| [h * k[PHI], h * k[THETA], h * k[PSI]];
+        let stage = |x: &AuvState, t: &Attitude| with_current(x, self.rhs_with_attitude(x, t, a));
+        let k1 = stage(s, att);
+        let x2 = axpy(s, 0.5 * dt, &k1);
+        let k2 = stage(&x2, &RotatedTrig::stage(att, angles, turns(0.5 * dt, &k1)));
+        let x3 = axpy(s, 0.5 * dt, &k2);
+        let k3 = stage(&x3, &RotatedTrig::stage(att, angles, turns(0.5 * dt, &k2)));
+        let x4 = axpy(s, dt, &k3);
+        let k4 = stage(&x4, &RotatedTrig::stage(att, angles, turns(dt, &k3)));
+        for i in 0..STATE_DIM {
+            s[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+
     /// Kinetic energy with added mass, `½ (m − r3 X_v̇) u² + ½ Σ I′ ω²`, J (an energy-like check of (6.4.6)).
     pub fn kinetic_energy(&self, s: &AuvState) -> f64 {
         let [mu, mp, mq, mr] = self.inertia;

@@ -83,4 +83,6 @@ pub use feasibility::{ActuatorCheck, FeasibilityParams};
 pub use law::{backstepping_torques, kinematic_control, KinematicCommand};
 pub use params::TrackingParams;
 pub use reference::{reference_from_path, AuvReference, ReferenceSample, Schedule};
-pub use tracker::{scene_6_4_3, simulate_tracking, Tracker, TrackingRun, TrackingSample, TrackingSummary};
+pub use tracker::{
+    scene_6_4_3, simulate_tracking, Tracker, TrackerWorld, TrackingRun, TrackingSample, TrackingSummary,
+};

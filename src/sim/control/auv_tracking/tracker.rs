@@ -13,6 +13,9 @@ use crate::sim::model::nps_auv::{
     Actuators, AuvState, NpsAuv, Saturation, P, PHI, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
 };
 use crate::sim::plan::auv_poly::Boundary;
+use crate::sim::robust::actuator::LaggedInput;
+use crate::sim::robust::auv_nav::{AuvNavigator, NavSample};
+use crate::sim::robust::field::FlowField;
 use crate::sim::run::Run;
 use crate::sim::SimError;
 
@@ -39,6 +42,33 @@ pub struct TrackingSample {
     pub saturation: Saturation,
     /// `|x̄_d − x̄|`, m.
     pub position_error: f64,
+    /// The navigation filter's estimate at the step's start, when the sensors are noisy.
+    pub nav: Option<NavSample>,
+}
+
+/// What the ideal world of section 6.4.3 leaves out (issue 18), for a [`Tracker`]: a plant that
+/// differs from the controller's model, a current, lagging and rate-limited actuators, noisy
+/// sensors with a navigation filter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerWorld {
+    /// The vehicle simulated (the controller's model is the tracker's own).
+    pub plant: NpsAuv,
+    /// The current the vehicle moves in.
+    pub current: Option<FlowField>,
+    /// Thrust, rudder and stern planes through their lags and rate limits (δb = −δs follows).
+    pub actuators: Option<[LaggedInput; 3]>,
+    /// The sensors and the filter.
+    pub nav: Option<AuvNavigator>,
+}
+
+impl TrackerWorld {
+    /// The current at `p` (zero without one), horizontal part.
+    fn current_at(&self, p: [f64; 3]) -> [f64; 2] {
+        self.current.map_or([0.0; 2], |c| {
+            let v = c.velocity(p);
+            [v[0], v[1]]
+        })
+    }
 }
 
 /// The tracker: the vehicle, the gains and the current time and state; steps against any reference.
@@ -48,6 +78,7 @@ pub struct Tracker {
     params: TrackingParams,
     t: f64,
     state: AuvState,
+    world: Option<Box<TrackerWorld>>,
 }
 
 impl Tracker {
@@ -58,7 +89,13 @@ impl Tracker {
             return Err(SimError::invalid("t0", "a finite time", t0));
         }
         NpsAuv::check_state(&state)?;
-        Ok(Tracker { auv, params, t: t0, state })
+        Ok(Tracker { auv, params, t: t0, state, world: None })
+    }
+
+    /// The tracker in an imperfect world ([`TrackerWorld`]); the ideal one is the default.
+    pub fn in_world(mut self, world: TrackerWorld) -> Tracker {
+        self.world = Some(Box::new(world));
+        self
     }
 
     /// The current time, s.
@@ -88,7 +125,17 @@ impl Tracker {
 
     /// [`Tracker::sample`] with the sines and cosines of the state's angles given (`att`).
     fn sample_with_attitude(&self, reference: &dyn AuvReference, att: &Attitude) -> Result<TrackingSample, SimError> {
-        let s = &self.state;
+        self.sample_of(&self.state, reference, att)
+    }
+
+    /// The controller's sample from the state `s` it sees (the truth, or what the sensors and
+    /// the filter make of it; `att` its attitude), the error against the true state.
+    fn sample_of(
+        &self,
+        s: &AuvState,
+        reference: &dyn AuvReference,
+        att: &Attitude,
+    ) -> Result<TrackingSample, SimError> {
         let r = reference.sample(self.t)?;
         let q = [s[X], s[Y], s[Z], s[PHI], s[THETA], s[PSI]];
         let kc = kinematic_control_with_attitude(&self.params, &q, s[U], [s[P], s[Q], s[R]], &r, att)?;
@@ -99,10 +146,11 @@ impl Tracker {
         if let Some(i) = c.iter().position(|x| !x.is_finite()) {
             return Err(SimError::Diverged { t: self.t, what: format!("{} command", ["T", "δr", "δs", "δb"][i]) });
         }
-        let d = [r.position[0] - s[X], r.position[1] - s[Y], r.position[2] - s[Z]];
+        let truth = &self.state;
+        let d = [r.position[0] - truth[X], r.position[1] - truth[Y], r.position[2] - truth[Z]];
         Ok(TrackingSample {
             t: self.t,
-            state: *s,
+            state: *truth,
             desired_position: r.position,
             desired_angles: r.angles,
             desired_speed: r.speed,
@@ -111,6 +159,7 @@ impl Tracker {
             inputs,
             saturation,
             position_error: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+            nav: None,
         })
     }
 
@@ -122,11 +171,71 @@ impl Tracker {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(SimError::invalid("dt", "a time step > 0 s", dt));
         }
+        if self.world.is_some() {
+            return self.step_in_world(reference, dt);
+        }
         // One evaluation of sin and cos of the angles serves the law and the RK4 step.
         let att = NpsAuv::attitude(&self.state);
         let sample = self.sample_with_attitude(reference, &att)?;
         let mut next = self.state;
         self.auv.step_with_attitude(&mut next, &att, &sample.inputs, dt);
+        let t = self.t + dt;
+        if let Some(i) = next.iter().position(|x| !x.is_finite()) {
+            return Err(SimError::Diverged { t, what: format!("state {}", STATE_NAMES[i]) });
+        }
+        check_pitch(next[THETA])?;
+        self.state = next;
+        self.t = t;
+        Ok(sample)
+    }
+}
+
+impl Tracker {
+    /// [`Tracker::step`] in the [`TrackerWorld`]: the sensors and the filter give the state the
+    /// controller sees, the command goes through the actuators' lags, the plant (with its own
+    /// parameters) moves in the current; then the filter predicts over the step.
+    fn step_in_world(&mut self, reference: &dyn AuvReference, dt: f64) -> Result<TrackingSample, SimError> {
+        let Some(mut world) = self.world.take() else { return Err(SimError::invalid("tracking", "a world", "none")) };
+        let result = self.step_with(&mut world, reference, dt);
+        self.world = Some(world);
+        result
+    }
+
+    fn step_with(
+        &mut self,
+        w: &mut TrackerWorld,
+        reference: &dyn AuvReference,
+        dt: f64,
+    ) -> Result<TrackingSample, SimError> {
+        let truth = self.state;
+        let here = w.current_at([truth[X], truth[Y], truth[Z]]);
+        let seen = match &mut w.nav {
+            Some(nav) => nav.observe(self.t, &truth),
+            None => truth,
+        };
+        let mut sample = self.sample_of(&seen, reference, &NpsAuv::attitude(&seen))?;
+        if let Some(nav) = &w.nav {
+            sample.nav = Some(nav.sample(&truth, here));
+        }
+        if let Some([thrust, rudder, stern]) = &mut w.actuators {
+            let a = &sample.inputs;
+            let (t, r, s) = (thrust.step(a.thrust, dt), rudder.step(a.rudder, dt), stern.step(a.stern, dt));
+            sample.inputs = Actuators { thrust: t, rudder: r, stern: s, bow: -s };
+        }
+        // The propeller's fluctuation about its command (the plant's process noise).
+        let mut applied = sample.inputs;
+        if let Some(nav) = &w.nav {
+            applied.thrust = nav.delivered_thrust(applied.thrust);
+        }
+        let mut next = truth;
+        let att = NpsAuv::attitude(&truth);
+        match &w.current {
+            Some(c) => w.plant.step_in_current(&mut next, &att, &applied, dt, |p| c.velocity(p)),
+            None => w.plant.step_with_attitude(&mut next, &att, &applied, dt),
+        }
+        if let Some(nav) = &mut w.nav {
+            nav.predict(&seen, sample.inputs.thrust, dt);
+        }
         let t = self.t + dt;
         if let Some(i) = next.iter().position(|x| !x.is_finite()) {
             return Err(SimError::Diverged { t, what: format!("state {}", STATE_NAMES[i]) });

@@ -2,7 +2,9 @@
 //! ([`TrackerFollower`]).
 
 use super::follower::{Follower, FollowerState};
-use crate::sim::control::auv_tracking::{ActuatorCheck, FeasibilityParams, Tracker, TrackingParams, TrackingSample};
+use crate::sim::control::auv_tracking::{
+    ActuatorCheck, FeasibilityParams, Tracker, TrackerWorld, TrackingParams, TrackingSample,
+};
 use crate::sim::model::auv_kinematics::{plan_pitch, AuvPose, PitchSign};
 use crate::sim::model::nps_auv::{AuvState, NpsAuv, PHI, PSI, THETA, U, X, Y, Z};
 use crate::sim::plan::auv_poly::{Boundary, Plan};
@@ -24,19 +26,28 @@ pub struct TrackerFollower {
     pub samples: Vec<TrackingSample>,
     /// The planner's judge of what this vehicle can fly (issue 18), when set.
     check: Option<ActuatorCheck>,
+    /// The imperfect world the vehicle flies in (issue 18), when set.
+    world: Option<TrackerWorld>,
 }
 
 impl TrackerFollower {
     /// A follower for plans of pitch sign `pitch`, starting in `initial` (or on the mission's
     /// start boundary).
     pub fn new(auv: NpsAuv, params: TrackingParams, pitch: PitchSign, initial: Option<AuvState>) -> TrackerFollower {
-        TrackerFollower { auv, params, pitch, initial, tracker: None, samples: Vec::new(), check: None }
+        TrackerFollower { auv, params, pitch, initial, tracker: None, samples: Vec::new(), check: None, world: None }
     }
 
     /// The follower with the planner asked to respect its actuators under `settings`
     /// ([`ActuatorCheck`]; off when `settings.enabled` is false).
     pub fn with_feasibility(mut self, settings: FeasibilityParams) -> TrackerFollower {
         self.check = Some(ActuatorCheck::new(self.auv, self.params, settings));
+        self
+    }
+
+    /// The follower flying in `world` (noise and its filter, a current, lags, a different plant):
+    /// every reset starts from a copy of it.
+    pub fn in_world(mut self, world: Option<TrackerWorld>) -> TrackerFollower {
+        self.world = world;
         self
     }
 
@@ -72,7 +83,11 @@ impl TrackerFollower {
 impl Follower for TrackerFollower {
     fn reset(&mut self, start: &Boundary) -> Result<FollowerState, SimError> {
         let state = self.initial_state(start);
-        self.tracker = Some(Tracker::new(self.auv, self.params, start.t, state)?);
+        let mut tracker = Tracker::new(self.auv, self.params, start.t, state)?;
+        if let Some(w) = &self.world {
+            tracker = tracker.in_world(w.clone());
+        }
+        self.tracker = Some(tracker);
         self.samples.clear();
         Ok(self.report(&state))
     }

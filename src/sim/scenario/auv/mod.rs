@@ -13,6 +13,7 @@
 //! travelled path is solid; the sensing sphere is translucent.
 
 mod columns;
+pub mod imperfect;
 mod results;
 
 pub use results::{
@@ -99,6 +100,8 @@ pub struct Auv {
     pub a_priori: Vec<usize>,
     /// Torque-level tracking (section 6.4), when on.
     pub tracking: Option<TrackingTable>,
+    /// The robustness lab's tables (issue 18): noise, parameter error, actuators, current.
+    pub imperfections: imperfect::AuvImperfections,
     title: Option<String>,
     run: Run,
     result: Option<MissionResult>,
@@ -150,12 +153,19 @@ impl Auv {
             obstacles,
             a_priori,
             tracking,
+            imperfections: Default::default(),
             title,
             run: Run::default(),
             result: None,
             samples: Vec::new(),
             planes: Default::default(),
         }
+    }
+
+    /// The scenario with the robustness lab's tables (issue 18).
+    pub fn with_imperfections(mut self, imperfections: imperfect::AuvImperfections) -> Self {
+        self.imperfections = imperfections;
+        self
     }
 
     /// A point `p` (m, z down) at time `t` outside the water column or inside obstacle `k` (file
@@ -242,6 +252,12 @@ impl Auv {
         state
     }
 
+    /// The view's centre (x, y), where the current's arrow is drawn from.
+    fn anchor(&self) -> [f64; 2] {
+        let (xr, yr) = self.extent();
+        [0.5 * (xr[0] + xr[1]), 0.5 * (yr[0] + yr[1])]
+    }
+
     /// The x–y extent of the scene: boundary points and obstacles, with a margin.
     fn extent(&self) -> ([f64; 2], [f64; 2]) {
         let mut lo = [self.start.pose.x.min(self.goal.pose.x), self.start.pose.y.min(self.goal.pose.y)];
@@ -322,6 +338,7 @@ impl Tunable for Auv {
             v.end_group();
             v.end_group();
         }
+        self.imperfections.visit(v);
         for (i, o) in self.obstacles.iter_mut().enumerate() {
             v.begin_group(&format!("obstacles.{i}"));
             match o {
@@ -354,6 +371,7 @@ impl Scenario for Auv {
 
     fn validate(&self) -> Result<(), SimError> {
         self.mission.validate().map_err(|e| e.within("mission"))?;
+        self.imperfections.validate(self.tracking.is_some())?;
         for (k, &i) in self.a_priori.iter().enumerate() {
             if i >= self.obstacles.len() {
                 return Err(SimError::invalid(
@@ -395,6 +413,9 @@ impl Scenario for Auv {
                 self.check_in_free_water("tracking.start.pose", v.pose.position(), self.start.t)?;
             }
             columns += 10 + 20;
+            if self.imperfections.noise.is_some() {
+                columns += 19 + 14;
+            }
         }
         crate::sim::budget::check_recording("mission.dt", steps, columns, self.mission.dt)
     }
@@ -410,7 +431,9 @@ impl Scenario for Auv {
                     let q = v.pose;
                     NpsAuv::state([q.x, q.y, q.z, q.phi, plan_pitch(q.theta, pitch), q.psi], v.speed)
                 });
-                let mut f = TrackerFollower::new(auv, tr.gains, pitch, initial).with_feasibility(tr.feasibility);
+                let f = TrackerFollower::new(auv, tr.gains, pitch, initial).with_feasibility(tr.feasibility);
+                let world = self.imperfections.world(&auv, mission.start.t, &f.initial_state(&mission.start))?;
+                let mut f = f.in_world(world);
                 // One sample a step: room for all of them (growing by doubling copied ~2× the
                 // ~10 MB of samples of a 40 s run at 1 ms). At most 2^20 ahead, and only if the
                 // memory is there: a tiny dt is left to fail as it would have.
@@ -421,7 +444,8 @@ impl Scenario for Auv {
                 (r, std::mem::take(&mut f.samples))
             }
         };
-        let cols = columns::mission_columns(&mission, &r, &samples);
+        let mut cols = columns::mission_columns(&mission, &r, &samples);
+        cols.extend(imperfect::estimate_columns(&samples, r.path.t.len()));
         let run = Run::from_signals(r.path.t.clone(), cols).into_finite()?;
         self.planes = r
             .plans
@@ -546,6 +570,8 @@ impl Scenario for Auv {
                 out.lines.push(Polyline { points: span(&rec.plan, t0, tf), color: faded, width: 1.5, dashed: false });
             }
         }
+        let sample = (!self.samples.is_empty()).then(|| &self.samples[k.min(self.samples.len() - 1)]);
+        imperfect::draw(&self.imperfections, xr, yr, self.depth, sample, out);
         let pose = &path.pose[k];
         let p = pos(k);
         out.glyphs.push(Glyph {
@@ -570,16 +596,38 @@ impl Scenario for Auv {
         let hills: Vec<String> = (0..n_hills).map(|i| format!("hill{}.s", i + 1)).collect();
         let hills: Vec<&str> = hills.iter().map(String::as_str).collect();
         if self.tracking.is_some() {
-            return vec![
-                PlotSpec::time("Position and plan (Fig. 6.11 b–d)", "m", &["x", "x_d", "y", "y_d", "z", "z_d"]),
-                PlotSpec::time("Tracking error |x_d − x| (Fig. 6.11 a)", "m", &["error"]),
-                PlotSpec::time("Orientation (Fig. 6.11 e–g)", "rad", &["phi", "theta", "psi"]),
-                PlotSpec::time("Thrust T (Fig. 6.11 h)", "N", &["T"]),
-                PlotSpec::time("Rudder δr, planes δs = −δb (Fig. 6.11 i–k)", "rad", &["delta_r", "delta_s", "delta_b"]),
-                PlotSpec::time("Surge, sway, heave", "m/s", &["v", "sway", "heave"]),
-                PlotSpec::time("Body rates p, q, r", "rad/s", &["wx", "wy", "wz"]),
-                self.plane_plot(),
-            ];
+            let mut plots = Vec::new();
+            if self.imperfections.noise.is_some() {
+                plots.push(PlotSpec::time(
+                    "Navigation error (EKF estimate − truth) in x, y with ±3σ",
+                    "m",
+                    &["err_x", "3sigma_x", "-3sigma_x", "err_y", "3sigma_y", "-3sigma_y"],
+                ));
+                plots.push(PlotSpec::time(
+                    "Navigation error in depth z and speed u with ±3σ",
+                    "m, m/s",
+                    &["err_z", "3sigma_z", "-3sigma_z", "err_u", "3sigma_u", "-3sigma_u"],
+                ));
+                plots.push(PlotSpec::time("Estimated current (cx_hat, cy_hat)", "m/s", &["cx_hat", "cy_hat"]));
+                plots.push(PlotSpec::time("NEES (6 dof; 95 % of χ²: 1.24..14.4)", "", &["nees"]));
+            }
+            return plots
+                .into_iter()
+                .chain([
+                    PlotSpec::time("Position and plan (Fig. 6.11 b–d)", "m", &["x", "x_d", "y", "y_d", "z", "z_d"]),
+                    PlotSpec::time("Tracking error |x_d − x| (Fig. 6.11 a)", "m", &["error"]),
+                    PlotSpec::time("Orientation (Fig. 6.11 e–g)", "rad", &["phi", "theta", "psi"]),
+                    PlotSpec::time("Thrust T (Fig. 6.11 h)", "N", &["T"]),
+                    PlotSpec::time(
+                        "Rudder δr, planes δs = −δb (Fig. 6.11 i–k)",
+                        "rad",
+                        &["delta_r", "delta_s", "delta_b"],
+                    ),
+                    PlotSpec::time("Surge, sway, heave", "m/s", &["v", "sway", "heave"]),
+                    PlotSpec::time("Body rates p, q, r", "rad/s", &["wx", "wy", "wz"]),
+                    self.plane_plot(),
+                ])
+                .collect();
         }
         let mut plots = vec![
             PlotSpec::time("Linear velocity v (Fig. 6.6)", "m/s", &["v"]),
@@ -712,6 +760,11 @@ impl Scenario for Auv {
                     position: WorldFrame::ZDown.display(DVec3::from_array(p)),
                 }
             })
+            .chain(imperfect::current_handle(&self.imperfections, self.anchor()).map(|(label, p)| Handle {
+                id: self.obstacles.len(),
+                label,
+                position: WorldFrame::ZDown.display(DVec3::from_array(p)),
+            }))
             .collect()
     }
 
@@ -719,6 +772,10 @@ impl Scenario for Auv {
         let w = WorldFrame::ZDown.from_display(to);
         if !w.is_finite() {
             return false;
+        }
+        if id == self.obstacles.len() {
+            let anchor = self.anchor();
+            return imperfect::drag_current(&mut self.imperfections, anchor, w.to_array());
         }
         match self.obstacles.get_mut(id) {
             Some(ObstacleSpec::Hill(h)) => {

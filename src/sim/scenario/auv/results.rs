@@ -3,6 +3,8 @@
 use serde::Serialize;
 
 use super::{Auv, ObstacleSpec};
+use crate::sim::robust::ekf::chi2_bounds;
+use crate::sim::robust::ErrorStats;
 use crate::sim::world::ObstacleId;
 
 /// The chapter-6 scene's results.
@@ -32,6 +34,15 @@ pub struct AuvResults {
     /// only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub feasible: Option<FeasibleSummary>,
+    /// The seed of the sensor noise (`[noise]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
+    /// The navigation filter's position error |p̂ − p| over the run, m (`[noise]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimation_error: Option<ErrorStats>,
+    /// Fraction of the steps whose NEES lies within the 95 % χ² bounds (6 dof) (`[noise]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nees_within_bounds: Option<f64>,
 }
 
 /// Whether every plan of the run was feasible, and the smallest margin.
@@ -176,6 +187,17 @@ impl Auv {
                 .collect(),
             events: r.events.iter().map(|e| EventResult { t: e.t, what: e.what.clone() }).collect(),
             tracking,
+            noise_seed: self.imperfections.noise.map(|n| n.seed),
+            estimation_error: self
+                .imperfections
+                .noise
+                .map(|_| ErrorStats::of(self.samples.iter().filter_map(|s| s.nav).map(|n| n.position_error))),
+            nees_within_bounds: self.imperfections.noise.map(|_| {
+                let (lo, hi) = chi2_bounds(6);
+                let nav = self.samples.iter().filter_map(|s| s.nav);
+                let inside = nav.clone().filter(|n| n.nees >= lo && n.nees <= hi).count();
+                inside as f64 / nav.count().max(1) as f64
+            }),
             feasible: r.plans.iter().filter_map(|p| p.plan.feasibility).fold(
                 None,
                 |acc: Option<FeasibleSummary>, f| {

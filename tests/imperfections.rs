@@ -1,0 +1,138 @@
+//! The robustness lab (issue 18, §5): the imperfections are off in the published scenes and switch
+//! on with `--set`; the same seed gives the same run and another seed another; the AUV's
+//! navigation EKF is consistent; the published controllers under modest imperfections stay in a
+//! stated neighbourhood; and the cases where a guarantee fails are measured.
+
+use nhsim::scene::{load_file, LoadedScene};
+use nhsim::sim::robust::ekf::chi2_bounds;
+use nhsim::sim::scenario::auv::AuvResults;
+use nhsim::sim::scenario::Results;
+use std::path::PathBuf;
+
+fn scene(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+fn load(name: &str, set: &[&str]) -> LoadedScene {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    load_file(&scene(name), &set).unwrap_or_else(|e| panic!("{name} {set:?}: {e}"))
+}
+
+fn auv(s: &LoadedScene) -> AuvResults {
+    match s.scenario.results() {
+        Results::Auv(r) => r,
+        other => panic!("not an AUV scene: {other:?}"),
+    }
+}
+
+fn signal<'a>(s: &'a LoadedScene, name: &str) -> &'a [f64] {
+    &s.scenario.run().signal(name).unwrap_or_else(|| panic!("no signal {name}")).values
+}
+
+/// The AUV's filter under the conditions it assumes (a uniform current, its own model of the
+/// vehicle): over 20 seeds the NEES averaged over the seeds at each step (Bar-Shalom, Li &
+/// Kirubarajan 2001, §5.4.2: 20 × NEES ~ χ² with 20 × 6 degrees of freedom) lies within its
+/// two-sided 95 % bounds on at least 95 % of the steps after the first second.
+#[test]
+fn the_auv_navigation_filter_is_consistent_over_20_seeds() {
+    let seeds = 20;
+    let mut sum: Vec<f64> = Vec::new();
+    for seed in 1..=seeds {
+        let s = load(
+            "ch8_auv_current_ekf.toml",
+            &["current.kind=\"uniform\"", &format!("noise.seed={seed}"), "noise.current_walk=0.0001"],
+        );
+        let nees = signal(&s, "nees");
+        if sum.is_empty() {
+            sum = vec![0.0; nees.len()];
+        }
+        for (a, b) in sum.iter_mut().zip(nees) {
+            *a += b;
+        }
+    }
+    let (lo, hi) = chi2_bounds(6 * seeds);
+    let (lo, hi) = (lo / seeds as f64, hi / seeds as f64);
+    let steps: Vec<f64> = sum.iter().skip(200).map(|s| s / seeds as f64).collect();
+    let inside = steps.iter().filter(|&&e| e >= lo && e <= hi).count();
+    let mean = steps.iter().sum::<f64>() / steps.len() as f64;
+    eprintln!("mean NEES {mean:.2} (6 expected); {inside} of {} steps within [{lo:.2}, {hi:.2}]", steps.len());
+    assert!(inside as f64 >= 0.95 * steps.len() as f64, "{inside} of {}", steps.len());
+}
+
+#[test]
+fn the_chi2_bounds_of_the_average_are_the_tables() {
+    // χ² with 120 degrees of freedom: 2.5 % 91.57, 97.5 % 152.21.
+    let (l, h) = chi2_bounds(120);
+    assert!((l - 91.57).abs() < 0.3 && (h - 152.21).abs() < 0.3, "{l} {h}");
+}
+
+/// Same seed, same run, bit for bit; another seed, another run.
+#[test]
+fn the_noise_is_seeded() {
+    let csv = |s: &LoadedScene| {
+        let mut b = Vec::new();
+        s.scenario.run().write_csv(&mut b).unwrap();
+        b
+    };
+    let a = load("ch8_auv_current_ekf.toml", &[]);
+    let b = load("ch8_auv_current_ekf.toml", &[]);
+    let c = load("ch8_auv_current_ekf.toml", &["noise.seed=2"]);
+    assert_eq!(csv(&a), csv(&b));
+    assert_ne!(csv(&a), csv(&c));
+    assert_eq!(auv(&a).noise_seed, Some(1));
+    assert_eq!(auv(&c).noise_seed, Some(2));
+}
+
+/// An imperfection table that changes nothing (a zero current) is the ideal world, bit for bit.
+#[test]
+fn a_world_with_nothing_in_it_is_the_ideal_one() {
+    let ideal = load("ch6_auv_tracking.toml", &[]);
+    let still = load("ch6_auv_tracking.toml", &["current.velocity=[0.0, 0.0, 0.0]"]);
+    for name in ["x", "y", "z", "delta_s", "T", "error"] {
+        assert_eq!(signal(&ideal, name), signal(&still, name), "{name}");
+    }
+}
+
+/// The published scene in the vortex with noisy fixes: the estimate stays within a few σ of the
+/// fixes and the vehicle within a neighbourhood of its plan, never leaving the limits, but it does
+/// not converge to the plan as section 6.4.2 proves for the ideal world.
+#[test]
+fn in_a_current_with_noisy_fixes_the_tracker_stays_near_its_plan() {
+    let s = load("ch8_auv_current_ekf.toml", &[]);
+    let r = auv(&s);
+    let est = r.estimation_error.expect("an estimation error");
+    eprintln!("estimation error {est:?}; tracking {:?}", r.tracking);
+    assert!(est.rms < 1.5 && est.max < 3.0, "{est:?}");
+    let tr = r.tracking.expect("tracking");
+    assert!(tr.inputs_within_limits);
+    let e = signal(&s, "error");
+    let run = s.scenario.run();
+    let tail = (run.index_at(30.0)..e.len()).map(|k| e[k]).fold(0.0, f64::max);
+    // The neighbourhood: within 3 m (under the 5.3 m hull) over the last 10 s; the ideal run ends
+    // 0.04 m off.
+    assert!(tail < 3.0, "{tail}");
+    assert!(tr.final_position_error.unwrap() > 0.2, "the guarantee of zero error does not survive");
+    // The 3σ ellipsoid of the estimate is drawn.
+    let mut l = nhsim::sim::draw::DrawList::default();
+    s.scenario.draw(20.0, &mut l);
+    assert!(l.is_finite());
+    assert!(l.lines.len() > 75 + 3, "the current's arrows and the ellipsoid: {} lines", l.lines.len());
+}
+
+/// Every imperfection of the AUV switches on in the published scene with `--set`; a table without
+/// `[tracking]` is bad input naming it.
+#[test]
+fn the_auv_imperfections_switch_on_with_set() {
+    let s = load(
+        "ch6_auv_tracking.toml",
+        &["parameter_error.control=-0.2", "actuators.fins.rate=0.3", "current.kind=\"shear\"", "noise.fix_sigma=0.5"],
+    );
+    let r = auv(&s);
+    assert!(r.estimation_error.is_some() && r.tracking.is_some());
+    let set = ["current.velocity=[0.2, 0.0, 0.0]".to_string()];
+    let err = match load_file(&scene("ch6_auv_single_obstacle.toml"), &set) {
+        Ok(_) => panic!("a current without [tracking] must be refused"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("current") && err.contains("[tracking]"), "{err}");
+}
