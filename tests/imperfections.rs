@@ -136,3 +136,95 @@ fn the_auv_imperfections_switch_on_with_set() {
     };
     assert!(err.contains("current") && err.contains("[tracking]"), "{err}");
 }
+
+/// The largest tracking error over the last `seconds` of the run, m.
+fn tail_error(s: &LoadedScene, seconds: f64) -> f64 {
+    let run = s.scenario.run();
+    let e = signal(s, "error");
+    let t_end = run.t.last().copied().unwrap_or(0.0);
+    e[run.index_at(t_end - seconds)..].iter().copied().fold(0.0, f64::max)
+}
+
+/// Parameter error: the plant's mass, inertias, drag, damping or control effectiveness 10 % off
+/// the controller's model (each alone, and all together either way). The law (6.4.5)/(6.4.8)
+/// cancels the model's dynamics, so the error does not vanish, but the vehicle still ends on its
+/// plan by the measure (within 0.3 m over the last 5 s; the ideal run 0.04 m), inside the
+/// limits.
+#[test]
+fn ten_percent_parameter_errors_keep_the_auv_on_its_plan() {
+    let ideal = tail_error(&load("ch6_auv_tracking.toml", &[]), 5.0);
+    let mut cases: Vec<Vec<String>> = Vec::new();
+    for p in ["mass", "inertia", "drag", "damping", "control"] {
+        for e in [0.1, -0.1] {
+            cases.push(vec![format!("parameter_error.{p}={e}")]);
+        }
+    }
+    for e in [0.1, -0.1] {
+        cases.push(
+            ["mass", "inertia", "drag", "damping", "control"].map(|p| format!("parameter_error.{p}={e}")).to_vec(),
+        );
+    }
+    let mut worst: f64 = 0.0;
+    for set in &cases {
+        let set: Vec<&str> = set.iter().map(String::as_str).collect();
+        let s = load("ch6_auv_tracking.toml", &set);
+        let tail = tail_error(&s, 5.0);
+        assert!(auv(&s).tracking.expect("tracking").inputs_within_limits, "{set:?}");
+        assert!(tail < 0.3, "{set:?}: {tail} m over the last 5 s");
+        worst = worst.max(tail);
+    }
+    eprintln!("ideal {ideal:.3} m; worst with 10 % parameter error {worst:.3} m over the last 5 s");
+    // The error is felt: the plant is not the model.
+    assert!(worst > 2.0 * ideal, "{worst} vs {ideal}");
+}
+
+/// Actuator dynamics the law neglects, modest: a 0.5 s propeller lag and fins through a 0.1 s
+/// servo slewing at 0.5 rad/s (29°/s): the vehicle still ends on its plan (0.3 m over the last
+/// 5 s).
+#[test]
+fn modest_actuator_lags_keep_the_auv_on_its_plan() {
+    let s = load(
+        "ch6_auv_tracking.toml",
+        &["actuators.thrust.tau=0.5", "actuators.fins.tau=0.1", "actuators.fins.rate=0.5"],
+    );
+    let tail = tail_error(&s, 5.0);
+    eprintln!("with lags: {tail:.3} m over the last 5 s");
+    assert!(tail < 0.3, "{tail}");
+    assert!(auv(&s).tracking.expect("tracking").inputs_within_limits);
+}
+
+/// Where a limit breaks the guarantee: fins slewing at most 0.1 rad/s (5.7°/s, a slow servo)
+/// take 7 s to swing across their ±20°, slower than the pitch and heading loops the law closes
+/// (gains h = 5). The planes lag the commands, the vehicle overshoots its pull-up and the
+/// tracking error, which section 6.4.2 proves goes to zero, ends over 10 m.
+#[test]
+fn a_slow_fin_servo_breaks_the_convergence() {
+    let s = load("ch6_auv_tracking.toml", &["actuators.fins.rate=0.1"]);
+    let tr = auv(&s).tracking.expect("tracking");
+    let last = tr.final_position_error.expect("a final error");
+    eprintln!(
+        "fins at 0.1 rad/s: final error {last:.2} m, {:.0} % of steps at a limit",
+        100.0 * tr.fraction_of_steps_at_a_limit
+    );
+    assert!(last > 10.0, "{last}");
+    assert!(tr.fraction_of_steps_at_a_limit > 0.9);
+}
+
+/// The published scene's approach grazes Assumption 3: starting at rest at the surface 37 m from
+/// its plan, the ideal vehicle dives at up to 89.8° (|θ| < π/2 holds, by 4 mrad). Attitude noise
+/// alone (σ 0.005 rad, no lags) tips it over π/2, where (6.1.2) is singular, and the run stops
+/// with that error; a 0.1 s fin servo filters the noise enough to fly through.
+#[test]
+fn attitude_noise_tips_the_published_approach_over_the_pitch_singularity() {
+    let ideal = load("ch6_auv_tracking.toml", &[]);
+    let max_pitch = signal(&ideal, "theta").iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    assert!(max_pitch > 1.55 && max_pitch < std::f64::consts::FRAC_PI_2, "{max_pitch}");
+    let set = ["noise.seed=1".to_string(), "noise.rate_sigma=0".to_string(), "noise.use_estimate=false".to_string()];
+    let err = match load_file(&scene("ch6_auv_tracking.toml"), &set) {
+        Ok(_) => panic!("attitude noise alone should tip the approach over π/2"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("singular configuration"), "{err}");
+    let lagged = load("ch6_auv_tracking.toml", &["noise.seed=1", "actuators.fins.tau=0.1"]);
+    assert!(auv(&lagged).tracking.expect("tracking").final_position_error.unwrap() < 1.0);
+}
