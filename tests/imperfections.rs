@@ -228,3 +228,74 @@ fn attitude_noise_tips_the_published_approach_over_the_pitch_singularity() {
     let lagged = load("ch6_auv_tracking.toml", &["noise.seed=1", "actuators.fins.tau=0.1"]);
     assert!(auv(&lagged).tracking.expect("tracking").final_position_error.unwrap() < 1.0);
 }
+
+fn formation(s: &LoadedScene) -> nhsim::sim::scenario::uav::results::UavFormationResults {
+    match s.scenario.results() {
+        Results::UavFormation(r) => r,
+        other => panic!("not a formation scene: {other:?}"),
+    }
+}
+
+fn csv_of(s: &LoadedScene) -> Vec<u8> {
+    let mut b = Vec::new();
+    s.scenario.run().write_csv(&mut b).unwrap();
+    b
+}
+
+/// Lossy links in the formation (issue 18 §1): a table that loses nothing is the text's flight
+/// bit for bit; a lost fraction p of the links (S1–S3 and the leader's) is counted, seeded, and
+/// drawn dashed.
+#[test]
+fn formation_links_drop_at_their_rate_and_nothing_lost_is_the_ideal_flight() {
+    let name = "ch7_uav_formation_triangle.toml";
+    let ideal = load(name, &[]);
+    let none_lost = load(name, &["groups.team.links.drop_probability=0.0"]);
+    assert_eq!(csv_of(&ideal), csv_of(&none_lost));
+    assert_eq!(formation(&ideal).links_dropped, None);
+    assert_eq!(formation(&none_lost).links_dropped, Some(0));
+    let lossy = load(name, &["groups.team.links.drop_probability=0.3"]);
+    let again = load(name, &["groups.team.links.drop_probability=0.3"]);
+    let other = load(name, &["groups.team.links.drop_probability=0.3", "groups.team.links.seed=2"]);
+    assert_eq!(csv_of(&lossy), csv_of(&again));
+    assert_ne!(csv_of(&lossy), csv_of(&other));
+    // Six links a period (five of S1–S3 and UAV 1's of the leader) over horizon/dt periods.
+    let run = lossy.scenario.run();
+    let periods = (run.t.last().copied().unwrap() / 0.1).round();
+    let lost = formation(&lossy).links_dropped.unwrap() as f64 / (6.0 * periods);
+    assert!((lost - 0.3).abs() < 0.02, "{lost}");
+    // With the sensing graph shown, the lost links of the drawn period are dashed.
+    let shown = load(name, &["groups.team.links.drop_probability=0.3", "view.show_sensing=true"]);
+    let mut l = nhsim::sim::draw::DrawList::default();
+    let drawn = (0..20)
+        .filter(|&k| {
+            shown.scenario.draw(30.0 + 0.5 * k as f64, &mut l);
+            l.lines.iter().any(|p| p.dashed && p.color[0] > 0.8)
+        })
+        .count();
+    // A period loses none of its six links with probability 0.7⁶ = 12 %.
+    assert!(drawn >= 10, "lost links drawn dashed at {drawn} of 20 times");
+}
+
+/// What lost and late links do to section 7.3's formation: little. Each UAV's error obeys
+/// ζ̇_i = −ζ_i + u_i′ (7.3.4) with u_i an average that includes ζ_i itself, so its own loop is
+/// stable whatever its neighbours' terms say; losing 50 % of the links or hearing them 2 s
+/// (20 periods) late leaves the final error within 1e-3 mi (ideal 2.2e-4 mi) and the UAVs apart.
+#[test]
+fn lost_and_late_links_leave_the_formation_converged() {
+    let name = "ch7_uav_formation_triangle.toml";
+    let ideal = formation(&load(name, &[]));
+    for set in [
+        vec!["groups.team.links.drop_probability=0.5"],
+        vec!["groups.team.links.drop_probability=0.0", "groups.team.links.delay=20"],
+        vec!["groups.team.links.drop_probability=0.5", "groups.team.links.delay=20"],
+    ] {
+        let r = formation(&load(name, &set));
+        eprintln!(
+            "{set:?}: final error {:.2e} mi, min separation {:.3} mi",
+            r.formation_error.final_, r.min_separation
+        );
+        assert!(r.formation_error.final_ < 1e-3, "{set:?}: {:?}", r.formation_error);
+        assert!(r.min_separation > 2.0 * r.uav_radius, "{set:?}: {}", r.min_separation);
+        assert_ne!(r.formation_error.final_, ideal.formation_error.final_, "{set:?} changed nothing");
+    }
+}

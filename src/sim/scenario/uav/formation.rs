@@ -210,6 +210,7 @@ impl UavFormation {
                     formation_error: FormationErrorResults { initial: e.initial, final_: e.final_, max: e.max },
                     min_separation: g.min_separation,
                     min_obstacle_clearance: g.min_obstacle_clearance,
+                    links_dropped: r.links_dropped,
                 };
                 (name.clone(), group)
             })
@@ -221,6 +222,7 @@ impl UavFormation {
             min_separation: self.min_separation(),
             min_obstacle_clearance: self.min_clearance(),
             groups,
+            links_dropped: self.results.iter().filter_map(|r| r.links_dropped).reduce(|a, b| a + b),
         }
     }
 }
@@ -421,6 +423,23 @@ impl Scenario for UavFormation {
                             color: [0.25, 0.25, 0.30, 0.8],
                             width: 1.0,
                             dashed: false,
+                        });
+                    }
+                }
+                // Lossy links (issue 18): the links lost this period dashed, in red; from the
+                // leader's marker when the leader's link is lost.
+                if let Some(lost) = r.dropped.get(kk) {
+                    for &(j, i) in lost {
+                        let ui = &r.uavs[i as usize];
+                        let from = match r.uavs.get(j as usize) {
+                            Some(uj) => [uj.x[kk], uj.y[kk]],
+                            None => r.leader.get(kk).map_or([ui.x[kk], ui.y[kk]], |l| [l[0], l[1]]),
+                        };
+                        out.lines.push(Polyline {
+                            points: vec![DVec3::new(from[0], from[1], Z_EDGE), DVec3::new(ui.x[kk], ui.y[kk], Z_EDGE)],
+                            color: [0.85, 0.2, 0.15, 0.8],
+                            width: 1.0,
+                            dashed: true,
                         });
                     }
                 }

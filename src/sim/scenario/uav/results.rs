@@ -58,6 +58,9 @@ pub struct UavFormationResults {
     pub min_obstacle_clearance: f64,
     /// The same figures per group, by name.
     pub groups: BTreeMap<String, GroupResults>,
+    /// Sensing links lost over the run, all groups (issue 18; lossy links only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links_dropped: Option<u64>,
 }
 
 /// One formation group's figures.
@@ -71,4 +74,7 @@ pub struct GroupResults {
     pub min_separation: f64,
     /// Its least clearance to an obstacle (miles; `null` without obstacles).
     pub min_obstacle_clearance: f64,
+    /// Its sensing links lost over the run (lossy links only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links_dropped: Option<u64>,
 }

@@ -47,6 +47,8 @@ pub struct Formation {
     vw: Vec<[f64; 2]>,
     /// The substeps taken (every RK4 pass, redone halves included), against the flight's budget.
     budget: StepBudget,
+    /// ζ_i at the start of the last `delay + 1` periods, oldest first (late links only).
+    history: std::collections::VecDeque<Vec<Vec2>>,
 }
 
 impl Formation {
@@ -76,6 +78,7 @@ impl Formation {
             stage_q: z,
             vw: vec![[0.0; 2]; n],
             budget: StepBudget::with_limit(p.step_budget),
+            history: Default::default(),
         };
         f.sample_graph();
         f.law_rates(Poses::State, 0.0, f.xd, 0, true);
@@ -127,6 +130,33 @@ impl Formation {
         self.graph.edges()
     }
 
+    /// The links lost in the current period, (j, i); j equal to the team's size is the leader.
+    pub fn dropped_edges(&self) -> &[(u32, u32)] {
+        self.graph.dropped()
+    }
+
+    /// Links lost so far, `None` with perfect links.
+    pub fn links_dropped(&self) -> Option<u64> {
+        self.graph.dropped_total()
+    }
+
+    /// With late links (`links.delay` = k > 0): records ζ_i = φ_i − φ_i^d of (7.3.3) at the
+    /// period's start and hands the law the values measured k periods before (the oldest there is
+    /// in the first k periods), which the consensus term (7.3.7) uses for the neighbours.
+    fn delay_measurements(&mut self) {
+        let Some(k) = self.p.links.map(|m| m.delay).filter(|&k| k > 0) else { return };
+        let l = self.p.offset_l;
+        let fr = self.leader.frame(self.t, self.xd);
+        let mut z = if self.history.len() > k { self.history.pop_front().unwrap_or_default() } else { Vec::new() };
+        z.clear();
+        for ((q, &[s, c]), d) in self.q.iter().zip(self.headings.at_state()).zip(self.law.offsets()) {
+            let want = fr.slot(*d);
+            z.push([q[0] + l * c - want[0], q[1] + l * s - want[1]]);
+        }
+        self.history.push_back(z);
+        self.law.set_delayed(self.history.front().map(Vec::as_slice));
+    }
+
     /// Samples the sensing graph and the repulsion candidates at the current state.
     fn sample_graph(&mut self) {
         self.graph.sample(&self.q);
@@ -168,6 +198,7 @@ impl Formation {
         let dt = self.p.dt;
         self.headings.begin_period(&self.q);
         self.sample_graph();
+        self.delay_measurements();
         let t_end = self.t + dt;
         let mut left = dt - self.substep(dt, true)?;
         while left > 1e-9 * dt {

@@ -34,6 +34,9 @@ pub struct CooperativeLaw {
     phi: Vec<Vec2>,
     /// ζ_i of (7.3.3) at the current stage.
     zeta: Vec<Vec2>,
+    /// The neighbours' η_j = ζ_j as they arrive over late links (issue 18): measured some
+    /// periods before; `None`: the current stage's (the text).
+    delayed: Option<Vec<Vec2>>,
 }
 
 impl CooperativeLaw {
@@ -51,6 +54,17 @@ impl CooperativeLaw {
                 .collect(),
             phi: vec![[0.0; 2]; n],
             zeta: vec![[0.0; 2]; n],
+            delayed: None,
+        }
+    }
+
+    /// The neighbours' ζ_j the consensus term (7.3.7) uses from now on: `Some` the late values
+    /// that arrive (one per UAV), `None` the current stage's.
+    pub fn set_delayed(&mut self, zeta: Option<&[Vec2]>) {
+        match (zeta, &mut self.delayed) {
+            (Some(z), Some(d)) => d.copy_from_slice(z),
+            (Some(z), d) => *d = Some(z.to_vec()),
+            (None, d) => *d = None,
         }
     }
 
@@ -97,7 +111,10 @@ impl CooperativeLaw {
             // (7.3.7): u_i = Σ_j s_ij/(Σ_k s_ik) K_c (s_ij η_j), η_j = ζ_j (C_i = I), η_0 = 0.
             let mut sum = self.zeta[i];
             for &j in graph.neighbours(i) {
-                let z = self.zeta[j as usize];
+                let z = match &self.delayed {
+                    Some(d) => d[j as usize],
+                    None => self.zeta[j as usize],
+                };
                 sum[0] += z[0];
                 sum[1] += z[1];
             }

@@ -38,6 +38,11 @@
 //!   e1 turned −90° there).
 //! - **Limits.** With `limits` on, v is clamped to [v_min, v_max] and |ω| to omega_max; off (the
 //!   default) reproduces the text.
+//! - **Lossy links (issue 18).** With `links` set, each period every sensing link j → i and
+//!   every s_i0 is lost with probability `drop_probability` (a keyed draw,
+//!   [`crate::sim::robust::link`]): a lost link is out of N_i and its weight out of (7.3.7) for
+//!   that period. With `delay` = k the neighbours' η_j are the ζ_j measured at the start of the
+//!   period k periods before (UAV i's own ζ_i stays current). Off by default: the text.
 
 pub mod candidates;
 pub mod flight;

@@ -3,6 +3,7 @@
 //! the repulsion (7.3.9), the limits and the substep bound; their panel entries and validation.
 
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::robust::link::LinkModel;
 use crate::sim::uav::planner::avoid::MovingDisc;
 use crate::sim::uav::{check_map_point, Vec2};
 use crate::sim::SimError;
@@ -118,6 +119,12 @@ pub struct FormationParams {
     /// substep): a sampling period whose law turns a UAV faster is integrated in substeps (the
     /// graph held). See [`super::flight::Formation::step`].
     pub max_turn: f64,
+    /// Lossy, late sensing links (issue 18, chapter 8's communication imperfectness): each link
+    /// j → i, the leader's included, is lost in a sampling period with probability
+    /// `drop_probability`, and what arrives was measured `delay` periods earlier; absent: the text's
+    /// perfect links.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links: Option<LinkModel>,
 }
 
 impl Default for FormationParams {
@@ -161,6 +168,7 @@ impl Default for FormationParams {
             v_max: 1.0,
             omega_max: 1.0,
             max_turn: 0.1,
+            links: None,
         }
     }
 }
@@ -244,6 +252,11 @@ impl Tunable for FormationParams {
             ParamMeta::new("max_turn", "rad", 1e-3, 1000.0, "largest turn per RK4 substep (1000: no substeps)"),
             &mut self.max_turn,
         );
+        if let Some(l) = &mut self.links {
+            v.begin_group("links");
+            l.visit(v);
+            v.end_group();
+        }
     }
 }
 

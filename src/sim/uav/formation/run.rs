@@ -53,6 +53,13 @@ pub struct FormationRun {
     pub matrix: Vec<Option<u8>>,
     /// Sensing edges (j, i) per sample: i senses j.
     pub edges: Vec<Vec<(u32, u32)>>,
+    /// The links lost (j, i) per sample, j equal to the team's size for the leader (lossy links
+    /// only; empty otherwise).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub dropped: Vec<Vec<(u32, u32)>>,
+    /// Links lost over the run (lossy links only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links_dropped: Option<u64>,
     /// max_i ‖ζ_i‖ per sample, miles.
     pub error: Vec<f64>,
     /// Least distance between two UAV positions per sample, miles (∞ for one UAV).
@@ -86,6 +93,8 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         leader: Vec::new(),
         matrix: Vec::new(),
         edges: Vec::new(),
+        dropped: Vec::new(),
+        links_dropped: None,
         error: Vec::new(),
         separation: Vec::new(),
         clearance: Vec::new(),
@@ -130,6 +139,9 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         run.leader.push(leader);
         run.matrix.push(f.sensing_matrix());
         run.edges.push(f.edges());
+        if p.links.is_some() {
+            run.dropped.push(f.dropped_edges().to_vec());
+        }
         let e = f.formation_error();
         run.error.push(e);
         run.metrics.formation_error.max = run.metrics.formation_error.max.max(e);
@@ -145,6 +157,7 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         }
     }
     run.metrics.formation_error.final_ = f.formation_error();
+    run.links_dropped = f.links_dropped();
     Ok(run)
 }
 

@@ -3,6 +3,7 @@
 //! `sensing_range` found through the grid; with it the weights 1/(Σ_k s_ik) of (7.3.7).
 
 use super::params::{FormationParams, SensingMode};
+use crate::sim::robust::link::LinkModel;
 use crate::sim::uav::grid::SpatialGrid;
 use crate::sim::uav::{Rng, Vec2};
 
@@ -83,16 +84,34 @@ pub struct SensingGraph {
     grid: SpatialGrid,
     /// The UAV positions of the last range query.
     positions: Vec<Vec2>,
+    /// Lossy links (issue 18), when on.
+    links: Option<LinkModel>,
+    /// Sampling periods drawn so far (the key of the links' draws).
+    period: u64,
+    /// s_i0 this period: senses the leader and the link delivered.
+    leader_now: Vec<bool>,
+    /// The links lost this period, (j, i): i did not hear j (j = the team's size: the leader).
+    dropped: Vec<(u32, u32)>,
+    /// Links lost over the run.
+    dropped_total: u64,
+    /// The rows before the links' draws (reused).
+    raw: Adjacency,
+}
+
+/// s_i0 of the parameters, one flag per UAV.
+fn senses_leader_copy(p: &FormationParams, n: usize) -> Vec<bool> {
+    let mut on = vec![false; n];
+    for &i in &p.leader_sensed_by {
+        on[i] = true;
+    }
+    on
 }
 
 impl SensingGraph {
     /// The graph of validated parameters, not yet sampled.
     pub fn new(p: &FormationParams) -> Self {
         let n = p.starts.len();
-        let mut senses_leader = vec![false; n];
-        for &i in &p.leader_sensed_by {
-            senses_leader[i] = true;
-        }
+        let senses_leader = senses_leader_copy(p, n);
         SensingGraph {
             mode: p.sensing,
             range: p.sensing_range,
@@ -104,6 +123,12 @@ impl SensingGraph {
             matrix: None,
             grid: SpatialGrid::new(1.0),
             positions: Vec::with_capacity(n),
+            links: p.links,
+            period: 0,
+            leader_now: senses_leader_copy(p, n),
+            dropped: Vec::new(),
+            dropped_total: 0,
+            raw: Adjacency::default(),
         }
     }
 
@@ -135,10 +160,49 @@ impl SensingGraph {
                 }
             }
         }
+        if let Some(m) = self.links {
+            self.drop_links(&m, n);
+        }
+        let leader = if self.links.is_some() { &self.leader_now } else { &self.senses_leader };
         for i in 0..n {
-            let count = 1.0 + self.neighbours.row(i).len() as f64 + if self.senses_leader[i] { 1.0 } else { 0.0 };
+            let count = 1.0 + self.neighbours.row(i).len() as f64 + if leader[i] { 1.0 } else { 0.0 };
             self.inv_count[i] = 1.0 / count;
         }
+        self.period += 1;
+    }
+
+    /// Draws this period's lost links (`m`, `n` UAVs): the rows keep the delivered ones, the
+    /// leader's link s_i0 too; the lost ones are listed in [`SensingGraph::dropped`].
+    fn drop_links(&mut self, m: &LinkModel, n: usize) {
+        std::mem::swap(&mut self.raw, &mut self.neighbours);
+        self.neighbours.clear();
+        self.dropped.clear();
+        for i in 0..n {
+            for &j in self.raw.row(i) {
+                if m.delivers(self.period, j as usize, i) {
+                    self.neighbours.push(j);
+                } else {
+                    self.dropped.push((j, i as u32));
+                }
+            }
+            self.neighbours.close_row();
+            self.leader_now[i] = self.senses_leader[i] && m.delivers(self.period, n, i);
+            if self.senses_leader[i] && !self.leader_now[i] {
+                self.dropped.push((n as u32, i as u32));
+            }
+        }
+        self.dropped_total += self.dropped.len() as u64;
+    }
+
+    /// The links lost this period, (j, i): UAV i did not hear j; j equal to the team's size is
+    /// the virtual leader. Empty with perfect links.
+    pub fn dropped(&self) -> &[(u32, u32)] {
+        &self.dropped
+    }
+
+    /// Links lost over the run, `None` with perfect links.
+    pub fn dropped_total(&self) -> Option<u64> {
+        self.links.map(|_| self.dropped_total)
     }
 
     /// N_i: the UAVs that UAV i senses (0-based, increasing; the leader is not listed).
