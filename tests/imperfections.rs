@@ -299,3 +299,27 @@ fn lost_and_late_links_leave_the_formation_converged() {
         assert_ne!(r.formation_error.final_, ideal.formation_error.final_, "{set:?} changed nothing");
     }
 }
+
+/// Wind the law does not know of (issue 18 §1, environment): (7.3.4) becomes ζ̇_i = −ζ_i + u_i′ + w
+/// and the formation error no longer goes to zero. In the steady state, along (1, −1)/√2 (where
+/// K_c = [[0, 1], [1, 0]] acts as −1) UAV 1, which hears only the leader, settles at
+/// ζ = (I − K_c/2)⁻¹ w = 2|w|/3 and the others below it; along (1, 1)/√2 (K_c = +1) UAV 1 at 2|w|
+/// and each UAV 2|w| beyond the one it hears, so the sensing chain amplifies the wind up to 12|w|
+/// (S1's depth 5). Measured: 0.67|w| and 6.7|w| (the switching averages S1–S3); linear in |w|.
+#[test]
+fn wind_leaves_a_formation_error_the_sensing_chain_amplifies() {
+    let name = "ch7_uav_formation_triangle.toml";
+    let fly = |w: [f64; 2]| {
+        let set = format!("groups.team.wind.velocity=[{}, {}, 0.0]", w[0], w[1]);
+        formation(&load(name, &[&set])).formation_error.final_
+    };
+    let w = 0.005; // mi/s, 5 % of the cruise speed
+    let h = w / std::f64::consts::SQRT_2;
+    let across = fly([h, -h]);
+    let along = fly([h, h]);
+    eprintln!("wind {w} mi/s: error {:.2}|w| along (1,-1), {:.2}|w| along (1,1)", across / w, along / w);
+    assert!((across - 2.0 * w / 3.0).abs() < 0.05 * (2.0 * w / 3.0), "{across}");
+    assert!(along > 2.0 * w && along < 12.0 * w, "{along}");
+    let stronger = fly([4.0 * h, 4.0 * h]);
+    assert!((stronger / along - 4.0).abs() < 0.08, "not linear: {stronger} vs {along}");
+}

@@ -163,8 +163,14 @@ impl CooperativeLaw {
             if let Some(vw) = applied.as_deref_mut() {
                 vw[i] = [v, w];
             }
-            // (7.1.1).
+            // (7.1.1), carried by the wind when there is one (issue 18: the air-relative speed is
+            // the law's v).
             rates[i] = [v * c, v * s, w];
+            if let Some(f) = &p.wind {
+                let a = f.velocity([q[i][0], q[i][1], 0.0]);
+                rates[i][0] += a[0];
+                rates[i][1] += a[1];
+            }
         }
     }
 }

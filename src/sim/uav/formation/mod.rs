@@ -43,6 +43,9 @@
 //!   [`crate::sim::robust::link`]): a lost link is out of N_i and its weight out of (7.3.7) for
 //!   that period. With `delay` = k the neighbours' η_j are the ζ_j measured at the start of the
 //!   period k periods before (UAV i's own ζ_i stays current). Off by default: the text.
+//! - **Wind (issue 18).** With `wind` set, its velocity at each UAV is added to the UAV's ground
+//!   velocity in (7.1.1); the law's (v, ω) are air-relative and it does not know of the wind, so
+//!   (7.3.4) gains `+ w` and the error settles to an offset instead of zero.
 
 pub mod candidates;
 pub mod flight;

@@ -3,6 +3,7 @@
 //! the repulsion (7.3.9), the limits and the substep bound; their panel entries and validation.
 
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
+use crate::sim::robust::field::FlowField;
 use crate::sim::robust::link::LinkModel;
 use crate::sim::uav::planner::avoid::MovingDisc;
 use crate::sim::uav::{check_map_point, Vec2};
@@ -125,6 +126,10 @@ pub struct FormationParams {
     /// perfect links.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub links: Option<LinkModel>,
+    /// Wind (issue 18): a velocity field in mi/s (z ignored) added to every UAV's ground velocity,
+    /// which the law does not know of; absent: still air, the text.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wind: Option<FlowField>,
 }
 
 impl Default for FormationParams {
@@ -169,6 +174,7 @@ impl Default for FormationParams {
             omega_max: 1.0,
             max_turn: 0.1,
             links: None,
+            wind: None,
         }
     }
 }
@@ -255,6 +261,11 @@ impl Tunable for FormationParams {
         if let Some(l) = &mut self.links {
             v.begin_group("links");
             l.visit(v);
+            v.end_group();
+        }
+        if let Some(w) = &mut self.wind {
+            v.begin_group("wind");
+            w.visit(v);
             v.end_group();
         }
     }
