@@ -323,3 +323,41 @@ fn wind_leaves_a_formation_error_the_sensing_chain_amplifies() {
     let stronger = fly([4.0 * h, 4.0 * h]);
     assert!((stronger / along - 4.0).abs() < 0.08, "not linear: {stronger} vs {along}");
 }
+
+fn final_norms(s: &LoadedScene) -> Vec<f64> {
+    match s.scenario.results() {
+        Results::Comparison(r) => r.controllers.iter().map(|c| c.final_norm).collect(),
+        other => panic!("not the comparison: {other:?}"),
+    }
+}
+
+/// Chapter 4's stabilisers reading their state through a noisy sensor (issue 18 §1, `[noise]`
+/// of the comparison). A silent sensor is the text's run bit for bit; σ = 0.01 (held 10 ms) is
+/// seeded and leaves ρ-exp (4.5.2) within 0.1 and the dynamic u1 of [58] within 2 (ideal
+/// 1.9e-4 and 2e-7), Pomet's and the periodic law (slow, 0.27 at 30 s) within 1 % of their
+/// ideal runs. The guarantee that fails: the smooth law of chapter 4 reads ξ_i = z_i e^{(n−1−i)βt}
+/// (4.2.2), which multiplies a measurement error by e^{βt} (3·10⁶ at 30 s), so even σ = 0.001
+/// drives it far from the origin (ideal 6e-7), and likewise the σ-process and Tian–Li.
+#[test]
+fn noisy_state_sensors_bound_some_stabilisers_and_break_the_scaled_ones() {
+    let name = "ch4_compare.toml";
+    let ideal_scene = load(name, &[]);
+    let ideal = final_norms(&ideal_scene);
+    let silent = load(name, &["noise.sigma=0.0"]);
+    assert_eq!(csv_of(&ideal_scene), csv_of(&silent));
+    let noisy = load(name, &["noise.sigma=0.01"]);
+    assert_eq!(csv_of(&noisy), csv_of(&load(name, &["noise.sigma=0.01"])));
+    assert_ne!(csv_of(&noisy), csv_of(&load(name, &["noise.sigma=0.01", "noise.seed=2"])));
+    let n = final_norms(&noisy);
+    // Order of ch4_compare: smooth, sigma, pomet, rho_exp, periodic, dynamic_u1, tian_li.
+    eprintln!("ideal {ideal:?}\nσ = 0.01 {n:?}");
+    assert!(n[3] < 0.1 && n[3] > 10.0 * ideal[3], "rho_exp {}", n[3]);
+    assert!(n[5] < 2.0, "dynamic_u1 {}", n[5]);
+    for i in [2, 4] {
+        assert!((n[i] / ideal[i] - 1.0).abs() < 0.01, "{i}: {} vs {}", n[i], ideal[i]);
+    }
+    let faint = final_norms(&load(name, &["noise.sigma=0.001"]));
+    eprintln!("σ = 0.001 {faint:?}");
+    assert!(faint[0] > 1.0 && ideal[0] < 1e-5, "smooth {}", faint[0]);
+    assert!(faint[1] > 1.0 && faint[6] > 1.0, "sigma {}, tian_li {}", faint[1], faint[6]);
+}

@@ -2,6 +2,7 @@
 
 use super::SceneConfig;
 use crate::sim::control::chained::aperiodic::{DynamicU1Params, TianLiParams};
+use crate::sim::control::chained::measured::StateNoise;
 use crate::sim::control::chained::periodic::PeriodicParams;
 use crate::sim::control::chained::pomet::RhoExpParams;
 use crate::sim::control::chained::sigma::SigmaParams;
@@ -61,6 +62,9 @@ pub struct ComparisonScene {
     /// How the states are shown.
     #[serde(default)]
     pub vehicle: VehicleView,
+    /// A noisy state sensor every law reads through (issue 18; absent: the exact state).
+    #[serde(default)]
+    pub noise: Option<StateNoise>,
 }
 
 impl SceneConfig for ComparisonScene {
@@ -75,6 +79,7 @@ impl SceneConfig for ComparisonScene {
             dynamic_u1: self.dynamic_u1,
             tian_li: self.tian_li,
         };
-        Ok(Box::new(Comparison::new(self.sim, start, self.initial_state_reading, self.controllers, laws, self.title)))
+        let c = Comparison::new(self.sim, start, self.initial_state_reading, self.controllers, laws, self.title);
+        Ok(Box::new(c.with_noise(self.noise)))
     }
 }

@@ -15,6 +15,7 @@
 //! quantity for every law; the settling times are measured on it).
 
 use crate::sim::control::chained::aperiodic::{DynamicU1, DynamicU1Params, TianLi, TianLiParams};
+use crate::sim::control::chained::measured::{Measured, StateNoise};
 use crate::sim::control::chained::metrics::{measure_with_norms, ControllerMetrics};
 use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
 use crate::sim::control::chained::pomet::{Pomet, RhoExp, RhoExpParams};
@@ -133,6 +134,9 @@ pub struct ComparisonResults {
     pub controllers: Vec<ControllerResults>,
     /// `"literal"` or `"mapped"`.
     pub initial_state_reading: String,
+    /// The seed of the state sensor's noise (`[noise]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }
 
 /// One controller's measured Table 4.1 row.
@@ -172,6 +176,8 @@ pub struct Comparison {
     pub dynamic_u1: DynamicU1Params,
     /// Tian–Li \[70\].
     pub tian_li: TianLiParams,
+    /// A noisy state sensor every law reads through (issue 18), when on.
+    pub noise: Option<StateNoise>,
     title: Option<String>,
     run: Run,
     outcomes: Vec<Outcome>,
@@ -204,10 +210,17 @@ impl Comparison {
             periodic,
             dynamic_u1,
             tian_li,
+            noise: None,
             title,
             run: Run::default(),
             outcomes: Vec::new(),
         }
+    }
+
+    /// The comparison with every law reading its state through `noise` (issue 18).
+    pub fn with_noise(mut self, noise: Option<StateNoise>) -> Self {
+        self.noise = noise;
+        self
     }
 
     /// The runs and measures (after `simulate`).
@@ -229,6 +242,7 @@ impl Comparison {
                 })
                 .collect(),
             initial_state_reading: self.reading.clone(),
+            noise_seed: self.noise.map(|n| n.seed),
         }
     }
 
@@ -281,6 +295,11 @@ impl Tunable for Comparison {
         group("periodic", p, &mut |v| self.periodic.visit(v));
         group("dynamic_u1", d, &mut |v| self.dynamic_u1.visit(v));
         group("tian_li", t, &mut |v| self.tian_li.visit(v));
+        if let Some(n) = &mut self.noise {
+            v.begin_group("noise");
+            n.visit(v);
+            v.end_group();
+        }
     }
 }
 
@@ -353,7 +372,10 @@ impl Scenario for Comparison {
         let (dt, duration) = (self.sim.dt, self.sim.duration);
         let mut jobs = Vec::new();
         for id in &self.controllers {
-            let law = self.law(id)?;
+            let mut law = self.law(id)?;
+            if let Some(p) = self.noise {
+                law = Box::new(Measured::new(law, p));
+            }
             let native = if mapped { law.coords().from_reordered(&x0) } else { x0.clone() };
             jobs.push((id.clone(), law, native));
         }

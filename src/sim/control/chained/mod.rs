@@ -11,6 +11,7 @@
 //! instants t1, t2 depend on the state and are located exactly.
 
 pub mod aperiodic;
+pub mod measured;
 pub mod metrics;
 pub mod periodic;
 pub mod pomet;
