@@ -361,3 +361,23 @@ fn noisy_state_sensors_bound_some_stabilisers_and_break_the_scaled_ones() {
     assert!(faint[0] > 1.0 && ideal[0] < 1e-5, "smooth {}", faint[0]);
     assert!(faint[1] > 1.0 && faint[6] > 1.0, "sigma {}, tian_li {}", faint[1], faint[6]);
 }
+
+/// The shipped chapter-8 formation scene: the wind's offset (6.7|w| with perfect links, tested
+/// above) grows to 9.5|w| when 30 % of the links are lost, since a UAV that hears nobody in a
+/// period has u_i = K_c ζ_i and along (1, 1) its error integrates the wind.
+#[test]
+fn lost_links_let_the_wind_push_the_formation_further() {
+    let name = "ch8_uav_formation_lossy_wind.toml";
+    let lossy = formation(&load(name, &[]));
+    let perfect = formation(&load(name, &["groups.team.links.drop_probability=0.0"]));
+    let w = 0.005;
+    eprintln!(
+        "{:.2}|w| lossy, {:.2}|w| perfect links",
+        lossy.formation_error.final_ / w,
+        perfect.formation_error.final_ / w
+    );
+    assert!(lossy.links_dropped.unwrap() > 0);
+    assert!((perfect.formation_error.final_ / w - 6.7).abs() < 0.3, "{:?}", perfect.formation_error);
+    assert!(lossy.formation_error.final_ > 1.2 * perfect.formation_error.final_, "{:?}", lossy.formation_error);
+    assert!(lossy.formation_error.final_ < 12.0 * w);
+}

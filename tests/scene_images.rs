@@ -164,3 +164,11 @@ fn snapshot_auv_current_ekf() {
     assert!(bluish(&rgba) > 0.5, "{} bluish", bluish(&rgba));
     snapshot::check("scene_ch8_auv_current_ekf", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn snapshot_formation_lossy_wind() {
+    // Halfway: the wind's arrows over the map, the sensing graph with this period's lost links
+    // dashed red.
+    let rgba = render_scene("ch8_uav_formation_lossy_wind", 0.5);
+    snapshot::check("scene_ch8_uav_formation_lossy_wind", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

@@ -41,6 +41,7 @@ pub const SHIPPED: &[ShippedScene] = shipped![
     "ch7_uav_patrol",
     "ch7_uav_search",
     "ch8_auv_current_ekf",
+    "ch8_uav_formation_lossy_wind",
 ];
 
 /// The shipped scene called `name` (with or without `.toml`).

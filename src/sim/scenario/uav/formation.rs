@@ -446,6 +446,11 @@ impl Scenario for UavFormation {
             }
             first += r.uavs.len();
         }
+        for (_, g) in &self.groups {
+            if let Some(w) = &g.wind {
+                draw_wind(&self.region, w, out);
+            }
+        }
         for tg in &self.targets {
             marker(out, *tg, Z_GLYPH, 0.8, palette::RED);
         }
@@ -602,5 +607,50 @@ impl UavFormation {
 
     fn min_clearance(&self) -> f64 {
         self.results.iter().map(|r| r.metrics.min_obstacle_clearance).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The wind (issue 18) as arrows on a 6 × 4 grid over the region, the strongest 6 % of its width
+/// long, each with a two-stroke head.
+fn draw_wind(region: &Rect, w: &crate::sim::robust::field::FlowField, out: &mut DrawList) {
+    let (nx, ny) = (6, 4);
+    let at = |i: usize, j: usize| {
+        [
+            region.x0 + (region.x1 - region.x0) * (i as f64 + 0.5) / nx as f64,
+            region.y0 + (region.y1 - region.y0) * (j as f64 + 0.5) / ny as f64,
+        ]
+    };
+    let speed = |p: [f64; 2]| {
+        let v = w.velocity([p[0], p[1], 0.0]);
+        [v[0], v[1]]
+    };
+    let mut largest = 0.0f64;
+    for i in 0..nx {
+        for j in 0..ny {
+            let v = speed(at(i, j));
+            largest = largest.max(v[0].hypot(v[1]));
+        }
+    }
+    if !(largest > 0.0 && largest.is_finite()) {
+        return;
+    }
+    let scale = 0.06 * (region.x1 - region.x0).abs() / largest;
+    let color = [0.30, 0.65, 0.95, 0.9];
+    for i in 0..nx {
+        for j in 0..ny {
+            let p = at(i, j);
+            let v = speed(p);
+            let d = DVec3::new(v[0] * scale, v[1] * scale, 0.0);
+            let a = DVec3::new(p[0], p[1], Z_EDGE);
+            let b = a + d;
+            let side = DVec3::new(-d.y, d.x, 0.0) * 0.25;
+            out.lines.push(Polyline { points: vec![a, b], color, width: 1.5, dashed: false });
+            out.lines.push(Polyline {
+                points: vec![b - 0.3 * d + side, b, b - 0.3 * d - side],
+                color,
+                width: 1.5,
+                dashed: false,
+            });
+        }
     }
 }
