@@ -381,3 +381,31 @@ fn lost_links_let_the_wind_push_the_formation_further() {
     assert!(lossy.formation_error.final_ > 1.2 * perfect.formation_error.final_, "{:?}", lossy.formation_error);
     assert!(lossy.formation_error.final_ < 12.0 * w);
 }
+
+/// Chapter 8's first challenge ("a UAV cannot fly backward or even too slow") on the moving-
+/// obstacle scene of section 7.3.4: with the text's unlimited (v, ω) the formation converges
+/// (final error ~1e-13 mi) and clears both discs (0.10 mi). Held to 0.05–0.3 mi/s and
+/// |ω| ≤ 0.1 rad/s, the repulsion (7.3.9) asks for turns the UAVs cannot make: one flies 0.88 mi
+/// into a moving disc, and with no hovering they cannot hold their slots once the leader stops
+/// (final error over 1 mi). With |ω| ≤ 1 rad/s the discs are cleared but the slots still not held.
+#[test]
+fn uav_speed_and_turn_limits_break_the_avoidance_and_the_convergence() {
+    let name = "ch7_uav_moving_obstacle.toml";
+    let ideal = formation(&load(name, &[]));
+    assert!(ideal.min_obstacle_clearance > 0.05 && ideal.formation_error.final_ < 1e-6, "{ideal:?}");
+    let limited = |omega: &str| {
+        let w = format!("groups.team.omega_max={omega}");
+        let set = ["groups.team.limits=true", "groups.team.v_min=0.05", "groups.team.v_max=0.3", &w];
+        formation(&load(name, &set))
+    };
+    let tight = limited("0.1");
+    eprintln!(
+        "|ω| ≤ 0.1: clearance {:.3} mi, final error {:.3} mi",
+        tight.min_obstacle_clearance, tight.formation_error.final_
+    );
+    assert!(tight.min_obstacle_clearance < -0.5, "{tight:?}");
+    assert!(tight.formation_error.final_ > 1.0, "{tight:?}");
+    let loose = limited("1.0");
+    assert!(loose.min_obstacle_clearance > 0.05, "{loose:?}");
+    assert!(loose.formation_error.final_ > 0.3, "{loose:?}");
+}
