@@ -400,10 +400,14 @@ fn uav_speed_and_turn_limits_break_the_avoidance_and_the_convergence() {
     };
     let tight = limited("0.1");
     eprintln!(
-        "|ω| ≤ 0.1: clearance {:.3} mi, final error {:.3} mi",
-        tight.min_obstacle_clearance, tight.formation_error.final_
+        "|ω| ≤ 0.1: clearance {:.3} mi, final error {:.3} mi, {:?} clamped (UAV, period) pairs",
+        tight.min_obstacle_clearance, tight.formation_error.final_, tight.limit_violations
     );
     assert!(tight.min_obstacle_clearance < -0.5, "{tight:?}");
+    // The JSON's limit_violations: absent without limits, counted with them.
+    assert_eq!(ideal.limit_violations, None);
+    let clamped = tight.limit_violations.expect("limits on");
+    assert!(clamped > 0 && clamped <= 6 * 9000, "{clamped}: at most 6 UAVs × 9000 periods");
     assert!(tight.formation_error.final_ > 1.0, "{tight:?}");
     let loose = limited("1.0");
     assert!(loose.min_obstacle_clearance > 0.05, "{loose:?}");

@@ -211,6 +211,7 @@ impl UavFormation {
                     min_separation: g.min_separation,
                     min_obstacle_clearance: g.min_obstacle_clearance,
                     links_dropped: r.links_dropped,
+                    limit_violations: r.limit_violations,
                 };
                 (name.clone(), group)
             })
@@ -223,6 +224,7 @@ impl UavFormation {
             min_obstacle_clearance: self.min_clearance(),
             groups,
             links_dropped: self.results.iter().filter_map(|r| r.links_dropped).reduce(|a, b| a + b),
+            limit_violations: self.results.iter().filter_map(|r| r.limit_violations).reduce(|a, b| a + b),
         }
     }
 }

@@ -61,6 +61,9 @@ pub struct UavFormationResults {
     /// Sensing links lost over the run, all groups (issue 18; lossy links only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub links_dropped: Option<u64>,
+    /// (UAV, period) pairs whose (v, ω) the limits clamped, all groups (limits on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_violations: Option<u64>,
 }
 
 /// One formation group's figures.
@@ -77,4 +80,7 @@ pub struct GroupResults {
     /// Its sensing links lost over the run (lossy links only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub links_dropped: Option<u64>,
+    /// Its (UAV, period) pairs whose law the limits clamped (limits on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_violations: Option<u64>,
 }

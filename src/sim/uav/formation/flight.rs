@@ -49,6 +49,8 @@ pub struct Formation {
     budget: StepBudget,
     /// ζ_i at the start of the last `delay + 1` periods, oldest first (late links only).
     history: std::collections::VecDeque<Vec<Vec2>>,
+    /// (UAV, period) pairs whose law the limits clamped.
+    limit_violations: u64,
 }
 
 impl Formation {
@@ -79,6 +81,7 @@ impl Formation {
             vw: vec![[0.0; 2]; n],
             budget: StepBudget::with_limit(p.step_budget),
             history: Default::default(),
+            limit_violations: 0,
         };
         f.sample_graph();
         f.law_rates(Poses::State, 0.0, f.xd, 0, true);
@@ -133,6 +136,11 @@ impl Formation {
     /// The links lost in the current period, (j, i); j equal to the team's size is the leader.
     pub fn dropped_edges(&self) -> &[(u32, u32)] {
         self.graph.dropped()
+    }
+
+    /// (UAV, period) pairs whose (v, ω) the limits clamped so far, `None` without limits.
+    pub fn limit_violations(&self) -> Option<u64> {
+        self.p.limits.then_some(self.limit_violations)
     }
 
     /// Links lost so far, `None` with perfect links.
@@ -201,6 +209,7 @@ impl Formation {
         self.delay_measurements();
         let t_end = self.t + dt;
         let mut left = dt - self.substep(dt, true)?;
+        self.limit_violations += self.law.clamped() as u64;
         while left > 1e-9 * dt {
             left -= self.substep(left, false)?;
         }

@@ -37,6 +37,8 @@ pub struct CooperativeLaw {
     /// The neighbours' η_j = ζ_j as they arrive over late links (issue 18): measured some
     /// periods before; `None`: the current stage's (the text).
     delayed: Option<Vec<Vec2>>,
+    /// How many UAVs' (v, ω) the limits clamped at the last evaluation that stored them.
+    clamped: usize,
 }
 
 impl CooperativeLaw {
@@ -55,7 +57,14 @@ impl CooperativeLaw {
             phi: vec![[0.0; 2]; n],
             zeta: vec![[0.0; 2]; n],
             delayed: None,
+            clamped: 0,
         }
+    }
+
+    /// How many UAVs' (v, ω) `limits` clamped at the last evaluation that stored the applied
+    /// controls (issue 18's `limit_violations`).
+    pub fn clamped(&self) -> usize {
+        self.clamped
     }
 
     /// The neighbours' ζ_j the consensus term (7.3.7) uses from now on: `Some` the late values
@@ -89,6 +98,9 @@ impl CooperativeLaw {
         let l = p.offset_l;
         let (q, sc, fr) = (s.q, s.sc, &s.frame);
         let n = q.len();
+        if applied.is_some() {
+            self.clamped = 0;
+        }
         for i in 0..n {
             let [s, c] = sc[i];
             // (7.3.1): φ_i = (x_i + L cos θ_i, y_i + L sin θ_i).
@@ -156,12 +168,16 @@ impl CooperativeLaw {
             let [s, c] = sc[i];
             let mut v = c * g[0] + s * g[1];
             let mut w = (-s * g[0] + c * g[1]) * inv_l;
+            let mut clamped = false;
             if p.limits {
+                let (v0, w0) = (v, w);
                 v = v.clamp(p.v_min, p.v_max);
                 w = w.clamp(-p.omega_max, p.omega_max);
+                clamped = v != v0 || w != w0;
             }
             if let Some(vw) = applied.as_deref_mut() {
                 vw[i] = [v, w];
+                self.clamped += usize::from(clamped);
             }
             // (7.1.1), carried by the wind when there is one (issue 18: the air-relative speed is
             // the law's v).

@@ -60,6 +60,9 @@ pub struct FormationRun {
     /// Links lost over the run (lossy links only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub links_dropped: Option<u64>,
+    /// (UAV, period) pairs whose law the limits clamped (limits on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_violations: Option<u64>,
     /// max_i ‖ζ_i‖ per sample, miles.
     pub error: Vec<f64>,
     /// Least distance between two UAV positions per sample, miles (∞ for one UAV).
@@ -95,6 +98,7 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         edges: Vec::new(),
         dropped: Vec::new(),
         links_dropped: None,
+        limit_violations: None,
         error: Vec::new(),
         separation: Vec::new(),
         clearance: Vec::new(),
@@ -158,6 +162,7 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
     }
     run.metrics.formation_error.final_ = f.formation_error();
     run.links_dropped = f.links_dropped();
+    run.limit_violations = f.limit_violations();
     Ok(run)
 }
 
