@@ -413,3 +413,24 @@ fn uav_speed_and_turn_limits_break_the_avoidance_and_the_convergence() {
     assert!(loose.min_obstacle_clearance > 0.05, "{loose:?}");
     assert!(loose.formation_error.final_ > 0.3, "{loose:?}");
 }
+
+/// A bias the filter does not know of (a miscalibrated transponder, `noise.fix_bias`): the
+/// estimate follows the biased fixes, 3.5 m rms off for a 3 m bias (0.8 m unbiased), and the
+/// NEES leaves its χ² bounds on most steps (6 % within, 99.8 % unbiased), which is how a
+/// consistency check finds it; the vehicle flies the plan shifted by the bias.
+#[test]
+fn an_unknown_fix_bias_shows_in_the_nees() {
+    let name = "ch8_auv_current_ekf.toml";
+    let fair = auv(&load(name, &[]));
+    let biased = auv(&load(name, &["noise.fix_bias=[3.0, 0.0, 0.0]"]));
+    let (e0, e1) = (fair.estimation_error.unwrap(), biased.estimation_error.unwrap());
+    eprintln!(
+        "rms {:.2} -> {:.2} m; NEES within bounds {:?} -> {:?}",
+        e0.rms, e1.rms, fair.nees_within_bounds, biased.nees_within_bounds
+    );
+    assert!(e1.rms > 2.5 && e1.rms > 3.0 * e0.rms, "{e1:?}");
+    assert!(fair.nees_within_bounds.unwrap() > 0.95);
+    assert!(biased.nees_within_bounds.unwrap() < 0.5);
+    let shift = biased.tracking.unwrap().final_position_error.unwrap();
+    assert!(shift > 2.0 && shift < 6.0, "{shift}");
+}
