@@ -267,3 +267,32 @@ fn default_params_deserialize_from_an_empty_table() {
     assert_eq!(p, NpsAuvParams::default());
     assert!(toml::from_str::<NpsAuvParams>("masss = 1.0").is_err());
 }
+
+/// In a uniform current c the vehicle moves through the water as in still water and is carried
+/// by c: after T the positions differ by c T exactly (to rounding), its speed, attitude and rates
+/// are untouched; a zero current is the still-water step bit for bit (issue 18).
+#[test]
+fn a_uniform_current_carries_the_vehicle_by_c_t() {
+    let a = auv();
+    let thrust = Actuators { thrust: 2e4, rudder: 0.05, stern: -0.05, bow: 0.05 };
+    let s0 = NpsAuv::state([0.0, 0.0, 10.0, 0.0, 0.1, 0.3], 2.0);
+    let (dt, steps) = (0.01, 1000);
+    let c = [0.3, -0.2, 0.05];
+    let (mut still, mut carried, mut zero) = (s0, s0, s0);
+    for _ in 0..steps {
+        let att = NpsAuv::attitude(&still);
+        a.step_with_attitude(&mut still, &att, &thrust, dt);
+        let att = NpsAuv::attitude(&carried);
+        a.step_in_current(&mut carried, &att, &thrust, dt, |_| c);
+        let att = NpsAuv::attitude(&zero);
+        a.step_in_current(&mut zero, &att, &thrust, dt, |_| [0.0; 3]);
+    }
+    assert_eq!(zero, still);
+    let t = dt * steps as f64;
+    for i in 0..3 {
+        assert!((carried[i] - still[i] - c[i] * t).abs() < 1e-9, "{i}: {} vs {}", carried[i] - still[i], c[i] * t);
+    }
+    for i in 3..STATE_DIM {
+        assert!((carried[i] - still[i]).abs() < 1e-12, "state {i}");
+    }
+}
