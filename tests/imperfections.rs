@@ -434,3 +434,27 @@ fn an_unknown_fix_bias_shows_in_the_nees() {
     let shift = biased.tracking.unwrap().final_position_error.unwrap();
     assert!(shift > 2.0 && shift < 6.0, "{shift}");
 }
+
+/// The chapter-4 scene itself behind a noisy sensor (`[noise]` of `ch4_smooth`): a silent one is
+/// the text's run bit for bit; σ = 10⁻⁴ on each chained state (held 10 ms) already takes the
+/// 2 % settling away (ideal 10.8 s) and multiplies the peak u2 by about 9 (the scaling (4.2.2)
+/// amplifies the error by e^{(n−1−i)βt}, as in the comparison above).
+#[test]
+fn the_chapter_4_scene_loses_its_settling_under_faint_noise() {
+    let smooth = |s: &LoadedScene| match s.scenario.results() {
+        Results::Smooth(r) => r,
+        other => panic!("not the smooth scene: {other:?}"),
+    };
+    let name = "ch4_smooth.toml";
+    let ideal = load(name, &[]);
+    let silent = load(name, &["noise.sigma=0.0"]);
+    assert_eq!(csv_of(&ideal), csv_of(&silent));
+    let (i, n) = (smooth(&ideal), smooth(&load(name, &["noise.sigma=0.0001"])));
+    eprintln!(
+        "settling {:?} -> {:?}; peak u2 {} -> {}",
+        i.settling_time_2pct, n.settling_time_2pct, i.peak_u2, n.peak_u2
+    );
+    assert!(i.settling_time_2pct.is_some() && n.settling_time_2pct.is_none());
+    assert!(n.peak_u2 > 5.0 * i.peak_u2, "{} vs {}", n.peak_u2, i.peak_u2);
+    assert_eq!(n.noise_seed, Some(1));
+}

@@ -28,12 +28,17 @@ pub struct SmoothScene {
     /// How the state is shown.
     #[serde(default)]
     pub vehicle: VehicleView,
+    /// A noisy state sensor the law reads through (issue 18; absent: the exact state).
+    #[serde(default)]
+    pub noise: Option<crate::sim::control::chained::measured::StateNoise>,
 }
 
 impl SceneConfig for SmoothScene {
     const KIND: &'static str = Smooth::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
         let start = Start::new(self.initial_state, self.vehicle)?;
-        Ok(Box::new(Smooth::new(self.sim, start, self.controller, self.title)))
+        let mut s = Smooth::new(self.sim, start, self.controller, self.title);
+        s.noise = self.noise;
+        Ok(Box::new(s))
     }
 }

@@ -3,6 +3,7 @@
 //! Fig. 4.1e and the cost of Theorem 4 (its analysis runs on a second thread on the samples recorded
 //! so far).
 
+use crate::sim::control::chained::measured::{Measured, StateNoise};
 use crate::sim::control::chained::metrics::settling_time;
 use crate::sim::control::chained::smooth::{
     analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams, U2Variant,
@@ -44,6 +45,9 @@ pub struct SmoothResults {
     pub cost: Cost,
     /// ‖F_t − F̂_t‖ in L² over the run (Fig. 4.1e).
     pub model_difference_l2: f64,
+    /// The seed of the state sensor's noise (`[noise]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }
 
 /// ‖x(t)‖ at one time.
@@ -93,6 +97,8 @@ pub struct Smooth {
     law_run: LawRun,
     analysis: SmoothAnalysis,
     law: Option<SmoothLaw>,
+    /// A noisy state sensor the law reads through (issue 18), when on.
+    pub noise: Option<StateNoise>,
 }
 
 impl Smooth {
@@ -111,6 +117,7 @@ impl Smooth {
             law_run: LawRun::default(),
             analysis: SmoothAnalysis::default(),
             law: None,
+            noise: None,
         }
     }
 
@@ -137,6 +144,7 @@ impl Smooth {
         let a = &self.analysis;
         let l2 = r.t.windows(2).enumerate().map(|(k, w)| a.model_difference[k].powi(2) * (w[1] - w[0])).sum::<f64>();
         SmoothResults {
+            noise_seed: self.noise.map(|n| n.seed),
             settling_time_2pct: self.settling(0.02),
             settling_time_5pct: self.settling(0.05),
             peak_u1: Self::peak(&r.u1),
@@ -189,6 +197,11 @@ impl Tunable for Smooth {
         v.begin_group("controller");
         self.controller.visit(v);
         v.end_group();
+        if let Some(n) = &mut self.noise {
+            v.begin_group("noise");
+            n.visit(v);
+            v.end_group();
+        }
     }
 }
 
@@ -316,7 +329,9 @@ impl Scenario for Smooth {
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.start.resolve()?;
-        let mut law = SmoothLaw::new(self.controller.clone())?;
+        // The law behind its sensor: a silent one (no `[noise]`) hands it the state itself.
+        let silent = StateNoise { sigma: 0.0, bias: 0.0, ..Default::default() };
+        let mut law = Measured::new(Box::new(SmoothLaw::new(self.controller.clone())?), self.noise.unwrap_or(silent));
         let (dt, duration) = (self.sim.dt, self.sim.duration);
         // The analysis (g, model difference, Theorem 4's cost) runs on a second thread, on the
         // samples the simulation has recorded so far, handed over in pieces of `CHUNK`: only the
@@ -354,7 +369,7 @@ impl Scenario for Smooth {
             let mut sent = 0;
             let r = simulate_law_observed(&mut law, &self.start.initial_state, dt, duration, |law, run| {
                 if run.t.len() == 1 {
-                    let _ = tx.send(Piece::Start(Box::new(AnalysisStream::new(law, dt, expected))));
+                    let _ = tx.send(Piece::Start(Box::new(AnalysisStream::new(law.inner(), dt, expected))));
                 }
                 if run.t.len() - sent >= CHUNK {
                     let _ = tx.send(Piece::Samples(Samples::of(run, sent..run.t.len())));
@@ -374,7 +389,7 @@ impl Scenario for Smooth {
             Some(d) => d,
             // (The analysis thread could not run: the same on this one.)
             None => {
-                let a = analyse(&law, &r);
+                let a = analyse(law.inner(), &r);
                 let mut cols = SmoothColumns::new(n, r.t.len());
                 cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
                 let run = cols.finish(a.j1.clone(), a.j2.clone());
@@ -384,7 +399,7 @@ impl Scenario for Smooth {
         self.run = run?;
         self.law_run = r;
         self.analysis = a;
-        self.law = Some(law);
+        self.law = Some(*law.into_inner());
         Ok(())
     }
 
@@ -492,6 +507,7 @@ mod tests {
                 law_run: LawRun::default(),
                 analysis: SmoothAnalysis::default(),
                 law: None,
+                noise: None,
             };
             sm.simulate().expect("simulates");
             let want = analyse(sm.law().expect("law"), sm.law_run());

@@ -44,17 +44,28 @@ impl Tunable for StateNoise {
     }
 }
 
-/// A law reading its state through [`StateNoise`] (module docs).
-pub struct Measured {
-    inner: Box<dyn ChainedLaw + Send>,
+/// A law reading its state through [`StateNoise`] (module docs); `L` the law (any one, boxed, by
+/// default).
+pub struct Measured<L: ?Sized = dyn ChainedLaw + Send> {
     params: StateNoise,
     noise: Noise,
+    inner: Box<L>,
 }
 
-impl Measured {
+impl<L: ChainedLaw + ?Sized> Measured<L> {
     /// `inner` behind the sensor `params`.
-    pub fn new(inner: Box<dyn ChainedLaw + Send>, params: StateNoise) -> Self {
+    pub fn new(inner: Box<L>, params: StateNoise) -> Self {
         Measured { inner, params, noise: Noise::new(params.seed) }
+    }
+
+    /// The law behind the sensor.
+    pub fn inner(&self) -> &L {
+        &self.inner
+    }
+
+    /// The law, without the sensor.
+    pub fn into_inner(self) -> Box<L> {
+        self.inner
     }
 
     /// The measurement of `x` at time `t` into `y`.
@@ -72,7 +83,7 @@ impl Measured {
     }
 }
 
-impl ChainedLaw for Measured {
+impl<L: ChainedLaw + ?Sized> ChainedLaw for Measured<L> {
     fn id(&self) -> &'static str {
         self.inner.id()
     }
