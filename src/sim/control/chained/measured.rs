@@ -63,6 +63,11 @@ impl<L: ChainedLaw + ?Sized> Measured<L> {
         &self.inner
     }
 
+    /// True when the sensor adds nothing (σ = 0, no bias): the law reads the state itself.
+    fn silent(&self) -> bool {
+        self.params.sigma == 0.0 && self.params.bias == 0.0
+    }
+
     /// The law, without the sensor.
     pub fn into_inner(self) -> Box<L> {
         self.inner
@@ -104,11 +109,17 @@ impl<L: ChainedLaw + ?Sized> ChainedLaw for Measured<L> {
     }
     fn start(&mut self, x0: &[f64], horizon: f64, internal0: &mut [f64]) -> Result<(), SimError> {
         // The law tunes itself (gains, tables) on what it measures at t = 0.
+        if self.silent() {
+            return self.inner.start(x0, horizon, internal0);
+        }
         let mut y = vec![0.0; x0.len()];
         self.measure(0.0, x0, &mut y);
         self.inner.start(&y, horizon, internal0)
     }
     fn control(&self, t: f64, t_seg: f64, x: &[f64], internal: &[f64], dinternal: &mut [f64]) -> [f64; 2] {
+        if self.silent() {
+            return self.inner.control(t, t_seg, x, internal, dinternal);
+        }
         let mut buf = [0.0; 16];
         let mut long = Vec::new();
         let y: &mut [f64] = if x.len() <= buf.len() {
@@ -121,6 +132,9 @@ impl<L: ChainedLaw + ?Sized> ChainedLaw for Measured<L> {
         self.inner.control(t, t_seg, y, internal, dinternal)
     }
     fn after_step(&mut self, t: f64, x: &[f64], internal: &[f64]) {
+        if self.silent() {
+            return self.inner.after_step(t, x, internal);
+        }
         let mut y = vec![0.0; x.len()];
         self.measure(t, x, &mut y);
         self.inner.after_step(t, &y, internal)
