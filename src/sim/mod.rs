@@ -13,6 +13,7 @@ pub mod model;
 pub mod parallel;
 pub mod params;
 pub mod plan;
+pub mod robust;
 pub mod run;
 pub mod scenario;
 pub mod uav;

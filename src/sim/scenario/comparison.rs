@@ -16,6 +16,7 @@
 //! quantity for every law; the settling times are measured on it).
 
 use crate::sim::control::chained::aperiodic::{DynamicU1, DynamicU1Params, TianLi, TianLiParams};
+use crate::sim::control::chained::measured::{Measured, StateNoise};
 use crate::sim::control::chained::metrics::{measure_with_norms, ControllerMetrics};
 use crate::sim::control::chained::periodic::{Periodic, PeriodicParams};
 use crate::sim::control::chained::pomet::{Pomet, RhoExp, RhoExpParams};
@@ -142,6 +143,9 @@ pub struct ComparisonResults {
     pub controllers: Vec<ControllerResults>,
     /// `"literal"` or `"mapped"`.
     pub initial_state_reading: String,
+    /// The seed of the state sensor's noise (`[noise]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }
 
 /// One controller's measured Table 4.1 row.
@@ -183,6 +187,8 @@ pub struct Comparison {
     pub tian_li: TianLiParams,
     /// The static LQR of the linearisation.
     pub static_lqr: StaticLqrParams,
+    /// A noisy state sensor every law reads through (issue 18), when on.
+    pub noise: Option<StateNoise>,
     title: Option<String>,
     run: Run,
     outcomes: Vec<Outcome>,
@@ -216,10 +222,17 @@ impl Comparison {
             dynamic_u1,
             tian_li,
             static_lqr,
+            noise: None,
             title,
             run: Run::default(),
             outcomes: Vec::new(),
         }
+    }
+
+    /// The comparison with every law reading its state through `noise` (issue 18).
+    pub fn with_noise(mut self, noise: Option<StateNoise>) -> Self {
+        self.noise = noise;
+        self
     }
 
     /// The runs and measures (after `simulate`).
@@ -241,6 +254,7 @@ impl Comparison {
                 })
                 .collect(),
             initial_state_reading: self.reading.clone(),
+            noise_seed: self.noise.map(|n| n.seed),
         }
     }
 
@@ -304,6 +318,11 @@ impl Tunable for Comparison {
         group("dynamic_u1", d, &mut |v| self.dynamic_u1.visit(v));
         group("tian_li", t, &mut |v| self.tian_li.visit(v));
         group("static_lqr", lqr, &mut |v| self.static_lqr.visit(v));
+        if let Some(n) = &mut self.noise {
+            v.begin_group("noise");
+            n.visit(v);
+            v.end_group();
+        }
     }
 }
 
@@ -385,7 +404,10 @@ impl Scenario for Comparison {
         let (dt, duration) = (self.sim.dt, self.sim.duration);
         let mut jobs = Vec::new();
         for id in &self.controllers {
-            let law = self.law(id)?;
+            let mut law = self.law(id)?;
+            if let Some(p) = self.noise {
+                law = Box::new(Measured::new(law, p));
+            }
             let native = if mapped { law.coords().from_reordered(&x0) } else { x0.clone() };
             jobs.push((id.clone(), law, native));
         }

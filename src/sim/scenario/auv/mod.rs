@@ -13,15 +13,19 @@
 //! travelled path is solid; the sensing sphere is translucent.
 
 mod columns;
+pub mod imperfect;
+mod plots;
 mod results;
 mod values;
 
-pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
+pub use results::{
+    AuvResults, EventResult, FeasibleResult, FeasibleSummary, PlanResult, SensedResult, TrackingResults,
+};
 
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 
-use crate::sim::control::auv_tracking::{TrackingParams, TrackingSample};
+use crate::sim::control::auv_tracking::{FeasibilityParams, TrackingParams, TrackingSample};
 use crate::sim::draw::Diagram;
 use crate::sim::draw::{palette, DrawList, Environment, Glyph, GlyphKind, Label, Polyline, Rgba, Surface, WorldFrame};
 use crate::sim::mission::auv::{
@@ -75,6 +79,10 @@ pub struct TrackingTable {
     /// Where the vehicle starts (default: on the plan's start, at its speed).
     #[serde(default)]
     pub start: Option<VehicleStart>,
+    /// Constraint-aware planning: plan only what the feedforward can fly within the limits
+    /// (issue 18; on by default).
+    #[serde(default)]
+    pub feasibility: FeasibilityParams,
 }
 
 /// The chapter-6 scenario.
@@ -94,6 +102,8 @@ pub struct Auv {
     pub a_priori: Vec<usize>,
     /// Torque-level tracking (section 6.4), when on.
     pub tracking: Option<TrackingTable>,
+    /// The robustness lab's tables (issue 18): noise, parameter error, actuators, current.
+    pub imperfections: imperfect::AuvImperfections,
     title: Option<String>,
     run: Run,
     result: Option<MissionResult>,
@@ -145,12 +155,19 @@ impl Auv {
             obstacles,
             a_priori,
             tracking,
+            imperfections: Default::default(),
             title,
             run: Run::default(),
             result: None,
             samples: Vec::new(),
             planes: Default::default(),
         }
+    }
+
+    /// The scenario with the robustness lab's tables (issue 18).
+    pub fn with_imperfections(mut self, imperfections: imperfect::AuvImperfections) -> Self {
+        self.imperfections = imperfections;
+        self
     }
 
     /// A point `p` (m, z down) at time `t` outside the water column or inside obstacle `k` (file
@@ -177,15 +194,6 @@ impl Auv {
             }
         }
         Ok(())
-    }
-
-    /// The (b4, c4) plane of Fig. 6.4 for the plan followed at the time cursor.
-    fn plane_plot(&self) -> PlotSpec {
-        PlotSpec::diagrams(
-            "Decision plane (b4, c4) of the plan followed (Fig. 6.4)",
-            "c4",
-            std::sync::Arc::clone(&self.planes),
-        )
     }
 
     /// The Fig. 6.4 planes of the last run, one per plan.
@@ -221,28 +229,6 @@ impl Auv {
         self.result.as_ref()
     }
 
-    /// The file index of obstacle `id`.
-    fn file_index(&self, id: ObstacleId) -> Option<usize> {
-        let (mut h, mut s) = (0, 0);
-        for (k, o) in self.obstacles.iter().enumerate() {
-            match o {
-                ObstacleSpec::Hill(_) => {
-                    if id == ObstacleId::Hill(h) {
-                        return Some(k);
-                    }
-                    h += 1;
-                }
-                ObstacleSpec::Sphere(_) => {
-                    if id == ObstacleId::Sphere(s) {
-                        return Some(k);
-                    }
-                    s += 1;
-                }
-            }
-        }
-        None
-    }
-
     /// What the AUV knows of obstacle `k` (file index) at time `t`: 0 unknown, 1 sensed,
     /// 2 sensed and forced a replan.
     fn knowledge(&self, k: usize, t: f64) -> u8 {
@@ -257,6 +243,12 @@ impl Auv {
             }
         }
         state
+    }
+
+    /// The view's centre (x, y), where the current's arrow is drawn from.
+    fn anchor(&self) -> [f64; 2] {
+        let (xr, yr) = self.extent();
+        [0.5 * (xr[0] + xr[1]), 0.5 * (yr[0] + yr[1])]
     }
 
     /// The x–y extent of the scene: boundary points and obstacles, with a margin.
@@ -278,6 +270,16 @@ impl Auv {
         }
         let pad = 0.08 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0);
         ([lo[0] - pad, hi[0] + pad], [lo[1] - pad, hi[1] + pad])
+    }
+}
+
+/// The longest operation time a tracking run may take: `duration`, or the constraint-aware
+/// planner's `max_duration` when it is on and longer.
+fn horizon_of(tr: &TrackingTable, duration: f64) -> f64 {
+    if tr.feasibility.enabled {
+        duration.max(tr.feasibility.max_duration)
+    } else {
+        duration
     }
 }
 
@@ -324,8 +326,12 @@ impl Tunable for Auv {
             v.begin_group("vehicle");
             tr.vehicle.visit(v);
             v.end_group();
+            v.begin_group("feasibility");
+            tr.feasibility.visit(v);
+            v.end_group();
             v.end_group();
         }
+        self.imperfections.visit(v);
         for (i, o) in self.obstacles.iter_mut().enumerate() {
             v.begin_group(&format!("obstacles.{i}"));
             match o {
@@ -358,6 +364,7 @@ impl Scenario for Auv {
 
     fn validate(&self) -> Result<(), SimError> {
         self.mission.validate().map_err(|e| e.within("mission"))?;
+        self.imperfections.validate(self.tracking.is_some())?;
         for (k, &i) in self.a_priori.iter().enumerate() {
             if i >= self.obstacles.len() {
                 return Err(SimError::invalid(
@@ -391,7 +398,17 @@ impl Scenario for Auv {
         let tf = self.start.t + self.mission.duration;
         self.check_in_free_water("start.pose", self.start.pose.position(), self.start.t)?;
         self.check_in_free_water("goal.pose", self.goal.pose.position(), tf)?;
-        let steps = (self.mission.duration / self.mission.dt).round() + 1.0;
+        // The constraint-aware planner may stretch T up to `tracking.feasibility.max_duration`.
+        let horizon = self.tracking.as_ref().map_or(self.mission.duration, |tr| horizon_of(tr, self.mission.duration));
+        if horizon > self.mission.duration {
+            crate::sim::budget::check_horizon(
+                "mission.dt",
+                "tracking.feasibility.max_duration",
+                self.mission.dt,
+                horizon,
+            )?;
+        }
+        let steps = (horizon / self.mission.dt).round() + 1.0;
         // The path (time, pose, controls, plan index), its columns (clearance, one s per hill),
         // and with tracking the reference, inputs and error columns and one tracker sample
         // (state, inputs, flags) a step.
@@ -403,6 +420,9 @@ impl Scenario for Auv {
                 self.check_in_free_water("tracking.start.pose", v.pose.position(), self.start.t)?;
             }
             columns += 10 + 20;
+            if self.imperfections.noise.is_some() {
+                columns += 19 + 14;
+            }
         }
         crate::sim::budget::check_recording("mission.dt", steps, columns, self.mission.dt)
     }
@@ -418,17 +438,21 @@ impl Scenario for Auv {
                     let q = v.pose;
                     NpsAuv::state([q.x, q.y, q.z, q.phi, plan_pitch(q.theta, pitch), q.psi], v.speed)
                 });
-                let mut f = TrackerFollower::new(auv, tr.gains, pitch, initial);
+                let f = TrackerFollower::new(auv, tr.gains, pitch, initial).with_feasibility(tr.feasibility);
+                let world = self.imperfections.world(&auv, mission.start.t, &f.initial_state(&mission.start))?;
+                let mut f = f.in_world(world);
                 // One sample a step: room for all of them (growing by doubling copied ~2× the
                 // ~10 MB of samples of a 40 s run at 1 ms). At most 2^20 ahead, and only if the
                 // memory is there: a tiny dt is left to fail as it would have.
-                let steps = (self.mission.duration / self.mission.dt).round().min((1u64 << 20) as f64) as usize;
+                let steps =
+                    (horizon_of(tr, self.mission.duration) / self.mission.dt).round().min((1u64 << 20) as f64) as usize;
                 let _ = f.samples.try_reserve(steps + 1);
                 let r = run_mission_with(&mission, &self.mission, &mut f)?;
                 (r, std::mem::take(&mut f.samples))
             }
         };
-        let cols = columns::mission_columns(&mission, &r, &samples);
+        let mut cols = columns::mission_columns(&mission, &r, &samples);
+        cols.extend(imperfect::estimate_columns(&samples, r.path.t.len()));
         let run = Run::from_signals(r.path.t.clone(), cols).into_finite()?;
         self.planes = r
             .plans
@@ -462,8 +486,10 @@ impl Scenario for Auv {
         &self.run
     }
 
+    /// The operation time flown: the scene's T, or the longer one the constraint-aware planner
+    /// chose.
     fn duration(&self) -> f64 {
-        self.mission.duration
+        self.result.as_ref().map_or(self.mission.duration, |r| r.duration)
     }
 
     fn draw(&self, t: f64, out: &mut DrawList) {
@@ -551,6 +577,8 @@ impl Scenario for Auv {
                 out.lines.push(Polyline { points: span(&rec.plan, t0, tf), color: faded, width: 1.5, dashed: false });
             }
         }
+        let sample = (!self.samples.is_empty()).then(|| &self.samples[k.min(self.samples.len() - 1)]);
+        imperfect::draw(&self.imperfections, xr, yr, self.depth, sample, out);
         let pose = &path.pose[k];
         let p = pos(k);
         out.glyphs.push(Glyph {
@@ -571,36 +599,7 @@ impl Scenario for Auv {
     }
 
     fn plots(&self) -> Vec<PlotSpec> {
-        let n_hills = self.obstacles.iter().filter(|o| matches!(o, ObstacleSpec::Hill(_))).count();
-        let hills: Vec<String> = (0..n_hills).map(|i| format!("hill{}.s", i + 1)).collect();
-        let hills: Vec<&str> = hills.iter().map(String::as_str).collect();
-        if self.tracking.is_some() {
-            return vec![
-                PlotSpec::time("Position and plan (Fig. 6.11 b–d)", "m", &["x", "x_d", "y", "y_d", "z", "z_d"]),
-                PlotSpec::time("Tracking error |x_d − x| (Fig. 6.11 a)", "m", &["error"]),
-                PlotSpec::time("Orientation (Fig. 6.11 e–g)", "rad", &["phi", "theta", "psi"]),
-                PlotSpec::time("Thrust T (Fig. 6.11 h)", "N", &["T"]),
-                PlotSpec::time("Rudder δr, planes δs = −δb (Fig. 6.11 i–k)", "rad", &["delta_r", "delta_s", "delta_b"]),
-                PlotSpec::time("Surge, sway, heave", "m/s", &["v", "sway", "heave"]),
-                PlotSpec::time("Body rates p, q, r", "rad/s", &["wx", "wy", "wz"]),
-                self.plane_plot(),
-            ];
-        }
-        let mut plots = vec![
-            PlotSpec::time("Linear velocity v (Fig. 6.6)", "m/s", &["v"]),
-            PlotSpec::time("Angular velocities (Fig. 6.7)", "rad/s", &["wx", "wy", "wz"]),
-            PlotSpec::time("Orientation (Fig. 6.8)", "rad", &["phi", "theta", "psi"]),
-            PlotSpec::time("Depth z", "m", &["z"]),
-        ];
-        // (Without hills, or without any obstacle, these would be empty frames.)
-        if !hills.is_empty() {
-            plots.push(PlotSpec::time("s (6.1.3) per hill: > 0 outside (Fig. 6.9)", "m", &hills));
-        }
-        if !self.obstacles.is_empty() {
-            plots.push(PlotSpec::time("Clearance to the nearest obstacle", "m", &["clearance"]));
-        }
-        plots.push(self.plane_plot());
-        plots
+        self.plot_specs()
     }
 
     fn quantities(&self) -> Vec<Quantity> {
@@ -721,6 +720,11 @@ impl Scenario for Auv {
                     position: WorldFrame::ZDown.display(DVec3::from_array(p)),
                 }
             })
+            .chain(imperfect::current_handle(&self.imperfections, self.anchor()).map(|(label, p)| Handle {
+                id: self.obstacles.len(),
+                label,
+                position: WorldFrame::ZDown.display(DVec3::from_array(p)),
+            }))
             .collect()
     }
 
@@ -733,6 +737,10 @@ impl Scenario for Auv {
         let w = WorldFrame::ZDown.from_display(to);
         if !w.is_finite() {
             return false;
+        }
+        if id == self.obstacles.len() {
+            let anchor = self.anchor();
+            return imperfect::drag_current(&mut self.imperfections, anchor, w.to_array());
         }
         match self.obstacles.get_mut(id) {
             Some(ObstacleSpec::Hill(h)) => {

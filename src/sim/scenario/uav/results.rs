@@ -58,6 +58,12 @@ pub struct UavFormationResults {
     pub min_obstacle_clearance: f64,
     /// The same figures per group, by name.
     pub groups: BTreeMap<String, GroupResults>,
+    /// Sensing links lost over the run, all groups (issue 18; lossy links only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links_dropped: Option<u64>,
+    /// (UAV, period) pairs whose (v, ω) the limits clamped, all groups (limits on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_violations: Option<u64>,
 }
 
 /// One formation group's figures.
@@ -71,4 +77,10 @@ pub struct GroupResults {
     pub min_separation: f64,
     /// Its least clearance to an obstacle (miles; `null` without obstacles).
     pub min_obstacle_clearance: f64,
+    /// Its sensing links lost over the run (lossy links only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub links_dropped: Option<u64>,
+    /// Its (UAV, period) pairs whose law the limits clamped (limits on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_violations: Option<u64>,
 }

@@ -34,6 +34,11 @@ pub struct CooperativeLaw {
     phi: Vec<Vec2>,
     /// ζ_i of (7.3.3) at the current stage.
     zeta: Vec<Vec2>,
+    /// The neighbours' η_j = ζ_j as they arrive over late links (issue 18): measured some
+    /// periods before; `None`: the current stage's (the text).
+    delayed: Option<Vec<Vec2>>,
+    /// How many UAVs' (v, ω) the limits clamped at the last evaluation that stored them.
+    clamped: usize,
 }
 
 impl CooperativeLaw {
@@ -51,6 +56,24 @@ impl CooperativeLaw {
                 .collect(),
             phi: vec![[0.0; 2]; n],
             zeta: vec![[0.0; 2]; n],
+            delayed: None,
+            clamped: 0,
+        }
+    }
+
+    /// How many UAVs' (v, ω) `limits` clamped at the last evaluation that stored the applied
+    /// controls (issue 18's `limit_violations`).
+    pub fn clamped(&self) -> usize {
+        self.clamped
+    }
+
+    /// The neighbours' ζ_j the consensus term (7.3.7) uses from now on: `Some` the late values
+    /// that arrive (one per UAV), `None` the current stage's.
+    pub fn set_delayed(&mut self, zeta: Option<&[Vec2]>) {
+        match (zeta, &mut self.delayed) {
+            (Some(z), Some(d)) => d.copy_from_slice(z),
+            (Some(z), d) => *d = Some(z.to_vec()),
+            (None, d) => *d = None,
         }
     }
 
@@ -75,6 +98,9 @@ impl CooperativeLaw {
         let l = p.offset_l;
         let (q, sc, fr) = (s.q, s.sc, &s.frame);
         let n = q.len();
+        if applied.is_some() {
+            self.clamped = 0;
+        }
         for i in 0..n {
             let [s, c] = sc[i];
             // (7.3.1): φ_i = (x_i + L cos θ_i, y_i + L sin θ_i).
@@ -97,7 +123,10 @@ impl CooperativeLaw {
             // (7.3.7): u_i = Σ_j s_ij/(Σ_k s_ik) K_c (s_ij η_j), η_j = ζ_j (C_i = I), η_0 = 0.
             let mut sum = self.zeta[i];
             for &j in graph.neighbours(i) {
-                let z = self.zeta[j as usize];
+                let z = match &self.delayed {
+                    Some(d) => d[j as usize],
+                    None => self.zeta[j as usize],
+                };
                 sum[0] += z[0];
                 sum[1] += z[1];
             }
@@ -139,15 +168,25 @@ impl CooperativeLaw {
             let [s, c] = sc[i];
             let mut v = c * g[0] + s * g[1];
             let mut w = (-s * g[0] + c * g[1]) * inv_l;
+            let mut clamped = false;
             if p.limits {
+                let (v0, w0) = (v, w);
                 v = v.clamp(p.v_min, p.v_max);
                 w = w.clamp(-p.omega_max, p.omega_max);
+                clamped = v != v0 || w != w0;
             }
             if let Some(vw) = applied.as_deref_mut() {
                 vw[i] = [v, w];
+                self.clamped += usize::from(clamped);
             }
-            // (7.1.1).
+            // (7.1.1), carried by the wind when there is one (issue 18: the air-relative speed is
+            // the law's v).
             rates[i] = [v * c, v * s, w];
+            if let Some(f) = &p.wind {
+                let a = f.velocity([q[i][0], q[i][1], 0.0]);
+                rates[i][0] += a[0];
+                rates[i][1] += a[1];
+            }
         }
     }
 }
