@@ -156,3 +156,11 @@ fn snapshot_patrol() {
     let rgba = render_scene("ch7_uav_patrol", 0.5);
     snapshot::check("scene_ch7_uav_patrol", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// Chapter 1 on physics: three lanes (dry, wet, ice) with their ghosts, patches of tyre tracks
+/// coloured by slip, slip and force arrows.
+#[test]
+fn snapshot_car_physics_parking() {
+    let rgba = render_scene("ch1_car_physics_parking", 0.85);
+    snapshot::check("scene_ch1_car_physics_parking", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

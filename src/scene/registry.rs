@@ -1,5 +1,6 @@
 //! The scenario families a scene may name, and the generic load path they share.
 
+use super::families::car_physics;
 use super::families::{
     auv, comparison, lie_bracket, parking, saturated, smooth, uav_formation, uav_search, SceneConfig,
 };
@@ -17,6 +18,7 @@ pub fn scenario_kinds() -> &'static [&'static str] {
         auv::AuvScene::KIND,
         uav_search::UavSearchScene::KIND,
         uav_formation::UavFormationScene::KIND,
+        car_physics::CarPhysicsScene::KIND,
     ]
 }
 
@@ -39,6 +41,7 @@ pub(super) fn build(
         auv::AuvScene::KIND => build_as::<auv::AuvScene>(doc, locate),
         uav_search::UavSearchScene::KIND => build_as::<uav_search::UavSearchScene>(doc, locate),
         uav_formation::UavFormationScene::KIND => build_as::<uav_formation::UavFormationScene>(doc, locate),
+        car_physics::CarPhysicsScene::KIND => build_as::<car_physics::CarPhysicsScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),

@@ -25,6 +25,8 @@ macro_rules! shipped {
 
 /// Every file of `scenes/`, by name (a test checks that the list and the folder agree).
 pub const SHIPPED: &[ShippedScene] = shipped![
+    "ch1_car_physics_parking",
+    "ch1_car_physics_saturated",
     "ch2_lie_bracket",
     "ch3_parallel_parking",
     "ch4_compare",

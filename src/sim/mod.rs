@@ -11,6 +11,7 @@ pub mod math;
 pub mod mission;
 pub mod model;
 pub mod params;
+pub mod physics;
 pub mod plan;
 pub mod run;
 pub mod scenario;

@@ -4,6 +4,7 @@
 //! constructor; the core never sees the schema (it does not import `scene`).
 
 pub mod auv;
+pub mod car_physics;
 pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;

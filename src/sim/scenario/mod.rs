@@ -9,6 +9,7 @@ pub mod chained;
 pub mod comparison;
 pub mod lie_bracket;
 pub mod parking;
+pub mod physics;
 pub mod results;
 pub mod saturated;
 pub mod smooth;

@@ -4,6 +4,7 @@ use super::auv::AuvResults;
 use super::comparison::ComparisonResults;
 use super::lie_bracket::LieBracketResults;
 use super::parking::ParkingResults;
+use super::physics::car::CarPhysicsResults;
 use super::saturated::SaturatedResults;
 use super::smooth::SmoothResults;
 use super::uav::results::{UavFormationResults, UavSearchResults};
@@ -30,6 +31,8 @@ pub enum Results {
     UavSearch(UavSearchResults),
     /// Section 7.3.
     UavFormation(UavFormationResults),
+    /// Chapter 1 on physics: the car.
+    CarPhysics(CarPhysicsResults),
     /// A scenario defined outside nhsim's families (a test's, an experiment's): its own fields.
     Custom(serde_json::Map<String, serde_json::Value>),
 }
@@ -59,6 +62,7 @@ accessors! {
     auv => Auv(AuvResults),
     uav_search => UavSearch(UavSearchResults),
     uav_formation => UavFormation(UavFormationResults),
+    car_physics => CarPhysics(CarPhysicsResults),
 }
 
 impl Results {

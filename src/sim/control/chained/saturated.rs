@@ -554,6 +554,100 @@ pub fn simulate_saturated(p: &SaturatedParams, x0: &[f64], dt: f64, duration: f6
     Ok(run)
 }
 
+/// The saturated law as a sampled-data feedback on a measured state (a physical vehicle's), one
+/// call per sample: the phase logic of [`simulate_saturated`] is checked at the samples only
+/// (no event location inside a step), and the controls stop (`Done`) at t2 = t1 + |x1(t1)|/c or
+/// as soon as x1 crosses 0 in the law's coordinates, whichever comes first: on the ideal chain
+/// the two coincide; on a plant that slips x1 need not be 0 at t2.
+#[derive(Debug, Clone)]
+pub struct SaturatedFeedback {
+    params: SaturatedParams,
+    n: usize,
+    flipped: bool,
+    t_d: f64,
+    branch1_possible: bool,
+    phase: Phase,
+    t1: Option<f64>,
+    t2: f64,
+    x1_at_t1: f64,
+}
+
+impl SaturatedFeedback {
+    /// The law for the reordered chained state `x0` (order n = `x0.len()`); errors as
+    /// [`simulate_saturated`]'s.
+    pub fn new(p: &SaturatedParams, x0: &[f64]) -> Result<Self, SimError> {
+        let n = x0.len();
+        p.check(n)?;
+        if let Some(v) = x0.iter().find(|v| !v.is_finite()) {
+            return Err(SimError::invalid("x0", "finite initial state", v));
+        }
+        let flipped = x0[0] < 0.0;
+        let x10 = x0[0].abs();
+        let c = p.rate();
+        let t_d = if x10 > p.d { (x10 - p.d) / c } else { 0.0 };
+        Ok(SaturatedFeedback {
+            params: p.clone(),
+            n,
+            flipped,
+            t_d,
+            branch1_possible: x10 >= p.d,
+            phase: Phase::Approach,
+            t1: None,
+            t2: f64::INFINITY,
+            x1_at_t1: 0.0,
+        })
+    }
+
+    /// The phase applied after the last call.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// t1, once switched.
+    pub fn t1(&self) -> Option<f64> {
+        self.t1
+    }
+
+    /// (u1, u2) at time `t` for the measured reordered state `x` (original coordinates),
+    /// switching phase first when its condition holds at this sample.
+    pub fn control(&mut self, t: f64, x: &[f64]) -> [f64; 2] {
+        if x.len() != self.n || x.iter().any(|v| !v.is_finite()) {
+            return [0.0, 0.0];
+        }
+        let xl = if self.flipped { flip(x) } else { x.to_vec() };
+        let law = Law::new(&self.params, self.n);
+        let c = law.c;
+        if self.phase == Phase::Approach {
+            let branch = if self.branch1_possible && t <= self.t_d && law.g1(&xl) <= 0.0 {
+                Some(Phase::Branch1)
+            } else if law.g2(&xl) <= 0.0 {
+                Some(Phase::Branch2)
+            } else {
+                None
+            };
+            if let Some(b) = branch {
+                self.phase = b;
+                self.t1 = Some(t);
+                self.t2 = t + xl[0].abs() / c;
+                self.x1_at_t1 = xl[0];
+            }
+        }
+        if matches!(self.phase, Phase::Branch1 | Phase::Branch2) {
+            let crossed = (self.x1_at_t1 > 0.0 && xl[0] <= 0.0) || (self.x1_at_t1 < 0.0 && xl[0] >= 0.0);
+            if t >= self.t2 || crossed {
+                self.phase = Phase::Done;
+            }
+        }
+        let u = law.controls(self.phase, &xl);
+        if self.flipped {
+            let n_sign = if self.n % 2 == 0 { 1.0 } else { -1.0 };
+            [-u[0], n_sign * u[1]]
+        } else {
+            u
+        }
+    }
+}
+
 /// The closed-loop matrix `A_c` (5.2.14) of the w-system in its linear region, `(n−1)×(n−1)`:
 /// `−kδ1` on and below the diagonal.
 pub fn closed_loop_matrix(k: f64, delta1: f64, n: usize) -> DMatrix<f64> {
@@ -1000,6 +1094,33 @@ mod tests {
             prop_assert!(r.t2.is_some(), "t2 not reached from {x0:?}");
             static BOUND: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
             check_final_state(&p, &r, *BOUND.get_or_init(|| final_state_bound(&p, 4)))?;
+        }
+    }
+
+    /// The sampled feedback, closing the loop on the ideal chain with inputs held over each
+    /// step, follows the located-event run: same branch, t1 within a step, the same end state
+    /// to within the sampling error.
+    #[test]
+    fn sampled_feedback_follows_the_exact_run() {
+        for x0 in [CASE1.to_vec(), CASE2.to_vec(), vec![-12.0, 5.0, -3.0]] {
+            let p = SaturatedParams::default();
+            let dt = 1e-3;
+            let exact = simulate_saturated(&p, &x0, dt, 20.0).unwrap();
+            let mut fb = SaturatedFeedback::new(&p, &x0).unwrap();
+            let mut x = x0.clone();
+            let mut rk = Rk4::new(3);
+            for k in 0..20_000 {
+                let u = fb.control(k as f64 * dt, &x);
+                let mut f = |_t: f64, s: &[f64], ds: &mut [f64]| rhs_reordered(s, u[0], u[1], ds);
+                rk.step(&mut f, 0.0, &mut x, dt);
+            }
+            let t1 = fb.t1().unwrap();
+            assert!((t1 - exact.t1.unwrap()).abs() <= 5.0 * dt, "{x0:?}: {t1} vs {:?}", exact.t1);
+            assert_eq!(fb.phase(), Phase::Done);
+            let end = exact.x.last().unwrap();
+            for (a, b) in x.iter().zip(end) {
+                assert!((a - b).abs() < 0.02, "{x0:?}: {x:?} vs {end:?}");
+            }
         }
     }
 }

@@ -1,0 +1,218 @@
+//! One physical car driven over the horizon: controller → driver → rapier → measurement, with
+//! the kinematic ghost beside it (one lane of the car scenes).
+
+use crate::sim::control::chained::saturated::{SaturatedFeedback, SaturatedParams};
+use crate::sim::control::open_loop::{plan_auto, simulate_plan_samples, Method, OpenLoopParams};
+use crate::sim::model::car::{car_and_inputs_from_chained, car_inputs_from_chained, chained_from_car};
+use crate::sim::model::chained::reordered_from_chained;
+use crate::sim::physics::car::{CarBody, CarMeasurement, PhysicalCar};
+use crate::sim::physics::driver::CarDriver;
+use crate::sim::physics::ghost::CarGhost;
+use crate::sim::physics::ground::Ground;
+use crate::sim::physics::measures::{axle_force, lateral_velocity, planar_distance, AxleForce};
+use crate::sim::SimError;
+
+/// Seconds the car stands on its wheels before t = 0 (inputs zero), so that the run starts
+/// from rest on its contacts, not from the drop onto them.
+pub const SETTLE_TIME: f64 = 0.25;
+
+/// What drives the car.
+#[derive(Debug, Clone)]
+pub enum CarController {
+    /// Section 3.1: an open-loop plan of `method` from start to goal through the chained form,
+    /// played `speed_scale` times faster (time-scaled: v(t) = s v_plan(s t)).
+    OpenLoop {
+        /// The method.
+        method: Method,
+        /// Its parameters.
+        params: OpenLoopParams,
+        /// The speed scale s > 0.
+        speed_scale: f64,
+    },
+    /// Chapter 5, Remark 5.3.1: the saturated stabiliser (n = 4) as a feedback on the measured
+    /// pose through the car ↔ chained transform, parking at the origin.
+    Saturated(SaturatedParams),
+}
+
+/// Everything one lane needs.
+#[derive(Debug, Clone)]
+pub struct LaneSetup {
+    /// The car.
+    pub body: CarBody,
+    /// Wheelbase l, m.
+    pub wheelbase: f64,
+    /// The ground (this lane's μ already in it).
+    pub ground: Ground,
+    /// Start pose (x, y, θ, φ).
+    pub start: [f64; 4],
+    /// Goal pose (the open-loop plan's end; the origin for the saturated law).
+    pub goal: [f64; 4],
+    /// The controller.
+    pub controller: CarController,
+    /// Physics step, s.
+    pub dt: f64,
+    /// Steps over the horizon.
+    pub steps: usize,
+}
+
+/// One lane's samples, k = 0..=steps (sample k at t = k dt; inputs applied after it).
+#[derive(Debug, Clone, Default)]
+pub struct LaneRun {
+    /// Physical (x, y, θ, φ).
+    pub q: Vec<[f64; 4]>,
+    /// Ghost (x, y, θ, φ).
+    pub ghost: Vec<[f64; 4]>,
+    /// Inputs (v₁, v₂) applied from the sample on.
+    pub v: Vec<[f64; 2]>,
+    /// Lateral velocity of the rear and front axle midpoints, m/s.
+    pub slip: Vec<[f64; 2]>,
+    /// Rear and front axle forces.
+    pub axles: Vec<[AxleForce; 2]>,
+    /// Per wheel (rear left, rear right, front left, front right): ground point (x, y) and the
+    /// speed of the wheel's material sliding there, m/s.
+    pub wheels: Vec<[[f64; 3]; 4]>,
+    /// The chassis's orientation per sample (ground frame), for the glyph.
+    pub rotation: Vec<glam::DQuat>,
+    /// Wheels in contact per sample (bit i for wheel i).
+    pub contact: Vec<u8>,
+    /// Times a wheel left the ground (a contact followed by none).
+    pub contacts_lost: usize,
+}
+
+fn record(run: &mut LaneRun, m: &CarMeasurement, ghost: [f64; 4], v: [f64; 2], ground: &Ground) {
+    let q = m.q;
+    run.q.push(q);
+    run.ghost.push(ghost);
+    run.v.push(v);
+    run.slip.push([lateral_velocity(m.v_rear, q[2]), lateral_velocity(m.v_front, q[2] + q[3])]);
+    let mu_rear = ground.mu_at(m.wheels[0].point.x, m.wheels[0].point.y);
+    let mu_front = ground.mu_at(m.wheels[2].point.x, m.wheels[2].point.y);
+    run.axles.push([axle_force(&m.wheels[..2], q[2], mu_rear), axle_force(&m.wheels[2..], q[2], mu_front)]);
+    run.wheels.push(m.wheels.map(|w| [w.point.x, w.point.y, w.slip.length()]));
+    run.rotation.push(m.chassis_rotation);
+    let bits = m.wheels.iter().enumerate().fold(0u8, |b, (i, w)| if w.in_contact { b | (1 << i) } else { b });
+    if let Some(&prev) = run.contact.last() {
+        run.contacts_lost += (prev & !bits).count_ones() as usize;
+    }
+    run.contact.push(bits);
+}
+
+/// The open-loop inputs (v₁, v₂) per physics step, time-scaled by s.
+fn open_loop_inputs(
+    setup: &LaneSetup,
+    method: Method,
+    params: &OpenLoopParams,
+    s: f64,
+) -> Result<Vec<[f64; 2]>, SimError> {
+    let l = setup.wheelbase;
+    let z0 = chained_from_car(setup.start, l)?;
+    let zf = chained_from_car(setup.goal, l)?;
+    let plan = plan_auto(method, &z0, &zf, params)?;
+    // Sample k of the plan at plan time s k dt is the input at physical time k dt.
+    let (zs, us) = simulate_plan_samples(&plan, &z0, s * setup.dt)?;
+    let n = zs.len() / 4;
+    let mut out = Vec::with_capacity(setup.steps);
+    for k in 0..setup.steps {
+        if k + 1 >= n {
+            out.push([0.0, 0.0]);
+            continue;
+        }
+        let z = [zs[4 * k], zs[4 * k + 1], zs[4 * k + 2], zs[4 * k + 3]];
+        let (_, v) = car_and_inputs_from_chained(z, [us[2 * k], us[2 * k + 1]], l).map_err(|e| {
+            SimError::NoSolution(format!("the {} plan passes the car's singular set: {e}", method.as_str()))
+        })?;
+        out.push([s * v[0], s * v[1]]);
+    }
+    Ok(out)
+}
+
+/// Drives one lane over the horizon.
+pub fn simulate_lane(setup: &LaneSetup) -> Result<LaneRun, SimError> {
+    let l = setup.wheelbase;
+    let dt = setup.dt;
+    let body = &setup.body;
+    let mut car = PhysicalCar::new(body, l, &setup.ground, setup.start, dt);
+    let mut driver = CarDriver {
+        phi: setup.start[3].clamp(-body.max_steer, body.max_steer),
+        max_steer: body.max_steer,
+        wheelbase: l,
+        track: body.track,
+        radius: body.wheel_radius,
+    };
+    let settle = (SETTLE_TIME / dt).round() as usize;
+    for _ in 0..settle {
+        let targets = driver.targets(0.0, 0.0, dt);
+        car.step(&targets);
+    }
+    let m0 = car.measure();
+    let mut ghost = CarGhost::new(m0.q, l);
+    let (table, mut feedback) = match &setup.controller {
+        CarController::OpenLoop { method, params, speed_scale } => {
+            (open_loop_inputs(setup, *method, params, *speed_scale)?, None)
+        }
+        CarController::Saturated(p) => {
+            let x0 = reordered_from_chained(&chained_from_car(m0.q, l)?);
+            (Vec::new(), Some(SaturatedFeedback::new(p, &x0)?))
+        }
+    };
+    let mut run = LaneRun::default();
+    let mut m = m0;
+    for k in 0..=setup.steps {
+        let t = k as f64 * dt;
+        let v = if k == setup.steps {
+            [0.0, 0.0]
+        } else if let Some(fb) = feedback.as_mut() {
+            let x = reordered_from_chained(&chained_from_car(m.q, l).map_err(|e| {
+                SimError::NoSolution(format!(
+                    "the physical car reached the chained form's singular set at t = {t:.3} s: {e}"
+                ))
+            })?);
+            let u = fb.control(t, &x);
+            car_inputs_from_chained(m.q, u, l)?
+        } else {
+            table[k]
+        };
+        record(&mut run, &m, ghost.q, v, &setup.ground);
+        if k == setup.steps {
+            break;
+        }
+        let targets = driver.targets(v[0], v[1], dt);
+        car.step(&targets);
+        ghost.step(v, dt);
+        m = car.measure();
+        if !m.q.iter().all(|x| x.is_finite()) {
+            return Err(SimError::Diverged { t: t + dt, what: "physical car: state".into() });
+        }
+    }
+    Ok(run)
+}
+
+impl LaneRun {
+    /// Largest sustained lateral velocity of the rear and front axles, m/s: the largest |mean|
+    /// over `window` consecutive samples (the scenes use 0.1 s). Single steps carry the contact
+    /// solver's impulse noise where a wheel's contact is made again (one-step spikes of 1–2 cm/s
+    /// on dry ground, measured); the CSV keeps every step's value.
+    pub fn max_slip(&self, window: usize) -> [f64; 2] {
+        let w = window.clamp(1, self.slip.len().max(1));
+        let mut out = [0.0_f64; 2];
+        for (a, o) in out.iter_mut().enumerate() {
+            let mut sum: f64 = self.slip[..w.min(self.slip.len())].iter().map(|s| s[a]).sum();
+            *o = (sum / w as f64).abs();
+            for k in w..self.slip.len() {
+                sum += self.slip[k][a] - self.slip[k - w][a];
+                *o = o.max((sum / w as f64).abs());
+            }
+        }
+        out
+    }
+
+    /// Largest distance in the plane between the car and its ghost, m.
+    pub fn max_model_error(&self) -> f64 {
+        self.q.iter().zip(&self.ghost).map(|(a, b)| planar_distance(a, b)).fold(0.0, f64::max)
+    }
+
+    /// The ghost's path length, m.
+    pub fn ghost_path_length(&self) -> f64 {
+        self.ghost.windows(2).map(|w| planar_distance(&w[0], &w[1])).sum()
+    }
+}

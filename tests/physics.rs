@@ -1,0 +1,88 @@
+//! Chapter 1 on rigid-body physics (issue 17, §5): where the no-slip model holds and where it
+//! breaks, measured on the shipped scenes.
+
+use nhsim::scene::{load_file, LoadedScene};
+use nhsim::sim::scenario::physics::car::CarPhysicsResults;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn scene(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"))
+}
+
+fn load(name: &str, set: &[&str]) -> LoadedScene {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    load_file(&scene(name), &set).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn car_results(l: &LoadedScene) -> CarPhysicsResults {
+    l.scenario.results().car_physics().cloned().expect("car_physics results")
+}
+
+/// Dry ground (μ = 0.9) at the shipped speed: the car stays within 1 % of the path length of
+/// its kinematic ghost, and its sustained lateral slip stays under 1 cm/s on both axles.
+#[test]
+fn on_dry_ground_the_car_follows_its_ghost() {
+    let l = load("ch1_car_physics_parking", &["lanes=[{label=\"dry\",mu=0.9}]"]);
+    let r = car_results(&l);
+    let (err, path) = (r.max_model_error["dry"], r.path_length["dry"]);
+    assert!(path > 20.0, "the manoeuvre drives {path} m");
+    assert!(err < 0.01 * path, "model error {err} m over a {path} m path");
+    let s = r.max_lateral_slip["dry"];
+    assert!(s.rear < 0.01 && s.front < 0.01, "{s:?}");
+    assert!(r.final_error["dry"] < 0.05, "{}", r.final_error["dry"]);
+}
+
+/// On ice (μ = 0.05), or on dry ground at four times the speed, the same inputs make the wheels
+/// slide: slip beyond 0.1 m/s and the car ends more than 0.3 m from the bay, while the ghost
+/// (the no-slip model with the same inputs) parks.
+#[test]
+fn on_ice_or_at_four_times_the_speed_the_model_breaks() {
+    let l = load("ch1_car_physics_parking", &["lanes=[{label=\"ice\",mu=0.05}]"]);
+    let r = car_results(&l);
+    let s = r.max_lateral_slip["ice"];
+    assert!(s.rear.max(s.front) > 0.1, "{s:?}");
+    assert!(r.final_error["ice"] > 0.3, "{}", r.final_error["ice"]);
+    assert!(r.final_error_kinematic["ice"] < 0.05, "{}", r.final_error_kinematic["ice"]);
+
+    let l = load("ch1_car_physics_parking", &["lanes=[{label=\"dry\",mu=0.9}]", "speed_scale=4"]);
+    let r = car_results(&l);
+    let s = r.max_lateral_slip["dry"];
+    assert!(s.rear.max(s.front) > 0.1, "{s:?}");
+    assert!(r.final_error["dry"] > 0.3, "{}", r.final_error["dry"]);
+}
+
+/// Rapier without its `parallel` feature: the same scene gives the same CSV bit for bit.
+#[test]
+fn physics_runs_are_bit_identical() {
+    let csv = |l: &LoadedScene| {
+        let mut b = Vec::new();
+        l.scenario.run().write_csv(&mut b).unwrap();
+        b
+    };
+    let set = ["lanes=[{label=\"wet\",mu=0.5}]", "sim.duration=8"];
+    let (a, b) = (load("ch1_car_physics_parking", &set), load("ch1_car_physics_parking", &set));
+    assert!(csv(&a) == csv(&b), "two runs of one scene differ");
+}
+
+/// Bad physical input exits 2 with one line naming the field.
+#[test]
+fn bad_physics_input_names_the_field() {
+    for (set, field) in [
+        ("lanes.0.mu=-0.1", "lanes.0.mu"),
+        ("ground.mu=-1", "ground.mu"),
+        ("car_body.mass=0", "car_body.mass"),
+        ("car_body.wheel_radius=0", "car_body.wheel_radius"),
+        ("ground.slope=1.5708", "ground.slope"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_nhsim"))
+            .args(["run", "scenes/ch1_car_physics_parking.toml", "--set", set])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("nhsim runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(field) && err.contains(set), "{set}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}
