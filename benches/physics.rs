@@ -1,0 +1,39 @@
+//! Chapter 1 on physics (issue 17, §6): one step of the physical car (target ≤ 20 µs), the
+//! parking manoeuvre of one car on physics at the shipped 200 Hz (target ≤ 100 ms for 20 s of
+//! it; the shipped plan lasts 32 s, so the figure per 20 s is printed too) and the whole
+//! three-lane scene. Prints `FIGURE <name> <median>` lines.
+
+mod common;
+use common::{median_ms, median_s};
+
+use nhsim::scene::SceneSource;
+use nhsim::sim::physics::car::{CarBody, CarTargets, PhysicalCar};
+use nhsim::sim::physics::driver::{ackermann, rear_spin};
+use nhsim::sim::physics::ground::Ground;
+
+fn main() {
+    let body = CarBody::default();
+    let (l, dt) = (2.5, 0.005);
+    let phi = 0.3;
+    let targets = CarTargets {
+        rear_spin: rear_spin(1.5, phi, l, body.track, body.wheel_radius),
+        steer: ackermann(phi, l, body.track),
+        steer_rate: [0.0; 2],
+    };
+    let mut car = PhysicalCar::new(&body, l, &Ground::default(), [0.0; 4], dt);
+    for _ in 0..200 {
+        car.step(&targets);
+    }
+    let step_us = median_s(7, 1000, || car.step(&targets)) * 1e6;
+    println!("FIGURE car_physics_step_us {step_us:.2}");
+
+    let source = SceneSource::shipped("ch1_car_physics_parking").expect("shipped scene");
+    let mut one = source.load(&["lanes=[{label=\"dry\",mu=0.9}]".to_string()]).expect("scene loads");
+    let one_ms = median_ms(5, || one.scenario.simulate().expect("simulates"));
+    let horizon = one.scenario.duration();
+    println!("FIGURE car_physics_parking_one_car_ms {one_ms:.1}");
+    println!("FIGURE car_physics_parking_per_20s_ms {:.1}", one_ms * 20.0 / horizon);
+    let mut all = source.load(&[]).expect("scene loads");
+    let all_ms = median_ms(3, || all.scenario.simulate().expect("simulates"));
+    println!("FIGURE car_physics_parking_three_lanes_ms {all_ms:.1}");
+}
