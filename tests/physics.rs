@@ -65,24 +65,38 @@ fn physics_runs_are_bit_identical() {
     assert!(csv(&a) == csv(&b), "two runs of one scene differ");
 }
 
-/// Bad physical input exits 2 with one line naming the field.
+/// Bad physical input exits 2 with one line naming the field (and the `--set` argument blamed).
 #[test]
 fn bad_physics_input_names_the_field() {
-    for (set, field) in [
-        ("lanes.0.mu=-0.1", "lanes.0.mu"),
-        ("ground.mu=-1", "ground.mu"),
-        ("car_body.mass=0", "car_body.mass"),
-        ("car_body.wheel_radius=0", "car_body.wheel_radius"),
-        ("ground.slope=1.5708", "ground.slope"),
+    let parking = "scenes/ch1_car_physics_parking.toml";
+    let saturated = "scenes/ch1_car_physics_saturated.toml";
+    for (scene, sets, field) in [
+        (parking, &["lanes.0.mu=-0.1"][..], "lanes.0.mu"),
+        (parking, &["ground.mu=-1"], "ground.mu"),
+        (parking, &["car_body.mass=0"], "car_body.mass"),
+        (parking, &["car_body.wheel_radius=0"], "car_body.wheel_radius"),
+        (parking, &["ground.slope=1.5708"], "ground.slope"),
+        (parking, &["car_body.wheel_radius=2"], "car_body.wheel_radius"),
+        (parking, &["speed_scale=1e-9"], "speed_scale"),
+        (parking, &["car.start=[1e4,0,0,0]"], "car.start.0"),
+        (parking, &["car.goal=[0,2.5,0,1.2]"], "car.goal.3"),
+        (parking, &["car.goal=[0,2.5,1.5707963267948966,0]"], "car.goal"),
+        (parking, &["sim.dt=0.0005", "sim.duration=3600"], "sim.duration"),
+        (saturated, &["saturated.epsilon=[0.5,0.1,0.2]"], "saturated.epsilon"),
+        (saturated, &["saturated.k=-1"], "saturated.k"),
     ] {
+        let mut args = vec!["run", scene];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
         let o = Command::new(env!("CARGO_BIN_EXE_nhsim"))
-            .args(["run", "scenes/ch1_car_physics_parking.toml", "--set", set])
+            .args(&args)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .expect("nhsim runs");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
-        assert!(err.contains(field) && err.contains(set), "{set}: {err}");
+        assert_eq!(o.status.code(), Some(2), "{sets:?}: {err}");
+        assert!(err.contains(field) && sets.iter().any(|s| err.contains(s)), "{sets:?}: {err}");
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }

@@ -74,18 +74,10 @@ impl SceneConfig for CarPhysicsScene {
                 })?;
                 CarController::open_loop(method, self.open_loop, self.speed_scale)
             }
-            "saturated" => {
-                let p = self
-                    .saturated
-                    .unwrap_or(SaturatedParams { epsilon: vec![0.1428, 0.2857, 0.5714], ..SaturatedParams::default() });
-                p.check(4).map_err(|e| match e {
-                    SimError::InvalidParameter { name, expected, got } => {
-                        SimError::InvalidParameter { name: name.replacen("controller", "saturated", 1), expected, got }
-                    }
-                    other => other,
-                })?;
-                CarController::saturated(p)
-            }
+            "saturated" => CarController::saturated(
+                self.saturated
+                    .unwrap_or(SaturatedParams { epsilon: vec![0.1428, 0.2857, 0.5714], ..SaturatedParams::default() }),
+            ),
             other => {
                 return Err(SimError::invalid("controller", "\"open_loop\" or \"saturated\"", format!("\"{other}\"")))
             }

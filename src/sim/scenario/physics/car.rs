@@ -6,15 +6,18 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-use super::car_lane::{simulate_lane, CarController, LaneRun, LaneSetup};
+use super::car_lane::{simulate_lane, CarController, LaneRun, LaneSetup, SETTLE_TIME};
 use super::draw::{self as pd, Frame};
 use crate::sim::control::chained::saturated::SaturatedParams;
+use crate::sim::control::open_loop::plan_auto;
 use crate::sim::control::open_loop::{Method, OpenLoopParams};
 use crate::sim::draw::{palette, DrawList, Glyph, GlyphKind, Label, Polyline};
+use crate::sim::model::car::chained_from_car;
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::physics::car::CarBody;
 use crate::sim::physics::ground::{Ground, GRAVITY};
 use crate::sim::physics::measures::{planar_distance, pose_error};
+use crate::sim::physics::world::SUBSTEPS;
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::parking::{footprint, CarTask};
 use crate::sim::scenario::{check_sim, Handle, PlotSpec, Quantity, Results, Scenario, SimSettings};
@@ -91,6 +94,22 @@ pub struct CarPhysics {
 
 const STATES: [&str; 4] = ["x", "y", "theta", "phi"];
 
+/// The run's columns per lane ([`CarPhysics::build_run`]).
+const RUN_COLUMNS: usize = 19;
+
+/// Largest |x|, |y| of the start and the goal, m: the ground box is 2 km across.
+const MAX_POSITION: f64 = 500.0;
+
+/// `error` with its field's leading `from.` renamed `to.` (a core check names its own table).
+fn rename_group(error: SimError, from: &str, to: &str) -> SimError {
+    match error {
+        SimError::InvalidParameter { name, expected, got } => {
+            SimError::InvalidParameter { name: name.replacen(from, to, 1), expected, got }
+        }
+        other => other,
+    }
+}
+
 impl CarPhysics {
     /// The family name scene files give in `scenario`.
     pub const KIND: &'static str = "car_physics";
@@ -138,8 +157,9 @@ impl CarPhysics {
         }
     }
 
+    /// Everything [`Scenario::validate`] checks beyond the declared ranges (see there).
     fn check(&self) -> Result<(), SimError> {
-        check_sim(&self.sim)?;
+        let steps = check_sim(&self.sim)?;
         let l = self.car.wheelbase;
         if !(l.is_finite() && l > 0.0) {
             return Err(SimError::invalid("car.wheelbase", "a wheelbase l > 0 (m)", l));
@@ -161,7 +181,85 @@ impl CarPhysics {
                 ));
             }
         }
-        Ok(())
+        self.check_poses()?;
+        match &self.controller {
+            CarController::Saturated(p) => p.check(4).map_err(|e| rename_group(e, "controller", "saturated"))?,
+            CarController::OpenLoop { method, params, speed_scale } => {
+                // The plan is sampled at plan time s·dt per physics step: a tiny speed scale
+                // would sample it finely beyond any budget.
+                let (z0, zf) = self.chained_ends()?;
+                let plan = plan_auto(*method, &z0, &zf, params)?;
+                let samples = plan.duration() / (speed_scale * self.sim.dt);
+                if !(samples.is_finite() && samples < crate::sim::budget::MAX_STEPS as f64) {
+                    return Err(SimError::invalid(
+                        "speed_scale",
+                        &format!(
+                            "a speed scale at which the {:.1} s plan takes at most 10^7 physics steps",
+                            plan.duration()
+                        ),
+                        speed_scale,
+                    ));
+                }
+            }
+        }
+        // Every lane steps its world (and its settling) in the solver's substeps: the budget
+        // counts them all.
+        let settle = (SETTLE_TIME / self.sim.dt).round() as u64;
+        let substeps = (steps + settle) as f64 * SUBSTEPS as f64 * self.lanes.len() as f64;
+        if substeps > crate::sim::budget::MAX_STEPS as f64 {
+            return Err(SimError::invalid(
+                "sim.duration",
+                &format!(
+                    "at most 10^7 physics substeps ({} lanes × {SUBSTEPS} substeps × {} steps); a shorter horizon \
+                     or a larger step",
+                    self.lanes.len(),
+                    steps + settle
+                ),
+                self.sim.duration,
+            ));
+        }
+        // The run's columns beside each lane's own samples ([`LaneRun`]).
+        let columns = 1 + self.lanes.len() * (RUN_COLUMNS + LaneRun::VALUES_PER_SAMPLE);
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
+    }
+
+    /// Start and goal on the ground box, finite, steering within its bound, off the chained
+    /// form's singular set.
+    fn check_poses(&self) -> Result<(), SimError> {
+        for (name, q) in [("car.start", self.car.start), ("car.goal", self.car.goal)] {
+            for (i, bound) in [(0, MAX_POSITION), (1, MAX_POSITION), (2, 100.0)] {
+                if !(q[i].is_finite() && q[i].abs() <= bound) {
+                    return Err(SimError::invalid(
+                        &format!("{name}.{i}"),
+                        &format!("a number in [-{bound}, {bound}]"),
+                        q[i],
+                    ));
+                }
+            }
+            if !(q[3].is_finite() && q[3].abs() <= self.body.max_steer) {
+                return Err(SimError::invalid(
+                    &format!("{name}.3"),
+                    &format!("a steering angle within ±car_body.max_steer = {}", self.body.max_steer),
+                    q[3],
+                ));
+            }
+        }
+        self.chained_ends().map(|_| ())
+    }
+
+    /// Start and goal in chained coordinates (1.3), an error naming `car.start` or `car.goal` on
+    /// the transform's singular set.
+    fn chained_ends(&self) -> Result<([f64; 4], [f64; 4]), SimError> {
+        let l = self.car.wheelbase;
+        let field = |e: SimError, name: &str| match e {
+            SimError::Singular { what, at } => {
+                SimError::invalid(name, &format!("a configuration off the singular set ({what})"), at)
+            }
+            other => other,
+        };
+        let z0 = chained_from_car(self.car.start, l).map_err(|e| field(e, "car.start"))?;
+        let zf = chained_from_car(self.car.goal, l).map_err(|e| field(e, "car.goal"))?;
+        Ok((z0, zf))
     }
 
     /// The run's results (after `simulate`).
@@ -268,7 +366,7 @@ impl Tunable for CarPhysics {
                 v.end_group();
             }
             CarController::Saturated(p) => {
-                v.begin_group("controller");
+                v.begin_group("saturated");
                 p.visit(v);
                 v.end_group();
             }
@@ -302,8 +400,11 @@ impl Scenario for CarPhysics {
         self
     }
 
-    fn simulate(&mut self) -> Result<(), SimError> {
-        self.check()?;
+    fn validate(&self) -> Result<(), SimError> {
+        self.check()
+    }
+
+    fn simulate_validated(&mut self) -> Result<(), SimError> {
         let setups: Vec<LaneSetup> = self
             .lanes
             .iter()

@@ -188,6 +188,10 @@ pub fn simulate_lane(setup: &LaneSetup) -> Result<LaneRun, SimError> {
 }
 
 impl LaneRun {
+    /// Numbers a lane keeps per sample (q, ghost, v, slip, two axle forces, four wheels, the
+    /// rotation, the contact bits), for the recording budget.
+    pub const VALUES_PER_SAMPLE: usize = 4 + 4 + 2 + 2 + 2 * 4 + 4 * 3 + 4 + 1;
+
     /// Largest sustained lateral velocity of the rear and front axles, m/s: the largest |mean|
     /// over `window` consecutive samples (the scenes use 0.1 s). Single steps carry the contact
     /// solver's impulse noise where a wheel's contact is made again (one-step spikes of 1–2 cm/s
