@@ -3,6 +3,7 @@
 
 use nhsim::scene::{load_file, LoadedScene};
 use nhsim::sim::scenario::physics::car::CarPhysicsResults;
+use nhsim::sim::scenario::physics::unicycle::UnicyclePhysicsResults;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -52,6 +53,35 @@ fn on_ice_or_at_four_times_the_speed_the_model_breaks() {
     assert!(r.final_error["dry"] > 0.3, "{}", r.final_error["dry"]);
 }
 
+fn unicycle_results(l: &LoadedScene) -> UnicyclePhysicsResults {
+    l.scenario.results().unicycle_physics().cloned().expect("unicycle_physics results")
+}
+
+/// The differential drive under chapter 4's smooth stabiliser from Fig. 4.1's state, on dry
+/// ground: it parks with its ghost (the same law on (1.2.1)) within 1 % of the path, its axle
+/// slides sideways under 1 cm/s, and it ends within 1 cm of the origin.
+#[test]
+fn on_dry_ground_the_differential_drive_parks_with_its_ghost() {
+    let l = load("ch1_unicycle_physics", &["lanes=[{label=\"dry\",mu=0.9}]"]);
+    let r = unicycle_results(&l);
+    let (err, path) = (r.max_model_error["dry"], r.path_length["dry"]);
+    assert!(path > 0.25, "the manoeuvre drives {path} m");
+    assert!(err < 0.01 * path, "model error {err} m over a {path} m path");
+    assert!(r.max_lateral_slip["dry"] < 0.01, "{}", r.max_lateral_slip["dry"]);
+    assert!(r.final_error["dry"] < 0.01 && r.final_error_kinematic["dry"] < 0.01, "{r:?}");
+}
+
+/// Half a metre sideways on ice: the wheels slide (beyond 0.1 m/s) and the robot ends more than
+/// 0.3 m from the origin, where its kinematic ghost parks.
+#[test]
+fn on_ice_the_differential_drive_leaves_its_model() {
+    let l = load("ch1_unicycle_physics", &["lanes=[{label=\"ice\",mu=0.05}]", "start=[0,0.5,0]"]);
+    let r = unicycle_results(&l);
+    assert!(r.max_lateral_slip["ice"] > 0.1, "{}", r.max_lateral_slip["ice"]);
+    assert!(r.final_error["ice"] > 0.3, "{}", r.final_error["ice"]);
+    assert!(r.final_error_kinematic["ice"] < 0.01, "{}", r.final_error_kinematic["ice"]);
+}
+
 /// Rapier without its `parallel` feature: the same scene gives the same CSV bit for bit.
 #[test]
 fn physics_runs_are_bit_identical() {
@@ -70,6 +100,7 @@ fn physics_runs_are_bit_identical() {
 fn bad_physics_input_names_the_field() {
     let parking = "scenes/ch1_car_physics_parking.toml";
     let saturated = "scenes/ch1_car_physics_saturated.toml";
+    let unicycle = "scenes/ch1_unicycle_physics.toml";
     for (scene, sets, field) in [
         (parking, &["lanes.0.mu=-0.1"][..], "lanes.0.mu"),
         (parking, &["ground.mu=-1"], "ground.mu"),
@@ -84,6 +115,12 @@ fn bad_physics_input_names_the_field() {
         (parking, &["sim.dt=0.0005", "sim.duration=3600"], "sim.duration"),
         (saturated, &["saturated.epsilon=[0.5,0.1,0.2]"], "saturated.epsilon"),
         (saturated, &["saturated.k=-1"], "saturated.k"),
+        (unicycle, &["robot.cg_ahead=0.5"], "robot.cg_ahead"),
+        (unicycle, &["robot.mass=0"], "robot.mass"),
+        (unicycle, &["lanes.1.mu=-1"], "lanes.1.mu"),
+        (unicycle, &["controller.beta=2"], "controller.beta"),
+        (unicycle, &["controller.q2=[1,1,1]"], "controller.q2"),
+        (unicycle, &["start=[0,0,1.5707963267948966]"], "start.2"),
     ] {
         let mut args = vec!["run", scene];
         for s in sets {

@@ -164,3 +164,11 @@ fn snapshot_car_physics_parking() {
     let rgba = render_scene("ch1_car_physics_parking", 0.85);
     snapshot::check("scene_ch1_car_physics_parking", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// Chapter 1 on physics: the differential drive under chapter 4's law in three lanes, with
+/// wheels, caster, tracks and the axle's slip and force arrows.
+#[test]
+fn snapshot_unicycle_physics() {
+    let rgba = render_scene("ch1_unicycle_physics", 0.2);
+    snapshot::check("scene_ch1_unicycle_physics", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

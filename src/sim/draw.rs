@@ -102,6 +102,16 @@ pub enum GlyphKind {
         /// Wheel radius (m).
         radius: f64,
     },
+    /// Differential-drive robot (1.2.1): origin at the axle midpoint on the ground, x forward;
+    /// two wheels `separation` apart, a ball caster `caster` ahead of the axle.
+    DiffDrive {
+        /// Distance between the wheel centres (m).
+        separation: f64,
+        /// Wheel radius (m).
+        radius: f64,
+        /// Distance of the caster ahead of the axle (m).
+        caster: f64,
+    },
     /// Hopping robot in flight (1.2.3): body, hip at the body origin, a leg of upper length
     /// `upper` and lower length `lower` at angle `leg_angle` from the horizontal.
     Hopper {

@@ -143,6 +143,9 @@ impl GlyphLayer {
             match g.kind {
                 GlyphKind::Car { wheelbase, steer } => parts.car(wheelbase, steer, c, wheel),
                 GlyphKind::Unicycle { radius } => parts.unicycle(radius, c, wheel),
+                GlyphKind::DiffDrive { separation, radius, caster } => {
+                    parts.diff_drive(separation, radius, caster, c, wheel)
+                }
                 GlyphKind::Hopper { hip_angle, leg_angle, upper, lower } => {
                     parts.hopper(hip_angle, leg_angle, upper, lower, c, wheel)
                 }
@@ -367,6 +370,41 @@ impl GlyphParts<'_> {
         self.part(Prim::Box, DVec3::new(0.05 * r, 0.0, 2.37 * r), id, DVec3::new(0.75 * r, 0.3 * r, 0.1 * r), light);
         // Heading: a flat arrow on the ground ahead of the wheel.
         self.part(Prim::Cone, DVec3::new(1.15 * r, 0.0, 0.01 * r), id, DVec3::new(0.8 * r, 0.4 * r, 0.01 * r), c);
+    }
+
+    /// A differential-drive robot: a chassis from behind the axle to the caster, two wheels
+    /// `separation` b apart of `radius` r, a ball caster `caster` ahead, a heading arrow on top.
+    fn diff_drive(&mut self, separation: f64, radius: f64, caster: f64, c: Rgba, wheel: Rgba) {
+        if !(positive(separation) && positive(radius) && positive(caster)) {
+            return;
+        }
+        let id = DQuat::IDENTITY;
+        let light = mix(c, [1.0, 1.0, 1.0, 1.0], 0.45);
+        let (b, r) = (separation, radius);
+        let len = caster + 1.4 * r;
+        let mid = 0.5 * caster;
+        let width = 0.78 * b;
+        self.shadow(DVec3::new(mid, 0.0, 0.0), 0.6 * len, 0.55 * b);
+        self.part(Prim::Box, DVec3::new(mid, 0.0, 1.1 * r), id, DVec3::new(len, width, 0.5 * r), c);
+        self.part(
+            Prim::Box,
+            DVec3::new(mid - 0.1 * len, 0.0, 1.5 * r),
+            id,
+            DVec3::new(0.5 * len, 0.6 * width, 0.3 * r),
+            light,
+        );
+        self.part(
+            Prim::Cone,
+            DVec3::new(mid + 0.25 * len, 0.0, 1.37 * r),
+            id,
+            DVec3::new(0.3 * len, 0.25 * width, 0.01 * r),
+            [0.97, 0.97, 0.97, 1.0],
+        );
+        for side in [-1.0, 1.0] {
+            self.part(Prim::Wheel, DVec3::new(0.0, side * 0.5 * b, r), id, DVec3::new(r, 0.18 * b, r), wheel);
+        }
+        let ball = (0.4 * r).min(0.25 * b);
+        self.part(Prim::Sphere, DVec3::new(caster, 0.0, ball), id, DVec3::splat(ball), wheel);
     }
 
     /// The hopping robot (1.2.3): a leg of `upper` + `lower` at `leg_angle` φ from the

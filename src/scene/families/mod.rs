@@ -12,6 +12,7 @@ pub mod saturated;
 pub mod smooth;
 pub mod uav_formation;
 pub mod uav_search;
+pub mod unicycle_physics;
 
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;

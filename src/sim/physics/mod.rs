@@ -12,6 +12,7 @@
 //! the same numbers bit for bit on one build.
 
 pub mod car;
+pub mod diff_drive;
 pub mod driver;
 pub mod ghost;
 pub mod ground;

@@ -5,6 +5,7 @@ use super::comparison::ComparisonResults;
 use super::lie_bracket::LieBracketResults;
 use super::parking::ParkingResults;
 use super::physics::car::CarPhysicsResults;
+use super::physics::unicycle::UnicyclePhysicsResults;
 use super::saturated::SaturatedResults;
 use super::smooth::SmoothResults;
 use super::uav::results::{UavFormationResults, UavSearchResults};
@@ -33,6 +34,8 @@ pub enum Results {
     UavFormation(UavFormationResults),
     /// Chapter 1 on physics: the car.
     CarPhysics(CarPhysicsResults),
+    /// Chapter 1 on physics: the differential-drive unicycle.
+    UnicyclePhysics(UnicyclePhysicsResults),
     /// A scenario defined outside nhsim's families (a test's, an experiment's): its own fields.
     Custom(serde_json::Map<String, serde_json::Value>),
 }
@@ -63,6 +66,7 @@ accessors! {
     uav_search => UavSearch(UavSearchResults),
     uav_formation => UavFormation(UavFormationResults),
     car_physics => CarPhysics(CarPhysicsResults),
+    unicycle_physics => UnicyclePhysics(UnicyclePhysicsResults),
 }
 
 impl Results {

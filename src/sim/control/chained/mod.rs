@@ -14,6 +14,7 @@ pub mod aperiodic;
 pub mod metrics;
 pub mod periodic;
 pub mod pomet;
+pub mod sampled;
 pub mod saturated;
 pub mod sigma;
 pub mod smooth;

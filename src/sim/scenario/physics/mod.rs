@@ -7,3 +7,5 @@
 pub mod car;
 pub mod car_lane;
 pub mod draw;
+pub mod unicycle;
+pub mod unicycle_lane;
