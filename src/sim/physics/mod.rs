@@ -16,5 +16,6 @@ pub mod diff_drive;
 pub mod driver;
 pub mod ghost;
 pub mod ground;
+pub mod hopper;
 pub mod measures;
 pub mod world;
