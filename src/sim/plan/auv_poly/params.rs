@@ -56,7 +56,7 @@ pub const MAX_CANDIDATES: f64 = 2e7;
 
 impl AuvPlanParams {
     /// Checks every field against the ranges of [`Tunable::visit`], and that a replan tries at
-    /// most [`MAX_CANDIDATES`] candidates; the first violation as an error.
+    /// most `MAX_CANDIDATES` candidates; the first violation as an error.
     pub fn validate(&self) -> Result<(), SimError> {
         let mut copy = *self;
         if let Some((name, expected, got)) = check_ranges(&mut copy).into_iter().next() {
