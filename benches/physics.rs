@@ -1,7 +1,8 @@
 //! Chapter 1 on physics (issue 17, §6): one step of the physical car (target ≤ 20 µs), the
 //! parking manoeuvre of one car on physics at the shipped 200 Hz (target ≤ 100 ms for 20 s of
 //! it; the shipped plan lasts 32 s, so the figure per 20 s is printed too) and the whole
-//! three-lane scene. Prints `FIGURE <name> <median>` lines.
+//! three-lane scene; one step of the hopper in flight (8 substeps of 25 Gauss–Seidel
+//! iterations, see `sim::physics::hopper`). Prints `FIGURE <name> <median>` lines.
 
 mod common;
 use common::{median_ms, median_s};
@@ -10,6 +11,7 @@ use nhsim::scene::SceneSource;
 use nhsim::sim::physics::car::{CarBody, CarTargets, PhysicalCar};
 use nhsim::sim::physics::driver::{ackermann, rear_spin};
 use nhsim::sim::physics::ground::Ground;
+use nhsim::sim::physics::hopper::{HopperBody, PhysicalHopper};
 
 fn main() {
     let body = CarBody::default();
@@ -36,4 +38,8 @@ fn main() {
     let mut all = source.load(&[]).expect("scene loads");
     let all_ms = median_ms(3, || all.scenario.simulate().expect("simulates"));
     println!("FIGURE car_physics_parking_three_lanes_ms {all_ms:.1}");
+
+    let mut hopper = PhysicalHopper::new(&HopperBody::default(), [0.3, 0.2, -1.2], 0.002).expect("valid hopper");
+    let hop_us = median_s(7, 1000, || hopper.step([0.1, 0.0])) * 1e6;
+    println!("FIGURE hopper_physics_step_us {hop_us:.2}");
 }

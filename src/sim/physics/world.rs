@@ -7,8 +7,8 @@ use rapier3d_f64::prelude::*;
 
 use super::ground::Ground;
 
-/// Solver substeps per step (rapier's default, 4): the contact and joint constraints are solved
-/// four times per `dt`.
+/// Solver substeps per step (2; rapier's default is 4): the contact and joint constraints are
+/// solved twice per `dt`.
 pub const SUBSTEPS: usize = 2;
 
 /// Half the side of the ground box, m (the scenes span tens of metres).
