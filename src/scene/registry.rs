@@ -1,6 +1,7 @@
 //! The scenario families a scene may name, and the generic load path they share.
 
 use super::families::car_physics;
+use super::families::hopper_physics;
 use super::families::unicycle_physics;
 use super::families::{
     auv, comparison, lie_bracket, parking, saturated, smooth, uav_formation, uav_search, SceneConfig,
@@ -21,6 +22,7 @@ pub fn scenario_kinds() -> &'static [&'static str] {
         uav_formation::UavFormationScene::KIND,
         car_physics::CarPhysicsScene::KIND,
         unicycle_physics::UnicyclePhysicsScene::KIND,
+        hopper_physics::HopperPhysicsScene::KIND,
     ]
 }
 
@@ -45,6 +47,7 @@ pub(super) fn build(
         uav_formation::UavFormationScene::KIND => build_as::<uav_formation::UavFormationScene>(doc, locate),
         car_physics::CarPhysicsScene::KIND => build_as::<car_physics::CarPhysicsScene>(doc, locate),
         unicycle_physics::UnicyclePhysicsScene::KIND => build_as::<unicycle_physics::UnicyclePhysicsScene>(doc, locate),
+        hopper_physics::HopperPhysicsScene::KIND => build_as::<hopper_physics::HopperPhysicsScene>(doc, locate),
         other => Err(SceneError::Field {
             origin: locate("scenario"),
             field: "scenario".into(),

@@ -27,6 +27,7 @@ macro_rules! shipped {
 pub const SHIPPED: &[ShippedScene] = shipped![
     "ch1_car_physics_parking",
     "ch1_car_physics_saturated",
+    "ch1_hopper_physics",
     "ch1_unicycle_physics",
     "ch2_lie_bracket",
     "ch3_parallel_parking",

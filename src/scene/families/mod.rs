@@ -6,6 +6,7 @@
 pub mod auv;
 pub mod car_physics;
 pub mod comparison;
+pub mod hopper_physics;
 pub mod lie_bracket;
 pub mod parking;
 pub mod saturated;

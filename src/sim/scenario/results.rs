@@ -5,6 +5,7 @@ use super::comparison::ComparisonResults;
 use super::lie_bracket::LieBracketResults;
 use super::parking::ParkingResults;
 use super::physics::car::CarPhysicsResults;
+use super::physics::hopper::HopperPhysicsResults;
 use super::physics::unicycle::UnicyclePhysicsResults;
 use super::saturated::SaturatedResults;
 use super::smooth::SmoothResults;
@@ -36,6 +37,8 @@ pub enum Results {
     CarPhysics(CarPhysicsResults),
     /// Chapter 1 on physics: the differential-drive unicycle.
     UnicyclePhysics(UnicyclePhysicsResults),
+    /// Chapter 1 on physics: the hopping robot in flight.
+    HopperPhysics(HopperPhysicsResults),
     /// A scenario defined outside nhsim's families (a test's, an experiment's): its own fields.
     Custom(serde_json::Map<String, serde_json::Value>),
 }
@@ -67,6 +70,7 @@ accessors! {
     uav_formation => UavFormation(UavFormationResults),
     car_physics => CarPhysics(CarPhysicsResults),
     unicycle_physics => UnicyclePhysics(UnicyclePhysicsResults),
+    hopper_physics => HopperPhysics(HopperPhysicsResults),
 }
 
 impl Results {

@@ -7,5 +7,6 @@
 pub mod car;
 pub mod car_lane;
 pub mod draw;
+pub mod hopper;
 pub mod unicycle;
 pub mod unicycle_lane;
