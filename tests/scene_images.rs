@@ -172,3 +172,10 @@ fn snapshot_unicycle_physics() {
     let rgba = render_scene("ch1_unicycle_physics", 0.2);
     snapshot::check("scene_ch1_unicycle_physics", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// Chapter 1 on physics: the hopper in flight mid-loop, its (1.2.3) ghost behind it.
+#[test]
+fn snapshot_hopper_physics() {
+    let rgba = render_scene("ch1_hopper_physics", 0.6);
+    snapshot::check("scene_ch1_hopper_physics", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

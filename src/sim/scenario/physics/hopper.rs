@@ -8,7 +8,7 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::sim::budget;
-use crate::sim::draw::{palette, DrawList, Glyph, GlyphKind, Label};
+use crate::sim::draw::{palette, DrawList, Glyph, GlyphKind, Label, Polyline};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::physics::hopper::{wrap, Ghost, HopperBody, PhysicalHopper, SUBSTEPS};
 use crate::sim::run::{Run, Signal};
@@ -290,14 +290,38 @@ impl Scenario for HopperPhysics {
             world_from_body: DQuat::IDENTITY,
             color: palette::vehicle(0),
         });
+        // The foot's path around the hip (the body's frame turns under it), the horizontal φ is
+        // read from, and the leg's direction at the start: the angle between the start line and
+        // the leg after a loop is the net rotation.
+        let foot = |q: &[f64; 3]| hip + DVec3::new(q[2].cos(), 0.0, -q[2].sin()) * (self.hopper.upper_leg + q[1]);
+        let reach = 1.2 * (self.hopper.upper_leg + self.start[1] + self.stroke.leg_stroke);
+        out.lines.push(Polyline {
+            points: vec![hip - DVec3::X * reach, hip + DVec3::X * reach],
+            color: [0.4, 0.4, 0.45, 0.8],
+            width: 1.5,
+            dashed: true,
+        });
+        out.lines.push(Polyline {
+            points: vec![hip, foot(&self.start)],
+            color: palette::RED,
+            width: 1.5,
+            dashed: true,
+        });
+        let end = k.min(self.samples.len() - 1) + 1;
+        let stride = (self.samples.len() / 1500).max(1);
+        out.lines.push(Polyline {
+            points: (0..end)
+                .step_by(stride)
+                .chain(std::iter::once(end - 1))
+                .map(|j| foot(&self.samples[j].q))
+                .collect(),
+            color: palette::vehicle(0),
+            width: 2.0,
+            dashed: false,
+        });
         out.labels.push(Label {
             p_in_world: hip + DVec3::new(0.0, 0.0, 0.6),
-            text: format!(
-                "turned {:.3} rad, (1.2.3) {:.3}; L = {:.1e} kg·m²/s",
-                s.q[2] - self.start[2],
-                s.ghost_phi - self.start[2],
-                s.momentum
-            ),
+            text: format!("Δφ {:.3} rad, (1.2.3) {:.3}", s.q[2] - self.start[2], s.ghost_phi - self.start[2]),
             color: palette::BLACK,
         });
         out.focus = Some(hip);
