@@ -142,7 +142,7 @@ fn figures_cli_writes_the_default_figures() {
     let out = tmp("cli-default");
     let o = nhsim(&["figures", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png", "fig6_4.png"] {
+    for f in ["fig4_1.png", "fig4_2.png", "fig5_2.png", "fig5_3.png", "fig6_4.png", "fig_slip.png"] {
         let img = image::open(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert_eq!((img.width(), img.height()), (1600, 1000), "{f}");
     }
@@ -169,4 +169,52 @@ fn fig_6_4_is_the_missions_decision_planes() {
     assert!(err.is_bad_input(), "{err:?}");
     let msg = err.to_string();
     assert!(msg.contains("fig6_4.png") && msg.contains("ch6_auv_single_obstacle.toml"), "{msg}");
+}
+
+/// `fig_slip.png` (issue 17): the sweeps' numbers are the physical car's and its ghost's final
+/// errors; on ice (μ = 0.05) and at 4× speed the car ends far from its goal while its ghost
+/// parks, on dry ground at the shipped speed both park.
+#[test]
+fn fig_slip_shows_where_the_no_slip_model_breaks() {
+    let spec =
+        nhsim::output::figures::chapter_1_figures().into_iter().find(|f| f.file == "fig_slip.png").expect("fig_slip");
+    let data = resolve(std::slice::from_ref(&spec), Some(&scenes_dir())).expect("resolves");
+    let at = |panel: usize, line: usize, x: f64| -> f64 {
+        let d = data[0].panels[panel].diagram.as_ref().expect("a sweep panel is a diagram");
+        d.lines[line].points.iter().find(|p| p[0] == x).map(|p| p[1]).expect("a run at x")
+    };
+    let (car, ghost) = (0, 1);
+    assert!(at(0, car, 0.05) > 0.3 && at(0, ghost, 0.05) < 0.05, "ice: {} / {}", at(0, car, 0.05), at(0, ghost, 0.05));
+    assert!(at(0, car, 0.9) < 0.1, "dry: {}", at(0, car, 0.9));
+    assert!(at(1, car, 4.0) > 0.3 && at(1, ghost, 4.0) < 0.05, "4x: {} / {}", at(1, car, 4.0), at(1, ghost, 4.0));
+    assert!(at(1, car, 1.0) < 0.1, "1x: {}", at(1, car, 1.0));
+}
+
+/// A sweep whose override has no `$`, or mixed with a time series in one panel, is bad input
+/// naming the figure.
+#[test]
+fn a_malformed_sweep_is_bad_input() {
+    use nhsim::output::figures::Sweep;
+    let sweep = |template: &str| Sweep {
+        template: template.into(),
+        values: vec![1.0],
+        key: "final_error.car".into(),
+        x_label: "x".into(),
+    };
+    let panel = |series: Vec<Series>| FigureSpec {
+        file: "sweep.png".into(),
+        title: "t".into(),
+        panels: vec![PanelSpec { caption: "c".into(), y_label: "y".into(), series }],
+    };
+    let scene = "ch1_car_physics_parking.toml";
+    for spec in [
+        panel(vec![Series::sweep(scene, &[], sweep("speed_scale=2"), "a")]),
+        panel(vec![
+            Series::sweep(scene, &[], sweep("speed_scale=$"), "a"),
+            Series::new(PARKING, &[], "sinusoids.v1", "b"),
+        ]),
+    ] {
+        let err = resolve(&[spec], Some(&scenes_dir())).unwrap_err();
+        assert!(err.is_bad_input() && err.to_string().contains("sweep.png"), "{err}");
+    }
 }

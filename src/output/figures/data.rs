@@ -96,6 +96,18 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: Option<&Path>) -> Result<Vec<Fi
                     message: format!("panel {caption}: a map or plane series must be the panel's only series"),
                 });
             }
+            let sweeps = p.series.iter().filter(|s| s.sweep.is_some()).count();
+            if sweeps > 0 {
+                if sweeps != p.series.len() {
+                    return Err(OutputError::InvalidSpec {
+                        figure: spec.file.clone(),
+                        message: format!("panel {caption}: a sweep panel holds only sweep series"),
+                    });
+                }
+                let d = sweep_diagram(&spec.file, &caption, &p.y_label, &p.series, &mut loaded, scenes_dir)?;
+                panels.push(PanelData { caption, y_label: p.y_label.clone(), lines, t_end, map, diagram: Some(d) });
+                continue;
+            }
             for s in &p.series {
                 let key = (s.scene.clone(), s.overrides.clone());
                 if !loaded.contains_key(&key) {
@@ -173,6 +185,81 @@ pub fn resolve(specs: &[FigureSpec], scenes_dir: Option<&Path>) -> Result<Vec<Fi
         out.push(FigureData { file: spec.file.clone(), title: spec.title.clone(), panels });
     }
     Ok(out)
+}
+
+/// Loads (scene, overrides) once into `loaded`.
+fn load_once<'a>(
+    figure: &str,
+    scene: &str,
+    overrides: &[String],
+    loaded: &'a mut HashMap<(String, Vec<String>), LoadedScene>,
+    scenes_dir: Option<&Path>,
+) -> Result<&'a LoadedScene, OutputError> {
+    let key = (scene.to_string(), overrides.to_vec());
+    if !loaded.contains_key(&key) {
+        let source = match scenes_dir {
+            Some(dir) => Ok(SceneSource::File(dir.join(scene))),
+            None => SceneSource::shipped(scene),
+        };
+        let l = source.and_then(|src| src.load(overrides)).map_err(|source| OutputError::Scene {
+            figure: figure.to_string(),
+            scene: scene.to_string(),
+            source: Box::new(source),
+        })?;
+        loaded.insert(key.clone(), l);
+    }
+    Ok(&loaded[&key])
+}
+
+/// A sweep panel as a diagram: each series' line through (value, result) with a mark at each
+/// run; the view spans every value and every result, from y = 0.
+fn sweep_diagram(
+    figure: &str,
+    caption: &str,
+    y_label: &str,
+    series: &[super::spec::Series],
+    loaded: &mut HashMap<(String, Vec<String>), LoadedScene>,
+    scenes_dir: Option<&Path>,
+) -> Result<crate::sim::draw::Diagram, OutputError> {
+    use crate::sim::draw::{palette, Diagram, DiagramLine, DiagramPoint, Marker};
+    let mut d = Diagram { y_label: y_label.to_string(), ..Diagram::default() };
+    let (mut x_lo, mut x_hi, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64);
+    for (i, s) in series.iter().enumerate() {
+        let Some(sw) = &s.sweep else { continue };
+        let bad = |message: String| OutputError::InvalidSpec { figure: figure.to_string(), message };
+        if sw.values.is_empty() || !sw.template.contains('$') {
+            return Err(bad(format!(
+                "panel {caption}: sweep `{}` needs values and a `$` in its override",
+                sw.template
+            )));
+        }
+        d.x_label = sw.x_label.clone();
+        let color = palette::vehicle(i);
+        let mut points = Vec::with_capacity(sw.values.len());
+        for &v in &sw.values {
+            let mut overrides = s.overrides.clone();
+            overrides.push(sw.template.replace('$', &format!("{v}")));
+            let l = load_once(figure, &s.scene, &overrides, loaded, scenes_dir)?;
+            let results = serde_json::Value::Object(l.scenario.results().to_json_map());
+            let y = sw.key.split('.').try_fold(&results, |r, k| r.get(k)).and_then(|r| r.as_f64());
+            let Some(y) = y.filter(|y| y.is_finite()) else {
+                return Err(bad(format!(
+                    "panel {caption}: {} with --set {} has no number at `{}` in its results",
+                    s.scene,
+                    overrides.join(" --set "),
+                    sw.key
+                )));
+            };
+            (x_lo, x_hi, y_hi) = (x_lo.min(v), x_hi.max(v), y_hi.max(y));
+            points.push([v, y]);
+            d.points.push(DiagramPoint { name: s.legend.clone(), at: [v, y], marker: Marker::Circle, color });
+        }
+        d.lines.push(DiagramLine { name: s.legend.clone(), points, color, dashed: i % 2 == 1, fill_to: None });
+    }
+    let pad = 0.05 * (x_hi - x_lo).max(1e-9);
+    d.x_range = (x_lo - pad, x_hi + pad);
+    d.y_range = (0.0, 1.1 * y_hi.max(1e-9));
+    Ok(d)
 }
 
 /// `(t, y)` pairs, keeping at most [`MAX_POINTS`] buckets, each represented by its first point

@@ -13,6 +13,10 @@
 //! before the GPU is touched: a missing signal is an error naming the figure, the panel and the
 //! signal.
 //!
+//! **Sweep panels** ([`chapter_1_figures`], `fig_slip.png`): a panel of [`Series::sweep`] series
+//! runs its scene once per value of a `--set` override and draws one number of each run's
+//! results against the value, as a diagram with a mark per run.
+//!
 //! **Map panels** (chapter 7, [`chapter_7_figures`]): a panel whose one series is
 //! [`Series::map`] shows the scene's draw list at a time of its run instead of a time plot. The
 //! list is rendered headless by the same [`crate::render::Renderer`] into a
@@ -29,8 +33,8 @@ use std::path::PathBuf;
 pub use data::{resolve, FigureData, LineData, MapData, PanelData};
 pub use layout::PALETTE;
 pub use spec::{
-    chapter_6_figures, chapter_7_figures, chapters_4_5_figures, default_figures, FigureSpec, PanelSpec, Series,
-    MAP_SIGNAL, PLANE_SIGNAL,
+    chapter_1_figures, chapter_6_figures, chapter_7_figures, chapters_4_5_figures, default_figures, FigureSpec,
+    PanelSpec, Series, Sweep, MAP_SIGNAL, PLANE_SIGNAL,
 };
 
 use crate::output::canvas::Canvas;

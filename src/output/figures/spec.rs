@@ -1,7 +1,7 @@
 //! The dissertation's figures as data: a [`FigureSpec`] is a title over panels (a), (b), ...,
 //! each a list of [`Series`] (a scene file, the `--set` overrides it is run with, a signal of its
 //! run and a legend). [`default_figures`] are Figs. 4.1, 4.2, 5.2, 5.3, 6.4–6.9, 6.11 and
-//! 7.7–7.11.
+//! 7.7–7.11, then `fig_slip.png` (issue 17: sweeps of the physical car, [`Sweep`]).
 
 /// The signal of a map series: `@map` draws the run at its end, `@map:F` at the fraction F of
 /// the horizon (see [`Series::map`]).
@@ -10,6 +10,20 @@ pub const MAP_SIGNAL: &str = "@map";
 /// The signal of a decision-plane series: `@plane:K` draws the scenario's diagram K (for the
 /// chapter-6 missions, the (b4, c4) plane of plan K, Fig. 6.4; see [`Series::plane`]).
 pub const PLANE_SIGNAL: &str = "@plane";
+
+/// A parameter sweep: the scene run once per value, one number of its results per run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// The `--set` override run for each value, `$` standing for it (`speed_scale=$`).
+    pub template: String,
+    /// The values, in order along the horizontal axis.
+    pub values: Vec<f64>,
+    /// The number read from each run's `run --json` results: a key, or `key.sub` into an
+    /// object (`final_error.car`).
+    pub key: String,
+    /// Label of the horizontal axis.
+    pub x_label: String,
+}
 
 /// One line of a panel: a signal of a scene run with some overrides.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,9 +36,18 @@ pub struct Series {
     pub signal: String,
     /// Legend entry.
     pub legend: String,
+    /// For a sweep series ([`Series::sweep`]): what is swept; `signal` is then unused.
+    pub sweep: Option<Sweep>,
 }
 
 impl Series {
+    /// A sweep series: `scene` with `overrides` run once per value of `sweep`, the line through
+    /// the results' `sweep.key` against the value. The panel draws it as a diagram; the sweep
+    /// series of one panel share its horizontal axis.
+    pub fn sweep(scene: &str, overrides: &[&str], sweep: Sweep, legend: &str) -> Self {
+        Series { sweep: Some(sweep), ..Series::new(scene, overrides, "@sweep", legend) }
+    }
+
     /// A map panel's series: the scene's draw list at the fraction `at` (0..=1) of its horizon
     /// (1: the end, with the full trails), seen from above.
     pub fn map(scene: &str, overrides: &[&str], at: f64, legend: &str) -> Self {
@@ -68,6 +91,7 @@ impl Series {
             overrides: overrides.iter().map(|s| s.to_string()).collect(),
             signal: signal.to_string(),
             legend: legend.to_string(),
+            sweep: None,
         }
     }
 }
@@ -94,12 +118,50 @@ pub struct FigureSpec {
     pub panels: Vec<PanelSpec>,
 }
 
-/// The dissertation's figures: chapters 4 and 5 (time plots), then chapter 7 (maps).
+/// The dissertation's figures: chapters 4 and 5 (time plots), chapter 6, chapter 7 (maps), then
+/// chapter 1 on physics (`fig_slip.png`, sweeps).
 pub fn default_figures() -> Vec<FigureSpec> {
     let mut v = chapters_4_5_figures();
     v.extend(chapter_6_figures());
     v.extend(chapter_7_figures());
+    v.extend(chapter_1_figures());
     v
+}
+
+/// `fig_slip.png` (issue 17): where the no-slip model of (1.2.2) breaks. Section 3.1's parking
+/// played open loop on the physical car: its final error beside its kinematic ghost's, against
+/// the ground's μ and against the speed scale of the manoeuvre (on dry ground, μ = 0.9).
+pub fn chapter_1_figures() -> Vec<FigureSpec> {
+    let scene = "ch1_car_physics_parking.toml";
+    let one_lane = "lanes=[{label=\"car\",mu=0.9}]";
+    let pair = |template: &str, values: &[f64], x_label: &str, base: &[&str]| {
+        let sweep = |key: &str| Sweep {
+            template: template.to_string(),
+            values: values.to_vec(),
+            key: key.to_string(),
+            x_label: x_label.to_string(),
+        };
+        vec![
+            Series::sweep(scene, base, sweep("final_error.car"), "physical car"),
+            Series::sweep(scene, base, sweep("final_error_kinematic.car"), "kinematic ghost (1.2.2)"),
+        ]
+    };
+    vec![FigureSpec {
+        file: "fig_slip.png".into(),
+        title: "Where the no-slip model breaks: the parking of section 3.1 on rigid-body physics".into(),
+        panels: vec![
+            PanelSpec {
+                caption: "final parking error against the friction coefficient μ (shipped speed)".into(),
+                y_label: "final error ‖q(T) − q_goal‖".into(),
+                series: pair("lanes=[{label=\"car\",mu=$}]", &[0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 0.9, 1.2], "μ", &[]),
+            },
+            PanelSpec {
+                caption: "final parking error against the speed scale (dry, μ = 0.9)".into(),
+                y_label: "final error ‖q(T) − q_goal‖".into(),
+                series: pair("speed_scale=$", &[1.0, 1.5, 2.0, 2.5, 3.0, 4.0], "speed scale", &[one_lane]),
+            },
+        ],
+    }]
 }
 
 /// Figs. 6.5–6.9 (the missions of section 6.3) and 6.11 (tracking on the NPS AUV II, section
