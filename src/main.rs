@@ -73,6 +73,10 @@ enum Command {
         /// Override a scene value: PATH=VALUE.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+        /// Check the travelled path against the obstacles with parry3d-f64, independently of the
+        /// planner, and report it under "verify" (chapter-6 missions).
+        #[arg(long)]
+        verify: bool,
     },
     /// Render the dissertation's figures headless to PNG (DIR/fig4_1.png, ...).
     Figures {
@@ -222,7 +226,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             }
             write_output(Path::new("-"), text.as_bytes())
         }
-        Some(Command::Run { scene, duration, csv, json, mut set }) => {
+        Some(Command::Run { scene, duration, csv, json, mut set, verify }) => {
             if let Some(d) = duration {
                 set.push(format!("sim.duration={}", positive("duration", d)?));
             }
@@ -236,7 +240,21 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             }
             stop_cleanly_on_signals()?;
             let loaded = load(&source, &set)?;
-            run_outputs(&loaded, csv.as_deref(), json.as_deref())
+            let verification = if verify {
+                match loaded.scenario.verify() {
+                    None => {
+                        return Err(Failure::Input(format!(
+                            "--verify: scene {} ({}) has no independent check; the chapter-6 missions have one",
+                            loaded.name,
+                            loaded.scenario.kind()
+                        )))
+                    }
+                    Some(r) => Some(r.map_err(|e| Failure::Other(format!("--verify: {e}")))?),
+                }
+            } else {
+                None
+            };
+            run_outputs(&loaded, csv.as_deref(), json.as_deref(), verification.as_ref())
         }
         Some(Command::Figures { out, scenes, size }) => {
             stop_cleanly_on_signals()?;
@@ -290,12 +308,20 @@ fn stop_cleanly_on_signals() -> Result<(), Failure> {
     .map_err(|e| Failure::Other(format!("cannot install the signal handlers: {e}")))
 }
 
-fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) -> Result<(), Failure> {
+fn run_outputs(
+    loaded: &LoadedScene,
+    csv: Option<&Path>,
+    json: Option<&Path>,
+    verification: Option<&nhsim::sim::scenario::Verification>,
+) -> Result<(), Failure> {
     let sc = &loaded.scenario;
     if let Some(path) = csv {
         write_csv(sc.run(), path)?;
     }
-    let summary = summary_json(loaded);
+    let mut summary = summary_json(loaded);
+    if let (Some(v), serde_json::Value::Object(m)) = (verification, &mut summary) {
+        m.insert("verify".into(), serde_json::json!(v));
+    }
     if let Some(path) = json {
         let mut text = serde_json::to_vec_pretty(&summary).context("formatting JSON")?;
         text.push(b'\n');
@@ -306,6 +332,12 @@ fn run_outputs(loaded: &LoadedScene, csv: Option<&Path>, json: Option<&Path>) ->
         text += &format!("  steps {}  duration {} s\n", sc.run().len().saturating_sub(1), sc.duration());
         for q in sc.quantities() {
             text += &format!("  {}: {}\n", q.name, q.value);
+        }
+        if let Some(v) = verification {
+            text += &format!(
+                "  verify ({}): {} of {} samples not clear, min distance {:.3} m\n",
+                v.checker, v.not_clear, v.samples, v.min_distance
+            );
         }
         write_output(Path::new("-"), text.as_bytes())?;
     }

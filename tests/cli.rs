@@ -159,3 +159,32 @@ fn no_display_says_so_and_suggests_record() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("nhsim record"), "{}", stderr(&o));
 }
+
+/// `run --verify` (issue 17 §4): parry3d-f64 checks each chapter-6 mission's path against its
+/// hills and spheres, independently of the planner; every sample is clear, the nearest one
+/// agrees with the scenario's own clearance to the mesh's tessellation error, and the JSON
+/// without `--verify` has no `verify` key. A family without a check exits 2 saying so.
+#[test]
+fn run_verify_checks_the_missions_with_parry() {
+    for scene in ["ch6_auv_single_obstacle", "ch6_auv_multi_obstacle"] {
+        let o = nhsim(&["run", scene, "--verify", "--json", "-"]);
+        assert_eq!(o.status.code(), Some(0), "{scene}: {}", stderr(&o));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let v = &j["verify"];
+        assert_eq!(v["not_clear"], 0, "{scene}: {v}");
+        assert_eq!(v["samples"].as_u64(), j["steps"].as_u64().map(|s| s + 1), "{scene}: {v}");
+        let (d, own, tess) = (
+            v["min_distance"].as_f64().unwrap(),
+            j["min_clearance"].as_f64().unwrap(),
+            v["tessellation_error"].as_f64().unwrap(),
+        );
+        assert!(d > 0.0 && (d - own).abs() <= tess + 0.01, "{scene}: parry {d} against {own} (tessellation {tess})");
+        let plain = nhsim(&["run", scene, "--json", "-"]);
+        let p: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+        assert!(p.get("verify").is_none(), "{scene}");
+    }
+    let o = nhsim(&["run", "ch4_smooth", "--verify"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("--verify") && err.contains("ch4_smooth") && err.trim().lines().count() == 1, "{err}");
+}

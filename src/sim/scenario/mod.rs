@@ -220,6 +220,29 @@ pub trait Scenario {
     fn act(&mut self, _id: usize) -> bool {
         false
     }
+    /// An independent check of the last run (`run --verify`): `None` for a family without one.
+    fn verify(&self) -> Option<Result<Verification, SimError>> {
+        None
+    }
+}
+
+/// What `run --verify` reports: the travelled path checked against the obstacles by a second,
+/// independent geometry code (parry3d-f64's meshes and balls, not the planner's (6.1.3)).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Verification {
+    /// Which checker ran.
+    pub checker: String,
+    /// Path samples checked.
+    pub samples: usize,
+    /// Smallest distance from a sample to an obstacle's shape, m (0 inside).
+    pub min_distance: f64,
+    /// Samples not provably clear of every obstacle (inside, or nearer a hill's mesh than its
+    /// tessellation error).
+    pub not_clear: usize,
+    /// The largest hill tessellation error, m.
+    pub tessellation_error: f64,
+    /// Smallest and largest depth of the samples, m.
+    pub depth_range: (f64, f64),
 }
 
 /// The `[sim]` table every scene has: the fixed step and the horizon.

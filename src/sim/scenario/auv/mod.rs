@@ -14,6 +14,7 @@
 
 mod columns;
 mod results;
+mod verify;
 
 pub use results::{AuvResults, EventResult, PlanResult, SensedResult, TrackingResults};
 
@@ -701,6 +702,10 @@ impl Scenario for Auv {
 
     fn final_state(&self) -> Vec<f64> {
         self.result.as_ref().and_then(|r| r.path.pose.last()).map(|p| p.to_array().to_vec()).unwrap_or_default()
+    }
+
+    fn verify(&self) -> Option<Result<super::Verification, SimError>> {
+        Some(verify::path_check(self))
     }
 
     fn results(&self) -> crate::sim::scenario::Results {
