@@ -188,3 +188,25 @@ fn run_verify_checks_the_missions_with_parry() {
     let err = stderr(&o);
     assert!(err.contains("--verify") && err.contains("ch4_smooth") && err.trim().lines().count() == 1, "{err}");
 }
+
+/// `run --verify` on the chapter-7 formations: parry's clearance of every recorded UAV position
+/// equals the least of the scenario's recorded clearance column (same samples, independent
+/// code) and is no less than the per-step minimum the results report; nothing is inside an
+/// obstacle. The search scene has no check and says so.
+#[test]
+fn run_verify_checks_the_formations_with_parry() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/ch7_uav_moving_obstacle.toml");
+    let l = nhsim::scene::load_file(&path, &[]).unwrap();
+    let v = l.scenario.verify().expect("formations have a check").unwrap();
+    let column = l.scenario.run().signal("formation.min_obstacle_clearance").expect("clearance column");
+    let least = column.values.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(v.not_clear, 0, "{v:?}");
+    assert!((v.min_distance - least).abs() < 1e-9, "parry {} against the column's {least}", v.min_distance);
+    let o = nhsim(&["run", "ch7_uav_moving_obstacle", "--verify", "--json", "-"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let per_step = j["min_obstacle_clearance"].as_f64().unwrap();
+    assert!(j["verify"]["min_distance"].as_f64().unwrap() >= per_step - 1e-12, "{j}");
+    let o = nhsim(&["run", "ch7_uav_search", "--verify"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -227,7 +227,9 @@ pub trait Scenario {
 }
 
 /// What `run --verify` reports: the travelled path checked against the obstacles by a second,
-/// independent geometry code (parry3d-f64's meshes and balls, not the planner's (6.1.3)).
+/// independent geometry code (parry3d-f64's meshes and balls, not the planner's (6.1.3) nor the
+/// formation's clearance). For the chapter-7 formations `min_distance` is the clearance, the
+/// distance to a disc less the UAV's radius, miles.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Verification {
     /// Which checker ran.
@@ -241,8 +243,8 @@ pub struct Verification {
     pub not_clear: usize,
     /// The largest hill tessellation error, m.
     pub tessellation_error: f64,
-    /// Smallest and largest depth of the samples, m.
-    pub depth_range: (f64, f64),
+    /// Smallest and largest depth of the samples, m (the chapter-6 missions; none in the plane).
+    pub depth_range: Option<(f64, f64)>,
 }
 
 /// The `[sim]` table every scene has: the fixed step and the horizon.

@@ -30,6 +30,6 @@ pub(super) fn path_check(auv: &Auv) -> Result<Verification, SimError> {
         min_distance: c.min_distance,
         not_clear: c.not_clear,
         tessellation_error: c.tessellation_error,
-        depth_range: c.depth_range,
+        depth_range: Some(c.depth_range),
     })
 }

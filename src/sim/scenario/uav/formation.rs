@@ -484,6 +484,10 @@ impl Scenario for UavFormation {
             .collect()
     }
 
+    fn verify(&self) -> Option<Result<crate::sim::scenario::Verification, SimError>> {
+        Some(Ok(super::verify::formation_check(&self.groups, &self.results)))
+    }
+
     fn results(&self) -> crate::sim::scenario::Results {
         crate::sim::scenario::Results::UavFormation(self.typed_results())
     }

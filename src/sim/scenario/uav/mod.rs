@@ -44,3 +44,4 @@ pub mod outputs;
 pub mod results;
 pub mod search;
 pub mod settings;
+mod verify;
