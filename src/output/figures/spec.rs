@@ -430,9 +430,16 @@ mod tests {
                 "fig7_8.png",
                 "fig7_9.png",
                 "fig7_10.png",
-                "fig7_11.png"
+                "fig7_11.png",
+                "fig_slip.png"
             ]
         );
+        let slip = &figs[figs.len() - 1];
+        assert!(slip
+            .panels
+            .iter()
+            .flat_map(|p| &p.series)
+            .all(|s| s.sweep.as_ref().is_some_and(|w| w.template.contains('$'))));
         let by_file = |f: &str| figs.iter().find(|s| s.file == f).unwrap();
         assert_eq!(by_file("fig7_7.png").panels[0].series[0].map_time(), Some(0.0));
         assert_eq!(by_file("fig7_8.png").panels[0].series[0].map_time(), Some(1.0));
