@@ -159,3 +159,54 @@ fn no_display_says_so_and_suggests_record() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("nhsim record"), "{}", stderr(&o));
 }
+
+/// `run --verify` (issue 17 §4): parry3d-f64 checks each chapter-6 mission's path against its
+/// hills and spheres, independently of the planner; every sample is clear, the nearest one
+/// agrees with the scenario's own clearance to the mesh's tessellation error, and the JSON
+/// without `--verify` has no `verify` key. A family without a check exits 2 saying so.
+#[test]
+fn run_verify_checks_the_missions_with_parry() {
+    for scene in ["ch6_auv_single_obstacle", "ch6_auv_multi_obstacle"] {
+        let o = nhsim(&["run", scene, "--verify", "--json", "-"]);
+        assert_eq!(o.status.code(), Some(0), "{scene}: {}", stderr(&o));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let v = &j["verify"];
+        assert_eq!(v["not_clear"], 0, "{scene}: {v}");
+        assert_eq!(v["samples"].as_u64(), j["steps"].as_u64().map(|s| s + 1), "{scene}: {v}");
+        let (d, own, tess) = (
+            v["min_distance"].as_f64().unwrap(),
+            j["min_clearance"].as_f64().unwrap(),
+            v["tessellation_error"].as_f64().unwrap(),
+        );
+        assert!(d > 0.0 && (d - own).abs() <= tess + 0.01, "{scene}: parry {d} against {own} (tessellation {tess})");
+        let plain = nhsim(&["run", scene, "--json", "-"]);
+        let p: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+        assert!(p.get("verify").is_none(), "{scene}");
+    }
+    let o = nhsim(&["run", "ch4_smooth", "--verify"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("--verify") && err.contains("ch4_smooth") && err.trim().lines().count() == 1, "{err}");
+}
+
+/// `run --verify` on the chapter-7 formations: parry's clearance of every recorded UAV position
+/// equals the least of the scenario's recorded clearance column (same samples, independent
+/// code) and is no less than the per-step minimum the results report; nothing is inside an
+/// obstacle. The search scene has no check and says so.
+#[test]
+fn run_verify_checks_the_formations_with_parry() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/ch7_uav_moving_obstacle.toml");
+    let l = nhsim::scene::load_file(&path, &[]).unwrap();
+    let v = l.scenario.verify().expect("formations have a check").unwrap();
+    let column = l.scenario.run().signal("formation.min_obstacle_clearance").expect("clearance column");
+    let least = column.values.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(v.not_clear, 0, "{v:?}");
+    assert!((v.min_distance - least).abs() < 1e-9, "parry {} against the column's {least}", v.min_distance);
+    let o = nhsim(&["run", "ch7_uav_moving_obstacle", "--verify", "--json", "-"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let per_step = j["min_obstacle_clearance"].as_f64().unwrap();
+    assert!(j["verify"]["min_distance"].as_f64().unwrap() >= per_step - 1e-12, "{j}");
+    let o = nhsim(&["run", "ch7_uav_search", "--verify"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

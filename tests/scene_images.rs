@@ -179,3 +179,26 @@ fn snapshot_formation_lossy_wind() {
     let rgba = render_scene("ch8_uav_formation_lossy_wind", 0.5);
     snapshot::check("scene_ch8_uav_formation_lossy_wind", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// Chapter 1 on physics: three lanes (dry, wet, ice) with their ghosts, patches of tyre tracks
+/// coloured by slip, slip and force arrows.
+#[test]
+fn snapshot_car_physics_parking() {
+    let rgba = render_scene("ch1_car_physics_parking", 0.85);
+    snapshot::check("scene_ch1_car_physics_parking", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// Chapter 1 on physics: the differential drive under chapter 4's law in three lanes, with
+/// wheels, caster, tracks and the axle's slip and force arrows.
+#[test]
+fn snapshot_unicycle_physics() {
+    let rgba = render_scene("ch1_unicycle_physics", 0.2);
+    snapshot::check("scene_ch1_unicycle_physics", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// Chapter 1 on physics: the hopper in flight mid-loop, its (1.2.3) ghost behind it.
+#[test]
+fn snapshot_hopper_physics() {
+    let rgba = render_scene("ch1_hopper_physics", 0.6);
+    snapshot::check("scene_ch1_hopper_physics", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}

@@ -12,6 +12,7 @@ pub mod mission;
 pub mod model;
 pub mod parallel;
 pub mod params;
+pub mod physics;
 pub mod plan;
 pub mod robust;
 pub mod run;

@@ -4,13 +4,16 @@
 //! constructor; the core never sees the schema (it does not import `scene`).
 
 pub mod auv;
+pub mod car_physics;
 pub mod comparison;
+pub mod hopper_physics;
 pub mod lie_bracket;
 pub mod parking;
 pub mod saturated;
 pub mod smooth;
 pub mod uav_formation;
 pub mod uav_search;
+pub mod unicycle_physics;
 
 use crate::sim::scenario::Scenario;
 use crate::sim::SimError;

@@ -4,6 +4,9 @@ use super::auv::AuvResults;
 use super::comparison::ComparisonResults;
 use super::lie_bracket::LieBracketResults;
 use super::parking::ParkingResults;
+use super::physics::car::CarPhysicsResults;
+use super::physics::hopper::HopperPhysicsResults;
+use super::physics::unicycle::UnicyclePhysicsResults;
 use super::saturated::SaturatedResults;
 use super::smooth::SmoothResults;
 use super::uav::results::{UavFormationResults, UavSearchResults};
@@ -30,6 +33,12 @@ pub enum Results {
     UavSearch(UavSearchResults),
     /// Section 7.3.
     UavFormation(UavFormationResults),
+    /// Chapter 1 on physics: the car.
+    CarPhysics(CarPhysicsResults),
+    /// Chapter 1 on physics: the differential-drive unicycle.
+    UnicyclePhysics(UnicyclePhysicsResults),
+    /// Chapter 1 on physics: the hopping robot in flight.
+    HopperPhysics(HopperPhysicsResults),
     /// A scenario defined outside nhsim's families (a test's, an experiment's): its own fields.
     Custom(serde_json::Map<String, serde_json::Value>),
 }
@@ -59,6 +68,9 @@ accessors! {
     auv => Auv(AuvResults),
     uav_search => UavSearch(UavSearchResults),
     uav_formation => UavFormation(UavFormationResults),
+    car_physics => CarPhysics(CarPhysicsResults),
+    unicycle_physics => UnicyclePhysics(UnicyclePhysicsResults),
+    hopper_physics => HopperPhysics(HopperPhysicsResults),
 }
 
 impl Results {

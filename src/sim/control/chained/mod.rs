@@ -15,6 +15,7 @@ pub mod measured;
 pub mod metrics;
 pub mod periodic;
 pub mod pomet;
+pub mod sampled;
 pub mod saturated;
 pub mod sigma;
 pub mod smooth;

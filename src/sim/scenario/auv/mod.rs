@@ -17,6 +17,7 @@ pub mod imperfect;
 mod plots;
 mod results;
 mod values;
+mod verify;
 
 pub use results::{
     AuvResults, EventResult, FeasibleResult, FeasibleSummary, PlanResult, SensedResult, TrackingResults,
@@ -650,6 +651,10 @@ impl Scenario for Auv {
 
     fn final_state(&self) -> Vec<f64> {
         self.result.as_ref().and_then(|r| r.path.pose.last()).map(|p| p.to_array().to_vec()).unwrap_or_default()
+    }
+
+    fn verify(&self) -> Option<Result<super::Verification, SimError>> {
+        Some(verify::path_check(self))
     }
 
     fn results(&self) -> crate::sim::scenario::Results {

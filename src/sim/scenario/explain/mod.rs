@@ -12,6 +12,7 @@ pub mod comparison;
 pub mod fleet;
 pub mod lie_bracket;
 pub mod parking;
+pub mod physics;
 
 /// One displayed equation with its number in the dissertation.
 #[derive(Debug, Clone, PartialEq)]
