@@ -240,9 +240,9 @@ pub fn draw_geometry(s: &LieBracket, t: f64, out: &mut DrawList) {
     }
 }
 
-/// The hopper's configuration-space frame: three grey axes θ, l_l, φ of half-length `len`.
+/// The hopper's configuration-space frame: three grey axes θ, lₗ (l_l), φ of half-length `len`.
 fn draw_frame(origin: DVec3, len: f64, out: &mut DrawList) {
-    for (axis, name) in [(DVec3::X, "θ"), (DVec3::Y, "l_l"), (DVec3::Z, "φ")] {
+    for (axis, name) in [(DVec3::X, "θ"), (DVec3::Y, "lₗ"), (DVec3::Z, "φ")] {
         out.lines.push(Polyline {
             points: vec![origin - axis * len, origin + axis * len],
             color: palette::GREY,
