@@ -423,21 +423,7 @@ impl Scenario for CarPhysics {
                 steps: self.sim.steps(),
             })
             .collect();
-        // The lanes are independent worlds: one thread each, the same numbers as one by one.
-        let results: Vec<Result<LaneRun, SimError>> = std::thread::scope(|s| {
-            let handles: Vec<_> = setups.iter().map(|setup| s.spawn(move || simulate_lane(setup))).collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|_| Err(SimError::NoSolution("a lane's simulation panicked".into()))))
-                .collect()
-        });
-        let mut runs = Vec::with_capacity(results.len());
-        for (lane, r) in self.lanes.iter().zip(results) {
-            runs.push(r.map_err(|e| match e {
-                SimError::NoSolution(m) => SimError::NoSolution(format!("lane {}: {m}", lane.label)),
-                other => other,
-            })?);
-        }
+        let runs = super::simulate_lanes(&self.lanes, &setups, simulate_lane)?;
         self.runs = runs;
         self.run = self.build_run()?;
         Ok(())

@@ -10,3 +10,30 @@ pub mod draw;
 pub mod hopper;
 pub mod unicycle;
 pub mod unicycle_lane;
+
+use crate::sim::SimError;
+use car::Lane;
+
+/// Simulates one independent world per lane with `simulate`, on the machine's threads through
+/// [`crate::sim::parallel::map`] (one thread on wasm32; the same numbers as one by one). A lane's
+/// error, or its panic, is returned with the lane's label.
+pub(crate) fn simulate_lanes<S: Sync, R: Send>(
+    lanes: &[Lane],
+    setups: &[S],
+    simulate: impl Fn(&S) -> Result<R, SimError> + Sync,
+) -> Result<Vec<R>, SimError> {
+    let results = crate::sim::parallel::map(setups.iter().collect(), |setup| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| simulate(setup)))
+            .unwrap_or_else(|_| Err(SimError::NoSolution("a lane's simulation panicked".into())))
+    });
+    lanes
+        .iter()
+        .zip(results)
+        .map(|(lane, r)| {
+            r.map_err(|e| match e {
+                SimError::NoSolution(m) => SimError::NoSolution(format!("lane {}: {m}", lane.label)),
+                other => other,
+            })
+        })
+        .collect()
+}

@@ -278,20 +278,7 @@ impl Scenario for UnicyclePhysics {
                 steps: self.sim.steps(),
             })
             .collect();
-        let results: Vec<Result<UnicycleLaneRun, SimError>> = std::thread::scope(|s| {
-            let handles: Vec<_> = setups.iter().map(|setup| s.spawn(move || simulate_unicycle_lane(setup))).collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|_| Err(SimError::NoSolution("a lane's simulation panicked".into()))))
-                .collect()
-        });
-        let mut runs = Vec::with_capacity(results.len());
-        for (lane, r) in self.lanes.iter().zip(results) {
-            runs.push(r.map_err(|e| match e {
-                SimError::NoSolution(m) => SimError::NoSolution(format!("lane {}: {m}", lane.label)),
-                other => other,
-            })?);
-        }
+        let runs = super::simulate_lanes(&self.lanes, &setups, simulate_unicycle_lane)?;
         self.runs = runs;
         self.run = self.build_run()?;
         Ok(())
