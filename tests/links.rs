@@ -3,8 +3,8 @@
 //! (`scene::link::SceneState`) that, loaded again from the scene file, give the same state and
 //! the same run; the link's text, `nhsim run --link` and `nhsim run --save-scene` agree.
 
-use nhsim::scene::link::{Link, SceneState};
-use nhsim::scene::{SceneSource, SHIPPED};
+use nhsim::scene::link::{resolved_doc, Link, SceneState};
+use nhsim::scene::{SceneSource, TextScene, SHIPPED};
 use nhsim::sim::params::{ParamMeta, ParamVisitor};
 use std::process::Command;
 
@@ -34,44 +34,66 @@ fn results(l: &nhsim::scene::LoadedScene) -> String {
     v.to_string()
 }
 
+/// Nudges every parameter and handle of the scene `source`, and checks that the overrides said
+/// for that change give, loaded again from `source`, the same state and the same run.
+fn nudged_state_reloads(name: &str, source: &SceneSource, failures: &mut Vec<String>) {
+    let mut l = source.load(&[]).unwrap();
+    let before = SceneState::of(l.scenario.as_mut());
+    l.scenario.params().visit(&mut Nudge);
+    for h in l.scenario.handles() {
+        let to = h.position + glam::DVec3::new(0.37, -0.21, 0.0);
+        l.scenario.drag_handle(h.id, to);
+    }
+    // "add hill" where the scenario offers it (action 0 of the AUV scenes).
+    if l.scenario.actions().first().is_some_and(|a| a.label == "add hill") {
+        l.scenario.act(0);
+    }
+    if let Err(e) = l.scenario.simulate() {
+        failures.push(format!("{name}: the nudged scene does not simulate: {e}"));
+        return;
+    }
+    let now = SceneState::of(l.scenario.as_mut());
+    let file = resolved_doc(&source.text().unwrap(), name, &[]).unwrap();
+    let overrides = now.overrides_for(&before, &file);
+    assert!(!overrides.is_empty(), "{name}: nothing changed");
+    // Through the link's text, as the page and `nhsim view --link` read it.
+    let link = Link::parse(&Link::to_scene(source, overrides.clone(), None).unwrap().to_uri()).unwrap();
+    assert_eq!(link.overrides, overrides);
+    match link.load() {
+        Ok(mut again) => {
+            let state = SceneState::of(again.scenario.as_mut());
+            if state != now {
+                let back = state.overrides_since(&now);
+                failures.push(format!("{name}: reloaded state differs: {back:?}"));
+            } else if results(&again) != results(&l) {
+                failures.push(format!("{name}: the same state gives another run"));
+            }
+        }
+        Err(e) => failures.push(format!("{name}: {e} (overrides {overrides:?})")),
+    }
+}
+
 #[test]
 fn every_change_of_every_shipped_scene_reloads_from_its_overrides() {
     let mut failures = Vec::new();
     for shipped in SHIPPED {
-        let source = SceneSource::Shipped(shipped);
-        let mut l = source.load(&[]).unwrap();
-        let before = SceneState::of(l.scenario.as_mut());
-        l.scenario.params().visit(&mut Nudge);
-        for h in l.scenario.handles() {
-            let to = h.position + glam::DVec3::new(0.37, -0.21, 0.0);
-            l.scenario.drag_handle(h.id, to);
-        }
-        // "add hill" where the scenario offers it (action 0 of the AUV scenes).
-        if l.scenario.actions().first().is_some_and(|a| a.label == "add hill") {
-            l.scenario.act(0);
-        }
-        if let Err(e) = l.scenario.simulate() {
-            failures.push(format!("{}: the nudged scene does not simulate: {e}", shipped.name));
-            continue;
-        }
-        let now = SceneState::of(l.scenario.as_mut());
-        let overrides = now.overrides_since(&before);
-        assert!(!overrides.is_empty(), "{}: nothing changed", shipped.name);
-        // Through the link's text, as the page and `nhsim view --link` read it.
-        let link = Link::parse(&Link::shipped(shipped.name, overrides.clone()).to_uri()).unwrap();
-        assert_eq!(link.overrides, overrides);
-        match link.load() {
-            Ok(mut again) => {
-                let state = SceneState::of(again.scenario.as_mut());
-                if state != now {
-                    let back = state.overrides_since(&now);
-                    failures.push(format!("{}: reloaded state differs: {back:?}", shipped.name));
-                } else if results(&again) != results(&l) {
-                    failures.push(format!("{}: the same state gives another run", shipped.name));
-                }
-            }
-            Err(e) => failures.push(format!("{}: {e} (overrides {overrides:?})", shipped.name)),
-        }
+        nudged_state_reloads(shipped.name, &SceneSource::Shipped(shipped), &mut failures);
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn a_change_to_an_array_the_file_leaves_to_its_default_reloads() {
+    // The ch8 scenes name `fix_bias` and `center`; without them the scenario fills in defaults,
+    // and a nudged element must be said as the whole array (`--set` cannot index a missing one).
+    let mut failures = Vec::new();
+    for shipped in SHIPPED.iter().filter(|s| s.name.starts_with("ch8_")) {
+        let text = SceneSource::Shipped(shipped).text().unwrap();
+        let kept: Vec<&str> =
+            text.lines().filter(|l| !l.starts_with("fix_bias =") && !l.starts_with("center =")).collect();
+        assert!(kept.len() < text.lines().count(), "{}: no array line to drop", shipped.name);
+        let source = TextScene::source(&format!("{}-defaults", shipped.name), kept.join("\n"));
+        nudged_state_reloads(shipped.name, &source, &mut failures);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

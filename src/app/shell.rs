@@ -10,7 +10,7 @@ use web_time::Instant;
 use super::files;
 use super::share::{self, BarAction, Share};
 use super::view::{Capture, Gpu, View};
-use crate::scene::link::{merge_overrides, resolved_text, Link, SceneState};
+use crate::scene::link::{merge_overrides, resolved_doc, resolved_text, Link, SceneState};
 use crate::scene::{self, LoadedScene, SceneSource, TextScene};
 use crate::sim::scenario::Scenario;
 use crate::ui::{app_ui_in, AppState, LessonSession, LoadRequest};
@@ -190,7 +190,10 @@ impl NhsimApp {
     /// handles and actions changed since.
     pub fn overrides(&mut self) -> Vec<String> {
         let Some(l) = self.loaded.as_mut() else { return Vec::new() };
-        let changed = SceneState::of(l.scenario.as_mut()).overrides_since(&self.base_state);
+        // The file as loaded, so that an array it lacks is set whole (`--set a.b.2` cannot index it).
+        let file =
+            l.source.text().ok().and_then(|text| resolved_doc(&text, &l.source.label(), &self.base_overrides).ok());
+        let changed = SceneState::of(l.scenario.as_mut()).overrides_for(&self.base_state, &file.unwrap_or_default());
         merge_overrides(&self.base_overrides, &changed)
     }
 

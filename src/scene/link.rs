@@ -277,6 +277,55 @@ impl SceneState {
         diff_tables(&before.tree, &self.tree, "", &mut out);
         out
     }
+
+    /// [`overrides_since`](Self::overrides_since), said so that they apply to `file` (the scene
+    /// file with the overrides it was loaded with): a changed element of an array that `file`
+    /// does not hold (a default the scenario filled in) is said as the whole array, since
+    /// `--set` cannot index an array that is not there.
+    pub fn overrides_for(&self, before: &SceneState, file: &Table) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for o in self.overrides_since(before) {
+            let path = o.split_once('=').map_or(o.as_str(), |(p, _)| p);
+            let segs: Vec<&str> = path.split('.').collect();
+            let absent =
+                (1..segs.len()).find(|&i| segs[i].parse::<usize>().is_ok() && lookup(file, &segs[..i]).is_none());
+            let said = match absent.and_then(|i| lookup(&self.tree, &segs[..i]).map(|v| (i, v))) {
+                Some((i, whole)) => format!("{}={}", segs[..i].join("."), value_text(&indexed_as_array(whole))),
+                None => o,
+            };
+            if !out.contains(&said) {
+                out.push(said);
+            }
+        }
+        out
+    }
+}
+
+/// `v` with every table whose keys are exactly `0`…`n-1` as the array it stands for (visited
+/// parameters named `center.0`, `center.1` are collected as such a table).
+fn indexed_as_array(v: &Value) -> Value {
+    match v {
+        Value::Table(t) if !t.is_empty() && (0..t.len()).all(|i| t.contains_key(&i.to_string())) => {
+            Value::Array((0..t.len()).map(|i| indexed_as_array(&t[&i.to_string()])).collect())
+        }
+        Value::Table(t) => Value::Table(t.iter().map(|(k, x)| (k.clone(), indexed_as_array(x))).collect()),
+        Value::Array(a) => Value::Array(a.iter().map(indexed_as_array).collect()),
+        other => other.clone(),
+    }
+}
+
+/// The value at `path` below `tree` (numeric segments index arrays).
+fn lookup<'a>(tree: &'a Table, path: &[&str]) -> Option<&'a Value> {
+    let (first, rest) = path.split_first()?;
+    let mut cur = tree.get(*first)?;
+    for seg in rest {
+        cur = match cur {
+            Value::Table(t) => t.get(*seg)?,
+            Value::Array(a) => a.get(seg.parse::<usize>().ok()?)?,
+            _ => return None,
+        };
+    }
+    Some(cur)
 }
 
 fn join(prefix: &str, key: &str) -> String {
@@ -337,6 +386,13 @@ fn key_text(k: &str) -> String {
 /// The scene file `text` with `overrides` applied, as TOML (what "save scene" writes; comments
 /// are not kept). Errors as loading would report them.
 pub fn resolved_text(text: &str, file: &str, overrides: &[String]) -> Result<String, SceneError> {
+    let doc = resolved_doc(text, file, overrides)?;
+    toml::to_string_pretty(&doc)
+        .map_err(|e| link_error(format!("cannot write the scene as TOML: {}", e.to_string().trim())))
+}
+
+/// The scene file `text` parsed, with `overrides` applied. Errors as loading would report them.
+pub fn resolved_doc(text: &str, file: &str, overrides: &[String]) -> Result<Table, SceneError> {
     let mut doc: Table = text.parse().map_err(|e: toml::de::Error| SceneError::Syntax {
         origin: super::Origin::WholeFile(file.to_string()),
         message: e.message().trim().to_string(),
@@ -344,8 +400,7 @@ pub fn resolved_text(text: &str, file: &str, overrides: &[String]) -> Result<Str
     for o in overrides {
         super::apply_override(&mut doc, o)?;
     }
-    toml::to_string_pretty(&doc)
-        .map_err(|e| link_error(format!("cannot write the scene as TOML: {}", e.to_string().trim())))
+    Ok(doc)
 }
 
 /// Merges `later` into `earlier`: an override of `later` drops every one of `earlier` for the
@@ -414,6 +469,27 @@ mod tests {
         let c = tree("x = 1.0\nn = 3\no = [{ k = \"h\", xp = 1.0 }]\n[c]\nu = \"are\"\n");
         assert_eq!(c.overrides_since(&a), ["o=[{ k = \"h\", xp = 1.0 }]"]);
         assert!(a.overrides_since(&a).is_empty());
+    }
+
+    #[test]
+    fn an_element_of_an_array_the_file_lacks_is_said_whole() {
+        let tree = |text: &str| SceneState { tree: text.parse().unwrap() };
+        let a = tree("o = [{ xp = 1.0 }]\n[noise]\nsigma = 0.1\nbias = { 0 = 0.0, 1 = 0.0, 2 = 0.0 }\n");
+        // Visited parameters `bias.0`… are collected as a table with numeric keys.
+        let b = tree("o = [{ xp = 2.0 }]\n[noise]\nsigma = 0.1\nbias = { 0 = 0.0, 1 = 0.0, 2 = 0.5 }\n");
+        let file: Table = "o = [{ xp = 1.0 }]\n".parse().unwrap();
+        let said = b.overrides_for(&a, &file);
+        assert_eq!(said, ["noise.bias=[0.0, 0.0, 0.5]", "o.0.xp=2.0"]);
+        // What is said applies to the file and gives the state's array, not a table `{ "2" = … }`.
+        let mut doc = file.clone();
+        for o in &said {
+            crate::scene::apply_override(&mut doc, o).unwrap();
+        }
+        assert_eq!(lookup(&doc, &["noise", "bias"]).and_then(Value::as_array).map(Vec::len), Some(3));
+        assert_eq!(lookup(&doc, &["noise", "bias", "2"]).and_then(Value::as_float), Some(0.5));
+        // Where the file holds the array, the finest override stays.
+        let file: Table = "o = [{ xp = 1.0 }]\n[noise]\nbias = [0.0, 0.0, 0.0]\n".parse().unwrap();
+        assert_eq!(b.overrides_for(&a, &file), b.overrides_since(&a));
     }
 
     #[test]

@@ -9,7 +9,7 @@ use toml::{Table, Value};
 /// syntax (`1.5`, `"are"`, `[0.7, -1.2, 0.4]`, `true`); a value that is not valid TOML is taken as a
 /// string, so that `controller.u2=are` works after the shell has eaten the quotes. Tables along the
 /// path are created when missing (an unknown key is then rejected when the scene is validated);
-/// an array index past the end is an error.
+/// an array index past the end, or an index into an array the scene does not hold, is an error.
 pub fn apply_override(doc: &mut Table, arg: &str) -> Result<String, SceneError> {
     let err = |message: String| SceneError::Override { arg: arg.to_string(), message };
     let (path, raw) =
@@ -20,12 +20,13 @@ pub fn apply_override(doc: &mut Table, arg: &str) -> Result<String, SceneError> 
         return Err(err("the path is empty or has an empty segment (expected e.g. sim.dt)".into()));
     }
     let value = parse_value(raw.trim());
-    let mut root = Value::Table(std::mem::take(doc));
-    let result = set_path(&mut root, &segs, 0, value);
+    // Set on a copy, so that a failed override leaves the document as it was.
+    let mut root = Value::Table(doc.clone());
+    set_path(&mut root, &segs, 0, value).map_err(err)?;
     if let Value::Table(t) = root {
         *doc = t;
     }
-    result.map(|()| path.to_string()).map_err(err)
+    Ok(path.to_string())
 }
 
 /// Sets `segs[k..]` below `cur` to `value`.
@@ -37,6 +38,14 @@ fn set_path(cur: &mut Value, segs: &[&str], k: usize, value: Value) -> Result<()
             if last {
                 t.insert(seg.to_string(), value);
                 return Ok(());
+            }
+            if !t.contains_key(seg) && segs[k + 1].parse::<usize>().is_ok() {
+                // A missing array cannot be indexed (a table `{ "2" = … }` would be made instead).
+                let array = segs[..=k].join(".");
+                return Err(format!(
+                    "`{array}` is not in the scene, so `{}` cannot index it: set the whole array, e.g. {array}=[…]",
+                    segs[k + 1]
+                ));
             }
             let next = t.entry(seg.to_string()).or_insert_with(|| Value::Table(Table::new()));
             set_path(next, segs, k + 1, value)
@@ -91,11 +100,15 @@ mod tests {
     #[test]
     fn rejects_malformed_arguments() {
         let mut d = doc();
-        for bad in ["sim.dt", "=3", "sim..dt=1", "obstacles.7.xp=1", "obstacles.a.xp=1", "sim.dt.x=1"] {
+        for bad in ["sim.dt", "=3", "sim..dt=1", "obstacles.7.xp=1", "obstacles.a.xp=1", "sim.dt.x=1", "noise.bias.2=1"]
+        {
             let e = apply_override(&mut d, bad).unwrap_err();
             assert!(e.to_string().starts_with(&format!("--set {bad}:")), "{e}");
         }
+        let e = apply_override(&mut d, "noise.bias.2=1").unwrap_err().to_string();
+        assert!(e.contains("`noise.bias` is not in the scene") && e.contains("noise.bias=[…]"), "{e}");
         // A failed override leaves the document intact.
         assert_eq!(d["sim"]["dt"].as_float(), Some(0.01));
+        assert!(!d.contains_key("noise"), "a failed override made a table: {d:?}");
     }
 }
