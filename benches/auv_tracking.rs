@@ -59,6 +59,63 @@ fn print_figures() {
     println!("  breakdown: 40000 controller samples ((6.4.5), (6.4.8), (6.4.7), reference): {ms:.3} ms");
 }
 
+/// User + system CPU time of this process so far, s.
+fn cpu_s() -> f64 {
+    // SAFETY: getrusage fills the struct it is handed; RUSAGE_SELF is always valid.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + 1e-6 * t.tv_usec as f64;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
+
+/// Median wall and CPU milliseconds of `f` over `n` runs.
+fn median_wall_cpu_ms(n: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    for _ in 0..n {
+        let (t, c) = (std::time::Instant::now(), cpu_s());
+        f();
+        wall.push(t.elapsed().as_secs_f64() * 1e3);
+        cpu.push((cpu_s() - c) * 1e3);
+    }
+    (common::median(wall), common::median(cpu))
+}
+
+/// Issue 18 §6: what noise, the EKF and the actuator lags (and the current) add to the re-simulation
+/// of the tracking scene: `ch6_auv_tracking` as published, then with the imperfection tables of
+/// `ch8_auv_current_ekf` switched on with `--set`, and the chapter-8 scene itself.
+fn print_imperfection_figures() {
+    use nhsim::scene::load_file;
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let noise = ["noise.seed=1", "noise.current_walk=0.05"];
+    let lags = ["actuators.thrust.tau=0.5", "actuators.fins.tau=0.1", "actuators.fins.rate=0.5"];
+    let current =
+        ["current.kind=\"vortex\"", "current.center=[60.0, 45.0]", "current.swirl=0.4", "current.radius=25.0"];
+    let mut all: Vec<&str> = noise.to_vec();
+    all.extend(lags);
+    let mut with_current = all.clone();
+    with_current.extend(current);
+    let cases: [(&str, &str, &[&str]); 5] = [
+        ("ideal", "ch6_auv_tracking.toml", &[]),
+        ("noise+EKF", "ch6_auv_tracking.toml", &noise),
+        ("noise+EKF+lags", "ch6_auv_tracking.toml", &all),
+        ("noise+EKF+lags+vortex", "ch6_auv_tracking.toml", &with_current),
+        ("ch8_auv_current_ekf", "ch8_auv_current_ekf.toml", &[]),
+    ];
+    let mut base = f64::NAN;
+    for (what, file, set) in cases {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let mut s = load_file(&dir.join(file), &set).expect("scene loads");
+        let (wall, cpu) = median_wall_cpu_ms(15, || s.scenario.simulate().expect("simulates"));
+        if base.is_nan() {
+            base = cpu;
+        }
+        println!(
+            "FIGURE auv_resimulate {what}: {wall:.2} ms wall, {cpu:.2} ms CPU median; ×{:.3} of ideal (CPU; issue 18 §6: ≤ 1.30)",
+            cpu / base
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let (auv, pl, s0) = scene();
     let params = TrackingParams::default();
@@ -74,6 +131,10 @@ criterion_group! {
 }
 
 fn main() {
+    print_imperfection_figures();
+    if std::env::args().any(|a| a == "--imperfections-only") {
+        return;
+    }
     print_figures();
     benches();
     Criterion::default().configure_from_args().final_summary();

@@ -20,6 +20,7 @@ pub mod ekf;
 pub mod field;
 pub mod link;
 pub mod noise;
+pub mod uav;
 
 /// The size of an error over a run, as `run --json` reports it (`estimation_error`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]

@@ -18,6 +18,7 @@ use super::coverage::{
 };
 use super::coverage_grid::CoverageGrid;
 use super::planner::avoid::{AvoidParams, MovingDisc};
+use super::planner::feasibility::UavFeasibility;
 use super::planner::leg::fly_leg;
 use super::planner::path::UavState;
 use super::polygon::{point_in_polygon, push_out, signed_distance};
@@ -360,6 +361,23 @@ pub struct SearchRun {
     pub polygons: Vec<Vec<Vec2>>,
     /// Results.
     pub metrics: SearchMetrics,
+    /// Every plan of section 7.2 checked against the UAVs' limits (planning under
+    /// `avoid.limits` only; issue 18), in the order of the UAVs and then of time.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub plan_checks: Vec<PlanCheck>,
+}
+
+/// One plan checked against the UAV's limits, where and when it was made.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PlanCheck {
+    /// The UAV (0-based).
+    pub uav: usize,
+    /// When the plan was made, s.
+    pub t: f64,
+    /// Where, miles.
+    pub at: Vec2,
+    /// Its margin to the limits.
+    pub feasibility: UavFeasibility,
 }
 
 /// Legs `here → goal`, with turn legs first when the start heading is too far from the chord.
@@ -444,8 +462,10 @@ fn run_search_on(p: &SearchParams, threads: usize) -> Result<SearchRun, SimError
     let mut targets: Vec<TargetFound> =
         p.targets.iter().map(|&q| TargetFound { p: q, found_at: None, found_by: None }).collect();
     let mut uavs = Vec::with_capacity(n);
+    let mut plan_checks = Vec::new();
     for (u, tour) in tours {
         let tour = tour?;
+        plan_checks.extend(tour.checks.iter().map(|&(t, at, feasibility)| PlanCheck { uav: u, t, at, feasibility }));
         for &(ci, at) in &tour.visited {
             plan.circles[ci].visited_at = Some(at);
         }
@@ -466,7 +486,7 @@ fn run_search_on(p: &SearchParams, threads: usize) -> Result<SearchRun, SimError
         waypoints_total: plan.circles.iter().filter(|c| !c.dropped).count(),
         targets_found: targets.iter().filter(|t| t.found_at.is_some()).count(),
     };
-    Ok(SearchRun { t, uavs, plan, targets, sensing_radius: rs, polygons: p.polygons.clone(), metrics })
+    Ok(SearchRun { t, uavs, plan, targets, sensing_radius: rs, polygons: p.polygons.clone(), metrics, plan_checks })
 }
 
 /// One UAV's search tour: its track, the circles it reached (index, time) and its first sighting
@@ -475,6 +495,8 @@ struct UavTour {
     track: UavTrack,
     visited: Vec<(usize, f64)>,
     sighted: Vec<Option<f64>>,
+    /// Its plans' feasibility under the limits (t, where, margin).
+    checks: Vec<(f64, Vec2, UavFeasibility)>,
 }
 
 /// Flies UAV `u`'s waypoints in order with the planner of section 7.2 and marks what it senses
@@ -492,6 +514,7 @@ fn fly_tour(
     let s = p.starts[u];
     let mut track = UavTrack::default();
     let mut visited = Vec::new();
+    let mut checks = Vec::new();
     let mut here = UavState { x: s[0], y: s[1], theta: s[2], v: p.cruise_speed };
     track.push([here.x, here.y, here.theta, here.v, 0.0]);
     let mut k = 0usize; // samples after the first
@@ -510,6 +533,7 @@ fn fly_tour(
             let steps = (l / (p.cruise_speed * p.dt)).ceil().max(1.0);
             let t0 = k as f64 * p.dt;
             let run = fly_leg(&here, &leg, t0, t0 + steps * p.dt, p.dt, discs, &p.avoid)?;
+            checks.extend(run.feasibility.iter().copied().filter(|c| c.0 < t[n_steps.min(t.len() - 1)] + 0.5 * p.dt));
             for q in run.q.iter().skip(1) {
                 if k >= n_steps {
                     break 'tour;
@@ -544,7 +568,7 @@ fn fly_tour(
             }
         }
     }
-    Ok(UavTour { track, visited, sighted })
+    Ok(UavTour { track, visited, sighted, checks })
 }
 
 #[cfg(test)]

@@ -7,6 +7,15 @@ use crate::sim::scenario::uav::search::UavSearch;
 
 /// The explanation of an AUV mission (and of the tracking scene when it tracks).
 pub fn auv(a: &Auv) -> Explanation {
+    let base = ideal_auv(a);
+    if a.tracking.is_some() && !a.imperfections.is_ideal() {
+        return super::robust::auv(a, base);
+    }
+    base
+}
+
+/// The explanation of an AUV mission in the text's ideal world.
+fn ideal_auv(a: &Auv) -> Explanation {
     let m = &a.mission;
     let mut law = vec![
         Equation::new(
@@ -72,6 +81,15 @@ pub fn search(s: &UavSearch) -> Explanation {
 
 /// The explanation of a formation flight.
 pub fn formation(f: &UavFormation) -> Explanation {
+    let base = ideal_formation(f);
+    match f.groups.iter().find(|(_, g)| super::robust::formation_is_imperfect(g)) {
+        Some((_, g)) => super::robust::formation(g, base),
+        None => base,
+    }
+}
+
+/// The explanation of a formation flight in the text's still air with perfect links.
+fn ideal_formation(f: &UavFormation) -> Explanation {
     let (kc, l) = f.groups.first().map_or(([[0.0; 2]; 2], 0.0), |(_, g)| (g.kc, g.offset_l));
     Explanation {
         caption: format!(

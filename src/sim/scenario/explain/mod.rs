@@ -13,6 +13,7 @@ pub mod fleet;
 pub mod lie_bracket;
 pub mod parking;
 pub mod physics;
+pub mod robust;
 
 /// One displayed equation with its number in the dissertation.
 #[derive(Debug, Clone, PartialEq)]

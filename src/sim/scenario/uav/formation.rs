@@ -202,7 +202,7 @@ impl UavFormation {
             .groups
             .iter()
             .zip(&self.results)
-            .map(|((name, _), r)| {
+            .map(|((name, p), r)| {
                 let g = r.metrics;
                 let e = g.formation_error;
                 let group = GroupResults {
@@ -212,6 +212,7 @@ impl UavFormation {
                     min_obstacle_clearance: g.min_obstacle_clearance,
                     links_dropped: r.links_dropped,
                     limit_violations: r.limit_violations,
+                    noise_seed: p.noise.map(|n| n.seed),
                 };
                 (name.clone(), group)
             })
@@ -225,6 +226,7 @@ impl UavFormation {
             groups,
             links_dropped: self.results.iter().filter_map(|r| r.links_dropped).reduce(|a, b| a + b),
             limit_violations: self.results.iter().filter_map(|r| r.limit_violations).reduce(|a, b| a + b),
+            noise_seed: self.groups.iter().find_map(|(_, p)| p.noise.map(|n| n.seed)),
         }
     }
 }
@@ -453,6 +455,7 @@ impl Scenario for UavFormation {
                 draw_wind(&self.region, w, out);
             }
         }
+        draw_imperfections(&self.region, &self.groups, out);
         for tg in &self.targets {
             marker(out, *tg, Z_GLYPH, 0.8, palette::RED);
         }
@@ -639,6 +642,25 @@ impl UavFormation {
 
     fn min_clearance(&self) -> f64 {
         self.results.iter().map(|r| r.metrics.min_obstacle_clearance).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The UAV imperfections that are on (issue 18: sensing noise, loop gains, lags), one label each
+/// in the region's top-left corner, so that a view never shows them without saying so.
+fn draw_imperfections(region: &Rect, groups: &[(String, FormationParams)], out: &mut DrawList) {
+    let Some((name, g)) = groups.iter().find(|(_, g)| !g.imperfections().is_ideal()) else { return };
+    let dy = 0.04 * (region.y1 - region.y0);
+    for (k, line) in g.imperfections().lines().into_iter().enumerate() {
+        let text = if groups.len() > 1 { format!("{name}: {line}") } else { line };
+        out.labels.push(crate::sim::draw::Label {
+            p_in_world: DVec3::new(
+                region.x0 + 0.02 * (region.x1 - region.x0),
+                region.y1 - dy * (k as f64 + 1.0),
+                Z_GLYPH,
+            ),
+            text,
+            color: [0.95, 0.55, 0.2, 1.0],
+        });
     }
 }
 

@@ -29,6 +29,23 @@ pub struct UavSearchResults {
     pub sensing_radius: f64,
     /// How many cover circles the plan has.
     pub cover_circles: usize,
+    /// Every plan of section 7.2 within the UAVs' turn-rate and speed limits, and the smallest
+    /// margin (planning under `avoid.limits` only; issue 18).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feasible: Option<PlanFeasibility>,
+}
+
+/// Whether every plan was within the limits, and the smallest margin (the AUV's names).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanFeasibility {
+    /// Every plan within the limits.
+    pub feasible: bool,
+    /// The smallest margin over the plans.
+    pub margin: f64,
+    /// Plans checked.
+    pub plans: usize,
+    /// Plans beyond the limits.
+    pub infeasible: usize,
 }
 
 /// max_i ‖ζ_i‖ at the start, at the end and at its largest (miles).
@@ -64,6 +81,9 @@ pub struct UavFormationResults {
     /// (UAV, period) pairs whose (v, ω) the limits clamped, all groups (limits on only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub limit_violations: Option<u64>,
+    /// The sensing noise's seed of the first group with noise (issue 18; noise on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }
 
 /// One formation group's figures.
@@ -83,4 +103,7 @@ pub struct GroupResults {
     /// Its (UAV, period) pairs whose law the limits clamped (limits on only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub limit_violations: Option<u64>,
+    /// Its sensing noise's seed (noise on only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }

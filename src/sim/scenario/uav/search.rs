@@ -7,7 +7,7 @@ use super::map::{
     Z_EDGE, Z_FILL, Z_GLYPH, Z_OUTLINE,
 };
 use super::outputs::{min_pair, per_uav_plot};
-use super::results::UavSearchResults;
+use super::results::{PlanFeasibility, UavSearchResults};
 use super::settings::{in_scene, UavSimSettings};
 use crate::sim::draw::{palette, DrawList, Polyline};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
@@ -114,6 +114,11 @@ impl UavSearch {
             min_obstacle_clearance: self.min_clearance,
             sensing_radius: r.sensing_radius,
             cover_circles: r.plan.circles.len(),
+            feasible: (!r.plan_checks.is_empty()).then(|| {
+                let margin = r.plan_checks.iter().map(|c| c.feasibility.margin).fold(f64::INFINITY, f64::min);
+                let infeasible = r.plan_checks.iter().filter(|c| !c.feasibility.feasible()).count();
+                PlanFeasibility { feasible: infeasible == 0, margin, plans: r.plan_checks.len(), infeasible }
+            }),
         }
     }
 }
@@ -205,6 +210,22 @@ impl Scenario for UavSearch {
         let k = self.run.index_at(t);
         let now = self.run.t.get(k).copied().unwrap_or(0.0);
         let rs = r.sensing_radius;
+        // Issue 18: where a plan needs more than the UAV's limits allow, a red mark and by how much.
+        // The marks at every such plan so far; the label at each UAV's latest.
+        let mut latest: Vec<Option<&crate::sim::uav::mission::PlanCheck>> = vec![None; r.uavs.len()];
+        for c in r.plan_checks.iter().filter(|c| !c.feasibility.feasible() && c.t <= now) {
+            marker(out, c.at, Z_GLYPH, 0.6, palette::RED);
+            if let Some(l) = latest.get_mut(c.uav) {
+                *l = Some(c);
+            }
+        }
+        for c in latest.into_iter().flatten() {
+            out.labels.push(crate::sim::draw::Label {
+                p_in_world: DVec3::new(c.at[0], c.at[1], Z_GLYPH),
+                text: format!("UAV {}: no plan within the limits, {}", c.uav + 1, c.feasibility),
+                color: palette::RED,
+            });
+        }
         if self.view.show_circles {
             for c in r.plan.circles.iter().filter(|c| !c.dropped) {
                 let color = uav_color(c.owner);

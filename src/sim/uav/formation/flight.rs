@@ -5,11 +5,12 @@
 
 use super::candidates::RepulsionCandidates;
 use super::headings::{HeadingSines, HeadingUpdate};
-use super::law::{CooperativeLaw, StageState};
+use super::law::{plant_rate, CooperativeLaw, StageState};
 use super::params::FormationParams;
 use super::sensing::SensingGraph;
 use super::trajectory::LeaderPath;
 use crate::sim::budget::StepBudget;
+use crate::sim::robust::actuator::LaggedInput;
 use crate::sim::uav::{norm, Vec2};
 use crate::sim::SimError;
 
@@ -51,6 +52,13 @@ pub struct Formation {
     history: std::collections::VecDeque<Vec<Vec2>>,
     /// (UAV, period) pairs whose law the limits clamped.
     limit_violations: u64,
+    /// Sampling periods begun (the key of the sensing noise's draws).
+    period: u64,
+    /// Each UAV's (v, ω) through its actuators (issue 18; empty without `actuators`).
+    lags: Vec<[LaggedInput; 2]>,
+    /// The period's inputs are held (the actuators' outputs in `vw`) instead of the law
+    /// evaluated at every stage.
+    holding: bool,
 }
 
 impl Formation {
@@ -82,9 +90,16 @@ impl Formation {
             budget: StepBudget::with_limit(p.step_budget),
             history: Default::default(),
             limit_violations: 0,
+            period: 0,
+            lags: Vec::new(),
+            holding: false,
         };
         f.sample_graph();
         f.law_rates(Poses::State, 0.0, f.xd, 0, true);
+        if let Some(a) = p.actuators {
+            // The actuators start settled on the law's first command.
+            f.lags = f.vw.iter().map(|w| [LaggedInput::new(a.speed, w[0]), LaggedInput::new(a.turn, w[1])]).collect();
+        }
         Ok(f)
     }
 
@@ -187,6 +202,13 @@ impl Formation {
             Poses::State => (&self.q, self.headings.at_state()),
             Poses::Stage => (&self.stage_q, self.headings.at_stage()),
         };
+        if self.holding {
+            // Held inputs (actuators on): the plant under the actuators' outputs.
+            for ((r, (qi, sci)), w) in self.k[k].iter_mut().zip(q.iter().zip(sc)).zip(&self.vw) {
+                *r = plant_rate(&self.p, *qi, *sci, w[0], w[1]);
+            }
+            return xd_rate;
+        }
         let applied = if applied { Some(&mut self.vw[..]) } else { None };
         let stage = StageState { q, sc, t, frame };
         self.law.rates(&self.p, stage, &self.graph, &self.candidates, &mut self.k[k], applied);
@@ -202,13 +224,29 @@ impl Formation {
     /// substeps by the bounds of [`FormationParams::max_turn`] at the rates at each substep's
     /// start, and a substep whose turn rate changes too much within it is halved (one substep for
     /// the whole period once the formation flies).
+    ///
+    /// With `actuators` (issue 18) the law is evaluated once at the period's start, its command
+    /// passed through each input's lag and rate limit ([`LaggedInput`]) and the result held over
+    /// the period, in substeps as above.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.p.dt;
+        self.period += 1;
+        self.law.begin_period(self.period);
         self.headings.begin_period(&self.q);
         self.sample_graph();
         self.delay_measurements();
         let t_end = self.t + dt;
-        let mut left = dt - self.substep(dt, true)?;
+        let mut left = if self.lags.is_empty() {
+            dt - self.substep(dt, true)?
+        } else {
+            self.holding = false;
+            self.law_rates(Poses::State, self.t, self.xd, 0, true);
+            for (w, lag) in self.vw.iter_mut().zip(&mut self.lags) {
+                *w = [lag[0].step(w[0], dt), lag[1].step(w[1], dt)];
+            }
+            self.holding = true;
+            dt
+        };
         self.limit_violations += self.law.clamped() as u64;
         while left > 1e-9 * dt {
             left -= self.substep(left, false)?;

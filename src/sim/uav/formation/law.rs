@@ -7,6 +7,7 @@ use super::candidates::RepulsionCandidates;
 use super::params::{shape_offsets, FormationParams, Shape};
 use super::sensing::SensingGraph;
 use super::trajectory::Frame;
+use crate::sim::robust::uav::SensedError;
 use crate::sim::uav::Vec2;
 
 /// One RK4 stage's input to the law.
@@ -39,6 +40,8 @@ pub struct CooperativeLaw {
     delayed: Option<Vec<Vec2>>,
     /// How many UAVs' (v, ω) the limits clamped at the last evaluation that stored them.
     clamped: usize,
+    /// The sampling period the sensing noise is drawn for (issue 18; unused without noise).
+    period: u64,
 }
 
 impl CooperativeLaw {
@@ -58,6 +61,7 @@ impl CooperativeLaw {
             zeta: vec![[0.0; 2]; n],
             delayed: None,
             clamped: 0,
+            period: 0,
         }
     }
 
@@ -75,6 +79,17 @@ impl CooperativeLaw {
             (Some(z), d) => *d = Some(z.to_vec()),
             (None, d) => *d = None,
         }
+    }
+
+    /// Starts sampling period `period`: the sensing noise's draws of this period hold from now on.
+    pub fn begin_period(&mut self, period: u64) {
+        self.period = period;
+    }
+
+    /// The error of what UAV `i` senses of `target` this period (`None`: exact sensing).
+    #[inline]
+    fn sensed(&self, p: &FormationParams, i: usize, target: usize) -> Option<SensedError> {
+        p.noise.as_ref().map(|n| n.error(self.period, i, target))
     }
 
     /// (d_i1, d_i2) of (7.3.2) per UAV, miles.
@@ -123,10 +138,18 @@ impl CooperativeLaw {
             // (7.3.7): u_i = Σ_j s_ij/(Σ_k s_ik) K_c (s_ij η_j), η_j = ζ_j (C_i = I), η_0 = 0.
             let mut sum = self.zeta[i];
             for &j in graph.neighbours(i) {
-                let z = match &self.delayed {
+                let mut z = match &self.delayed {
                     Some(d) => d[j as usize],
                     None => self.zeta[j as usize],
                 };
+                // Sensed (issue 18): η_j off by the error of the sensed φ_j − φ_i.
+                if let Some(e) = self.sensed(p, i, j as usize) {
+                    let (pi, pj) = (self.phi[i], self.phi[j as usize]);
+                    let true_rel = [pj[0] - pi[0], pj[1] - pi[1]];
+                    let seen = e.apply(true_rel);
+                    z[0] += seen[0] - true_rel[0];
+                    z[1] += seen[1] - true_rel[1];
+                }
                 sum[0] += z[0];
                 sum[1] += z[1];
             }
@@ -135,7 +158,10 @@ impl CooperativeLaw {
             let mut u = [kc[0][0] * avg[0] + kc[0][1] * avg[1], kc[1][0] * avg[0] + kc[1][1] * avg[1]];
             // (7.3.9): u_i′ = u_i + Σ ρ1(‖D_ik‖) D_ik/‖D_ik‖ + Σ ρ2(‖E_ik‖) E_ik/‖E_ik‖, ρ capped.
             for &k in candidates.row(i) {
-                let dv = [self.phi[i][0] - self.phi[k as usize][0], self.phi[i][1] - self.phi[k as usize][1]];
+                let mut dv = [self.phi[i][0] - self.phi[k as usize][0], self.phi[i][1] - self.phi[k as usize][1]];
+                if let Some(e) = self.sensed(p, i, k as usize) {
+                    dv = e.apply(dv);
+                }
                 let d2 = dv[0] * dv[0] + dv[1] * dv[1];
                 if d2 >= l2 {
                     continue;
@@ -147,9 +173,12 @@ impl CooperativeLaw {
                     u[1] += r * dv[1];
                 }
             }
-            for o in &self.obstacles_now {
+            for (ko, o) in self.obstacles_now.iter().enumerate() {
                 // (7.3.9): E_ik = φ_i − o_k, ρ2 with contact r_i + L + R_k (see the readings).
-                let ev = [self.phi[i][0] - o[0], self.phi[i][1] - o[1]];
+                let mut ev = [self.phi[i][0] - o[0], self.phi[i][1] - o[1]];
+                if let Some(e) = self.sensed(p, i, n + ko) {
+                    ev = e.apply(ev);
+                }
                 let d2 = ev[0] * ev[0] + ev[1] * ev[1];
                 if d2 >= l2 {
                     continue;
@@ -179,16 +208,28 @@ impl CooperativeLaw {
                 vw[i] = [v, w];
                 self.clamped += usize::from(clamped);
             }
-            // (7.1.1), carried by the wind when there is one (issue 18: the air-relative speed is
-            // the law's v).
-            rates[i] = [v * c, v * s, w];
-            if let Some(f) = &p.wind {
-                let a = f.velocity([q[i][0], q[i][1], 0.0]);
-                rates[i][0] += a[0];
-                rates[i][1] += a[1];
-            }
+            rates[i] = plant_rate(p, q[i], sc[i], v, w);
         }
     }
+}
+
+/// q̇ of (7.1.1) for a UAV at `q` (its heading's [sin, cos] `sc`) given the law's (v, ω): the
+/// plant's loops scale them (issue 18's `parameter_error`) and the wind carries the UAV (the
+/// air-relative speed is the law's v).
+#[inline(always)]
+pub fn plant_rate(p: &FormationParams, q: [f64; 3], sc: [f64; 2], v: f64, w: f64) -> [f64; 3] {
+    let [s, c] = sc;
+    let (v, w) = match &p.parameter_error {
+        Some(e) => (v * (1.0 + e.speed_gain), w * (1.0 + e.turn_gain)),
+        None => (v, w),
+    };
+    let mut r = [v * c, v * s, w];
+    if let Some(f) = &p.wind {
+        let a = f.velocity([q[0], q[1], 0.0]);
+        r[0] += a[0];
+        r[1] += a[1];
+    }
+    r
 }
 
 /// ρ of (7.3.9) at distance `d` with contact distance `contact`: α (l − d)/(d − contact) inside

@@ -5,6 +5,7 @@
 use crate::sim::params::{check_ranges, choose, ParamMeta, ParamVisitor, Tunable};
 use crate::sim::robust::field::FlowField;
 use crate::sim::robust::link::LinkModel;
+use crate::sim::robust::uav::{UavActuators, UavImperfections, UavParameterError, UavSensingNoise};
 use crate::sim::uav::planner::avoid::MovingDisc;
 use crate::sim::uav::{check_map_point, Vec2};
 use crate::sim::SimError;
@@ -130,6 +131,18 @@ pub struct FormationParams {
     /// which the law does not know of; absent: still air, the text.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wind: Option<FlowField>,
+    /// Noisy range and bearing of what each UAV senses (issue 18,
+    /// [`crate::sim::robust::uav`]); absent: exact sensing, the text.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<UavSensingNoise>,
+    /// The plant's speed and turn loops differ from the law's model (issue 18); absent: exact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parameter_error: Option<UavParameterError>,
+    /// Lags and rate limits of (v, ω) (issue 18): the law is then sampled at each period's start
+    /// and its command held through the actuators over the period; absent: the text's continuous
+    /// law, applied at once.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<UavActuators>,
 }
 
 impl Default for FormationParams {
@@ -175,6 +188,9 @@ impl Default for FormationParams {
             max_turn: 0.1,
             links: None,
             wind: None,
+            noise: None,
+            parameter_error: None,
+            actuators: None,
         }
     }
 }
@@ -270,6 +286,23 @@ impl Tunable for FormationParams {
             w.visit(v);
             v.end_group();
         }
+        if let Some(n) = &mut self.noise {
+            v.begin_group("noise");
+            n.visit(v);
+            v.end_group();
+        }
+        if let Some(e) = &mut self.parameter_error {
+            v.begin_group("parameter_error");
+            e.visit(v);
+            v.end_group();
+        }
+        if let Some(a) = &mut self.actuators {
+            for (name, d) in [("actuators.speed", &mut a.speed), ("actuators.turn", &mut a.turn)] {
+                v.begin_group(name);
+                d.visit(v);
+                v.end_group();
+            }
+        }
     }
 }
 
@@ -296,6 +329,15 @@ pub fn shape_offsets(shape: Shape, n: usize, s: f64) -> Vec<Vec2> {
 }
 
 impl FormationParams {
+    /// The sensing noise, loop gains and input lags that are on (issue 18).
+    pub fn imperfections(&self) -> UavImperfections<'_> {
+        UavImperfections {
+            noise: self.noise.as_ref(),
+            parameter_error: self.parameter_error.as_ref(),
+            actuators: self.actuators.as_ref(),
+        }
+    }
+
     /// Checks ranges, lists and the relations the law needs.
     pub fn validate(&self) -> Result<(), SimError> {
         if let Some((name, expected, got)) = check_ranges(&mut self.clone()).into_iter().next() {

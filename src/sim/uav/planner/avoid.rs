@@ -2,6 +2,7 @@
 //! forbidden intervals of a4, the admissible a4 nearest the preferred one, and the mission-time
 //! extension of Theorem 12 when the goal is occupied.
 
+use super::feasibility::{feasible_a4, TurnLimits};
 use super::path::{cubic, PlanFrame, PolyPlan, UavState};
 use crate::sim::math::interval::merge_intervals;
 use crate::sim::params::{choose, ParamMeta, ParamVisitor, Tunable};
@@ -53,6 +54,11 @@ pub struct AvoidParams {
     pub max_extensions: usize,
     /// Axes of y = f(x).
     pub frame: PlanFrame,
+    /// The UAV's turn-rate and speed limits the plan must respect (issue 18): the pick of (7.2.7)
+    /// is checked and, when it needs more, the nearest admissible a4 within them is flown
+    /// ([`super::feasibility`]); absent: the text's planner.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limits: Option<TurnLimits>,
 }
 
 impl Default for AvoidParams {
@@ -64,6 +70,7 @@ impl Default for AvoidParams {
             replan_period: 10.0,
             max_extensions: 50,
             frame: PlanFrame::Chord,
+            limits: None,
         }
     }
 }
@@ -87,6 +94,11 @@ impl Tunable for AvoidParams {
             &[("chord", PlanFrame::Chord), ("world", PlanFrame::World)],
             &mut self.frame,
         );
+        if let Some(l) = &mut self.limits {
+            v.begin_group("limits");
+            l.visit(v);
+            v.end_group();
+        }
     }
 }
 
@@ -246,7 +258,11 @@ pub fn plan_avoiding(
     for _ in 0..=p.max_extensions {
         let plan = PolyPlan::new(start, goal, t0, tf_k, 0.0, p.frame)?;
         match solve_a4(&plan, discs, p, 0.0) {
-            Ok(choice) => return Ok(plan.with_a4(choice.a4)),
+            Ok(choice) => {
+                let Some(lim) = &p.limits else { return Ok(plan.with_a4(choice.a4)) };
+                let (a4, f) = feasible_a4(&plan, &choice.forbidden, choice.a4, lim);
+                return Ok(PolyPlan { feasibility: Some(f), ..plan.with_a4(a4) });
+            }
             Err(Blocked::Start) => {
                 return Err(SimError::NoSolution(format!(
                     "(7.2.7): an obstacle covers the start ({}, {}) at t = {t0}",

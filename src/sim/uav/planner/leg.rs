@@ -2,6 +2,7 @@
 //! controls (7.2.3), replanned every T_s from the flown state with the obstacles' positions then.
 
 use super::avoid::{plan_avoiding, AvoidParams, MovingDisc};
+use super::feasibility::UavFeasibility;
 use super::path::{PlanFrame, PolyPlan, UavState};
 use crate::sim::SimError;
 
@@ -34,6 +35,9 @@ pub struct LegRun {
     pub a4: Vec<f64>,
     /// Final time actually used (≥ the requested one after Theorem-12 extensions).
     pub tf: f64,
+    /// Each plan's feasibility under the limits, with where it was made (t, x, y) (planning under
+    /// limits only; issue 18).
+    pub feasibility: Vec<(f64, [f64; 2], UavFeasibility)>,
 }
 
 /// Flies `start → goal` on [t0, tf] with (7.1.1) integrated by RK4 at `dt`, replanning every T_s
@@ -59,6 +63,7 @@ pub fn fly_leg(
     };
     let mut plan = plan_avoiding(start, goal, t0, tf, &at(t0), p)?;
     let mut run = LegRun { a4: vec![plan.a4], ..Default::default() };
+    run.feasibility.extend(plan.feasibility.map(|f| (t0, start.position(), f)));
     let mut q = [start.x, start.y, start.theta];
     let mut t = t0;
     let mut next_replan = t0 + p.replan_period;
@@ -83,6 +88,7 @@ pub fn fly_leg(
             // The leg's frame stays the one of its first plan (x^k ≠ x^f while ẋ keeps its sign).
             plan = replan_in_frame(&plan, &here, goal, t, &at(t), p)?;
             run.a4.push(plan.a4);
+            run.feasibility.extend(plan.feasibility.map(|f| (t, here.position(), f)));
             next_replan += p.replan_period;
         }
         push(&mut run, t, q, &plan);

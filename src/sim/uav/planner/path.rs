@@ -113,6 +113,9 @@ pub struct PolyPlan {
     pub(super) xf: f64,
     /// The family parameter a4 of (7.2.1).
     pub a4: f64,
+    /// What the UAV's limits make of the plan (planning under [`super::avoid::AvoidParams::limits`]
+    /// only; issue 18).
+    pub feasibility: Option<super::feasibility::UavFeasibility>,
 }
 
 /// Hermite cubic in u ∈ [0, l] with values y0, y1 and slopes m0, m1: coefficients of 1, u, u², u³.
@@ -207,7 +210,7 @@ impl PolyPlan {
         // (7.2.2): x(τ) with x(0) = x0, ẋ(0) = v0 cos θ0, x(T) = xf, ẋ(T) = vf cos θf.
         let big_t = tf - t0;
         let b = hermite(big_t, x0, start.v * th0.cos(), xf, goal.v * thf.cos());
-        let plan = PolyPlan { origin, cos, sin, angle, t0, tf, b, c, x0, xf, a4 };
+        let plan = PolyPlan { origin, cos, sin, angle, t0, tf, b, c, x0, xf, a4, feasibility: None };
         plan.check_branch()?;
         Ok(plan)
     }
