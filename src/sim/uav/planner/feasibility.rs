@@ -1,7 +1,7 @@
 //! Plans the UAV can fly (chapter 8, challenge 1: "a UAV cannot fly backward or even too slow";
 //! issue 18): the turn-rate and speed limits a plan of section 7.2 is checked against
 //! ([`TurnLimits`]), the answer ([`UavFeasibility`], the pattern and the JSON names of the AUV's
-//! [`crate::sim::plan::auv_poly::feasibility`]), and the pick of a feasible a4 ([`feasible_a4`]).
+//! [`crate::sim::plan::auv_poly::Feasibility`]), and the pick of a feasible a4 ([`feasible_a4`]).
 //!
 //! Section 7.2 picks the admissible a4 nearest to 0 (7.2.7); nothing in it knows that the UAV
 //! turns at most ω_max and flies at least v_min. The controls of a plan are (7.2.3):
