@@ -166,3 +166,28 @@ fn the_chapter_8_scenes_have_their_own_explanations() {
     let noisy = load(TRIANGLE, &["groups.team.noise.seed=1"]).scenario.explanation().unwrap().caption;
     assert!(noisy.contains("range and bearing"), "{noisy}");
 }
+
+/// The search mission's planner (section 7.2) under a turn-rate limit, switched on with `--set`:
+/// the JSON reports `feasible` with its margin (absent without limits); a tight limit leaves
+/// plans beyond it, each marked and labelled on the map with the margin, a loose one none.
+#[test]
+fn the_search_planner_reports_and_shows_plans_beyond_the_turn_limit() {
+    let search = |s: &LoadedScene| match s.scenario.results() {
+        Results::UavSearch(r) => r,
+        other => panic!("not the search: {other:?}"),
+    };
+    let name = "ch7_uav_search.toml";
+    let ideal = load(name, &[]);
+    assert_eq!(search(&ideal).feasible, None);
+    let tight = load(name, &["search.avoid.limits.omega_max=0.002", "search.avoid.limits.v_min=0.0"]);
+    let loose = load(name, &["search.avoid.limits.omega_max=10.0", "search.avoid.limits.v_min=0.0"]);
+    let (t, l) = (search(&tight).feasible.expect("checked"), search(&loose).feasible.expect("checked"));
+    eprintln!("tight {t:?}, loose {l:?}");
+    assert!(!t.feasible && t.margin < 0.0 && t.infeasible > 0, "{t:?}");
+    assert!(l.feasible && l.margin > 0.0 && l.infeasible == 0, "{l:?}");
+    let mut d = nhsim::sim::draw::DrawList::default();
+    tight.scenario.draw(2000.0, &mut d);
+    assert!(d.labels.iter().any(|x| x.text.contains("no plan within the limits")), "the event is shown");
+    loose.scenario.draw(2000.0, &mut d);
+    assert!(!d.labels.iter().any(|x| x.text.contains("no plan within the limits")));
+}
