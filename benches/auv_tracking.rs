@@ -94,9 +94,9 @@ fn print_imperfection_figures() {
     all.extend(lags);
     let mut with_current = all.clone();
     with_current.extend(current);
-    let cases: [(&str, &str, &[&str]); 5] = [
+    // (Noise without the fin lag tips the 89.8° approach dive over the pitch singularity.)
+    let cases: [(&str, &str, &[&str]); 4] = [
         ("ideal", "ch6_auv_tracking.toml", &[]),
-        ("noise+EKF", "ch6_auv_tracking.toml", &noise),
         ("noise+EKF+lags", "ch6_auv_tracking.toml", &all),
         ("noise+EKF+lags+vortex", "ch6_auv_tracking.toml", &with_current),
         ("ch8_auv_current_ekf", "ch8_auv_current_ekf.toml", &[]),

@@ -35,10 +35,26 @@ impl ActuatorDynamics {
 
     /// The applied input after one held step `dt` of command `u` from the applied `y`.
     pub fn respond(&self, y: f64, u: f64, dt: f64) -> f64 {
+        self.respond_with(y, u, dt, self.lag_factor(dt))
+    }
+
+    /// The fraction `1 − e^{−dt/τ}` of the gap the lag closes over a held step `dt` (1 without a
+    /// lag).
+    pub fn lag_factor(&self, dt: f64) -> f64 {
+        if self.tau > 0.0 {
+            -(-dt / self.tau).exp_m1()
+        } else {
+            1.0
+        }
+    }
+
+    /// [`ActuatorDynamics::respond`] with the lag's factor for `dt` given ([`ActuatorDynamics::lag_factor`]):
+    /// the same value bit for bit.
+    fn respond_with(&self, y: f64, u: f64, dt: f64, factor: f64) -> f64 {
         if self.is_ideal() {
             return u;
         }
-        let mut d = if self.tau > 0.0 { (u - y) * -(-dt / self.tau).exp_m1() } else { u - y };
+        let mut d = if self.tau > 0.0 { (u - y) * factor } else { u - y };
         if self.rate > 0.0 {
             let m = self.rate * dt;
             d = d.clamp(-m, m);
@@ -61,18 +77,29 @@ pub struct LaggedInput {
     pub dynamics: ActuatorDynamics,
     /// The value applied now.
     pub applied: f64,
+    /// The lag's factor for the last step length, `(dt, 1 − e^{−dt/τ})`: a run of equal steps
+    /// evaluates the exponential once.
+    factor: Option<(f64, f64)>,
 }
 
 impl LaggedInput {
     /// An input at rest at `applied`.
     pub fn new(dynamics: ActuatorDynamics, applied: f64) -> Self {
-        LaggedInput { dynamics, applied }
+        LaggedInput { dynamics, applied, factor: None }
     }
 
     /// Holds command `u` over `dt`; the value applied over the step (its end value: the plant sees
     /// the input it reaches, a zero-order hold of the servo's output).
     pub fn step(&mut self, u: f64, dt: f64) -> f64 {
-        self.applied = self.dynamics.respond(self.applied, u, dt);
+        let factor = match self.factor {
+            Some((h, f)) if h == dt => f,
+            _ => {
+                let f = self.dynamics.lag_factor(dt);
+                self.factor = Some((dt, f));
+                f
+            }
+        };
+        self.applied = self.dynamics.respond_with(self.applied, u, dt, factor);
         self.applied
     }
 }
@@ -98,5 +125,13 @@ mod tests {
         assert_eq!(y.applied, 1.0);
         // Ideal: the command itself.
         assert_eq!(ActuatorDynamics::default().respond(0.3, -2.0, 0.01), -2.0);
+        // The carried factor gives `respond`'s values bit for bit, steps of changing length too.
+        let both = ActuatorDynamics { tau: 0.3, rate: 4.0 };
+        let (mut carried, mut plain) = (LaggedInput::new(both, 0.1), 0.1);
+        for k in 0..200 {
+            let (u, dt) = ((k as f64 * 0.37).sin() * 2.0, if k % 50 < 25 { 0.005 } else { 0.0031 });
+            plain = both.respond(plain, u, dt);
+            assert_eq!(carried.step(u, dt).to_bits(), plain.to_bits(), "step {k}");
+        }
     }
 }

@@ -188,22 +188,36 @@ pub(super) fn estimate_columns(samples: &[TrackingSample], rows: usize) -> Vec<S
     if samples.first().and_then(|s| s.nav).is_none() {
         return Vec::new();
     }
-    let at = |k: usize| samples[k.min(samples.len() - 1)].nav.unwrap_or_default();
-    let col = |f: &dyn Fn(usize) -> f64| (0..rows).map(f).collect::<Vec<f64>>();
-    let mut cols = Vec::new();
-    for (i, n) in ["x_hat", "y_hat", "z_hat", "u_hat", "cx_hat", "cy_hat"].iter().enumerate() {
-        cols.push(Signal::new(*n, "estimate", col(&|k| at(k).estimate[i])));
+    // One pass over the samples into the 19 columns (the values of one column per pass: the same
+    // numbers, without copying every sample's estimate 19 times).
+    let mut v: [Vec<f64>; 19] = std::array::from_fn(|_| Vec::with_capacity(rows));
+    for k in 0..rows {
+        let sample = &samples[k.min(samples.len() - 1)];
+        let nav = sample.nav.unwrap_or_default();
+        let s = &sample.state;
+        let truth = [s[0], s[1], s[2], s[6]];
+        for i in 0..6 {
+            v[i].push(nav.estimate[i]);
+        }
+        for i in 0..4 {
+            v[6 + 3 * i].push(nav.estimate[i] - truth[i]);
+            v[7 + 3 * i].push(3.0 * nav.sigma[i]);
+            v[8 + 3 * i].push(-3.0 * nav.sigma[i]);
+        }
+        v[18].push(nav.nees);
     }
-    let truth = |k: usize, i: usize| {
-        let s = &samples[k.min(samples.len() - 1)].state;
-        [s[0], s[1], s[2], s[6]][i]
-    };
-    for (i, n) in ["x", "y", "z", "u"].iter().enumerate() {
-        cols.push(Signal::new(format!("err_{n}"), "estimate", col(&|k| at(k).estimate[i] - truth(k, i))));
-        cols.push(Signal::new(format!("3sigma_{n}"), "estimate", col(&|k| 3.0 * at(k).sigma[i])));
-        cols.push(Signal::new(format!("-3sigma_{n}"), "estimate", col(&|k| -3.0 * at(k).sigma[i])));
+    let mut v = v.into_iter();
+    let mut next = || v.next().unwrap_or_default();
+    let mut cols = Vec::with_capacity(19);
+    for n in ["x_hat", "y_hat", "z_hat", "u_hat", "cx_hat", "cy_hat"] {
+        cols.push(Signal::new(n, "estimate", next()));
     }
-    cols.push(Signal::new("nees", "estimate", col(&|k| at(k).nees)));
+    for n in ["x", "y", "z", "u"] {
+        cols.push(Signal::new(format!("err_{n}"), "estimate", next()));
+        cols.push(Signal::new(format!("3sigma_{n}"), "estimate", next()));
+        cols.push(Signal::new(format!("-3sigma_{n}"), "estimate", next()));
+    }
+    cols.push(Signal::new("nees", "estimate", next()));
     cols
 }
 
