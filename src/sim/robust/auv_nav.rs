@@ -221,10 +221,17 @@ impl AuvNavigator {
     /// The prediction over `dt` with the attitude the sensors measured (`seen`, from
     /// [`AuvNavigator::observe`]) and the thrust applied over the step.
     pub fn predict(&mut self, seen: &AuvState, thrust: f64, dt: f64) {
+        let (sf, cf) = seen[PHI].sin_cos();
+        self.predict_with(seen, [sf, cf], seen[THETA].cos(), thrust, dt);
+    }
+
+    /// [`AuvNavigator::predict`] with sin φ, cos φ (`phi`) and cos θ (`cos_theta`) of `seen`
+    /// given (the tracker has them from the controller's attitude): one library call less a step.
+    pub fn predict_with(&mut self, seen: &AuvState, phi: [f64; 2], cos_theta: f64, thrust: f64, dt: f64) {
         let x = self.ekf.x;
         // The attitude at mid-step from the measured rates through (6.1.2): a second-order step.
-        let (sf, cf) = seen[PHI].sin_cos();
-        let ct0 = seen[THETA].cos().max(1e-3);
+        let [sf, cf] = phi;
+        let ct0 = cos_theta.max(1e-3);
         let theta = seen[THETA] + 0.5 * dt * (cf * seen[Q] - sf * seen[R]);
         let psi = seen[PSI] + 0.5 * dt * (sf * seen[Q] + cf * seen[R]) / ct0;
         let (st, ct) = theta.sin_cos();

@@ -213,7 +213,8 @@ impl Tracker {
             Some(nav) => nav.observe(self.t, &truth),
             None => truth,
         };
-        let mut sample = self.sample_of(&seen, reference, &NpsAuv::attitude(&seen))?;
+        let seen_att = NpsAuv::attitude(&seen);
+        let mut sample = self.sample_of(&seen, reference, &seen_att)?;
         if let Some(nav) = &w.nav {
             sample.nav = Some(nav.sample(&truth, here));
         }
@@ -234,7 +235,7 @@ impl Tracker {
             None => w.plant.step_with_attitude(&mut next, &att, &applied, dt),
         }
         if let Some(nav) = &mut w.nav {
-            nav.predict(&seen, sample.inputs.thrust, dt);
+            nav.predict_with(&seen, seen_att.phi, seen_att.theta[1], sample.inputs.thrust, dt);
         }
         let t = self.t + dt;
         if let Some(i) = next.iter().position(|x| !x.is_finite()) {
