@@ -155,8 +155,16 @@ pub fn prepare(spec: SweepSpec) -> Result<Prepared, SweepError> {
 }
 
 impl Prepared {
-    /// The row of run `r`: made now, on the calling thread.
+    /// The row of run `r`, made now on the calling thread, reusing what the previous run on this
+    /// thread built from the same inputs (`sim::math::reuse`: the chapter-4 law's DRE table, when
+    /// only the initial state beyond x1 varies): bit for bit [`Prepared::make_row_plain`]
+    /// (`tests/sweep_speed.rs`).
     pub fn make_row(&self, r: usize) -> Vec<Cell> {
+        crate::sim::math::reuse::with_reuse(|| self.make_row_plain(r))
+    }
+
+    /// The row of run `r` as `nhsim run` makes it: everything built anew.
+    pub fn make_row_plain(&self, r: usize) -> Vec<Cell> {
         let plan = &self.spec.plan;
         let point = plan.point(r);
         let set = plan.overrides(&self.spec.set, &point);
@@ -178,7 +186,12 @@ impl Prepared {
         stop: &(dyn Fn() -> bool + Sync),
         progress: &mut dyn FnMut(usize),
     ) -> Result<usize, SweepError> {
-        let work = |r: usize| self.make_row(r);
+        // The runs fill the threads: a run's own second thread (the chapter-4 analysis beside its
+        // simulation, `sim::parallel::pipeline`) would only compete with them. One thread gives
+        // the same bits (`tests/one_thread.rs`).
+        super::pool::keep_freed_memory();
+        let inner = if threads > 1 { 1 } else { crate::sim::parallel::threads() };
+        let work = |r: usize| crate::sim::parallel::with_threads(inner, || self.make_row(r));
         let window = threads.max(1) * 64;
         run_ordered(from..self.range.end, threads, window, &work, stop, &mut |r, row: Vec<Cell>| {
             for s in sinks.iter_mut() {

@@ -268,8 +268,13 @@ fn worker(shared: Arc<Shared>, tx: Sender<(u64, usize, Outcome)>) {
         if cached.as_ref().is_none_or(|(g, _)| *g != gen) {
             cached = crate::scene::load_str(&spec.scene.text, &spec.scene.label, &[]).ok().map(|l| (gen, l));
         }
+        // One run per worker thread (a run's own second thread would compete with the other
+        // workers; the same bits), reusing the DRE table of the previous cell when only the
+        // initial state moved (`sim::math::reuse`).
         let outcome = match cached.as_mut() {
-            Some((_, loaded)) => cell_value(&spec.scene, loaded, &spec, cell),
+            Some((_, loaded)) => crate::sim::parallel::with_threads(1, || {
+                crate::sim::math::reuse::with_reuse(|| cell_value(&spec.scene, loaded, &spec, cell))
+            }),
             None => Err("the scene does not load".into()),
         };
         if tx.send((gen, cell, outcome)).is_err() {

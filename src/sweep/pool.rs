@@ -14,6 +14,29 @@ pub fn available_threads() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
+/// Tells the allocator to keep the memory a run frees for the next run (once per process).
+///
+/// A run of a sweep allocates its recordings (some MB) and frees them at its end; glibc hands
+/// such blocks back to the kernel (`munmap`, trimming an arena's top) and the next run faults
+/// them in again, page by page: a third of a `ch5_saturated_case1` run's CPU time was the
+/// kernel's (2.5 s of 7.1 s for 1,000 runs; 0.05 s with this). Blocks up to 32 MB now come from
+/// the arenas, which keep up to 128 MB free at their top; what a sweep holds at its peak is
+/// unchanged. Only the allocator's bookkeeping changes, never a value (glibc only; elsewhere
+/// nothing).
+pub fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            // SAFETY: mallopt only sets the allocator's thresholds; a value it refuses is ignored.
+            unsafe {
+                libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+                libc::mallopt(libc::M_TRIM_THRESHOLD, 128 << 20);
+            }
+        });
+    }
+}
+
 /// What the workers share.
 struct Dispatch {
     /// The next index to hand out.

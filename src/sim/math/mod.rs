@@ -8,6 +8,7 @@ pub mod lie;
 pub mod linalg;
 pub mod ode;
 pub mod poly;
+pub mod reuse;
 pub mod riccati;
 pub mod rng;
 pub mod ticks;

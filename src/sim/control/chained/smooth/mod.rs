@@ -30,6 +30,7 @@
 //! the repeated stage time, one copy per order so the loops unroll; a test holds the two runs
 //! within rounding of each other.
 
+use crate::sim::math::reuse::{key_of, reuse_or_make};
 use crate::sim::math::riccati::{solve_are, AreSolution, DreProblem, DreTable};
 use crate::sim::SimError;
 use nalgebra::DMatrix;
@@ -399,15 +400,22 @@ impl ChainedLaw for SmoothLaw {
             }
             // On the table's node grid.
             let t_h = (t_h / self.dre_step).ceil() * self.dre_step;
-            let frozen = &f0 + &a * phi_fn(t_h);
-            let terminal = solve_are(&frozen, &g, &self.q)?;
-            // φ on the DRE's grid of sixth steps with two short tables of exponentials instead of one each.
-            let phi_grid = move |step: f64, count: usize| {
-                let decay = exp_grid(-(alpha - beta), step, count);
-                (0..count).map(|i| phi_with_decay(variant, alpha, beta, x1_0, i as f64 * step, decay[i])).collect()
+            let make = || {
+                let frozen = &f0 + &a * phi_fn(t_h);
+                let terminal = solve_are(&frozen, &g, &self.q)?;
+                // φ on the DRE's grid of sixth steps with two short tables of exponentials instead of one each.
+                let phi_grid = move |step: f64, count: usize| {
+                    let decay = exp_grid(-(alpha - beta), step, count);
+                    (0..count).map(|i| phi_with_decay(variant, alpha, beta, x1_0, i as f64 * step, decay[i])).collect()
+                };
+                let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn, phi_grid: Some(&phi_grid) };
+                DreTable::solve(&prob, &terminal.p, t_h, self.dre_step)
             };
-            let prob = DreProblem { f0: &f0, a: &a, g: &g, q: &self.q, phi: &phi_fn, phi_grid: Some(&phi_grid) };
-            Some(std::sync::Arc::new(DreTable::solve(&prob, &terminal.p, t_h, self.dre_step)?))
+            // The table depends on these alone (not on x2(t0), …): a sweep over them reuses it
+            // (`math::reuse`, on only inside `with_reuse`; the plain path builds it every time).
+            let mut key = vec![variant as u8 as f64, m as f64, alpha, beta, p.r2, x1_0, t_h, self.dre_step];
+            key.extend((0..m).map(|i| self.q[(i, i)]));
+            Some(reuse_or_make("smooth DRE table (4.2.9)", key_of(&key), make)?)
         };
         self.f0 = f0;
         self.are = Some(are);
