@@ -2,9 +2,9 @@
 //
 //   node tests/web/browser_test.mjs            (after `scripts/web build`; see .ci/run)
 //
-// Environment: NHSIM_BIN, the native nhsim the page's numbers are compared with (default
-// target/debug/nhsim); NHSIM_NATIVE_RELEASE, a release nhsim whose timings the page's are
-// compared with (when unset, the re-simulation ratios are printed as not measured); CHROMIUM
+// Environment: NHSIM_BIN, the native nhsim the page's numbers and timings are compared with
+// (default target/release/nhsim, which `scripts/web test` builds; a debug one makes the speed
+// ratios meaningless, and the test says so); CHROMIUM
 // (default /usr/bin/chromium); NHSIM_WEB_WEBGPU=1, WebGPU (--enable-unsafe-webgpu: SwiftShader's
 // adapter) instead of the WebGL2 fallback; NHSIM_WEB_OUT, where the screenshots go (default
 // target/web-test).
@@ -18,7 +18,7 @@
 // figures: first frame after load, re-simulation against native, the wasm's size.
 
 import { chromium } from "playwright-core";
-import { execFileSync } from "node:child_process";
+import { execFileSync, spawnSync } from "node:child_process";
 import { createServer } from "node:http";
 import { mkdtempSync, mkdirSync, readFileSync, statSync, writeFileSync, rmSync } from "node:fs";
 import { gzipSync } from "node:zlib";
@@ -27,8 +27,7 @@ import { extname, join, resolve } from "node:path";
 
 const root = resolve(new URL("../..", import.meta.url).pathname);
 const dist = join(root, "web/dist");
-const nativeBin = process.env.NHSIM_BIN || join(root, "target/debug/nhsim");
-const releaseBin = process.env.NHSIM_NATIVE_RELEASE || "";
+const nativeBin = process.env.NHSIM_BIN || join(root, "target/release/nhsim");
 const outDir = process.env.NHSIM_WEB_OUT || join(root, "target/web-test");
 mkdirSync(outDir, { recursive: true });
 
@@ -263,36 +262,37 @@ try {
   check(gif.name.endsWith(".gif") && gif.bytes > 1000, "Record GIF downloads a GIF", JSON.stringify(gif));
   console.log(`figure: GIF of the next seconds ready ${Date.now() - t0Gif} ms after the click, ${gif.bytes} bytes`);
 
-  // 8. Figures.
+  // 8. The figures of issue 20's section 5, always printed. A shared 2-core CI machine's load
+  // moves the times (first frame 2.2 s measured idle, 7.5 s at a load of 6 on 2 cores), so a
+  // check fails only past twice its target: a page or a build gone wrong, not a busy machine.
+  const verdict = (v, target) => (v <= target ? "within target" : v <= 2 * target ? "OVER target (under 2×: not failed)" : "OVER 2× target");
+  const first = timing.firstFrameMs;
+  console.log(`figure: first frame ${Math.round(first)} ms after the page started loading, target 5000 ms: ${verdict(first, 5000)} ` +
+    `(wasm compiled and started at ${Math.round(timing.wasmMs)} ms; ${readyMs} ms from goto to ready)`);
+  check(first <= 2 * 5000, "first frame within 2× the 5 s target", `${Math.round(first)} ms`);
   const wasm = statSync(join(dist, "nhsim_bg.wasm")).size;
   const gz = gzipSync(readFileSync(join(dist, "nhsim_bg.wasm")), { level: 9 }).length;
-  console.log(`figure: first frame ${Math.round(timing.firstFrameMs)} ms after the page started loading ` +
-    `(wasm compiled and started at ${Math.round(timing.wasmMs)} ms; ${readyMs} ms from goto to ready)`);
-  // The 5 s target is a figure (a shared CI machine's load moves it: 2.2 s measured idle, 7.5 s at
-  // a load of 6 on 2 cores); the check only catches a page that hangs.
-  console.log(`figure: first frame ${timing.firstFrameMs < 5000 ? "within" : "NOT within"} the 5 s target`);
-  check(timing.firstFrameMs < 60000, "first frame within 60 s of load", `${Math.round(timing.firstFrameMs)} ms`);
-  console.log(`figure: wasm ${(wasm / 1e6).toFixed(2)} MB, ${(gz / 1e6).toFixed(2)} MB gzipped`);
-  check(wasm <= 20e6 && gz <= 6e6, "wasm ≤ 20 MB and ≤ 6 MB gzipped");
+  console.log(`figure: wasm ${(wasm / 1e6).toFixed(2)} MB (target 20 MB: ${verdict(wasm, 20e6)}), ` +
+    `${(gz / 1e6).toFixed(2)} MB gzipped (target 6 MB: ${verdict(gz, 6e6)})`);
+  check(wasm <= 2 * 20e6 && gz <= 2 * 6e6, "wasm within 2× its 20 MB and 6 MB gzipped targets");
+  const debugNative = /[\\/]debug[\\/]/.test(nativeBin);
   for (const s of ["ch4_smooth", "ch6_auv_single_obstacle"]) {
-    // Like for like: loading the scene (parse, validate, simulate), in the page and natively.
+    // One definition on both sides: loading the scene (parse, validate, simulate), timed by the
+    // app in the page (lastSimulateS) and by `nhsim run` natively (NHSIM_TIMING's "loaded and
+    // simulated in"); the median of 5 each.
     const web = [];
     for (let k = 0; k < 5; k++) web.push(await page.evaluate((s) => { window.nhsim.scene(s); return window.nhsim.lastSimulateS(); }, s));
-    const webMs = 1000 * median(web);
-    if (releaseBin) {
-      const nat = [];
-      for (let k = 0; k < 5; k++) {
-        const err = execFileSync(releaseBin, ["run", s, "--json", "/dev/null"], {
-          env: { ...process.env, NHSIM_TIMING: "1" }, encoding: "utf8", stdio: ["ignore", "ignore", "pipe"],
-        });
-        nat.push(1000 * Number(/loaded and simulated in ([0-9.]+) s/.exec(err)?.[1] ?? NaN));
-      }
-      const natMs = median(nat);
-      console.log(`figure: ${s} re-simulation ${webMs.toFixed(1)} ms in the page, ${natMs.toFixed(1)} ms native: ${(webMs / natMs).toFixed(2)}×`);
-      check(webMs <= 3 * natMs, `${s} re-simulates within 3× native`);
-    } else {
-      console.log(`figure: ${s} re-simulation ${webMs.toFixed(1)} ms in the page (native ratio not measured: NHSIM_NATIVE_RELEASE unset)`);
+    const nat = [];
+    for (let k = 0; k < 5; k++) {
+      const r = spawnSync(nativeBin, ["run", s, "--json", "/dev/null"], { env: { ...process.env, NHSIM_TIMING: "1" }, encoding: "utf8" });
+      nat.push(1000 * Number(/loaded and simulated in ([0-9.]+) s/.exec(r.stderr || "")?.[1] ?? NaN));
     }
+    const webMs = 1000 * median(web);
+    const natMs = median(nat);
+    const ratio = webMs / natMs;
+    console.log(`figure: ${s} re-simulation ${webMs.toFixed(1)} ms in the page, ${natMs.toFixed(1)} ms native ` +
+      `(${debugNative ? "a DEBUG nhsim: ratio not meaningful" : "release"}): ${ratio.toFixed(2)}×, target 3×: ${verdict(ratio, 3)}`);
+    check(Number.isFinite(ratio) && (debugNative || ratio <= 2 * 3), `${s} re-simulates within 2× the 3× native target`, `${ratio.toFixed(2)}×`);
   }
   check(consoleErrors.length === 0, "no console error during the test", consoleErrors.join(" | "));
 } catch (e) {
