@@ -362,6 +362,25 @@ pub struct SearchRun {
     pub metrics: SearchMetrics,
 }
 
+/// Angles within this of ±π are a half turn ([`wrap_half_turn`]), rad.
+const HALF_TURN_TIE: f64 = 1e-9;
+
+/// [`wrap_angle`], with a half turn to rounding taken as +π (the value `wrap_angle` gives an exact
+/// one). A waypoint whose next one lies straight back (the ends of a lattice row) or a goal
+/// straight behind is a tie between turning left and right, and which side of the cut at ±π the
+/// rounded angle lands on (π − ε or −π + ε) follows the last bits of `atan2`, which glibc's libm
+/// (native) and Rust's libm (wasm32) do not share: the web page's UAV turned the other way, flew
+/// the mirror image of the turn and ended 2π apart in θ. Exact ties are already +π natively, so
+/// native runs are unchanged.
+fn wrap_half_turn(a: f64) -> f64 {
+    let w = wrap_angle(a);
+    if std::f64::consts::PI - w.abs() <= HALF_TURN_TIE {
+        std::f64::consts::PI
+    } else {
+        w
+    }
+}
+
 /// Legs `here → goal`, with turn legs first when the start heading is too far from the chord.
 fn legs_to(here: &UavState, goal: Vec2, goal_heading: f64, p: &SearchParams) -> Vec<UavState> {
     let amax = p.max_relative_heading;
@@ -369,7 +388,7 @@ fn legs_to(here: &UavState, goal: Vec2, goal_heading: f64, p: &SearchParams) -> 
     let mut cur = *here;
     for _ in 0..8 {
         let chord = (goal[1] - cur.y).atan2(goal[0] - cur.x);
-        let a0 = wrap_angle(cur.theta - chord);
+        let a0 = wrap_half_turn(cur.theta - chord);
         if a0.abs() <= amax || dist(cur.position(), goal) < 1e-9 {
             break;
         }
@@ -392,14 +411,14 @@ fn legs_to(here: &UavState, goal: Vec2, goal_heading: f64, p: &SearchParams) -> 
 }
 
 /// Heading at waypoint `w` between `prev` and `next`: the bisector of the chords, within
-/// `amax` of the incoming one.
+/// `amax` of the incoming one; at a reversal (`next` straight back) it turns left (+`amax`).
 fn waypoint_heading(prev: Vec2, w: Vec2, next: Option<Vec2>, amax: f64) -> f64 {
     let cin = (w[1] - prev[1]).atan2(w[0] - prev[0]);
     match next {
         None => cin,
         Some(n) => {
             let cout = (n[1] - w[1]).atan2(n[0] - w[0]);
-            let half = 0.5 * wrap_angle(cout - cin);
+            let half = 0.5 * wrap_half_turn(cout - cin);
             wrap_angle(cin + half.clamp(-amax, amax))
         }
     }
@@ -565,6 +584,25 @@ mod tests {
         for k in [2, 3, 6] {
             assert_eq!(run_search_on(&p, k).unwrap(), one, "{k} threads");
         }
+    }
+
+    /// A reversal (the next waypoint straight back) rounded to either side of ±π turns one way:
+    /// the web page's libm and glibc's round such ties differently.
+    #[test]
+    fn a_reversal_turns_the_same_way_whichever_side_of_pi_it_rounds_to() {
+        let amax = 1.0;
+        let (prev, w) = ([-1.0, 0.0], [0.0, 0.0]);
+        let below = waypoint_heading(prev, w, Some([-1.0, -1e-12]), amax); // cout − cin = −π + 1e-12
+        let above = waypoint_heading(prev, w, Some([-1.0, 1e-12]), amax); // π − 1e-12
+        let exact = waypoint_heading(prev, w, Some([-1.0, 0.0]), amax);
+        assert_eq!((below, above, exact), (amax, amax, amax));
+        // A real turn just past the tie still goes its own way.
+        assert_eq!(waypoint_heading(prev, w, Some([-1.0, -1e-6]), amax), -amax);
+        // A goal straight behind: the first turn leg goes the same way from either side.
+        let p = SearchParams::default();
+        let via =
+            |theta: f64| legs_to(&UavState { x: 0.0, y: 0.0, theta, v: p.cruise_speed }, [-10.0, 0.0], 0.0, &p)[0];
+        assert_eq!(via(1e-13).y.signum(), via(-1e-13).y.signum());
     }
 
     #[test]
