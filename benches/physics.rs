@@ -1,8 +1,8 @@
 //! Chapter 1 on physics (issue 17, §6): one step of the physical car (target ≤ 20 µs), the
 //! parking manoeuvre of one car on physics at the shipped 200 Hz (target ≤ 100 ms for 20 s of
 //! it; the shipped plan lasts 32 s, so the figure per 20 s is printed too) and the whole
-//! three-lane scene; one step of the hopper in flight (8 substeps of 25 Gauss–Seidel
-//! iterations, see `sim::physics::hopper`). Prints `FIGURE <name> <median>` lines.
+//! three-lane scene; one step of the hopper in flight (4 substeps of 25 Gauss–Seidel
+//! iterations, no unbiased pass, see `sim::physics::hopper::HopperSolver`). Prints `FIGURE <name> <median>` lines.
 
 mod common;
 use common::{median_ms, median_s};

@@ -148,8 +148,9 @@ fn bad_physics_input_names_the_field() {
 
 /// The hopper in flight (1.2.3): the shipped shape loops turn the robot as (1.2.3) predicts
 /// along the shape path taken, within 1 %, and its angular momentum about the centre of mass
-/// drifts under 1e-5 of the body's spin per loop (measured 9e-6 at the shipped 2 ms step; the
-/// issue's 1e-6 would need ~30 µs substeps, see `sim::physics::hopper`).
+/// drifts under 1e-6 of the body's spin over all four loops (issue 17), at the shipped 2 ms step
+/// and at twice it (rapier's unbiased pass, the drift's cause, is off: see
+/// `sim::physics::hopper::HopperSolver`).
 #[test]
 fn the_hopper_turns_as_1_2_3_says_and_keeps_its_momentum() {
     let l = load("ch1_hopper_physics", &[]);
@@ -157,9 +158,9 @@ fn the_hopper_turns_as_1_2_3_says_and_keeps_its_momentum() {
     assert!(r.net_rotation_kinematic.abs() > 0.3, "{r:?}");
     assert!((r.net_rotation - r.net_rotation_kinematic).abs() < 0.01 * r.net_rotation_kinematic.abs(), "{r:?}");
     assert!(r.max_model_error < 0.01 * r.net_rotation_kinematic.abs(), "{r:?}");
-    assert!(r.angular_momentum_drift_relative < 4.0 * 1e-5, "{r:?}");
-    // Twice the step, twice the drift: the drift is the integrator's, not the model's.
+    assert!(r.angular_momentum_drift_relative < 1e-6, "{r:?}");
     let coarse = load("ch1_hopper_physics", &["sim.dt=0.004"]);
     let c = coarse.scenario.results().hopper_physics().cloned().expect("hopper_physics results");
-    assert!(c.angular_momentum_drift > 1.6 * r.angular_momentum_drift, "{c:?} against {r:?}");
+    assert!(c.angular_momentum_drift_relative < 1e-6, "{c:?}");
+    assert!((c.net_rotation - c.net_rotation_kinematic).abs() < 0.01 * c.net_rotation_kinematic.abs(), "{c:?}");
 }

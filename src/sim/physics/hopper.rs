@@ -39,10 +39,10 @@ use crate::sim::SimError;
 /// Radius of the foot ball, m (its inertia is the leg's own).
 pub const FOOT_RADIUS: f64 = 0.05;
 
-/// Solver substeps per step of the hopper's world (module docs).
-pub const SUBSTEPS: usize = 8;
+/// Solver substeps per step of the hopper's world ([`HopperSolver`]).
+pub const SUBSTEPS: usize = 4;
 
-/// Gauss–Seidel iterations per substep of the hopper's world (module docs).
+/// Gauss–Seidel iterations per substep of the hopper's world ([`HopperSolver`]).
 pub const PGS_ITERATIONS: usize = 25;
 
 /// The hopper's masses, lengths and motors (`[hopper]`).
@@ -135,6 +135,32 @@ impl std::fmt::Debug for PhysicalHopper {
     }
 }
 
+/// How the hopper's world is solved: rapier's substeps, Gauss–Seidel iterations per substep,
+/// and whether each substep ends with rapier's unbiased ("stabilization") pass.
+///
+/// The unbiased pass re-solves the joint after the substep's positions are integrated, with the
+/// Jacobians built before that: its impulses act through lever arms one substep stale, and
+/// each injects angular momentum ∝ the substep's relative displacement (first order in the
+/// step; measured on a shape loop at dt = 2 ms, 8 substeps: 9e-6 of the body's spin with the
+/// pass, 8e-11 without it, 3e-5 with four such passes). A multibody joint (reduced
+/// coordinates) does worse on rapier 0.36: 0.1 of the body's spin. The default, without the
+/// pass, is what the scenes use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HopperSolver {
+    /// Substeps per step.
+    pub substeps: usize,
+    /// Gauss–Seidel iterations per substep.
+    pub pgs_iterations: usize,
+    /// Run rapier's unbiased pass after each substep (rapier's default; off here, see above).
+    pub unbiased_pass: bool,
+}
+
+impl Default for HopperSolver {
+    fn default() -> Self {
+        HopperSolver { substeps: SUBSTEPS, pgs_iterations: PGS_ITERATIONS, unbiased_pass: false }
+    }
+}
+
 /// Velocity-motor gain (acceleration-based, 1/s): the joints follow their rates like
 /// constraints while below the motors' limits.
 const MOTOR_GAIN: f64 = 1.0e6;
@@ -149,6 +175,11 @@ impl PhysicalHopper {
     /// A hopper at rest with its hip at the origin in state `q0` = (θ, l_l, φ), stepping `dt` s;
     /// an error names the field out of range (`hopper.<field>`, `q0`, `dt`).
     pub fn new(body: &HopperBody, q0: [f64; 3], dt: f64) -> Result<Self, SimError> {
+        Self::with_solver(body, q0, dt, HopperSolver::default())
+    }
+
+    /// As [`Self::new`], solved as `o` says (the default is [`Self::new`]'s).
+    pub fn with_solver(body: &HopperBody, q0: [f64; 3], dt: f64, o: HopperSolver) -> Result<Self, SimError> {
         body.validate("hopper")?;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::invalid("dt", "a finite step > 0 s", dt));
@@ -159,8 +190,9 @@ impl PhysicalHopper {
         let mut world = PhysicsWorld::new();
         world.gravity = DVec3::ZERO;
         world.integration_parameters.dt = dt;
-        world.integration_parameters.num_solver_iterations = SUBSTEPS;
-        world.integration_parameters.num_internal_pgs_iterations = PGS_ITERATIONS;
+        world.integration_parameters.num_solver_iterations = o.substeps.max(1);
+        world.integration_parameters.num_internal_pgs_iterations = o.pgs_iterations.max(1);
+        world.integration_parameters.num_internal_stabilization_iterations = usize::from(o.unbiased_pass);
         let [theta0, l0, phi0] = q0;
         let length0 = body.upper_leg + l0;
         let psi0 = phi0 - theta0;
@@ -327,8 +359,8 @@ mod tests {
     type Run = (f64, f64, f64, HopperMeasurement, [f64; 3]);
 
     /// Runs `inputs` (each (v₁, v₂) held for its duration, s) from `q0` at step `dt`.
-    fn run_at(body: &HopperBody, q0: [f64; 3], inputs: &[([f64; 2], f64)], dt: f64) -> Run {
-        let mut h = PhysicalHopper::new(body, q0, dt).unwrap();
+    fn run_at(body: &HopperBody, q0: [f64; 3], inputs: &[([f64; 2], f64)], dt: f64, o: HopperSolver) -> Run {
+        let mut h = PhysicalHopper::with_solver(body, q0, dt, o).unwrap();
         let m0 = h.measure();
         let mut ghost = Ghost::new(body, m0.q).unwrap();
         let (mut angle_err, mut drift, mut spin) = (0.0_f64, 0.0_f64, 0.0_f64);
@@ -347,7 +379,7 @@ mod tests {
     }
 
     fn run(body: &HopperBody, q0: [f64; 3], inputs: &[([f64; 2], f64)]) -> Run {
-        run_at(body, q0, inputs, DT)
+        run_at(body, q0, inputs, DT, HopperSolver::default())
     }
 
     /// A hip stroke with the leg held: the hip follows its rate, the leg swings by the ratio
@@ -370,23 +402,27 @@ mod tests {
 
     /// A closed loop in shape space (swing out short, extend, swing back long, retract) leaves
     /// the shape where it began and turns the robot: the net rotation is the nonholonomy, and
-    /// the physics gives (1.2.3)'s within 1 % while the momentum holds to 2e-5 of the body's
-    /// spin, a drift that halves with the step (module docs).
+    /// the physics gives (1.2.3)'s within 1 % while the momentum holds to 1e-6 of the body's
+    /// spin (measured 1.7e-10). With rapier's unbiased pass back on, the same loop drifts past
+    /// 1e-6, and by half as much at half the step: the pass is the drift ([`HopperSolver`]).
     #[test]
     fn a_closed_shape_loop_turns_the_robot_by_1_2_3s_net_rotation() {
         let body = HopperBody::default();
         let q0 = [0.0, 0.1, -1.5];
         let stroke = [([1.0, 0.0], 0.6), ([0.0, 0.5], 0.6), ([-1.0, 0.0], 0.6), ([0.0, -0.5], 0.6)];
         let (err, drift, spin, m, g) = run(&body, q0, &stroke);
-        let fine = run_at(&body, q0, &stroke, DT / 2.0);
-        assert!(fine.1 < 0.6 * drift, "drift {} at dt/2 against {drift} at dt: not first order", fine.1);
         assert!((m.q[0] - q0[0]).abs() < 0.01 && (m.q[1] - q0[1]).abs() < 0.01, "shape not closed: {:?}", m.q);
         let net = wrap(m.q[2] - q0[2]);
         let net_ghost = g[2] - q0[2];
         assert!(net_ghost.abs() > 0.02, "(1.2.3) predicts a net turn: {net_ghost}");
         assert!((net - net_ghost).abs() < 0.01 * net_ghost.abs(), "net turn {net} vs (1.2.3) {net_ghost}");
         assert!(err < 0.01 * 0.6, "ghost off by {err} rad along the loop");
-        assert!(spin > 0.2 && drift < 2e-5 * spin, "L drifted {drift} against a body spin {spin}");
+        assert!(spin > 0.2 && drift < 1e-6 * spin, "L drifted {drift} against a body spin {spin}");
+        let with_pass = HopperSolver { unbiased_pass: true, ..HopperSolver::default() };
+        let (_, pass_drift, ..) = run_at(&body, q0, &stroke, DT, with_pass);
+        let (_, fine_drift, ..) = run_at(&body, q0, &stroke, DT / 2.0, with_pass);
+        assert!(pass_drift > 1e-6 * spin, "with the unbiased pass L drifted only {pass_drift}");
+        assert!(fine_drift < 0.6 * pass_drift, "{fine_drift} at dt/2 against {pass_drift}: not first order");
     }
 
     /// A hip motor of 0.01 N·m cannot swing the leg at 1 rad/s: the torque limit is the

@@ -392,7 +392,7 @@ mod tests {
     }
 
     /// Two loops turn the robot twice as far as one, as (1.2.3) does, and the momentum holds
-    /// (measured: 9e-6 of the body's spin per loop at dt = 2 ms).
+    /// to 1e-6 of the body's spin over both (issue 17; measured 3e-10 at dt = 2 ms).
     #[test]
     fn loops_add_up_their_turns() {
         let sim = |loops: f64| SimSettings { dt: 0.002, duration: loops * 4.0 * Stroke::default().side() };
@@ -404,7 +404,7 @@ mod tests {
         assert!(a.net_rotation.abs() > 0.05, "{a:?}");
         assert!((b.net_rotation - 2.0 * a.net_rotation).abs() < 0.01 * a.net_rotation.abs(), "{a:?} {b:?}");
         assert!((a.net_rotation - a.net_rotation_kinematic).abs() < 0.01 * a.net_rotation.abs(), "{a:?}");
-        assert!(b.angular_momentum_drift_relative < 2.0 * 1.2e-5, "{b:?}");
+        assert!(b.angular_momentum_drift_relative < 1e-6, "{b:?}");
     }
 
     /// A zero swing, a negative lower leg at the start and a zero body mass are errors naming
