@@ -109,7 +109,7 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
         /// Check the travelled path against the obstacles with parry3d-f64, independently of the
-        /// planner, and report it under "verify" (chapter-6 missions, chapter-7 formations).
+        /// planner, and report it under "verify" (chapter-6 missions, chapter-7 formations and search).
         #[arg(long)]
         verify: bool,
     },
@@ -371,7 +371,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
                 match loaded.scenario.verify() {
                     None => {
                         return Err(Failure::Input(format!(
-                            "--verify: scene {} ({}) has no independent check; the chapter-6 missions and chapter-7 formations have one",
+                            "--verify: scene {} ({}) has no independent check; the chapter-6 missions and chapter-7 scenes have one",
                             loaded.name,
                             loaded.scenario.kind()
                         )))

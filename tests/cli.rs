@@ -192,7 +192,7 @@ fn run_verify_checks_the_missions_with_parry() {
 /// `run --verify` on the chapter-7 formations: parry's clearance of every recorded UAV position
 /// equals the least of the scenario's recorded clearance column (same samples, independent
 /// code) and is no less than the per-step minimum the results report; nothing is inside an
-/// obstacle. The search scene has no check and says so.
+/// obstacle.
 #[test]
 fn run_verify_checks_the_formations_with_parry() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/ch7_uav_moving_obstacle.toml");
@@ -207,6 +207,20 @@ fn run_verify_checks_the_formations_with_parry() {
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let per_step = j["min_obstacle_clearance"].as_f64().unwrap();
     assert!(j["verify"]["min_distance"].as_f64().unwrap() >= per_step - 1e-12, "{j}");
-    let o = nhsim(&["run", "ch7_uav_search", "--verify"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// `run --verify` on the chapter-7 search: parry's distance of every recorded UAV position to
+/// the polygons of Table 7.3, less r, equals the scenario's own least clearance (same samples,
+/// independent code), every sample of every UAV is checked and none is inside an envelope.
+#[test]
+fn run_verify_checks_the_search_with_parry() {
+    let o = nhsim(&["run", "ch7_uav_search", "--verify", "--json", "-"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = &j["verify"];
+    assert_eq!(v["not_clear"], 0, "{v}");
+    let uavs = j["uav_count"].as_u64().unwrap();
+    assert_eq!(v["samples"].as_u64(), j["steps"].as_u64().map(|s| uavs * (s + 1)), "{v}");
+    let (d, own) = (v["min_distance"].as_f64().unwrap(), j["min_obstacle_clearance"].as_f64().unwrap());
+    assert!(d > 0.0 && (d - own).abs() < 1e-9, "parry {d} against the scenario's {own}");
 }

@@ -189,6 +189,11 @@ impl Scenario for UavSearch {
         self.sim.duration
     }
 
+    fn verify(&self) -> Option<Result<crate::sim::scenario::Verification, SimError>> {
+        let r = self.result.as_ref()?;
+        Some(Ok(super::verify::search_check(&r.uavs, &r.polygons, self.search.avoid.uav_radius)))
+    }
+
     fn draw(&self, t: f64, out: &mut DrawList) {
         out.clear();
         let region = self.search.region;
