@@ -15,8 +15,14 @@
 //!   follow the Ackermann angles of one virtual steering angle φ, so that the kinematic model
 //!   of the physical car is exactly (1.2.2) with φ the angle of the bicycle reading (a virtual
 //!   wheel at the front-axle midpoint).
-//! * Wheels: cylinders (edges rounded like a tyre's profile) of radius `wheel_radius`, mass `wheel_mass`; their friction coefficient
-//!   is set before every step to the ground's μ under the wheel ([`Ground::mu_at`], combined by
+//! * Wheels: mass `wheel_mass` with a cylinder's inertia (radius `wheel_radius`, width
+//!   `wheel_width`), touching the ground as a ball of radius `wheel_radius`: one contact point
+//!   under the wheel centre, found in closed form, where the rounded cylinder they were took
+//!   GJK/EPA and two to four points per wheel (the step's cost fell by half, with one substep,
+//!   [`super::world::SUBSTEPS`]; the dry-ground checks hold: slip under 1 cm/s, the ghost within
+//!   1 % of the path). A ball has no edge for the contact to jump between, nor any torque
+//!   about the vertical, which (1.2.2)'s wheels do not need. Their friction coefficient is set
+//!   before every step to the ground's μ under the wheel ([`Ground::mu_at`], combined by
 //!   product with the ground's 1), so a wheel on an ice patch has μ = 0.05.
 //!
 //! Nothing here knows the no-slip constraints: whether a wheel slips comes out of rapier's
@@ -219,10 +225,8 @@ impl PhysicalCar {
             Some(chassis),
         );
 
-        // Rounded edges (a tyre's profile: 0.45 of the width, at most half the radius): a
-        // sharp-edged cylinder's contact jumps between its rims; measured on the parking scene,
-        // the sustained lateral slip on dry ground halves from r/10 to this rounding.
-        let rounding = (0.45 * body.wheel_width).min(0.5 * r);
+        // The wheel's inertia is a cylinder's (width `wheel_width`); its contact shape is a ball
+        // of radius r (module docs).
         let wheel_mass = MassProperties::from_cylinder(1.0, body.wheel_width / 2.0, r);
         let wheel_mass = MassProperties::new(
             DVec3::ZERO,
@@ -237,7 +241,7 @@ impl PhysicalCar {
                     .can_sleep(false),
             );
             let c = world.insert_collider(
-                ColliderBuilder::round_cylinder(body.wheel_width / 2.0 - rounding, r - rounding, rounding)
+                ColliderBuilder::ball(r)
                     .density(0.0)
                     .friction(ground.mu)
                     .friction_combine_rule(CoefficientCombineRule::Multiply)

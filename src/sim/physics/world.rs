@@ -7,15 +7,25 @@ use rapier3d_f64::prelude::*;
 
 use super::ground::Ground;
 
-/// Solver substeps per step (2; rapier's default is 4): the contact and joint constraints are
-/// solved twice per `dt`.
-pub const SUBSTEPS: usize = 2;
+/// Solver substeps per step (1; rapier's default is 4): the contact and joint constraints are
+/// solved once per `dt`, followed by [`UNBIASED_ITERATIONS`] unbiased iterations. Measured on
+/// the car (debug build, deps at opt-level 2, CPU time per step): 2 substeps of one unbiased
+/// iteration with round-cylinder wheels 103 µs, this with ball wheels 47 µs; the multibody's
+/// mass matrix is then about half of what is left.
+pub const SUBSTEPS: usize = 1;
+
+/// Unbiased ("stabilization") iterations per substep (2; rapier's default is 1). Friction is
+/// solved only in this pass (rapier's `friction_in_bias_pass` is off): with one substep, one
+/// iteration let the car's front axle slide 2.5 cm/s sustained on dry ground (measured), two
+/// hold it under the 1 cm/s of the check.
+pub const UNBIASED_ITERATIONS: usize = 2;
 
 /// Half the side of the ground box, m (the scenes span tens of metres).
 const GROUND_HALF: f64 = 2000.0;
 
 /// A world with gravity from `ground` (its slope) and step `dt`: rapier's Coulomb friction model
-/// (one friction constraint per contact point), [`SUBSTEPS`] substeps, no CCD. Built without
+/// (one friction constraint per contact point), [`SUBSTEPS`] substep of [`UNBIASED_ITERATIONS`]
+/// unbiased iterations, no CCD. Built without
 /// rapier's `parallel` feature, a world stepped from the same inputs gives the same numbers
 /// bit for bit.
 pub fn new_world(ground: &Ground, dt: f64) -> PhysicsWorld {
@@ -23,6 +33,7 @@ pub fn new_world(ground: &Ground, dt: f64) -> PhysicsWorld {
     world.gravity = ground.gravity();
     world.integration_parameters.dt = dt;
     world.integration_parameters.num_solver_iterations = SUBSTEPS;
+    world.integration_parameters.num_internal_stabilization_iterations = UNBIASED_ITERATIONS;
     world.integration_parameters.friction_model = FrictionModel::Coulomb;
     world.integration_parameters.max_ccd_substeps = 0;
     world
