@@ -126,65 +126,120 @@ fn open_loop_inputs(
     Ok(out)
 }
 
-/// Drives one lane over the horizon.
+/// Drives one lane over the horizon: [`LaneSim`] run to its end in one call.
 pub fn simulate_lane(setup: &LaneSetup) -> Result<LaneRun, SimError> {
-    let l = setup.wheelbase;
-    let dt = setup.dt;
-    let body = &setup.body;
-    let mut car = PhysicalCar::new(body, l, &setup.ground, setup.start, dt);
-    let mut driver = CarDriver {
-        phi: setup.start[3].clamp(-body.max_steer, body.max_steer),
-        max_steer: body.max_steer,
-        wheelbase: l,
-        track: body.track,
-        radius: body.wheel_radius,
-    };
-    let settle = (SETTLE_TIME / dt).round() as usize;
-    for _ in 0..settle {
-        let targets = driver.targets(0.0, 0.0, dt);
-        car.step(&targets);
+    let mut sim = LaneSim::new(setup)?;
+    sim.advance(usize::MAX)?;
+    Ok(sim.finish())
+}
+
+/// One lane driven a chunk of steps at a time (a run that streams in: the first simulated
+/// second at once, the rest later); chunks of any size give the one-shot run bit for bit
+/// (tested), since the world, the ghost and the controller step exactly as in one call.
+pub struct LaneSim {
+    setup: LaneSetup,
+    car: PhysicalCar,
+    driver: CarDriver,
+    ghost: CarGhost,
+    table: Vec<[f64; 2]>,
+    feedback: Option<SaturatedFeedback>,
+    run: LaneRun,
+    m: CarMeasurement,
+    k: usize,
+}
+
+impl std::fmt::Debug for LaneSim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LaneSim").field("k", &self.k).field("steps", &self.setup.steps).finish_non_exhaustive()
     }
-    let m0 = car.measure();
-    let mut ghost = CarGhost::new(m0.q, l);
-    let (table, mut feedback) = match &setup.controller {
-        CarController::OpenLoop { method, params, speed_scale } => {
-            (open_loop_inputs(setup, *method, params, *speed_scale)?, None)
-        }
-        CarController::Saturated(p) => {
-            let x0 = reordered_from_chained(&chained_from_car(m0.q, l)?);
-            (Vec::new(), Some(SaturatedFeedback::new(p, &x0)?))
-        }
-    };
-    let mut run = LaneRun::default();
-    let mut m = m0;
-    for k in 0..=setup.steps {
-        let t = k as f64 * dt;
-        let v = if k == setup.steps {
-            [0.0, 0.0]
-        } else if let Some(fb) = feedback.as_mut() {
-            let x = reordered_from_chained(&chained_from_car(m.q, l).map_err(|e| {
-                SimError::NoSolution(format!(
-                    "the physical car reached the chained form's singular set at t = {t:.3} s: {e}"
-                ))
-            })?);
-            let u = fb.control(t, &x);
-            car_inputs_from_chained(m.q, u, l)?
-        } else {
-            table[k]
+}
+
+impl LaneSim {
+    /// The car settled on its wheels ([`SETTLE_TIME`]), the ghost at its measured start, the
+    /// controller ready; no sample recorded yet.
+    pub fn new(setup: &LaneSetup) -> Result<Self, SimError> {
+        let l = setup.wheelbase;
+        let dt = setup.dt;
+        let body = &setup.body;
+        let mut car = PhysicalCar::new(body, l, &setup.ground, setup.start, dt);
+        let mut driver = CarDriver {
+            phi: setup.start[3].clamp(-body.max_steer, body.max_steer),
+            max_steer: body.max_steer,
+            wheelbase: l,
+            track: body.track,
+            radius: body.wheel_radius,
         };
-        record(&mut run, &m, ghost.q, v, &setup.ground);
-        if k == setup.steps {
-            break;
+        let settle = (SETTLE_TIME / dt).round() as usize;
+        for _ in 0..settle {
+            let targets = driver.targets(0.0, 0.0, dt);
+            car.step(&targets);
         }
-        let targets = driver.targets(v[0], v[1], dt);
-        car.step(&targets);
-        ghost.step(v, dt);
-        m = car.measure();
-        if !m.q.iter().all(|x| x.is_finite()) {
-            return Err(SimError::Diverged { t: t + dt, what: "physical car: state".into() });
-        }
+        let m = car.measure();
+        let ghost = CarGhost::new(m.q, l);
+        let (table, feedback) = match &setup.controller {
+            CarController::OpenLoop { method, params, speed_scale } => {
+                (open_loop_inputs(setup, *method, params, *speed_scale)?, None)
+            }
+            CarController::Saturated(p) => {
+                let x0 = reordered_from_chained(&chained_from_car(m.q, l)?);
+                (Vec::new(), Some(SaturatedFeedback::new(p, &x0)?))
+            }
+        };
+        Ok(LaneSim { setup: setup.clone(), car, driver, ghost, table, feedback, run: LaneRun::default(), m, k: 0 })
     }
-    Ok(run)
+
+    /// Records up to `samples` more samples (stepping the world after each but the last);
+    /// returns true once the horizon's `steps + 1` samples are recorded.
+    pub fn advance(&mut self, samples: usize) -> Result<bool, SimError> {
+        let (l, dt, steps) = (self.setup.wheelbase, self.setup.dt, self.setup.steps);
+        let mut left = samples;
+        while self.k <= steps && left > 0 {
+            let k = self.k;
+            let t = k as f64 * dt;
+            let v = if k == steps {
+                [0.0, 0.0]
+            } else if let Some(fb) = self.feedback.as_mut() {
+                let x = reordered_from_chained(&chained_from_car(self.m.q, l).map_err(|e| {
+                    SimError::NoSolution(format!(
+                        "the physical car reached the chained form's singular set at t = {t:.3} s: {e}"
+                    ))
+                })?);
+                let u = fb.control(t, &x);
+                car_inputs_from_chained(self.m.q, u, l)?
+            } else {
+                self.table[k]
+            };
+            record(&mut self.run, &self.m, self.ghost.q, v, &self.setup.ground);
+            self.k += 1;
+            left -= 1;
+            if k == steps {
+                break;
+            }
+            let targets = self.driver.targets(v[0], v[1], dt);
+            self.car.step(&targets);
+            self.ghost.step(v, dt);
+            self.m = self.car.measure();
+            if !self.m.q.iter().all(|x| x.is_finite()) {
+                return Err(SimError::Diverged { t: t + dt, what: "physical car: state".into() });
+            }
+        }
+        Ok(self.k > steps)
+    }
+
+    /// Samples recorded so far.
+    pub fn samples(&self) -> usize {
+        self.k
+    }
+
+    /// The samples recorded so far.
+    pub fn run(&self) -> &LaneRun {
+        &self.run
+    }
+
+    /// The lane's run (complete once [`LaneSim::advance`] returned true).
+    pub fn finish(self) -> LaneRun {
+        self.run
+    }
 }
 
 impl LaneRun {
@@ -218,5 +273,48 @@ impl LaneRun {
     /// The ghost's path length, m.
     pub fn ghost_path_length(&self) -> f64 {
         self.ghost.windows(2).map(|w| planar_distance(&w[0], &w[1])).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setup() -> LaneSetup {
+        LaneSetup {
+            body: CarBody::default(),
+            wheelbase: 2.5,
+            ground: Ground { mu: 0.9, ..Ground::default() },
+            start: [0.0, 0.0, 0.0, 0.0],
+            goal: [0.0, 2.5, 0.0, 0.0],
+            controller: CarController::OpenLoop {
+                method: Method::Sinusoids,
+                params: OpenLoopParams::default(),
+                speed_scale: 1.0,
+            },
+            dt: 0.005,
+            steps: 2000,
+        }
+    }
+
+    /// The lane streamed in chunks (the first second, then 37 samples at a time) is the one-shot
+    /// run bit for bit, and says when it is done.
+    #[test]
+    fn a_lane_streamed_in_chunks_is_the_one_shot_run() {
+        let s = setup();
+        let whole = simulate_lane(&s).unwrap();
+        let mut sim = LaneSim::new(&s).unwrap();
+        assert!(!sim.advance(200).unwrap());
+        assert_eq!(sim.samples(), 200);
+        assert_eq!(sim.run().q.len(), 200);
+        let mut done = false;
+        while !done {
+            done = sim.advance(37).unwrap();
+        }
+        assert!(sim.advance(10).unwrap(), "a finished lane stays finished");
+        let streamed = sim.finish();
+        assert_eq!(streamed.q.len(), s.steps + 1);
+        assert_eq!(format!("{streamed:?}"), format!("{whole:?}"));
+        assert!(whole.ghost_path_length() > 0.1, "the car moved {} m", whole.ghost_path_length());
     }
 }
