@@ -129,6 +129,29 @@ fn print_figures() {
             100.0 * (b / a - 1.0)
         );
     }
+    // Issue 18, §6, chapters 4–5: the published scene against the same scene with its state read
+    // through noise or an EKF, lagged inputs and a wrong model (the sampled loop of
+    // `sim::robust::vehicle`).
+    for (scene, with) in [
+        (
+            "ch5_parking.toml",
+            &["estimator.seed=1", "actuator.u1.tau=0.1", "actuator.u2.rate=2", "plant.wheelbase=1.1"][..],
+        ),
+        ("ch5_saturated_case1.toml", &["noise.sigma=0.01", "actuator.u1.tau=0.1"][..]),
+        ("ch4_smooth.toml", &["vehicle.kind=\"unicycle\"", "estimator.seed=1", "actuator.u1.tau=0.1"][..]),
+    ] {
+        let path = scenes_dir().join(scene);
+        let with: Vec<String> = with.iter().map(|s| s.to_string()).collect();
+        let ideal_set: Vec<String> = with.iter().filter(|s| s.starts_with("vehicle.")).cloned().collect();
+        let mut ideal = load_file(&path, &ideal_set).expect("loads");
+        let mut imperfect = load_file(&path, &with).expect("loads");
+        let a = median_ms(21, || ideal.scenario.simulate().expect("simulates"));
+        let b = median_ms(21, || imperfect.scenario.simulate().expect("simulates"));
+        println!(
+            "FIGURE re-simulate {scene} ideal: {a:.3} ms; with noise/EKF, lags, parameter error: {b:.3} ms median (+{:.0} %, target <= +30 %)",
+            100.0 * (b / a - 1.0)
+        );
+    }
     // The chapter-6 replan figure is printed by benches/auv_plan.rs.
     for path in list_scenes(&scenes_dir()) {
         let mut s = load_file(&path, &[]).expect("scene loads");

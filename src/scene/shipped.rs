@@ -46,6 +46,11 @@ pub const SHIPPED: &[ShippedScene] = shipped![
     "ch7_uav_patrol",
     "ch7_uav_search",
     "ch8_auv_current_ekf",
+    "ch8_parking_ekf_lag",
+    "ch8_parking_param_error",
+    "ch8_saturated_noise",
+    "ch8_smooth_unicycle_ekf",
+    "ch8_smooth_unicycle_param_lag",
     "ch8_uav_formation_lossy_wind",
 ];
 

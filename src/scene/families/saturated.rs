@@ -28,12 +28,31 @@ pub struct SaturatedScene {
     /// How the state is shown.
     #[serde(default)]
     pub vehicle: VehicleView,
+    /// Issue 18: a noisy state sensor the law reads through (absent: the exact state).
+    #[serde(default)]
+    pub noise: Option<crate::sim::control::chained::measured::StateNoise>,
+    /// Issue 18: the plant's true parameters (absent: the model's).
+    #[serde(default)]
+    pub plant: Option<crate::sim::robust::vehicle::PlantError>,
+    /// Issue 18: a lag and rate limit on u1, u2 (absent: none).
+    #[serde(default)]
+    pub actuator: Option<crate::sim::robust::vehicle::InputDynamics>,
+    /// Issue 18: noisy fixes and an EKF the law can read (absent: none).
+    #[serde(default)]
+    pub estimator: Option<crate::sim::robust::vehicle::VehicleEstimator>,
 }
 
 impl SceneConfig for SaturatedScene {
     const KIND: &'static str = Saturated::KIND;
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
         let start = Start::new(self.initial_state, self.vehicle)?;
-        Ok(Box::new(Saturated::new(self.sim, start, self.controller, self.title)))
+        let mut s = Saturated::new(self.sim, start, self.controller, self.title);
+        s.imperfect = crate::sim::robust::vehicle::Imperfections {
+            noise: self.noise,
+            plant: self.plant,
+            actuator: self.actuator,
+            estimator: self.estimator,
+        };
+        Ok(Box::new(s))
     }
 }

@@ -31,6 +31,15 @@ pub struct SmoothScene {
     /// A noisy state sensor the law reads through (issue 18; absent: the exact state).
     #[serde(default)]
     pub noise: Option<crate::sim::control::chained::measured::StateNoise>,
+    /// Issue 18: the plant's true parameters (absent: the model's).
+    #[serde(default)]
+    pub plant: Option<crate::sim::robust::vehicle::PlantError>,
+    /// Issue 18: a lag and rate limit on u1, u2 (absent: none).
+    #[serde(default)]
+    pub actuator: Option<crate::sim::robust::vehicle::InputDynamics>,
+    /// Issue 18: noisy fixes and an EKF the law can read (absent: none).
+    #[serde(default)]
+    pub estimator: Option<crate::sim::robust::vehicle::VehicleEstimator>,
 }
 
 impl SceneConfig for SmoothScene {
@@ -39,6 +48,12 @@ impl SceneConfig for SmoothScene {
         let start = Start::new(self.initial_state, self.vehicle)?;
         let mut s = Smooth::new(self.sim, start, self.controller, self.title);
         s.noise = self.noise;
+        s.imperfect = crate::sim::robust::vehicle::Imperfections {
+            noise: None,
+            plant: self.plant,
+            actuator: self.actuator,
+            estimator: self.estimator,
+        };
         Ok(Box::new(s))
     }
 }

@@ -8,6 +8,8 @@
 //! - [`link`]: lossy, late links: each drops with probability p per sampling period and arrives
 //!   k periods late.
 //! - [`auv_nav`]: the AUV's noisy fixes, depth, attitude and rate sensors and its navigation EKF.
+//! - [`vehicle`]: chapters 4–5's stabilisers on an imperfect unicycle or car: a noisy state or an
+//!   EKF's estimate, lagged inputs, a plant that differs from the model.
 //! - [`ekf`]: a small extended Kalman filter on fixed-size matrices, with its normalised
 //!   estimation error squared (NEES) and the χ² bounds it is judged by.
 //!
@@ -20,6 +22,7 @@ pub mod ekf;
 pub mod field;
 pub mod link;
 pub mod noise;
+pub mod vehicle;
 
 /// The size of an error over a run, as `run --json` reports it (`estimation_error`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]

@@ -7,6 +7,7 @@
 pub mod auv;
 pub mod brockett;
 pub mod chained;
+pub mod chained_imperfect;
 pub mod comparison;
 pub mod explain;
 pub mod lie_arrows;

@@ -5,11 +5,15 @@
 //! ([`crate::sim::control::chained::saturated`]); the run's samples are the grid k·dt plus t1
 //! and t2. The buffer zone |x1| ≤ d is drawn; the input bars show |u1| ≤ δ1 and |u2| ≤ δ2.
 
-use crate::sim::control::chained::saturated::{simulate_saturated, suggest_d, SaturatedParams, SaturatedRun};
+use crate::sim::control::chained::saturated::{
+    simulate_saturated, suggest_d, Phase, SaturatedFeedback, SaturatedParams, SaturatedRun,
+};
 use crate::sim::draw::{palette, DrawList, Label, Polyline};
 use crate::sim::params::{ParamVisitor, Tunable};
+use crate::sim::robust::vehicle::{simulate_vehicle, Imperfections, Vehicle, VehicleRun};
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, run_columns, Actor, Start, View};
+use crate::sim::scenario::chained_imperfect as ci;
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, InputBar, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
@@ -44,6 +48,15 @@ pub struct SaturatedResults {
     pub final_chained_state: Option<Vec<f64>>,
     /// d suggested by section 5.2.2 for the horizon T_m.
     pub suggested_d: SuggestedD,
+    /// The seed of the sensors' noise (`[noise]` or `[estimator]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
+    /// The EKF's position error |p̂ − p| over the run, m (`[estimator]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimation_error: Option<crate::sim::robust::ErrorStats>,
+    /// Fraction of the samples whose NEES lies within its 95 % χ² bounds (`[estimator]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nees_within_bounds: Option<f64>,
 }
 
 /// The buffer-zone width section 5.2.2 suggests.
@@ -70,6 +83,10 @@ pub struct Saturated {
     run: Run,
     sat: SaturatedRun,
     states: crate::sim::control::chained::States,
+    /// Issue 18's imperfections (`[noise]`, `[plant]`, `[actuator]`, `[estimator]`), all off
+    /// by default; any one on runs the sampled loop of [`crate::sim::robust::vehicle`].
+    pub imperfect: Imperfections,
+    vehicle_run: VehicleRun,
 }
 
 impl Saturated {
@@ -87,6 +104,8 @@ impl Saturated {
             run: Run::default(),
             sat: SaturatedRun::default(),
             states: Default::default(),
+            imperfect: Imperfections::default(),
+            vehicle_run: VehicleRun::default(),
         }
     }
 
@@ -99,6 +118,7 @@ impl Saturated {
     pub fn typed_results(&self) -> SaturatedResults {
         let r = &self.sat;
         let (d, fraction_left) = suggest_d(self.controller.k, self.controller.delta1, self.n(), self.controller.t_m);
+        let n = self.n();
         SaturatedResults {
             t_d: r.t_d,
             t1: r.t1,
@@ -114,11 +134,82 @@ impl Saturated {
             initial_state: self.start.initial_state.clone(),
             final_chained_state: r.x.last().cloned(),
             suggested_d: SuggestedD { t_m: self.controller.t_m, d, fraction_left },
+            noise_seed: self.imperfect.seed(),
+            estimation_error: ci::estimation_error(&self.vehicle_run),
+            nees_within_bounds: self.vehicle(n).and_then(|v| ci::nees_within_bounds(&self.vehicle_run, v)),
         }
     }
 
     fn n(&self) -> usize {
         self.start.initial_state.len()
+    }
+
+    /// One line per imperfection that is on (the panel's explanation tells them).
+    pub fn imperfections_described(&self) -> Vec<String> {
+        self.vehicle(self.n()).map_or(Vec::new(), |v| ci::describe(&self.imperfect, v))
+    }
+
+    /// The loop's vehicle (None when the view does not parse).
+    fn vehicle(&self, n: usize) -> Option<Vehicle> {
+        self.start.view().ok().map(|v| ci::vehicle_of(v, n))
+    }
+
+    /// True when an imperfection is on: the sampled loop runs.
+    fn imperfect_on(&self) -> bool {
+        self.imperfect.noise.is_some() || self.imperfect.needs_vehicle_loop()
+    }
+
+    /// The chapter-5 law sampled on the imperfect vehicle ([`crate::sim::robust::vehicle`]): the
+    /// phase logic is checked at the samples ([`SaturatedFeedback`]), t2 is the first sample of
+    /// the `Done` phase.
+    fn simulate_imperfect(&mut self) -> Result<(), SimError> {
+        let x0 = self.start.initial_state.clone();
+        let vehicle = ci::vehicle_of(self.start.view()?, x0.len());
+        let mut fb = SaturatedFeedback::new(&self.controller, &x0)?;
+        let mut phase = Vec::new();
+        let vr = simulate_vehicle(&mut fb, vehicle, &x0, self.sim.dt, self.sim.duration, &self.imperfect, |f| {
+            phase.push(f.phase())
+        })?;
+        let w: Vec<Vec<f64>> = vr.x.iter().zip(&phase).map(|(x, p)| fb.transformed(x, *p)).collect();
+        let t1 = fb.t1();
+        let k1 = t1.map(|t1| vr.t.partition_point(|&s| s < t1));
+        let branch = k1.and_then(|k| match phase.get(k) {
+            Some(Phase::Branch1) => Some(1),
+            Some(Phase::Branch2) => Some(2),
+            _ => None,
+        });
+        let t2 = k1.and_then(|k| phase[k..].iter().position(|p| *p == Phase::Done).map(|j| vr.t[k + j]));
+        let law_run = crate::sim::control::chained::LawRun {
+            t: vr.t.clone(),
+            x: vr.x.clone(),
+            u1: vr.u1.clone(),
+            u2: vr.u2.clone(),
+            internal: crate::sim::control::chained::States::with_capacity(0, 0),
+        };
+        let m = self.n() - 1;
+        let mut extra: Vec<Signal> = (0..m)
+            .map(|i| Signal::new(format!("w{}", i + 1), "transformed", w.iter().map(|w| w[i]).collect()))
+            .collect();
+        extra.push(Signal::new("norm", "norm", law_run.norms()));
+        extra.extend(ci::estimate_columns(&vr, vehicle));
+        self.run = Run::from_signals(vr.t.clone(), run_columns("", &law_run, extra)).into_finite()?;
+        self.sat = SaturatedRun {
+            t: vr.t.clone(),
+            x: vr.x.iter().map(<[f64]>::to_vec).collect(),
+            u1: vr.u1.clone(),
+            u2: vr.u2.clone(),
+            w,
+            phase,
+            t_d: fb.t_d(),
+            t1,
+            t2,
+            branch,
+            flipped: fb.flipped(),
+            events: Vec::new(),
+        };
+        self.states = law_run.x;
+        self.vehicle_run = vr;
+        Ok(())
     }
 
     fn peak(v: &[f64]) -> f64 {
@@ -137,6 +228,7 @@ impl Tunable for Saturated {
         v.begin_group("controller");
         self.controller.visit(v);
         v.end_group();
+        ci::visit(&mut self.imperfect, true, v);
     }
 }
 
@@ -162,12 +254,20 @@ impl Scenario for Saturated {
         self.controller.check(n)?;
         // The run's columns (t, x1..xn, u1, u2, w1..w(n−1), norm) and the controller's own
         // record of x, w, u1 and u2 beside them.
-        let columns = (1 + n + 2 + n.saturating_sub(1) + 1) + (2 * n + 1);
+        let columns = (1 + n + 2 + n.saturating_sub(1) + 1) + (2 * n + 1) + ci::columns(&self.imperfect);
+        if self.imperfect_on() {
+            let view = self.start.view()?;
+            self.imperfect.check(ci::vehicle_of(view, n), self.sim.dt)?;
+        }
         crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, columns, self.sim.dt)
     }
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.start.resolve()?;
+        if self.imperfect_on() {
+            return self.simulate_imperfect();
+        }
+        self.vehicle_run = VehicleRun::default();
         let r = simulate_saturated(&self.controller, &self.start.initial_state, self.sim.dt, self.sim.duration)?;
         let law_run = crate::sim::control::chained::LawRun {
             t: r.t.clone(),
@@ -220,6 +320,7 @@ impl Scenario for Saturated {
             text: format!("buffer zone |x1| <= d = {d}"),
             color: palette::BLACK,
         });
+        ci::draw(&self.vehicle_run, k, out);
         if view == View::Chain {
             // Mark t1 and t2 on the path.
             for (tt, name) in [(self.sat.t1, "t1"), (self.sat.t2, "t2")] {
@@ -241,11 +342,15 @@ impl Scenario for Saturated {
         let xs: Vec<&str> = xs.iter().map(String::as_str).collect();
         let ws: Vec<String> = (1..n).map(|i| format!("w{i}")).collect();
         let ws: Vec<&str> = ws.iter().map(String::as_str).collect();
-        vec![
+        let mut p = vec![
             PlotSpec::time("States (4.1.1)", "x", &xs),
             PlotSpec::time("Inputs (5.2.4), (5.2.6), |u_i| <= δ_i", "u", &["u1", "u2"]),
             PlotSpec::time("w (5.2.7) / w′ (5.2.8)", "w", &ws),
-        ]
+        ];
+        if let Some(v) = self.vehicle(n) {
+            p.extend(ci::plots(&self.imperfect, v));
+        }
+        p
     }
 
     fn quantities(&self) -> Vec<Quantity> {
@@ -267,6 +372,9 @@ impl Scenario for Saturated {
         ];
         if let Some(nrm) = self.x_t2_norm() {
             q.push(Quantity::new("‖x(t2)‖", format!("{nrm:.3e}")));
+        }
+        if let (true, Some(v)) = (self.imperfect_on(), self.vehicle(self.n())) {
+            q.extend(ci::quantities(&self.imperfect, &self.vehicle_run, v));
         }
         q
     }

@@ -5,14 +5,17 @@
 
 use crate::sim::control::chained::measured::{Measured, StateNoise};
 use crate::sim::control::chained::metrics::settling_time;
+use crate::sim::control::chained::sampled::SampledLaw;
 use crate::sim::control::chained::smooth::{
     analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams, U2Variant,
 };
-use crate::sim::control::chained::{simulate_law_observed, LawRun};
+use crate::sim::control::chained::{simulate_law_observed, LawRun, States};
 use crate::sim::draw::{palette, DrawList};
 use crate::sim::params::{ParamVisitor, Tunable};
+use crate::sim::robust::vehicle::{simulate_vehicle, Imperfections, Vehicle, VehicleRun};
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, peak, Actor, Start};
+use crate::sim::scenario::chained_imperfect as ci;
 use crate::sim::scenario::{check_sim, fmt_vec, Handle, PlotSpec, Quantity, Scenario, SimSettings};
 use crate::sim::SimError;
 use glam::DVec3;
@@ -48,6 +51,12 @@ pub struct SmoothResults {
     /// The seed of the state sensor's noise (`[noise]` only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_seed: Option<u64>,
+    /// The EKF's position error |p̂ − p| over the run, m (`[estimator]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimation_error: Option<crate::sim::robust::ErrorStats>,
+    /// Fraction of the samples whose NEES lies within its 95 % χ² bounds (`[estimator]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nees_within_bounds: Option<f64>,
 }
 
 /// ‖x(t)‖ at one time.
@@ -99,6 +108,10 @@ pub struct Smooth {
     law: Option<SmoothLaw>,
     /// A noisy state sensor the law reads through (issue 18), when on.
     pub noise: Option<StateNoise>,
+    /// Issue 18's `[plant]`, `[actuator]`, `[estimator]` (its `noise` unused: that is
+    /// [`Smooth::noise`]); any one on runs the sampled loop of [`crate::sim::robust::vehicle`].
+    pub imperfect: Imperfections,
+    vehicle_run: VehicleRun,
 }
 
 impl Smooth {
@@ -118,6 +131,8 @@ impl Smooth {
             analysis: SmoothAnalysis::default(),
             law: None,
             noise: None,
+            imperfect: Imperfections::default(),
+            vehicle_run: VehicleRun::default(),
         }
     }
 
@@ -144,7 +159,9 @@ impl Smooth {
         let a = &self.analysis;
         let l2 = r.t.windows(2).enumerate().map(|(k, w)| a.model_difference[k].powi(2) * (w[1] - w[0])).sum::<f64>();
         SmoothResults {
-            noise_seed: self.noise.map(|n| n.seed),
+            noise_seed: self.all_imperfections().seed(),
+            estimation_error: ci::estimation_error(&self.vehicle_run),
+            nees_within_bounds: self.vehicle().and_then(|v| ci::nees_within_bounds(&self.vehicle_run, v)),
             settling_time_2pct: self.settling(0.02),
             settling_time_5pct: self.settling(0.05),
             peak_u1: Self::peak(&r.u1),
@@ -188,6 +205,47 @@ impl Smooth {
     fn n(&self) -> usize {
         self.start.initial_state.len()
     }
+
+    /// Every imperfection, the state sensor included.
+    fn all_imperfections(&self) -> Imperfections {
+        Imperfections { noise: self.noise, ..self.imperfect }
+    }
+
+    /// One line per imperfection that is on (the panel's explanation tells them).
+    pub fn imperfections_described(&self) -> Vec<String> {
+        self.vehicle().map_or(Vec::new(), |v| ci::describe(&self.all_imperfections(), v))
+    }
+
+    /// The loop's vehicle (None when the view does not parse).
+    fn vehicle(&self) -> Option<Vehicle> {
+        self.start.view().ok().map(|v| ci::vehicle_of(v, self.n()))
+    }
+
+    /// The chapter-4 law sampled on the imperfect vehicle ([`crate::sim::robust::vehicle`]; its
+    /// memory advances by Euler between samples, [`SampledLaw`]), analysed as the ideal run is.
+    fn simulate_imperfect(&mut self) -> Result<(), SimError> {
+        let x0 = self.start.initial_state.clone();
+        let n = x0.len();
+        let vehicle = ci::vehicle_of(self.start.view()?, n);
+        let (dt, duration) = (self.sim.dt, self.sim.duration);
+        let mut law = SampledLaw::new(SmoothLaw::new(self.controller.clone())?, &x0, duration)?;
+        let mut internal = States::with_capacity(law.internal().len(), ((duration / dt).round() as usize).max(1) + 1);
+        let vr = simulate_vehicle(&mut law, vehicle, &x0, dt, duration, &self.all_imperfections(), |l| {
+            internal.push(l.internal())
+        })?;
+        let r = LawRun { t: vr.t.clone(), x: vr.x.clone(), u1: vr.u1.clone(), u2: vr.u2.clone(), internal };
+        let a = analyse(law.law(), &r);
+        let mut cols = SmoothColumns::new(n, r.t.len());
+        cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
+        let mut run = cols.finish(a.j1.clone(), a.j2.clone())?;
+        run.signals.extend(ci::estimate_columns(&vr, vehicle));
+        self.run = run.into_finite()?;
+        self.law_run = r;
+        self.analysis = a;
+        self.law = Some(law.law().clone());
+        self.vehicle_run = vr;
+        Ok(())
+    }
 }
 
 impl Tunable for Smooth {
@@ -202,6 +260,7 @@ impl Tunable for Smooth {
             n.visit(v);
             v.end_group();
         }
+        ci::visit(&mut self.imperfect, false, v);
     }
 }
 
@@ -327,11 +386,19 @@ impl Scenario for Smooth {
         // The run's columns (t, x1..xn, u1, u2, g, model difference, norm, J1, J2) and the law's
         // own record of the state and inputs beside them.
         let n = start.initial_state.len();
-        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, (n + 8) + (n + 2), self.sim.dt)
+        if self.imperfect.needs_vehicle_loop() {
+            self.all_imperfections().check(ci::vehicle_of(start.view()?, n), self.sim.dt)?;
+        }
+        let extra = ci::columns(&self.imperfect);
+        crate::sim::budget::check_recording("sim.dt", steps as f64 + 1.0, (n + 8) + (n + 2) + extra, self.sim.dt)
     }
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {
         self.start.resolve()?;
+        if self.imperfect.needs_vehicle_loop() {
+            return self.simulate_imperfect();
+        }
+        self.vehicle_run = VehicleRun::default();
         // The law behind its sensor: a silent one (no `[noise]`) hands it the state itself.
         let silent = StateNoise { sigma: 0.0, bias: 0.0, ..Default::default() };
         let mut law = Measured::new(Box::new(SmoothLaw::new(self.controller.clone())?), self.noise.unwrap_or(silent));
@@ -415,20 +482,25 @@ impl Scenario for Smooth {
         };
         let k = self.run.index_at(t);
         draw_actors(view, &[Actor { name: "smooth", color: palette::BLUE, x: &self.law_run.x }], k, out);
+        ci::draw(&self.vehicle_run, k, out);
     }
 
     fn plots(&self) -> Vec<PlotSpec> {
         let n = self.n();
         let xs: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
         let xs: Vec<&str> = xs.iter().map(String::as_str).collect();
-        vec![
+        let mut p = vec![
             PlotSpec::time("States (4.1.1)", "x", &xs),
             PlotSpec::time("Inputs u1 (4.2.1), u2", "u", &["u1", "u2"]),
             PlotSpec::time("‖x‖", "‖x‖", &["norm"]),
             PlotSpec::time("Model difference (Fig. 4.1e)", "‖F_t − F̂_t‖", &["model_difference"]),
             PlotSpec::time("Memory function g (4.4.1)", "g", &["g"]),
             PlotSpec::time("Cost to go (Theorem 4)", "J", &["J1", "J2"]),
-        ]
+        ];
+        if let Some(v) = self.vehicle() {
+            p.extend(ci::plots(&self.imperfect, v));
+        }
+        p
     }
 
     fn quantities(&self) -> Vec<Quantity> {
@@ -455,6 +527,9 @@ impl Scenario for Smooth {
         q.push(Quantity::new("cost J = J1 + J2 (Theorem 4)", format!("{:.5}", a.cost())));
         q.push(Quantity::new("k (lower bound of Theorem 4)", format!("{:.4}", a.k)));
         q.push(Quantity::new("J vs V1′(0) + V2(0) (relative gap)", format!("{:.1e}", a.optimality_gap())));
+        if let (true, Some(v)) = (self.imperfect.needs_vehicle_loop(), self.vehicle()) {
+            q.extend(ci::quantities(&self.all_imperfections(), &self.vehicle_run, v));
+        }
         q
     }
 
@@ -509,6 +584,8 @@ mod tests {
                 analysis: SmoothAnalysis::default(),
                 law: None,
                 noise: None,
+                imperfect: Imperfections::default(),
+                vehicle_run: VehicleRun::default(),
             };
             sm.simulate().expect("simulates");
             let want = analyse(sm.law().expect("law"), sm.law_run());

@@ -608,6 +608,26 @@ impl SaturatedFeedback {
         self.t1
     }
 
+    /// When x1 enters the buffer zone, in the law's coordinates.
+    pub fn t_d(&self) -> f64 {
+        self.t_d
+    }
+
+    /// True when the law runs in the flipped coordinates (x1(0) < 0).
+    pub fn flipped(&self) -> bool {
+        self.flipped
+    }
+
+    /// The transformed state the u2-law of `phase` saturates at `x` (original coordinates), in
+    /// the law's: w (5.2.7) before t1 and in branch 1, w′ (5.2.8) in branch 2.
+    pub fn transformed(&self, x: &[f64], phase: Phase) -> Vec<f64> {
+        if x.len() != self.n {
+            return vec![0.0; self.n.saturating_sub(1)];
+        }
+        let xl = if self.flipped { flip(x) } else { x.to_vec() };
+        Law::new(&self.params, self.n).w(&xl, phase != Phase::Branch2)
+    }
+
     /// (u1, u2) at time `t` for the measured reordered state `x` (original coordinates),
     /// switching phase first when its condition holds at this sample.
     pub fn control(&mut self, t: f64, x: &[f64]) -> [f64; 2] {

@@ -58,6 +58,7 @@ pub fn smooth(s: &Smooth) -> Explanation {
             "Drag the start: the law settles from anywhere, x_1(0) = 0 included.".into(),
         ],
     }
+    .with_imperfections(s.imperfections_described())
 }
 
 /// The explanation of a chapter-5 scene.
@@ -93,5 +94,23 @@ pub fn saturated(s: &Saturated) -> Explanation {
             "Compare case 1 (t_1 ≤ t_d, branch 1) and case 2 (t_1 > t_d, branch 2).".into(),
             "Lower controller.d: the buffer shrinks and t_d comes later.".into(),
         ],
+    }
+    .with_imperfections(s.imperfections_described())
+}
+
+impl Explanation {
+    /// The explanation with issue 18's imperfections (one line each) told in its caption and
+    /// notes; unchanged when there are none.
+    fn with_imperfections(mut self, lines: Vec<String>) -> Self {
+        if lines.is_empty() {
+            return self;
+        }
+        self.caption.push_str(
+            " Imperfect world (issue 18): the theorems assume an exact state, an exact model and inputs \
+             applied at once; here they are not, so compare the run with the ideal one (remove the \
+             tables) and read the final error in the quantities.",
+        );
+        self.notes.extend(lines.into_iter().map(|l| format!("On: {l}.")));
+        self
     }
 }

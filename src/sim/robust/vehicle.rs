@@ -1,0 +1,583 @@
+//! Chapters 4–5's stabilisers on an imperfect vehicle (issue 18): a sampled-data loop
+//! ([`simulate_vehicle`]) in which the law reads a noisy chained state or an extended Kalman
+//! filter's estimate, its inputs pass a first-order lag and a rate limit
+//! ([`super::actuator`]), and the plant's parameters differ from the model's.
+//!
+//! Each step `dt`: the controller reads its state (the truth through the transform of section 1.3,
+//! the same plus the seeded noise of [`StateNoise`], or the transform of the EKF's estimate);
+//! its chained inputs (u1, u2) pass the actuators and are held over the step; they become the
+//! vehicle's inputs through the *model's* inverse transform at the pose the controller believes
+//! (unicycle: v1 = u1 sec θ, v2 = u2 cos²θ; car: v1 = u1/cos θ, v2 = −(3 sin θ/(l cos²θ)) sin²φ
+//! u1 + l cos³θ cos²φ u2, section 1.3); the plant integrates by RK4 with its *own* parameters:
+//!
+//! - unicycle (1.2.1) `ẋ = g v1 cos θ, ẏ = g v1 sin θ, θ̇ = g v2`, with `g` the wheel-radius
+//!   ratio r_plant / r_model (both wheel speeds scale);
+//! - car (1.2.2) `ẋ = v1 cos θ, ẏ = v1 sin θ, θ̇ = v1 tan φ / l_plant, φ̇ = v2`;
+//! - the chain (4.1.1) itself, where no parameter differs.
+//!
+//! With a wheelbase error the car's chained form in the model's coordinates is no longer (4.1.1):
+//! with ρ = l_model/l_plant, `x3' = ρ x4 u1` and `x4' = u2 + 3(ρ − 1) u1 x4² x3/(1 + x3²)`
+//! (derived from (1.2.2) and the transform; tested against the loop), so Theorem 3's and
+//! Theorem 5's proofs no longer apply.
+//!
+//! The EKF ([`VehicleEstimator`]) predicts with the model (the same RK4 step, the model's
+//! parameters, the inputs sent) and is updated by position fixes (and, where set, heading and the
+//! car's steering angle) every `fix_period`; its equations are [`super::ekf`]'s.
+
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+use super::actuator::{ActuatorDynamics, LaggedInput};
+use super::ekf::Ekf;
+use super::noise::Noise;
+use crate::sim::control::chained::measured::StateNoise;
+use crate::sim::control::chained::sampled::SampledLaw;
+use crate::sim::control::chained::saturated::SaturatedFeedback;
+use crate::sim::control::chained::{ChainedLaw, Coords, States};
+use crate::sim::model::car::{car_from_chained, car_inputs_from_chained, chained_from_car};
+use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
+use crate::sim::model::unicycle::{chained_from_unicycle, unicycle_from_chained, unicycle_inputs_from_chained};
+use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::SimError;
+
+/// `[plant]`: where the vehicle differs from the controller's model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlantError {
+    /// The car's true wheelbase l, m (0: the model's).
+    pub wheelbase: f64,
+    /// The unicycle's wheel-radius ratio r_plant / r_model: both its speeds scale by it.
+    pub speed_gain: f64,
+}
+
+impl Default for PlantError {
+    fn default() -> Self {
+        PlantError { wheelbase: 0.0, speed_gain: 1.0 }
+    }
+}
+
+impl Tunable for PlantError {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.real(
+            ParamMeta::new("wheelbase", "m", 0.0, 100.0, "the car's true wheelbase (0: the model's)"),
+            &mut self.wheelbase,
+        );
+        v.real(
+            ParamMeta::positive("speed_gain", "", 0.0, 10.0, "unicycle: true/model wheel radius (scales v and ω)"),
+            &mut self.speed_gain,
+        );
+    }
+}
+
+/// `[actuator]`: the lag and rate limit of each chained input.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InputDynamics {
+    /// On u1.
+    pub u1: ActuatorDynamics,
+    /// On u2.
+    pub u2: ActuatorDynamics,
+}
+
+impl Tunable for InputDynamics {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        v.begin_group("u1");
+        self.u1.visit(v);
+        v.end_group();
+        v.begin_group("u2");
+        self.u2.visit(v);
+        v.end_group();
+    }
+}
+
+/// `[estimator]`: the vehicle's sensors and its EKF.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleEstimator {
+    /// Seed of the sensors' noise and of the initial estimate's error.
+    pub seed: u64,
+    /// Time between fixes, s.
+    pub fix_period: f64,
+    /// σ of a position fix (each of x, y), m.
+    pub sigma_pos: f64,
+    /// σ of a heading measurement, rad (0: none).
+    pub sigma_heading: f64,
+    /// σ of the car's steering-angle measurement, rad (0: none).
+    pub sigma_steer: f64,
+    /// Process noise the filter assumes on x and y, m/√s.
+    pub q_pos: f64,
+    /// Process noise the filter assumes on the angles, rad/√s.
+    pub q_angle: f64,
+    /// σ of the initial estimate's position error, m (drawn from it).
+    pub init_sigma_pos: f64,
+    /// σ of the initial estimate's angle errors, rad (drawn from it).
+    pub init_sigma_angle: f64,
+    /// The controller reads the estimate (else the truth, or the `[noise]` sensor).
+    pub use_estimate: bool,
+}
+
+impl Default for VehicleEstimator {
+    fn default() -> Self {
+        VehicleEstimator {
+            seed: 1,
+            fix_period: 0.1,
+            sigma_pos: 0.05,
+            sigma_heading: 0.02,
+            sigma_steer: 0.01,
+            q_pos: 0.002,
+            q_angle: 0.002,
+            init_sigma_pos: 0.05,
+            init_sigma_angle: 0.02,
+            use_estimate: true,
+        }
+    }
+}
+
+impl Tunable for VehicleEstimator {
+    fn visit(&mut self, v: &mut dyn ParamVisitor) {
+        let mut seed = self.seed as usize;
+        v.integer(ParamMeta::new("seed", "", 0.0, 1e15, "seed of the fixes' noise"), &mut seed);
+        self.seed = seed as u64;
+        v.real(ParamMeta::positive("fix_period", "s", 0.0, 1e3, "time between position fixes"), &mut self.fix_period);
+        v.real(ParamMeta::positive("sigma_pos", "m", 0.0, 100.0, "σ of a position fix"), &mut self.sigma_pos);
+        v.real(
+            ParamMeta::new("sigma_heading", "rad", 0.0, 10.0, "σ of the heading (0: none)"),
+            &mut self.sigma_heading,
+        );
+        v.real(
+            ParamMeta::new("sigma_steer", "rad", 0.0, 10.0, "σ of the car's steering angle (0: none)"),
+            &mut self.sigma_steer,
+        );
+        v.real(
+            ParamMeta::new("q_pos", "m/√s", 0.0, 100.0, "process noise the filter assumes on x, y"),
+            &mut self.q_pos,
+        );
+        v.real(
+            ParamMeta::new("q_angle", "rad/√s", 0.0, 100.0, "process noise the filter assumes on angles"),
+            &mut self.q_angle,
+        );
+        v.real(
+            ParamMeta::new("init_sigma_pos", "m", 0.0, 100.0, "σ of the initial position error"),
+            &mut self.init_sigma_pos,
+        );
+        v.real(
+            ParamMeta::new("init_sigma_angle", "rad", 0.0, 1.0, "σ of the initial angle errors"),
+            &mut self.init_sigma_angle,
+        );
+        v.flag(
+            ParamMeta::new("use_estimate", "", 0.0, 1.0, "the controller reads the estimate"),
+            &mut self.use_estimate,
+        );
+    }
+}
+
+/// The vehicle the chained state stands for, with the model's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Vehicle {
+    /// The chained system (4.1.1) itself, of order n.
+    Chain(usize),
+    /// The unicycle (1.2.1), n = 3.
+    Unicycle,
+    /// The car (1.2.2) with the model's wheelbase l, n = 4.
+    Car(f64),
+}
+
+impl Vehicle {
+    /// The order of the chained form (the pose's length).
+    pub fn order(self) -> usize {
+        match self {
+            Vehicle::Chain(n) => n,
+            Vehicle::Unicycle => 3,
+            Vehicle::Car(_) => 4,
+        }
+    }
+
+    /// The reordered chained state (4.1.1) of pose `q` (the model's transform).
+    pub fn chained(self, q: &[f64]) -> Result<Vec<f64>, SimError> {
+        Ok(match self {
+            Vehicle::Chain(_) => q.to_vec(),
+            Vehicle::Unicycle => reordered_from_chained(&chained_from_unicycle([q[0], q[1], q[2]])?),
+            Vehicle::Car(l) => reordered_from_chained(&chained_from_car([q[0], q[1], q[2], q[3]], l)?),
+        })
+    }
+
+    /// The pose of a reordered chained state (the model's inverse transform).
+    pub fn pose(self, x: &[f64]) -> Vec<f64> {
+        match self {
+            Vehicle::Chain(_) => x.to_vec(),
+            Vehicle::Unicycle => {
+                let z = chained_from_reordered(x);
+                unicycle_from_chained([z[0], z[1], z[2]]).to_vec()
+            }
+            Vehicle::Car(l) => {
+                let z = chained_from_reordered(x);
+                car_from_chained([z[0], z[1], z[2], z[3]], l).to_vec()
+            }
+        }
+    }
+
+    /// The vehicle's inputs for chained inputs `u` at pose `q` (section 1.3, the model's).
+    fn inputs(self, q: &[f64], u: [f64; 2]) -> Result<[f64; 2], SimError> {
+        match self {
+            Vehicle::Chain(_) => Ok(u),
+            Vehicle::Unicycle => unicycle_inputs_from_chained([q[0], q[1], q[2]], u),
+            Vehicle::Car(l) => car_inputs_from_chained([q[0], q[1], q[2], q[3]], u, l),
+        }
+    }
+}
+
+/// The plant's right-hand side (module docs): `l` the car's wheelbase, `g` the unicycle's gain.
+fn plant_rhs(vehicle: Vehicle, l: f64, g: f64, q: &[f64], v: [f64; 2], dq: &mut [f64]) {
+    match vehicle {
+        Vehicle::Chain(_) => Coords::Reordered.rhs(q, v[0], v[1], dq),
+        Vehicle::Unicycle => {
+            let (s, c) = q[2].sin_cos();
+            dq[0] = g * v[0] * c;
+            dq[1] = g * v[0] * s;
+            dq[2] = g * v[1];
+        }
+        Vehicle::Car(_) => {
+            let (s, c) = q[2].sin_cos();
+            dq[0] = v[0] * c;
+            dq[1] = v[0] * s;
+            dq[2] = v[0] * q[3].tan() / l;
+            dq[3] = v[1];
+        }
+    }
+}
+
+/// One RK4 step of the plant with the inputs `v` held.
+fn rk4(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: f64) {
+    let n = q.len();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = ([0.0; 16], [0.0; 16], [0.0; 16], [0.0; 16], [0.0; 16]);
+    plant_rhs(vehicle, l, g, q, v, &mut k1[..n]);
+    for i in 0..n {
+        tmp[i] = q[i] + 0.5 * h * k1[i];
+    }
+    plant_rhs(vehicle, l, g, &tmp[..n], v, &mut k2[..n]);
+    for i in 0..n {
+        tmp[i] = q[i] + 0.5 * h * k2[i];
+    }
+    plant_rhs(vehicle, l, g, &tmp[..n], v, &mut k3[..n]);
+    for i in 0..n {
+        tmp[i] = q[i] + h * k3[i];
+    }
+    plant_rhs(vehicle, l, g, &tmp[..n], v, &mut k4[..n]);
+    for i in 0..n {
+        q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
+
+/// A feedback sampled at a measured reordered chained state, one call per sample.
+pub trait SampledFeedback {
+    /// (u1, u2) at time `t` for the measured state `x`.
+    fn control(&mut self, t: f64, x: &[f64]) -> [f64; 2];
+}
+
+impl<L: ChainedLaw> SampledFeedback for SampledLaw<L> {
+    fn control(&mut self, t: f64, x: &[f64]) -> [f64; 2] {
+        SampledLaw::control(self, t, x)
+    }
+}
+
+impl SampledFeedback for SaturatedFeedback {
+    fn control(&mut self, t: f64, x: &[f64]) -> [f64; 2] {
+        SaturatedFeedback::control(self, t, x)
+    }
+}
+
+/// What is imperfect in a run; every part `None` (or ideal) is the ideal world.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Imperfections {
+    /// The chained-state sensor (read when the estimate is not).
+    pub noise: Option<StateNoise>,
+    /// The plant's parameters.
+    pub plant: Option<PlantError>,
+    /// The actuators.
+    pub actuator: Option<InputDynamics>,
+    /// The EKF.
+    pub estimator: Option<VehicleEstimator>,
+}
+
+impl Imperfections {
+    /// True when a part is switched on that [`simulate_vehicle`] must run (beyond a state sensor,
+    /// which the ideal integrator reads through [`crate::sim::control::chained::measured`]).
+    pub fn needs_vehicle_loop(&self) -> bool {
+        self.plant.is_some() || self.actuator.is_some() || self.estimator.is_some()
+    }
+
+    /// Checks the parts against the vehicle (scene paths in the errors).
+    pub fn check(&self, vehicle: Vehicle, dt: f64) -> Result<(), SimError> {
+        if let Some(p) = &self.plant {
+            if matches!(vehicle, Vehicle::Chain(_)) {
+                return Err(SimError::invalid("plant", "a unicycle or car view (vehicle.kind)", "the chain"));
+            }
+            if !(p.wheelbase >= 0.0 && p.wheelbase.is_finite()) {
+                return Err(SimError::invalid("plant.wheelbase", "0 (the model's) or a positive length", p.wheelbase));
+            }
+            if !(p.speed_gain > 0.0 && p.speed_gain.is_finite()) {
+                return Err(SimError::invalid("plant.speed_gain", "a positive ratio", p.speed_gain));
+            }
+        }
+        if let Some(a) = &self.actuator {
+            for (name, d) in [("actuator.u1", a.u1), ("actuator.u2", a.u2)] {
+                if !(d.tau >= 0.0 && d.tau.is_finite() && d.rate >= 0.0 && d.rate.is_finite()) {
+                    return Err(SimError::invalid(name, "tau ≥ 0 and rate ≥ 0", format!("{d:?}")));
+                }
+            }
+        }
+        if let Some(e) = &self.estimator {
+            if matches!(vehicle, Vehicle::Chain(_)) {
+                return Err(SimError::invalid("estimator", "a unicycle or car view (vehicle.kind)", "the chain"));
+            }
+            if !(e.fix_period >= dt && e.fix_period.is_finite()) {
+                return Err(SimError::invalid(
+                    "estimator.fix_period",
+                    &format!("at least sim.dt = {dt} s"),
+                    e.fix_period,
+                ));
+            }
+            if !(e.sigma_pos > 0.0 && e.sigma_pos.is_finite()) {
+                return Err(SimError::invalid("estimator.sigma_pos", "a positive σ (m)", e.sigma_pos));
+            }
+        }
+        if let Some(n) = &self.noise {
+            if !(n.period > 0.0 && n.period.is_finite()) {
+                return Err(SimError::invalid("noise.period", "a positive time (s)", n.period));
+            }
+        }
+        Ok(())
+    }
+
+    /// The seed reported as `noise_seed`: the estimator's, else the state sensor's.
+    pub fn seed(&self) -> Option<u64> {
+        self.estimator.map(|e| e.seed).or(self.noise.map(|n| n.seed))
+    }
+}
+
+/// One sample of the filter.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EstimateSample {
+    /// The estimated pose (unicycle: the first three).
+    pub x: [f64; 4],
+    /// √P_ii.
+    pub sigma: [f64; 4],
+    /// The position block of P: P_xx, P_xy, P_yy.
+    pub p_xy: [f64; 3],
+    /// The NEES of the truth.
+    pub nees: f64,
+}
+
+/// A run of [`simulate_vehicle`], one entry per sample `k dt`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VehicleRun {
+    /// Times.
+    pub t: Vec<f64>,
+    /// The true pose (the chain: the state).
+    pub pose: States,
+    /// The true state in the model's chained coordinates (4.1.1).
+    pub x: States,
+    /// The commanded chained inputs.
+    pub u_cmd: Vec<[f64; 2]>,
+    /// The chained inputs the actuators applied.
+    pub u1: Vec<f64>,
+    /// The chained inputs the actuators applied.
+    pub u2: Vec<f64>,
+    /// The filter, when on.
+    pub estimate: Vec<EstimateSample>,
+}
+
+/// The EKF of a unicycle (N = 3) or a car (N = 4) (module docs).
+struct Filter<const N: usize> {
+    ekf: Ekf<N>,
+    q: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Filter<N> {
+    fn new(p: &VehicleEstimator, truth: &[f64], dt: f64, noise: &Noise) -> Self {
+        let mut x0 = SVector::<f64, N>::zeros();
+        let mut p0 = SMatrix::<f64, N, N>::zeros();
+        let mut q = SMatrix::<f64, N, N>::zeros();
+        for i in 0..N {
+            let (s0, qi) = if i < 2 { (p.init_sigma_pos, p.q_pos) } else { (p.init_sigma_angle, p.q_angle) };
+            // The initial estimate is drawn from N(truth, P0), as the filter assumes.
+            x0[i] = truth[i] + noise.sample(80 + i as u64, 0, s0, 0.0);
+            p0[(i, i)] = (s0 * s0).max(1e-12);
+            q[(i, i)] = qi * qi * dt;
+        }
+        Filter { ekf: Ekf::new(x0, p0), q }
+    }
+
+    /// Prediction with the model over `dt` (RK4 for the mean, F = I + dt ∂f/∂x).
+    fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64) {
+        let mut x: [f64; N] = self.ekf.x.into();
+        let l = match vehicle {
+            Vehicle::Car(l) => l,
+            _ => 1.0,
+        };
+        let th = self.ekf.x[2];
+        let (s, c) = th.sin_cos();
+        let mut f = SMatrix::<f64, N, N>::identity();
+        f[(0, 2)] = -dt * v[0] * s;
+        f[(1, 2)] = dt * v[0] * c;
+        if N == 4 {
+            let t = self.ekf.x[3].tan();
+            f[(2, 3)] = dt * v[0] * (1.0 + t * t) / l;
+        }
+        rk4(vehicle, l, 1.0, &mut x, v, dt);
+        self.ekf.predict(SVector::from(x), &f, &self.q);
+    }
+
+    /// The fixes of sample `k` of the true pose.
+    fn update(&mut self, p: &VehicleEstimator, truth: &[f64], noise: &Noise, k: u64) {
+        let sig = [p.sigma_pos, p.sigma_pos, p.sigma_heading, p.sigma_steer];
+        for (i, &s) in sig.iter().enumerate().take(N) {
+            if s > 0.0 {
+                let z = truth[i] + noise.sample(64 + i as u64, k, s, 0.0);
+                self.ekf.update_state(i, z - self.ekf.x[i], s * s);
+            }
+        }
+    }
+
+    fn sample(&self, truth: &[f64]) -> EstimateSample {
+        let mut e = EstimateSample::default();
+        for i in 0..N {
+            e.x[i] = self.ekf.x[i];
+            e.sigma[i] = self.ekf.sigma(i);
+        }
+        e.p_xy = [self.ekf.p[(0, 0)], self.ekf.p[(0, 1)], self.ekf.p[(1, 1)]];
+        e.nees = self.ekf.nees(&SVector::from_column_slice(&truth[..N]));
+        e
+    }
+}
+
+/// The unicycle's or the car's filter.
+enum AnyFilter {
+    Three(Filter<3>),
+    Four(Filter<4>),
+}
+
+impl AnyFilter {
+    fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64) {
+        match self {
+            AnyFilter::Three(f) => f.predict(vehicle, v, dt),
+            AnyFilter::Four(f) => f.predict(vehicle, v, dt),
+        }
+    }
+    fn update(&mut self, p: &VehicleEstimator, truth: &[f64], noise: &Noise, k: u64) {
+        match self {
+            AnyFilter::Three(f) => f.update(p, truth, noise, k),
+            AnyFilter::Four(f) => f.update(p, truth, noise, k),
+        }
+    }
+    fn sample(&self, truth: &[f64]) -> EstimateSample {
+        match self {
+            AnyFilter::Three(f) => f.sample(truth),
+            AnyFilter::Four(f) => f.sample(truth),
+        }
+    }
+}
+
+/// Runs `ctl` on `vehicle` from the reordered chained state `x0` (the model's coordinates) over
+/// `[0, duration]` with step `dt` under `imp` (module docs), calling `after(ctl)` after each
+/// control. Errors: the truth or the estimate on the transform's singular set, a non-finite state.
+pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
+    ctl: &mut C,
+    vehicle: Vehicle,
+    x0: &[f64],
+    dt: f64,
+    duration: f64,
+    imp: &Imperfections,
+    mut after: F,
+) -> Result<VehicleRun, SimError> {
+    imp.check(vehicle, dt)?;
+    let n = x0.len();
+    if n > 16 || n != vehicle.order() {
+        return Err(SimError::invalid("initial_state", "an order the vehicle has, at most 16", n));
+    }
+    let steps = ((duration / dt).round() as usize).max(1);
+    let plant = imp.plant.unwrap_or_default();
+    let l_plant = match vehicle {
+        Vehicle::Car(_) if plant.wheelbase > 0.0 => plant.wheelbase,
+        Vehicle::Car(l) => l,
+        _ => 1.0,
+    };
+    let gain = if vehicle == Vehicle::Unicycle { plant.speed_gain } else { 1.0 };
+    let act = imp.actuator.unwrap_or_default();
+    let (mut a1, mut a2) = (LaggedInput::new(act.u1, 0.0), LaggedInput::new(act.u2, 0.0));
+    let mut q = vehicle.pose(x0);
+    let est_params = imp.estimator;
+    let est_noise = Noise::new(est_params.map_or(1, |e| e.seed));
+    let mut filter = est_params.map(|p| match vehicle {
+        Vehicle::Car(_) => AnyFilter::Four(Filter::new(&p, &q, dt, &est_noise)),
+        _ => AnyFilter::Three(Filter::new(&p, &q, dt, &est_noise)),
+    });
+    let fix_every = est_params.map_or(1, |p| ((p.fix_period / dt).round() as usize).max(1));
+    let sensor = imp.noise.map(|p| (p, Noise::new(p.seed)));
+    let mut out = VehicleRun {
+        t: Vec::with_capacity(steps + 1),
+        pose: States::with_capacity(q.len(), steps + 1),
+        x: States::with_capacity(n, steps + 1),
+        u_cmd: Vec::with_capacity(steps + 1),
+        u1: Vec::with_capacity(steps + 1),
+        u2: Vec::with_capacity(steps + 1),
+        estimate: Vec::with_capacity(if filter.is_some() { steps + 1 } else { 0 }),
+    };
+    let mut y = vec![0.0; n];
+    let singular = |t: f64, what: &str, e: SimError| {
+        SimError::NoSolution(format!("the {what} reached the chained form's singular set at t = {t:.3} s: {e}"))
+    };
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::Diverged { t, what: format!("vehicle state {}", i + 1) });
+        }
+        let x = vehicle.chained(&q).map_err(|e| singular(t, "vehicle", e))?;
+        if let (Some(f), Some(p)) = (filter.as_mut(), est_params.as_ref()) {
+            if k % fix_every == 0 {
+                f.update(p, &q, &est_noise, (k / fix_every) as u64);
+            }
+            out.estimate.push(f.sample(&q));
+        }
+        // What the controller reads.
+        match (&filter, est_params, &sensor) {
+            (Some(_), Some(p), _) if p.use_estimate => {
+                let e = out.estimate.last().map(|e| e.x).unwrap_or_default();
+                y = vehicle.chained(&e[..q.len()]).map_err(|e| singular(t, "estimate", e))?;
+            }
+            (_, _, Some((p, noise))) if p.sigma != 0.0 || p.bias != 0.0 => {
+                let s = (t / p.period).floor().max(0.0) as u64;
+                for (i, (y, x)) in y.iter_mut().zip(&x).enumerate() {
+                    *y = x + noise.sample(i as u64, s, p.sigma, p.bias);
+                }
+            }
+            _ => y.copy_from_slice(&x),
+        }
+        let u = ctl.control(t, &y);
+        after(ctl);
+        if !(u[0].is_finite() && u[1].is_finite()) {
+            return Err(SimError::Diverged { t, what: "vehicle input".into() });
+        }
+        let ua = if k == steps { [a1.applied, a2.applied] } else { [a1.step(u[0], dt), a2.step(u[1], dt)] };
+        out.t.push(t);
+        out.pose.push(&q);
+        out.x.push(&x);
+        out.u_cmd.push(u);
+        out.u1.push(ua[0]);
+        out.u2.push(ua[1]);
+        if k == steps {
+            break;
+        }
+        // The vehicle's inputs, through the model at the pose the controller believes.
+        let believed = vehicle.pose(&y);
+        let v = vehicle.inputs(&believed, ua).map_err(|e| singular(t, "controller's pose", e))?;
+        rk4(vehicle, l_plant, gain, &mut q, v, dt);
+        if let Some(f) = filter.as_mut() {
+            f.predict(vehicle, v, dt);
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests;
