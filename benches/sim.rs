@@ -131,7 +131,7 @@ fn print_figures() {
     }
     // Issue 18, §6, chapters 4–5: the published scene against the same scene with its state read
     // through noise or an EKF, lagged inputs and a wrong model (the sampled loop of
-    // `sim::robust::vehicle`).
+    // `sim::control::imperfect`).
     for (scene, with) in [
         (
             "ch5_parking.toml",

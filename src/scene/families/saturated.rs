@@ -33,13 +33,13 @@ pub struct SaturatedScene {
     pub noise: Option<crate::sim::control::chained::measured::StateNoise>,
     /// Issue 18: the plant's true parameters (absent: the model's).
     #[serde(default)]
-    pub plant: Option<crate::sim::robust::vehicle::PlantError>,
+    pub plant: Option<crate::sim::control::imperfect::PlantError>,
     /// Issue 18: a lag and rate limit on u1, u2 (absent: none).
     #[serde(default)]
-    pub actuator: Option<crate::sim::robust::vehicle::InputDynamics>,
+    pub actuator: Option<crate::sim::control::imperfect::InputDynamics>,
     /// Issue 18: noisy fixes and an EKF the law can read (absent: none).
     #[serde(default)]
-    pub estimator: Option<crate::sim::robust::vehicle::VehicleEstimator>,
+    pub estimator: Option<crate::sim::control::imperfect::VehicleEstimator>,
 }
 
 impl SceneConfig for SaturatedScene {
@@ -47,7 +47,7 @@ impl SceneConfig for SaturatedScene {
     fn into_scenario(self) -> Result<Box<dyn Scenario>, SimError> {
         let start = Start::new(self.initial_state, self.vehicle)?;
         let mut s = Saturated::new(self.sim, start, self.controller, self.title);
-        s.imperfect = crate::sim::robust::vehicle::Imperfections {
+        s.imperfect = crate::sim::control::imperfect::Imperfections {
             noise: self.noise,
             plant: self.plant,
             actuator: self.actuator,

@@ -33,13 +33,13 @@ pub struct SmoothScene {
     pub noise: Option<crate::sim::control::chained::measured::StateNoise>,
     /// Issue 18: the plant's true parameters (absent: the model's).
     #[serde(default)]
-    pub plant: Option<crate::sim::robust::vehicle::PlantError>,
+    pub plant: Option<crate::sim::control::imperfect::PlantError>,
     /// Issue 18: a lag and rate limit on u1, u2 (absent: none).
     #[serde(default)]
-    pub actuator: Option<crate::sim::robust::vehicle::InputDynamics>,
+    pub actuator: Option<crate::sim::control::imperfect::InputDynamics>,
     /// Issue 18: noisy fixes and an EKF the law can read (absent: none).
     #[serde(default)]
-    pub estimator: Option<crate::sim::robust::vehicle::VehicleEstimator>,
+    pub estimator: Option<crate::sim::control::imperfect::VehicleEstimator>,
 }
 
 impl SceneConfig for SmoothScene {
@@ -48,7 +48,7 @@ impl SceneConfig for SmoothScene {
         let start = Start::new(self.initial_state, self.vehicle)?;
         let mut s = Smooth::new(self.sim, start, self.controller, self.title);
         s.noise = self.noise;
-        s.imperfect = crate::sim::robust::vehicle::Imperfections {
+        s.imperfect = crate::sim::control::imperfect::Imperfections {
             noise: None,
             plant: self.plant,
             actuator: self.actuator,

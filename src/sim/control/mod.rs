@@ -2,5 +2,6 @@
 
 pub mod auv_tracking;
 pub mod chained;
+pub mod imperfect;
 pub mod open_loop;
 pub mod open_loop_stages;

@@ -8,13 +8,13 @@
 //! - [`link`]: lossy, late links: each drops with probability p per sampling period and arrives
 //!   k periods late.
 //! - [`auv_nav`]: the AUV's noisy fixes, depth, attitude and rate sensors and its navigation EKF.
-//! - [`vehicle`]: chapters 4–5's stabilisers on an imperfect unicycle or car: a noisy state or an
-//!   EKF's estimate, lagged inputs, a plant that differs from the model.
 //! - [`ekf`]: a small extended Kalman filter on fixed-size matrices, with its normalised
 //!   estimation error squared (NEES) and the χ² bounds it is judged by.
 //!
 //! Every part is off unless its table is in the scene (or `--set` creates it), so that the
-//! published scenes run in the ideal world, bit for bit.
+//! published scenes run in the ideal world, bit for bit. Chapters 4–5's stabilisers on an imperfect
+//! unicycle or car, which need the laws, are in `sim::control::imperfect` (the controllers may
+//! use these parts; these parts use no controller).
 
 pub mod actuator;
 pub mod auv_nav;
@@ -23,7 +23,6 @@ pub mod field;
 pub mod link;
 pub mod noise;
 pub mod uav;
-pub mod vehicle;
 
 /// The size of an error over a run, as `run --json` reports it (`estimation_error`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]

@@ -2,12 +2,12 @@
 //! (`[plant]`, `[actuator]`, `[estimator]`, and `[noise]` for chapter 5): the panel's groups,
 //! the estimate's run columns (estimate, truth, error and ±3σ, NEES), its plots, the 3σ ellipse
 //! of the position estimate in the view, the quantities and the explanation's note. The loop
-//! itself is [`crate::sim::robust::vehicle`].
+//! itself is [`crate::sim::control::imperfect`].
 
+use crate::sim::control::imperfect::{Imperfections, Vehicle, VehicleRun};
 use crate::sim::draw::{DrawList, Label, Polyline, Rgba};
 use crate::sim::params::{ParamVisitor, Tunable};
 use crate::sim::robust::ekf::chi2_bounds;
-use crate::sim::robust::vehicle::{Imperfections, Vehicle, VehicleRun};
 use crate::sim::robust::ErrorStats;
 use crate::sim::run::Signal;
 use crate::sim::scenario::chained::View;

@@ -8,9 +8,9 @@
 use crate::sim::control::chained::saturated::{
     simulate_saturated, suggest_d, Phase, SaturatedFeedback, SaturatedParams, SaturatedRun,
 };
+use crate::sim::control::imperfect::{simulate_vehicle, Imperfections, Vehicle, VehicleRun};
 use crate::sim::draw::{palette, DrawList, Label, Polyline};
 use crate::sim::params::{ParamVisitor, Tunable};
-use crate::sim::robust::vehicle::{simulate_vehicle, Imperfections, Vehicle, VehicleRun};
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, run_columns, Actor, Start, View};
 use crate::sim::scenario::chained_imperfect as ci;
@@ -84,7 +84,7 @@ pub struct Saturated {
     sat: SaturatedRun,
     states: crate::sim::control::chained::States,
     /// Issue 18's imperfections (`[noise]`, `[plant]`, `[actuator]`, `[estimator]`), all off
-    /// by default; any one on runs the sampled loop of [`crate::sim::robust::vehicle`].
+    /// by default; any one on runs the sampled loop of [`crate::sim::control::imperfect`].
     pub imperfect: Imperfections,
     vehicle_run: VehicleRun,
 }
@@ -159,7 +159,7 @@ impl Saturated {
         self.imperfect.noise.is_some() || self.imperfect.needs_vehicle_loop()
     }
 
-    /// The chapter-5 law sampled on the imperfect vehicle ([`crate::sim::robust::vehicle`]): the
+    /// The chapter-5 law sampled on the imperfect vehicle ([`crate::sim::control::imperfect`]): the
     /// phase logic is checked at the samples ([`SaturatedFeedback`]), t2 is the first sample of
     /// the `Done` phase.
     fn simulate_imperfect(&mut self) -> Result<(), SimError> {

@@ -10,9 +10,9 @@ use crate::sim::control::chained::smooth::{
     analyse, AnalysisStream, SmoothAnalysis, SmoothLaw, SmoothParams, U2Variant,
 };
 use crate::sim::control::chained::{simulate_law_observed, LawRun, States};
+use crate::sim::control::imperfect::{simulate_vehicle, Imperfections, Vehicle, VehicleRun};
 use crate::sim::draw::{palette, DrawList};
 use crate::sim::params::{ParamVisitor, Tunable};
-use crate::sim::robust::vehicle::{simulate_vehicle, Imperfections, Vehicle, VehicleRun};
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::chained::{draw_actors, peak, Actor, Start};
 use crate::sim::scenario::chained_imperfect as ci;
@@ -109,7 +109,7 @@ pub struct Smooth {
     /// A noisy state sensor the law reads through (issue 18), when on.
     pub noise: Option<StateNoise>,
     /// Issue 18's `[plant]`, `[actuator]`, `[estimator]` (its `noise` unused: that is
-    /// [`Smooth::noise`]); any one on runs the sampled loop of [`crate::sim::robust::vehicle`].
+    /// [`Smooth::noise`]); any one on runs the sampled loop of [`crate::sim::control::imperfect`].
     pub imperfect: Imperfections,
     vehicle_run: VehicleRun,
 }
@@ -221,7 +221,7 @@ impl Smooth {
         self.start.view().ok().map(|v| ci::vehicle_of(v, self.n()))
     }
 
-    /// The chapter-4 law sampled on the imperfect vehicle ([`crate::sim::robust::vehicle`]; its
+    /// The chapter-4 law sampled on the imperfect vehicle ([`crate::sim::control::imperfect`]; its
     /// memory advances by Euler between samples, [`SampledLaw`]), analysed as the ideal run is.
     fn simulate_imperfect(&mut self) -> Result<(), SimError> {
         let x0 = self.start.initial_state.clone();

@@ -1,7 +1,7 @@
 //! Chapters 4–5's stabilisers on an imperfect vehicle (issue 18): a sampled-data loop
 //! ([`simulate_vehicle`]) in which the law reads a noisy chained state or an extended Kalman
 //! filter's estimate, its inputs pass a first-order lag and a rate limit
-//! ([`super::actuator`]), and the plant's parameters differ from the model's.
+//! ([`crate::sim::robust::actuator`]), and the plant's parameters differ from the model's.
 //!
 //! Each step `dt`: the controller reads its state (the truth through the transform of section 1.3,
 //! the same plus the seeded noise of [`StateNoise`], or the transform of the EKF's estimate);
@@ -22,14 +22,11 @@
 //!
 //! The EKF ([`VehicleEstimator`]) predicts with the model (the same RK4 step, the model's
 //! parameters, the inputs sent) and is updated by position fixes (and, where set, heading and the
-//! car's steering angle) every `fix_period`; its equations are [`super::ekf`]'s.
+//! car's steering angle) every `fix_period`; its equations are [`crate::sim::robust::ekf`]'s.
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
-use super::actuator::{ActuatorDynamics, LaggedInput};
-use super::ekf::Ekf;
-use super::noise::Noise;
 use crate::sim::control::chained::measured::StateNoise;
 use crate::sim::control::chained::sampled::SampledLaw;
 use crate::sim::control::chained::saturated::SaturatedFeedback;
@@ -38,6 +35,9 @@ use crate::sim::model::car::{car_from_chained, car_inputs_from_chained, chained_
 use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
 use crate::sim::model::unicycle::{chained_from_unicycle, unicycle_from_chained, unicycle_inputs_from_chained};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
+use crate::sim::robust::actuator::{ActuatorDynamics, LaggedInput};
+use crate::sim::robust::ekf::Ekf;
+use crate::sim::robust::noise::Noise;
 use crate::sim::SimError;
 
 /// `[plant]`: where the vehicle differs from the controller's model.
