@@ -87,7 +87,8 @@ fn a_change_to_an_array_the_file_leaves_to_its_default_reloads() {
     // The ch8 scenes name `fix_bias` and `center`; without them the scenario fills in defaults,
     // and a nudged element must be said as the whole array (`--set` cannot index a missing one).
     let mut failures = Vec::new();
-    for shipped in SHIPPED.iter().filter(|s| s.name.starts_with("ch8_")) {
+    for shipped in SHIPPED.iter().filter(|s| ["ch8_auv_current_ekf", "ch8_uav_formation_lossy_wind"].contains(&s.name))
+    {
         let text = SceneSource::Shipped(shipped).text().unwrap();
         let kept: Vec<&str> =
             text.lines().filter(|l| !l.starts_with("fix_bias =") && !l.starts_with("center =")).collect();

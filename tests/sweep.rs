@@ -298,7 +298,18 @@ fn ctrl_c_leaves_valid_files_and_resume_finishes_the_sweep() {
     all.extend(["--threads", "1", "--out", part.to_str().unwrap()]);
     let child =
         Command::new(env!("CARGO_BIN_EXE_nhsim")).args(&all).current_dir(env!("CARGO_MANIFEST_DIR")).spawn().unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Interrupt once rows are streaming (the CSV's temporary has grown), not after a fixed
+    // time: a fast build finishes the 600 runs in well under a second.
+    let started = std::time::Instant::now();
+    let streaming = || {
+        std::fs::read_dir(&part).into_iter().flatten().flatten().any(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with('.') && name.contains("runs.csv") && e.metadata().is_ok_and(|m| m.len() > 0)
+        })
+    };
+    while !streaming() && started.elapsed() < std::time::Duration::from_millis(1500) {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "the first SIGINT finishes and exits 130");

@@ -80,7 +80,7 @@ pub fn auv(a: &Auv, base: Explanation) -> Explanation {
         e.law.push(Equation::new(
             "consistency",
             "NEES_k = (x_k − x̂_k)^T P_k^{−1} (x_k − x̂_k) within its χ^2 bounds on ≥ 95 % of steps",
-            "",
+            "Bar-Shalom 2001, 5.4",
         ));
     }
     if im.current.is_some() {
