@@ -228,14 +228,16 @@ try {
   // 6. Every shipped scene: the page runs it as native does, with no error, and draws it.
   const shipped = execFileSync(nativeBin, ["list"], { encoding: "utf8" })
     .split("\n").map((l) => l.split(/\s+/)[0]).filter(Boolean);
-  // Known to differ from native past 1e-9, found when the physics lanes (rapier) and issue 18's
-  // scenes were merged, and not yet explained: the contact solver turns last-bit differences of
-  // libm (glibc natively, Rust's libm on wasm32) into other contact events (rapier's
-  // `enhanced-determinism` feature would make them agree, and change every native output), and
-  // ch6_auv_tracking's final error differs at 1e-5. Each still has to run with no error and draw;
-  // its difference is printed, and a scene that comes to agree is named for removal. Nothing else
-  // may differ.
-  const knownDivergent = new Set(["ch1_car_physics_parking", "ch1_car_physics_saturated", "ch1_unicycle_physics", "ch6_auv_tracking"]);
+  // Known to differ from native past 1e-9: libm's last bits (glibc natively, Rust's libm on
+  // wasm32) differ, and these scenes amplify them. ch1_unicycle_physics: rapier's contact solver
+  // turns them into other contact events (rapier's `enhanced-determinism` feature would make them
+  // agree, and change every native output; the two car scenes agree since their wheels touch as
+  // balls). ch6_auv_tracking: its final error differs at 1e-5 (it dives to 4 mrad from the pitch
+  // singularity). ch8_smooth_unicycle_ekf: chapter 4's law driven away by noise on purpose, its
+  // error grows like e^(βt), so any difference does. Each still has to run with no error and
+  // draw; its difference is printed, and a scene that comes to agree is named for removal.
+  // Nothing else may differ.
+  const knownDivergent = new Set(["ch1_unicycle_physics", "ch6_auv_tracking", "ch8_smooth_unicycle_ekf"]);
   const wrong = [];
   for (const s of shipped) {
     const web = await page.evaluate((s) => window.nhsim.scene(s), s);
