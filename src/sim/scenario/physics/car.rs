@@ -371,13 +371,7 @@ impl Tunable for CarPhysics {
                 v.end_group();
             }
         }
-        for (i, lane) in self.lanes.iter_mut().enumerate() {
-            v.begin_group(&format!("lanes.{i}"));
-            let help = "Coulomb friction μ of this lane's ground (0.05 ice … 1.2)";
-            let label = format!("μ {}", lane.label);
-            v.real(ParamMeta::new("mu", "", 0.0, 2.0, help).labelled(&label), &mut lane.mu);
-            v.end_group();
-        }
+        super::visit_lane_mus(&mut self.lanes, "Coulomb friction μ of this lane's ground (0.05 ice … 1.2)", v);
         v.begin_group("car_body");
         self.body.visit(v);
         v.end_group();

@@ -11,8 +11,19 @@ pub mod hopper;
 pub mod unicycle;
 pub mod unicycle_lane;
 
+use crate::sim::params::{ParamMeta, ParamVisitor};
 use crate::sim::SimError;
 use car::Lane;
+
+/// Visits each lane's μ as `lanes.I.mu`, labelled `μ LABEL` (the car and the unicycle scenes).
+pub(crate) fn visit_lane_mus(lanes: &mut [Lane], help: &'static str, v: &mut dyn ParamVisitor) {
+    for (i, lane) in lanes.iter_mut().enumerate() {
+        v.begin_group(&format!("lanes.{i}"));
+        let label = format!("μ {}", lane.label);
+        v.real(ParamMeta::new("mu", "", 0.0, 2.0, help).labelled(&label), &mut lane.mu);
+        v.end_group();
+    }
+}
 
 /// Simulates one independent world per lane with `simulate`, on the machine's threads through
 /// [`crate::sim::parallel::map`] (one thread on wasm32; the same numbers as one by one). A lane's

@@ -177,15 +177,7 @@ impl Tunable for UnicyclePhysics {
         v.begin_group("controller");
         self.controller.visit(v);
         v.end_group();
-        for (i, lane) in self.lanes.iter_mut().enumerate() {
-            v.begin_group(&format!("lanes.{i}"));
-            let label = format!("μ {}", lane.label);
-            v.real(
-                ParamMeta::new("mu", "", 0.0, 2.0, "Coulomb friction μ of this lane's ground").labelled(&label),
-                &mut lane.mu,
-            );
-            v.end_group();
-        }
+        super::visit_lane_mus(&mut self.lanes, "Coulomb friction μ of this lane's ground", v);
         v.begin_group("robot");
         self.robot.visit(v);
         v.end_group();
