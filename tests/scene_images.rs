@@ -180,6 +180,21 @@ fn snapshot_formation_lossy_wind() {
     snapshot::check("scene_ch8_uav_formation_lossy_wind", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
 }
 
+#[test]
+fn snapshot_formation_limits() {
+    // The end: the red ring where UAV 1's envelope first reached into the second disc, its label,
+    // and the UAVs circling the last waypoint (they cannot stop).
+    let rgba = render_scene("ch8_uav_formation_limits", 1.0);
+    snapshot::check("scene_ch8_uav_formation_limits", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn snapshot_converging_obstacles() {
+    // t = 300 s: four discs converging on the scattered team.
+    let rgba = render_scene("ch8_uav_converging_obstacles", 0.5);
+    snapshot::check("scene_ch8_uav_converging_obstacles", &rgba, 320, 240).unwrap_or_else(|e| panic!("{e}"));
+}
+
 /// Chapter 1 on physics: three lanes (dry, wet, ice) with their ghosts, patches of tyre tracks
 /// coloured by slip, slip and force arrows.
 #[test]

@@ -161,7 +161,7 @@ fn the_chapter_8_scenes_have_their_own_explanations() {
     let ideal_auv = caption("ch6_auv_tracking.toml");
     assert!(ideal_auv.starts_with("An underwater vehicle crosses") && !ideal_auv.contains("Kalman"), "{ideal_auv}");
     let ideal_team = caption(TRIANGLE);
-    assert!(ideal_team.contains("UAVs fly in formation") && !ideal_team.contains("dashed"), "{ideal_team}");
+    assert!(ideal_team.starts_with("6 UAVs fly in formation") && !ideal_team.contains("dashed"), "{ideal_team}");
     // Switched on with --set, the ideal scene explains the imperfection too.
     let noisy = load(TRIANGLE, &["groups.team.noise.seed=1"]).scenario.explanation().unwrap().caption;
     assert!(noisy.contains("range and bearing"), "{noisy}");
@@ -190,4 +190,103 @@ fn the_search_planner_reports_and_shows_plans_beyond_the_turn_limit() {
     assert!(d.labels.iter().any(|x| x.text.contains("no plan within the limits")), "the event is shown");
     loose.scenario.draw(2000.0, &mut d);
     assert!(!d.labels.iter().any(|x| x.text.contains("no plan within the limits")));
+}
+
+/// Chapter 8, challenge 1: under the aircraft limits of `ch8_uav_formation_limits` (v ∈ [0.05, 0.2]
+/// mi/s, |ω| ≤ 0.1 rad/s) the collision avoidance of (7.3.9) fails, and the run says where and when;
+/// the text's unlimited law on the same flight keeps every envelope clear. The reported breach is
+/// checked against the obstacle's own motion (o_k(t) = o_k(0) + v_k t), not against the code that
+/// found it.
+#[test]
+fn aircraft_limits_make_the_avoidance_fail_and_the_run_says_where() {
+    let name = "ch8_uav_formation_limits.toml";
+    let limited = load(name, &[]);
+    let r = formation(&limited);
+    let f = r.avoidance_failure.clone().expect("the avoidance fails under the limits");
+    eprintln!("{f:?}, least clearance {}", r.min_obstacle_clearance);
+    assert!(r.limit_violations.unwrap_or(0) > 0);
+    assert!(r.min_obstacle_clearance < 0.0, "{}", r.min_obstacle_clearance);
+    assert_eq!(f.group, "team");
+    assert!(f.steps > 0 && f.depth > 0.0 && f.t > 0.0 && f.t < 900.0, "{f:?}");
+    // The breach is real: UAV i at `at` is closer to obstacle k at time t than R_k + r.
+    let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).unwrap();
+    let doc: toml::Table = toml::from_str(&text).unwrap();
+    let movers = doc["groups"]["team"]["moving_obstacles"].as_array().unwrap();
+    let k = f.obstacle.expect("an obstacle breach");
+    let o = movers[k].as_table().unwrap();
+    let g = |key: &str| o[key].as_float().unwrap();
+    let c = [g("x") + g("vx") * f.t, g("y") + g("vy") * f.t];
+    let clearance = ((f.at[0] - c[0]).powi(2) + (f.at[1] - c[1]).powi(2)).sqrt() - g("radius") - r.uav_radius;
+    assert!((clearance + f.depth).abs() < 1e-9, "clearance {clearance} against depth {}", f.depth);
+    // Shown: a label from its time on, a quantity.
+    let mut d = nhsim::sim::draw::DrawList::default();
+    limited.scenario.draw(f.t - 10.0, &mut d);
+    assert!(!d.labels.iter().any(|l| l.text.contains("avoidance fails")));
+    limited.scenario.draw(900.0, &mut d);
+    assert!(d
+        .labels
+        .iter()
+        .any(|l| l.text.contains("avoidance fails") && l.text.contains(&format!("UAV {}", f.uavs[0] + 1))));
+    assert!(limited.scenario.quantities().iter().any(|q| q.name == "avoidance fails"));
+    let caption = limited.scenario.explanation().unwrap().caption;
+    for word in ["challenge 1", "never backward", "0.1 rad/s", "red ring"] {
+        assert!(caption.contains(word), "{word}: {caption}");
+    }
+    // The text's law, unlimited, on the same flight: clear all the way, nothing reported.
+    let text_law = load(name, &["groups.team.limits=false"]);
+    let u = formation(&text_law);
+    assert!(u.avoidance_failure.is_none() && u.min_obstacle_clearance > 0.0, "{u:?}");
+    assert!(u.min_separation > 2.0 * u.uav_radius);
+    // The published scenes never breach, so their outputs carry no such field.
+    for s in [TRIANGLE, "ch7_uav_moving_obstacle.toml", "ch8_uav_formation_lossy_wind.toml"] {
+        assert!(formation(&load(s, &[])).avoidance_failure.is_none(), "{s}");
+    }
+}
+
+/// Chapter 8, challenge 3: in `ch8_uav_converging_obstacles` at least three of the four discs are
+/// within the elastic layer's reach of the team at the same recorded instant; the text's law keeps
+/// every envelope clear of them all, and under the aircraft limits it no longer does.
+#[test]
+fn several_obstacles_converge_at_once_and_limits_break_the_avoidance() {
+    let name = "ch8_uav_converging_obstacles.toml";
+    let s = load(name, &[]);
+    let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).unwrap();
+    let doc: toml::Table = toml::from_str(&text).unwrap();
+    let movers: Vec<[f64; 5]> = doc["groups"]["team"]["moving_obstacles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| {
+            let g = |k: &str| o[k].as_float().unwrap();
+            [g("x"), g("y"), g("vx"), g("vy"), g("radius")]
+        })
+        .collect();
+    assert!(movers.len() >= 3);
+    let run = s.scenario.run();
+    let sig = |n: &str| run.signal(n).unwrap_or_else(|| panic!("{n}")).values.clone();
+    let xs: Vec<(Vec<f64>, Vec<f64>)> =
+        (1..=6).map(|i| (sig(&format!("uav{i}.x")), sig(&format!("uav{i}.y")))).collect();
+    let reach = 2.0 + 0.1; // elastic range + L, beyond the disc's radius
+    let most_at_once = (0..run.t.len())
+        .map(|j| {
+            let t = run.t[j];
+            movers
+                .iter()
+                .filter(|o| {
+                    let c = [o[0] + o[2] * t, o[1] + o[3] * t];
+                    xs.iter().any(|(x, y)| ((x[j] - c[0]).powi(2) + (y[j] - c[1]).powi(2)).sqrt() < o[4] + reach)
+                })
+                .count()
+        })
+        .max()
+        .unwrap();
+    assert!(most_at_once >= 3, "at most {most_at_once} discs near the team at once");
+    let r = formation(&s);
+    assert!(r.avoidance_failure.is_none() && r.min_obstacle_clearance > 0.0, "{r:?}");
+    assert!(r.min_separation > 2.0 * r.uav_radius, "{}", r.min_separation);
+    let limited = formation(&load(name, &["groups.team.limits=true"]));
+    let f = limited.avoidance_failure.expect("fails under the limits");
+    assert!(f.t > 200.0 && f.t < 400.0, "{f:?}");
+    let caption = s.scenario.explanation().unwrap().caption;
+    assert!(caption.contains("4 obstacles move in at once"), "{caption}");
 }

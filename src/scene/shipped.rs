@@ -51,6 +51,8 @@ pub const SHIPPED: &[ShippedScene] = shipped![
     "ch8_saturated_noise",
     "ch8_smooth_unicycle_ekf",
     "ch8_smooth_unicycle_param_lag",
+    "ch8_uav_converging_obstacles",
+    "ch8_uav_formation_limits",
     "ch8_uav_formation_lossy_wind",
 ];
 

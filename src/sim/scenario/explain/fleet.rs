@@ -82,7 +82,7 @@ pub fn search(s: &UavSearch) -> Explanation {
 /// The explanation of a formation flight.
 pub fn formation(f: &UavFormation) -> Explanation {
     let base = ideal_formation(f);
-    match f.groups.iter().find(|(_, g)| super::robust::formation_is_imperfect(g)) {
+    match f.groups.iter().find(|(_, g)| super::robust::formation_meets_chapter_8(g)) {
         Some((_, g)) => super::robust::formation(g, base),
         None => base,
     }
@@ -97,7 +97,7 @@ fn ideal_formation(f: &UavFormation) -> Explanation {
              so it moves like a free particle; each UAV steers it towards its slot relative to the \
              neighbours it currently senses (the sensing graph switches, S_1–S_3), and an elastic \
              repulsion keeps them apart. The formation error falls as the slots are reached.",
-            f.uav_count,
+            f.team_size(),
             num(l)
         ),
         model: vec![

@@ -93,16 +93,24 @@ pub fn auv(a: &Auv, base: Explanation) -> Explanation {
     e
 }
 
-/// True when a formation group has any imperfection on.
-pub fn formation_is_imperfect(g: &FormationParams) -> bool {
-    g.links.is_some() || g.wind.is_some() || !g.imperfections().is_ideal()
+/// True when a formation group meets one of chapter 8's challenges: an imperfection, the aircraft
+/// limits, or three or more moving obstacles.
+pub fn formation_meets_chapter_8(g: &FormationParams) -> bool {
+    g.links.is_some() || g.wind.is_some() || g.limits || g.moving_obstacles.len() >= 3 || !g.imperfections().is_ideal()
 }
 
 /// The formation with its imperfections on (`ch8_uav_formation_lossy_wind`); `base` is the ideal
 /// scene's explanation.
 pub fn formation(g: &FormationParams, base: Explanation) -> Explanation {
-    let mut parts =
-        vec!["The UAVs fly the formation of section 7.3, but through imperfect sensing and air.".to_string()];
+    let opening = if g.links.is_some() || g.wind.is_some() || !g.imperfections().is_ideal() {
+        "The UAVs fly the formation of section 7.3, but through imperfect sensing and air."
+    } else if g.limits {
+        "The UAVs fly the formation of section 7.3 and its collision avoidance, but as real aircraft."
+    } else {
+        "The UAVs fly the formation of section 7.3 and its collision avoidance (7.3.9) into a crowd of \
+         moving obstacles."
+    };
+    let mut parts = vec![opening.to_string()];
     if let Some(l) = &g.links {
         parts.push(format!(
             "Each sampling period every sensing link (and the link to the virtual leader) is lost with \
@@ -146,17 +154,56 @@ pub fn formation(g: &FormationParams, base: Explanation) -> Explanation {
             num(g.offset_l)
         ));
     }
-    parts.push(
+    if g.limits {
+        parts.push(format!(
+            "The UAVs fly as aircraft do (chapter 8, challenge 1): never slower than {} mi/s nor faster \
+             than {} mi/s, never backward, and never turning faster than {} rad/s (a turn radius of {} mi \
+             at the least speed). The law of (7.3.7) and the repulsion (7.3.9) ask for more when they \
+             meet an obstacle: a UAV told to stop or back away keeps flying, one told to swerve turns at \
+             the limit, so the elastic layer no longer guarantees the envelopes stay apart.",
+            num(g.v_min),
+            num(g.v_max),
+            num(g.omega_max),
+            num(if g.omega_max > 0.0 { g.v_min.max(0.0) / g.omega_max } else { f64::INFINITY })
+        ));
+    }
+    let movers = g.moving_obstacles.len();
+    if movers >= 3 {
+        parts.push(format!(
+            "{movers} obstacles move in at once (challenge 3): each UAV sums their repulsions (7.3.9), \
+             and where two push it opposite ways, or push it into a neighbour, the sum is small while \
+             both are close."
+        ));
+    }
+    let look = if g.limits || movers >= 3 {
+        "What to look for: the least-separation and clearance plots. Where the avoidance fails, a red \
+         ring marks the place and the moment (\"avoidance fails\" among the quantities and in the JSON): \
+         two envelopes overlap (separation below 2r) or one reaches into an obstacle (clearance below 0). \
+         Switch groups.team.limits off to see the text's law keep them apart."
+    } else {
         "What to look for: the formation-error plot no longer falls to zero but to a floor; where a UAV \
          hears nobody in a period its error integrates the wind, so the floor rises with the drop \
          probability. The delay alone changes little: each UAV's own loop is stable whatever its \
          neighbours report."
-            .into(),
-    );
+    };
+    parts.push(look.into());
     let mut e = base;
     e.caption = parts.join(" ");
     if g.wind.is_some() {
         e.model.push(Equation::new("with wind", "x' = v cos θ + w_x,  y' = v sin θ + w_y,  θ' = ω", "(7.1.1) + w"));
+    }
+    if g.limits {
+        e.law.push(Equation::new(
+            "limits",
+            format!(
+                "v ← clamp(v, {}, {}),  ω ← clamp(ω, −{}, {})",
+                num(g.v_min),
+                num(g.v_max),
+                num(g.omega_max),
+                num(g.omega_max)
+            ),
+            "chapter 8, challenge 1",
+        ));
     }
     if let Some(l) = &g.links {
         e.law.push(Equation::new(
@@ -169,9 +216,16 @@ pub fn formation(g: &FormationParams, base: Explanation) -> Explanation {
             "(7.3.7)",
         ));
     }
-    e.notes = vec![
-        "Raise links.drop_probability or the wind and watch the error floor rise.".into(),
-        "Drag a waypoint: the leader's trajectory and the whole formation follow.".into(),
-    ];
+    e.notes = if g.limits || movers >= 3 {
+        vec![
+            "Lower groups.team.omega_max or raise v_min and watch the least separation fall.".into(),
+            "Drag a waypoint: the leader's trajectory and the whole formation follow.".into(),
+        ]
+    } else {
+        vec![
+            "Raise links.drop_probability or the wind and watch the error floor rise.".into(),
+            "Drag a waypoint: the leader's trajectory and the whole formation follow.".into(),
+        ]
+    };
     e
 }

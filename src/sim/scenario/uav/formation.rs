@@ -3,7 +3,7 @@
 //! when there are several; the virtual leader, the slots, the sensing graph and earlier
 //! formations' outlines are drawn; waypoints, circle centres, obstacles and targets are handles.
 
-use super::results::{FormationErrorResults, GroupResults, UavFormationResults};
+use super::results::{AvoidanceFailure, FormationErrorResults, GroupResults, UavFormationResults};
 use std::collections::BTreeMap;
 
 use super::map::{
@@ -126,6 +126,15 @@ impl UavFormation {
         self.results.iter().map(|r| r.uavs.len()).sum()
     }
 
+    /// How many UAVs fly: those of the last run, or before any run those the groups (and
+    /// `uav_count`) give.
+    pub(crate) fn team_size(&self) -> usize {
+        match self.q() {
+            0 => self.group_params().map_or(0, |g| g.iter().map(|p| p.starts.len()).sum()),
+            q => q,
+        }
+    }
+
     fn has_obstacles(&self) -> bool {
         self.groups.iter().any(|(_, g)| !g.obstacles.is_empty() || !g.moving_obstacles.is_empty())
     }
@@ -227,7 +236,29 @@ impl UavFormation {
             links_dropped: self.results.iter().filter_map(|r| r.links_dropped).reduce(|a, b| a + b),
             limit_violations: self.results.iter().filter_map(|r| r.limit_violations).reduce(|a, b| a + b),
             noise_seed: self.groups.iter().find_map(|(_, p)| p.noise.map(|n| n.seed)),
+            avoidance_failure: self.avoidance_failure(),
         }
+    }
+
+    /// The earliest breach over the groups, with the steps that breached in all of them.
+    fn avoidance_failure(&self) -> Option<AvoidanceFailure> {
+        let steps = self.results.iter().map(|r| r.breach_steps).sum();
+        let (name, b) = self
+            .groups
+            .iter()
+            .zip(&self.results)
+            .filter_map(|((name, _), r)| Some((name, r.first_breach?)))
+            .min_by(|a, b| a.1.t.total_cmp(&b.1.t))?;
+        Some(AvoidanceFailure {
+            group: name.clone(),
+            t: b.t,
+            kind: b.kind,
+            uavs: b.uavs,
+            obstacle: b.obstacle,
+            at: b.at,
+            depth: b.depth,
+            steps,
+        })
     }
 }
 
@@ -456,6 +487,9 @@ impl Scenario for UavFormation {
             }
         }
         draw_imperfections(&self.region, &self.groups, out);
+        if let Some(f) = self.avoidance_failure() {
+            draw_breach(&f, now, self.view.aircraft_span, out);
+        }
         for tg in &self.targets {
             marker(out, *tg, Z_GLYPH, 0.8, palette::RED);
         }
@@ -495,6 +529,9 @@ impl Scenario for UavFormation {
         let c = self.min_clearance();
         if c.is_finite() {
             q.push(Quantity::new("least obstacle clearance − r", format!("{c:.4} mi")));
+        }
+        if let Some(f) = self.avoidance_failure() {
+            q.push(Quantity::new("avoidance fails", breach_words(&f)));
         }
         if let Some(r) = self.results.first() {
             if let Some(Some(m)) = r.matrix.get(self.run.len().saturating_sub(1)) {
@@ -647,6 +684,35 @@ impl UavFormation {
 
 /// The UAV imperfections that are on (issue 18: sensing noise, loop gains, lags), one label each
 /// in the region's top-left corner, so that a view never shows them without saying so.
+/// "at t = 312.5 s: UAVs 3 and 5 overlap by 0.041 mi (12 steps)", UAVs numbered from 1.
+fn breach_words(f: &AvoidanceFailure) -> String {
+    let what = match f.obstacle {
+        None => format!("UAVs {} and {} overlap", f.uavs[0] + 1, f.uavs[1] + 1),
+        Some(k) => format!("UAV {} reaches into obstacle {}", f.uavs[0] + 1, k + 1),
+    };
+    format!("at t = {:.1} s: {what} by {:.3} mi ({} steps)", f.t, f.depth, f.steps)
+}
+
+/// The first avoidance failure, where it happened: a red ring and a label, from its time on (a
+/// faint ring before, so a student knows where to look).
+fn draw_breach(f: &AvoidanceFailure, now: f64, span: f64, out: &mut DrawList) {
+    let seen = now >= f.t;
+    let color = if seen { [0.9, 0.1, 0.1, 1.0] } else { [0.9, 0.1, 0.1, 0.35] };
+    out.lines.push(Polyline { points: circle_points(f.at, 1.2 * span, Z_GLYPH), color, width: 3.0, dashed: !seen });
+    if seen {
+        out.labels.push(crate::sim::draw::Label {
+            p_in_world: DVec3::new(f.at[0], f.at[1] + 1.6 * span, Z_GLYPH),
+            text: match f.obstacle {
+                None => format!("avoidance fails: UAVs {} and {} at t = {:.1} s", f.uavs[0] + 1, f.uavs[1] + 1, f.t),
+                Some(k) => {
+                    format!("avoidance fails: UAV {} into obstacle {} at t = {:.1} s", f.uavs[0] + 1, k + 1, f.t)
+                }
+            },
+            color: [0.75, 0.05, 0.05, 1.0],
+        });
+    }
+}
+
 fn draw_imperfections(region: &Rect, groups: &[(String, FormationParams)], out: &mut DrawList) {
     let Some((name, g)) = groups.iter().find(|(_, g)| !g.imperfections().is_ideal()) else { return };
     let dy = 0.04 * (region.y1 - region.y0);

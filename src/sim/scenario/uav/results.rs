@@ -1,5 +1,6 @@
 //! What `run --json` reports for the chapter-7 scenes.
 
+use crate::sim::uav::formation::run::BreachKind;
 use crate::sim::uav::mission::TargetFound;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -84,6 +85,33 @@ pub struct UavFormationResults {
     /// The sensing noise's seed of the first group with noise (issue 18; noise on only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_seed: Option<u64>,
+    /// Where the collision avoidance first failed, over all groups (issue 18, chapter 8's
+    /// challenges 1–3; absent when it never did).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub avoidance_failure: Option<AvoidanceFailure>,
+}
+
+/// The first step of a run that ended with two UAV envelopes overlapping or one reaching into an
+/// obstacle, and how many did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AvoidanceFailure {
+    /// The group it happened in.
+    pub group: String,
+    /// When, s.
+    pub t: f64,
+    /// `separation` (two UAVs) or `clearance` (a UAV and an obstacle).
+    pub kind: BreachKind,
+    /// The UAVs, 0-based in the group (the UAV twice for an obstacle).
+    pub uavs: [usize; 2],
+    /// The obstacle, 0-based (static ones first, then the moving ones).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacle: Option<usize>,
+    /// Where, miles.
+    pub at: [f64; 2],
+    /// How deep, miles: 2r − separation, or −clearance.
+    pub depth: f64,
+    /// Steps that ended in a breach, all groups.
+    pub steps: u64,
 }
 
 /// One formation group's figures.

@@ -36,6 +36,86 @@ pub struct FormationMetrics {
     pub min_obstacle_clearance: f64,
 }
 
+/// What an avoidance failure is (chapter 8, challenges 1–3): two envelopes overlapping, or an
+/// envelope reaching into an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BreachKind {
+    /// Two UAVs closer than r_i + r_j = 2r.
+    Separation,
+    /// A UAV closer to an obstacle's centre than R_k + r.
+    Clearance,
+}
+
+/// Where the collision avoidance of (7.3.9) first failed in a flight.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Breach {
+    /// Time of the first step that ended in a breach, s.
+    pub t: f64,
+    /// Which kind.
+    pub kind: BreachKind,
+    /// The UAVs (0-based in the team): the pair, or the UAV twice for an obstacle.
+    pub uavs: [usize; 2],
+    /// The obstacle (0-based, static ones first, then the moving ones) for a clearance breach.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacle: Option<usize>,
+    /// Where: the pair's midpoint, or the UAV, miles.
+    pub at: Vec2,
+    /// How deep: 2r − separation, or −clearance, miles (> 0).
+    pub depth: f64,
+}
+
+/// The first breach of the state `pts` at time `t`, given its least separation and clearance:
+/// the closest pair, or the UAV and obstacle, found pair by pair (once per flight).
+fn find_breach(pts: &[Vec2], t: f64, (sep, clear): (f64, f64), p: &FormationParams) -> Option<Breach> {
+    let r = p.uav_radius;
+    if sep < 2.0 * r {
+        let mut best = (f64::INFINITY, 0, 0);
+        for (i, a) in pts.iter().enumerate() {
+            for (j, b) in pts.iter().enumerate().skip(i + 1) {
+                let d = crate::sim::uav::dist2(*a, *b).sqrt();
+                if d < best.0 {
+                    best = (d, i, j);
+                }
+            }
+        }
+        let (a, b) = (pts[best.1], pts[best.2]);
+        let at = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+        return Some(Breach {
+            t,
+            kind: BreachKind::Separation,
+            uavs: [best.1, best.2],
+            obstacle: None,
+            at,
+            depth: 2.0 * r - sep,
+        });
+    }
+    if clear < 0.0 {
+        let moving = p.moving_obstacles.iter().map(|d| {
+            let c = d.at(t);
+            [c[0], c[1], d.radius]
+        });
+        let mut best = (f64::INFINITY, 0, 0);
+        for (k, o) in p.obstacles.iter().copied().chain(moving).enumerate() {
+            for (i, a) in pts.iter().enumerate() {
+                let c = crate::sim::uav::dist2(*a, [o[0], o[1]]).sqrt() - o[2] - r;
+                if c < best.0 {
+                    best = (c, i, k);
+                }
+            }
+        }
+        return Some(Breach {
+            t,
+            kind: BreachKind::Clearance,
+            uavs: [best.1, best.1],
+            obstacle: Some(best.2),
+            at: pts[best.1],
+            depth: -clear,
+        });
+    }
+    None
+}
+
 /// A recorded formation flight.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FormationRun {
@@ -63,6 +143,12 @@ pub struct FormationRun {
     /// (UAV, period) pairs whose law the limits clamped (limits on only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub limit_violations: Option<u64>,
+    /// Where the collision avoidance first failed (two envelopes overlapping or one reaching into
+    /// an obstacle, checked after every step), if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_breach: Option<Breach>,
+    /// How many steps ended in a breach.
+    pub breach_steps: u64,
     /// max_i ‖ζ_i‖ per sample, miles.
     pub error: Vec<f64>,
     /// Least distance between two UAV positions per sample, miles (∞ for one UAV).
@@ -99,6 +185,8 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         dropped: Vec::new(),
         links_dropped: None,
         limit_violations: None,
+        first_breach: None,
+        breach_steps: 0,
         error: Vec::new(),
         separation: Vec::new(),
         clearance: Vec::new(),
@@ -110,6 +198,8 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         },
     };
     let mut pts = Vec::with_capacity(n);
+    // (steps that ended in a breach, the first breach)
+    let mut breaches: (u64, Option<Breach>) = (0, None);
     let mut separation = LeastSeparation::new(4.0 * p.elastic_range.max(p.uav_radius));
     // (separation, clearance) at the current state; the minima over steps go into the metrics.
     let mut check = |f: &Formation, m: &mut FormationMetrics| -> (f64, f64) {
@@ -124,6 +214,12 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         });
         let clear = least_obstacle_clearance(&pts, p.obstacles.iter().copied().chain(moving), p.uav_radius);
         m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);
+        if sep < 2.0 * p.uav_radius || clear < 0.0 {
+            breaches.0 += 1;
+            if breaches.1.is_none() {
+                breaches.1 = find_breach(&pts, t, (sep, clear), p);
+            }
+        }
         (sep, clear)
     };
     let record = |f: &Formation, run: &mut FormationRun, (sep, clear): (f64, f64)| {
@@ -160,6 +256,7 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
             record(&f, &mut run, now);
         }
     }
+    (run.breach_steps, run.first_breach) = breaches;
     run.metrics.formation_error.final_ = f.formation_error();
     run.links_dropped = f.links_dropped();
     run.limit_violations = f.limit_violations();
