@@ -31,9 +31,14 @@ use crate::sim::control::chained::measured::StateNoise;
 use crate::sim::control::chained::sampled::SampledLaw;
 use crate::sim::control::chained::saturated::SaturatedFeedback;
 use crate::sim::control::chained::{ChainedLaw, Coords, States};
-use crate::sim::model::car::{car_from_chained, car_inputs_from_chained, chained_from_car};
+use crate::sim::math::trig::{rotate, sin_cos2};
+use crate::sim::model::car::{car_from_chained, car_inputs_at_chained, chained_from_car, chained_from_car_at};
 use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
-use crate::sim::model::unicycle::{chained_from_unicycle, unicycle_from_chained, unicycle_inputs_from_chained};
+#[cfg(test)]
+use crate::sim::model::unicycle::unicycle_inputs_from_chained;
+use crate::sim::model::unicycle::{
+    chained_from_unicycle, chained_from_unicycle_at, unicycle_from_chained, unicycle_inputs_at_chained,
+};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::robust::actuator::{ActuatorDynamics, LaggedInput};
 use crate::sim::robust::ekf::Ekf;
@@ -217,11 +222,32 @@ impl Vehicle {
     }
 
     /// The vehicle's inputs for chained inputs `u` at pose `q` (section 1.3, the model's).
-    fn inputs(self, q: &[f64], u: [f64; 2]) -> Result<[f64; 2], SimError> {
+    /// [`Vehicle::chained`] of the pose `q` into `out[..n]`, with the sines and cosines of its
+    /// angles given (`trig`): the same numbers, no allocation.
+    fn chained_at(self, q: &[f64], trig: &PoseTrig, out: &mut Buf) -> Result<(), SimError> {
+        match self {
+            Vehicle::Chain(_) => out[..q.len()].copy_from_slice(q),
+            Vehicle::Unicycle => {
+                let z = chained_from_unicycle_at([q[0], q[1], q[2]], trig.theta)?;
+                // Reordered (4.1.1): x_i = chained z_{n+2−i}.
+                out[..3].copy_from_slice(&[z[0], z[2], z[1]]);
+            }
+            Vehicle::Car(l) => {
+                let z = chained_from_car_at([q[0], q[1], q[2], q[3]], l, trig.theta, trig.phi)?;
+                out[..4].copy_from_slice(&[z[0], z[3], z[2], z[1]]);
+            }
+        }
+        Ok(())
+    }
+
+    /// The vehicle's inputs for the chained inputs `u` at the pose whose reordered chained state
+    /// is `y`, through the model (section 1.3), without its angles: the unicycle's and the car's
+    /// cos θ, sin θ and tan φ follow from tan θ = z₂ (z₃) and z₂ by square roots.
+    fn inputs_at(self, y: &[f64], u: [f64; 2]) -> Result<[f64; 2], SimError> {
         match self {
             Vehicle::Chain(_) => Ok(u),
-            Vehicle::Unicycle => unicycle_inputs_from_chained([q[0], q[1], q[2]], u),
-            Vehicle::Car(l) => car_inputs_from_chained([q[0], q[1], q[2], q[3]], u, l),
+            Vehicle::Unicycle => unicycle_inputs_at_chained([y[0], y[2], y[1]], u),
+            Vehicle::Car(l) => car_inputs_at_chained([y[0], y[3], y[2], y[1]], u, l),
         }
     }
 }
@@ -265,6 +291,63 @@ fn rk4(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: f64) {
     plant_rhs(vehicle, l, g, &tmp[..n], v, &mut k4[..n]);
     for i in 0..n {
         q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
+
+/// A state of at most 16 numbers on the stack (the loop's chained states).
+type Buf = [f64; 16];
+
+/// `[sin, cos]` of a pose's angles: θ (unicycle and car) and φ (car); the chain has none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PoseTrig {
+    theta: [f64; 2],
+    phi: [f64; 2],
+}
+
+impl PoseTrig {
+    /// The library's sines and cosines of `q`'s angles.
+    fn of(vehicle: Vehicle, q: &[f64]) -> Self {
+        match vehicle {
+            Vehicle::Chain(_) => PoseTrig { theta: [0.0, 1.0], phi: [0.0, 1.0] },
+            Vehicle::Unicycle => PoseTrig { theta: sin_cos2(q[2]), phi: [0.0, 1.0] },
+            Vehicle::Car(_) => PoseTrig { theta: sin_cos2(q[2]), phi: sin_cos2(q[3]) },
+        }
+    }
+}
+
+/// [`rk4`] with the sines and cosines of the start's angles given (`trig`, those of `q`) and each
+/// stage's turned from them by the stage's small turn ([`rotate`]: angle addition with Taylor
+/// polynomials, the library beyond 0.1 rad): no library call inside the step, where [`rk4`] makes
+/// twelve for the car (sin, cos, tan at four stages). The same stages and weights; agrees with
+/// [`rk4`] to 1e-14 (tested).
+fn rk4_carried(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: f64, trig: &PoseTrig) {
+    let n = q.len();
+    let mut k = [[0.0f64; 4]; 4];
+    match vehicle {
+        Vehicle::Chain(_) => return rk4(vehicle, l, g, q, v, h),
+        Vehicle::Unicycle => {
+            // θ' = g v2 at every stage: stages 2 and 3 share their angle.
+            let w = g * v[1];
+            let half = rotate(trig.theta, q[2], 0.5 * h * w);
+            let full = rotate(trig.theta, q[2], h * w);
+            for (ki, [s, c]) in k.iter_mut().zip([trig.theta, half, half, full]) {
+                *ki = [g * v[0] * c, g * v[0] * s, w, 0.0];
+            }
+        }
+        Vehicle::Car(_) => {
+            // φ' = v2 at every stage (stages 2 and 3 share φ, so tan φ three times); θ turns by
+            // the previous stage's θ' = v1 tan φ / l.
+            let phis = [trig.phi, rotate(trig.phi, q[3], 0.5 * h * v[1]), rotate(trig.phi, q[3], h * v[1])];
+            let tans = phis.map(|[s, c]| s / c);
+            let stage = |[s, c]: [f64; 2], tan_phi: f64| [v[0] * c, v[0] * s, v[0] * tan_phi / l, v[1]];
+            k[0] = stage(trig.theta, tans[0]);
+            k[1] = stage(rotate(trig.theta, q[2], 0.5 * h * k[0][2]), tans[1]);
+            k[2] = stage(rotate(trig.theta, q[2], 0.5 * h * k[1][2]), tans[1]);
+            k[3] = stage(rotate(trig.theta, q[2], h * k[2][2]), tans[2]);
+        }
+    }
+    for i in 0..n {
+        q[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
     }
 }
 
@@ -409,26 +492,27 @@ impl<const N: usize> Filter<N> {
     }
 
     /// Prediction with the model over `dt` (RK4 for the mean, F = I + dt ∂f/∂x).
-    fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64) {
+    /// The model's step from the estimate x̂, whose angles' sines and cosines are `trig`:
+    /// `F = I + dt ∂f/∂x` at x̂ (x' = v1 cos θ, y' = v1 sin θ, θ' = v1 tan φ / l).
+    fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64, trig: &PoseTrig) {
         let mut x: [f64; N] = self.ekf.x.into();
         let l = match vehicle {
             Vehicle::Car(l) => l,
             _ => 1.0,
         };
-        let th = self.ekf.x[2];
-        let (s, c) = th.sin_cos();
-        let mut f = SMatrix::<f64, N, N>::identity();
-        f[(0, 2)] = -dt * v[0] * s;
-        f[(1, 2)] = dt * v[0] * c;
-        if N == 4 {
-            let t = self.ekf.x[3].tan();
-            f[(2, 3)] = dt * v[0] * (1.0 + t * t) / l;
-        }
-        rk4(vehicle, l, 1.0, &mut x, v, dt);
-        self.ekf.predict(SVector::from(x), &f, &self.q);
+        let [s, c] = trig.theta;
+        let mut f_off = [(0, 2, -dt * v[0] * s), (1, 2, dt * v[0] * c), (2, 3, 0.0)];
+        let entries = if N == 4 {
+            let t = trig.phi[0] / trig.phi[1];
+            f_off[2].2 = dt * v[0] * (1.0 + t * t) / l;
+            3
+        } else {
+            2
+        };
+        rk4_carried(vehicle, l, 1.0, &mut x, v, dt, trig);
+        self.ekf.predict_near_identity(SVector::from(x), &f_off[..entries], &self.q);
     }
 
-    /// The fixes of sample `k` of the true pose.
     fn update(&mut self, p: &VehicleEstimator, truth: &[f64], noise: &Noise, k: u64) {
         let sig = [p.sigma_pos, p.sigma_pos, p.sigma_heading, p.sigma_steer];
         for (i, &s) in sig.iter().enumerate().take(N) {
@@ -458,10 +542,10 @@ enum AnyFilter {
 }
 
 impl AnyFilter {
-    fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64) {
+    fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64, trig: &PoseTrig) {
         match self {
-            AnyFilter::Three(f) => f.predict(vehicle, v, dt),
-            AnyFilter::Four(f) => f.predict(vehicle, v, dt),
+            AnyFilter::Three(f) => f.predict(vehicle, v, dt, trig),
+            AnyFilter::Four(f) => f.predict(vehicle, v, dt, trig),
         }
     }
     fn update(&mut self, p: &VehicleEstimator, truth: &[f64], noise: &Noise, k: u64) {
@@ -523,7 +607,10 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
         u2: Vec::with_capacity(steps + 1),
         estimate: Vec::with_capacity(if filter.is_some() { steps + 1 } else { 0 }),
     };
-    let mut y = vec![0.0; n];
+    let mut y: Buf = [0.0; 16];
+    let mut x: Buf = [0.0; 16];
+    // The sensor's held measurement noise and the period it belongs to.
+    let (mut held, mut held_period): (Buf, Option<u64>) = ([0.0; 16], None);
     let singular = |t: f64, what: &str, e: SimError| {
         SimError::NoSolution(format!("the {what} reached the chained form's singular set at t = {t:.3} s: {e}"))
     };
@@ -532,28 +619,41 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
         if let Some(i) = q.iter().position(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t, what: format!("vehicle state {}", i + 1) });
         }
-        let x = vehicle.chained(&q).map_err(|e| singular(t, "vehicle", e))?;
+        // One library sine and cosine of each angle a step serve the transform and the RK4 step.
+        let trig = PoseTrig::of(vehicle, &q);
+        vehicle.chained_at(&q, &trig, &mut x).map_err(|e| singular(t, "vehicle", e))?;
+        let mut estimate_trig = None;
         if let (Some(f), Some(p)) = (filter.as_mut(), est_params.as_ref()) {
             if k % fix_every == 0 {
                 f.update(p, &q, &est_noise, (k / fix_every) as u64);
             }
-            out.estimate.push(f.sample(&q));
+            let e = f.sample(&q);
+            estimate_trig = Some(PoseTrig::of(vehicle, &e.x[..q.len()]));
+            out.estimate.push(e);
         }
         // What the controller reads.
         match (&filter, est_params, &sensor) {
             (Some(_), Some(p), _) if p.use_estimate => {
                 let e = out.estimate.last().map(|e| e.x).unwrap_or_default();
-                y = vehicle.chained(&e[..q.len()]).map_err(|e| singular(t, "estimate", e))?;
+                let te = estimate_trig.unwrap_or_else(|| PoseTrig::of(vehicle, &e[..q.len()]));
+                vehicle.chained_at(&e[..q.len()], &te, &mut y).map_err(|e| singular(t, "estimate", e))?;
             }
             (_, _, Some((p, noise))) if p.sigma != 0.0 || p.bias != 0.0 => {
-                let s = (t / p.period).floor().max(0.0) as u64;
-                for (i, (y, x)) in y.iter_mut().zip(&x).enumerate() {
-                    *y = x + noise.sample(i as u64, s, p.sigma, p.bias);
+                // Each coordinate's draw for the sensor period (held over it: drawn once).
+                let period = (t / p.period).floor().max(0.0) as u64;
+                if held_period != Some(period) {
+                    for (i, h) in held[..n].iter_mut().enumerate() {
+                        *h = noise.sample(i as u64, period, p.sigma, p.bias);
+                    }
+                    held_period = Some(period);
+                }
+                for i in 0..n {
+                    y[i] = x[i] + held[i];
                 }
             }
-            _ => y.copy_from_slice(&x),
+            _ => y[..n].copy_from_slice(&x[..n]),
         }
-        let u = ctl.control(t, &y);
+        let u = ctl.control(t, &y[..n]);
         after(ctl);
         if !(u[0].is_finite() && u[1].is_finite()) {
             return Err(SimError::Diverged { t, what: "vehicle input".into() });
@@ -561,7 +661,7 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
         let ua = if k == steps { [a1.applied, a2.applied] } else { [a1.step(u[0], dt), a2.step(u[1], dt)] };
         out.t.push(t);
         out.pose.push(&q);
-        out.x.push(&x);
+        out.x.push(&x[..n]);
         out.u_cmd.push(u);
         out.u1.push(ua[0]);
         out.u2.push(ua[1]);
@@ -569,11 +669,10 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
             break;
         }
         // The vehicle's inputs, through the model at the pose the controller believes.
-        let believed = vehicle.pose(&y);
-        let v = vehicle.inputs(&believed, ua).map_err(|e| singular(t, "controller's pose", e))?;
-        rk4(vehicle, l_plant, gain, &mut q, v, dt);
-        if let Some(f) = filter.as_mut() {
-            f.predict(vehicle, v, dt);
+        let v = vehicle.inputs_at(&y[..n], ua).map_err(|e| singular(t, "controller's pose", e))?;
+        rk4_carried(vehicle, l_plant, gain, &mut q, v, dt, &trig);
+        if let (Some(f), Some(te)) = (filter.as_mut(), estimate_trig.as_ref()) {
+            f.predict(vehicle, v, dt, te);
         }
     }
     Ok(out)

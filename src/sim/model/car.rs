@@ -72,11 +72,15 @@ impl Car {
 
 /// (cos θ, cos φ) after checking the state, the wheelbase and both singular sets.
 fn checked_cosines(q: &[f64; 4], l: f64) -> Result<(f64, f64), SimError> {
+    checked_given_cosines(q, l, q[2].cos(), q[3].cos())
+}
+
+/// [`checked_cosines`] with cos θ and cos φ of `q` given.
+fn checked_given_cosines(q: &[f64; 4], l: f64, ct: f64, cp: f64) -> Result<(f64, f64), SimError> {
     check_wheelbase(l)?;
     if q.iter().any(|v| !v.is_finite()) {
         return Err(SimError::invalid("q", "a finite car state (x, y, θ, φ)", format!("{q:?}")));
     }
-    let (ct, cp) = (q[2].cos(), q[3].cos());
     if ct.abs() < SINGULAR_COS {
         return Err(SimError::Singular {
             what: "car chained transform at θ = ±π/2 (|cos θ| < 1e-9)".into(),
@@ -97,6 +101,14 @@ pub fn chained_from_car(q: [f64; 4], l: f64) -> Result<[f64; 4], SimError> {
     let (ct, cp) = checked_cosines(&q, l)?;
     let tan_phi = q[3].sin() / cp;
     Ok([q[0], tan_phi / (l * ct * ct * ct), q[2].sin() / ct, q[1]])
+}
+
+/// [`chained_from_car`] with `[sin θ, cos θ]` and `[sin φ, cos φ]` of `q` given (a loop that
+/// has them from its integrator): the same numbers bit for bit when they are the library's.
+pub fn chained_from_car_at(q: [f64; 4], l: f64, theta: [f64; 2], phi: [f64; 2]) -> Result<[f64; 4], SimError> {
+    let (ct, cp) = checked_given_cosines(&q, l, theta[1], phi[1])?;
+    let tan_phi = phi[0] / cp;
+    Ok([q[0], tan_phi / (l * ct * ct * ct), theta[0] / ct, q[1]])
 }
 
 /// Inverse of [`chained_from_car`]: θ = atan z₃ ∈ (−π/2, π/2), φ = atan(l z₂ cos³θ).
@@ -121,6 +133,15 @@ pub fn car_inputs_from_chained(q: [f64; 4], u: [f64; 2], l: f64) -> Result<[f64;
 /// cos²φ = 1/(1 + tan²φ) give the same numbers (to rounding) at a third of the cost. Used where a
 /// scenario maps every step of a chained trajectory to a car.
 pub fn car_and_inputs_from_chained(z: [f64; 4], u: [f64; 2], l: f64) -> Result<([f64; 4], [f64; 2]), SimError> {
+    let v = car_inputs_at_chained(z, u, l)?;
+    let ct = 1.0 / (1.0 + z[2] * z[2]).sqrt();
+    let tan_phi = l * z[1] * ct * ct * ct;
+    Ok(([z[0], z[3], z[2].atan(), tan_phi.atan()], v))
+}
+
+/// The car's inputs of [`car_and_inputs_from_chained`] alone (no pose, so no arctangent): the
+/// inputs at the pose whose chained coordinates are `z`.
+pub fn car_inputs_at_chained(z: [f64; 4], u: [f64; 2], l: f64) -> Result<[f64; 2], SimError> {
     check_wheelbase(l)?;
     if z.iter().chain(&u).any(|v| !v.is_finite()) {
         return Err(SimError::invalid("z", "a finite chained state and input", format!("{z:?}, {u:?}")));
@@ -136,10 +157,9 @@ pub fn car_and_inputs_from_chained(z: [f64; 4], u: [f64; 2], l: f64) -> Result<(
             at: format!("z = {z:?}"),
         });
     }
-    let q = [z[0], z[3], z[2].atan(), tan_phi.atan()];
     let v1 = u[0] / ct;
     let v2 = -(3.0 * st / (l * ct * ct)) * sp2 * u[0] + l * ct * ct * ct * cp2 * u[1];
-    Ok((q, [v1, v2]))
+    Ok([v1, v2])
 }
 
 /// Chained inputs from rear-drive car inputs, the inverse of [`car_inputs_from_chained`]:

@@ -17,10 +17,14 @@ pub struct Unicycle;
 
 /// cos θ, or `Singular` on θ = ±π/2 and `InvalidParameter` for a non-finite state.
 fn checked_cos(q: &[f64; 3]) -> Result<f64, SimError> {
+    checked_given_cos(q, q[2].cos())
+}
+
+/// [`checked_cos`] with cos θ given.
+fn checked_given_cos(q: &[f64; 3], c: f64) -> Result<f64, SimError> {
     if q.iter().any(|v| !v.is_finite()) {
         return Err(SimError::invalid("q", "a finite unicycle state (x, y, θ)", format!("{q:?}")));
     }
-    let c = q[2].cos();
     if c.abs() < SINGULAR_COS {
         return Err(SimError::Singular {
             what: "unicycle chained transform at θ = ±π/2 (|cos θ| < 1e-9)".into(),
@@ -34,6 +38,29 @@ fn checked_cos(q: &[f64; 3]) -> Result<f64, SimError> {
 pub fn chained_from_unicycle(q: [f64; 3]) -> Result<[f64; 3], SimError> {
     let c = checked_cos(&q)?;
     Ok([q[0], q[2].sin() / c, q[1]])
+}
+
+/// [`chained_from_unicycle`] with `[sin θ, cos θ]` of `q` given: the same bits when they are the
+/// library's.
+pub fn chained_from_unicycle_at(q: [f64; 3], theta: [f64; 2]) -> Result<[f64; 3], SimError> {
+    let c = checked_given_cos(&q, theta[1])?;
+    Ok([q[0], theta[0] / c, q[1]])
+}
+
+/// The inputs of [`unicycle_inputs_from_chained`] at the pose whose chained coordinates are `z`,
+/// without its angle: cos θ = 1/√(1 + z₂²) on the chart θ ∈ (−π/2, π/2).
+pub fn unicycle_inputs_at_chained(z: [f64; 3], u: [f64; 2]) -> Result<[f64; 2], SimError> {
+    if z.iter().chain(&u).any(|v| !v.is_finite()) {
+        return Err(SimError::invalid("z", "a finite chained state and input", format!("{z:?}, {u:?}")));
+    }
+    let c = 1.0 / (1.0 + z[1] * z[1]).sqrt();
+    if c < SINGULAR_COS {
+        return Err(SimError::Singular {
+            what: "unicycle chained transform at θ = ±π/2 (|cos θ| < 1e-9)".into(),
+            at: format!("z = {z:?}"),
+        });
+    }
+    Ok([u[0] / c, u[1] * c * c])
 }
 
 /// Inverse of [`chained_from_unicycle`]: x = z₁, y = z₃, θ = atan z₂ ∈ (−π/2, π/2).

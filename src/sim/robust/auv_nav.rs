@@ -10,6 +10,9 @@
 //! - attitude `(φ, θ, ψ) + N(0, σ_att²)` and body rates `(p, q, r) + N(0, σ_rate²)` every step
 //!   (an AHRS): the controller reads these directly.
 //!
+//! A step's depth, attitude, rate and thrust draws are one block of eight standard normals
+//! ([`Noise::fill`], the polar method); the fixes and the first estimate have streams of their own.
+//!
 //! # The filter
 //!
 //! State `(x, y, z, u, c_x, c_y)`: the position, the speed through the water and a horizontal
@@ -27,6 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ekf::Ekf;
 use super::noise::Noise;
+use crate::sim::model::auv_kinematics::{Attitude, RotatedTrig, StageTrig};
 use crate::sim::model::nps_auv::{AuvState, NpsAuv, P, PHI, PSI, Q, R, THETA, U, X, Y, Z};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 
@@ -140,15 +144,16 @@ pub struct AuvNavigator {
     fixes: u64,
     /// When the next fix is due, s.
     next_fix: f64,
+    /// The step's standard normal draws (depth, three angles, three rates, thrust: one block of
+    /// [`STREAM_STEP`]), drawn by [`AuvNavigator::observe`] for step `k`.
+    draws: [f64; 8],
 }
 
 /// Noise streams.
 const STREAM_FIX: u64 = 0;
-const STREAM_DEPTH: u64 = 3;
-const STREAM_ATT: u64 = 4;
-const STREAM_RATE: u64 = 7;
 const STREAM_INIT: u64 = 10;
-const STREAM_THRUST: u64 = 16;
+/// The block stream ([`Noise::fill`]) of each step's sensor and thrust draws.
+const STREAM_STEP: u64 = 20;
 
 impl AuvNavigator {
     /// The navigator of the `model` (the vehicle the filter believes in) from the truth `s0` at
@@ -163,7 +168,8 @@ impl AuvNavigator {
         let p0 = Matrix6::from_diagonal(&Vector6::from_fn(|i, _| sd[i] * sd[i]));
         let [mu, ..] = model.effective_inertia();
         let surge = [model.r(2) * model.params().x_vv / mu, 1.0 / mu];
-        AuvNavigator { params, noise, ekf: Ekf::new(x0, p0), surge, k: 0, fixes: 0, next_fix: t0 }
+        let draws = noise.block(STREAM_STEP, 0);
+        AuvNavigator { params, noise, ekf: Ekf::new(x0, p0), surge, k: 0, fixes: 0, next_fix: t0, draws }
     }
 
     /// The settings.
@@ -175,9 +181,11 @@ impl AuvNavigator {
     /// (when due) a fix, and returns the state the controller sees: the estimated position and
     /// speed (or the true ones, without `use_estimate`), the measured attitude and rates.
     pub fn observe(&mut self, t: f64, truth: &AuvState) -> AuvState {
-        let (pr, k) = (self.params, self.k);
+        let pr = self.params;
+        self.draws = self.noise.block(STREAM_STEP, self.k);
+        let w = self.draws;
         if pr.depth_sigma > 0.0 {
-            let z = truth[Z] + self.noise.sample(STREAM_DEPTH, k, pr.depth_sigma, 0.0);
+            let z = truth[Z] + pr.depth_sigma * w[0];
             self.ekf.update_state(2, z - self.ekf.x[2], pr.depth_sigma * pr.depth_sigma);
         }
         if t >= self.next_fix - 1e-9 {
@@ -197,10 +205,10 @@ impl AuvNavigator {
         }
         let mut seen = *truth;
         for (j, i) in [PHI, THETA, PSI].into_iter().enumerate() {
-            seen[i] += self.noise.sample(STREAM_ATT + j as u64, k, pr.attitude_sigma, 0.0);
+            seen[i] += pr.attitude_sigma * w[1 + j];
         }
         for (j, i) in [P, Q, R].into_iter().enumerate() {
-            seen[i] += self.noise.sample(STREAM_RATE + j as u64, k, pr.rate_sigma, 0.0);
+            seen[i] += pr.rate_sigma * w[4 + j];
         }
         if pr.use_estimate {
             let x = &self.ekf.x;
@@ -213,29 +221,30 @@ impl AuvNavigator {
     }
 
     /// The thrust the propeller gives this step for the command `thrust` (σ = `thrust_sigma`
-    /// about it).
+    /// about it; the step's draw, taken by [`AuvNavigator::observe`]).
     pub fn delivered_thrust(&self, thrust: f64) -> f64 {
-        thrust + self.noise.sample(STREAM_THRUST, self.k, self.params.thrust_sigma, 0.0)
+        thrust + self.params.thrust_sigma * self.draws[7]
     }
 
     /// The prediction over `dt` with the attitude the sensors measured (`seen`, from
     /// [`AuvNavigator::observe`]) and the thrust applied over the step.
     pub fn predict(&mut self, seen: &AuvState, thrust: f64, dt: f64) {
-        let (sf, cf) = seen[PHI].sin_cos();
-        self.predict_with(seen, [sf, cf], seen[THETA].cos(), thrust, dt);
+        self.predict_with(seen, &NpsAuv::attitude(seen), thrust, dt);
     }
 
-    /// [`AuvNavigator::predict`] with sin φ, cos φ (`phi`) and cos θ (`cos_theta`) of `seen`
-    /// given (the tracker has them from the controller's attitude): one library call less a step.
-    pub fn predict_with(&mut self, seen: &AuvState, phi: [f64; 2], cos_theta: f64, thrust: f64, dt: f64) {
+    /// [`AuvNavigator::predict`] with the sines and cosines of `seen`'s angles given (`att`; the
+    /// tracker has them from the controller): the mid-step attitude is theirs turned by the
+    /// half-step's small turn ([`RotatedTrig`]), no library call.
+    pub fn predict_with(&mut self, seen: &AuvState, att: &Attitude, thrust: f64, dt: f64) {
         let x = self.ekf.x;
         // The attitude at mid-step from the measured rates through (6.1.2): a second-order step.
-        let [sf, cf] = phi;
-        let ct0 = cos_theta.max(1e-3);
-        let theta = seen[THETA] + 0.5 * dt * (cf * seen[Q] - sf * seen[R]);
-        let psi = seen[PSI] + 0.5 * dt * (sf * seen[Q] + cf * seen[R]) / ct0;
-        let (st, ct) = theta.sin_cos();
-        let (sp, cp) = psi.sin_cos();
+        let [sf, cf] = att.phi;
+        let ct0 = att.theta[1].max(1e-3);
+        let d_theta = 0.5 * dt * (cf * seen[Q] - sf * seen[R]);
+        let d_psi = 0.5 * dt * (sf * seen[Q] + cf * seen[R]) / ct0;
+        let mid = RotatedTrig::stage(att, [seen[PHI], seen[THETA], seen[PSI]], [0.0, d_theta, d_psi]);
+        let [st, ct] = mid.theta;
+        let [sp, cp] = mid.psi;
         let r1 = [cp * ct, sp * ct, -st];
         let u = x[3];
         let [cd, ct_] = self.surge;
@@ -247,13 +256,15 @@ impl AuvNavigator {
             x[4],
             x[5],
         );
-        let mut f = Matrix6::identity();
-        for i in 0..3 {
-            f[(i, 3)] = dt * r1[i];
-        }
-        f[(0, 4)] = dt;
-        f[(1, 5)] = dt;
-        f[(3, 3)] += dt * 2.0 * cd * u.abs();
+        // F = I + these entries (∂next/∂x − I).
+        let f_off = [
+            (0, 3, dt * r1[0]),
+            (1, 3, dt * r1[1]),
+            (2, 3, dt * r1[2]),
+            (0, 4, dt),
+            (1, 5, dt),
+            (3, 3, dt * 2.0 * cd * u.abs()),
+        ];
         // The attitude noise through ∂R₁/∂θ and ∂R₁/∂ψ, and the small white terms.
         let jt = Vector3::new(-cp * st, -sp * st, -ct);
         let jp = Vector3::new(-sp * ct, cp * ct, 0.0);
@@ -270,7 +281,7 @@ impl AuvNavigator {
         q[(3, 3)] += wu * wu * dt + st_u * st_u;
         q[(4, 4)] += wc * wc * dt;
         q[(5, 5)] += wc * wc * dt;
-        self.ekf.predict(next, &f, &q);
+        self.ekf.predict_near_identity(next, &f_off, &q);
         self.k += 1;
     }
 

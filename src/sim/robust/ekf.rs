@@ -32,6 +32,34 @@ impl<const N: usize> Ekf<N> {
         self.p = f_x * self.p * f_x.transpose() + q;
     }
 
+    /// [`Ekf::predict`] for a Jacobian `F = I + Σ g e_i e_jᵀ` given by its entries off the
+    /// identity `(i, j, g)` (at most one per (i, j)): `P ← F P Fᵀ + Q` as row operations on P
+    /// (`A = F P`: row i gains g · row j) then the same on the columns of A (`A Fᵀ`), O(N · entries)
+    /// instead of the 2N³ of the two products. A vehicle's Jacobian over one short step is such a
+    /// matrix (a few rates times dt). Agrees with [`Ekf::predict`] to rounding (tested).
+    pub fn predict_near_identity(
+        &mut self,
+        x_next: SVector<f64, N>,
+        f_off: &[(usize, usize, f64)],
+        q: &SMatrix<f64, N, N>,
+    ) {
+        self.x = x_next;
+        let p = self.p;
+        let mut a = p;
+        for &(i, j, g) in f_off {
+            for c in 0..N {
+                a[(i, c)] += g * p[(j, c)];
+            }
+        }
+        let mut b = a;
+        for &(i, j, g) in f_off {
+            for r in 0..N {
+                b[(r, i)] += g * a[(r, j)];
+            }
+        }
+        self.p = b + q;
+    }
+
     /// The update with a measurement `z` of size `M`, its prediction `h(x̂)`, the Jacobian `h_x` and
     /// the noise covariance `r`; the innovation `z − h(x̂)` is `innovation` (the caller wraps
     /// angles). False (and nothing changed) when `H P Hᵀ + R` is singular.
@@ -58,16 +86,58 @@ impl<const N: usize> Ekf<N> {
         if !(s > 0.0 && s.is_finite()) {
             return false;
         }
-        let pc: SVector<f64, N> = self.p.column(i).into_owned();
-        let k = pc / s;
-        self.x += k * innovation;
-        self.p += (k * k.transpose()) * s - k * pc.transpose() - pc * k.transpose();
+        let pc: [f64; N] = self.p.column(i).into_owned().into();
+        let k: [f64; N] = std::array::from_fn(|j| pc[j] / s);
+        for (j, kj) in k.iter().enumerate() {
+            self.x[j] += kj * innovation;
+        }
+        // P_ab += s k_a k_b − k_a pc_b − pc_a k_b, entry by entry (no temporaries).
+        for b in 0..N {
+            for a in 0..N {
+                self.p[(a, b)] += s * k[a] * k[b] - k[a] * pc[b] - pc[a] * k[b];
+            }
+        }
         true
     }
 
-    /// The NEES of `truth` against the estimate, `(x − x̂)ᵀ P⁻¹ (x − x̂)`, by a Cholesky solve (∞
-    /// when P is not positive definite).
+    /// The NEES of `truth` against the estimate, `(x − x̂)ᵀ P⁻¹ (x − x̂)` (∞ when P is not
+    /// positive definite). With `P = L Lᵀ` (Cholesky) it is `‖y‖²` for `L y = x − x̂`; row j of L
+    /// and y_j come out together, so only the forward substitution is done (the back substitution
+    /// of a full solve is not needed). [`Ekf::nees_plain`] is the solve; they agree to rounding
+    /// (tested). A filter's NEES is recorded every step, so this runs at the simulation's rate.
     pub fn nees(&self, truth: &SVector<f64, N>) -> f64 {
+        let e: [f64; N] = (truth - self.x).into();
+        // Column-major: pm[k][j] = P_jk.
+        let pm: [[f64; N]; N] = self.p.into();
+        let mut l = [[0.0f64; N]; N];
+        let mut y = [0.0f64; N];
+        let mut sum = 0.0;
+        for j in 0..N {
+            for k in 0..j {
+                let mut v = pm[k][j];
+                for m in 0..k {
+                    v -= l[j][m] * l[k][m];
+                }
+                l[j][k] = v / l[k][k];
+            }
+            let mut d = pm[j][j];
+            let mut r = e[j];
+            for m in 0..j {
+                d -= l[j][m] * l[j][m];
+                r -= l[j][m] * y[m];
+            }
+            if !(d > 0.0 && d.is_finite()) {
+                return f64::INFINITY;
+            }
+            l[j][j] = d.sqrt();
+            y[j] = r / l[j][j];
+            sum += y[j] * y[j];
+        }
+        sum
+    }
+
+    /// [`Ekf::nees`] by nalgebra's Cholesky solve: the plain path.
+    pub fn nees_plain(&self, truth: &SVector<f64, N>) -> f64 {
         let e = truth - self.x;
         match self.p.cholesky() {
             Some(c) => e.dot(&c.solve(&e)),
@@ -133,6 +203,52 @@ mod tests {
         let truth = Vector3::new(1.1, 2.2, 2.9);
         let direct = (truth - a.x).transpose() * a.p.try_inverse().unwrap() * (truth - a.x);
         assert!((a.nees(&truth) - direct[(0, 0)]).abs() < 1e-12);
+    }
+
+    /// A random symmetric positive definite matrix of size N.
+    fn spd<const N: usize>(rng: &mut Rng) -> SMatrix<f64, N, N> {
+        let a = SMatrix::<f64, N, N>::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+        a * a.transpose() + SMatrix::<f64, N, N>::identity() * 0.1
+    }
+
+    /// The forward-substitution NEES is the Cholesky solve's to 1e-12 relative, 6 and 4 states,
+    /// and ∞ for a matrix that is not positive definite, as the plain path says.
+    #[test]
+    fn the_fused_nees_is_the_solve() {
+        let mut rng = Rng::new(5);
+        for _ in 0..200 {
+            let ekf = Ekf::new(SVector::<f64, 6>::from_fn(|_, _| rng.uniform(-2.0, 2.0)), spd::<6>(&mut rng));
+            let truth = SVector::<f64, 6>::from_fn(|_, _| rng.uniform(-2.0, 2.0));
+            let (a, b) = (ekf.nees(&truth), ekf.nees_plain(&truth));
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+            let ekf = Ekf::new(SVector::<f64, 4>::zeros(), spd::<4>(&mut rng));
+            let truth = SVector::<f64, 4>::from_fn(|_, _| rng.uniform(-2.0, 2.0));
+            let (a, b) = (ekf.nees(&truth), ekf.nees_plain(&truth));
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        let indefinite = Ekf::new(Vector2::zeros(), Matrix2::new(1.0, 2.0, 2.0, 1.0));
+        assert_eq!(indefinite.nees(&Vector2::new(1.0, 0.0)), f64::INFINITY);
+        assert_eq!(indefinite.nees_plain(&Vector2::new(1.0, 0.0)), f64::INFINITY);
+    }
+
+    /// The row-and-column predict of a near-identity Jacobian is the two products' to 1e-13.
+    #[test]
+    fn the_near_identity_predict_is_the_products() {
+        let mut rng = Rng::new(9);
+        for _ in 0..100 {
+            let p = spd::<6>(&mut rng);
+            let q = spd::<6>(&mut rng) * 1e-3;
+            let off = [(0, 3, 0.01), (1, 3, -0.02), (2, 3, 0.005), (0, 4, 0.001), (1, 5, 0.001), (3, 3, -0.03)];
+            let mut f = SMatrix::<f64, 6, 6>::identity();
+            for &(i, j, g) in &off {
+                f[(i, j)] += g;
+            }
+            let x = SVector::<f64, 6>::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+            let (mut a, mut b) = (Ekf::new(x, p), Ekf::new(x, p));
+            a.predict_near_identity(x, &off, &q);
+            b.predict(x, &f, &q);
+            assert!((a.p - b.p).norm() <= 1e-13 * b.p.norm(), "{} vs {}", a.p, b.p);
+        }
     }
 
     #[test]

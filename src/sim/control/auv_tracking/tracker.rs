@@ -8,7 +8,7 @@ use super::actuators::actuators_for_torques_with_attitude;
 use super::law::{backstepping_torques_with_attitude, kinematic_control_with_attitude, KinematicCommand};
 use super::params::TrackingParams;
 use super::reference::AuvReference;
-use crate::sim::model::auv_kinematics::{check_pitch, plan_pitch, Attitude, PitchSign};
+use crate::sim::model::auv_kinematics::{check_pitch, plan_pitch, Attitude, PitchSign, RotatedTrig, StageTrig};
 use crate::sim::model::nps_auv::{
     Actuators, AuvState, NpsAuv, Saturation, P, PHI, PSI, Q, R, STATE_NAMES, THETA, U, X, Y, Z,
 };
@@ -213,7 +213,19 @@ impl Tracker {
             Some(nav) => nav.observe(self.t, &truth),
             None => truth,
         };
-        let seen_att = NpsAuv::attitude(&seen);
+        // The sensed attitude from the true one turned by the sensors' small errors (one library
+        // call per angle a step, as without sensors; `RotatedTrig` falls back to the library
+        // beyond 0.1 rad).
+        let att = NpsAuv::attitude(&truth);
+        let seen_att = if seen[PHI] == truth[PHI] && seen[THETA] == truth[THETA] && seen[PSI] == truth[PSI] {
+            att
+        } else {
+            RotatedTrig::stage(
+                &att,
+                [truth[PHI], truth[THETA], truth[PSI]],
+                [seen[PHI] - truth[PHI], seen[THETA] - truth[THETA], seen[PSI] - truth[PSI]],
+            )
+        };
         let mut sample = self.sample_of(&seen, reference, &seen_att)?;
         if let Some(nav) = &w.nav {
             sample.nav = Some(nav.sample(&truth, here));
@@ -229,13 +241,12 @@ impl Tracker {
             applied.thrust = nav.delivered_thrust(applied.thrust);
         }
         let mut next = truth;
-        let att = NpsAuv::attitude(&truth);
         match &w.current {
             Some(c) => w.plant.step_in_current(&mut next, &att, &applied, dt, |p| c.velocity(p)),
             None => w.plant.step_with_attitude(&mut next, &att, &applied, dt),
         }
         if let Some(nav) = &mut w.nav {
-            nav.predict_with(&seen, seen_att.phi, seen_att.theta[1], sample.inputs.thrust, dt);
+            nav.predict_with(&seen, &seen_att, sample.inputs.thrust, dt);
         }
         let t = self.t + dt;
         if let Some(i) = next.iter().position(|x| !x.is_finite()) {

@@ -284,20 +284,31 @@ struct Law<'a> {
     d: f64,
     eps: &'a [f64],
     /// `pascal[i][j] = C(i, j)`, i = 0..n−2.
-    pascal: Vec<Vec<f64>>,
+    pascal: std::borrow::Cow<'a, [Vec<f64>]>,
+}
+
+/// The rows `C(i, ·)` of Pascal's triangle, i = 0..n−2 (whole numbers, exact in f64).
+fn pascal_rows(n: usize) -> Vec<Vec<f64>> {
+    let mut pascal: Vec<Vec<f64>> = Vec::with_capacity(n - 1);
+    for i in 0..n - 1 {
+        let mut row = vec![1.0; i + 1];
+        for j in 1..i {
+            row[j] = pascal[i - 1][j - 1] + pascal[i - 1][j];
+        }
+        pascal.push(row);
+    }
+    pascal
 }
 
 impl<'a> Law<'a> {
     fn new(p: &'a SaturatedParams, n: usize) -> Self {
-        let mut pascal: Vec<Vec<f64>> = Vec::with_capacity(n - 1);
-        for i in 0..n - 1 {
-            let mut row = vec![1.0; i + 1];
-            for j in 1..i {
-                row[j] = pascal[i - 1][j - 1] + pascal[i - 1][j];
-            }
-            pascal.push(row);
-        }
-        Law { c: p.rate(), d: p.d, eps: &p.epsilon, pascal }
+        Law { c: p.rate(), d: p.d, eps: &p.epsilon, pascal: std::borrow::Cow::Owned(pascal_rows(n)) }
+    }
+
+    /// The law with its Pascal rows made once ([`pascal_rows`]) and lent: a feedback sampled
+    /// every step builds none.
+    fn with_rows(p: &'a SaturatedParams, pascal: &'a [Vec<f64>]) -> Self {
+        Law { c: p.rate(), d: p.d, eps: &p.epsilon, pascal: std::borrow::Cow::Borrowed(pascal) }
     }
 
     /// Entry `a` (0-based) of w (5.2.7, `alternating`) or w′ (5.2.8) from the full state x.
@@ -570,6 +581,8 @@ pub struct SaturatedFeedback {
     t1: Option<f64>,
     t2: f64,
     x1_at_t1: f64,
+    /// [`pascal_rows`] of order n.
+    pascal: Vec<Vec<f64>>,
 }
 
 impl SaturatedFeedback {
@@ -595,6 +608,7 @@ impl SaturatedFeedback {
             t1: None,
             t2: f64::INFINITY,
             x1_at_t1: 0.0,
+            pascal: pascal_rows(n),
         })
     }
 
@@ -625,7 +639,7 @@ impl SaturatedFeedback {
             return vec![0.0; self.n.saturating_sub(1)];
         }
         let xl = if self.flipped { flip(x) } else { x.to_vec() };
-        Law::new(&self.params, self.n).w(&xl, phase != Phase::Branch2)
+        Law::with_rows(&self.params, &self.pascal).w(&xl, phase != Phase::Branch2)
     }
 
     /// (u1, u2) at time `t` for the measured reordered state `x` (original coordinates),
@@ -634,13 +648,26 @@ impl SaturatedFeedback {
         if x.len() != self.n || x.iter().any(|v| !v.is_finite()) {
             return [0.0, 0.0];
         }
-        let xl = if self.flipped { flip(x) } else { x.to_vec() };
-        let law = Law::new(&self.params, self.n);
+        // The law's coordinates: x, or its flip (on the stack up to order 16).
+        let mut stack = [0.0f64; 16];
+        let heap;
+        let xl: &[f64] = if !self.flipped {
+            x
+        } else if x.len() <= stack.len() {
+            for (j, (s, v)) in stack.iter_mut().zip(x).enumerate() {
+                *s = if j % 2 == 0 { -v } else { *v };
+            }
+            &stack[..x.len()]
+        } else {
+            heap = flip(x);
+            &heap
+        };
+        let law = Law::with_rows(&self.params, &self.pascal);
         let c = law.c;
         if self.phase == Phase::Approach {
-            let branch = if self.branch1_possible && t <= self.t_d && law.g1(&xl) <= 0.0 {
+            let branch = if self.branch1_possible && t <= self.t_d && law.g1(xl) <= 0.0 {
                 Some(Phase::Branch1)
-            } else if law.g2(&xl) <= 0.0 {
+            } else if law.g2(xl) <= 0.0 {
                 Some(Phase::Branch2)
             } else {
                 None
@@ -658,7 +685,7 @@ impl SaturatedFeedback {
                 self.phase = Phase::Done;
             }
         }
-        let u = law.controls(self.phase, &xl);
+        let u = law.controls(self.phase, xl);
         if self.flipped {
             let n_sign = if self.n % 2 == 0 { 1.0 } else { -1.0 };
             [-u[0], n_sign * u[1]]

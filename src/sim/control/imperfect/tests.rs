@@ -142,7 +142,7 @@ fn the_wheelbase_error_chained_form() {
     let model = Vehicle::Car(lm);
     let q = [0.4, -0.3, 0.35, -0.2];
     let u = [0.7, -0.4];
-    let v = model.inputs(&q, u).unwrap();
+    let v = model.inputs_at(&model.chained(&q).unwrap(), u).unwrap();
     let mut dq = [0.0; 4];
     plant_rhs(model, lp, 1.0, &q, v, &mut dq);
     let h = 1e-6;
@@ -181,4 +181,50 @@ fn saturated_unicycle(imp: &Imperfections, dt: f64, duration: f64) -> VehicleRun
     let p = SaturatedParams { epsilon: vec![0.499, 0.5], ..saturated_params() };
     let mut fb = SaturatedFeedback::new(&p, &x0).unwrap();
     simulate_vehicle(&mut fb, Vehicle::Unicycle, &x0, dt, duration, imp, |_| {}).unwrap()
+}
+
+/// The speed path of the loop against the plain one: the RK4 step with its stages' sines and
+/// cosines turned from the start's ([`rk4_carried`]) is the library's RK4 ([`rk4`]) to 1e-14 on
+/// the car (wheelbase error included) and the unicycle (wheel-radius error included), over steps
+/// as large as 50 ms and turns beyond the polynomials' 0.1 rad; the transforms with the trig given
+/// and the inputs straight from the chained state are the model's round trip through the pose.
+#[test]
+fn the_carried_step_and_transforms_are_the_plain_ones() {
+    let mut rng = crate::sim::math::rng::Rng::new(3);
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        let h = rng.uniform(1e-4, 0.05);
+        let v = [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];
+        let car = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.2, 1.2), rng.uniform(-1.0, 1.0)];
+        for (vehicle, q0, l, g) in
+            [(Vehicle::Car(1.2), car.to_vec(), 1.1, 1.0), (Vehicle::Unicycle, car[..3].to_vec(), 1.0, 0.95)]
+        {
+            let (mut a, mut b) = (q0.clone(), q0.clone());
+            rk4(vehicle, l, g, &mut a, v, h);
+            rk4_carried(vehicle, l, g, &mut b, v, h, &PoseTrig::of(vehicle, &q0));
+            for (x, y) in a.iter().zip(&b) {
+                worst = worst.max((x - y).abs() / x.abs().max(1.0));
+            }
+            let mut x: Buf = [0.0; 16];
+            vehicle.chained_at(&q0, &PoseTrig::of(vehicle, &q0), &mut x).unwrap();
+            assert_eq!(&x[..q0.len()], &vehicle.chained(&q0).unwrap()[..], "bit for bit");
+            let u = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
+            let through_pose = match vehicle {
+                Vehicle::Car(l) => {
+                    let p = vehicle.pose(&x[..4]);
+                    crate::sim::model::car::car_inputs_from_chained([p[0], p[1], p[2], p[3]], u, l).unwrap()
+                }
+                _ => {
+                    let p = vehicle.pose(&x[..3]);
+                    unicycle_inputs_from_chained([p[0], p[1], p[2]], u).unwrap()
+                }
+            };
+            let direct = vehicle.inputs_at(&x[..q0.len()], u).unwrap();
+            for (p, d) in through_pose.iter().zip(&direct) {
+                assert!((p - d).abs() <= 1e-12 * p.abs().max(1.0), "{through_pose:?} vs {direct:?}");
+            }
+        }
+    }
+    assert!(worst < 1e-14, "worst relative gap {worst:e}");
+    assert!(worst > 0.0, "two computations, so the check can fail");
 }
