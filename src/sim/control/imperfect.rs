@@ -315,6 +315,47 @@ impl PoseTrig {
     }
 }
 
+/// The sines and cosines of a pose's angles carried from one step to the next: turned by the
+/// step's change of angle ([`rotate`]: one polynomial, the library beyond 0.1 rad) and taken from
+/// the library again every [`REANCHOR`] steps, so that rounding cannot build up (at most 63 turns
+/// of about an ulp each; within 1e-14 of the library, tested). A pose's sine and cosine were two
+/// library calls per angle and step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CarriedTrig {
+    /// (θ, φ) of the pose they belong to.
+    angles: [f64; 2],
+    trig: PoseTrig,
+    /// Turns since the library's.
+    age: u32,
+}
+
+/// Steps between two library evaluations of a [`CarriedTrig`].
+const REANCHOR: u32 = 64;
+
+impl CarriedTrig {
+    /// The sines and cosines at the pose `q`, from those carried in `carried` (updated).
+    fn at(carried: &mut Option<CarriedTrig>, vehicle: Vehicle, q: &[f64]) -> PoseTrig {
+        let angles = match vehicle {
+            Vehicle::Chain(_) => return PoseTrig::of(vehicle, q),
+            Vehicle::Unicycle => [q[2], 0.0],
+            Vehicle::Car(_) => [q[2], q[3]],
+        };
+        let next = match carried {
+            Some(c) if c.age + 1 < REANCHOR => {
+                let theta = rotate(c.trig.theta, c.angles[0], angles[0] - c.angles[0]);
+                let phi = match vehicle {
+                    Vehicle::Car(_) => rotate(c.trig.phi, c.angles[1], angles[1] - c.angles[1]),
+                    _ => c.trig.phi,
+                };
+                CarriedTrig { angles, trig: PoseTrig { theta, phi }, age: c.age + 1 }
+            }
+            _ => CarriedTrig { angles, trig: PoseTrig::of(vehicle, q), age: 0 },
+        };
+        *carried = Some(next);
+        next.trig
+    }
+}
+
 /// [`rk4`] with the sines and cosines of the start's angles given (`trig`, those of `q`) and each
 /// stage's turned from them by the stage's small turn ([`rotate`]: angle addition with Taylor
 /// polynomials, the library beyond 0.1 rad): no library call inside the step, where [`rk4`] makes
@@ -614,13 +655,14 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
     let singular = |t: f64, what: &str, e: SimError| {
         SimError::NoSolution(format!("the {what} reached the chained form's singular set at t = {t:.3} s: {e}"))
     };
+    let (mut truth_trig, mut filter_trig) = (None, None);
     for k in 0..=steps {
         let t = k as f64 * dt;
         if let Some(i) = q.iter().position(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t, what: format!("vehicle state {}", i + 1) });
         }
         // One library sine and cosine of each angle a step serve the transform and the RK4 step.
-        let trig = PoseTrig::of(vehicle, &q);
+        let trig = CarriedTrig::at(&mut truth_trig, vehicle, &q);
         vehicle.chained_at(&q, &trig, &mut x).map_err(|e| singular(t, "vehicle", e))?;
         let mut estimate_trig = None;
         if let (Some(f), Some(p)) = (filter.as_mut(), est_params.as_ref()) {
@@ -628,7 +670,7 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
                 f.update(p, &q, &est_noise, (k / fix_every) as u64);
             }
             let e = f.sample(&q);
-            estimate_trig = Some(PoseTrig::of(vehicle, &e.x[..q.len()]));
+            estimate_trig = Some(CarriedTrig::at(&mut filter_trig, vehicle, &e.x[..q.len()]));
             out.estimate.push(e);
         }
         // What the controller reads.

@@ -265,23 +265,28 @@ impl AuvNavigator {
             (1, 5, dt),
             (3, 3, dt * 2.0 * cd * u.abs()),
         ];
-        // The attitude noise through ∂R₁/∂θ and ∂R₁/∂ψ, and the small white terms.
-        let jt = Vector3::new(-cp * st, -sp * st, -ct);
-        let jp = Vector3::new(-sp * ct, cp * ct, 0.0);
+        self.ekf.propagate_near_identity(next, &f_off);
+        // Q, added where it is not zero: the attitude noise through ∂R₁/∂θ and ∂R₁/∂ψ on the
+        // position block, and the small white terms on the diagonal.
+        let jt = [-cp * st, -sp * st, -ct];
+        let jp = [-sp * ct, cp * ct, 0.0];
         let sa = dt * u * self.params.attitude_sigma;
-        let qpp = (jt * jt.transpose() + jp * jp.transpose()) * (sa * sa);
-        let mut q = Matrix6::zeros();
-        q.fixed_view_mut::<3, 3>(0, 0).copy_from(&qpp);
+        let sa2 = sa * sa;
+        let p = &mut self.ekf.p;
+        for r in 0..3 {
+            for c in 0..3 {
+                p[(r, c)] += (jt[r] * jt[c] + jp[r] * jp[c]) * sa2;
+            }
+        }
         let [wp, wu] = PROCESS_NOISE;
         let wc = self.params.current_walk;
         for i in 0..3 {
-            q[(i, i)] += wp * wp * dt;
+            p[(i, i)] += wp * wp * dt;
         }
         let st_u = self.surge[1] * self.params.thrust_sigma * dt;
-        q[(3, 3)] += wu * wu * dt + st_u * st_u;
-        q[(4, 4)] += wc * wc * dt;
-        q[(5, 5)] += wc * wc * dt;
-        self.ekf.predict_near_identity(next, &f_off, &q);
+        p[(3, 3)] += wu * wu * dt + st_u * st_u;
+        p[(4, 4)] += wc * wc * dt;
+        p[(5, 5)] += wc * wc * dt;
         self.k += 1;
     }
 

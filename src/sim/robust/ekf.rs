@@ -43,6 +43,13 @@ impl<const N: usize> Ekf<N> {
         f_off: &[(usize, usize, f64)],
         q: &SMatrix<f64, N, N>,
     ) {
+        self.propagate_near_identity(x_next, f_off);
+        self.p += q;
+    }
+
+    /// [`Ekf::predict_near_identity`] without the process noise: `P ← F P Fᵀ` (the caller adds
+    /// a sparse Q to [`Ekf::p`] itself).
+    pub fn propagate_near_identity(&mut self, x_next: SVector<f64, N>, f_off: &[(usize, usize, f64)]) {
         self.x = x_next;
         let p = self.p;
         let mut a = p;
@@ -57,7 +64,7 @@ impl<const N: usize> Ekf<N> {
                 b[(r, i)] += g * a[(r, j)];
             }
         }
-        self.p = b + q;
+        self.p = b;
     }
 
     /// The update with a measurement `z` of size `M`, its prediction `h(x̂)`, the Jacobian `h_x` and
@@ -110,6 +117,8 @@ impl<const N: usize> Ekf<N> {
         // Column-major: pm[k][j] = P_jk.
         let pm: [[f64; N]; N] = self.p.into();
         let mut l = [[0.0f64; N]; N];
+        // 1 / L_kk: one division per row.
+        let mut inv = [0.0f64; N];
         let mut y = [0.0f64; N];
         let mut sum = 0.0;
         for j in 0..N {
@@ -118,7 +127,7 @@ impl<const N: usize> Ekf<N> {
                 for m in 0..k {
                     v -= l[j][m] * l[k][m];
                 }
-                l[j][k] = v / l[k][k];
+                l[j][k] = v * inv[k];
             }
             let mut d = pm[j][j];
             let mut r = e[j];
@@ -129,8 +138,8 @@ impl<const N: usize> Ekf<N> {
             if !(d > 0.0 && d.is_finite()) {
                 return f64::INFINITY;
             }
-            l[j][j] = d.sqrt();
-            y[j] = r / l[j][j];
+            inv[j] = 1.0 / d.sqrt();
+            y[j] = r * inv[j];
             sum += y[j] * y[j];
         }
         sum

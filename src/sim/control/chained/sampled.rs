@@ -58,7 +58,11 @@ impl<L: ChainedLaw> SampledLaw<L> {
                 *i += h * d;
             }
         }
-        let native = self.law.coords().from_reordered(x);
+        // The law's own coordinates (no copy when they are the ordering (4.1.1) itself).
+        let native: std::borrow::Cow<'_, [f64]> = match self.law.coords() {
+            super::Coords::Reordered => std::borrow::Cow::Borrowed(x),
+            c => std::borrow::Cow::Owned(c.from_reordered(x)),
+        };
         let u = self.law.control(t, t, &native, &self.internal, &mut self.dinternal);
         self.law.after_step(t, &native, &self.internal);
         self.last_t = Some(t);

@@ -228,3 +228,29 @@ fn the_carried_step_and_transforms_are_the_plain_ones() {
     assert!(worst < 1e-14, "worst relative gap {worst:e}");
     assert!(worst > 0.0, "two computations, so the check can fail");
 }
+
+/// The carried sines and cosines stay within 1e-14 of the library's along a random walk of
+/// 20,000 small steps (and a few large ones, which the library serves), car and unicycle.
+#[test]
+fn carried_trig_stays_on_the_library() {
+    let mut rng = crate::sim::math::rng::Rng::new(8);
+    for vehicle in [Vehicle::Car(1.0), Vehicle::Unicycle] {
+        let mut q = vec![0.0, 0.0, 0.3, -0.2];
+        q.truncate(vehicle.order());
+        let mut carried = None;
+        let mut worst: f64 = 0.0;
+        for k in 0..20_000 {
+            let big = if k % 997 == 0 { 0.5 } else { 0.0 };
+            q[2] += rng.uniform(-0.01, 0.01) + big;
+            if q.len() == 4 {
+                q[3] = (q[3] + rng.uniform(-0.01, 0.01)).clamp(-1.0, 1.0);
+            }
+            let c = CarriedTrig::at(&mut carried, vehicle, &q);
+            let l = PoseTrig::of(vehicle, &q);
+            for (a, b) in c.theta.iter().chain(&c.phi).zip(l.theta.iter().chain(&l.phi)) {
+                worst = worst.max((a - b).abs());
+            }
+        }
+        assert!(worst < 1e-14, "{vehicle:?}: {worst:e}");
+    }
+}
