@@ -2,7 +2,10 @@
 //! parking manoeuvre of one car on physics at the shipped 200 Hz (target ≤ 100 ms for 20 s of
 //! it; the shipped plan lasts 32 s, so the figure per 20 s is printed too) and the whole
 //! three-lane scene; one step of the hopper in flight (4 substeps of 25 Gauss–Seidel
-//! iterations, no unbiased pass, see `sim::physics::hopper::HopperSolver`). Prints `FIGURE <name> <median>` lines.
+//! iterations, no unbiased pass, see `sim::physics::hopper::HopperSolver`); after a slider
+//! change, the time to the first simulated second of each physics scene (target: within one
+//! 16 ms frame; the rest streams in, `Scenario::begin_streaming`) and what streaming the whole
+//! run in frame-sized chunks costs against the one-shot run. Prints `FIGURE <name> <median>` lines.
 
 mod common;
 use common::{median_ms, median_s};
@@ -38,6 +41,22 @@ fn main() {
     let mut all = source.load(&[]).expect("scene loads");
     let all_ms = median_ms(3, || all.scenario.simulate().expect("simulates"));
     println!("FIGURE car_physics_parking_three_lanes_ms {all_ms:.1}");
+
+    for name in ["ch1_car_physics_parking", "ch1_car_physics_saturated", "ch1_unicycle_physics", "ch1_hopper_physics"] {
+        let mut s = SceneSource::shipped(name).expect("shipped scene").load(&[]).expect("scene loads");
+        let first_ms = median_ms(7, || {
+            s.scenario.begin_streaming(1.0).expect("streams");
+        });
+        let whole_ms = median_ms(3, || s.scenario.simulate().expect("simulates"));
+        let streamed_ms = median_ms(3, || {
+            let mut p = s.scenario.begin_streaming(1.0).expect("streams");
+            while !p.is_complete() {
+                p = s.scenario.stream(0.5).expect("streams");
+            }
+        });
+        println!("FIGURE first_simulated_second_ms {name} {first_ms:.2} (target <= 16, one frame)");
+        println!("FIGURE streamed_whole_run_ms {name} {streamed_ms:.1} (one shot {whole_ms:.1})");
+    }
 
     let mut hopper = PhysicalHopper::new(&HopperBody::default(), [0.3, 0.2, -1.2], 0.002).expect("valid hopper");
     let hop_us = median_s(7, 1000, || hopper.step([0.1, 0.0])) * 1e6;

@@ -288,10 +288,12 @@ fn ctrl_c_leaves_valid_files_and_resume_finishes_the_sweep() {
         "--vary",
         "initial_state.2=uniform(0.2,1)",
         "--runs",
-        "20",
+        "60",
         "--seed",
         "55",
     ]);
+    // 1,800 runs: enough that the sweep is still going when the interrupt arrives (600 could
+    // all finish between the first flushed rows and the signal on a quick, idle machine).
     let part = d.join("part");
     let mut all: Vec<&str> = vec!["sweep"];
     all.extend(args.iter().copied());
@@ -316,7 +318,7 @@ fn ctrl_c_leaves_valid_files_and_resume_finishes_the_sweep() {
     let s = summary(&part);
     let done = s["runs"].as_u64().unwrap() as usize;
     assert_eq!(s["complete"].as_bool(), Some(false));
-    assert!(done < 600, "{done}");
+    assert!(done < 1800, "{done}");
     assert_eq!(rows(&part).1.len(), done, "the CSV holds the rows the summary counts");
     let leftovers: Vec<_> = std::fs::read_dir(&part)
         .unwrap()

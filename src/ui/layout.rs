@@ -9,7 +9,7 @@
 use crate::render::{run_bounds, Camera, FIT_SAMPLES};
 use crate::scene::SceneSource;
 use crate::sim::draw::DrawList;
-use crate::sim::scenario::Scenario;
+use crate::sim::scenario::{Progress, Scenario};
 
 use super::explain::explanation_panel_ui;
 use super::{input_bars_ui, params_ui, plots_ui, quantities_ui, scene_picker_ui, table_ui, transport_ui, Transport};
@@ -92,7 +92,19 @@ pub struct AppState {
     pub show_explanation: bool,
     /// False after a failed simulation: the view keeps the last good draw list.
     sim_ok: bool,
+    /// How far a run streaming in after a parameter change has got (physics scenes); `None`
+    /// once complete.
+    pub streaming: Option<Progress>,
+    /// Simulated seconds asked for per frame while streaming, adapted to [`STREAM_FRAME_S`].
+    stream_chunk: f64,
 }
+
+/// The simulated time shown at once after a parameter change, s (issue 17: the first second
+/// within one frame; the rest streams in).
+pub const FIRST_STREAMED_S: f64 = 1.0;
+
+/// Wall time a frame spends on a streaming run, s (the rest of a 16 ms frame draws it).
+pub const STREAM_FRAME_S: f64 = 0.008;
 
 /// A camera preset.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -142,6 +154,8 @@ impl AppState {
             lesson: None,
             current: None,
             sim_ok: scenario.is_some_and(|sc| !sc.run().is_empty()),
+            streaming: None,
+            stream_chunk: 0.5,
         };
         if let Some(sc) = scenario {
             s.fit(sc);
@@ -179,18 +193,44 @@ impl AppState {
 
     /// Re-simulates after a parameter change; on failure keeps the last good draw list and
     /// records the error for the panel. Never panics.
+    /// A scenario that streams (the physics scenes) shows its first [`FIRST_STREAMED_S`] at once
+    /// and the rest over the next frames ([`AppState::continue_streaming`]).
     pub fn resimulate(&mut self, scenario: &mut dyn Scenario) {
-        match scenario.simulate() {
-            Ok(()) => {
+        match scenario.begin_streaming(FIRST_STREAMED_S) {
+            Ok(p) => {
                 self.error = None;
                 self.sim_ok = true;
+                self.streaming = (!p.is_complete()).then_some(p);
                 self.transport.clamp(scenario.duration());
             }
             Err(e) => {
                 self.error = Some(format!("simulation failed: {e}"));
                 self.sim_ok = false;
+                self.streaming = None;
             }
         }
+    }
+
+    /// One frame's share of a run streaming in: about [`STREAM_FRAME_S`] of wall time (the
+    /// simulated seconds asked for adapt to what the last frame took). True while more is to come.
+    pub fn continue_streaming(&mut self, scenario: &mut dyn Scenario) -> bool {
+        if self.streaming.is_none() {
+            return false;
+        }
+        let t0 = web_time::Instant::now();
+        match scenario.stream(self.stream_chunk) {
+            Ok(p) => {
+                let took = t0.elapsed().as_secs_f64().max(1e-6);
+                self.stream_chunk = (self.stream_chunk * (STREAM_FRAME_S / took).clamp(0.5, 2.0)).clamp(0.02, 30.0);
+                self.streaming = (!p.is_complete()).then_some(p);
+            }
+            Err(e) => {
+                self.error = Some(format!("simulation failed: {e}"));
+                self.sim_ok = false;
+                self.streaming = None;
+            }
+        }
+        self.streaming.is_some()
     }
 
     /// Refreshes [`AppState::draw`] at the current time (unless the last simulation failed) and
@@ -254,6 +294,11 @@ pub fn app_ui_in(root: &mut egui::Ui, app: &mut AppState, scenario: Option<&mut 
         let dt = f64::from(ctx.input(|i| i.unstable_dt)).min(0.25);
         app.transport.advance(dt, duration);
         if app.transport.playing {
+            ctx.request_repaint();
+        }
+    }
+    if let Some(sc) = scenario.as_deref_mut() {
+        if app.continue_streaming(sc) {
             ctx.request_repaint();
         }
     }
@@ -370,6 +415,14 @@ fn left_panel(
     ui.separator();
 
     transport_ui(&mut app.transport, duration, ui);
+    if let Some(p) = app.streaming {
+        // The timeline fills as the run streams in.
+        ui.add(
+            egui::ProgressBar::new(p.fraction() as f32)
+                .text(egui::RichText::new(format!("simulating: {:.1} of {:.1} s", p.simulated, p.duration)).small()),
+        )
+        .on_hover_text("the run streams in after a change; plots and view show what is there");
+    }
     ui.horizontal(|ui| {
         ui.checkbox(&mut app.follow, "follow").on_hover_text("keep the camera on the vehicle");
         if scenario.explanation().is_some() {

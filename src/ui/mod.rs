@@ -21,8 +21,8 @@ mod transport;
 
 pub use bars::input_bars_ui;
 pub use layout::{
-    app_ui, app_ui_in, project_handles, AppState, AppUiOutput, CameraRequest, HandleDrag, HANDLE_PICK_RADIUS,
-    LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH,
+    app_ui, app_ui_in, project_handles, AppState, AppUiOutput, CameraRequest, HandleDrag, FIRST_STREAMED_S,
+    HANDLE_PICK_RADIUS, LEFT_PANEL_WIDTH, RIGHT_PANEL_WIDTH, STREAM_FRAME_S,
 };
 pub use lesson::{LessonSession, LoadRequest};
 pub use params::{params_ui, slider_range};

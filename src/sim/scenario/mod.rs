@@ -181,6 +181,46 @@ pub struct Action {
     pub label: String,
 }
 
+/// How far a run that streams in has got ([`Scenario::begin_streaming`]), s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Simulated so far.
+    pub simulated: f64,
+    /// The horizon.
+    pub duration: f64,
+}
+
+impl Progress {
+    /// A complete run of `duration` s.
+    pub fn complete(duration: f64) -> Self {
+        Progress { simulated: duration, duration }
+    }
+
+    /// Complete (simulated = duration) when `done`: a run whose last step time rounds short of
+    /// the horizon is still complete once every step is taken.
+    pub fn complete_if(self, done: bool) -> Self {
+        if done {
+            Progress::complete(self.duration)
+        } else {
+            self
+        }
+    }
+
+    /// True once the whole horizon is simulated.
+    pub fn is_complete(&self) -> bool {
+        self.simulated >= self.duration
+    }
+
+    /// The fraction simulated, in [0, 1].
+    pub fn fraction(&self) -> f64 {
+        if self.duration > 0.0 {
+            (self.simulated / self.duration).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+}
+
 /// A simulated scenario.
 pub trait Scenario {
     /// The scenario family as `run --json` reports it (e.g. `"lie_bracket"`).
@@ -200,11 +240,31 @@ pub trait Scenario {
     /// Checks the parameters against their declared ranges, then [`Scenario::validate`], then
     /// simulates the whole horizon ([`Scenario::simulate_validated`]), replacing the previous run.
     fn simulate(&mut self) -> Result<(), SimError> {
+        self.check_params()?;
+        self.simulate_validated()
+    }
+    /// The checks [`Scenario::simulate`] makes before it simulates: the declared ranges, then
+    /// [`Scenario::validate`].
+    fn check_params(&mut self) -> Result<(), SimError> {
         if let Some((name, expected, got)) = crate::sim::params::check_ranges(self.params()).into_iter().next() {
             return Err(SimError::InvalidParameter { name, expected, got });
         }
-        self.validate()?;
-        self.simulate_validated()
+        self.validate()
+    }
+    /// Starts a simulation that streams in (after a slider change, so that the view follows at
+    /// once): checks as [`Scenario::simulate`] does, simulates at least the first `first` seconds
+    /// and returns how far it got; [`Scenario::stream`] adds the rest, and the run, plots and
+    /// drawing show what is there so far. Streamed to its end, the run is the one
+    /// [`Scenario::simulate`] gives, bit for bit. A scenario that does not stream (the default)
+    /// simulates the whole horizon here.
+    fn begin_streaming(&mut self, _first: f64) -> Result<Progress, SimError> {
+        self.simulate()?;
+        Ok(Progress::complete(self.duration()))
+    }
+    /// Simulates about `seconds` more of a run begun by [`Scenario::begin_streaming`] (at least one
+    /// step; nothing once it is complete) and returns how far it has got.
+    fn stream(&mut self, _seconds: f64) -> Result<Progress, SimError> {
+        Ok(Progress::complete(self.duration()))
     }
     /// The recorded run (empty before the first successful [`Scenario::simulate`]).
     fn run(&self) -> &Run;

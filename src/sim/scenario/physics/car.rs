@@ -6,7 +6,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-use super::car_lane::{simulate_lane, CarController, LaneRun, LaneSetup, SETTLE_TIME};
+use super::car_lane::{simulate_lane, CarController, LaneRun, LaneSetup, LaneSim, SETTLE_TIME};
 use super::draw::{self as pd, Frame};
 use crate::sim::control::chained::saturated::SaturatedParams;
 use crate::sim::control::open_loop::plan_auto;
@@ -20,7 +20,7 @@ use crate::sim::physics::measures::{planar_distance, pose_error};
 use crate::sim::physics::world::SUBSTEPS;
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::parking::{footprint, CarTask};
-use crate::sim::scenario::{check_sim, Handle, PlotSpec, Quantity, Results, Scenario, SimSettings};
+use crate::sim::scenario::{check_sim, Handle, PlotSpec, Progress, Quantity, Results, Scenario, SimSettings};
 use crate::sim::SimError;
 
 /// One lane: a copy of the car on ground of friction `mu` (`[[lanes]]`).
@@ -73,7 +73,7 @@ pub struct AxleSlip {
 }
 
 /// The scenario.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct CarPhysics {
     /// Step (the physics step) and horizon.
     pub sim: SimSettings,
@@ -90,6 +90,9 @@ pub struct CarPhysics {
     title: Option<String>,
     runs: Vec<LaneRun>,
     run: Run,
+    /// The lanes still being simulated, one per lane, while a run streams in
+    /// ([`Scenario::begin_streaming`]); empty otherwise.
+    streams: super::Streams<LaneSim>,
 }
 
 const STATES: [&str; 4] = ["x", "y", "theta", "phi"];
@@ -127,7 +130,18 @@ impl CarPhysics {
         if matches!(controller, CarController::Saturated(_)) {
             car.goal = [0.0; 4];
         }
-        CarPhysics { sim, car, body, ground, lanes, controller, title, runs: Vec::new(), run: Run::default() }
+        CarPhysics {
+            sim,
+            car,
+            body,
+            ground,
+            lanes,
+            controller,
+            title,
+            runs: Vec::new(),
+            run: Run::default(),
+            streams: super::Streams::default(),
+        }
     }
 
     /// Each lane's samples (after [`Scenario::simulate`]).
@@ -301,7 +315,9 @@ impl CarPhysics {
     }
 
     fn build_run(&self) -> Result<Run, SimError> {
-        let t: Vec<f64> = (0..=self.sim.steps()).map(|k| k as f64 * self.sim.dt).collect();
+        // Every lane has the same samples (all of them once complete; a streaming run's so far).
+        let samples = self.runs.iter().map(|r| r.q.len()).min().unwrap_or(0).min(self.sim.steps() + 1);
+        let t: Vec<f64> = (0..samples).map(|k| k as f64 * self.sim.dt).collect();
         let mut cols = Vec::new();
         let each = |f: &dyn Fn(&LaneRun) -> Vec<f64>, name: &str, group: &str, cols: &mut Vec<Signal>| {
             for (lane, run) in self.lanes.iter().zip(&self.runs) {
@@ -331,6 +347,37 @@ impl CarPhysics {
             &mut cols,
         );
         Run::from_signals(t, cols).into_finite()
+    }
+
+    /// Every lane's setup.
+    fn setups(&self) -> Vec<LaneSetup> {
+        self.lanes
+            .iter()
+            .map(|lane| LaneSetup {
+                body: self.body.clone(),
+                wheelbase: self.car.wheelbase,
+                ground: self.lane_ground(lane),
+                start: self.car.start,
+                goal: self.car.goal,
+                controller: self.controller.clone(),
+                dt: self.sim.dt,
+                steps: self.sim.steps(),
+            })
+            .collect()
+    }
+
+    /// How far the run has got.
+    fn progress(&self) -> Progress {
+        super::progress(self.run.len(), self.sim.dt, self.sim.steps(), self.sim.duration)
+    }
+
+    /// The run rebuilt from the lanes' samples so far; the streams dropped once complete.
+    fn after_chunk(&mut self) -> Result<Progress, SimError> {
+        self.run = self.build_run()?;
+        if self.run.len() > self.sim.steps() {
+            self.streams.clear();
+        }
+        Ok(self.progress())
     }
 
     /// The sample index at time `t`.
@@ -403,24 +450,41 @@ impl Scenario for CarPhysics {
     }
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {
-        let setups: Vec<LaneSetup> = self
-            .lanes
-            .iter()
-            .map(|lane| LaneSetup {
-                body: self.body.clone(),
-                wheelbase: self.car.wheelbase,
-                ground: self.lane_ground(lane),
-                start: self.car.start,
-                goal: self.car.goal,
-                controller: self.controller.clone(),
-                dt: self.sim.dt,
-                steps: self.sim.steps(),
-            })
-            .collect();
-        let runs = super::simulate_lanes(&self.lanes, &setups, simulate_lane)?;
+        self.streams.clear();
+        let runs = super::simulate_lanes(&self.lanes, &self.setups(), simulate_lane)?;
         self.runs = runs;
         self.run = self.build_run()?;
         Ok(())
+    }
+
+    /// Each lane's world set up and its first `first` seconds simulated (on the machine's
+    /// threads), shown at once; [`Scenario::stream`] goes on.
+    fn begin_streaming(&mut self, first: f64) -> Result<Progress, SimError> {
+        self.check_params()?;
+        self.streams.clear();
+        let (dt, total) = (self.sim.dt, self.sim.steps() + 1);
+        // The samples at 0, dt, …, up to and including `first`.
+        let samples = (super::samples_in(first, dt, total) + 1).min(total);
+        match super::Streams::begin(&self.lanes, &self.setups(), samples) {
+            Ok((streams, runs)) => {
+                (self.streams, self.runs) = (streams, runs);
+                self.after_chunk()
+            }
+            Err(e) => {
+                self.runs.clear();
+                self.run = Run::default();
+                Err(e)
+            }
+        }
+    }
+
+    fn stream(&mut self, seconds: f64) -> Result<Progress, SimError> {
+        if self.streams.is_empty() {
+            return Ok(self.progress());
+        }
+        let samples = super::samples_in(seconds, self.sim.dt, self.sim.steps() + 1);
+        self.streams.more(&self.lanes, &mut self.runs, samples)?;
+        self.after_chunk()
     }
 
     fn run(&self) -> &Run {

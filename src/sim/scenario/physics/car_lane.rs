@@ -231,7 +231,7 @@ impl LaneSim {
         self.k
     }
 
-    /// The samples recorded so far.
+    /// The samples recorded so far (since the last [`LaneSim::take_new`]).
     pub fn run(&self) -> &LaneRun {
         &self.run
     }
@@ -240,9 +240,33 @@ impl LaneSim {
     pub fn finish(self) -> LaneRun {
         self.run
     }
+
+    /// The samples recorded since the last call (all of them the first time), moved out: a
+    /// streaming run appends them to what it shows ([`LaneRun::append`]).
+    pub fn take_new(&mut self) -> LaneRun {
+        // A loss of contact across the seam is counted by [`LaneRun::append`].
+        std::mem::take(&mut self.run)
+    }
 }
 
 impl LaneRun {
+    /// Moves `more`'s samples (the next ones) onto the end of this run.
+    pub fn append(&mut self, more: &mut LaneRun) {
+        self.q.append(&mut more.q);
+        self.ghost.append(&mut more.ghost);
+        self.v.append(&mut more.v);
+        self.slip.append(&mut more.slip);
+        self.axles.append(&mut more.axles);
+        self.wheels.append(&mut more.wheels);
+        self.rotation.append(&mut more.rotation);
+        // A wheel that left the ground across the seam counts as in one run.
+        if let (Some(&prev), Some(&next)) = (self.contact.last(), more.contact.first()) {
+            self.contacts_lost += (prev & !next).count_ones() as usize;
+        }
+        self.contact.append(&mut more.contact);
+        self.contacts_lost += std::mem::take(&mut more.contacts_lost);
+    }
+
     /// Numbers a lane keeps per sample (q, ghost, v, slip, two axle forces, four wheels, the
     /// rotation, the contact bits), for the recording budget.
     pub const VALUES_PER_SAMPLE: usize = 4 + 4 + 2 + 2 + 2 * 4 + 4 * 3 + 4 + 1;
@@ -273,6 +297,23 @@ impl LaneRun {
     /// The ghost's path length, m.
     pub fn ghost_path_length(&self) -> f64 {
         self.ghost.windows(2).map(|w| planar_distance(&w[0], &w[1])).sum()
+    }
+}
+
+impl super::LaneStream for LaneSim {
+    type Setup = LaneSetup;
+    type Run = LaneRun;
+    fn start(setup: &LaneSetup) -> Result<Self, SimError> {
+        LaneSim::new(setup)
+    }
+    fn advance(&mut self, samples: usize) -> Result<bool, SimError> {
+        LaneSim::advance(self, samples)
+    }
+    fn take_new(&mut self) -> LaneRun {
+        LaneSim::take_new(self)
+    }
+    fn append(run: &mut LaneRun, mut more: LaneRun) {
+        run.append(&mut more);
     }
 }
 

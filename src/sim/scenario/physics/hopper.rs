@@ -12,7 +12,7 @@ use crate::sim::draw::{palette, DrawList, Glyph, GlyphKind, Label, Polyline};
 use crate::sim::params::{ParamMeta, ParamVisitor, Tunable};
 use crate::sim::physics::hopper::{wrap, Ghost, HopperBody, PhysicalHopper, SUBSTEPS};
 use crate::sim::run::{Run, Signal};
-use crate::sim::scenario::{check_sim, PlotSpec, Quantity, Results, Scenario, SimSettings};
+use crate::sim::scenario::{check_sim, PlotSpec, Progress, Quantity, Results, Scenario, SimSettings};
 use crate::sim::SimError;
 
 /// The shape loop (`[stroke]`): four sides of equal duration, hip_swing / hip_rate each.
@@ -80,7 +80,7 @@ pub struct HopperPhysicsResults {
 }
 
 /// The scenario.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct HopperPhysics {
     /// Step (the physics step) and horizon.
     pub sim: SimSettings,
@@ -93,6 +93,73 @@ pub struct HopperPhysics {
     title: Option<String>,
     samples: Vec<Sample>,
     run: Run,
+    /// The flight still being simulated while a run streams in.
+    stream: Option<Flight>,
+}
+
+/// The hopper in flight between two chunks of a run ([`Flight::advance`]): any chunks give the
+/// one-shot run bit for bit, since the world and the ghost step exactly as in one call.
+struct Flight {
+    robot: PhysicalHopper,
+    ghost: Ghost,
+    /// Steps taken.
+    k: usize,
+}
+
+impl std::fmt::Debug for Flight {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Flight").field("k", &self.k).finish_non_exhaustive()
+    }
+}
+
+impl Flight {
+    /// The hopper at its start and the first sample.
+    fn start(p: &HopperPhysics) -> Result<(Flight, Sample), SimError> {
+        let robot = PhysicalHopper::new(&p.hopper, p.start, p.sim.dt)?;
+        let m0 = robot.measure();
+        let ghost = Ghost::new(&p.hopper, m0.q)?;
+        let s = Sample {
+            q: m0.q,
+            psi: m0.body_angle,
+            ghost_phi: m0.q[2],
+            momentum: m0.angular_momentum,
+            spin: m0.body_spin,
+            v: p.stroke.input(0.0),
+        };
+        Ok((Flight { robot, ghost, k: 0 }, s))
+    }
+
+    /// Up to `steps` more steps, their samples pushed onto `samples` (which holds the last one);
+    /// true once the horizon is flown.
+    fn advance(&mut self, p: &HopperPhysics, samples: &mut Vec<Sample>, steps: usize) -> Result<bool, SimError> {
+        let (dt, total) = (p.sim.dt, p.sim.steps());
+        let end = (self.k + steps).min(total);
+        while self.k < end {
+            let k = self.k;
+            let Some(&s) = samples.last() else { break };
+            let v = p.stroke.input((k as f64 + 0.5) * dt);
+            self.robot.step(v);
+            let m = self.robot.measure();
+            let g = self.ghost.follow(m.q);
+            // φ and ψ unwrapped along the run.
+            let phi = s.q[2] + wrap(m.q[2] - s.q[2]);
+            let psi = s.psi + wrap(m.body_angle - s.psi);
+            let s = Sample {
+                q: [m.q[0], m.q[1], phi],
+                psi,
+                ghost_phi: g[2],
+                momentum: m.angular_momentum,
+                spin: m.body_spin,
+                v,
+            };
+            if !s.q.iter().chain([&s.momentum]).all(|x| x.is_finite()) {
+                return Err(SimError::NoSolution(format!("the hopper's state left the finite numbers at step {k}")));
+            }
+            samples.push(s);
+            self.k += 1;
+        }
+        Ok(self.k >= total)
+    }
 }
 
 /// One recorded step.
@@ -115,7 +182,7 @@ impl HopperPhysics {
 
     /// A scenario (not yet simulated).
     pub fn new(sim: SimSettings, start: [f64; 3], stroke: Stroke, hopper: HopperBody, title: Option<String>) -> Self {
-        HopperPhysics { sim, start, stroke, hopper, title, samples: Vec::new(), run: Run::default() }
+        HopperPhysics { sim, start, stroke, hopper, title, samples: Vec::new(), run: Run::default(), stream: None }
     }
 
     /// The run's results (after `simulate`).
@@ -134,6 +201,15 @@ impl HopperPhysics {
             angular_momentum_drift: drift,
             angular_momentum_drift_relative: if spin > 0.0 { drift / spin } else { 0.0 },
         }
+    }
+
+    /// The run rebuilt from the samples so far; the flight dropped once complete.
+    fn after_chunk(&mut self) -> Result<Progress, SimError> {
+        self.run = self.build_run()?;
+        if self.samples.len() > self.sim.steps() {
+            self.stream = None;
+        }
+        Ok(super::progress(self.samples.len(), self.sim.dt, self.sim.steps(), self.sim.duration))
     }
 
     fn build_run(&self) -> Result<Run, SimError> {
@@ -223,43 +299,45 @@ impl Scenario for HopperPhysics {
     }
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {
-        let mut robot = PhysicalHopper::new(&self.hopper, self.start, self.sim.dt)?;
-        let m0 = robot.measure();
-        let mut ghost = Ghost::new(&self.hopper, m0.q)?;
+        self.stream = None;
+        let (mut flight, first) = Flight::start(self)?;
         let mut samples = Vec::with_capacity(self.sim.steps() + 1);
-        let mut s = Sample {
-            q: m0.q,
-            psi: m0.body_angle,
-            ghost_phi: m0.q[2],
-            momentum: m0.angular_momentum,
-            spin: m0.body_spin,
-            v: self.stroke.input(0.0),
-        };
-        samples.push(s);
-        for k in 0..self.sim.steps() {
-            let v = self.stroke.input((k as f64 + 0.5) * self.sim.dt);
-            robot.step(v);
-            let m = robot.measure();
-            let g = ghost.follow(m.q);
-            // φ and ψ unwrapped along the run.
-            let phi = s.q[2] + wrap(m.q[2] - s.q[2]);
-            let psi = s.psi + wrap(m.body_angle - s.psi);
-            s = Sample {
-                q: [m.q[0], m.q[1], phi],
-                psi,
-                ghost_phi: g[2],
-                momentum: m.angular_momentum,
-                spin: m.body_spin,
-                v,
-            };
-            if !s.q.iter().chain([&s.momentum]).all(|x| x.is_finite()) {
-                return Err(SimError::NoSolution(format!("the hopper's state left the finite numbers at step {k}")));
-            }
-            samples.push(s);
-        }
+        samples.push(first);
+        flight.advance(self, &mut samples, self.sim.steps())?;
         self.samples = samples;
         self.run = self.build_run()?;
         Ok(())
+    }
+
+    /// The hopper's first `first` seconds flown and shown at once; [`Scenario::stream`] goes on.
+    fn begin_streaming(&mut self, first: f64) -> Result<Progress, SimError> {
+        self.check_params()?;
+        self.stream = None;
+        let (mut flight, s0) = Flight::start(self)?;
+        let mut samples = vec![s0];
+        let steps = super::samples_in(first, self.sim.dt, self.sim.steps());
+        let result = flight.advance(self, &mut samples, steps);
+        self.samples = samples;
+        if let Err(e) = result {
+            self.samples.clear();
+            self.run = Run::default();
+            return Err(e);
+        }
+        self.stream = Some(flight);
+        self.after_chunk()
+    }
+
+    fn stream(&mut self, seconds: f64) -> Result<Progress, SimError> {
+        if let Some(mut flight) = self.stream.take() {
+            let steps = super::samples_in(seconds, self.sim.dt, self.sim.steps());
+            let mut samples = std::mem::take(&mut self.samples);
+            let result = flight.advance(self, &mut samples, steps);
+            self.samples = samples;
+            result?;
+            self.stream = Some(flight);
+            return self.after_chunk();
+        }
+        Ok(super::progress(self.samples.len(), self.sim.dt, self.sim.steps(), self.sim.duration))
     }
 
     fn run(&self) -> &Run {

@@ -33,7 +33,17 @@ pub(crate) fn simulate_lanes<S: Sync, R: Send>(
     setups: &[S],
     simulate: impl Fn(&S) -> Result<R, SimError> + Sync,
 ) -> Result<Vec<R>, SimError> {
-    let results = crate::sim::parallel::map(setups.iter().collect(), |setup| {
+    each_lane(lanes, setups.iter().collect(), simulate)
+}
+
+/// [`simulate_lanes`] over owned jobs (a streaming run's lanes in progress, moved to their
+/// threads and back).
+pub(crate) fn each_lane<S: Send, R: Send>(
+    lanes: &[Lane],
+    jobs: Vec<S>,
+    simulate: impl Fn(S) -> Result<R, SimError> + Sync,
+) -> Result<Vec<R>, SimError> {
+    let results = crate::sim::parallel::map(jobs, |setup| {
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| simulate(setup)))
             .unwrap_or_else(|_| Err(SimError::NoSolution("a lane's simulation panicked".into())))
     });
@@ -47,4 +57,92 @@ pub(crate) fn simulate_lanes<S: Sync, R: Send>(
             })
         })
         .collect()
+}
+
+/// A lane's world that records in chunks, so that a run can stream in (the car's [`LaneSim`] and
+/// the differential drive's [`UnicycleLaneSim`]).
+///
+/// [`LaneSim`]: car_lane::LaneSim
+/// [`UnicycleLaneSim`]: unicycle_lane::UnicycleLaneSim
+pub(crate) trait LaneStream: Send + Sized {
+    /// What the lane is made from.
+    type Setup: Sync;
+    /// Its recorded samples.
+    type Run: Send;
+    /// The lane's world, settled, before its first sample.
+    fn start(setup: &Self::Setup) -> Result<Self, SimError>;
+    /// Records up to `samples` more; true once the horizon is recorded.
+    fn advance(&mut self, samples: usize) -> Result<bool, SimError>;
+    /// The samples recorded since the last call, moved out.
+    fn take_new(&mut self) -> Self::Run;
+    /// Appends `more` (the next samples) to `run`.
+    fn append(run: &mut Self::Run, more: Self::Run);
+}
+
+/// The lanes of a run streaming in, each on the machine's threads as [`simulate_lanes`] runs
+/// them; empty when no run is streaming.
+#[derive(Debug)]
+pub(crate) struct Streams<L> {
+    sims: Vec<L>,
+}
+
+impl<L> Default for Streams<L> {
+    fn default() -> Self {
+        Streams { sims: Vec::new() }
+    }
+}
+
+impl<L: LaneStream> Streams<L> {
+    /// Sets up every lane and records its first `samples` samples: the streams and the runs so far.
+    pub fn begin(lanes: &[Lane], setups: &[L::Setup], samples: usize) -> Result<(Self, Vec<L::Run>), SimError> {
+        let mut sims = simulate_lanes(lanes, setups, |setup| {
+            let mut sim = L::start(setup)?;
+            sim.advance(samples)?;
+            Ok(sim)
+        })?;
+        let runs = sims.iter_mut().map(L::take_new).collect();
+        Ok((Streams { sims }, runs))
+    }
+
+    /// Records `samples` more of every lane and appends them to `runs` (nothing when empty).
+    pub fn more(&mut self, lanes: &[Lane], runs: &mut [L::Run], samples: usize) -> Result<(), SimError> {
+        if self.sims.is_empty() {
+            return Ok(());
+        }
+        let sims = each_lane(lanes, std::mem::take(&mut self.sims), |mut sim: L| {
+            sim.advance(samples)?;
+            Ok(sim)
+        })?;
+        self.sims = sims;
+        for (run, sim) in runs.iter_mut().zip(&mut self.sims) {
+            L::append(run, sim.take_new());
+        }
+        Ok(())
+    }
+
+    /// Drops the lanes (the run is complete, or replaced).
+    pub fn clear(&mut self) {
+        self.sims.clear();
+    }
+
+    /// True when no run is streaming.
+    pub fn is_empty(&self) -> bool {
+        self.sims.is_empty()
+    }
+}
+
+/// Samples in `seconds` at step `dt`, at least one and at most `total`.
+pub(crate) fn samples_in(seconds: f64, dt: f64, total: usize) -> usize {
+    let n = (seconds.max(0.0) / dt).ceil();
+    if n.is_finite() && n < total as f64 {
+        (n as usize).max(1)
+    } else {
+        total
+    }
+}
+
+/// How far a run of `recorded` samples at step `dt` has got of `steps + 1` over `duration`.
+pub(crate) fn progress(recorded: usize, dt: f64, steps: usize, duration: f64) -> crate::sim::scenario::Progress {
+    crate::sim::scenario::Progress { simulated: recorded.saturating_sub(1) as f64 * dt, duration }
+        .complete_if(recorded > steps)
 }

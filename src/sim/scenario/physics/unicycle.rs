@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 
 use super::car::{drag_slope, slope_handle, Lane, SLOPE_HANDLE};
 use super::draw::{self as pd, Frame};
-use super::unicycle_lane::{simulate_unicycle_lane, UnicycleLaneRun, UnicycleLaneSetup};
+use super::unicycle_lane::{simulate_unicycle_lane, UnicycleLaneRun, UnicycleLaneSetup, UnicycleLaneSim};
 use crate::sim::budget;
 use crate::sim::control::chained::smooth::SmoothParams;
 use crate::sim::draw::{palette, DrawList, Glyph, GlyphKind, Label, Polyline};
@@ -20,7 +20,7 @@ use crate::sim::physics::measures::{planar_distance, pose_error};
 use crate::sim::physics::world::SUBSTEPS;
 use crate::sim::run::{Run, Signal};
 use crate::sim::scenario::physics::car_lane::SETTLE_TIME;
-use crate::sim::scenario::{check_sim, Handle, PlotSpec, Quantity, Results, Scenario, SimSettings};
+use crate::sim::scenario::{check_sim, Handle, PlotSpec, Progress, Quantity, Results, Scenario, SimSettings};
 use crate::sim::SimError;
 
 /// What `run --json` reports, per lane by its label.
@@ -47,7 +47,7 @@ pub struct UnicyclePhysicsResults {
 }
 
 /// The scenario.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct UnicyclePhysics {
     /// Step (the physics step) and horizon.
     pub sim: SimSettings,
@@ -64,6 +64,8 @@ pub struct UnicyclePhysics {
     title: Option<String>,
     runs: Vec<UnicycleLaneRun>,
     run: Run,
+    /// The lanes still being simulated while a run streams in; empty otherwise.
+    streams: super::Streams<UnicycleLaneSim>,
 }
 
 const STATES: [&str; 3] = ["x", "y", "theta"];
@@ -88,7 +90,18 @@ impl UnicyclePhysics {
         controller: SmoothParams,
         title: Option<String>,
     ) -> Self {
-        UnicyclePhysics { sim, start, robot, ground, lanes, controller, title, runs: Vec::new(), run: Run::default() }
+        UnicyclePhysics {
+            sim,
+            start,
+            robot,
+            ground,
+            lanes,
+            controller,
+            title,
+            runs: Vec::new(),
+            run: Run::default(),
+            streams: super::Streams::default(),
+        }
     }
 
     /// Each lane's samples (after [`Scenario::simulate`]).
@@ -139,7 +152,9 @@ impl UnicyclePhysics {
     }
 
     fn build_run(&self) -> Result<Run, SimError> {
-        let t: Vec<f64> = (0..=self.sim.steps()).map(|k| k as f64 * self.sim.dt).collect();
+        // Every lane has the same samples (all of them once complete; a streaming run's so far).
+        let samples = self.runs.iter().map(|r| r.q.len()).min().unwrap_or(0).min(self.sim.steps() + 1);
+        let t: Vec<f64> = (0..samples).map(|k| k as f64 * self.sim.dt).collect();
         let mut cols = Vec::new();
         let each = |f: &dyn Fn(&UnicycleLaneRun) -> Vec<f64>, name: &str, group: &str, cols: &mut Vec<Signal>| {
             for (lane, run) in self.lanes.iter().zip(&self.runs) {
@@ -163,6 +178,32 @@ impl UnicyclePhysics {
         );
         each(&|r| r.norm.clone(), "norm", "norm", &mut cols);
         Run::from_signals(t, cols).into_finite()
+    }
+}
+
+impl UnicyclePhysics {
+    /// Every lane's setup.
+    fn setups(&self) -> Vec<UnicycleLaneSetup> {
+        self.lanes
+            .iter()
+            .map(|lane| UnicycleLaneSetup {
+                body: self.robot.clone(),
+                ground: self.lane_ground(lane),
+                start: self.start,
+                controller: self.controller.clone(),
+                dt: self.sim.dt,
+                steps: self.sim.steps(),
+            })
+            .collect()
+    }
+
+    /// The run rebuilt from the lanes' samples so far; the streams dropped once complete.
+    fn after_chunk(&mut self) -> Result<Progress, SimError> {
+        self.run = self.build_run()?;
+        if self.run.len() > self.sim.steps() {
+            self.streams.clear();
+        }
+        Ok(super::progress(self.run.len(), self.sim.dt, self.sim.steps(), self.sim.duration))
     }
 }
 
@@ -258,22 +299,40 @@ impl Scenario for UnicyclePhysics {
     }
 
     fn simulate_validated(&mut self) -> Result<(), SimError> {
-        let setups: Vec<UnicycleLaneSetup> = self
-            .lanes
-            .iter()
-            .map(|lane| UnicycleLaneSetup {
-                body: self.robot.clone(),
-                ground: self.lane_ground(lane),
-                start: self.start,
-                controller: self.controller.clone(),
-                dt: self.sim.dt,
-                steps: self.sim.steps(),
-            })
-            .collect();
-        let runs = super::simulate_lanes(&self.lanes, &setups, simulate_unicycle_lane)?;
+        self.streams.clear();
+        let runs = super::simulate_lanes(&self.lanes, &self.setups(), simulate_unicycle_lane)?;
         self.runs = runs;
         self.run = self.build_run()?;
         Ok(())
+    }
+
+    /// Each lane's world set up and its first `first` seconds simulated, shown at once;
+    /// [`Scenario::stream`] goes on.
+    fn begin_streaming(&mut self, first: f64) -> Result<Progress, SimError> {
+        self.check_params()?;
+        self.streams.clear();
+        let (dt, total) = (self.sim.dt, self.sim.steps() + 1);
+        let samples = (super::samples_in(first, dt, total) + 1).min(total);
+        match super::Streams::begin(&self.lanes, &self.setups(), samples) {
+            Ok((streams, runs)) => {
+                (self.streams, self.runs) = (streams, runs);
+                self.after_chunk()
+            }
+            Err(e) => {
+                self.runs.clear();
+                self.run = Run::default();
+                Err(e)
+            }
+        }
+    }
+
+    fn stream(&mut self, seconds: f64) -> Result<Progress, SimError> {
+        if !self.streams.is_empty() {
+            let samples = super::samples_in(seconds, self.sim.dt, self.sim.steps() + 1);
+            self.streams.more(&self.lanes, &mut self.runs, samples)?;
+            return self.after_chunk();
+        }
+        Ok(super::progress(self.run.len(), self.sim.dt, self.sim.steps(), self.sim.duration))
     }
 
     fn run(&self) -> &Run {

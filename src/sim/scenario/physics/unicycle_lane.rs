@@ -85,6 +85,23 @@ impl UnicycleLaneRun {
         self.contact.push(bits);
     }
 
+    /// Moves `more`'s samples (the next ones) onto the end of this run.
+    pub fn append(&mut self, more: &mut UnicycleLaneRun) {
+        self.q.append(&mut more.q);
+        self.ghost.append(&mut more.ghost);
+        self.v.append(&mut more.v);
+        self.slip.append(&mut more.slip);
+        self.axle.append(&mut more.axle);
+        self.wheels.append(&mut more.wheels);
+        self.rotation.append(&mut more.rotation);
+        self.norm.append(&mut more.norm);
+        if let (Some(&prev), Some(&next)) = (self.contact.last(), more.contact.first()) {
+            self.contacts_lost += (prev & !next).count_ones() as usize;
+        }
+        self.contact.append(&mut more.contact);
+        self.contacts_lost += std::mem::take(&mut more.contacts_lost);
+    }
+
     /// Largest sustained |lateral velocity| of the axle, m/s: the largest |mean| over `window`
     /// consecutive samples (as the car's, [`super::car_lane::LaneRun::max_slip`]).
     pub fn max_slip(&self, window: usize) -> f64 {
@@ -121,39 +138,111 @@ fn reordered(q: [f64; 3], t: f64) -> Result<[f64; 3], SimError> {
     Ok([x[0], x[1], x[2]])
 }
 
-/// Drives one lane over the horizon.
+/// Drives one lane over the horizon: [`UnicycleLaneSim`] run to its end in one call.
 pub fn simulate_unicycle_lane(setup: &UnicycleLaneSetup) -> Result<UnicycleLaneRun, SimError> {
-    let dt = setup.dt;
-    let body = &setup.body;
-    let mut robot = PhysicalDiffDrive::new(body, &setup.ground, setup.start, dt);
-    for _ in 0..(SETTLE_TIME / dt).round() as usize {
-        robot.step([0.0, 0.0]);
+    let mut sim = UnicycleLaneSim::new(setup)?;
+    sim.advance(setup.steps + 1)?;
+    Ok(sim.take_new())
+}
+
+/// One lane driven a chunk of samples at a time (a run that streams in); chunks of any size give
+/// the one-shot run bit for bit (tested), since the world, the ghost and the two laws step
+/// exactly as in one call.
+pub struct UnicycleLaneSim {
+    setup: UnicycleLaneSetup,
+    robot: PhysicalDiffDrive,
+    ghost: UnicycleGhost,
+    law: SampledLaw<SmoothLaw>,
+    ghost_law: SampledLaw<SmoothLaw>,
+    run: UnicycleLaneRun,
+    m: DiffDriveMeasurement,
+    k: usize,
+}
+
+impl std::fmt::Debug for UnicycleLaneSim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("UnicycleLaneSim").field("k", &self.k).field("steps", &self.setup.steps).finish_non_exhaustive()
     }
-    let mut m = robot.measure();
-    let mut ghost = UnicycleGhost::new(m.q);
-    let horizon = setup.steps as f64 * dt;
-    let x0 = reordered(m.q, 0.0)?;
-    let mut law = SampledLaw::new(SmoothLaw::new(setup.controller.clone())?, &x0, horizon)?;
-    let mut ghost_law = law.clone();
-    let mut run = UnicycleLaneRun::default();
-    for k in 0..=setup.steps {
-        let t = k as f64 * dt;
-        let x = reordered(m.q, t)?;
-        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if k == setup.steps {
-            run.record(&m, ghost.q, [0.0, 0.0], norm, &setup.ground);
-            break;
+}
+
+impl UnicycleLaneSim {
+    /// The robot settled on its wheels, the ghost at its measured start, both laws started.
+    pub fn new(setup: &UnicycleLaneSetup) -> Result<Self, SimError> {
+        let dt = setup.dt;
+        let mut robot = PhysicalDiffDrive::new(&setup.body, &setup.ground, setup.start, dt);
+        for _ in 0..(SETTLE_TIME / dt).round() as usize {
+            robot.step([0.0, 0.0]);
         }
-        // (1.3.1) and (4.1.1) share their inputs: only the state is reordered.
-        let v = unicycle_inputs_from_chained(m.q, law.control(t, &x))?;
-        let ghost_v = unicycle_inputs_from_chained(ghost.q, ghost_law.control(t, &reordered(ghost.q, t)?))?;
-        run.record(&m, ghost.q, v, norm, &setup.ground);
-        robot.step(diff_drive_spin(v[0], v[1], body.wheel_separation, body.wheel_radius));
-        ghost.step(ghost_v, dt);
-        m = robot.measure();
-        if !m.q.iter().all(|x| x.is_finite()) {
-            return Err(SimError::Diverged { t: t + dt, what: "physical robot: state".into() });
-        }
+        let m = robot.measure();
+        let ghost = UnicycleGhost::new(m.q);
+        let horizon = setup.steps as f64 * dt;
+        let x0 = reordered(m.q, 0.0)?;
+        let law = SampledLaw::new(SmoothLaw::new(setup.controller.clone())?, &x0, horizon)?;
+        let ghost_law = law.clone();
+        Ok(UnicycleLaneSim {
+            setup: setup.clone(),
+            robot,
+            ghost,
+            law,
+            ghost_law,
+            run: UnicycleLaneRun::default(),
+            m,
+            k: 0,
+        })
     }
-    Ok(run)
+
+    /// Records up to `samples` more samples (stepping the world after each but the last);
+    /// returns true once the horizon's `steps + 1` samples are recorded.
+    pub fn advance(&mut self, samples: usize) -> Result<bool, SimError> {
+        let (dt, steps) = (self.setup.dt, self.setup.steps);
+        let body = &self.setup.body;
+        let mut left = samples;
+        while self.k <= steps && left > 0 {
+            let k = self.k;
+            let t = k as f64 * dt;
+            let x = reordered(self.m.q, t)?;
+            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            self.k += 1;
+            left -= 1;
+            if k == steps {
+                self.run.record(&self.m, self.ghost.q, [0.0, 0.0], norm, &self.setup.ground);
+                break;
+            }
+            // (1.3.1) and (4.1.1) share their inputs: only the state is reordered.
+            let v = unicycle_inputs_from_chained(self.m.q, self.law.control(t, &x))?;
+            let ghost_x = reordered(self.ghost.q, t)?;
+            let ghost_v = unicycle_inputs_from_chained(self.ghost.q, self.ghost_law.control(t, &ghost_x))?;
+            self.run.record(&self.m, self.ghost.q, v, norm, &self.setup.ground);
+            self.robot.step(diff_drive_spin(v[0], v[1], body.wheel_separation, body.wheel_radius));
+            self.ghost.step(ghost_v, dt);
+            self.m = self.robot.measure();
+            if !self.m.q.iter().all(|x| x.is_finite()) {
+                return Err(SimError::Diverged { t: t + dt, what: "physical robot: state".into() });
+            }
+        }
+        Ok(self.k > steps)
+    }
+
+    /// The samples recorded since the last call, moved out (a loss of contact across the seam
+    /// is counted by [`UnicycleLaneRun::append`]).
+    pub fn take_new(&mut self) -> UnicycleLaneRun {
+        std::mem::take(&mut self.run)
+    }
+}
+
+impl super::LaneStream for UnicycleLaneSim {
+    type Setup = UnicycleLaneSetup;
+    type Run = UnicycleLaneRun;
+    fn start(setup: &UnicycleLaneSetup) -> Result<Self, SimError> {
+        UnicycleLaneSim::new(setup)
+    }
+    fn advance(&mut self, samples: usize) -> Result<bool, SimError> {
+        UnicycleLaneSim::advance(self, samples)
+    }
+    fn take_new(&mut self) -> UnicycleLaneRun {
+        UnicycleLaneSim::take_new(self)
+    }
+    fn append(run: &mut UnicycleLaneRun, mut more: UnicycleLaneRun) {
+        run.append(&mut more);
+    }
 }
