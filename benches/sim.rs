@@ -151,6 +151,21 @@ fn print_figures() {
             "FIGURE re-simulate {scene} ideal: {a:.3} ms; with noise/EKF, lags, parameter error: {b:.3} ms median (+{:.0} %, target <= +30 %)",
             100.0 * (b / a - 1.0)
         );
+        // The part of that which is the change of model, not the imperfections: the same scene on
+        // the sampled vehicle loop with an exact plant (`[plant]` at the model's values).
+        // (ch5_saturated_case1 stays on the chain: no plant to differ.)
+        if scene.starts_with("ch5_saturated") {
+            continue;
+        }
+        let exact = if scene.starts_with("ch4") { "plant.speed_gain=1" } else { "plant.wheelbase=0" };
+        let mut loop_set = ideal_set.clone();
+        loop_set.push(exact.to_string());
+        let mut exact_loop = load_file(&path, &loop_set).expect("loads");
+        let c = median_ms(21, || exact_loop.scenario.simulate().expect("simulates"));
+        println!(
+            "  breakdown: {scene} on the vehicle loop with an exact plant: {c:.3} ms; the imperfections add +{:.0} % to it",
+            100.0 * (b / c - 1.0)
+        );
     }
     // The chapter-6 replan figure is printed by benches/auv_plan.rs.
     for path in list_scenes(&scenes_dir()) {
