@@ -118,3 +118,18 @@ fn the_app_streams_a_physics_run_over_frames() {
     assert!(frames >= 2, "{frames} frames");
     assert!(csv(&s) == csv(&whole));
 }
+
+/// A recording that needs the whole run finishes a stream at once.
+#[cfg(feature = "app")]
+#[test]
+fn finishing_a_stream_gives_the_whole_run_at_once() {
+    use nhsim::ui::AppState;
+    let whole = load("ch1_unicycle_physics");
+    let mut s = load("ch1_unicycle_physics");
+    let mut app = AppState::new(Vec::new(), 0, Some(&*s.scenario));
+    app.resimulate(&mut *s.scenario);
+    assert!(app.streaming.is_some());
+    app.finish_streaming(&mut *s.scenario);
+    assert!(app.streaming.is_none() && app.error.is_none());
+    assert!(csv(&s) == csv(&whole));
+}

@@ -360,6 +360,10 @@ impl NhsimApp {
                 }
             }
             BarAction::RecordGif(seconds) => {
+                // A GIF records the whole run: one still streaming in is finished first.
+                if let Some(l) = self.loaded.as_mut() {
+                    self.state.finish_streaming(l.scenario.as_mut());
+                }
                 if let (Some(v), Some(l)) = (&self.view, &self.loaded) {
                     let t0 = self.state.transport.t;
                     self.share.start_gif(v.size(), seconds, t0, l.scenario.duration(), &l.name);

@@ -170,6 +170,7 @@ impl AppState {
         self.transport.playing = false;
         self.error = None;
         self.handle_drag = None;
+        self.streaming = None;
         self.sim_ok = !scenario.run().is_empty();
         self.fit(scenario);
         self.fit_pending = true;
@@ -209,6 +210,15 @@ impl AppState {
                 self.streaming = None;
             }
         }
+    }
+
+    /// The rest of a run streaming in, at once (before a recording that needs all of it).
+    pub fn finish_streaming(&mut self, scenario: &mut dyn Scenario) {
+        while self.streaming.is_some() {
+            self.stream_chunk = f64::INFINITY;
+            self.continue_streaming(scenario);
+        }
+        self.stream_chunk = 0.5;
     }
 
     /// One frame's share of a run streaming in: about [`STREAM_FRAME_S`] of wall time (the
