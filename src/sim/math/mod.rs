@@ -13,3 +13,4 @@ pub mod riccati;
 pub mod rng;
 pub mod ticks;
 pub mod trig;
+pub mod ziggurat;

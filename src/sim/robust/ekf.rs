@@ -98,10 +98,15 @@ impl<const N: usize> Ekf<N> {
         for (j, kj) in k.iter().enumerate() {
             self.x[j] += kj * innovation;
         }
-        // P_ab += s k_a k_b − k_a pc_b − pc_a k_b, entry by entry (no temporaries).
+        // P_ab += s k_a k_b − k_a pc_b − pc_a k_b, entry by entry (no temporaries): the update is
+        // symmetric in a and b, so the lower triangle is computed and mirrored.
         for b in 0..N {
-            for a in 0..N {
-                self.p[(a, b)] += s * k[a] * k[b] - k[a] * pc[b] - pc[a] * k[b];
+            for a in b..N {
+                let d = s * k[a] * k[b] - k[a] * pc[b] - pc[a] * k[b];
+                self.p[(a, b)] += d;
+                if a != b {
+                    self.p[(b, a)] += d;
+                }
             }
         }
         true

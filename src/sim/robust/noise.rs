@@ -3,6 +3,7 @@
 //! different seed a different one, and two sensors never share draws.
 
 use crate::sim::math::rng::Rng;
+use crate::sim::math::ziggurat::fill_standard_normal;
 
 /// A source of independent standard normal samples, one stream per signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,24 +28,15 @@ impl Noise {
     }
 
     /// Sample `k` of the block stream `stream`: `out.len()` independent N(0, 1) values at once
-    /// (the sensors read together each step), from one keyed generator by Marsaglia's polar
-    /// method, two values per accepted pair (Marsaglia & Bray, SIAM Review 6, 1964): u, v uniform
-    /// on (−1, 1), s = u² + v² accepted in (0, 1), then u·√(−2 ln s / s) and v·√(−2 ln s / s). One
-    /// logarithm and one root per two values and no trigonometry, where [`Noise::standard`] takes a
-    /// keyed generator, a logarithm, a root and a cosine per value; a sensor suite drawn every
-    /// step spends a third of an imperfect run there otherwise. Block streams are their own
-    /// family: block `stream` shares nothing with [`Noise::standard`]'s stream of the same number.
-    /// A pair is tried at most 64 times (each try is accepted with probability π/4; 64 rejections
-    /// in a row have probability 1e-43) and then falls back to Box–Muller, so the work is bounded.
+    /// (the sensors read together each step), from one keyed generator by the ziggurat
+    /// ([`crate::sim::math::ziggurat`]: a table look-up per value nearly always, where
+    /// [`Noise::standard`] takes a keyed generator, a logarithm, a root and a cosine per value; a
+    /// sensor suite drawn every step spent a third of an imperfect run there). Block streams are
+    /// their own family: block `stream` shares nothing with [`Noise::standard`]'s stream of the
+    /// same number. The work per value is bounded (the ziggurat's rejections are).
     pub fn fill(&self, stream: u64, k: u64, out: &mut [f64]) {
         let mut rng = Rng::keyed(self.seed ^ 0x9E37_79B9_7F4A_7C15, (stream << 40) ^ k);
-        for pair in out.chunks_mut(2) {
-            let (a, b) = polar_pair(&mut rng);
-            pair[0] = a;
-            if let Some(second) = pair.get_mut(1) {
-                *second = b;
-            }
-        }
+        fill_standard_normal(&mut rng, out);
     }
 
     /// [`Noise::fill`] into an array.
@@ -62,20 +54,6 @@ impl Noise {
             bias + sigma * self.standard(stream, k)
         }
     }
-}
-
-/// Two independent N(0, 1) values by the polar method ([`Noise::fill`]).
-fn polar_pair(rng: &mut Rng) -> (f64, f64) {
-    for _ in 0..64 {
-        let u = rng.uniform(-1.0, 1.0);
-        let v = rng.uniform(-1.0, 1.0);
-        let s = u * u + v * v;
-        if s > 0.0 && s < 1.0 {
-            let f = (-2.0 * s.ln() / s).sqrt();
-            return (u * f, v * f);
-        }
-    }
-    (rng.gaussian(), rng.gaussian())
 }
 
 #[cfg(test)]
@@ -97,7 +75,7 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / m;
         assert!(mean.abs() < 4.0 / m.sqrt(), "mean {mean}");
         assert!((var - 1.0).abs() < 4.0 * (2.0 / m).sqrt(), "variance {var}");
-        let pair: f64 = xs.chunks(2).map(|p| p[0] * p[1]).sum::<f64>() / (m / 2.0);
+        let pair: f64 = xs.chunks(2).map(|p| p[0] * p[1]).sum::<f64>() / (m / 2.0); // neighbours
         let next: f64 = xs.chunks(8).zip(xs.chunks(8).skip(1)).map(|(a, b)| a[7] * b[0]).sum::<f64>() / (m / 8.0);
         assert!(pair.abs() < 4.0 / (m / 2.0).sqrt() && next.abs() < 4.0 / (m / 8.0).sqrt(), "{pair} {next}");
         let tails = xs.iter().filter(|x| x.abs() > 1.959_964).count() as f64 / m;
@@ -105,7 +83,7 @@ mod tests {
         assert_eq!(n.block::<5>(3, 7), Noise::new(11).block::<5>(3, 7));
         assert_ne!(n.block::<5>(3, 7), n.block::<5>(4, 7));
         assert_ne!(n.block::<5>(3, 7), Noise::new(12).block::<5>(3, 7));
-        // An odd length is the first values of the next even one.
+        // A shorter block is the first values of a longer one.
         assert_eq!(n.block::<3>(2, 9)[..], n.block::<4>(2, 9)[..3]);
     }
 
