@@ -117,8 +117,13 @@ impl Run {
     /// The first signal and time that hold a non-finite value, if any.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
         for s in &self.signals {
-            if let Some(i) = s.values.iter().position(|v| !v.is_finite()) {
-                return Some((s.name.clone(), self.t[i]));
+            // Whether a block holds a non-finite value, as an OR over it with no early exit (so
+            // it runs as vector code); the value is looked for only in such a block.
+            for (b, block) in s.values.chunks(256).enumerate() {
+                if block.iter().fold(0u8, |acc, v| acc | u8::from(!v.is_finite())) != 0 {
+                    let i = block.iter().position(|v| !v.is_finite()).map_or(0, |i| i + 256 * b);
+                    return Some((s.name.clone(), self.t.get(i).copied().unwrap_or(f64::NAN)));
+                }
             }
         }
         None
@@ -170,5 +175,17 @@ mod tests {
         r.push(0.0, &[1.0]);
         r.push(0.1, &[f64::NAN]);
         assert_eq!(r.first_non_finite(), Some(("x".to_string(), 0.1)));
+        // Beyond the first block of 256, an infinity in a later signal, and the clean run.
+        let mut r = Run::with_signals([("a", "state"), ("b", "state")]);
+        for k in 0..1000 {
+            let b = if k == 700 { f64::NEG_INFINITY } else { 1e300 };
+            r.push(k as f64, &[k as f64, b]);
+        }
+        assert_eq!(r.first_non_finite(), Some(("b".to_string(), 700.0)));
+        let mut r = Run::with_signals([("a", "state")]);
+        for k in 0..1000 {
+            r.push(k as f64, &[f64::MAX]);
+        }
+        assert_eq!(r.first_non_finite(), None);
     }
 }
