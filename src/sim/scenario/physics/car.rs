@@ -366,23 +366,26 @@ impl CarPhysics {
             .collect()
     }
 
-    /// How far the run has got.
-    fn progress(&self) -> Progress {
-        super::progress(self.run.len(), self.sim.dt, self.sim.steps(), self.sim.duration)
-    }
-
-    /// The run rebuilt from the lanes' samples so far; the streams dropped once complete.
-    fn after_chunk(&mut self) -> Result<Progress, SimError> {
-        self.run = self.build_run()?;
-        if self.run.len() > self.sim.steps() {
-            self.streams.clear();
-        }
-        Ok(self.progress())
-    }
-
     /// The sample index at time `t`.
     fn index(&self, t: f64) -> usize {
         self.run.index_at(t)
+    }
+}
+
+impl super::LaneScenario for CarPhysics {
+    type Lane = LaneSim;
+    fn lane_setups(&self) -> Vec<LaneSetup> {
+        self.setups()
+    }
+    fn lane_state(&mut self) -> super::LaneState<'_, LaneSim> {
+        (&self.lanes, &mut self.streams, &mut self.runs)
+    }
+    fn horizon(&self) -> (f64, usize, f64) {
+        (self.sim.dt, self.sim.steps(), self.sim.duration)
+    }
+    fn rebuild_run(&mut self) -> Result<usize, SimError> {
+        self.run = self.build_run()?;
+        Ok(self.run.len())
     }
 }
 
@@ -460,31 +463,11 @@ impl Scenario for CarPhysics {
     /// Each lane's world set up and its first `first` seconds simulated (on the machine's
     /// threads), shown at once; [`Scenario::stream`] goes on.
     fn begin_streaming(&mut self, first: f64) -> Result<Progress, SimError> {
-        self.check_params()?;
-        self.streams.clear();
-        let (dt, total) = (self.sim.dt, self.sim.steps() + 1);
-        // The samples at 0, dt, …, up to and including `first`.
-        let samples = (super::samples_in(first, dt, total) + 1).min(total);
-        match super::Streams::begin(&self.lanes, &self.setups(), samples) {
-            Ok((streams, runs)) => {
-                (self.streams, self.runs) = (streams, runs);
-                self.after_chunk()
-            }
-            Err(e) => {
-                self.runs.clear();
-                self.run = Run::default();
-                Err(e)
-            }
-        }
+        super::begin_lane_stream(self, first)
     }
 
     fn stream(&mut self, seconds: f64) -> Result<Progress, SimError> {
-        if self.streams.is_empty() {
-            return Ok(self.progress());
-        }
-        let samples = super::samples_in(seconds, self.sim.dt, self.sim.steps() + 1);
-        self.streams.more(&self.lanes, &mut self.runs, samples)?;
-        self.after_chunk()
+        super::stream_lanes(self, seconds)
     }
 
     fn run(&self) -> &Run {

@@ -12,6 +12,7 @@ pub mod unicycle;
 pub mod unicycle_lane;
 
 use crate::sim::params::{ParamMeta, ParamVisitor};
+use crate::sim::scenario::{Progress, Scenario};
 use crate::sim::SimError;
 use car::Lane;
 
@@ -104,6 +105,19 @@ impl<L: LaneStream> Streams<L> {
         Ok((Streams { sims }, runs))
     }
 
+    /// [`Streams::begin`] for the first `first` seconds of a horizon of `steps` steps of `dt`
+    /// (the samples at 0, dt, …, up to and including `first`).
+    pub fn begin_lanes(
+        lanes: &[Lane],
+        setups: &[L::Setup],
+        first: f64,
+        dt: f64,
+        steps: usize,
+    ) -> Result<(Self, Vec<L::Run>), SimError> {
+        let total = steps + 1;
+        Self::begin(lanes, setups, (samples_in(first, dt, total) + 1).min(total))
+    }
+
     /// Records `samples` more of every lane and appends them to `runs` (nothing when empty).
     pub fn more(&mut self, lanes: &[Lane], runs: &mut [L::Run], samples: usize) -> Result<(), SimError> {
         if self.sims.is_empty() {
@@ -145,4 +159,68 @@ pub(crate) fn samples_in(seconds: f64, dt: f64, total: usize) -> usize {
 pub(crate) fn progress(recorded: usize, dt: f64, steps: usize, duration: f64) -> crate::sim::scenario::Progress {
     crate::sim::scenario::Progress { simulated: recorded.saturating_sub(1) as f64 * dt, duration }
         .complete_if(recorded > steps)
+}
+
+/// The lanes, the streams and the runs so far of a [`LaneScenario`].
+pub(crate) type LaneState<'a, L> = (&'a [Lane], &'a mut Streams<L>, &'a mut Vec<<L as LaneStream>::Run>);
+
+/// A scenario of independent lanes that streams (the car's and the differential drive's): its
+/// lanes' setups, its streams and runs, its horizon, and its run rebuilt from the runs.
+/// [`begin_lane_stream`] and [`stream_lanes`] are its [`Scenario::begin_streaming`] and
+/// [`Scenario::stream`].
+pub(crate) trait LaneScenario: Scenario {
+    /// The lane's world.
+    type Lane: LaneStream;
+    /// Every lane's setup.
+    fn lane_setups(&self) -> Vec<<Self::Lane as LaneStream>::Setup>;
+    /// The lanes, the streams and the runs so far.
+    fn lane_state(&mut self) -> LaneState<'_, Self::Lane>;
+    /// (dt, steps, duration).
+    fn horizon(&self) -> (f64, usize, f64);
+    /// Rebuilds the run from the runs so far; its samples.
+    fn rebuild_run(&mut self) -> Result<usize, SimError>;
+}
+
+/// Checks as [`Scenario::simulate`] does, sets every lane up and simulates its first `first`
+/// seconds (on the machine's threads).
+pub(crate) fn begin_lane_stream<S: LaneScenario>(s: &mut S, first: f64) -> Result<Progress, SimError> {
+    s.check_params()?;
+    let setups = s.lane_setups();
+    let (dt, steps, _) = s.horizon();
+    let (lanes, streams, runs) = s.lane_state();
+    streams.clear();
+    runs.clear();
+    match Streams::begin_lanes(lanes, &setups, first, dt, steps) {
+        Ok((begun, first_runs)) => {
+            *streams = begun;
+            *runs = first_runs;
+            after_lane_chunk(s)
+        }
+        Err(e) => {
+            // No lanes: an empty run.
+            let _ = s.rebuild_run();
+            Err(e)
+        }
+    }
+}
+
+/// About `seconds` more of every lane of a run begun by [`begin_lane_stream`].
+pub(crate) fn stream_lanes<S: LaneScenario>(s: &mut S, seconds: f64) -> Result<Progress, SimError> {
+    let (dt, steps, duration) = s.horizon();
+    let (lanes, streams, runs) = s.lane_state();
+    if streams.is_empty() {
+        return Ok(progress(s.run().len(), dt, steps, duration));
+    }
+    streams.more(lanes, runs, samples_in(seconds, dt, steps + 1))?;
+    after_lane_chunk(s)
+}
+
+/// The run rebuilt; the streams dropped once it is complete.
+fn after_lane_chunk<S: LaneScenario>(s: &mut S) -> Result<Progress, SimError> {
+    let n = s.rebuild_run()?;
+    let (dt, steps, duration) = s.horizon();
+    if n > steps {
+        s.lane_state().1.clear();
+    }
+    Ok(progress(n, dt, steps, duration))
 }

@@ -196,14 +196,22 @@ impl UnicyclePhysics {
             })
             .collect()
     }
+}
 
-    /// The run rebuilt from the lanes' samples so far; the streams dropped once complete.
-    fn after_chunk(&mut self) -> Result<Progress, SimError> {
+impl super::LaneScenario for UnicyclePhysics {
+    type Lane = UnicycleLaneSim;
+    fn lane_setups(&self) -> Vec<UnicycleLaneSetup> {
+        self.setups()
+    }
+    fn lane_state(&mut self) -> super::LaneState<'_, UnicycleLaneSim> {
+        (&self.lanes, &mut self.streams, &mut self.runs)
+    }
+    fn horizon(&self) -> (f64, usize, f64) {
+        (self.sim.dt, self.sim.steps(), self.sim.duration)
+    }
+    fn rebuild_run(&mut self) -> Result<usize, SimError> {
         self.run = self.build_run()?;
-        if self.run.len() > self.sim.steps() {
-            self.streams.clear();
-        }
-        Ok(super::progress(self.run.len(), self.sim.dt, self.sim.steps(), self.sim.duration))
+        Ok(self.run.len())
     }
 }
 
@@ -309,30 +317,11 @@ impl Scenario for UnicyclePhysics {
     /// Each lane's world set up and its first `first` seconds simulated, shown at once;
     /// [`Scenario::stream`] goes on.
     fn begin_streaming(&mut self, first: f64) -> Result<Progress, SimError> {
-        self.check_params()?;
-        self.streams.clear();
-        let (dt, total) = (self.sim.dt, self.sim.steps() + 1);
-        let samples = (super::samples_in(first, dt, total) + 1).min(total);
-        match super::Streams::begin(&self.lanes, &self.setups(), samples) {
-            Ok((streams, runs)) => {
-                (self.streams, self.runs) = (streams, runs);
-                self.after_chunk()
-            }
-            Err(e) => {
-                self.runs.clear();
-                self.run = Run::default();
-                Err(e)
-            }
-        }
+        super::begin_lane_stream(self, first)
     }
 
     fn stream(&mut self, seconds: f64) -> Result<Progress, SimError> {
-        if !self.streams.is_empty() {
-            let samples = super::samples_in(seconds, self.sim.dt, self.sim.steps() + 1);
-            self.streams.more(&self.lanes, &mut self.runs, samples)?;
-            return self.after_chunk();
-        }
-        Ok(super::progress(self.run.len(), self.sim.dt, self.sim.steps(), self.sim.duration))
+        super::stream_lanes(self, seconds)
     }
 
     fn run(&self) -> &Run {
