@@ -215,10 +215,9 @@ impl AppState {
     /// The rest of a run streaming in, at once (before a recording that needs all of it).
     pub fn finish_streaming(&mut self, scenario: &mut dyn Scenario) {
         while self.streaming.is_some() {
-            self.stream_chunk = f64::INFINITY;
-            self.continue_streaming(scenario);
+            let r = scenario.stream(f64::INFINITY);
+            self.after_stream(r);
         }
-        self.stream_chunk = 0.5;
     }
 
     /// One frame's share of a run streaming in: about [`STREAM_FRAME_S`] of wall time (the
@@ -228,19 +227,23 @@ impl AppState {
             return false;
         }
         let t0 = web_time::Instant::now();
-        match scenario.stream(self.stream_chunk) {
-            Ok(p) => {
-                let took = t0.elapsed().as_secs_f64().max(1e-6);
-                self.stream_chunk = (self.stream_chunk * (STREAM_FRAME_S / took).clamp(0.5, 2.0)).clamp(0.02, 30.0);
-                self.streaming = (!p.is_complete()).then_some(p);
-            }
+        let r = scenario.stream(self.stream_chunk);
+        let took = t0.elapsed().as_secs_f64().max(1e-6);
+        self.stream_chunk = (self.stream_chunk * (STREAM_FRAME_S / took).clamp(0.5, 2.0)).clamp(0.02, 30.0);
+        self.after_stream(r);
+        self.streaming.is_some()
+    }
+
+    /// How far a stream has got, or its error for the panel.
+    fn after_stream(&mut self, r: Result<Progress, crate::sim::SimError>) {
+        match r {
+            Ok(p) => self.streaming = (!p.is_complete()).then_some(p),
             Err(e) => {
                 self.error = Some(format!("simulation failed: {e}"));
                 self.sim_ok = false;
                 self.streaming = None;
             }
         }
-        self.streaming.is_some()
     }
 
     /// Refreshes [`AppState::draw`] at the current time (unless the last simulation failed) and

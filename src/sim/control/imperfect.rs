@@ -664,21 +664,20 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
         // One library sine and cosine of each angle a step serve the transform and the RK4 step.
         let trig = CarriedTrig::at(&mut truth_trig, vehicle, &q);
         vehicle.chained_at(&q, &trig, &mut x).map_err(|e| singular(t, "vehicle", e))?;
-        let mut estimate_trig = None;
+        // The filter's estimate after this step's fix, and its angles' sines and cosines.
+        let mut estimate = None;
         if let (Some(f), Some(p)) = (filter.as_mut(), est_params.as_ref()) {
             if k % fix_every == 0 {
                 f.update(p, &q, &est_noise, (k / fix_every) as u64);
             }
             let e = f.sample(&q);
-            estimate_trig = Some(CarriedTrig::at(&mut filter_trig, vehicle, &e.x[..q.len()]));
+            estimate = Some((e.x, CarriedTrig::at(&mut filter_trig, vehicle, &e.x[..q.len()])));
             out.estimate.push(e);
         }
         // What the controller reads.
-        match (&filter, est_params, &sensor) {
-            (Some(_), Some(p), _) if p.use_estimate => {
-                let e = out.estimate.last().map(|e| e.x).unwrap_or_default();
-                let te = estimate_trig.unwrap_or_else(|| PoseTrig::of(vehicle, &e[..q.len()]));
-                vehicle.chained_at(&e[..q.len()], &te, &mut y).map_err(|e| singular(t, "estimate", e))?;
+        match (&estimate, est_params, &sensor) {
+            (Some((e, te)), Some(p), _) if p.use_estimate => {
+                vehicle.chained_at(&e[..q.len()], te, &mut y).map_err(|e| singular(t, "estimate", e))?;
             }
             (_, _, Some((p, noise))) if p.sigma != 0.0 || p.bias != 0.0 => {
                 // Each coordinate's draw for the sensor period (held over it: drawn once).
@@ -713,7 +712,7 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
         // The vehicle's inputs, through the model at the pose the controller believes.
         let v = vehicle.inputs_at(&y[..n], ua).map_err(|e| singular(t, "controller's pose", e))?;
         rk4_carried(vehicle, l_plant, gain, &mut q, v, dt, &trig);
-        if let (Some(f), Some(te)) = (filter.as_mut(), estimate_trig.as_ref()) {
+        if let (Some(f), Some((_, te))) = (filter.as_mut(), estimate.as_ref()) {
             f.predict(vehicle, v, dt, te);
         }
     }

@@ -94,19 +94,8 @@ impl<L> Default for Streams<L> {
 }
 
 impl<L: LaneStream> Streams<L> {
-    /// Sets up every lane and records its first `samples` samples: the streams and the runs so far.
-    pub fn begin(lanes: &[Lane], setups: &[L::Setup], samples: usize) -> Result<(Self, Vec<L::Run>), SimError> {
-        let mut sims = simulate_lanes(lanes, setups, |setup| {
-            let mut sim = L::start(setup)?;
-            sim.advance(samples)?;
-            Ok(sim)
-        })?;
-        let runs = sims.iter_mut().map(L::take_new).collect();
-        Ok((Streams { sims }, runs))
-    }
-
-    /// [`Streams::begin`] for the first `first` seconds of a horizon of `steps` steps of `dt`
-    /// (the samples at 0, dt, …, up to and including `first`).
+    /// Sets up every lane and records its first `first` seconds of a horizon of `steps` steps of
+    /// `dt` (the samples at 0, dt, …, up to and including `first`): the streams and the runs so far.
     pub fn begin_lanes(
         lanes: &[Lane],
         setups: &[L::Setup],
@@ -115,7 +104,14 @@ impl<L: LaneStream> Streams<L> {
         steps: usize,
     ) -> Result<(Self, Vec<L::Run>), SimError> {
         let total = steps + 1;
-        Self::begin(lanes, setups, (samples_in(first, dt, total) + 1).min(total))
+        let samples = (samples_in(first, dt, total) + 1).min(total);
+        let mut sims = simulate_lanes(lanes, setups, |setup| {
+            let mut sim = L::start(setup)?;
+            sim.advance(samples)?;
+            Ok(sim)
+        })?;
+        let runs = sims.iter_mut().map(L::take_new).collect();
+        Ok((Streams { sims }, runs))
     }
 
     /// Records `samples` more of every lane and appends them to `runs` (nothing when empty).

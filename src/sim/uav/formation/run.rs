@@ -65,6 +65,15 @@ pub struct Breach {
     pub depth: f64,
 }
 
+/// The obstacles `(x, y, R)` at time `t`: the static ones, then the moving ones where they are.
+fn obstacles_at(p: &FormationParams, t: f64) -> impl Iterator<Item = [f64; 3]> + '_ {
+    let moving = p.moving_obstacles.iter().map(move |d| {
+        let c = d.at(t);
+        [c[0], c[1], d.radius]
+    });
+    p.obstacles.iter().copied().chain(moving)
+}
+
 /// The first breach of the state `pts` at time `t`, given its least separation and clearance:
 /// the closest pair, or the UAV and obstacle, found pair by pair (once per flight).
 fn find_breach(pts: &[Vec2], t: f64, (sep, clear): (f64, f64), p: &FormationParams) -> Option<Breach> {
@@ -91,12 +100,8 @@ fn find_breach(pts: &[Vec2], t: f64, (sep, clear): (f64, f64), p: &FormationPara
         });
     }
     if clear < 0.0 {
-        let moving = p.moving_obstacles.iter().map(|d| {
-            let c = d.at(t);
-            [c[0], c[1], d.radius]
-        });
         let mut best = (f64::INFINITY, 0, 0);
-        for (k, o) in p.obstacles.iter().copied().chain(moving).enumerate() {
+        for (k, o) in obstacles_at(p, t).enumerate() {
             for (i, a) in pts.iter().enumerate() {
                 let c = crate::sim::uav::dist2(*a, [o[0], o[1]]).sqrt() - o[2] - r;
                 if c < best.0 {
@@ -208,11 +213,7 @@ fn record(mut f: Formation, p: &FormationParams) -> Result<FormationRun, SimErro
         let sep = separation.within_cap(&pts);
         m.min_separation = m.min_separation.min(sep);
         let t = f.time();
-        let moving = p.moving_obstacles.iter().map(|d| {
-            let c = d.at(t);
-            [c[0], c[1], d.radius]
-        });
-        let clear = least_obstacle_clearance(&pts, p.obstacles.iter().copied().chain(moving), p.uav_radius);
+        let clear = least_obstacle_clearance(&pts, obstacles_at(p, t), p.uav_radius);
         m.min_obstacle_clearance = m.min_obstacle_clearance.min(clear);
         if sep < 2.0 * p.uav_radius || clear < 0.0 {
             breaches.0 += 1;
