@@ -289,4 +289,6 @@ fn several_obstacles_converge_at_once_and_limits_break_the_avoidance() {
     assert!(f.t > 200.0 && f.t < 400.0, "{f:?}");
     let caption = s.scenario.explanation().unwrap().caption;
     assert!(caption.contains("4 obstacles move in at once"), "{caption}");
+    // Limits off in this scene: the caption says to switch them on, not off.
+    assert!(caption.contains("limits on") && !caption.contains("limits off"), "{caption}");
 }

@@ -176,17 +176,25 @@ pub fn formation(g: &FormationParams, base: Explanation) -> Explanation {
         ));
     }
     let look = if g.limits || movers >= 3 {
-        "What to look for: the least-separation and clearance plots. Where the avoidance fails, a red \
-         ring marks the place and the moment (\"avoidance fails\" among the quantities and in the JSON): \
-         two envelopes overlap (separation below 2r) or one reaches into an obstacle (clearance below 0). \
-         Switch groups.team.limits off to see the text's law keep them apart."
+        let switch = if g.limits {
+            "Switch groups.team.limits off to see the text's law keep them apart."
+        } else {
+            "Switch groups.team.limits on (the aircraft limits) to see where it fails."
+        };
+        format!(
+            "What to look for: the least-separation and clearance plots. Where the avoidance fails, a \
+             red ring marks the place and the moment (\"avoidance fails\" among the quantities and in the \
+             JSON): two envelopes overlap (separation below 2r) or one reaches into an obstacle \
+             (clearance below 0). {switch}"
+        )
     } else {
         "What to look for: the formation-error plot no longer falls to zero but to a floor; where a UAV \
          hears nobody in a period its error integrates the wind, so the floor rises with the drop \
          probability. The delay alone changes little: each UAV's own loop is stable whatever its \
          neighbours report."
+            .to_string()
     };
-    parts.push(look.into());
+    parts.push(look);
     let mut e = base;
     e.caption = parts.join(" ");
     if g.wind.is_some() {
