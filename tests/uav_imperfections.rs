@@ -169,7 +169,8 @@ fn the_chapter_8_scenes_have_their_own_explanations() {
 
 /// The search mission's planner (section 7.2) under a turn-rate limit, switched on with `--set`:
 /// the JSON reports `feasible` with its margin (absent without limits); a tight limit leaves
-/// plans beyond it, each marked and labelled on the map with the margin, a loose one none.
+/// plans beyond it, each marked and labelled on the map with the margin, a loose one none; in
+/// between, legs are stretched in time to fit it.
 #[test]
 fn the_search_planner_reports_and_shows_plans_beyond_the_turn_limit() {
     let search = |s: &LoadedScene| match s.scenario.results() {
@@ -190,6 +191,20 @@ fn the_search_planner_reports_and_shows_plans_beyond_the_turn_limit() {
     assert!(d.labels.iter().any(|x| x.text.contains("no plan within the limits")), "the event is shown");
     loose.scenario.draw(2000.0, &mut d);
     assert!(!d.labels.iter().any(|x| x.text.contains("no plan within the limits")));
+    assert_eq!(l.stretched, 0, "{l:?}");
+    // Between the two, legs whose swerves turn too fast at their own time are flown slower
+    // (`avoid.limits.max_stretch`), each labelled where it was planned; with the time fixed they
+    // are not, and more plans are beyond the limit.
+    let mid = ["search.avoid.limits.omega_max=0.01", "search.avoid.limits.v_min=0.0"];
+    let slowed = load(name, &mid);
+    let fixed = load(name, &[mid[0], mid[1], "search.avoid.limits.max_stretch=1"]);
+    let (s, f) = (search(&slowed).feasible.expect("checked"), search(&fixed).feasible.expect("checked"));
+    eprintln!("slowed {s:?}, fixed time {f:?}");
+    assert!(s.stretched > 0 && f.stretched == 0, "{s:?} {f:?}");
+    assert!(s.infeasible < f.infeasible, "{s:?} {f:?}");
+    let mut d = nhsim::sim::draw::DrawList::default();
+    slowed.scenario.draw(2000.0, &mut d);
+    assert!(d.labels.iter().any(|x| x.text.contains("leg time ×")), "the stretch is shown");
 }
 
 /// Chapter 8, challenge 1: under the aircraft limits of `ch8_uav_formation_limits` (v ∈ [0.05, 0.2]

@@ -47,6 +47,9 @@ pub struct PlanFeasibility {
     pub plans: usize,
     /// Plans beyond the limits.
     pub infeasible: usize,
+    /// Legs flown in a longer time than the mission gave them, to fit the limits
+    /// (`avoid.limits.max_stretch`).
+    pub stretched: usize,
 }
 
 /// max_i ‖ζ_i‖ at the start, at the end and at its largest (miles).

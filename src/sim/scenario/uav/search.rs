@@ -117,7 +117,8 @@ impl UavSearch {
             feasible: (!r.plan_checks.is_empty()).then(|| {
                 let margin = r.plan_checks.iter().map(|c| c.feasibility.margin).fold(f64::INFINITY, f64::min);
                 let infeasible = r.plan_checks.iter().filter(|c| !c.feasibility.feasible()).count();
-                PlanFeasibility { feasible: infeasible == 0, margin, plans: r.plan_checks.len(), infeasible }
+                let stretched = r.plan_checks.iter().filter(|c| c.feasibility.stretch > 1.0).count();
+                PlanFeasibility { feasible: infeasible == 0, margin, plans: r.plan_checks.len(), infeasible, stretched }
             }),
         }
     }
@@ -229,6 +230,27 @@ impl Scenario for UavSearch {
                 p_in_world: DVec3::new(c.at[0], c.at[1], Z_GLYPH),
                 text: format!("UAV {}: no plan within the limits, {}", c.uav + 1, c.feasibility),
                 color: palette::RED,
+            });
+        }
+        // A leg slowed down to fit the limits: where it was planned, and by how much (the
+        // latest of each UAV's so far).
+        let mut slowed: Vec<Option<&crate::sim::uav::mission::PlanCheck>> = vec![None; r.uavs.len()];
+        for c in r.plan_checks.iter().filter(|c| c.feasibility.feasible() && c.feasibility.stretch > 1.0 && c.t <= now)
+        {
+            if let Some(l) = slowed.get_mut(c.uav) {
+                *l = Some(c);
+            }
+        }
+        for c in slowed.into_iter().flatten() {
+            out.labels.push(crate::sim::draw::Label {
+                p_in_world: DVec3::new(c.at[0], c.at[1], Z_GLYPH),
+                text: format!(
+                    "UAV {}: leg time ×{:.2} to fit the limits (margin {:+.1} %)",
+                    c.uav + 1,
+                    c.feasibility.stretch,
+                    100.0 * c.feasibility.margin
+                ),
+                color: palette::ORANGE,
             });
         }
         if self.view.show_circles {

@@ -2,7 +2,7 @@
 //! forbidden intervals of a4, the admissible a4 nearest the preferred one, and the mission-time
 //! extension of Theorem 12 when the goal is occupied.
 
-use super::feasibility::{feasible_a4, TurnLimits};
+use super::feasibility::{feasible_a4, TurnLimits, UavFeasibility};
 use super::path::{cubic, PlanFrame, PolyPlan, UavState};
 use crate::sim::math::interval::merge_intervals;
 use crate::sim::params::{choose, ParamMeta, ParamVisitor, Tunable};
@@ -223,8 +223,13 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
             let s = s2.sqrt();
             let c = y_free - yo;
             // w is 0 only at the end points (to rounding): then a4 has no effect (Theorem 12).
+            // The start is where the UAV already is: it is blocked only where the envelopes
+            // overlap (r + R), not within the margin, which covers the gaps between samples (a
+            // flown plan whose a4 sits on an interval's end passes within it between samples, and
+            // a replan made there must not stop the flight).
             if w <= 1e-12 * (plan.xf - plan.x0).powi(4) {
-                if c.abs() < s {
+                let blocked = if j == 0 { c.hypot(dx) < rho - p.margin } else { c.abs() < s };
+                if blocked {
                     return Err(if j == 0 { Blocked::Start } else { Blocked::Goal });
                 }
                 continue;
@@ -244,8 +249,35 @@ pub fn solve_a4(plan: &PolyPlan, discs: &[MovingDisc], p: &AvoidParams, preferre
     Ok(A4Choice { a4: nearest_admissible(&forbidden, preferred), forbidden })
 }
 
+/// The first of the longer leg times `t0 + (tf − t0)(1 + j (s − 1)/k)`, j = 1..k, at which an
+/// admissible a4 fits `lim` ([`super::feasibility`]'s module docs: stretching the leg's time),
+/// with its feasibility's `stretch`; None when none does (or the goal is occupied at each).
+fn stretched(
+    start: &UavState,
+    goal: &UavState,
+    t0: f64,
+    tf: f64,
+    discs: &[MovingDisc],
+    p: &AvoidParams,
+    lim: &TurnLimits,
+) -> Option<PolyPlan> {
+    if lim.max_stretch <= 1.0 {
+        return None;
+    }
+    let k = lim.stretch_steps.max(1);
+    (1..=k).find_map(|j| {
+        let stretch = 1.0 + (lim.max_stretch - 1.0) * j as f64 / k as f64;
+        let plan = PolyPlan::new(start, goal, t0, t0 + (tf - t0) * stretch, 0.0, p.frame).ok()?;
+        let choice = solve_a4(&plan, discs, p, 0.0).ok()?;
+        let (a4, f) = feasible_a4(&plan, &choice.forbidden, choice.a4, lim);
+        f.feasible().then(|| PolyPlan { feasibility: Some(UavFeasibility { stretch, ..f }), ..plan.with_a4(a4) })
+    })
+}
+
 /// Plans one leg avoiding `discs` (centres at `t0`): the admissible a4 nearest to 0 from (7.2.7);
-/// when the goal is occupied at `tf`, `tf` grows by T_s until it is free (Theorem 12).
+/// when the goal is occupied at `tf`, `tf` grows by T_s until it is free (Theorem 12). Under
+/// limits, where no a4 fits them, the leg's time is stretched ([`stretched`]; the pick of (7.2.7)
+/// at `tf`, marked infeasible, where no stretch helps either).
 pub fn plan_avoiding(
     start: &UavState,
     goal: &UavState,
@@ -261,7 +293,11 @@ pub fn plan_avoiding(
             Ok(choice) => {
                 let Some(lim) = &p.limits else { return Ok(plan.with_a4(choice.a4)) };
                 let (a4, f) = feasible_a4(&plan, &choice.forbidden, choice.a4, lim);
-                return Ok(PolyPlan { feasibility: Some(f), ..plan.with_a4(a4) });
+                let picked = PolyPlan { feasibility: Some(f), ..plan.with_a4(a4) };
+                if f.feasible() {
+                    return Ok(picked);
+                }
+                return Ok(stretched(start, goal, t0, tf_k, discs, p, lim).unwrap_or(picked));
             }
             Err(Blocked::Start) => {
                 return Err(SimError::NoSolution(format!(

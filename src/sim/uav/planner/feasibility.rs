@@ -11,6 +11,16 @@
 //! [`TurnLimits::search_span`], it keeps the collision-free pick and marks it infeasible with
 //! the margin by which it fails.
 //!
+//! **Stretching the leg's time** (the "and, where the scene allows, the mission time T").
+//! Where no a4 fits the limits at the leg's time T, the planner tries longer times
+//! `T (1 + j (s − 1)/k)`, j = 1..k (`s` = [`TurnLimits::max_stretch`], `k` =
+//! [`TurnLimits::stretch_steps`]), each with its own (7.2.7) and a4 search, and flies the first
+//! that fits ([`UavFeasibility::stretch`] says by how much). It helps where the limit binds inside
+//! the leg: y = f(x) does not depend on T, so ω = f″ẋ³/v² at the ends (where v is the boundary
+//! speed) does not either, while inside the leg a slower ẋ turns the UAV slower. Only a leg's
+//! first plan stretches; its replans keep the (stretched) arrival time, so a leg's time grows at
+//! most by the factor s.
+//!
 //! **The check.** (v, ω) are sampled at `samples` equal times of the leg and the least margin
 //! is refined by golden-section search on the two intervals beside the worst sample, so that a
 //! peak between samples is found (a test flies every plan reported feasible within its limits).
@@ -33,11 +43,24 @@ pub struct TurnLimits {
     /// How far from the pick the search goes, as the largest lateral offset of the path at
     /// mid-leg in chord lengths (a4 · (L/2)⁴ / L).
     pub search_span: f64,
+    /// Largest factor by which a leg's time may grow to fit the limits (1: the time the mission
+    /// gives it, as in the text; module docs).
+    pub max_stretch: f64,
+    /// Longer times tried, equally spaced up to [`TurnLimits::max_stretch`].
+    pub stretch_steps: usize,
 }
 
 impl Default for TurnLimits {
     fn default() -> Self {
-        TurnLimits { omega_max: 0.05, v_min: 0.02, samples: 200, candidates: 100, search_span: 1.0 }
+        TurnLimits {
+            omega_max: 0.05,
+            v_min: 0.02,
+            samples: 200,
+            candidates: 100,
+            search_span: 1.0,
+            max_stretch: 2.0,
+            stretch_steps: 10,
+        }
     }
 }
 
@@ -57,6 +80,14 @@ impl Tunable for TurnLimits {
             ParamMeta::positive("search_span", "", 0.0, 100.0, "farthest lateral offset tried, in chord lengths"),
             &mut self.search_span,
         );
+        v.real(
+            ParamMeta::new("max_stretch", "", 1.0, 100.0, "largest factor on a leg's time to fit the limits (1: none)"),
+            &mut self.max_stretch,
+        );
+        v.integer(
+            ParamMeta::new("stretch_steps", "", 1.0, 1e3, "longer leg times tried up to max_stretch"),
+            &mut self.stretch_steps,
+        );
     }
 }
 
@@ -74,6 +105,9 @@ pub struct UavFeasibility {
     pub needed: f64,
     /// The limit there.
     pub limit: f64,
+    /// The leg's time over the one the mission gave it (1: as given; > 1: stretched to fit the
+    /// limits, module docs).
+    pub stretch: f64,
 }
 
 impl UavFeasibility {
@@ -94,7 +128,11 @@ impl std::fmt::Display for UavFeasibility {
             self.needed,
             self.limit,
             self.t
-        )
+        )?;
+        if self.stretch > 1.0 {
+            write!(f, ", leg time ×{:.2}", self.stretch)?;
+        }
+        Ok(())
     }
 }
 
@@ -102,11 +140,11 @@ impl std::fmt::Display for UavFeasibility {
 fn margin_at(plan: &PolyPlan, lim: &TurnLimits, t: f64) -> UavFeasibility {
     let (v, w) = plan.controls(t);
     let mw = (lim.omega_max - w.abs()) / lim.omega_max;
-    let omega = UavFeasibility { margin: mw, t, input: "omega", needed: w.abs(), limit: lim.omega_max };
+    let omega = UavFeasibility { margin: mw, t, input: "omega", needed: w.abs(), limit: lim.omega_max, stretch: 1.0 };
     if lim.v_min > 0.0 {
         let mv = (v - lim.v_min) / lim.v_min;
         if mv < mw {
-            return UavFeasibility { margin: mv, t, input: "v", needed: v, limit: lim.v_min };
+            return UavFeasibility { margin: mv, t, input: "v", needed: v, limit: lim.v_min, stretch: 1.0 };
         }
     }
     omega
@@ -202,8 +240,42 @@ mod tests {
     use super::*;
     use crate::sim::math::rng::Rng;
     use crate::sim::uav::planner::avoid::{plan_avoiding, solve_a4, AvoidParams, MovingDisc};
-    use crate::sim::uav::planner::leg::unicycle_rk4;
+    use crate::sim::uav::planner::leg::{fly_leg, unicycle_rk4};
     use crate::sim::uav::planner::path::{PlanFrame, UavState};
+
+    /// A leg that swerves round a disc too fast for its turn-rate limit at its own time: no a4
+    /// fits (the planner at a fixed time says so, by how much), a longer time does, and the leg
+    /// flown by `fly_leg` (replanned every T_s to the same arrival) keeps every sample within the
+    /// limit and ends on its goal at the stretched time.
+    #[test]
+    fn a_leg_too_quick_to_turn_within_the_limit_is_flown_slower() {
+        // Slow at both ends, quick in the middle (20 mi in 200 s): the swerve's turn peaks there.
+        let s = UavState { x: 0.0, y: 0.0, theta: 0.0, v: 0.02 };
+        let g = UavState { x: 20.0, y: 0.0, theta: 0.0, v: 0.02 };
+        let disc = [MovingDisc { x: 10.0, y: 0.5, vx: 0.0, vy: 0.0, radius: 2.0 }];
+        let text = plan_avoiding(&s, &g, 0.0, 200.0, &disc, &AvoidParams::default()).expect("plans");
+        let need = check(&text, &TurnLimits { omega_max: 1.0, v_min: 0.0, ..Default::default() });
+        assert!(need.t > 20.0 && need.t < 180.0, "the turn peaks inside the leg: {need}");
+        let lim = TurnLimits { omega_max: 0.8 * need.needed, v_min: 0.0, ..Default::default() };
+        let at = |l: TurnLimits| AvoidParams { limits: Some(l), ..Default::default() };
+        let fixed = plan_avoiding(&s, &g, 0.0, 200.0, &disc, &at(TurnLimits { max_stretch: 1.0, ..lim }))
+            .expect("plans")
+            .feasibility
+            .expect("checked");
+        assert!(!fixed.feasible() && fixed.margin < 0.0, "{fixed}");
+        let plan = plan_avoiding(&s, &g, 0.0, 200.0, &disc, &at(lim)).expect("plans");
+        let f = plan.feasibility.expect("checked");
+        assert!(f.feasible() && f.stretch > 1.0 && f.stretch <= lim.max_stretch, "{f}");
+        assert!((plan.tf - 200.0 * f.stretch).abs() < 1e-9, "{}", plan.tf);
+        assert!(f.to_string().contains("leg time ×"), "{f}");
+        let run = fly_leg(&s, &g, 0.0, 200.0, 0.5, &disc, &at(lim)).expect("flies");
+        assert!((run.tf - plan.tf).abs() < 1e-9, "replans keep the arrival: {} {}", run.tf, plan.tf);
+        let worst = run.q.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
+        assert!(worst <= lim.omega_max, "|ω| {worst} > {}", lim.omega_max);
+        assert!(run.feasibility.iter().all(|c| c.2.feasible()), "{:?}", run.feasibility);
+        let end = run.q.last().expect("samples");
+        assert!((end[0] - g.x).hypot(end[1] - g.y) < 1e-3, "{end:?}");
+    }
 
     /// Over 600 random legs among moving discs, under turn-rate limits from half to one and a half
     /// times what the pick of (7.2.7) needs and random speed limits: every plan
@@ -211,11 +283,14 @@ mod tests {
     /// interval) and is flown by RK4 of (7.1.1) under its controls (7.2.3) to its goal with
     /// |ω| ≤ ω_max and v ≥ v_min at every stage of every step; the pick of (7.2.7) itself would
     /// have broken the limits on some of them (the check can fail), and a plan reported
-    /// infeasible says by how much (its margin < 0 is what its controls need).
+    /// infeasible says by how much (its margin < 0 is what its controls need). A leg whose time
+    /// was stretched had no a4 within the limits at its own time, lasts `stretch` times it, and is
+    /// flown within them like the others.
     #[test]
     fn every_plan_reported_feasible_is_flown_within_the_limits() {
         let mut rng = Rng::new(18);
         let (mut feasible, mut moved, mut infeasible, mut by_v, mut picks_bad) = (0, 0, 0, 0, 0);
+        let mut stretched = 0;
         for case in 0..600 {
             let s = UavState {
                 x: rng.uniform(0.0, 5.0),
@@ -255,6 +330,14 @@ mod tests {
             let p = AvoidParams { limits: Some(lim), frame: PlanFrame::Chord, ..Default::default() };
             let plan = plan_avoiding(&s, &g, 0.0, tf, &discs, &p).expect("plans as without limits");
             let f = plan.feasibility.expect("planned under limits");
+            let fixed_time = AvoidParams { limits: Some(TurnLimits { max_stretch: 1.0, ..lim }), ..p };
+            let fixed = plan_avoiding(&s, &g, 0.0, tf, &discs, &fixed_time).expect("plans");
+            let fits_at_tf = fixed.feasibility.expect("checked").feasible();
+            assert_eq!(fits_at_tf, f.feasible() && f.stretch == 1.0, "case {case}: stretched only when needed");
+            // (fixed.tf: tf after any Theorem-12 extension.)
+            let stretched_tf = fixed.tf * f.stretch;
+            assert!((plan.tf - stretched_tf).abs() < 1e-9 * tf, "case {case}: tf {} for ×{}", plan.tf, f.stretch);
+            assert!(f.stretch <= lim.max_stretch, "case {case}");
             if !f.feasible() {
                 infeasible += 1;
                 by_v += usize::from(f.input == "v");
@@ -265,9 +348,10 @@ mod tests {
                 continue;
             }
             feasible += 1;
-            moved += usize::from(plan.a4 != ideal.a4);
+            stretched += usize::from(f.stretch > 1.0);
+            moved += usize::from(plan.a4 != ideal.a4 && f.stretch == 1.0);
             picks_bad += usize::from(!check(&ideal, &lim).feasible());
-            if plan.a4 != ideal.a4 {
+            if plan.a4 != ideal.a4 || f.stretch > 1.0 {
                 assert!(!check(&ideal, &lim).feasible(), "case {case}: moved off a feasible pick");
             }
             let forbidden = solve_a4(&plan.with_a4(0.0), &discs, &p, 0.0).expect("solves").forbidden;
@@ -297,11 +381,13 @@ mod tests {
             let miss = ((q[0] - g.x).powi(2) + (q[1] - g.y).powi(2)).sqrt();
             assert!(miss < 1e-3, "case {case}: ends {miss} mi from the goal; a4 {} (pick {}), {f}, {lim:?}, {s:?} {g:?} tf {tf}, end {q:?}, plan end {:?}", plan.a4, ideal.a4, plan.sample(plan.tf));
         }
-        eprintln!("{feasible} feasible ({moved} moved off the pick of (7.2.7), {picks_bad} picks bad), {infeasible} infeasible ({by_v} by v)");
-        // Measured: 284 feasible, 16 of them moved off the pick, 312 infeasible (a pick that needs
-        // more than ω_max is mostly beyond every a4: ω = f″ ẋ/(1 + f′²) at the ends is set by the
-        // boundary data and a4 alone).
-        assert!(feasible >= 200 && moved >= 10 && infeasible >= 100, "{feasible}, {moved}, {infeasible}");
-        assert_eq!(moved, picks_bad, "every feasible plan off the pick replaced an infeasible pick");
+        eprintln!("{feasible} feasible ({moved} moved off the pick of (7.2.7), {stretched} stretched, {picks_bad} picks bad), {infeasible} infeasible ({by_v} by v)");
+        // Measured: 437 feasible, 16 of them moved off the pick, 153 stretched in time, 159
+        // infeasible (at a leg's own time 284 and 312: a pick that needs more than ω_max is mostly
+        // beyond every a4, ω = f″ ẋ/(1 + f′²) at the ends being set by the boundary data and a4
+        // alone; a longer time slows the UAV inside the leg, not at its ends).
+        assert!(feasible >= 400 && moved >= 10 && infeasible >= 100, "{feasible}, {moved}, {infeasible}");
+        assert!(stretched >= 100, "{stretched}");
+        assert_eq!(moved + stretched, picks_bad, "every feasible plan off the pick replaced an infeasible pick");
     }
 }

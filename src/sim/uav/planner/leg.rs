@@ -2,7 +2,7 @@
 //! controls (7.2.3), replanned every T_s from the flown state with the obstacles' positions then.
 
 use super::avoid::{plan_avoiding, AvoidParams, MovingDisc};
-use super::feasibility::UavFeasibility;
+use super::feasibility::{TurnLimits, UavFeasibility};
 use super::path::{PlanFrame, PolyPlan, UavState};
 use crate::sim::SimError;
 
@@ -120,7 +120,10 @@ fn replan_in_frame(
             MovingDisc { x: c[0], y: c[1], vx: v[0], vy: v[1], radius: d.radius }
         })
         .collect();
-    let pw = AvoidParams { frame: PlanFrame::World, ..*p };
+    // A replan keeps the leg's arrival time (only its first plan may stretch it, so that the
+    // leg's time grows at most by `max_stretch`: see `super::feasibility`).
+    let limits = p.limits.map(|l| TurnLimits { max_stretch: 1.0, ..l });
+    let pw = AvoidParams { frame: PlanFrame::World, limits, ..*p };
     let mut plan = plan_avoiding(&to(here), &to(goal), t, prev.tf, &local, &pw)?;
     plan.origin = prev.origin;
     plan.cos = prev.cos;

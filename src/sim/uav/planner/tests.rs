@@ -241,6 +241,20 @@ fn occupied_goal_extends_the_mission_time() {
     assert!(matches!(plan_avoiding(&s, &g, 0.0, 400.0, &parked, &p), Err(SimError::NoSolution(_))));
 }
 
+/// The start is blocked only where the UAV's envelope overlaps a disc (r + R): a start within the
+/// margin (which covers the gaps between samples; a flown plan on an interval's end passes there)
+/// still plans, one inside r + R does not.
+#[test]
+fn a_start_within_the_margin_still_plans() {
+    let p = AvoidParams::default();
+    let g = st(20.0, 0.0, 0.0, 0.05);
+    let disc = |gap: f64| [MovingDisc { x: 0.0, y: 1.0 + p.uav_radius + gap, vx: 0.0, vy: 0.0, radius: 1.0 }];
+    let s = st(0.0, 0.0, 0.0, 0.05);
+    assert!(plan_avoiding(&s, &g, 0.0, 400.0, &disc(0.5 * p.margin), &p).is_ok());
+    let covered = plan_avoiding(&s, &g, 0.0, 400.0, &disc(-0.01), &p);
+    assert!(matches!(covered, Err(SimError::NoSolution(ref m)) if m.contains("covers the start")), "{covered:?}");
+}
+
 /// `controls`, which the flown legs call at every RK4 stage, gives `sample`'s (v, ω) bit for bit
 /// (it leaves out only the heading and the world position), inside the leg and clamped beyond it.
 #[test]
