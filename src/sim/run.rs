@@ -116,11 +116,17 @@ impl Run {
 
     /// The first signal and time that hold a non-finite value, if any.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        // A double is not finite exactly when its 11 exponent bits are all ones: then adding one
+        // to the lowest of them carries into the sign bit. Whether a block holds such a value is
+        // an OR of those sums over it, with no early exit and integer lanes only (so it runs as
+        // vector code; `!v.is_finite()` per value did not); the value is looked for only in such
+        // a block, by `is_finite` (tested against it).
+        const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+        const EXPONENT_LSB: u64 = 1 << 52;
         for s in &self.signals {
-            // Whether a block holds a non-finite value, as an OR over it with no early exit (so
-            // it runs as vector code); the value is looked for only in such a block.
             for (b, block) in s.values.chunks(256).enumerate() {
-                if block.iter().fold(0u8, |acc, v| acc | u8::from(!v.is_finite())) != 0 {
+                let carry = block.iter().fold(0u64, |acc, v| acc | (v.to_bits() & EXPONENT).wrapping_add(EXPONENT_LSB));
+                if carry >> 63 != 0 {
                     let i = block.iter().position(|v| !v.is_finite()).map_or(0, |i| i + 256 * b);
                     return Some((s.name.clone(), self.t.get(i).copied().unwrap_or(f64::NAN)));
                 }
@@ -187,5 +193,37 @@ mod tests {
             r.push(k as f64, &[f64::MAX]);
         }
         assert_eq!(r.first_non_finite(), None);
+    }
+
+    /// The exponent-carry test of `first_non_finite` agrees with `is_finite` on every class of
+    /// double (zeros, subnormals, the extremes, the infinities, quiet and signalling NaNs with
+    /// payloads, either sign) and on random bit patterns, one value at a time in a clean run.
+    #[test]
+    fn the_carry_test_is_is_finite() {
+        let mut rng = crate::sim::math::rng::Rng::new(7);
+        let special = [
+            0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            f64::MAX,
+            f64::EPSILON,
+            f64::INFINITY,
+            f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            f64::from_bits(0x7ff8_dead_beef_0000),
+            f64::from_bits(0x7fef_ffff_ffff_ffff),
+        ];
+        let random = (0..4_000).map(|_| f64::from_bits(rng.next_u64()));
+        for v in special.into_iter().flat_map(|v| [v, -v]).chain(random) {
+            let mut r = Run::with_signals([("x", "state")]);
+            for k in 0..260 {
+                r.push(k as f64, &[if k == 259 { v } else { 1.0 }]);
+            }
+            let found = r.first_non_finite();
+            assert_eq!(found.is_some(), !v.is_finite(), "{v:e} ({:#x})", v.to_bits());
+            if let Some((_, t)) = found {
+                assert_eq!(t, 259.0);
+            }
+        }
     }
 }
