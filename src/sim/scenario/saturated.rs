@@ -170,7 +170,18 @@ impl Saturated {
         let vr = simulate_vehicle(&mut fb, vehicle, &x0, self.sim.dt, self.sim.duration, &self.imperfect, |f| {
             phase.push(f.phase())
         })?;
-        let w: Vec<Vec<f64>> = vr.x.iter().zip(&phase).map(|(x, p)| fb.transformed(x, *p)).collect();
+        let m = self.n() - 1;
+        // w at every sample, as rows (the controller's record) and as the run's columns.
+        let mut w: Vec<Vec<f64>> = Vec::with_capacity(vr.t.len());
+        let mut w_columns: Vec<Vec<f64>> = (0..m).map(|_| Vec::with_capacity(vr.t.len())).collect();
+        let mut row = vec![0.0; m];
+        for (x, p) in vr.x.iter().zip(&phase) {
+            fb.transformed_into(x, *p, &mut row);
+            for (c, v) in w_columns.iter_mut().zip(&row) {
+                c.push(*v);
+            }
+            w.push(row.clone());
+        }
         let t1 = fb.t1();
         let k1 = t1.map(|t1| vr.t.partition_point(|&s| s < t1));
         let branch = k1.and_then(|k| match phase.get(k) {
@@ -186,9 +197,10 @@ impl Saturated {
             u2: vr.u2.clone(),
             internal: crate::sim::control::chained::States::with_capacity(0, 0),
         };
-        let m = self.n() - 1;
-        let mut extra: Vec<Signal> = (0..m)
-            .map(|i| Signal::new(format!("w{}", i + 1), "transformed", w.iter().map(|w| w[i]).collect()))
+        let mut extra: Vec<Signal> = w_columns
+            .into_iter()
+            .enumerate()
+            .map(|(i, c)| Signal::new(format!("w{}", i + 1), "transformed", c))
             .collect();
         extra.push(Signal::new("norm", "norm", law_run.norms()));
         extra.extend(ci::estimate_columns(&vr, vehicle));

@@ -634,12 +634,31 @@ impl SaturatedFeedback {
 
     /// The transformed state the u2-law of `phase` saturates at `x` (original coordinates), in
     /// the law's: w (5.2.7) before t1 and in branch 1, w′ (5.2.8) in branch 2.
-    pub fn transformed(&self, x: &[f64], phase: Phase) -> Vec<f64> {
+    /// Written into `out` (its first n − 1 entries; zeros for a state of another order), with no
+    /// allocation: the imperfect loop's post-processing calls it at every sample.
+    pub fn transformed_into(&self, x: &[f64], phase: Phase, out: &mut [f64]) {
+        let m = self.n.saturating_sub(1);
         if x.len() != self.n {
-            return vec![0.0; self.n.saturating_sub(1)];
+            out[..m].fill(0.0);
+            return;
         }
-        let xl = if self.flipped { flip(x) } else { x.to_vec() };
-        Law::with_rows(&self.params, &self.pascal).w(&xl, phase != Phase::Branch2)
+        let mut stack = [0.0f64; 16];
+        let heap;
+        let xl: &[f64] = if !self.flipped {
+            x
+        } else if x.len() <= stack.len() {
+            for (j, (s, v)) in stack.iter_mut().zip(x).enumerate() {
+                *s = if j % 2 == 0 { -v } else { *v };
+            }
+            &stack[..x.len()]
+        } else {
+            heap = flip(x);
+            &heap
+        };
+        let law = Law::with_rows(&self.params, &self.pascal);
+        for (a, o) in out[..m].iter_mut().enumerate() {
+            *o = law.w_entry(xl, a, phase != Phase::Branch2);
+        }
     }
 
     /// (u1, u2) at time `t` for the measured reordered state `x` (original coordinates),
