@@ -20,8 +20,8 @@
 //! (derived from (1.2.2) and the transform; tested against the loop), so Theorem 3's and
 //! Theorem 5's proofs no longer apply.
 //!
-//! The EKF ([`VehicleEstimator`]) predicts with the model (the same RK4 step, the model's
-//! parameters, the inputs sent) and is updated by position fixes (and, where set, heading and the
+//! The EKF ([`VehicleEstimator`]) predicts with the model (the model's parameters, the inputs
+//! sent; its mean by the midpoint rule, [`midpoint_carried`]) and is updated by position fixes (and, where set, heading and the
 //! car's steering angle) every `fix_period`; its equations are [`crate::sim::robust::ekf`]'s.
 
 use nalgebra::{SMatrix, SVector};
@@ -392,6 +392,45 @@ fn rk4_carried(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: 
     }
 }
 
+/// The EKF's prediction of its mean over one step `h` (inputs `v` held, model parameters `l`):
+/// the explicit midpoint rule, `q ← q + h f(q + h/2 f(q))`, second order (local error O(h³);
+/// against [`rk4`] within 1e-8 of the state a step at the shipped 1 ms, tested), its one stage's
+/// sines and cosines turned from `trig` (those of `q`) as in [`rk4_carried`]. A filter's model
+/// is an approximation its process noise covers (the default q_pos = 0.002 m/√s spreads 6e-5 m
+/// over a 1 ms step, far above the rule's error); the plant keeps RK4. Half RK4's stages: the
+/// prediction was the largest part of what the EKF adds to a run (issue 18 §6).
+fn midpoint_carried(vehicle: Vehicle, l: f64, q: &mut [f64], v: [f64; 2], h: f64, trig: &PoseTrig) {
+    match vehicle {
+        Vehicle::Chain(_) => {
+            let n = q.len();
+            let (mut k1, mut k2, mut mid) = ([0.0; 16], [0.0; 16], [0.0; 16]);
+            plant_rhs(vehicle, l, 1.0, q, v, &mut k1[..n]);
+            for i in 0..n {
+                mid[i] = q[i] + 0.5 * h * k1[i];
+            }
+            plant_rhs(vehicle, l, 1.0, &mid[..n], v, &mut k2[..n]);
+            for i in 0..n {
+                q[i] += h * k2[i];
+            }
+        }
+        Vehicle::Unicycle => {
+            let [s, c] = rotate(trig.theta, q[2], 0.5 * h * v[1]);
+            q[0] += h * v[0] * c;
+            q[1] += h * v[0] * s;
+            q[2] += h * v[1];
+        }
+        Vehicle::Car(_) => {
+            let k1_theta = v[0] * trig.phi[0] / trig.phi[1] / l;
+            let [sp, cp] = rotate(trig.phi, q[3], 0.5 * h * v[1]);
+            let [s, c] = rotate(trig.theta, q[2], 0.5 * h * k1_theta);
+            q[0] += h * v[0] * c;
+            q[1] += h * v[0] * s;
+            q[2] += h * v[0] * (sp / cp) / l;
+            q[3] += h * v[1];
+        }
+    }
+}
+
 /// A feedback sampled at a measured reordered chained state, one call per sample.
 pub trait SampledFeedback {
     /// (u1, u2) at time `t` for the measured state `x`.
@@ -532,7 +571,8 @@ impl<const N: usize> Filter<N> {
         Filter { ekf: Ekf::new(x0, p0), q }
     }
 
-    /// Prediction with the model over `dt` (RK4 for the mean, F = I + dt ∂f/∂x).
+    /// Prediction with the model over `dt` (the midpoint rule for the mean, [`midpoint_carried`];
+    /// F = I + dt ∂f/∂x).
     /// The model's step from the estimate x̂, whose angles' sines and cosines are `trig`:
     /// `F = I + dt ∂f/∂x` at x̂ (x' = v1 cos θ, y' = v1 sin θ, θ' = v1 tan φ / l).
     fn predict(&mut self, vehicle: Vehicle, v: [f64; 2], dt: f64, trig: &PoseTrig) {
@@ -550,7 +590,7 @@ impl<const N: usize> Filter<N> {
         } else {
             2
         };
-        rk4_carried(vehicle, l, 1.0, &mut x, v, dt, trig);
+        midpoint_carried(vehicle, l, &mut x, v, dt, trig);
         self.ekf.predict_near_identity(SVector::from(x), &f_off[..entries], &self.q);
     }
 

@@ -254,3 +254,37 @@ fn carried_trig_stays_on_the_library() {
         assert!(worst < 1e-14, "{vehicle:?}: {worst:e}");
     }
 }
+
+/// The filter's midpoint step is second order: against RK4 its gap over one step shrinks as h³
+/// (halving h divides it by about 8), and at the shipped 1 ms it is under 1e-8 of the state on
+/// the car and the unicycle at speeds and turns up to 3 (and on the chain), far below the process
+/// noise the filter assumes on a step (q_pos √dt = 6e-5 m at the default 0.002 m/√s).
+#[test]
+fn the_filters_midpoint_step_is_second_order() {
+    let mut rng = crate::sim::math::rng::Rng::new(5);
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        let v = [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];
+        let car = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.2, 1.2), rng.uniform(-1.0, 1.0)];
+        let chain = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
+        for (vehicle, q0, l) in [
+            (Vehicle::Car(1.2), car.to_vec(), 1.2),
+            (Vehicle::Unicycle, car[..3].to_vec(), 1.0),
+            (Vehicle::Chain(4), chain.to_vec(), 1.0),
+        ] {
+            let gap = |h: f64| {
+                let (mut a, mut b) = (q0.clone(), q0.clone());
+                rk4(vehicle, l, 1.0, &mut a, v, h);
+                midpoint_carried(vehicle, l, &mut b, v, h, &PoseTrig::of(vehicle, &q0));
+                a.iter().zip(&b).map(|(x, y)| (x - y).abs() / x.abs().max(1.0)).fold(0.0, f64::max)
+            };
+            let (g1, g2) = (gap(0.02), gap(0.01));
+            if g1 > 1e-9 {
+                let ratio = g1 / g2;
+                assert!((6.0..10.0).contains(&ratio), "{vehicle:?} {q0:?} {v:?}: gaps {g1:e}, {g2:e}");
+            }
+            worst = worst.max(gap(1e-3));
+        }
+    }
+    assert!(worst < 1e-8 && worst > 1e-13, "worst gap at 1 ms {worst:e}");
+}
