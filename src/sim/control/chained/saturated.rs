@@ -632,6 +632,22 @@ impl SaturatedFeedback {
         self.flipped
     }
 
+    /// `x` in the law's coordinates: `x` itself, or its flip (in `stack` up to order 16, else in
+    /// `heap`), with no allocation for the orders the scenes use.
+    fn in_law_coords<'b>(&self, x: &'b [f64], stack: &'b mut [f64; 16], heap: &'b mut Vec<f64>) -> &'b [f64] {
+        if !self.flipped {
+            return x;
+        }
+        if x.len() > stack.len() {
+            *heap = flip(x);
+            return heap;
+        }
+        for (j, (s, v)) in stack.iter_mut().zip(x).enumerate() {
+            *s = if j % 2 == 0 { -v } else { *v };
+        }
+        &stack[..x.len()]
+    }
+
     /// The transformed state the u2-law of `phase` saturates at `x` (original coordinates), in
     /// the law's: w (5.2.7) before t1 and in branch 1, w′ (5.2.8) in branch 2.
     /// Written into `out` (its first n − 1 entries; zeros for a state of another order), with no
@@ -642,19 +658,8 @@ impl SaturatedFeedback {
             out[..m].fill(0.0);
             return;
         }
-        let mut stack = [0.0f64; 16];
-        let heap;
-        let xl: &[f64] = if !self.flipped {
-            x
-        } else if x.len() <= stack.len() {
-            for (j, (s, v)) in stack.iter_mut().zip(x).enumerate() {
-                *s = if j % 2 == 0 { -v } else { *v };
-            }
-            &stack[..x.len()]
-        } else {
-            heap = flip(x);
-            &heap
-        };
+        let (mut stack, mut heap) = ([0.0f64; 16], Vec::new());
+        let xl = self.in_law_coords(x, &mut stack, &mut heap);
         let law = Law::with_rows(&self.params, &self.pascal);
         for (a, o) in out[..m].iter_mut().enumerate() {
             *o = law.w_entry(xl, a, phase != Phase::Branch2);
@@ -667,20 +672,8 @@ impl SaturatedFeedback {
         if x.len() != self.n || x.iter().any(|v| !v.is_finite()) {
             return [0.0, 0.0];
         }
-        // The law's coordinates: x, or its flip (on the stack up to order 16).
-        let mut stack = [0.0f64; 16];
-        let heap;
-        let xl: &[f64] = if !self.flipped {
-            x
-        } else if x.len() <= stack.len() {
-            for (j, (s, v)) in stack.iter_mut().zip(x).enumerate() {
-                *s = if j % 2 == 0 { -v } else { *v };
-            }
-            &stack[..x.len()]
-        } else {
-            heap = flip(x);
-            &heap
-        };
+        let (mut stack, mut heap) = ([0.0f64; 16], Vec::new());
+        let xl = self.in_law_coords(x, &mut stack, &mut heap);
         let law = Law::with_rows(&self.params, &self.pascal);
         let c = law.c;
         if self.phase == Phase::Approach {

@@ -269,9 +269,16 @@ fn stretched(
         let stretch = 1.0 + (lim.max_stretch - 1.0) * j as f64 / k as f64;
         let plan = PolyPlan::new(start, goal, t0, t0 + (tf - t0) * stretch, 0.0, p.frame).ok()?;
         let choice = solve_a4(&plan, discs, p, 0.0).ok()?;
-        let (a4, f) = feasible_a4(&plan, &choice.forbidden, choice.a4, lim);
-        f.feasible().then(|| PolyPlan { feasibility: Some(UavFeasibility { stretch, ..f }), ..plan.with_a4(a4) })
+        let (planned, f) = within_limits(&plan, &choice, lim);
+        f.feasible().then_some(PolyPlan { feasibility: Some(UavFeasibility { stretch, ..f }), ..planned })
     })
+}
+
+/// `plan` with the a4 to fly under `lim` among `choice`'s admissible ones ([`feasible_a4`]), and
+/// its feasibility (also on the plan).
+fn within_limits(plan: &PolyPlan, choice: &A4Choice, lim: &TurnLimits) -> (PolyPlan, UavFeasibility) {
+    let (a4, f) = feasible_a4(plan, &choice.forbidden, choice.a4, lim);
+    (PolyPlan { feasibility: Some(f), ..plan.with_a4(a4) }, f)
 }
 
 /// Plans one leg avoiding `discs` (centres at `t0`): the admissible a4 nearest to 0 from (7.2.7);
@@ -292,8 +299,7 @@ pub fn plan_avoiding(
         match solve_a4(&plan, discs, p, 0.0) {
             Ok(choice) => {
                 let Some(lim) = &p.limits else { return Ok(plan.with_a4(choice.a4)) };
-                let (a4, f) = feasible_a4(&plan, &choice.forbidden, choice.a4, lim);
-                let picked = PolyPlan { feasibility: Some(f), ..plan.with_a4(a4) };
+                let (picked, f) = within_limits(&plan, &choice, lim);
                 if f.feasible() {
                     return Ok(picked);
                 }
