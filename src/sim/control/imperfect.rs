@@ -644,9 +644,9 @@ impl AnyFilter {
 }
 
 /// Runs `ctl` on `vehicle` from the reordered chained state `x0` (the model's coordinates) over
-/// `[0, duration]` with step `dt` under `imp` (module docs), calling `after(ctl)` after each
-/// control. Errors: the truth or the estimate on the transform's singular set, a non-finite state.
-pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
+/// `[0, duration]` with step `dt` under `imp` (module docs), calling `after(ctl, run)` after each
+/// control, `run` holding the samples before this one (for an analysis that follows the run). Errors: the truth or the estimate on the transform's singular set, a non-finite state.
+pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C, &VehicleRun)>(
     ctl: &mut C,
     vehicle: Vehicle,
     x0: &[f64],
@@ -735,7 +735,7 @@ pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C)>(
             _ => y[..n].copy_from_slice(&x[..n]),
         }
         let u = ctl.control(t, &y[..n]);
-        after(ctl);
+        after(ctl, &out);
         if !(u[0].is_finite() && u[1].is_finite()) {
             return Err(SimError::Diverged { t, what: "vehicle input".into() });
         }

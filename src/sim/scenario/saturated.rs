@@ -167,7 +167,7 @@ impl Saturated {
         let vehicle = ci::vehicle_of(self.start.view()?, x0.len());
         let mut fb = SaturatedFeedback::new(&self.controller, &x0)?;
         let mut phase = Vec::new();
-        let vr = simulate_vehicle(&mut fb, vehicle, &x0, self.sim.dt, self.sim.duration, &self.imperfect, |f| {
+        let vr = simulate_vehicle(&mut fb, vehicle, &x0, self.sim.dt, self.sim.duration, &self.imperfect, |f, _| {
             phase.push(f.phase())
         })?;
         let m = self.n() - 1;

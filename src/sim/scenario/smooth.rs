@@ -222,22 +222,49 @@ impl Smooth {
     }
 
     /// The chapter-4 law sampled on the imperfect vehicle ([`crate::sim::control::imperfect`]; its
-    /// memory advances by Euler between samples, [`SampledLaw`]), analysed as the ideal run is.
+    /// memory advances by Euler between samples, [`SampledLaw`]), analysed as the ideal run is: on
+    /// a second thread, piece by piece as the loop records its samples ([`Piece`]).
     fn simulate_imperfect(&mut self) -> Result<(), SimError> {
         let x0 = self.start.initial_state.clone();
         let n = x0.len();
         let vehicle = ci::vehicle_of(self.start.view()?, n);
         let (dt, duration) = (self.sim.dt, self.sim.duration);
+        let expected = ((duration / dt).round() as usize).max(1) + 1;
         let mut law = SampledLaw::new(SmoothLaw::new(self.controller.clone())?, &x0, duration)?;
-        let mut internal = States::with_capacity(law.internal().len(), ((duration / dt).round() as usize).max(1) + 1);
-        let vr = simulate_vehicle(&mut law, vehicle, &x0, dt, duration, &self.all_imperfections(), |l| {
-            internal.push(l.internal())
-        })?;
+        let imperfect = self.all_imperfections();
+        let state = (None::<AnalysisStream>, SmoothColumns::new(n, expected));
+        let ((vr, internal), (stream, cols)) = crate::sim::parallel::pipeline(state, analyse_piece, |sink| {
+            let mut internal = States::with_capacity(law.internal().len(), expected);
+            let mut sent = 0;
+            // `run` holds the samples before the current one; `internal` the current one too.
+            let vr = simulate_vehicle(&mut law, vehicle, &x0, dt, duration, &imperfect, |l, run| {
+                if run.t.is_empty() {
+                    sink(Piece::Start(Box::new(AnalysisStream::new(l.law(), dt, expected))));
+                }
+                internal.push(l.internal());
+                if run.t.len() - sent >= CHUNK {
+                    sink(Piece::Samples(Samples::of_parts(
+                        &run.t,
+                        &run.x,
+                        &internal,
+                        &run.u1,
+                        &run.u2,
+                        sent..run.t.len(),
+                    )));
+                    sent = run.t.len();
+                }
+            });
+            if let Ok(vr) = &vr {
+                if sent < vr.t.len() {
+                    sink(Piece::Samples(Samples::of_parts(&vr.t, &vr.x, &internal, &vr.u1, &vr.u2, sent..vr.t.len())));
+                }
+            }
+            (vr, internal)
+        });
+        let vr = vr?;
         let r = LawRun { t: vr.t.clone(), x: vr.x.clone(), u1: vr.u1.clone(), u2: vr.u2.clone(), internal };
-        let a = analyse(law.law(), &r);
-        let mut cols = SmoothColumns::new(n, r.t.len());
-        cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
-        let mut run = cols.finish(a.j1.clone(), a.j2.clone())?;
+        let (a, run) = finish_analysis(stream, cols, law.law(), &r);
+        let mut run = run?;
         run.signals.extend(ci::estimate_columns(&vr, vehicle));
         self.run = run.into_finite()?;
         self.law_run = r;
@@ -264,6 +291,50 @@ impl Tunable for Smooth {
     }
 }
 
+/// Samples handed to the analysis thread at a time: only the last piece and the cost-to-go sums
+/// wait for the simulation's end.
+const CHUNK: usize = 1024;
+
+/// The analysis thread's fold: the stream set up by the first piece, each later piece analysed
+/// and appended to the run's columns with its g and model difference.
+fn analyse_piece((stream, cols): &mut (Option<AnalysisStream>, SmoothColumns), piece: Piece) {
+    match piece {
+        Piece::Start(st) => *stream = Some(*st),
+        Piece::Samples(p) => {
+            if let Some(st) = stream.as_mut() {
+                let from = st.g().len();
+                st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
+                let (g, diff) = (&st.g()[from..], &st.model_difference()[from..]);
+                cols.extend(&p.t, &p.x, &p.u1, &p.u2, g, diff);
+            }
+        }
+    }
+}
+
+/// The analysis and the run's columns once the simulation has ended: the stream's, or (when the
+/// simulation stopped before its first sample and none was set up) [`analyse`] on the run `r`.
+fn finish_analysis(
+    stream: Option<AnalysisStream>,
+    cols: SmoothColumns,
+    law: &SmoothLaw,
+    r: &LawRun,
+) -> (SmoothAnalysis, Result<Run, SimError>) {
+    match stream {
+        Some(st) => {
+            let a = st.finish();
+            let run = cols.finish(a.j1.clone(), a.j2.clone());
+            (a, run)
+        }
+        None => {
+            let a = analyse(law, r);
+            let mut cols = SmoothColumns::new(r.x.dim(), r.t.len());
+            cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
+            let run = cols.finish(a.j1.clone(), a.j2.clone());
+            (a, run)
+        }
+    }
+}
+
 /// What the simulation hands the analysis thread of [`Smooth::simulate`].
 enum Piece {
     /// The analysis, set up from the started law.
@@ -283,13 +354,25 @@ struct Samples {
 
 impl Samples {
     fn of(r: &LawRun, range: std::ops::Range<usize>) -> Self {
-        let (n, q) = (r.x.dim(), r.internal.dim());
+        Self::of_parts(&r.t, &r.x, &r.internal, &r.u1, &r.u2, range)
+    }
+
+    /// Samples `range` of a run's columns (the imperfect loop's record, the law's memory beside).
+    fn of_parts(
+        t: &[f64],
+        x: &States,
+        internal: &States,
+        u1: &[f64],
+        u2: &[f64],
+        range: std::ops::Range<usize>,
+    ) -> Self {
+        let (n, q) = (x.dim(), internal.dim());
         Samples {
-            t: r.t[range.clone()].to_vec(),
-            x: r.x.as_flat()[range.start * n..range.end * n].to_vec(),
-            internal: r.internal.as_flat()[range.start * q..range.end * q].to_vec(),
-            u1: r.u1[range.clone()].to_vec(),
-            u2: r.u2[range].to_vec(),
+            t: t[range.clone()].to_vec(),
+            x: x.as_flat()[range.start * n..range.end * n].to_vec(),
+            internal: internal.as_flat()[range.start * q..range.end * q].to_vec(),
+            u1: u1[range.clone()].to_vec(),
+            u2: u2[range].to_vec(),
         }
     }
 }
@@ -404,28 +487,15 @@ impl Scenario for Smooth {
         let mut law = Measured::new(Box::new(SmoothLaw::new(self.controller.clone())?), self.noise.unwrap_or(silent));
         let (dt, duration) = (self.sim.dt, self.sim.duration);
         // The analysis (g, model difference, Theorem 4's cost) runs on a second thread, on the
-        // samples the simulation has recorded so far, handed over in pieces of `CHUNK`: only the
-        // last piece and the cost-to-go sums wait for the simulation's end (on this 2-vCPU
-        // machine 5.9 ms instead of 6.8 for the scene; the simulation thread itself slows by
-        // ~10 % while the other vCPU works).
-        const CHUNK: usize = 1024;
+        // samples the simulation has recorded so far, handed over in pieces of `CHUNK` (on this
+        // 2-vCPU machine 5.9 ms instead of 6.8 for the scene; the simulation thread itself slows
+        // by ~10 % while the other vCPU works).
         let n = self.start.initial_state.len();
         let expected = ((duration / dt).round() as usize).max(1) + 1;
         // The analysis folds the pieces as they arrive (`sim::parallel::pipeline`: on a second
         // thread where there is one, here on wasm32), building the run's columns beside it.
         let state = (None::<AnalysisStream>, SmoothColumns::new(n, expected));
-        let step = |(stream, cols): &mut (Option<AnalysisStream>, SmoothColumns), piece: Piece| match piece {
-            Piece::Start(st) => *stream = Some(*st),
-            Piece::Samples(p) => {
-                if let Some(st) = stream.as_mut() {
-                    let from = st.g().len();
-                    st.push(&p.t, &p.x, &p.internal, &p.u1, &p.u2);
-                    let (g, diff) = (&st.g()[from..], &st.model_difference()[from..]);
-                    cols.extend(&p.t, &p.x, &p.u1, &p.u2, g, diff);
-                }
-            }
-        };
-        let (r, (stream, cols)) = crate::sim::parallel::pipeline(state, step, |sink| {
+        let (r, (stream, cols)) = crate::sim::parallel::pipeline(state, analyse_piece, |sink| {
             let mut sent = 0;
             let r = simulate_law_observed(&mut law, &self.start.initial_state, dt, duration, |law, run| {
                 if run.t.len() == 1 {
@@ -443,23 +513,8 @@ impl Scenario for Smooth {
             }
             r
         });
-        let done = stream.map(|st| {
-            let a = st.finish();
-            let run = cols.finish(a.j1.clone(), a.j2.clone());
-            (a, run)
-        });
         let r = r?;
-        let (a, run) = match done {
-            Some(d) => d,
-            // (The simulation stopped before its first sample: the analysis on what it has.)
-            None => {
-                let a = analyse(law.inner(), &r);
-                let mut cols = SmoothColumns::new(n, r.t.len());
-                cols.extend(&r.t, r.x.as_flat(), &r.u1, &r.u2, &a.g, &a.model_difference);
-                let run = cols.finish(a.j1.clone(), a.j2.clone());
-                (a, run)
-            }
-        };
+        let (a, run) = finish_analysis(stream, cols, law.inner(), &r);
         self.run = run?;
         self.law_run = r;
         self.analysis = a;
@@ -597,6 +652,46 @@ mod tests {
             }
             let names: Vec<&str> = run.signals.iter().map(|s| s.name.as_str()).collect();
             assert_eq!(names, ["x1", "x2", "x3", "x4", "u1", "u2", "g", "model_difference", "norm", "J1", "J2"]);
+        }
+    }
+
+    /// The same on the imperfect loop (a unicycle on its EKF's estimate through a lagged u1): the
+    /// analysis built on the second thread while the loop runs is `analyse` of the finished run,
+    /// bit for bit, and the run's columns carry it; runs of a length that is and is not a whole
+    /// number of pieces.
+    #[test]
+    fn pipelined_analysis_matches_analyse_on_the_imperfect_loop() {
+        use crate::sim::control::imperfect::{InputDynamics, VehicleEstimator};
+        use crate::sim::robust::actuator::ActuatorDynamics;
+        for duration in [3.0, 2.047] {
+            let view = VehicleView { kind: "unicycle".into(), start: Some(vec![0.0, 1.0, 0.0]), ..Default::default() };
+            let lag = InputDynamics { u1: ActuatorDynamics { tau: 0.1, rate: 0.0 }, ..Default::default() };
+            let mut sm = Smooth {
+                sim: SimSettings { dt: 1e-3, duration },
+                start: Start::new(None, view).expect("start"),
+                controller: SmoothParams::default(),
+                title: None,
+                run: Run::default(),
+                law_run: LawRun::default(),
+                analysis: SmoothAnalysis::default(),
+                law: None,
+                noise: None,
+                imperfect: Imperfections {
+                    estimator: Some(VehicleEstimator::default()),
+                    actuator: Some(lag),
+                    ..Default::default()
+                },
+                vehicle_run: VehicleRun::default(),
+            };
+            sm.simulate().expect("simulates");
+            assert!(!sm.vehicle_run.estimate.is_empty(), "the loop ran on the estimate");
+            let want = analyse(sm.law().expect("law"), sm.law_run());
+            assert_eq!(sm.analysis(), &want, "{duration} s");
+            assert!(want.j1[0] > 0.0 && want.g.len() == sm.law_run().t.len());
+            let run = sm.run();
+            for (name, v) in [("g", &want.g), ("model_difference", &want.model_difference), ("J1", &want.j1)] {
+                assert_eq!(&run.signal(name).expect(name).values, v, "{duration} s: {name}");
+            }
         }
     }
 }

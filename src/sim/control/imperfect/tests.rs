@@ -15,13 +15,13 @@ fn saturated_params() -> SaturatedParams {
 fn park(imp: &Imperfections, dt: f64, duration: f64) -> VehicleRun {
     let x0 = car_x0();
     let mut fb = SaturatedFeedback::new(&saturated_params(), &x0).unwrap();
-    simulate_vehicle(&mut fb, Vehicle::Car(1.0), &x0, dt, duration, imp, |_| {}).unwrap()
+    simulate_vehicle(&mut fb, Vehicle::Car(1.0), &x0, dt, duration, imp, |_, _| {}).unwrap()
 }
 
 fn smooth_unicycle(imp: &Imperfections, dt: f64, duration: f64) -> VehicleRun {
     let x0 = Vehicle::Unicycle.chained(&[0.0, 1.0, 0.0]).unwrap();
     let mut law = SampledLaw::new(SmoothLaw::new(SmoothParams::default()).unwrap(), &x0, duration).unwrap();
-    simulate_vehicle(&mut law, Vehicle::Unicycle, &x0, dt, duration, imp, |_| {}).unwrap()
+    simulate_vehicle(&mut law, Vehicle::Unicycle, &x0, dt, duration, imp, |_, _| {}).unwrap()
 }
 
 fn norm(x: &[f64]) -> f64 {
@@ -180,7 +180,7 @@ fn saturated_unicycle(imp: &Imperfections, dt: f64, duration: f64) -> VehicleRun
     let x0 = Vehicle::Unicycle.chained(&[6.0, 1.0, 0.0]).unwrap();
     let p = SaturatedParams { epsilon: vec![0.499, 0.5], ..saturated_params() };
     let mut fb = SaturatedFeedback::new(&p, &x0).unwrap();
-    simulate_vehicle(&mut fb, Vehicle::Unicycle, &x0, dt, duration, imp, |_| {}).unwrap()
+    simulate_vehicle(&mut fb, Vehicle::Unicycle, &x0, dt, duration, imp, |_, _| {}).unwrap()
 }
 
 /// The speed path of the loop against the plain one: the RK4 step with its stages' sines and
