@@ -205,6 +205,9 @@ fn the_search_planner_reports_and_shows_plans_beyond_the_turn_limit() {
     let mut d = nhsim::sim::draw::DrawList::default();
     slowed.scenario.draw(2000.0, &mut d);
     assert!(d.labels.iter().any(|x| x.text.contains("leg time ×")), "the stretch is shown");
+    // One label per UAV at most (its latest event), so that they do not bury the map.
+    let events = d.labels.iter().filter(|x| x.text.contains("the limits")).count();
+    assert!(events >= 1 && events <= search(&slowed).uav_count, "{events} labels");
 }
 
 /// Chapter 8, challenge 1: under the aircraft limits of `ch8_uav_formation_limits` (v ∈ [0.05, 0.2]

@@ -78,7 +78,8 @@ pub fn estimate_columns(r: &VehicleRun, vehicle: Vehicle) -> Vec<Signal> {
     let mut cols = Vec::new();
     for (i, q) in names(vehicle).iter().enumerate() {
         let hat: Vec<f64> = r.estimate.iter().map(|e| e.x[i]).collect();
-        let truth: Vec<f64> = r.pose.iter().map(|p| p[i]).collect();
+        // (Strided over the flat poses: `States::iter` slices each sample with its bounds.)
+        let truth: Vec<f64> = r.pose.as_flat().iter().skip(i).step_by(r.pose.dim()).copied().collect();
         let err = hat.iter().zip(&truth).map(|(a, b)| a - b).collect();
         let s3: Vec<f64> = r.estimate.iter().map(|e| 3.0 * e.sigma[i]).collect();
         cols.push(Signal::new(format!("{q}_hat"), "estimate", hat));

@@ -216,42 +216,37 @@ impl Scenario for UavSearch {
         let k = self.run.index_at(t);
         let now = self.run.t.get(k).copied().unwrap_or(0.0);
         let rs = r.sensing_radius;
-        // Issue 18: where a plan needs more than the UAV's limits allow, a red mark and by how much.
-        // The marks at every such plan so far; the label at each UAV's latest.
+        // Issue 18: where a plan needs more than the UAV's limits allow, a red mark and by how much;
+        // where a leg was slowed down to fit them, by what factor. The marks at every such plan
+        // so far; one label per UAV, at its latest such plan (so that six UAVs' labels do not
+        // bury the map).
         let mut latest: Vec<Option<&crate::sim::uav::mission::PlanCheck>> = vec![None; r.uavs.len()];
-        for c in r.plan_checks.iter().filter(|c| !c.feasibility.feasible() && c.t <= now) {
-            marker(out, c.at, Z_GLYPH, 0.6, palette::RED);
+        for c in r.plan_checks.iter().filter(|c| c.t <= now) {
+            let f = &c.feasibility;
+            if !f.feasible() {
+                marker(out, c.at, Z_GLYPH, 0.6, palette::RED);
+            } else if f.stretch == 1.0 {
+                continue;
+            }
             if let Some(l) = latest.get_mut(c.uav) {
                 *l = Some(c);
             }
         }
         for c in latest.into_iter().flatten() {
-            out.labels.push(crate::sim::draw::Label {
-                p_in_world: DVec3::new(c.at[0], c.at[1], Z_GLYPH),
-                text: format!("UAV {}: no plan within the limits, {}", c.uav + 1, c.feasibility),
-                color: palette::RED,
-            });
-        }
-        // A leg slowed down to fit the limits: where it was planned, and by how much (the
-        // latest of each UAV's so far).
-        let mut slowed: Vec<Option<&crate::sim::uav::mission::PlanCheck>> = vec![None; r.uavs.len()];
-        for c in r.plan_checks.iter().filter(|c| c.feasibility.feasible() && c.feasibility.stretch > 1.0 && c.t <= now)
-        {
-            if let Some(l) = slowed.get_mut(c.uav) {
-                *l = Some(c);
-            }
-        }
-        for c in slowed.into_iter().flatten() {
-            out.labels.push(crate::sim::draw::Label {
-                p_in_world: DVec3::new(c.at[0], c.at[1], Z_GLYPH),
-                text: format!(
-                    "UAV {}: leg time ×{:.2} to fit the limits (margin {:+.1} %)",
+            let f = &c.feasibility;
+            let (text, color) = if f.feasible() {
+                (format!("UAV {}: leg time ×{:.2} to fit the limits", c.uav + 1, f.stretch), palette::ORANGE)
+            } else {
+                let (what, unit) = if f.input == "omega" { ("|ω|", "rad/s") } else { ("v", "mi/s") };
+                let text = format!(
+                    "UAV {}: no plan within the limits ({what} {:.4} of {:.4} {unit})",
                     c.uav + 1,
-                    c.feasibility.stretch,
-                    100.0 * c.feasibility.margin
-                ),
-                color: palette::ORANGE,
-            });
+                    f.needed,
+                    f.limit
+                );
+                (text, palette::RED)
+            };
+            out.labels.push(crate::sim::draw::Label { p_in_world: DVec3::new(c.at[0], c.at[1], Z_GLYPH), text, color });
         }
         if self.view.show_circles {
             for c in r.plan.circles.iter().filter(|c| !c.dropped) {
