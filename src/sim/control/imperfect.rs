@@ -31,7 +31,7 @@ use crate::sim::control::chained::measured::StateNoise;
 use crate::sim::control::chained::sampled::SampledLaw;
 use crate::sim::control::chained::saturated::SaturatedFeedback;
 use crate::sim::control::chained::{ChainedLaw, Coords, States};
-use crate::sim::math::trig::{rotate, sin_cos2};
+use crate::sim::math::trig::{rotate_short, sin_cos2};
 use crate::sim::model::car::{car_from_chained, car_inputs_at_chained, chained_from_car, chained_from_car_at};
 use crate::sim::model::chained::{chained_from_reordered, reordered_from_chained};
 #[cfg(test)]
@@ -316,7 +316,7 @@ impl PoseTrig {
 }
 
 /// The sines and cosines of a pose's angles carried from one step to the next: turned by the
-/// step's change of angle ([`rotate`]: one polynomial, the library beyond 0.1 rad) and taken from
+/// step's change of angle ([`rotate_short`]: one polynomial, the library beyond 0.1 rad) and taken from
 /// the library again every [`REANCHOR`] steps, so that rounding cannot build up (at most 63 turns
 /// of about an ulp each; within 1e-14 of the library, tested). A pose's sine and cosine were two
 /// library calls per angle and step.
@@ -342,9 +342,9 @@ impl CarriedTrig {
         };
         let next = match carried {
             Some(c) if c.age + 1 < REANCHOR => {
-                let theta = rotate(c.trig.theta, c.angles[0], angles[0] - c.angles[0]);
+                let theta = rotate_short(c.trig.theta, c.angles[0], angles[0] - c.angles[0]);
                 let phi = match vehicle {
-                    Vehicle::Car(_) => rotate(c.trig.phi, c.angles[1], angles[1] - c.angles[1]),
+                    Vehicle::Car(_) => rotate_short(c.trig.phi, c.angles[1], angles[1] - c.angles[1]),
                     _ => c.trig.phi,
                 };
                 CarriedTrig { angles, trig: PoseTrig { theta, phi }, age: c.age + 1 }
@@ -357,7 +357,7 @@ impl CarriedTrig {
 }
 
 /// [`rk4`] with the sines and cosines of the start's angles given (`trig`, those of `q`) and each
-/// stage's turned from them by the stage's small turn ([`rotate`]: angle addition with Taylor
+/// stage's turned from them by the stage's small turn ([`rotate_short`]: angle addition with Taylor
 /// polynomials, the library beyond 0.1 rad): no library call inside the step, where [`rk4`] makes
 /// twelve for the car (sin, cos, tan at four stages). The same stages and weights; agrees with
 /// [`rk4`] to 1e-14 (tested).
@@ -369,8 +369,8 @@ fn rk4_carried(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: 
         Vehicle::Unicycle => {
             // θ' = g v2 at every stage: stages 2 and 3 share their angle.
             let w = g * v[1];
-            let half = rotate(trig.theta, q[2], 0.5 * h * w);
-            let full = rotate(trig.theta, q[2], h * w);
+            let half = rotate_short(trig.theta, q[2], 0.5 * h * w);
+            let full = rotate_short(trig.theta, q[2], h * w);
             for (ki, [s, c]) in k.iter_mut().zip([trig.theta, half, half, full]) {
                 *ki = [g * v[0] * c, g * v[0] * s, w, 0.0];
             }
@@ -378,13 +378,13 @@ fn rk4_carried(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: 
         Vehicle::Car(_) => {
             // φ' = v2 at every stage (stages 2 and 3 share φ, so tan φ three times); θ turns by
             // the previous stage's θ' = v1 tan φ / l.
-            let phis = [trig.phi, rotate(trig.phi, q[3], 0.5 * h * v[1]), rotate(trig.phi, q[3], h * v[1])];
+            let phis = [trig.phi, rotate_short(trig.phi, q[3], 0.5 * h * v[1]), rotate_short(trig.phi, q[3], h * v[1])];
             let tans = phis.map(|[s, c]| s / c);
             let stage = |[s, c]: [f64; 2], tan_phi: f64| [v[0] * c, v[0] * s, v[0] * tan_phi / l, v[1]];
             k[0] = stage(trig.theta, tans[0]);
-            k[1] = stage(rotate(trig.theta, q[2], 0.5 * h * k[0][2]), tans[1]);
-            k[2] = stage(rotate(trig.theta, q[2], 0.5 * h * k[1][2]), tans[1]);
-            k[3] = stage(rotate(trig.theta, q[2], h * k[2][2]), tans[2]);
+            k[1] = stage(rotate_short(trig.theta, q[2], 0.5 * h * k[0][2]), tans[1]);
+            k[2] = stage(rotate_short(trig.theta, q[2], 0.5 * h * k[1][2]), tans[1]);
+            k[3] = stage(rotate_short(trig.theta, q[2], h * k[2][2]), tans[2]);
         }
     }
     for i in 0..n {
@@ -414,15 +414,15 @@ fn midpoint_carried(vehicle: Vehicle, l: f64, q: &mut [f64], v: [f64; 2], h: f64
             }
         }
         Vehicle::Unicycle => {
-            let [s, c] = rotate(trig.theta, q[2], 0.5 * h * v[1]);
+            let [s, c] = rotate_short(trig.theta, q[2], 0.5 * h * v[1]);
             q[0] += h * v[0] * c;
             q[1] += h * v[0] * s;
             q[2] += h * v[1];
         }
         Vehicle::Car(_) => {
             let k1_theta = v[0] * trig.phi[0] / trig.phi[1] / l;
-            let [sp, cp] = rotate(trig.phi, q[3], 0.5 * h * v[1]);
-            let [s, c] = rotate(trig.theta, q[2], 0.5 * h * k1_theta);
+            let [sp, cp] = rotate_short(trig.phi, q[3], 0.5 * h * v[1]);
+            let [s, c] = rotate_short(trig.theta, q[2], 0.5 * h * k1_theta);
             q[0] += h * v[0] * c;
             q[1] += h * v[0] * s;
             q[2] += h * v[0] * (sp / cp) / l;

@@ -20,6 +20,25 @@ pub fn rotate(sc: [f64; 2], a: f64, d: f64) -> [f64; 2] {
     turn(sc, small_sin_cos(d))
 }
 
+/// [`rotate`] for the turns of one short step, |d| ≤ [`SHORT_TURN`] = 2⁻⁸ (a 1 ms step at up to
+/// 3.9 rad/s): shorter polynomials, sin d = d − d³/3! + d⁵/5!, cos d = 1 − d²/2 + d⁴/4! − d⁶/6!
+/// (the first omitted terms, d⁷/7! ≤ 3e-21 and d⁸/8! ≤ 1e-24, are under 1 % of an ulp of sin d
+/// and cos d there), [`rotate`] beyond. Within an ulp of 1 of [`rotate`] (tested); the chapter 4–5
+/// vehicle loop turns its sines and cosines by it about ten times a step.
+#[inline]
+pub fn rotate_short(sc: [f64; 2], a: f64, d: f64) -> [f64; 2] {
+    if d.abs() > SHORT_TURN {
+        return rotate(sc, a, d);
+    }
+    let d2 = d * d;
+    let sd = d + d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0));
+    let cd = 1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0)));
+    turn(sc, [sd, cd])
+}
+
+/// The largest turn [`rotate_short`] serves with its short polynomials, rad.
+pub const SHORT_TURN: f64 = 1.0 / 256.0;
+
 /// [sin d, cos d] by the Taylor polynomials of [`rotate`] (|d| ≤ 0.1).
 #[inline(always)]
 fn small_sin_cos(d: f64) -> [f64; 2] {
@@ -54,6 +73,30 @@ pub fn rotate_each(sc: &[[f64; 2]], a: impl Fn(usize) -> f64, d: &[f64], out: &m
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The short step's rotation is the full one's to an ulp of 1 over |d| ≤ 2⁻⁸ (and exactly it
+    /// beyond), and the library's to a few ulp.
+    #[test]
+    fn short_rotation_is_the_full_one() {
+        let mut rng = crate::sim::math::rng::Rng::new(12);
+        let (mut worst, mut differ): (f64, usize) = (0.0, 0);
+        for k in 0..100_000 {
+            let a = rng.uniform(-4.0, 4.0);
+            let d = rng.uniform(-SHORT_TURN, SHORT_TURN) * if k % 4 == 0 { 1e-3 } else { 1.0 };
+            let sc = sin_cos2(a);
+            let (got, full) = (rotate_short(sc, a, d), rotate(sc, a, d));
+            // (In ulps of 1: sines and cosines near 0 carry the absolute rounding of the turn.)
+            for i in 0..2 {
+                worst = worst.max((got[i] - full[i]).abs() / f64::EPSILON);
+            }
+            differ += usize::from(got != full);
+            let want = sin_cos2(a + d);
+            assert!((got[0] - want[0]).abs() < 1e-15 && (got[1] - want[1]).abs() < 1e-15);
+        }
+        assert!(worst <= 1.0, "{worst} ulp");
+        eprintln!("{differ} of 100000 differ from rotate in the last bit");
+        assert_eq!(rotate_short(sin_cos2(1.0), 1.0, 0.01), rotate(sin_cos2(1.0), 1.0, 0.01));
+    }
 
     /// The stage rotation agrees with the library's sin and cos to a few ulp (headings within 4 rad:
     /// farther out the rounding of a + d itself, ~ulp(a), dominates), and falls back to
