@@ -21,8 +21,9 @@
 //! Theorem 5's proofs no longer apply.
 //!
 //! The EKF ([`VehicleEstimator`]) predicts with the model (the model's parameters, the inputs
-//! sent; its mean by the midpoint rule, [`midpoint_carried`]) and is updated by position fixes (and, where set, heading and the
-//! car's steering angle) every `fix_period`; its equations are [`crate::sim::robust::ekf`]'s.
+//! sent; its mean by the midpoint rule, `midpoint_carried`) and is updated by position fixes
+//! (and, where set, heading and the car's steering angle) every `fix_period`; its equations are
+//! [`crate::sim::robust::ekf`]'s.
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -316,8 +317,8 @@ impl PoseTrig {
 }
 
 /// The sines and cosines of a pose's angles carried from one step to the next: turned by the
-/// step's change of angle ([`rotate_short`]: one polynomial, the library beyond 0.1 rad) and taken from
-/// the library again every [`REANCHOR`] steps, so that rounding cannot build up (at most 63 turns
+/// step's change of angle ([`rotate_short`]: short polynomials, the library beyond 0.1 rad) and
+/// taken from the library again every [`REANCHOR`] steps, so that rounding cannot build up (at most 63 turns
 /// of about an ulp each; within 1e-14 of the library, tested). A pose's sine and cosine were two
 /// library calls per angle and step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -357,8 +358,8 @@ impl CarriedTrig {
 }
 
 /// [`rk4`] with the sines and cosines of the start's angles given (`trig`, those of `q`) and each
-/// stage's turned from them by the stage's small turn ([`rotate_short`]: angle addition with Taylor
-/// polynomials, the library beyond 0.1 rad): no library call inside the step, where [`rk4`] makes
+/// stage's turned from them by the stage's small turn ([`rotate_short`]: angle addition with
+/// Taylor polynomials, the library beyond 0.1 rad): no library call inside the step, where [`rk4`] makes
 /// twelve for the car (sin, cos, tan at four stages). The same stages and weights; agrees with
 /// [`rk4`] to 1e-14 (tested).
 fn rk4_carried(vehicle: Vehicle, l: f64, g: f64, q: &mut [f64], v: [f64; 2], h: f64, trig: &PoseTrig) {
@@ -645,7 +646,8 @@ impl AnyFilter {
 
 /// Runs `ctl` on `vehicle` from the reordered chained state `x0` (the model's coordinates) over
 /// `[0, duration]` with step `dt` under `imp` (module docs), calling `after(ctl, run)` after each
-/// control, `run` holding the samples before this one (for an analysis that follows the run). Errors: the truth or the estimate on the transform's singular set, a non-finite state.
+/// control, `run` holding the samples before this one (for an analysis that follows the run).
+/// Errors: the truth or the estimate on the transform's singular set, a non-finite state.
 pub fn simulate_vehicle<C: SampledFeedback, F: FnMut(&C, &VehicleRun)>(
     ctl: &mut C,
     vehicle: Vehicle,

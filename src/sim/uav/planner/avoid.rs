@@ -283,7 +283,7 @@ fn within_limits(plan: &PolyPlan, choice: &A4Choice, lim: &TurnLimits) -> (PolyP
 
 /// Plans one leg avoiding `discs` (centres at `t0`): the admissible a4 nearest to 0 from (7.2.7);
 /// when the goal is occupied at `tf`, `tf` grows by T_s until it is free (Theorem 12). Under
-/// limits, where no a4 fits them, the leg's time is stretched ([`stretched`]; the pick of (7.2.7)
+/// limits, where no a4 fits them, the leg's time is stretched (`stretched`; the pick of (7.2.7)
 /// at `tf`, marked infeasible, where no stretch helps either).
 pub fn plan_avoiding(
     start: &UavState,
