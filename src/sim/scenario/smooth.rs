@@ -619,6 +619,23 @@ mod tests {
     use crate::sim::control::chained::smooth::analyse;
     use crate::sim::scenario::chained::VehicleView;
 
+    /// A chapter-4 scene over `sim` from `start` under `controller` and `imperfect`, not yet run.
+    fn scene(sim: SimSettings, start: Start, controller: SmoothParams, imperfect: Imperfections) -> Smooth {
+        Smooth {
+            sim,
+            start,
+            controller,
+            title: None,
+            run: Run::default(),
+            law_run: LawRun::default(),
+            analysis: SmoothAnalysis::default(),
+            law: None,
+            noise: None,
+            imperfect,
+            vehicle_run: VehicleRun::default(),
+        }
+    }
+
     /// The analysis the scenario builds on its second thread, piece by piece while the run is
     /// simulated, is the one `analyse` computes from the finished run, bit for bit, for each u2
     /// variant and memory function; the run's columns carry it.
@@ -629,19 +646,8 @@ mod tests {
             [(U2Variant::Dre, Memory::Integral), (U2Variant::Are, Memory::Min), (U2Variant::DrePrinted, Memory::Max)]
         {
             let controller = SmoothParams { u2, memory, ..SmoothParams::default() };
-            let mut sm = Smooth {
-                sim: SimSettings { dt: 1e-3, duration: 7.3 },
-                start: Start::new(Some(vec![0.3, -0.2, 1.0, 0.5]), VehicleView::default()).expect("start"),
-                controller,
-                title: None,
-                run: Run::default(),
-                law_run: LawRun::default(),
-                analysis: SmoothAnalysis::default(),
-                law: None,
-                noise: None,
-                imperfect: Imperfections::default(),
-                vehicle_run: VehicleRun::default(),
-            };
+            let start = Start::new(Some(vec![0.3, -0.2, 1.0, 0.5]), VehicleView::default()).expect("start");
+            let mut sm = scene(SimSettings { dt: 1e-3, duration: 7.3 }, start, controller, Imperfections::default());
             sm.simulate().expect("simulates");
             let want = analyse(sm.law().expect("law"), sm.law_run());
             assert_eq!(sm.analysis(), &want, "{u2:?}/{memory:?}");
@@ -666,23 +672,13 @@ mod tests {
         for duration in [3.0, 2.047] {
             let view = VehicleView { kind: "unicycle".into(), start: Some(vec![0.0, 1.0, 0.0]), ..Default::default() };
             let lag = InputDynamics { u1: ActuatorDynamics { tau: 0.1, rate: 0.0 }, ..Default::default() };
-            let mut sm = Smooth {
-                sim: SimSettings { dt: 1e-3, duration },
-                start: Start::new(None, view).expect("start"),
-                controller: SmoothParams::default(),
-                title: None,
-                run: Run::default(),
-                law_run: LawRun::default(),
-                analysis: SmoothAnalysis::default(),
-                law: None,
-                noise: None,
-                imperfect: Imperfections {
-                    estimator: Some(VehicleEstimator::default()),
-                    actuator: Some(lag),
-                    ..Default::default()
-                },
-                vehicle_run: VehicleRun::default(),
+            let imperfect = Imperfections {
+                estimator: Some(VehicleEstimator::default()),
+                actuator: Some(lag),
+                ..Default::default()
             };
+            let start = Start::new(None, view).expect("start");
+            let mut sm = scene(SimSettings { dt: 1e-3, duration }, start, SmoothParams::default(), imperfect);
             sm.simulate().expect("simulates");
             assert!(!sm.vehicle_run.estimate.is_empty(), "the loop ran on the estimate");
             let want = analyse(sm.law().expect("law"), sm.law_run());

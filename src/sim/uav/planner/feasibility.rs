@@ -16,8 +16,8 @@
 //! `T (1 + j (s − 1)/k)`, j = 1..k (`s` = [`TurnLimits::max_stretch`], `k` =
 //! [`TurnLimits::stretch_steps`]), each with its own (7.2.7) and a4 search, and flies the first
 //! that fits ([`UavFeasibility::stretch`] says by how much). It helps where the limit binds inside
-//! the leg: y = f(x) does not depend on T, so ω = f″ẋ³/v² at the ends (where v is the boundary
-//! speed) does not either, while inside the leg a slower ẋ turns the UAV slower. Only a leg's
+//! the leg: y = f(x) does not depend on T, so ω = f″ẋ³/v² of (7.2.3) at the ends (where v is the
+//! boundary speed) does not either, while inside the leg a slower ẋ turns the UAV slower. Only a leg's
 //! first plan stretches; its replans keep the (stretched) arrival time, so a leg's time grows at
 //! most by the factor s.
 //!
